@@ -1,0 +1,40 @@
+cmake_minimum_required(VERSION 3.25)
+project(StyleMotion VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+
+# On for local builds and benchmarks; turn it off for portable packages (Docker, .deb).
+option(STYLEMOTION_NATIVE "Compile with -march=native" ON)
+if(STYLEMOTION_NATIVE)
+  add_compile_options(-march=native)
+endif()
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+# Where the CMU subject 105 clips live; tests and the main job read them from here.
+set(STYLEMOTION_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data/cmu-subject105"
+    CACHE PATH "CMU subject 105 ASF/AMC folder")
+
+find_package(Threads REQUIRED)
+find_package(absl CONFIG REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Protobuf REQUIRED)
+find_package(gRPC CONFIG REQUIRED)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+
+include(CTest)
+include(cmake/stylemotion_test.cmake)
+
+add_subdirectory(models)
+add_subdirectory(proto)
+add_subdirectory(server)
+add_subdirectory(client)
+add_subdirectory(tests)

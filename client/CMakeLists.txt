@@ -1,0 +1,1 @@
+# client: see issue 3

@@ -1,0 +1,43 @@
+# models/base: absl-only helpers every target uses.
+add_library(stylemotion_base INTERFACE)
+target_include_directories(stylemotion_base INTERFACE ${PROJECT_SOURCE_DIR})
+target_link_libraries(stylemotion_base INTERFACE absl::status absl::statusor absl::strings
+                      absl::str_format absl::time)
+
+# models/mocap: ASF/AMC/BVH I/O and forward kinematics.
+add_subdirectory(mocap)
+
+# models: preprocessing, the CRBM/FCRBM/HFCRBM math, training and generation. No gRPC.
+find_package(OpenMP REQUIRED)
+add_library(stylemotion_models
+  crbm_math.cc
+  fcrbm_math.cc
+  generator.cc
+  model.cc
+  model_file.cc
+  motion_metrics.cc
+  preprocessing.cc
+  style_spec.cc
+  training.cc
+  training_data.cc
+)
+# OpenMP only lets Eigen's GEMMs use both cores while training (ScopedEigenThreads);
+# generation runs one thread per product.
+# The model file's schema; the generated header is "models/model_file.pb.h" and only
+# model_file.cc includes it.
+protobuf_generate(TARGET stylemotion_models LANGUAGE cpp
+                  PROTOS ${CMAKE_CURRENT_SOURCE_DIR}/model_file.proto
+                  PROTOC_OUT_DIR ${PROJECT_BINARY_DIR}/models)
+target_include_directories(stylemotion_models PUBLIC ${PROJECT_BINARY_DIR})
+find_package(ZLIB REQUIRED)  # crc32 of the model file's checksum trailer
+target_link_libraries(stylemotion_models PRIVATE protobuf::libprotobuf ZLIB::ZLIB)
+target_link_libraries(stylemotion_models PUBLIC stylemotion_mocap stylemotion_base Eigen3::Eigen
+                      PRIVATE OpenMP::OpenMP_CXX)
+
+# Command-line tools.
+add_executable(stylemotion-train tools/train_main.cc)
+target_link_libraries(stylemotion-train PRIVATE stylemotion_models absl::flags absl::flags_parse
+                      absl::flags_usage)
+add_executable(stylemotion-generate tools/generate_main.cc)
+target_link_libraries(stylemotion-generate PRIVATE stylemotion_models absl::flags absl::flags_parse
+                      absl::flags_usage)

@@ -1,0 +1,229 @@
+#include "models/generator.h"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+#include "models/crbm_math.h"
+#include "models/fcrbm_math.h"
+#include "models/style_spec.h"
+
+namespace stylemotion {
+namespace {
+
+constexpr int kMaxGibbsIterations = 10000;
+
+}  // namespace
+
+absl::Status Validate(const StyleModel& model, const GeneratorOptions& o) {
+  if (absl::Status s = ValidateStyleVector(model, o.style); !s.ok()) return s;
+  if (o.gibbs_iterations < 0 || o.gibbs_iterations > kMaxGibbsIterations) {
+    return absl::InvalidArgumentError(absl::StrCat("gibbs_iterations = ", o.gibbs_iterations,
+                                                   "; must be in [0, ", kMaxGibbsIterations,
+                                                   "] (0 = model default)"));
+  }
+  if (!std::isfinite(o.init_noise) || o.init_noise > 10) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("init_noise = ", o.init_noise, "; must be finite and <= 10"));
+  }
+  const int needed = model.seed_frames();
+  if (o.seed_frames.size() > 0) {
+    if (o.seed_frames.cols() != model.features.num_features()) {
+      return absl::InvalidArgumentError(absl::StrCat("seed frames have ", o.seed_frames.cols(),
+                                                     " features; the model uses ",
+                                                     model.features.num_features()));
+    }
+    if (o.seed_frames.rows() < needed) {
+      return absl::InvalidArgumentError(absl::StrCat("seed has ", o.seed_frames.rows(),
+                                                     " frames; this model needs ", needed));
+    }
+    if (!o.seed_frames.allFinite()) {
+      return absl::InvalidArgumentError("seed frames contain a non-finite value");
+    }
+    return absl::OkStatus();
+  }
+  const SeedClip* clip = model.FindSeedClip(o.seed_clip);
+  if (clip == nullptr) {
+    std::string names;
+    for (const SeedClip& c : model.seed_clips) absl::StrAppend(&names, names.empty() ? "" : ", ", c.name);
+    return absl::NotFoundError(
+        absl::StrCat("unknown seed clip '", o.seed_clip, "'; this model has: ", names));
+  }
+  if (o.seed_offset < 0 || o.seed_offset + needed > clip->frames.rows()) {
+    return absl::OutOfRangeError(absl::StrCat("seed offset ", o.seed_offset, " of clip '",
+                                              clip->name, "' must be in [0, ",
+                                              clip->frames.rows() - needed, "]"));
+  }
+  return absl::OkStatus();
+}
+
+Generator::Generator(std::shared_ptr<const StyleModel> model, const GeneratorOptions& options)
+    : model_(std::move(model)),
+      options_(options),
+      top_(model_->fcrbm),
+      gibbs_iterations_(options.gibbs_iterations > 0 ? options.gibbs_iterations
+                                                     : model_->defaults.gibbs_iterations),
+      init_noise_(options.init_noise >= 0 ? options.init_noise : model_->defaults.init_noise),
+      rng_(options.rng_seed) {}
+
+absl::StatusOr<std::unique_ptr<Generator>> Generator::Create(
+    std::shared_ptr<const StyleModel> model, const GeneratorOptions& options) {
+  if (model == nullptr) return absl::InvalidArgumentError("no model");
+  if (absl::Status s = Validate(*model, options); !s.ok()) return s;
+  std::unique_ptr<Generator> generator(new Generator(std::move(model), options));
+  if (absl::Status s = generator->Seed(); !s.ok()) return s;
+  return generator;
+}
+
+absl::Status Generator::Seed() {
+  const StyleModel& m = *model_;
+  const int order = top_.order, width = top_.num_visible();
+  // The gates of every one-hot label: zeta = (e_s R) C = row s of R C. A fractional
+  // label's gates are the same weighted sum of these rows, so both modes use them.
+  style_gates_ = top_.label_features * top_.feature_factors;
+
+  const int needed = m.seed_frames();
+  Matrix window;
+  if (options_.seed_frames.size() > 0) {
+    window = options_.seed_frames.bottomRows(needed);
+  } else {
+    window = m.FindSeedClip(options_.seed_clip)->frames.middleRows(options_.seed_offset, needed);
+  }
+  const Matrix top_seed =
+      m.kind == ModelKind::kHfcrbm ? CrbmFilteringDistribution(m.bottom, window) : window;
+  history_.resize(order, width);
+  for (int k = 0; k < order; ++k) history_.row(k) = top_seed.row(top_seed.rows() - order + k);
+  history_head_ = order - 1;
+  blended_ = history_.row(history_head_);
+
+  style_in_effect_ = options_.style;
+  double sum = 0;
+  for (float w : style_in_effect_) sum += w;
+  for (float& w : style_in_effect_) w = static_cast<float>(w / sum);
+  ramp_start_ = ramp_target_ = style_in_effect_;
+  past_.resize(1, order * width);
+  body_centred_.assign(m.features.channel_count, 0.0);
+  paths_dirty_ = true;
+  return absl::OkStatus();
+}
+
+absl::Status Generator::SetStyle(const std::vector<float>& style, double ramp_seconds) {
+  if (absl::Status s = ValidateStyleVector(*model_, style); !s.ok()) return s;
+  if (!std::isfinite(ramp_seconds) || ramp_seconds < 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("transition of ", ramp_seconds, " s; must be finite and >= 0"));
+  }
+  double sum = 0;
+  for (float w : style) sum += w;
+  ramp_target_ = style;
+  for (float& w : ramp_target_) w = static_cast<float>(w / sum);
+  ramp_start_ = style_in_effect_;
+  ramp_frames_ = static_cast<int>(std::lround(ramp_seconds * model_->fps));
+  ramp_done_ = 0;
+  if (ramp_frames_ == 0) style_in_effect_ = ramp_target_;
+  paths_dirty_ = true;
+  return absl::OkStatus();
+}
+
+void Generator::AdvanceStyle() {
+  if (ramp_done_ >= ramp_frames_) return;
+  ++ramp_done_;
+  const float t = static_cast<float>(ramp_done_) / static_cast<float>(ramp_frames_);
+  for (size_t i = 0; i < style_in_effect_.size(); ++i) {
+    style_in_effect_[i] = (1 - t) * ramp_start_[i] + t * ramp_target_[i];
+  }
+  if (ramp_done_ == ramp_frames_) style_in_effect_ = ramp_target_;
+  paths_dirty_ = true;
+}
+
+void Generator::RebuildPaths() {
+  const int styles = model_->num_styles();
+  path_weights_.clear();
+  if (options_.mode == InterpolationMode::kStyleLabel) {
+    gates_.resize(1, top_.num_factors());
+    gates_.setZero();
+    for (int s = 0; s < styles; ++s) gates_ += style_in_effect_[s] * style_gates_.row(s);
+    path_weights_.push_back(1.0f);
+  } else {
+    int paths = 0;
+    for (int s = 0; s < styles; ++s) paths += style_in_effect_[s] > 0;
+    gates_.resize(paths, top_.num_factors());
+    int row = 0;
+    for (int s = 0; s < styles; ++s) {
+      if (style_in_effect_[s] <= 0) continue;
+      gates_.row(row++) = style_gates_.row(s);
+      path_weights_.push_back(style_in_effect_[s]);
+    }
+  }
+  paths_dirty_ = false;
+}
+
+void Generator::BuildPast() {
+  const int order = top_.order, width = top_.num_visible();
+  for (int k = 0; k < order; ++k) {
+    const int slot = (history_head_ - k + order) % order;
+    std::copy_n(history_.row(slot).data(), width, past_.data() + k * width);
+  }
+}
+
+void Generator::Step(GeneratedFrame* frame) {
+  if (paths_dirty_) RebuildPaths();
+  const StyleModel& m = *model_;
+  const int paths = static_cast<int>(path_weights_.size());
+  frame->index = frame_index_;
+  frame->style = style_in_effect_;
+
+  // Dynamic biases: the past projections are shared by all paths (same history); only
+  // the gates differ per path.
+  BuildPast();
+  FcrbmPastProjections(top_, past_, &alpha_, &beta_);
+  gated_alpha_.resize(paths, top_.num_factors());
+  gated_beta_.resize(paths, top_.num_factors());
+  for (int p = 0; p < paths; ++p) {
+    gated_alpha_.row(p) = alpha_.row(0).cwiseProduct(gates_.row(p));
+    gated_beta_.row(p) = beta_.row(0).cwiseProduct(gates_.row(p));
+  }
+  visible_bias_.resize(paths, top_.num_visible());
+  hidden_bias_.resize(paths, top_.num_hidden());
+  visible_bias_.noalias() = gated_alpha_ * top_.visible_factors_a.transpose();
+  visible_bias_.rowwise() += top_.visible_bias.transpose();
+  hidden_bias_.noalias() = gated_beta_ * top_.hidden_factors_b.transpose();
+  hidden_bias_.rowwise() += top_.hidden_bias.transpose();
+
+  // Start every path at the previous frame (plus noise for Gaussian visibles, as
+  // gen_sharefeatfac.m), then alternate Gibbs updates.
+  visible_.resize(paths, top_.num_visible());
+  visible_.rowwise() = blended_.row(0);
+  if (!top_.binary_visible && init_noise_ > 0) rng_.AddNormalNoise(visible_, init_noise_);
+  for (int k = 0; k < gibbs_iterations_; ++k) {
+    FcrbmHiddenProbabilities(top_, visible_, gates_, hidden_bias_, &scratch_, &probs_);
+    hidden_ = probs_;
+    if (!options_.mean_field) rng_.SampleBernoulliInPlace(hidden_);
+    FcrbmVisibleMean(top_, hidden_, gates_, visible_bias_, &scratch_, &visible_);
+  }
+  // The final visible is the mean given the last probabilities ("otherwise very noisy").
+  FcrbmVisibleMean(top_, probs_, gates_, visible_bias_, &scratch_, &visible_);
+
+  blended_.setZero();
+  for (int p = 0; p < paths; ++p) blended_ += path_weights_[p] * visible_.row(p);
+  history_head_ = (history_head_ + 1) % top_.order;
+  history_.row(history_head_) = blended_.row(0);
+
+  const Matrix* features = &blended_;
+  if (m.kind == ModelKind::kHfcrbm) {
+    decoded_.resize(1, m.bottom.num_visible());
+    decoded_.noalias() = blended_ * m.bottom.visible_hidden;
+    decoded_.row(0) += m.bottom.visible_bias.transpose();
+    features = &decoded_;
+  }
+  frame->features = features->row(0).transpose();
+  DenormalizeFeatures(m.features, features->data(), body_centred_.data());
+  frame->pose.resize(body_centred_.size());
+  root_.Next(body_centred_.data(), static_cast<int>(body_centred_.size()), frame->pose.data());
+
+  ++frame_index_;
+  AdvanceStyle();
+}
+
+}  // namespace stylemotion

@@ -1,0 +1,109 @@
+// A stateful per-session motion generator (model-notes section 4). It owns a fixed
+// history window, the style in effect and an RNG; memory does not grow with stream
+// length. No clocks and no I/O: the caller decides when to Step().
+//
+// Four modes: {FCRBM, HFCRBM} x {style-label, multi-path}. Multi-path runs one path per
+// style with weight > 0, each with its one-hot label, and blends their outputs by
+// weight: at the visible layer for the FCRBM, at the hidden layer (the top layer's
+// visibles) for the HFCRBM, whose blend is decoded by the reduced CRBM. The blend is
+// the shared history every path sees on the next step.
+#ifndef STYLEMOTION_MODELS_GENERATOR_H_
+#define STYLEMOTION_MODELS_GENERATOR_H_
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "models/eigen_types.h"
+#include "models/model.h"
+#include "models/rng.h"
+
+namespace stylemotion {
+
+struct GeneratorOptions {
+  InterpolationMode mode = InterpolationMode::kMultiPath;
+  std::vector<float> style;        // one weight per model style, >= 0, sum > 0
+  // Seed: `seed_frames` if non-empty (normalised features, at least
+  // StyleModel::seed_frames() rows, the last ones are used), else the named seed clip
+  // starting at `seed_offset`.
+  std::string seed_clip;
+  int seed_offset = 0;
+  Matrix seed_frames;
+  int gibbs_iterations = 0;        // 0: the model's default
+  bool mean_field = false;         // use probabilities instead of sampled hiddens
+  float init_noise = -1;           // < 0: the model's default
+  uint64_t rng_seed = 1;
+};
+
+// One generated frame. Buffers are reused across Step() calls.
+struct GeneratedFrame {
+  int64_t index = 0;              // 0 for the first generated frame
+  std::vector<float> style;       // weights in effect for this frame
+  Vector features;                // normalised features (num_features)
+  std::vector<double> pose;       // pose row: root position, root and joint exp-maps
+};
+
+absl::Status Validate(const StyleModel& model, const GeneratorOptions& options);
+
+class Generator {
+ public:
+  static absl::StatusOr<std::unique_ptr<Generator>> Create(
+      std::shared_ptr<const StyleModel> model, const GeneratorOptions& options);
+
+  // Changes the target style. With ramp_seconds > 0 the weights in effect move linearly
+  // from the current ones to the target over that time; otherwise the next frame uses
+  // the target.
+  absl::Status SetStyle(const std::vector<float>& style, double ramp_seconds = 0);
+
+  // Generates the next frame.
+  void Step(GeneratedFrame* frame);
+
+  const StyleModel& model() const { return *model_; }
+  InterpolationMode mode() const { return options_.mode; }
+  int64_t frames_generated() const { return frame_index_; }
+  // Weights the next Step() will use (before it advances a ramp).
+  const std::vector<float>& style_in_effect() const { return style_in_effect_; }
+
+ private:
+  Generator(std::shared_ptr<const StyleModel> model, const GeneratorOptions& options);
+  absl::Status Seed();
+  void AdvanceStyle();
+  void RebuildPaths();
+  void BuildPast();
+
+  std::shared_ptr<const StyleModel> model_;
+  GeneratorOptions options_;
+  const FcrbmWeights& top_;
+  int gibbs_iterations_;
+  float init_noise_;
+  Rng rng_;
+  int64_t frame_index_ = 0;
+
+  // Style state: the ramp goes from ramp_start_ to ramp_target_ over ramp_frames_.
+  std::vector<float> style_in_effect_, ramp_start_, ramp_target_;
+  int ramp_frames_ = 0, ramp_done_ = 0;
+  bool paths_dirty_ = true;
+
+  // Paths: one row each in the batch matrices below.
+  std::vector<float> path_weights_;     // blend weight per path
+  Matrix style_gates_;                  // label -> factor gates of every one-hot label (L x F)
+  Matrix gates_;                        // P x F
+  // History of the FCRBM layer's visibles, newest at history_head_.
+  Matrix history_;                      // order x V ring
+  int history_head_ = 0;
+  Matrix past_;                         // 1 x (order * V), newest first
+  Matrix alpha_, beta_, gated_alpha_, gated_beta_;
+  Matrix visible_bias_, hidden_bias_;   // P x V, P x H
+  Matrix visible_, hidden_, probs_, scratch_;
+  Matrix blended_;                      // 1 x V
+  Matrix decoded_;                      // 1 x D (HFCRBM)
+  std::vector<double> body_centred_;
+  RootIntegrator root_;
+};
+
+}  // namespace stylemotion
+
+#endif  // STYLEMOTION_MODELS_GENERATOR_H_

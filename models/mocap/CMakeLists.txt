@@ -1,0 +1,6 @@
+add_library(stylemotion_mocap
+  skeleton.cc
+  amc.cc
+  bvh.cc
+)
+target_link_libraries(stylemotion_mocap PUBLIC stylemotion_base Eigen3::Eigen)

@@ -1,0 +1,39 @@
+#include "models/model.h"
+
+namespace stylemotion {
+
+const char* ModelKindToString(ModelKind kind) {
+  return kind == ModelKind::kHfcrbm ? "hfcrbm" : "fcrbm";
+}
+
+std::optional<ModelKind> StringToModelKind(std::string_view name) {
+  if (name == "fcrbm") return ModelKind::kFcrbm;
+  if (name == "hfcrbm") return ModelKind::kHfcrbm;
+  return std::nullopt;
+}
+
+const char* InterpolationModeToString(InterpolationMode mode) {
+  return mode == InterpolationMode::kMultiPath ? "multipath" : "label";
+}
+
+std::optional<InterpolationMode> StringToInterpolationMode(std::string_view name) {
+  if (name == "label") return InterpolationMode::kStyleLabel;
+  if (name == "multipath" || name == "multi-path") return InterpolationMode::kMultiPath;
+  return std::nullopt;
+}
+
+int StyleModel::FindStyle(std::string_view name) const {
+  for (int i = 0; i < num_styles(); ++i) {
+    if (style_names[i] == name) return i;
+  }
+  return -1;
+}
+
+const SeedClip* StyleModel::FindSeedClip(std::string_view name) const {
+  for (const SeedClip& clip : seed_clips) {
+    if (clip.name == name) return &clip;
+  }
+  return nullptr;
+}
+
+}  // namespace stylemotion

@@ -1,0 +1,229 @@
+// stylemotion-train: CMU clips + a trial -> style list in, a model file out.
+//
+//   stylemotion-train --data_dir=../shared/data/cmu-subject105 \
+//     --styles=105_19=march,105_17=quickwalk --kind=hfcrbm --out=models/default_hfcrbm.smm
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "absl/flags/flag.h"
+#include "absl/flags/parse.h"
+#include "absl/flags/usage.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "absl/time/clock.h"
+#include "absl/time/time.h"
+#include "models/crbm_math.h"
+#include "models/model_file.h"
+#include "models/training.h"
+#include "models/training_data.h"
+
+ABSL_FLAG(std::string, data_dir, "", "folder with the ASF and AMC files");
+ABSL_FLAG(std::string, styles, "", "trial=style list, e.g. 105_19=march,105_17=quickwalk");
+ABSL_FLAG(std::string, kind, "hfcrbm", "fcrbm or hfcrbm");
+ABSL_FLAG(std::string, out, "", "model file to write");
+ABSL_FLAG(uint64_t, seed, 1, "RNG seed for initialisation, batching and sampling");
+ABSL_FLAG(int, threads, 2, "cores used by training");
+ABSL_FLAG(int, drop_rate, 4, "keep every n-th frame of the 120 fps clips");
+// FCRBM (or HFCRBM top layer).
+ABSL_FLAG(int, hidden, 600, "FCRBM hidden units (top layer of an HFCRBM: --top_hidden)");
+ABSL_FLAG(int, top_hidden, 360, "HFCRBM top-layer hidden units");
+ABSL_FLAG(int, order, 12, "FCRBM / top-layer order (frames of history)");
+ABSL_FLAG(int, factors, 200, "factors per factor set");
+ABSL_FLAG(int, features, 100, "style feature units");
+ABSL_FLAG(int, epochs, 200, "FCRBM / top-layer epochs");
+ABSL_FLAG(int, cd_steps, 10, "CD steps of the FCRBM / top layer");
+ABSL_FLAG(int, batch_size, 100, "mini-batch size (both layers)");
+ABSL_FLAG(double, gate_init_scale, 0.3, "initial scale of label->feature and feature->factor weights");
+ABSL_FLAG(double, past_noise, -1, "std of noise added to the past; <0: 1 for Gaussian, 0 for binary");
+ABSL_FLAG(double, lr_factors, 1e-2, "learning rate of visfac, featfac, hidfac");
+ABSL_FLAG(double, lr_past_a, 1e-3, "learning rate of pastfacA, visfacA");
+ABSL_FLAG(double, lr_past_b, 1e-2, "learning rate of pastfacB, hidfacB");
+ABSL_FLAG(double, lr_labels, 1e-3, "learning rate of labelfeat");
+ABSL_FLAG(double, lr_biases, 1e-2, "learning rate of the FCRBM biases");
+ABSL_FLAG(double, weight_decay, 2e-4, "weight decay (weights only, both layers)");
+ABSL_FLAG(double, momentum, 0.9, "momentum after epoch 5 (both layers)");
+// HFCRBM bottom layer.
+ABSL_FLAG(int, bottom_hidden, 360, "reduced-CRBM hidden units (HFCRBM)");
+ABSL_FLAG(int, bottom_order, 12, "reduced-CRBM order (HFCRBM)");
+ABSL_FLAG(int, bottom_epochs, 300, "reduced-CRBM epochs (HFCRBM)");
+ABSL_FLAG(int, bottom_cd_steps, 1, "reduced-CRBM CD steps");
+ABSL_FLAG(double, bottom_lr, 1e-3, "reduced-CRBM learning rate");
+// Generation defaults stored in the model.
+ABSL_FLAG(int, gibbs, 100, "default Gibbs iterations per generated frame");
+ABSL_FLAG(double, init_noise, 0.05, "default noise on v_{t-1} that starts each frame's chain");
+
+namespace stylemotion {
+namespace {
+
+std::atomic<bool> interrupted{false};
+void OnSignal(int) { interrupted = true; }
+
+// "[=====>     ] layer epoch 12/200  recon 0.4123  ETA 1m02s"
+class ProgressBar {
+ public:
+  explicit ProgressBar(std::string layer) : layer_(std::move(layer)) {}
+  bool Update(const EpochReport& r) {
+    total_seconds_ += r.seconds;
+    curve_.push_back(r.reconstruction_error);
+    const double eta = total_seconds_ / r.epoch * (r.total_epochs - r.epoch);
+    const int width = 30, filled = width * r.epoch / r.total_epochs;
+    std::fprintf(stderr, "\r[%s%s] %s epoch %d/%d  recon %.4f  ETA %s   ",
+                 std::string(filled, '=').c_str(), std::string(width - filled, ' ').c_str(),
+                 layer_.c_str(), r.epoch, r.total_epochs, r.reconstruction_error,
+                 absl::FormatDuration(absl::Seconds(static_cast<int>(eta))).c_str());
+    if (r.epoch == r.total_epochs) std::fprintf(stderr, "\n");
+    return !interrupted;
+  }
+  std::vector<double> curve_;
+
+ private:
+  std::string layer_;
+  double total_seconds_ = 0;
+};
+
+int Fail(const absl::Status& status) {
+  std::fprintf(stderr, "\nstylemotion-train: %s\n", std::string(status.message()).c_str());
+  return 1;
+}
+
+std::string CommandLine(int argc, char** argv) {
+  std::vector<std::string> args(argv, argv + argc);
+  return absl::StrJoin(args, " ");
+}
+
+int Run(int argc, char** argv, const std::string& command) {
+  const std::string data_dir = absl::GetFlag(FLAGS_data_dir);
+  const std::string out = absl::GetFlag(FLAGS_out);
+  if (data_dir.empty()) return Fail(absl::InvalidArgumentError("--data_dir is required"));
+  if (out.empty()) return Fail(absl::InvalidArgumentError("--out is required"));
+  const std::optional<ModelKind> kind = StringToModelKind(absl::GetFlag(FLAGS_kind));
+  if (!kind) {
+    return Fail(absl::InvalidArgumentError(
+        absl::StrCat("--kind=", absl::GetFlag(FLAGS_kind), " is not fcrbm or hfcrbm")));
+  }
+  absl::StatusOr<std::vector<StyleClip>> clips = ParseStyleClips(absl::GetFlag(FLAGS_styles));
+  if (!clips.ok()) return Fail(clips.status());
+
+  TrainingDataOptions data_options;
+  data_options.drop_rate = absl::GetFlag(FLAGS_drop_rate);
+  absl::StatusOr<TrainingData> data = LoadTrainingData(data_dir, *clips, data_options);
+  if (!data.ok()) return Fail(data.status());
+  int frames = 0;
+  for (const Matrix& s : data->sequences.sequences) frames += s.rows();
+  std::fprintf(stderr, "stylemotion-train: %zu styles, %zu sequences, %d frames at %.0f fps, %d features\n",
+               clips->size(), data->sequences.sequences.size(), frames, data->fps,
+               data->features.num_features());
+
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
+  const auto start = std::chrono::steady_clock::now();
+
+  StyleModel model;
+  model.kind = *kind;
+  model.features = data->features;
+  model.skeleton = data->skeleton;
+  model.style_names = data->style_names;
+  model.seed_clips = data->seed_clips;
+  model.fps = data->fps;
+  model.defaults.gibbs_iterations = absl::GetFlag(FLAGS_gibbs);
+  model.defaults.init_noise = static_cast<float>(absl::GetFlag(FLAGS_init_noise));
+  Provenance& p = model.provenance;
+  p.trainer_command = command;
+  p.created_utc = absl::FormatTime("%Y-%m-%dT%H:%M:%SZ", absl::Now(), absl::UTCTimeZone());
+  p.data_files = data->data_files;
+  p.data_treatment = data->treatment;
+
+  SequenceSet top_data = data->sequences;
+  if (*kind == ModelKind::kHfcrbm) {
+    CrbmTrainingOptions bottom;
+    bottom.reduced = true;
+    bottom.num_hidden = absl::GetFlag(FLAGS_bottom_hidden);
+    bottom.order = absl::GetFlag(FLAGS_bottom_order);
+    bottom.epochs = absl::GetFlag(FLAGS_bottom_epochs);
+    bottom.cd_steps = absl::GetFlag(FLAGS_bottom_cd_steps);
+    bottom.batch_size = absl::GetFlag(FLAGS_batch_size);
+    bottom.learning_rate = static_cast<float>(absl::GetFlag(FLAGS_bottom_lr));
+    bottom.weight_decay = static_cast<float>(absl::GetFlag(FLAGS_weight_decay));
+    bottom.momentum = static_cast<float>(absl::GetFlag(FLAGS_momentum));
+    bottom.seed = absl::GetFlag(FLAGS_seed);
+    bottom.threads = absl::GetFlag(FLAGS_threads);
+    ProgressBar bar("bottom");
+    absl::StatusOr<CrbmWeights> w =
+        TrainCrbm(data->sequences, bottom, [&](const EpochReport& r) { return bar.Update(r); });
+    if (!w.ok()) return Fail(w.status());
+    model.bottom = *std::move(w);
+    p.bottom_curve = bar.curve_;
+    p.hyperparameters["bottom.hidden"] = absl::StrCat(bottom.num_hidden);
+    p.hyperparameters["bottom.order"] = absl::StrCat(bottom.order);
+    p.hyperparameters["bottom.epochs"] = absl::StrCat(bottom.epochs);
+    p.hyperparameters["bottom.cd_steps"] = absl::StrCat(bottom.cd_steps);
+    p.hyperparameters["bottom.learning_rate"] = absl::StrCat(bottom.learning_rate);
+    // The top layer learns the filtering distribution, sequence by sequence.
+    for (Matrix& sequence : top_data.sequences) {
+      sequence = CrbmFilteringDistribution(model.bottom, sequence);
+    }
+  }
+
+  FcrbmTrainingOptions top;
+  top.binary_visible = *kind == ModelKind::kHfcrbm;
+  top.num_hidden = *kind == ModelKind::kHfcrbm ? absl::GetFlag(FLAGS_top_hidden)
+                                                : absl::GetFlag(FLAGS_hidden);
+  top.order = absl::GetFlag(FLAGS_order);
+  top.num_factors = absl::GetFlag(FLAGS_factors);
+  top.num_features = absl::GetFlag(FLAGS_features);
+  top.epochs = absl::GetFlag(FLAGS_epochs);
+  top.cd_steps = absl::GetFlag(FLAGS_cd_steps);
+  top.batch_size = absl::GetFlag(FLAGS_batch_size);
+  const double past_noise = absl::GetFlag(FLAGS_past_noise);
+  top.past_noise = static_cast<float>(past_noise >= 0 ? past_noise : (top.binary_visible ? 0 : 1));
+  top.gate_init_scale = static_cast<float>(absl::GetFlag(FLAGS_gate_init_scale));
+  top.learning_rate_factors = static_cast<float>(absl::GetFlag(FLAGS_lr_factors));
+  top.learning_rate_past_a = static_cast<float>(absl::GetFlag(FLAGS_lr_past_a));
+  top.learning_rate_past_b = static_cast<float>(absl::GetFlag(FLAGS_lr_past_b));
+  top.learning_rate_labels = static_cast<float>(absl::GetFlag(FLAGS_lr_labels));
+  top.learning_rate_biases = static_cast<float>(absl::GetFlag(FLAGS_lr_biases));
+  top.weight_decay = static_cast<float>(absl::GetFlag(FLAGS_weight_decay));
+  top.momentum = static_cast<float>(absl::GetFlag(FLAGS_momentum));
+  top.seed = absl::GetFlag(FLAGS_seed) + 1;
+  top.threads = absl::GetFlag(FLAGS_threads);
+  ProgressBar bar(*kind == ModelKind::kHfcrbm ? "top" : "fcrbm");
+  absl::StatusOr<FcrbmWeights> w =
+      TrainFcrbm(top_data, top, [&](const EpochReport& r) { return bar.Update(r); });
+  if (!w.ok()) return Fail(w.status());
+  model.fcrbm = *std::move(w);
+  p.top_curve = bar.curve_;
+  p.hyperparameters["top.hidden"] = absl::StrCat(top.num_hidden);
+  p.hyperparameters["top.order"] = absl::StrCat(top.order);
+  p.hyperparameters["top.factors"] = absl::StrCat(top.num_factors);
+  p.hyperparameters["top.features"] = absl::StrCat(top.num_features);
+  p.hyperparameters["top.epochs"] = absl::StrCat(top.epochs);
+  p.hyperparameters["top.cd_steps"] = absl::StrCat(top.cd_steps);
+  p.hyperparameters["top.past_noise"] = absl::StrCat(top.past_noise);
+  p.hyperparameters["top.gate_init_scale"] = absl::StrCat(top.gate_init_scale);
+  p.hyperparameters["batch_size"] = absl::StrCat(top.batch_size);
+  p.hyperparameters["seed"] = absl::StrCat(absl::GetFlag(FLAGS_seed));
+  p.training_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  if (absl::Status s = ValidateModel(model); !s.ok()) return Fail(s);
+  if (absl::Status s = WriteModelFile(model, out); !s.ok()) return Fail(s);
+  std::fprintf(stderr, "stylemotion-train: wrote %s (%s, styles %s) in %.0f s\n", out.c_str(),
+               ModelKindToString(model.kind), absl::StrJoin(model.style_names, ",").c_str(),
+               p.training_seconds);
+  return 0;
+}
+
+}  // namespace
+}  // namespace stylemotion
+
+int main(int argc, char** argv) {
+  absl::SetProgramUsageMessage("Trains an FCRBM or HFCRBM on styled CMU walks.");
+  const std::string command = stylemotion::CommandLine(argc, argv);
+  absl::ParseCommandLine(argc, argv);
+  return stylemotion::Run(argc, argv, command);
+}

@@ -1,0 +1,1 @@
+# proto: see issue 3

@@ -1,0 +1,1 @@
+# server: see issue 3

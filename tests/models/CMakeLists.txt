@@ -1,0 +1,7 @@
+add_subdirectory(mocap)
+stylemotion_test(models_crbm_math_test SOURCES crbm_math_test.cc LIBS stylemotion_models)
+stylemotion_test(models_fcrbm_math_test SOURCES fcrbm_math_test.cc LIBS stylemotion_models)
+stylemotion_test(models_preprocessing_test SOURCES preprocessing_test.cc LIBS stylemotion_models)
+stylemotion_test(models_training_test SOURCES training_test.cc LIBS stylemotion_models)
+stylemotion_test(models_generator_test SOURCES generator_test.cc LIBS stylemotion_models)
+stylemotion_test(models_model_file_test SOURCES model_file_test.cc LIBS stylemotion_models protobuf::libprotobuf)

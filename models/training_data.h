@@ -37,8 +37,8 @@ struct TrainingDataOptions {
   int drop_rate = 4;                     // 120 -> 30 fps
   bool all_phases = true;
   double min_speed_fraction = 0.5;
-  double max_turn_degrees_per_second = 20;
-  double min_segment_seconds = 2.0;
+  double max_turn_degrees_per_second = 30;
+  double min_segment_seconds = 1.5;
 };
 
 // Steady-walking frame runs [begin, end) of one body-centred clip at `fps`.

@@ -1,1 +1,18 @@
-# client: see issue 3
+# client: the C++ client library (stylemotion_client) and the `stylemotion` CLI.
+# Depends only on stylemotion_proto and models/base; the CLI's --record uses the
+# library's own BVH writer (bvh_recorder.h), so nothing here links the model code.
+add_library(stylemotion_client
+  bvh_recorder.cc
+  client.cc
+  style_schedule.cc
+  types.cc
+)
+target_include_directories(stylemotion_client PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(stylemotion_client
+  PUBLIC stylemotion_proto stylemotion_base gRPC::grpc++ absl::status absl::statusor
+         absl::strings absl::str_format absl::synchronization absl::time
+)
+
+add_executable(stylemotion cli_main.cc)
+target_link_libraries(stylemotion PRIVATE stylemotion_client absl::flags absl::flags_config
+                      absl::flags_parse absl::flags_usage absl::strings)

@@ -13,6 +13,7 @@ add_library(stylemotion_models
   crbm_math.cc
   fcrbm_math.cc
   generator.cc
+  interaction_cache.cc
   model.cc
   model_file.cc
   motion_metrics.cc
@@ -41,3 +42,11 @@ target_link_libraries(stylemotion-train PRIVATE stylemotion_models absl::flags a
 add_executable(stylemotion-generate tools/generate_main.cc)
 target_link_libraries(stylemotion-generate PRIVATE stylemotion_models absl::flags absl::flags_parse
                       absl::flags_usage)
+
+# Figures for docs/ (cairo); not linked by the server.
+add_library(stylemotion_render render/plot.cc)
+target_link_libraries(stylemotion_render PUBLIC stylemotion_mocap PRIVATE PkgConfig::CAIRO)
+add_executable(stylemotion-render tools/render_main.cc)
+target_link_libraries(stylemotion-render PRIVATE stylemotion_render stylemotion_models absl::flags
+                      absl::flags_parse absl::flags_usage)
+add_subdirectory(evaluation)

@@ -7,13 +7,17 @@
 
 namespace stylemotion {
 
-void CrbmHiddenBiasFromPast(const CrbmWeights& w, const Matrix& past, Matrix* hidden_bias) {
+void CrbmHiddenBiasFromPast(const CrbmWeights& w,
+                            const Matrix& past,
+                            Matrix* hidden_bias) {
   hidden_bias->resize(past.rows(), w.num_hidden());
   hidden_bias->noalias() = past * w.past_to_hidden.transpose();
   hidden_bias->rowwise() += w.hidden_bias.transpose();
 }
 
-void CrbmVisibleBiasFromPast(const CrbmWeights& w, const Matrix& past, Matrix* visible_bias) {
+void CrbmVisibleBiasFromPast(const CrbmWeights& w,
+                             const Matrix& past,
+                             Matrix* visible_bias) {
   visible_bias->resize(past.rows(), w.num_visible());
   if (w.reduced()) {
     visible_bias->rowwise() = w.visible_bias.transpose();
@@ -48,7 +52,8 @@ double CrbmEnergy(const CrbmWeights& w,
                   const RowVector& past) {
   RowVector a_hat = w.visible_bias.transpose();
   if (!w.reduced()) a_hat += past * w.past_to_visible.transpose();
-  const RowVector b_hat = w.hidden_bias.transpose() + past * w.past_to_hidden.transpose();
+  const RowVector b_hat =
+      w.hidden_bias.transpose() + past * w.past_to_hidden.transpose();
   const double quadratic = 0.5 * (visible - a_hat).squaredNorm();
   const double hidden_term = b_hat.dot(hidden);
   const double interaction = (hidden * w.visible_hidden).dot(visible);
@@ -69,11 +74,13 @@ Matrix CrbmFilteringDistribution(const CrbmWeights& w, const Matrix& sequence) {
   if (frames <= 0) return Matrix(0, w.num_hidden());
   const int dims = w.num_visible();
   Matrix past(frames, n * dims);
-  for (int i = 0; i < frames; ++i) GatherPast(sequence, n, n + i, past.row(i).data());
+  for (int i = 0; i < frames; ++i)
+    GatherPast(sequence, n, n + i, past.row(i).data());
   Matrix hidden_bias;
   CrbmHiddenBiasFromPast(w, past, &hidden_bias);
   Matrix probabilities;
-  CrbmHiddenProbabilities(w, sequence.bottomRows(frames), hidden_bias, &probabilities);
+  CrbmHiddenProbabilities(
+      w, sequence.bottomRows(frames), hidden_bias, &probabilities);
   return probabilities;
 }
 

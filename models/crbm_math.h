@@ -1,6 +1,6 @@
-// Batched conditionals of the (reduced) Gaussian-visible CRBM, model-notes section 2.
-// Every matrix has one row per case; outputs are resized as needed and written with
-// noalias products.
+// Batched conditionals of the (reduced) Gaussian-visible CRBM, model-notes
+// section 2. Every matrix has one row per case; outputs are resized as needed
+// and written with noalias products.
 #ifndef STYLEMOTION_MODELS_CRBM_MATH_H_
 #define STYLEMOTION_MODELS_CRBM_MATH_H_
 
@@ -10,9 +10,13 @@
 namespace stylemotion {
 
 // b_hat = b + past * B^T (N x H).
-void CrbmHiddenBiasFromPast(const CrbmWeights& w, const Matrix& past, Matrix* hidden_bias);
+void CrbmHiddenBiasFromPast(const CrbmWeights& w,
+                            const Matrix& past,
+                            Matrix* hidden_bias);
 // a_hat = a + past * A^T (N x D); just a when the model is reduced.
-void CrbmVisibleBiasFromPast(const CrbmWeights& w, const Matrix& past, Matrix* visible_bias);
+void CrbmVisibleBiasFromPast(const CrbmWeights& w,
+                             const Matrix& past,
+                             Matrix* visible_bias);
 // p(h = 1 | v, past) = sigmoid(v * W^T + b_hat).
 void CrbmHiddenProbabilities(const CrbmWeights& w,
                              const Matrix& visible,

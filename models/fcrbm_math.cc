@@ -1,10 +1,13 @@
 #include "models/fcrbm_math.h"
 
 #include "models/activation.h"
+#include "models/batch_product.h"
 
 namespace stylemotion {
 
-void FcrbmStyleGates(const FcrbmWeights& w, const Matrix& labels, Matrix* gates) {
+void FcrbmStyleGates(const FcrbmWeights& w,
+                     const Matrix& labels,
+                     Matrix* gates) {
   const Matrix features = labels * w.label_features;
   gates->resize(labels.rows(), w.num_factors());
   gates->noalias() = features * w.feature_factors;
@@ -31,7 +34,8 @@ void FcrbmDynamicBiases(const FcrbmWeights& w,
   visible_bias->noalias() =
       alpha.cwiseProduct(gates) * w.visible_factors_a.transpose();
   visible_bias->rowwise() += w.visible_bias.transpose();
-  hidden_bias->noalias() = beta.cwiseProduct(gates) * w.hidden_factors_b.transpose();
+  hidden_bias->noalias() =
+      beta.cwiseProduct(gates) * w.hidden_factors_b.transpose();
   hidden_bias->rowwise() += w.hidden_bias.transpose();
 }
 
@@ -41,11 +45,9 @@ void FcrbmHiddenProbabilities(const FcrbmWeights& w,
                               const Matrix& hidden_bias,
                               Matrix* factor_scratch,
                               Matrix* probabilities) {
-  factor_scratch->resize(visible.rows(), w.num_factors());
-  factor_scratch->noalias() = visible * w.visible_factors;
+  MultiplyInto(visible, w.visible_factors, factor_scratch);
   factor_scratch->array() *= gates.array();
-  probabilities->resize(visible.rows(), w.num_hidden());
-  probabilities->noalias() = *factor_scratch * w.hidden_factors.transpose();
+  MultiplyInto(*factor_scratch, w.hidden_factors.transpose(), probabilities);
   *probabilities += hidden_bias;
   SigmoidInPlace(*probabilities);
 }
@@ -56,11 +58,9 @@ void FcrbmVisibleMean(const FcrbmWeights& w,
                       const Matrix& visible_bias,
                       Matrix* factor_scratch,
                       Matrix* visible) {
-  factor_scratch->resize(hidden.rows(), w.num_factors());
-  factor_scratch->noalias() = hidden * w.hidden_factors;
+  MultiplyInto(hidden, w.hidden_factors, factor_scratch);
   factor_scratch->array() *= gates.array();
-  visible->resize(hidden.rows(), w.num_visible());
-  visible->noalias() = *factor_scratch * w.visible_factors.transpose();
+  MultiplyInto(*factor_scratch, w.visible_factors.transpose(), visible);
   *visible += visible_bias;
   if (w.binary_visible) SigmoidInPlace(*visible);
 }
@@ -73,15 +73,18 @@ double FcrbmEnergy(const FcrbmWeights& w,
   const RowVector gates = (label * w.label_features) * w.feature_factors;
   const RowVector alpha = past * w.past_factors_a;
   const RowVector beta = past * w.past_factors_b;
-  const RowVector a_hat = w.visible_bias.transpose() +
-                          alpha.cwiseProduct(gates) * w.visible_factors_a.transpose();
-  const RowVector b_hat = w.hidden_bias.transpose() +
-                          beta.cwiseProduct(gates) * w.hidden_factors_b.transpose();
+  const RowVector a_hat =
+      w.visible_bias.transpose() +
+      alpha.cwiseProduct(gates) * w.visible_factors_a.transpose();
+  const RowVector b_hat =
+      w.hidden_bias.transpose() +
+      beta.cwiseProduct(gates) * w.hidden_factors_b.transpose();
   const RowVector vf = visible * w.visible_factors;
   const RowVector hf = hidden * w.hidden_factors;
   const double interaction = vf.cwiseProduct(hf).cwiseProduct(gates).sum();
-  const double visible_term = w.binary_visible ? -a_hat.dot(visible)
-                                               : 0.5 * (visible - a_hat).squaredNorm();
+  const double visible_term = w.binary_visible
+                                  ? -a_hat.dot(visible)
+                                  : 0.5 * (visible - a_hat).squaredNorm();
   return visible_term - b_hat.dot(hidden) - interaction;
 }
 

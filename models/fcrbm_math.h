@@ -1,6 +1,7 @@
-// Batched conditionals of the style-gated FCRBM with shared feature-factor weights,
-// model-notes section 3. Rows are cases (training) or session paths (generation); each
-// row may carry its own label, so sessions with different styles share one product.
+// Batched conditionals of the style-gated FCRBM with shared feature-factor
+// weights, model-notes section 3. Rows are cases (training) or session paths
+// (generation); each row may carry its own label, so sessions with different
+// styles share one product.
 #ifndef STYLEMOTION_MODELS_FCRBM_MATH_H_
 #define STYLEMOTION_MODELS_FCRBM_MATH_H_
 
@@ -10,7 +11,9 @@
 namespace stylemotion {
 
 // zeta = (labels * R) * C: N x F style gates.
-void FcrbmStyleGates(const FcrbmWeights& w, const Matrix& labels, Matrix* gates);
+void FcrbmStyleGates(const FcrbmWeights& w,
+                     const Matrix& labels,
+                     Matrix* gates);
 
 // alpha = past * PA and beta = past * PB: N x F past projections.
 void FcrbmPastProjections(const FcrbmWeights& w,
@@ -27,7 +30,8 @@ void FcrbmDynamicBiases(const FcrbmWeights& w,
                         Matrix* visible_bias,
                         Matrix* hidden_bias);
 
-// p(h = 1 | v) = sigmoid(((v Wv) . zeta) Wh^T + b_hat). `factor_scratch` is N x F.
+// p(h = 1 | v) = sigmoid(((v Wv) . zeta) Wh^T + b_hat). `factor_scratch` is N x
+// F.
 void FcrbmHiddenProbabilities(const FcrbmWeights& w,
                               const Matrix& visible,
                               const Matrix& gates,
@@ -35,7 +39,8 @@ void FcrbmHiddenProbabilities(const FcrbmWeights& w,
                               Matrix* factor_scratch,
                               Matrix* probabilities);
 
-// E[v | h] = ((h Wh) . zeta) Wv^T + a_hat, passed through a sigmoid for binary visibles.
+// E[v | h] = ((h Wh) . zeta) Wv^T + a_hat, passed through a sigmoid for binary
+// visibles.
 void FcrbmVisibleMean(const FcrbmWeights& w,
                       const Matrix& hidden,
                       const Matrix& gates,

@@ -5,6 +5,8 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "models/activation.h"
+#include "models/batch_product.h"
 #include "models/crbm_math.h"
 #include "models/fcrbm_math.h"
 #include "models/style_spec.h"
@@ -19,59 +21,76 @@ constexpr int kMaxGibbsIterations = 10000;
 absl::Status Validate(const StyleModel& model, const GeneratorOptions& o) {
   if (absl::Status s = ValidateStyleVector(model, o.style); !s.ok()) return s;
   if (o.gibbs_iterations < 0 || o.gibbs_iterations > kMaxGibbsIterations) {
-    return absl::InvalidArgumentError(absl::StrCat("gibbs_iterations = ", o.gibbs_iterations,
-                                                   "; must be in [0, ", kMaxGibbsIterations,
+    return absl::InvalidArgumentError(absl::StrCat("gibbs_iterations = ",
+                                                   o.gibbs_iterations,
+                                                   "; must be in [0, ",
+                                                   kMaxGibbsIterations,
                                                    "] (0 = model default)"));
   }
   if (!std::isfinite(o.init_noise) || o.init_noise > 10) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("init_noise = ", o.init_noise, "; must be finite and <= 10"));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "init_noise = ", o.init_noise, "; must be finite and <= 10"));
   }
   const int needed = model.seed_frames();
   if (o.seed_frames.size() > 0) {
     if (o.seed_frames.cols() != model.features.num_features()) {
-      return absl::InvalidArgumentError(absl::StrCat("seed frames have ", o.seed_frames.cols(),
-                                                     " features; the model uses ",
-                                                     model.features.num_features()));
+      return absl::InvalidArgumentError(
+          absl::StrCat("seed frames have ",
+                       o.seed_frames.cols(),
+                       " features; the model uses ",
+                       model.features.num_features()));
     }
     if (o.seed_frames.rows() < needed) {
-      return absl::InvalidArgumentError(absl::StrCat("seed has ", o.seed_frames.rows(),
-                                                     " frames; this model needs ", needed));
+      return absl::InvalidArgumentError(
+          absl::StrCat("seed has ",
+                       o.seed_frames.rows(),
+                       " frames; this model needs ",
+                       needed));
     }
     if (!o.seed_frames.allFinite()) {
-      return absl::InvalidArgumentError("seed frames contain a non-finite value");
+      return absl::InvalidArgumentError(
+          "seed frames contain a non-finite value");
     }
     return absl::OkStatus();
   }
   const SeedClip* clip = model.FindSeedClip(o.seed_clip);
   if (clip == nullptr) {
     std::string names;
-    for (const SeedClip& c : model.seed_clips) absl::StrAppend(&names, names.empty() ? "" : ", ", c.name);
-    return absl::NotFoundError(
-        absl::StrCat("unknown seed clip '", o.seed_clip, "'; this model has: ", names));
+    for (const SeedClip& c : model.seed_clips)
+      absl::StrAppend(&names, names.empty() ? "" : ", ", c.name);
+    return absl::NotFoundError(absl::StrCat(
+        "unknown seed clip '", o.seed_clip, "'; this model has: ", names));
   }
   if (o.seed_offset < 0 || o.seed_offset + needed > clip->frames.rows()) {
-    return absl::OutOfRangeError(absl::StrCat("seed offset ", o.seed_offset, " of clip '",
-                                              clip->name, "' must be in [0, ",
-                                              clip->frames.rows() - needed, "]"));
+    return absl::OutOfRangeError(absl::StrCat("seed offset ",
+                                              o.seed_offset,
+                                              " of clip '",
+                                              clip->name,
+                                              "' must be in [0, ",
+                                              clip->frames.rows() - needed,
+                                              "]"));
   }
   return absl::OkStatus();
 }
 
-Generator::Generator(std::shared_ptr<const StyleModel> model, const GeneratorOptions& options)
+Generator::Generator(std::shared_ptr<const StyleModel> model,
+                     const GeneratorOptions& options)
     : model_(std::move(model)),
       options_(options),
       top_(model_->fcrbm),
-      gibbs_iterations_(options.gibbs_iterations > 0 ? options.gibbs_iterations
-                                                     : model_->defaults.gibbs_iterations),
-      init_noise_(options.init_noise >= 0 ? options.init_noise : model_->defaults.init_noise),
+      gibbs_iterations_(options.gibbs_iterations > 0
+                            ? options.gibbs_iterations
+                            : model_->defaults.gibbs_iterations),
+      init_noise_(options.init_noise >= 0 ? options.init_noise
+                                          : model_->defaults.init_noise),
       rng_(options.rng_seed) {}
 
 absl::StatusOr<std::unique_ptr<Generator>> Generator::Create(
     std::shared_ptr<const StyleModel> model, const GeneratorOptions& options) {
   if (model == nullptr) return absl::InvalidArgumentError("no model");
   if (absl::Status s = Validate(*model, options); !s.ok()) return s;
-  std::unique_ptr<Generator> generator(new Generator(std::move(model), options));
+  std::unique_ptr<Generator> generator(
+      new Generator(std::move(model), options));
   if (absl::Status s = generator->Seed(); !s.ok()) return s;
   return generator;
 }
@@ -79,8 +98,9 @@ absl::StatusOr<std::unique_ptr<Generator>> Generator::Create(
 absl::Status Generator::Seed() {
   const StyleModel& m = *model_;
   const int order = top_.order, width = top_.num_visible();
-  // The gates of every one-hot label: zeta = (e_s R) C = row s of R C. A fractional
-  // label's gates are the same weighted sum of these rows, so both modes use them.
+  // The gates of every one-hot label: zeta = (e_s R) C = row s of R C. A
+  // fractional label's gates are the same weighted sum of these rows, so both
+  // modes use them.
   style_gates_ = top_.label_features * top_.feature_factors;
 
   const int needed = m.seed_frames();
@@ -88,12 +108,15 @@ absl::Status Generator::Seed() {
   if (options_.seed_frames.size() > 0) {
     window = options_.seed_frames.bottomRows(needed);
   } else {
-    window = m.FindSeedClip(options_.seed_clip)->frames.middleRows(options_.seed_offset, needed);
+    window = m.FindSeedClip(options_.seed_clip)
+                 ->frames.middleRows(options_.seed_offset, needed);
   }
-  const Matrix top_seed =
-      m.kind == ModelKind::kHfcrbm ? CrbmFilteringDistribution(m.bottom, window) : window;
+  const Matrix top_seed = m.kind == ModelKind::kHfcrbm
+                              ? CrbmFilteringDistribution(m.bottom, window)
+                              : window;
   history_.resize(order, width);
-  for (int k = 0; k < order; ++k) history_.row(k) = top_seed.row(top_seed.rows() - order + k);
+  for (int k = 0; k < order; ++k)
+    history_.row(k) = top_seed.row(top_seed.rows() - order + k);
   history_head_ = order - 1;
   blended_ = history_.row(history_head_);
 
@@ -108,11 +131,12 @@ absl::Status Generator::Seed() {
   return absl::OkStatus();
 }
 
-absl::Status Generator::SetStyle(const std::vector<float>& style, double ramp_seconds) {
+absl::Status Generator::SetStyle(const std::vector<float>& style,
+                                 double ramp_seconds) {
   if (absl::Status s = ValidateStyleVector(*model_, style); !s.ok()) return s;
   if (!std::isfinite(ramp_seconds) || ramp_seconds < 0) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("transition of ", ramp_seconds, " s; must be finite and >= 0"));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "transition of ", ramp_seconds, " s; must be finite and >= 0"));
   }
   double sum = 0;
   for (float w : style) sum += w;
@@ -129,7 +153,8 @@ absl::Status Generator::SetStyle(const std::vector<float>& style, double ramp_se
 void Generator::AdvanceStyle() {
   if (ramp_done_ >= ramp_frames_) return;
   ++ramp_done_;
-  const float t = static_cast<float>(ramp_done_) / static_cast<float>(ramp_frames_);
+  const float t =
+      static_cast<float>(ramp_done_) / static_cast<float>(ramp_frames_);
   for (size_t i = 0; i < style_in_effect_.size(); ++i) {
     style_in_effect_[i] = (1 - t) * ramp_start_[i] + t * ramp_target_[i];
   }
@@ -140,11 +165,18 @@ void Generator::AdvanceStyle() {
 void Generator::RebuildPaths() {
   const int styles = model_->num_styles();
   path_weights_.clear();
+  path_terms_.clear();
   if (options_.mode == InterpolationMode::kStyleLabel) {
     gates_.resize(1, top_.num_factors());
     gates_.setZero();
-    for (int s = 0; s < styles; ++s) gates_ += style_in_effect_[s] * style_gates_.row(s);
+    std::vector<std::pair<int, float>> terms;
+    for (int s = 0; s < styles; ++s) {
+      if (style_in_effect_[s] <= 0) continue;
+      gates_ += style_in_effect_[s] * style_gates_.row(s);
+      terms.emplace_back(s, style_in_effect_[s]);
+    }
     path_weights_.push_back(1.0f);
+    path_terms_.push_back(std::move(terms));
   } else {
     int paths = 0;
     for (int s = 0; s < styles; ++s) paths += style_in_effect_[s] > 0;
@@ -154,7 +186,18 @@ void Generator::RebuildPaths() {
       if (style_in_effect_[s] <= 0) continue;
       gates_.row(row++) = style_gates_.row(s);
       path_weights_.push_back(style_in_effect_[s]);
+      path_terms_.push_back({{s, 1.0f}});
     }
+  }
+  // A path with k styles costs k D H per half-step collapsed, F (D + H)
+  // factored.
+  collapsed_ = model_->interaction_cache != nullptr;
+  const double factored_cost = static_cast<double>(top_.num_factors()) *
+                               (top_.num_visible() + top_.num_hidden());
+  for (const auto& terms : path_terms_) {
+    collapsed_ &= terms.size() * static_cast<double>(top_.num_visible()) *
+                      top_.num_hidden() <
+                  factored_cost;
   }
   paths_dirty_ = false;
 }
@@ -167,6 +210,64 @@ void Generator::BuildPast() {
   }
 }
 
+void Generator::RunChainsFactored() {
+  for (int k = 0; k < gibbs_iterations_; ++k) {
+    FcrbmHiddenProbabilities(
+        top_, visible_, gates_, hidden_bias_, &scratch_, &probs_);
+    hidden_ = probs_;
+    if (!options_.mean_field) rng_.SampleBernoulliInPlace(hidden_);
+    FcrbmVisibleMean(
+        top_, hidden_, gates_, visible_bias_, &scratch_, &visible_);
+  }
+  // The final visible is the mean given the last probabilities ("otherwise very
+  // noisy").
+  FcrbmVisibleMean(top_, probs_, gates_, visible_bias_, &scratch_, &visible_);
+}
+
+void Generator::CollapsedProduct(const Matrix& in,
+                                 bool transpose,
+                                 Matrix* out) const {
+  const auto& per_style = model_->interaction_cache->per_style;
+  out->resize(in.rows(), transpose ? top_.num_visible() : top_.num_hidden());
+  for (Eigen::Index p = 0; p < in.rows(); ++p) {
+    auto row = out->row(p);
+    bool first = true;
+    for (const auto& [style, weight] : path_terms_[p]) {
+      const Matrix& m = per_style[style];
+      if (first) {
+        if (transpose) {
+          row.noalias() = in.row(p) * m.transpose();
+        } else {
+          row.noalias() = in.row(p) * m;
+        }
+        if (weight != 1.0f) row *= weight;
+        first = false;
+      } else if (transpose) {
+        row.noalias() += weight * (in.row(p) * m.transpose());
+      } else {
+        row.noalias() += weight * (in.row(p) * m);
+      }
+    }
+  }
+}
+
+void Generator::RunChainsCollapsed() {
+  auto visible_mean = [&](const Matrix& hidden) {
+    CollapsedProduct(hidden, /*transpose=*/true, &visible_);
+    visible_ += visible_bias_;
+    if (top_.binary_visible) SigmoidInPlace(visible_);
+  };
+  for (int k = 0; k < gibbs_iterations_; ++k) {
+    CollapsedProduct(visible_, /*transpose=*/false, &probs_);
+    probs_ += hidden_bias_;
+    SigmoidInPlace(probs_);
+    hidden_ = probs_;
+    if (!options_.mean_field) rng_.SampleBernoulliInPlace(hidden_);
+    visible_mean(hidden_);
+  }
+  visible_mean(probs_);
+}
+
 void Generator::Step(GeneratedFrame* frame) {
   if (paths_dirty_) RebuildPaths();
   const StyleModel& m = *model_;
@@ -174,8 +275,8 @@ void Generator::Step(GeneratedFrame* frame) {
   frame->index = frame_index_;
   frame->style = style_in_effect_;
 
-  // Dynamic biases: the past projections are shared by all paths (same history); only
-  // the gates differ per path.
+  // Dynamic biases: the past projections are shared by all paths (same
+  // history); only the gates differ per path.
   BuildPast();
   FcrbmPastProjections(top_, past_, &alpha_, &beta_);
   gated_alpha_.resize(paths, top_.num_factors());
@@ -184,29 +285,27 @@ void Generator::Step(GeneratedFrame* frame) {
     gated_alpha_.row(p) = alpha_.row(0).cwiseProduct(gates_.row(p));
     gated_beta_.row(p) = beta_.row(0).cwiseProduct(gates_.row(p));
   }
-  visible_bias_.resize(paths, top_.num_visible());
-  hidden_bias_.resize(paths, top_.num_hidden());
-  visible_bias_.noalias() = gated_alpha_ * top_.visible_factors_a.transpose();
+  MultiplyInto(
+      gated_alpha_, top_.visible_factors_a.transpose(), &visible_bias_);
   visible_bias_.rowwise() += top_.visible_bias.transpose();
-  hidden_bias_.noalias() = gated_beta_ * top_.hidden_factors_b.transpose();
+  MultiplyInto(gated_beta_, top_.hidden_factors_b.transpose(), &hidden_bias_);
   hidden_bias_.rowwise() += top_.hidden_bias.transpose();
 
-  // Start every path at the previous frame (plus noise for Gaussian visibles, as
-  // gen_sharefeatfac.m), then alternate Gibbs updates.
+  // Start every path at the previous frame (plus noise for Gaussian visibles,
+  // as gen_sharefeatfac.m), then alternate Gibbs updates.
   visible_.resize(paths, top_.num_visible());
   visible_.rowwise() = blended_.row(0);
-  if (!top_.binary_visible && init_noise_ > 0) rng_.AddNormalNoise(visible_, init_noise_);
-  for (int k = 0; k < gibbs_iterations_; ++k) {
-    FcrbmHiddenProbabilities(top_, visible_, gates_, hidden_bias_, &scratch_, &probs_);
-    hidden_ = probs_;
-    if (!options_.mean_field) rng_.SampleBernoulliInPlace(hidden_);
-    FcrbmVisibleMean(top_, hidden_, gates_, visible_bias_, &scratch_, &visible_);
+  if (!top_.binary_visible && init_noise_ > 0)
+    rng_.AddNormalNoise(visible_, init_noise_);
+  if (collapsed_) {
+    RunChainsCollapsed();
+  } else {
+    RunChainsFactored();
   }
-  // The final visible is the mean given the last probabilities ("otherwise very noisy").
-  FcrbmVisibleMean(top_, probs_, gates_, visible_bias_, &scratch_, &visible_);
 
   blended_.setZero();
-  for (int p = 0; p < paths; ++p) blended_ += path_weights_[p] * visible_.row(p);
+  for (int p = 0; p < paths; ++p)
+    blended_ += path_weights_[p] * visible_.row(p);
   history_head_ = (history_head_ + 1) % top_.order;
   history_.row(history_head_) = blended_.row(0);
 
@@ -220,7 +319,9 @@ void Generator::Step(GeneratedFrame* frame) {
   frame->features = features->row(0).transpose();
   DenormalizeFeatures(m.features, features->data(), body_centred_.data());
   frame->pose.resize(body_centred_.size());
-  root_.Next(body_centred_.data(), static_cast<int>(body_centred_.size()), frame->pose.data());
+  root_.Next(body_centred_.data(),
+             static_cast<int>(body_centred_.size()),
+             frame->pose.data());
 
   ++frame_index_;
   AdvanceStyle();

@@ -1,18 +1,20 @@
-// A stateful per-session motion generator (model-notes section 4). It owns a fixed
-// history window, the style in effect and an RNG; memory does not grow with stream
-// length. No clocks and no I/O: the caller decides when to Step().
+// A stateful per-session motion generator (model-notes section 4). It owns a
+// fixed history window, the style in effect and an RNG; memory does not grow
+// with stream length. No clocks and no I/O: the caller decides when to Step().
 //
-// Four modes: {FCRBM, HFCRBM} x {style-label, multi-path}. Multi-path runs one path per
-// style with weight > 0, each with its one-hot label, and blends their outputs by
-// weight: at the visible layer for the FCRBM, at the hidden layer (the top layer's
-// visibles) for the HFCRBM, whose blend is decoded by the reduced CRBM. The blend is
-// the shared history every path sees on the next step.
+// Four modes: {FCRBM, HFCRBM} x {style-label, multi-path}. Multi-path runs one
+// path per style with weight > 0, each with its one-hot label, and blends their
+// outputs by weight: at the visible layer for the FCRBM, at the hidden layer
+// (the top layer's visibles) for the HFCRBM, whose blend is decoded by the
+// reduced CRBM. The blend is the shared history every path sees on the next
+// step.
 #ifndef STYLEMOTION_MODELS_GENERATOR_H_
 #define STYLEMOTION_MODELS_GENERATOR_H_
 
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/status/status.h"
@@ -25,25 +27,25 @@ namespace stylemotion {
 
 struct GeneratorOptions {
   InterpolationMode mode = InterpolationMode::kMultiPath;
-  std::vector<float> style;        // one weight per model style, >= 0, sum > 0
+  std::vector<float> style;  // one weight per model style, >= 0, sum > 0
   // Seed: `seed_frames` if non-empty (normalised features, at least
-  // StyleModel::seed_frames() rows, the last ones are used), else the named seed clip
-  // starting at `seed_offset`.
+  // StyleModel::seed_frames() rows, the last ones are used), else the named
+  // seed clip starting at `seed_offset`.
   std::string seed_clip;
   int seed_offset = 0;
   Matrix seed_frames;
-  int gibbs_iterations = 0;        // 0: the model's default
-  bool mean_field = false;         // use probabilities instead of sampled hiddens
-  float init_noise = -1;           // < 0: the model's default
+  int gibbs_iterations = 0;  // 0: the model's default
+  bool mean_field = false;   // use probabilities instead of sampled hiddens
+  float init_noise = -1;     // < 0: the model's default
   uint64_t rng_seed = 1;
 };
 
 // One generated frame. Buffers are reused across Step() calls.
 struct GeneratedFrame {
-  int64_t index = 0;              // 0 for the first generated frame
-  std::vector<float> style;       // weights in effect for this frame
-  Vector features;                // normalised features (num_features)
-  std::vector<double> pose;       // pose row: root position, root and joint exp-maps
+  int64_t index = 0;         // 0 for the first generated frame
+  std::vector<float> style;  // weights in effect for this frame
+  Vector features;           // normalised features (num_features)
+  std::vector<double> pose;  // pose row: root position, root and joint exp-maps
 };
 
 absl::Status Validate(const StyleModel& model, const GeneratorOptions& options);
@@ -53,10 +55,11 @@ class Generator {
   static absl::StatusOr<std::unique_ptr<Generator>> Create(
       std::shared_ptr<const StyleModel> model, const GeneratorOptions& options);
 
-  // Changes the target style. With ramp_seconds > 0 the weights in effect move linearly
-  // from the current ones to the target over that time; otherwise the next frame uses
-  // the target.
-  absl::Status SetStyle(const std::vector<float>& style, double ramp_seconds = 0);
+  // Changes the target style. With ramp_seconds > 0 the weights in effect move
+  // linearly from the current ones to the target over that time; otherwise the
+  // next frame uses the target.
+  absl::Status SetStyle(const std::vector<float>& style,
+                        double ramp_seconds = 0);
 
   // Generates the next frame.
   void Step(GeneratedFrame* frame);
@@ -68,11 +71,19 @@ class Generator {
   const std::vector<float>& style_in_effect() const { return style_in_effect_; }
 
  private:
-  Generator(std::shared_ptr<const StyleModel> model, const GeneratorOptions& options);
+  Generator(std::shared_ptr<const StyleModel> model,
+            const GeneratorOptions& options);
   absl::Status Seed();
   void AdvanceStyle();
   void RebuildPaths();
   void BuildPast();
+  // The Gibbs chain of every path, factored (fcrbm_math.h) or through the
+  // model's collapsed interactions (interaction_cache.h) when that is cheaper.
+  void RunChainsFactored();
+  void RunChainsCollapsed();
+  // out.row(p) = sum over path p's terms w * (in.row(p) * M_s), or M_s^T if
+  // `transpose`.
+  void CollapsedProduct(const Matrix& in, bool transpose, Matrix* out) const;
 
   std::shared_ptr<const StyleModel> model_;
   GeneratorOptions options_;
@@ -82,24 +93,28 @@ class Generator {
   Rng rng_;
   int64_t frame_index_ = 0;
 
-  // Style state: the ramp goes from ramp_start_ to ramp_target_ over ramp_frames_.
+  // Style state: the ramp goes from ramp_start_ to ramp_target_ over
+  // ramp_frames_.
   std::vector<float> style_in_effect_, ramp_start_, ramp_target_;
   int ramp_frames_ = 0, ramp_done_ = 0;
   bool paths_dirty_ = true;
 
   // Paths: one row each in the batch matrices below.
-  std::vector<float> path_weights_;     // blend weight per path
-  Matrix style_gates_;                  // label -> factor gates of every one-hot label (L x F)
-  Matrix gates_;                        // P x F
+  std::vector<float> path_weights_;  // blend weight per path
+  // Collapsed form: path p's interaction is sum of w * M_s over path_terms_[p].
+  std::vector<std::vector<std::pair<int, float>>> path_terms_;
+  bool collapsed_ = false;
+  Matrix style_gates_;  // label -> factor gates of every one-hot label (L x F)
+  Matrix gates_;        // P x F
   // History of the FCRBM layer's visibles, newest at history_head_.
-  Matrix history_;                      // order x V ring
+  Matrix history_;  // order x V ring
   int history_head_ = 0;
-  Matrix past_;                         // 1 x (order * V), newest first
+  Matrix past_;  // 1 x (order * V), newest first
   Matrix alpha_, beta_, gated_alpha_, gated_beta_;
-  Matrix visible_bias_, hidden_bias_;   // P x V, P x H
+  Matrix visible_bias_, hidden_bias_;  // P x V, P x H
   Matrix visible_, hidden_, probs_, scratch_;
-  Matrix blended_;                      // 1 x V
-  Matrix decoded_;                      // 1 x D (HFCRBM)
+  Matrix blended_;  // 1 x V
+  Matrix decoded_;  // 1 x D (HFCRBM)
   std::vector<double> body_centred_;
   RootIntegrator root_;
 };

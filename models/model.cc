@@ -16,9 +16,11 @@ const char* InterpolationModeToString(InterpolationMode mode) {
   return mode == InterpolationMode::kMultiPath ? "multipath" : "label";
 }
 
-std::optional<InterpolationMode> StringToInterpolationMode(std::string_view name) {
+std::optional<InterpolationMode> StringToInterpolationMode(
+    std::string_view name) {
   if (name == "label") return InterpolationMode::kStyleLabel;
-  if (name == "multipath" || name == "multi-path") return InterpolationMode::kMultiPath;
+  if (name == "multipath" || name == "multi-path")
+    return InterpolationMode::kMultiPath;
   return std::nullopt;
 }
 

@@ -1,16 +1,18 @@
-// A trained StyleMotion model: weights plus everything needed to turn features back
-// into motion on a skeleton, the style names, seed clips and provenance. This is what a
-// model file holds (model_file.h) and what the generator runs.
+// A trained StyleMotion model: weights plus everything needed to turn features
+// back into motion on a skeleton, the style names, seed clips and provenance.
+// This is what a model file holds (model_file.h) and what the generator runs.
 #ifndef STYLEMOTION_MODELS_MODEL_H_
 #define STYLEMOTION_MODELS_MODEL_H_
 
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "models/eigen_types.h"
+#include "models/interaction_cache.h"
 #include "models/mocap/skeleton.h"
 #include "models/preprocessing.h"
 #include "models/weights.h"
@@ -18,7 +20,7 @@
 namespace stylemotion {
 
 enum class ModelKind { kFcrbm, kHfcrbm };
-const char* ModelKindToString(ModelKind kind);            // "fcrbm", "hfcrbm"
+const char* ModelKindToString(ModelKind kind);  // "fcrbm", "hfcrbm"
 std::optional<ModelKind> StringToModelKind(std::string_view name);
 
 // How a fractional style vector is realised (paper section 4).
@@ -26,19 +28,21 @@ enum class InterpolationMode {
   kStyleLabel,  // one chain with the fractional label
   kMultiPath,   // one one-hot path per style with weight > 0, outputs averaged
 };
-const char* InterpolationModeToString(InterpolationMode mode);  // "label", "multipath"
-std::optional<InterpolationMode> StringToInterpolationMode(std::string_view name);
+const char* InterpolationModeToString(
+    InterpolationMode mode);  // "label", "multipath"
+std::optional<InterpolationMode> StringToInterpolationMode(
+    std::string_view name);
 
 // A clip of normalised training features that can seed generation.
 struct SeedClip {
-  std::string name;   // e.g. "march"
-  int style = 0;      // index into StyleModel::style_names
-  Matrix frames;      // T x num_features
+  std::string name;  // e.g. "march"
+  int style = 0;     // index into StyleModel::style_names
+  Matrix frames;     // T x num_features
 };
 
 struct GenerationDefaults {
-  int gibbs_iterations = 100;   // numGibbs in gen_sharefeatfac.m
-  float init_noise = 0.05f;     // v_t starts at v_{t-1} + init_noise * N(0, 1)
+  int gibbs_iterations = 100;  // numGibbs in gen_sharefeatfac.m
+  float init_noise = 0.05f;    // v_t starts at v_{t-1} + init_noise * N(0, 1)
 };
 
 // Where a model came from.
@@ -48,15 +52,16 @@ struct Provenance {
   double training_seconds = 0;
   std::vector<std::string> data_files;  // "105_19.amc sha1=... style=march"
   std::map<std::string, std::string> hyperparameters;
-  std::vector<double> bottom_curve;     // reconstruction error per epoch (HFCRBM bottom)
-  std::vector<double> top_curve;        // per epoch of the FCRBM / top layer
-  std::string data_treatment;           // how standing and turns were handled
+  std::vector<double>
+      bottom_curve;  // reconstruction error per epoch (HFCRBM bottom)
+  std::vector<double> top_curve;  // per epoch of the FCRBM / top layer
+  std::string data_treatment;     // how standing and turns were handled
 };
 
 struct StyleModel {
   ModelKind kind = ModelKind::kFcrbm;
-  FcrbmWeights fcrbm;    // the FCRBM, or the HFCRBM's top layer
-  CrbmWeights bottom;    // HFCRBM only: the reduced CRBM
+  FcrbmWeights fcrbm;  // the FCRBM, or the HFCRBM's top layer
+  CrbmWeights bottom;  // HFCRBM only: the reduced CRBM
   FeatureSpec features;
   mocap::Skeleton skeleton;
   std::vector<std::string> style_names;
@@ -64,12 +69,16 @@ struct StyleModel {
   double fps = 30;
   GenerationDefaults defaults;
   Provenance provenance;
+  // Derived at load time by PrepareForGeneration (interaction_cache.h); not in
+  // the file.
+  std::shared_ptr<const InteractionCache> interaction_cache;
 
   int num_styles() const { return static_cast<int>(style_names.size()); }
-  // Frames of real motion a seed needs: the top order, plus the bottom order whose
-  // filtering distribution feeds the top layer.
+  // Frames of real motion a seed needs: the top order, plus the bottom order
+  // whose filtering distribution feeds the top layer.
   int seed_frames() const {
-    return kind == ModelKind::kHfcrbm ? bottom.order + fcrbm.order : fcrbm.order;
+    return kind == ModelKind::kHfcrbm ? bottom.order + fcrbm.order
+                                      : fcrbm.order;
   }
   int FindStyle(std::string_view name) const;
   const SeedClip* FindSeedClip(std::string_view name) const;

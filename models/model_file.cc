@@ -1163,6 +1163,7 @@ absl::StatusOr<StyleModel> ParseModelFile(std::string_view std_bytes) {
   ProvenanceFromProto(file.provenance(), &model.provenance);
 
   RETURN_IF_ERROR(ValidateModelImpl(model, kLoading));
+  PrepareForGeneration(&model);
   return model;
 }
 

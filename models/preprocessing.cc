@@ -20,18 +20,23 @@ Mat3 RootRotation(const double* pose_row) {
   return mocap::ExpMapToRotation(Vec3(pose_row[3], pose_row[4], pose_row[5]));
 }
 
-// Rebuilds the root rotation from the two tilts and the heading: the hip axis r is
-// fixed by tilt_right and the heading, and the forward axis f is the unit vector
-// perpendicular to r with the right tilt that points ahead (r x up side).
-Mat3 RotationFromTiltsAndHeading(double tilt_forward, double tilt_right, double heading) {
+// Rebuilds the root rotation from the two tilts and the heading: the hip axis r
+// is fixed by tilt_right and the heading, and the forward axis f is the unit
+// vector perpendicular to r with the right tilt that points ahead (r x up
+// side).
+Mat3 RotationFromTiltsAndHeading(double tilt_forward,
+                                 double tilt_right,
+                                 double heading) {
   const Vec3 up(0, 1, 0);
-  const Vec3 r(std::sin(tilt_right) * std::cos(heading), -std::cos(tilt_right),
+  const Vec3 r(std::sin(tilt_right) * std::cos(heading),
+               -std::cos(tilt_right),
                std::sin(tilt_right) * std::sin(heading));
   Vec3 e1 = up - up.dot(r) * r;
   const double e1_norm = e1.norm();
   e1 = e1_norm > 1e-12 ? Vec3(e1 / e1_norm) : Vec3(1, 0, 0);
   const Vec3 e2 = r.cross(e1).normalized();
-  const double a = std::clamp(-std::cos(tilt_forward) / std::max(e1.y(), 1e-12), -1.0, 1.0);
+  const double a =
+      std::clamp(-std::cos(tilt_forward) / std::max(e1.y(), 1e-12), -1.0, 1.0);
   const double b = std::sqrt(std::max(0.0, 1.0 - a * a));
   const Vec3 f = (a * e1 + b * e2).normalized();
   Mat3 R;
@@ -44,9 +49,11 @@ Mat3 RotationFromTiltsAndHeading(double tilt_forward, double tilt_right, double 
 }  // namespace
 
 MatrixD DropFrames(const MatrixD& frames, int drop_rate, int phase) {
-  const int rows = frames.rows() > phase
-                       ? static_cast<int>((frames.rows() - phase + drop_rate - 1) / drop_rate)
-                       : 0;
+  const int rows =
+      frames.rows() > phase
+          ? static_cast<int>((frames.rows() - phase + drop_rate - 1) /
+                             drop_rate)
+          : 0;
   MatrixD out(rows, frames.cols());
   for (int i = 0; i < rows; ++i) out.row(i) = frames.row(phase + i * drop_rate);
   return out;
@@ -96,12 +103,15 @@ RootState InitialRootState(const MatrixD& poses) {
   return state;
 }
 
-void RootIntegrator::Next(const double* body_centred, int size, double* pose_out) {
+void RootIntegrator::Next(const double* body_centred,
+                          int size,
+                          double* pose_out) {
   std::copy_n(body_centred, size, pose_out);
   pose_out[0] = state_.x;
   pose_out[1] = body_centred[5];
   pose_out[2] = state_.z;
-  const Mat3 R = RotationFromTiltsAndHeading(body_centred[0], body_centred[1], state_.heading);
+  const Mat3 R = RotationFromTiltsAndHeading(
+      body_centred[0], body_centred[1], state_.heading);
   const Vec3 r = mocap::RotationToExpMap(R);
   pose_out[3] = r.x();
   pose_out[4] = r.y();
@@ -115,11 +125,13 @@ void RootIntegrator::Next(const double* body_centred, int size, double* pose_out
   state_.heading = WrapAngle(state_.heading + body_centred[2]);
 }
 
-MatrixD BodyCentredToPoses(const MatrixD& body_centred, const RootState& start) {
+MatrixD BodyCentredToPoses(const MatrixD& body_centred,
+                           const RootState& start) {
   MatrixD poses(body_centred.rows(), body_centred.cols());
   RootIntegrator integrator(start);
   for (int t = 0; t < body_centred.rows(); ++t) {
-    integrator.Next(body_centred.row(t).data(), static_cast<int>(body_centred.cols()),
+    integrator.Next(body_centred.row(t).data(),
+                    static_cast<int>(body_centred.cols()),
                     poses.row(t).data());
   }
   return poses;
@@ -127,26 +139,36 @@ MatrixD BodyCentredToPoses(const MatrixD& body_centred, const RootState& start) 
 
 absl::StatusOr<FeatureSpec> FitFeatureSpec(const std::vector<MatrixD>& clips,
                                            double constant_threshold) {
-  if (clips.empty()) return absl::InvalidArgumentError("no clips to fit features on");
+  if (clips.empty())
+    return absl::InvalidArgumentError("no clips to fit features on");
   const int channels = static_cast<int>(clips[0].cols());
   Eigen::Index frames = 0;
   for (const MatrixD& clip : clips) {
     if (clip.cols() != channels) {
-      return absl::InvalidArgumentError(absl::StrCat("clip has ", clip.cols(),
-                                                     " channels, expected ", channels));
+      return absl::InvalidArgumentError(absl::StrCat(
+          "clip has ", clip.cols(), " channels, expected ", channels));
     }
-    if (!clip.allFinite()) return absl::InvalidArgumentError("clip has non-finite values");
+    if (!clip.allFinite())
+      return absl::InvalidArgumentError("clip has non-finite values");
     frames += clip.rows();
   }
-  if (frames < 2) return absl::InvalidArgumentError("need at least 2 frames to fit features");
+  if (frames < 2)
+    return absl::InvalidArgumentError("need at least 2 frames to fit features");
   Eigen::VectorXd sum = Eigen::VectorXd::Zero(channels);
   for (const MatrixD& clip : clips) sum += clip.colwise().sum().transpose();
   const Eigen::VectorXd mean = sum / static_cast<double>(frames);
   Eigen::VectorXd squares = Eigen::VectorXd::Zero(channels);
   for (const MatrixD& clip : clips) {
-    squares += (clip.rowwise() - mean.transpose()).array().square().colwise().sum().matrix().transpose();
+    squares += (clip.rowwise() - mean.transpose())
+                   .array()
+                   .square()
+                   .colwise()
+                   .sum()
+                   .matrix()
+                   .transpose();
   }
-  const Eigen::VectorXd stddev = (squares / static_cast<double>(frames - 1)).cwiseSqrt();
+  const Eigen::VectorXd stddev =
+      (squares / static_cast<double>(frames - 1)).cwiseSqrt();
 
   FeatureSpec spec;
   spec.channel_count = channels;
@@ -167,14 +189,17 @@ Matrix NormalizeFeatures(const FeatureSpec& spec, const MatrixD& body_centred) {
   Matrix out(body_centred.rows(), spec.num_features());
   for (int t = 0; t < body_centred.rows(); ++t) {
     for (int i = 0; i < spec.num_features(); ++i) {
-      out(t, i) = static_cast<float>((body_centred(t, spec.kept_channels[i]) - spec.mean[i]) /
-                                     spec.stddev[i]);
+      out(t, i) = static_cast<float>(
+          (body_centred(t, spec.kept_channels[i]) - spec.mean[i]) /
+          spec.stddev[i]);
     }
   }
   return out;
 }
 
-void DenormalizeFeatures(const FeatureSpec& spec, const float* features, double* body_centred) {
+void DenormalizeFeatures(const FeatureSpec& spec,
+                         const float* features,
+                         double* body_centred) {
   std::copy(spec.fill_values.begin(), spec.fill_values.end(), body_centred);
   for (int i = 0; i < spec.num_features(); ++i) {
     body_centred[spec.kept_channels[i]] =

@@ -1,6 +1,6 @@
-// A small, fast, seedable random number generator (PCG32). Bit-identical across runs and
-// compilers for the same seed, unlike std::normal_distribution, whose algorithm is left
-// to the library.
+// A small, fast, seedable random number generator (PCG32). Bit-identical across
+// runs and compilers for the same seed, unlike std::normal_distribution, whose
+// algorithm is left to the library.
 #ifndef STYLEMOTION_MODELS_RNG_H_
 #define STYLEMOTION_MODELS_RNG_H_
 
@@ -26,13 +26,16 @@ class Rng {
   uint32_t NextUint32() {
     const uint64_t old = state_;
     state_ = old * 6364136223846793005ULL + kIncrement;
-    const uint32_t xorshifted = static_cast<uint32_t>(((old >> 18u) ^ old) >> 27u);
+    const uint32_t xorshifted =
+        static_cast<uint32_t>(((old >> 18u) ^ old) >> 27u);
     const uint32_t rot = static_cast<uint32_t>(old >> 59u);
     return (xorshifted >> rot) | (xorshifted << ((32u - rot) & 31u));
   }
 
   // Uniform in [0, 1) with 24 random bits, exactly representable as float.
-  float Uniform() { return static_cast<float>(NextUint32() >> 8) * (1.0f / 16777216.0f); }
+  float Uniform() {
+    return static_cast<float>(NextUint32() >> 8) * (1.0f / 16777216.0f);
+  }
 
   // Standard normal by the Box-Muller transform (pairs cached).
   float Normal() {
@@ -64,7 +67,8 @@ class Rng {
   template <typename Derived>
   void AddNormalNoise(Eigen::DenseBase<Derived>& values, float stddev) {
     for (Eigen::Index r = 0; r < values.rows(); ++r) {
-      for (Eigen::Index c = 0; c < values.cols(); ++c) values(r, c) += stddev * Normal();
+      for (Eigen::Index c = 0; c < values.cols(); ++c)
+        values(r, c) += stddev * Normal();
     }
   }
 

@@ -1,12 +1,11 @@
 #include "models/training.h"
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <numeric>
 #include <utility>
-
-#include <Eigen/Core>
 
 #include "absl/strings/str_cat.h"
 #include "models/activation.h"
@@ -23,30 +22,35 @@ struct Case {
   int frame;
 };
 
-#define SM_OPTION_CHECK(cond, name, value)                                       \
-  if (!(cond)) {                                                                 \
-    return absl::InvalidArgumentError(absl::StrCat("Invalid training options: ", \
-                                                   name, " = ", value,           \
-                                                   ". Violated constraint: " #cond)); \
+#define SM_OPTION_CHECK(cond, name, value)              \
+  if (!(cond)) {                                        \
+    return absl::InvalidArgumentError(                  \
+        absl::StrCat("Invalid training options: ",      \
+                     name,                              \
+                     " = ",                             \
+                     value,                             \
+                     ". Violated constraint: " #cond)); \
   }
 
-// Every valid frame of every sequence, stylistically balanced if asked, permuted once
-// before training as preprocess2.m does.
+// Every valid frame of every sequence, stylistically balanced if asked,
+// permuted once before training as preprocess2.m does.
 std::vector<Case> BuildCases(const SequenceSet& data, int order, Rng* rng) {
   std::vector<std::vector<Case>> by_label(std::max(1, data.num_labels));
   for (int s = 0; s < static_cast<int>(data.sequences.size()); ++s) {
     const int label = data.num_labels > 0 ? data.labels[s] : 0;
-    for (int t = order; t < data.sequences[s].rows(); ++t) by_label[label].push_back({s, t});
+    for (int t = order; t < data.sequences[s].rows(); ++t)
+      by_label[label].push_back({s, t});
   }
   size_t largest = 0;
   for (const auto& cases : by_label) largest = std::max(largest, cases.size());
   std::vector<Case> cases;
   for (const auto& label_cases : by_label) {
     if (label_cases.empty()) continue;
-    const size_t copies = data.balance_labels
-                              ? std::max<size_t>(1, (largest + label_cases.size() / 2) /
-                                                        label_cases.size())
-                              : 1;
+    const size_t copies =
+        data.balance_labels
+            ? std::max<size_t>(
+                  1, (largest + label_cases.size() / 2) / label_cases.size())
+            : 1;
     for (size_t c = 0; c < copies; ++c) {
       cases.insert(cases.end(), label_cases.begin(), label_cases.end());
     }
@@ -85,7 +89,8 @@ void GatherBatch(const SequenceSet& data,
   }
 }
 
-// delta <- momentum * delta + rate * (gradient / N - decay * theta); theta += delta.
+// delta <- momentum * delta + rate * (gradient / N - decay * theta); theta +=
+// delta.
 void ApplyUpdate(float momentum,
                  float rate,
                  float decay,
@@ -93,7 +98,8 @@ void ApplyUpdate(float momentum,
                  const Matrix& gradient,
                  Matrix* delta,
                  Matrix* theta) {
-  *delta = momentum * *delta + rate * (inverse_batch * gradient - decay * *theta);
+  *delta =
+      momentum * *delta + rate * (inverse_batch * gradient - decay * *theta);
   *theta += *delta;
 }
 void ApplyUpdate(float momentum,
@@ -108,12 +114,13 @@ void ApplyUpdate(float momentum,
 
 Matrix RandomMatrix(int rows, int cols, float scale, Rng* rng) {
   Matrix m(rows, cols);
-  for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = scale * rng->Normal();
+  for (Eigen::Index i = 0; i < m.size(); ++i)
+    m.data()[i] = scale * rng->Normal();
   return m;
 }
 
-// Runs Eigen's GEMMs on `threads` cores for the duration of training only: serving
-// code stays single-threaded per product.
+// Runs Eigen's GEMMs on `threads` cores for the duration of training only:
+// serving code stays single-threaded per product.
 class ScopedEigenThreads {
  public:
   explicit ScopedEigenThreads(int threads) : previous_(Eigen::nbThreads()) {
@@ -126,7 +133,8 @@ class ScopedEigenThreads {
 };
 
 double SecondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+      .count();
 }
 
 }  // namespace
@@ -137,12 +145,15 @@ absl::Status Validate(const CrbmTrainingOptions& o) {
   SM_OPTION_CHECK(o.epochs >= 1, "epochs", o.epochs);
   SM_OPTION_CHECK(o.batch_size >= 1, "batch_size", o.batch_size);
   SM_OPTION_CHECK(o.cd_steps >= 1, "cd_steps", o.cd_steps);
-  SM_OPTION_CHECK(std::isfinite(o.learning_rate) && o.learning_rate > 0, "learning_rate",
+  SM_OPTION_CHECK(std::isfinite(o.learning_rate) && o.learning_rate > 0,
+                  "learning_rate",
                   o.learning_rate);
-  SM_OPTION_CHECK(std::isfinite(o.weight_decay) && o.weight_decay >= 0, "weight_decay",
+  SM_OPTION_CHECK(std::isfinite(o.weight_decay) && o.weight_decay >= 0,
+                  "weight_decay",
                   o.weight_decay);
   SM_OPTION_CHECK(o.momentum >= 0 && o.momentum < 1, "momentum", o.momentum);
-  SM_OPTION_CHECK(std::isfinite(o.past_noise) && o.past_noise >= 0, "past_noise",
+  SM_OPTION_CHECK(std::isfinite(o.past_noise) && o.past_noise >= 0,
+                  "past_noise",
                   o.past_noise);
   SM_OPTION_CHECK(o.threads >= 1, "threads", o.threads);
   return absl::OkStatus();
@@ -156,24 +167,32 @@ absl::Status Validate(const FcrbmTrainingOptions& o) {
   SM_OPTION_CHECK(o.epochs >= 1, "epochs", o.epochs);
   SM_OPTION_CHECK(o.batch_size >= 1, "batch_size", o.batch_size);
   SM_OPTION_CHECK(o.cd_steps >= 1, "cd_steps", o.cd_steps);
-  for (float rate : {o.learning_rate_factors, o.learning_rate_past_a, o.learning_rate_past_b,
-                     o.learning_rate_labels, o.learning_rate_biases}) {
+  for (float rate : {o.learning_rate_factors,
+                     o.learning_rate_past_a,
+                     o.learning_rate_past_b,
+                     o.learning_rate_labels,
+                     o.learning_rate_biases}) {
     SM_OPTION_CHECK(std::isfinite(rate) && rate >= 0, "learning_rate", rate);
   }
-  SM_OPTION_CHECK(std::isfinite(o.weight_decay) && o.weight_decay >= 0, "weight_decay",
+  SM_OPTION_CHECK(std::isfinite(o.weight_decay) && o.weight_decay >= 0,
+                  "weight_decay",
                   o.weight_decay);
   SM_OPTION_CHECK(o.momentum >= 0 && o.momentum < 1, "momentum", o.momentum);
-  SM_OPTION_CHECK(std::isfinite(o.past_noise) && o.past_noise >= 0, "past_noise",
+  SM_OPTION_CHECK(std::isfinite(o.past_noise) && o.past_noise >= 0,
+                  "past_noise",
                   o.past_noise);
   SM_OPTION_CHECK(o.threads >= 1, "threads", o.threads);
   return absl::OkStatus();
 }
 
 absl::Status Validate(const SequenceSet& data, int order) {
-  if (data.sequences.empty()) return absl::InvalidArgumentError("training data has no sequences");
+  if (data.sequences.empty())
+    return absl::InvalidArgumentError("training data has no sequences");
   if (data.labels.size() != data.sequences.size()) {
-    return absl::InvalidArgumentError(absl::StrCat("training data has ", data.sequences.size(),
-                                                   " sequences but ", data.labels.size(),
+    return absl::InvalidArgumentError(absl::StrCat("training data has ",
+                                                   data.sequences.size(),
+                                                   " sequences but ",
+                                                   data.labels.size(),
                                                    " labels"));
   }
   const Eigen::Index dims = data.sequences[0].cols();
@@ -181,16 +200,21 @@ absl::Status Validate(const SequenceSet& data, int order) {
   for (size_t s = 0; s < data.sequences.size(); ++s) {
     const Matrix& sequence = data.sequences[s];
     if (sequence.cols() != dims || dims == 0) {
-      return absl::InvalidArgumentError(absl::StrCat("sequence ", s, " has ", sequence.cols(),
-                                                     " dims, expected ", dims));
+      return absl::InvalidArgumentError(absl::StrCat(
+          "sequence ", s, " has ", sequence.cols(), " dims, expected ", dims));
     }
     if (!sequence.allFinite()) {
-      return absl::InvalidArgumentError(absl::StrCat("sequence ", s, " has non-finite values"));
+      return absl::InvalidArgumentError(
+          absl::StrCat("sequence ", s, " has non-finite values"));
     }
     if (data.labels[s] < 0 || data.labels[s] >= std::max(1, data.num_labels)) {
-      return absl::InvalidArgumentError(absl::StrCat("sequence ", s, " has label ",
-                                                     data.labels[s], " outside [0, ",
-                                                     data.num_labels, ")"));
+      return absl::InvalidArgumentError(absl::StrCat("sequence ",
+                                                     s,
+                                                     " has label ",
+                                                     data.labels[s],
+                                                     " outside [0, ",
+                                                     data.num_labels,
+                                                     ")"));
     }
     any_case |= sequence.rows() > order;
   }
@@ -211,8 +235,8 @@ struct CrbmGradients {
   Vector visible_bias, hidden_bias;
 };
 
-// One CD-k pass over a batch; fills gradients (pos - neg, summed over cases) and
-// returns sum (v - v1)^2.
+// One CD-k pass over a batch; fills gradients (pos - neg, summed over cases)
+// and returns sum (v - v1)^2.
 double CrbmContrastiveDivergence(const CrbmWeights& w,
                                  const Batch& batch,
                                  int cd_steps,
@@ -232,19 +256,22 @@ double CrbmContrastiveDivergence(const CrbmWeights& w,
   for (int k = 1; k <= cd_steps; ++k) {
     CrbmVisibleMean(w, hidden, visible_bias, &negative_visible);
     CrbmHiddenProbabilities(w, negative_visible, hidden_bias, &negative_probs);
-    if (k == 1) reconstruction_error = (batch.visible - negative_visible).squaredNorm();
+    if (k == 1)
+      reconstruction_error = (batch.visible - negative_visible).squaredNorm();
     if (k < cd_steps) {
       hidden = negative_probs;
       rng->SampleBernoulliInPlace(hidden);
     }
   }
-  // Positive statistics use the binary h0, negative ones the probabilities (Taylor).
+  // Positive statistics use the binary h0, negative ones the probabilities
+  // (Taylor).
   g->visible_hidden.noalias() = positive_hidden.transpose() * batch.visible;
   g->visible_hidden.noalias() -= negative_probs.transpose() * negative_visible;
   const Matrix hidden_difference = positive_hidden - negative_probs;
   const Matrix visible_difference = batch.visible - negative_visible;
   g->past_to_hidden.noalias() = hidden_difference.transpose() * batch.past;
-  if (!w.reduced()) g->past_to_visible.noalias() = visible_difference.transpose() * batch.past;
+  if (!w.reduced())
+    g->past_to_visible.noalias() = visible_difference.transpose() * batch.past;
   g->visible_bias = visible_difference.colwise().sum().transpose();
   g->hidden_bias = hidden_difference.colwise().sum().transpose();
   return reconstruction_error;
@@ -270,14 +297,17 @@ absl::StatusOr<CrbmWeights> TrainCrbm(const SequenceSet& data,
   if (!options.reduced) {
     w.past_to_visible = RandomMatrix(dims, n * dims, options.init_scale, &rng);
   }
-  w.visible_bias = Vector::NullaryExpr(dims, [&] { return options.init_scale * rng.Normal(); });
-  w.hidden_bias = Vector::NullaryExpr(
-      hidden, [&] { return options.hidden_bias_init + options.init_scale * rng.Normal(); });
+  w.visible_bias = Vector::NullaryExpr(
+      dims, [&] { return options.init_scale * rng.Normal(); });
+  w.hidden_bias = Vector::NullaryExpr(hidden, [&] {
+    return options.hidden_bias_init + options.init_scale * rng.Normal();
+  });
 
   CrbmWeights delta;
   delta.visible_hidden.setZero(hidden, dims);
   delta.past_to_hidden.setZero(hidden, n * dims);
-  delta.past_to_visible.setZero(w.past_to_visible.rows(), w.past_to_visible.cols());
+  delta.past_to_visible.setZero(w.past_to_visible.rows(),
+                                w.past_to_visible.cols());
   delta.visible_bias.setZero(dims);
   delta.hidden_bias.setZero(hidden);
 
@@ -286,38 +316,68 @@ absl::StatusOr<CrbmWeights> TrainCrbm(const SequenceSet& data,
   CrbmGradients g;
   for (int epoch = 1; epoch <= options.epochs; ++epoch) {
     const auto start = std::chrono::steady_clock::now();
-    const float momentum = epoch >= options.momentum_start_epoch ? options.momentum : 0.0f;
+    const float momentum =
+        epoch >= options.momentum_start_epoch ? options.momentum : 0.0f;
     double error = 0;
     for (size_t begin = 0; begin < cases.size(); begin += options.batch_size) {
       const size_t end = std::min(cases.size(), begin + options.batch_size);
       GatherBatch(data, cases, begin, end, n, &batch);
-      if (options.past_noise > 0) rng.AddNormalNoise(batch.past, options.past_noise);
+      if (options.past_noise > 0)
+        rng.AddNormalNoise(batch.past, options.past_noise);
       error += CrbmContrastiveDivergence(w, batch, options.cd_steps, &rng, &g);
       const float inverse = 1.0f / static_cast<float>(end - begin);
       const float rate = options.learning_rate;
-      ApplyUpdate(momentum, rate, options.weight_decay, inverse, g.visible_hidden,
-                  &delta.visible_hidden, &w.visible_hidden);
-      ApplyUpdate(momentum, rate, options.weight_decay, inverse, g.past_to_hidden,
-                  &delta.past_to_hidden, &w.past_to_hidden);
+      ApplyUpdate(momentum,
+                  rate,
+                  options.weight_decay,
+                  inverse,
+                  g.visible_hidden,
+                  &delta.visible_hidden,
+                  &w.visible_hidden);
+      ApplyUpdate(momentum,
+                  rate,
+                  options.weight_decay,
+                  inverse,
+                  g.past_to_hidden,
+                  &delta.past_to_hidden,
+                  &w.past_to_hidden);
       if (!w.reduced()) {
-        ApplyUpdate(momentum, rate, options.weight_decay, inverse, g.past_to_visible,
-                    &delta.past_to_visible, &w.past_to_visible);
+        ApplyUpdate(momentum,
+                    rate,
+                    options.weight_decay,
+                    inverse,
+                    g.past_to_visible,
+                    &delta.past_to_visible,
+                    &w.past_to_visible);
       }
-      ApplyUpdate(momentum, rate, inverse, g.visible_bias, &delta.visible_bias,
+      ApplyUpdate(momentum,
+                  rate,
+                  inverse,
+                  g.visible_bias,
+                  &delta.visible_bias,
                   &w.visible_bias);
-      ApplyUpdate(momentum, rate, inverse, g.hidden_bias, &delta.hidden_bias, &w.hidden_bias);
+      ApplyUpdate(momentum,
+                  rate,
+                  inverse,
+                  g.hidden_bias,
+                  &delta.hidden_bias,
+                  &w.hidden_bias);
     }
     if (!w.visible_hidden.allFinite() || !w.past_to_hidden.allFinite()) {
-      return absl::InternalError(
-          absl::StrCat("CRBM training diverged at epoch ", epoch, "; lower learning_rate"));
+      return absl::InternalError(absl::StrCat(
+          "CRBM training diverged at epoch ", epoch, "; lower learning_rate"));
     }
-    const EpochReport report{epoch, options.epochs, error / cases.size(), SecondsSince(start)};
-    if (on_epoch && !on_epoch(report)) return absl::CancelledError("training cancelled");
+    const EpochReport report{
+        epoch, options.epochs, error / cases.size(), SecondsSince(start)};
+    if (on_epoch && !on_epoch(report))
+      return absl::CancelledError("training cancelled");
   }
   return w;
 }
 
-double CrbmReconstructionError(const CrbmWeights& w, const SequenceSet& data, uint64_t seed) {
+double CrbmReconstructionError(const CrbmWeights& w,
+                               const SequenceSet& data,
+                               uint64_t seed) {
   Rng rng(seed);
   SequenceSet unbalanced = data;
   unbalanced.balance_labels = false;
@@ -338,7 +398,8 @@ double CrbmReconstructionError(const CrbmWeights& w, const SequenceSet& data, ui
 
 namespace {
 
-FcrbmWeights FcrbmZeros(int dims, int hidden, int factors, int features, int labels, int n) {
+FcrbmWeights FcrbmZeros(
+    int dims, int hidden, int factors, int features, int labels, int n) {
   FcrbmWeights z;
   z.order = n;
   z.visible_factors.setZero(dims, factors);
@@ -370,18 +431,33 @@ double FcrbmContrastiveDivergence(const FcrbmWeights& w,
   p->features.noalias() = batch.labels * w.label_features;
   p->gates.noalias() = p->features * w.feature_factors;
   FcrbmPastProjections(w, batch.past, &p->alpha, &p->beta);
-  FcrbmDynamicBiases(w, p->alpha, p->beta, p->gates, &p->visible_bias, &p->hidden_bias);
-  FcrbmHiddenProbabilities(w, batch.visible, p->gates, p->hidden_bias, &p->scratch,
+  FcrbmDynamicBiases(
+      w, p->alpha, p->beta, p->gates, &p->visible_bias, &p->hidden_bias);
+  FcrbmHiddenProbabilities(w,
+                           batch.visible,
+                           p->gates,
+                           p->hidden_bias,
+                           &p->scratch,
                            &p->positive_probs);
   p->hidden = p->positive_probs;
   rng->SampleBernoulliInPlace(p->hidden);
   double reconstruction_error = 0;
   for (int k = 1; k <= cd_steps; ++k) {
-    FcrbmVisibleMean(w, p->hidden, p->gates, p->visible_bias, &p->scratch,
+    FcrbmVisibleMean(w,
+                     p->hidden,
+                     p->gates,
+                     p->visible_bias,
+                     &p->scratch,
                      &p->negative_visible);
-    FcrbmHiddenProbabilities(w, p->negative_visible, p->gates, p->hidden_bias, &p->scratch,
+    FcrbmHiddenProbabilities(w,
+                             p->negative_visible,
+                             p->gates,
+                             p->hidden_bias,
+                             &p->scratch,
                              &p->negative_probs);
-    if (k == 1) reconstruction_error = (batch.visible - p->negative_visible).squaredNorm();
+    if (k == 1)
+      reconstruction_error =
+          (batch.visible - p->negative_visible).squaredNorm();
     if (k < cd_steps) {
       p->hidden = p->negative_probs;
       rng->SampleBernoulliInPlace(p->hidden);
@@ -405,14 +481,17 @@ double FcrbmContrastiveDivergence(const FcrbmWeights& w,
   g.hidden_factors.noalias() = q0.transpose() * zeta.cwiseProduct(vwv0);
   g.hidden_factors.noalias() -= q1.transpose() * zeta.cwiseProduct(vwv1);
   g.visible_factors_a.noalias() = dv.transpose() * zeta.cwiseProduct(p->alpha);
-  g.past_factors_a.noalias() = batch.past.transpose() * zeta.cwiseProduct(dv_wa);
-  g.past_factors_b.noalias() = batch.past.transpose() * zeta.cwiseProduct(dq_wb);
+  g.past_factors_a.noalias() =
+      batch.past.transpose() * zeta.cwiseProduct(dv_wa);
+  g.past_factors_b.noalias() =
+      batch.past.transpose() * zeta.cwiseProduct(dq_wb);
   g.hidden_factors_b.noalias() = dq.transpose() * zeta.cwiseProduct(p->beta);
-  const Matrix gate_gradient = vwv0.cwiseProduct(qwh0) - vwv1.cwiseProduct(qwh1) +
-                               dv_wa.cwiseProduct(p->alpha) + p->beta.cwiseProduct(dq_wb);
+  const Matrix gate_gradient =
+      vwv0.cwiseProduct(qwh0) - vwv1.cwiseProduct(qwh1) +
+      dv_wa.cwiseProduct(p->alpha) + p->beta.cwiseProduct(dq_wb);
   g.feature_factors.noalias() = p->features.transpose() * gate_gradient;
-  g.label_features.noalias() =
-      batch.labels.transpose() * (gate_gradient * w.feature_factors.transpose());
+  g.label_features.noalias() = batch.labels.transpose() *
+                               (gate_gradient * w.feature_factors.transpose());
   g.visible_bias = dv.colwise().sum().transpose();
   g.hidden_bias = dq.colwise().sum().transpose();
   return reconstruction_error;
@@ -425,11 +504,13 @@ absl::StatusOr<FcrbmWeights> TrainFcrbm(const SequenceSet& data,
                                         const EpochCallback& on_epoch) {
   if (absl::Status s = Validate(options); !s.ok()) return s;
   if (absl::Status s = Validate(data, options.order); !s.ok()) return s;
-  if (data.num_labels < 1) return absl::InvalidArgumentError("FCRBM training needs labels");
+  if (data.num_labels < 1)
+    return absl::InvalidArgumentError("FCRBM training needs labels");
   ScopedEigenThreads threads(options.threads);
   Rng rng(options.seed);
   const int dims = static_cast<int>(data.sequences[0].cols());
-  const int n = options.order, hidden = options.num_hidden, factors = options.num_factors;
+  const int n = options.order, hidden = options.num_hidden,
+            factors = options.num_factors;
   const int features = options.num_features, labels = data.num_labels;
   const float s = options.init_scale;
 
@@ -438,12 +519,14 @@ absl::StatusOr<FcrbmWeights> TrainFcrbm(const SequenceSet& data,
   w.binary_visible = options.binary_visible;
   w.visible_factors = RandomMatrix(dims, factors, s, &rng);
   w.hidden_factors = RandomMatrix(hidden, factors, s, &rng);
-  w.feature_factors = RandomMatrix(features, factors, options.gate_init_scale, &rng);
+  w.feature_factors =
+      RandomMatrix(features, factors, options.gate_init_scale, &rng);
   w.past_factors_a = RandomMatrix(n * dims, factors, s, &rng);
   w.visible_factors_a = RandomMatrix(dims, factors, s, &rng);
   w.past_factors_b = RandomMatrix(n * dims, factors, s, &rng);
   w.hidden_factors_b = RandomMatrix(hidden, factors, s, &rng);
-  w.label_features = RandomMatrix(labels, features, options.gate_init_scale, &rng);
+  w.label_features =
+      RandomMatrix(labels, features, options.gate_init_scale, &rng);
   w.visible_bias.setZero(dims);
   w.hidden_bias.setZero(hidden);
   FcrbmWeights delta = FcrbmZeros(dims, hidden, factors, features, labels, n);
@@ -454,48 +537,105 @@ absl::StatusOr<FcrbmWeights> TrainFcrbm(const SequenceSet& data,
   const float decay = options.weight_decay;
   for (int epoch = 1; epoch <= options.epochs; ++epoch) {
     const auto start = std::chrono::steady_clock::now();
-    const float mu = epoch >= options.momentum_start_epoch ? options.momentum : 0.0f;
+    const float mu =
+        epoch >= options.momentum_start_epoch ? options.momentum : 0.0f;
     double error = 0;
     for (size_t begin = 0; begin < cases.size(); begin += options.batch_size) {
       const size_t end = std::min(cases.size(), begin + options.batch_size);
       GatherBatch(data, cases, begin, end, n, &batch);
-      if (options.past_noise > 0) rng.AddNormalNoise(batch.past, options.past_noise);
-      error += FcrbmContrastiveDivergence(w, batch, options.cd_steps, &rng, &pass);
+      if (options.past_noise > 0)
+        rng.AddNormalNoise(batch.past, options.past_noise);
+      error +=
+          FcrbmContrastiveDivergence(w, batch, options.cd_steps, &rng, &pass);
       const float inv = 1.0f / static_cast<float>(end - begin);
       const FcrbmWeights& g = pass.gradient;
-      ApplyUpdate(mu, options.learning_rate_factors, decay, inv, g.visible_factors,
-                  &delta.visible_factors, &w.visible_factors);
-      ApplyUpdate(mu, options.learning_rate_factors, decay, inv, g.hidden_factors,
-                  &delta.hidden_factors, &w.hidden_factors);
-      ApplyUpdate(mu, options.learning_rate_factors, decay, inv, g.feature_factors,
-                  &delta.feature_factors, &w.feature_factors);
-      ApplyUpdate(mu, options.learning_rate_past_a, decay, inv, g.past_factors_a,
-                  &delta.past_factors_a, &w.past_factors_a);
-      ApplyUpdate(mu, options.learning_rate_past_a, decay, inv, g.visible_factors_a,
-                  &delta.visible_factors_a, &w.visible_factors_a);
-      ApplyUpdate(mu, options.learning_rate_past_b, decay, inv, g.past_factors_b,
-                  &delta.past_factors_b, &w.past_factors_b);
-      ApplyUpdate(mu, options.learning_rate_past_b, decay, inv, g.hidden_factors_b,
-                  &delta.hidden_factors_b, &w.hidden_factors_b);
-      ApplyUpdate(mu, options.learning_rate_labels, decay, inv, g.label_features,
-                  &delta.label_features, &w.label_features);
-      ApplyUpdate(mu, options.learning_rate_biases, inv, g.visible_bias, &delta.visible_bias,
+      ApplyUpdate(mu,
+                  options.learning_rate_factors,
+                  decay,
+                  inv,
+                  g.visible_factors,
+                  &delta.visible_factors,
+                  &w.visible_factors);
+      ApplyUpdate(mu,
+                  options.learning_rate_factors,
+                  decay,
+                  inv,
+                  g.hidden_factors,
+                  &delta.hidden_factors,
+                  &w.hidden_factors);
+      ApplyUpdate(mu,
+                  options.learning_rate_factors,
+                  decay,
+                  inv,
+                  g.feature_factors,
+                  &delta.feature_factors,
+                  &w.feature_factors);
+      ApplyUpdate(mu,
+                  options.learning_rate_past_a,
+                  decay,
+                  inv,
+                  g.past_factors_a,
+                  &delta.past_factors_a,
+                  &w.past_factors_a);
+      ApplyUpdate(mu,
+                  options.learning_rate_past_a,
+                  decay,
+                  inv,
+                  g.visible_factors_a,
+                  &delta.visible_factors_a,
+                  &w.visible_factors_a);
+      ApplyUpdate(mu,
+                  options.learning_rate_past_b,
+                  decay,
+                  inv,
+                  g.past_factors_b,
+                  &delta.past_factors_b,
+                  &w.past_factors_b);
+      ApplyUpdate(mu,
+                  options.learning_rate_past_b,
+                  decay,
+                  inv,
+                  g.hidden_factors_b,
+                  &delta.hidden_factors_b,
+                  &w.hidden_factors_b);
+      ApplyUpdate(mu,
+                  options.learning_rate_labels,
+                  decay,
+                  inv,
+                  g.label_features,
+                  &delta.label_features,
+                  &w.label_features);
+      ApplyUpdate(mu,
+                  options.learning_rate_biases,
+                  inv,
+                  g.visible_bias,
+                  &delta.visible_bias,
                   &w.visible_bias);
-      ApplyUpdate(mu, options.learning_rate_biases, inv, g.hidden_bias, &delta.hidden_bias,
+      ApplyUpdate(mu,
+                  options.learning_rate_biases,
+                  inv,
+                  g.hidden_bias,
+                  &delta.hidden_bias,
                   &w.hidden_bias);
     }
     if (!w.visible_factors.allFinite() || !w.hidden_factors.allFinite() ||
         !w.past_factors_b.allFinite()) {
       return absl::InternalError(
-          absl::StrCat("FCRBM training diverged at epoch ", epoch, "; lower the learning rates"));
+          absl::StrCat("FCRBM training diverged at epoch ",
+                       epoch,
+                       "; lower the learning rates"));
     }
-    const EpochReport report{epoch, options.epochs, error / cases.size(), SecondsSince(start)};
-    if (on_epoch && !on_epoch(report)) return absl::CancelledError("training cancelled");
+    const EpochReport report{
+        epoch, options.epochs, error / cases.size(), SecondsSince(start)};
+    if (on_epoch && !on_epoch(report))
+      return absl::CancelledError("training cancelled");
   }
   return w;
 }
 
-double FcrbmReconstructionError(const FcrbmWeights& w, const SequenceSet& data, uint64_t seed) {
+double FcrbmReconstructionError(const FcrbmWeights& w,
+                                const SequenceSet& data,
+                                uint64_t seed) {
   Rng rng(seed);
   SequenceSet unbalanced = data;
   unbalanced.balance_labels = false;

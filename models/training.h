@@ -1,7 +1,7 @@
-// Contrastive-divergence training of the CRBM and the FCRBM over sets of sequences,
-// following Taylor's code (model-notes sections 1.4, 2.2, 3.3). Mini-batch windows never
-// cross a sequence boundary: a case is a frame whose `order` predecessors lie in the
-// same sequence.
+// Contrastive-divergence training of the CRBM and the FCRBM over sets of
+// sequences, following Taylor's code (model-notes sections 1.4, 2.2, 3.3).
+// Mini-batch windows never cross a sequence boundary: a case is a frame whose
+// `order` predecessors lie in the same sequence.
 #ifndef STYLEMOTION_MODELS_TRAINING_H_
 #define STYLEMOTION_MODELS_TRAINING_H_
 
@@ -27,31 +27,32 @@ struct SequenceSet {
 };
 
 struct EpochReport {
-  int epoch = 0;                     // 1-based
+  int epoch = 0;  // 1-based
   int total_epochs = 0;
-  double reconstruction_error = 0;   // sum (v - v1)^2 per case, averaged
-  double seconds = 0;                // wall time of this epoch
+  double reconstruction_error = 0;  // sum (v - v1)^2 per case, averaged
+  double seconds = 0;               // wall time of this epoch
 };
 
-// Return false to stop training early (Ctrl-C); the weights so far are discarded.
+// Return false to stop training early (Ctrl-C); the weights so far are
+// discarded.
 using EpochCallback = std::function<bool(const EpochReport&)>;
 
 struct CrbmTrainingOptions {
   int order = 12;
   int num_hidden = 360;
-  bool reduced = true;               // no past-to-visible links
+  bool reduced = true;  // no past-to-visible links
   int epochs = 500;
   int batch_size = 100;
   int cd_steps = 1;
-  float learning_rate = 1e-3f;       // w, A, B and both biases (gaussiancrbm.m)
-  float weight_decay = 2e-4f;        // on w, A, B; never on biases
+  float learning_rate = 1e-3f;  // w, A, B and both biases (gaussiancrbm.m)
+  float weight_decay = 2e-4f;   // on w, A, B; never on biases
   float momentum = 0.9f;
-  int momentum_start_epoch = 6;      // momentum 0 for epochs 1-5
+  int momentum_start_epoch = 6;  // momentum 0 for epochs 1-5
   float init_scale = 0.01f;
-  float hidden_bias_init = -1.0f;    // "favor units being off"
-  float past_noise = 0.0f;           // Taylor's CRBM adds none
+  float hidden_bias_init = -1.0f;  // "favor units being off"
+  float past_noise = 0.0f;         // Taylor's CRBM adds none
   uint64_t seed = 1;
-  int threads = 2;                   // Eigen GEMM threads while training
+  int threads = 2;  // Eigen GEMM threads while training
 };
 
 struct FcrbmTrainingOptions {
@@ -64,20 +65,21 @@ struct FcrbmTrainingOptions {
   int batch_size = 100;
   int cd_steps = 10;
   // gaussianfbm_sharefeatfac.m learning rates.
-  float learning_rate_factors = 1e-2f;     // visfac, featfac, hidfac
-  float learning_rate_past_a = 1e-3f;      // pastfacA, visfacA
-  float learning_rate_past_b = 1e-2f;      // pastfacB, hidfacB
-  float learning_rate_labels = 1e-3f;      // labelfeat
+  float learning_rate_factors = 1e-2f;  // visfac, featfac, hidfac
+  float learning_rate_past_a = 1e-3f;   // pastfacA, visfacA
+  float learning_rate_past_b = 1e-2f;   // pastfacB, hidfacB
+  float learning_rate_labels = 1e-3f;   // labelfeat
   float learning_rate_biases = 1e-2f;
   float weight_decay = 2e-4f;
   float momentum = 0.9f;
   int momentum_start_epoch = 6;
   float init_scale = 0.01f;
-  // Initial scale of the label->feature and feature->factor weights. Every interaction
-  // is gated by zeta = (y R) C, so with Taylor's 0.01 for both the gates start near 1e-3,
-  // the three-way gradients are of order zeta and weight decay wins on small data sets.
+  // Initial scale of the label->feature and feature->factor weights. Every
+  // interaction is gated by zeta = (y R) C, so with Taylor's 0.01 for both the
+  // gates start near 1e-3, the three-way gradients are of order zeta and weight
+  // decay wins on small data sets.
   float gate_init_scale = 0.3f;
-  float past_noise = 1.0f;           // N(0, past_noise^2) added to the past (Taylor: 1)
+  float past_noise = 1.0f;  // N(0, past_noise^2) added to the past (Taylor: 1)
   uint64_t seed = 1;
   int threads = 2;
 };
@@ -89,14 +91,19 @@ absl::Status Validate(const SequenceSet& data, int order);
 absl::StatusOr<CrbmWeights> TrainCrbm(const SequenceSet& data,
                                       const CrbmTrainingOptions& options,
                                       const EpochCallback& on_epoch = nullptr);
-absl::StatusOr<FcrbmWeights> TrainFcrbm(const SequenceSet& data,
-                                        const FcrbmTrainingOptions& options,
-                                        const EpochCallback& on_epoch = nullptr);
+absl::StatusOr<FcrbmWeights> TrainFcrbm(
+    const SequenceSet& data,
+    const FcrbmTrainingOptions& options,
+    const EpochCallback& on_epoch = nullptr);
 
-// Mean reconstruction error sum (v - v1)^2 per case of one CD step without updates,
-// for monitoring and tests.
-double CrbmReconstructionError(const CrbmWeights& w, const SequenceSet& data, uint64_t seed);
-double FcrbmReconstructionError(const FcrbmWeights& w, const SequenceSet& data, uint64_t seed);
+// Mean reconstruction error sum (v - v1)^2 per case of one CD step without
+// updates, for monitoring and tests.
+double CrbmReconstructionError(const CrbmWeights& w,
+                               const SequenceSet& data,
+                               uint64_t seed);
+double FcrbmReconstructionError(const FcrbmWeights& w,
+                                const SequenceSet& data,
+                                uint64_t seed);
 
 }  // namespace stylemotion
 

@@ -33,7 +33,8 @@ std::vector<double> MovingAverage(const std::vector<double>& x, int window) {
 }
 
 // A cheap content digest for provenance (FNV-1a, 64 bit).
-absl::StatusOr<std::string> FileDigest(const std::string& path, uint64_t* size) {
+absl::StatusOr<std::string> FileDigest(const std::string& path,
+                                       uint64_t* size) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return absl::NotFoundError(absl::StrCat("cannot open ", path));
   uint64_t hash = 1469598103934665603ULL;
@@ -51,32 +52,42 @@ absl::StatusOr<std::string> FileDigest(const std::string& path, uint64_t* size) 
 absl::StatusOr<std::string> FindAsf(const std::string& data_dir) {
   std::error_code error;
   if (!std::filesystem::is_directory(data_dir, error)) {
-    return absl::NotFoundError(absl::StrCat("data folder ", data_dir, " does not exist"));
+    return absl::NotFoundError(
+        absl::StrCat("data folder ", data_dir, " does not exist"));
   }
   std::vector<std::string> found;
-  for (const auto& entry : std::filesystem::directory_iterator(data_dir, error)) {
-    if (entry.path().extension() == ".asf") found.push_back(entry.path().string());
+  for (const auto& entry :
+       std::filesystem::directory_iterator(data_dir, error)) {
+    if (entry.path().extension() == ".asf")
+      found.push_back(entry.path().string());
   }
   if (found.size() != 1) {
-    return absl::InvalidArgumentError(absl::StrCat("data folder ", data_dir, " has ",
-                                                   found.size(), " .asf files; expected 1"));
+    return absl::InvalidArgumentError(absl::StrCat("data folder ",
+                                                   data_dir,
+                                                   " has ",
+                                                   found.size(),
+                                                   " .asf files; expected 1"));
   }
   return found[0];
 }
 
 }  // namespace
 
-absl::StatusOr<std::vector<StyleClip>> ParseStyleClips(const std::string& spec) {
+absl::StatusOr<std::vector<StyleClip>> ParseStyleClips(
+    const std::string& spec) {
   std::vector<StyleClip> clips;
-  for (absl::string_view item : absl::StrSplit(spec, ',', absl::SkipWhitespace())) {
-    std::vector<std::string> parts = absl::StrSplit(absl::StripAsciiWhitespace(item), '=');
+  for (absl::string_view item :
+       absl::StrSplit(spec, ',', absl::SkipWhitespace())) {
+    std::vector<std::string> parts =
+        absl::StrSplit(absl::StripAsciiWhitespace(item), '=');
     if (parts.size() != 2 || parts[0].empty() || parts[1].empty()) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("style clip '", item, "' is not of the form trial=style"));
+      return absl::InvalidArgumentError(absl::StrCat(
+          "style clip '", item, "' is not of the form trial=style"));
     }
     for (const StyleClip& c : clips) {
       if (c.style == parts[1]) {
-        return absl::InvalidArgumentError(absl::StrCat("style '", parts[1], "' is named twice"));
+        return absl::InvalidArgumentError(
+            absl::StrCat("style '", parts[1], "' is named twice"));
       }
     }
     clips.push_back({parts[0], parts[1]});
@@ -85,32 +96,36 @@ absl::StatusOr<std::vector<StyleClip>> ParseStyleClips(const std::string& spec) 
   return clips;
 }
 
-std::vector<FrameRange> SteadyWalkingRanges(const MatrixD& body_centred,
-                                            double fps,
-                                            const TrainingDataOptions& options) {
+std::vector<FrameRange> SteadyWalkingRanges(
+    const MatrixD& body_centred,
+    double fps,
+    const TrainingDataOptions& options) {
   const int frames = static_cast<int>(body_centred.rows());
   std::vector<double> speed(frames), turn(frames);
   for (int t = 0; t < frames; ++t) {
     speed[t] = std::hypot(body_centred(t, 3), body_centred(t, 4)) * fps;
     turn[t] = body_centred(t, 2) * fps * 180.0 / kPi;
   }
-  const std::vector<double> smooth_speed =
-      MovingAverage(speed, std::max(1, static_cast<int>(std::lround(0.5 * fps))));
-  std::vector<double> turn_rate =
-      MovingAverage(turn, std::max(1, static_cast<int>(std::lround(1.0 * fps))));
+  const std::vector<double> smooth_speed = MovingAverage(
+      speed, std::max(1, static_cast<int>(std::lround(0.5 * fps))));
+  std::vector<double> turn_rate = MovingAverage(
+      turn, std::max(1, static_cast<int>(std::lround(1.0 * fps))));
   std::vector<double> moving;
   for (double s : smooth_speed) {
     if (s > 0.2) moving.push_back(s);  // m/s: anything slower is standing
   }
   if (moving.empty()) return {};
-  std::nth_element(moving.begin(), moving.begin() + moving.size() / 2, moving.end());
+  std::nth_element(
+      moving.begin(), moving.begin() + moving.size() / 2, moving.end());
   const double median = moving[moving.size() / 2];
-  const int min_length = static_cast<int>(std::ceil(options.min_segment_seconds * fps));
+  const int min_length =
+      static_cast<int>(std::ceil(options.min_segment_seconds * fps));
   std::vector<FrameRange> ranges;
   int begin = -1;
   for (int t = 0; t <= frames; ++t) {
-    const bool steady = t < frames && smooth_speed[t] >= options.min_speed_fraction * median &&
-                        std::abs(turn_rate[t]) < options.max_turn_degrees_per_second;
+    const bool steady =
+        t < frames && smooth_speed[t] >= options.min_speed_fraction * median &&
+        std::abs(turn_rate[t]) < options.max_turn_degrees_per_second;
     if (steady && begin < 0) begin = t;
     if (!steady && begin >= 0) {
       if (t - begin >= min_length) ranges.push_back({begin, t});
@@ -120,9 +135,10 @@ std::vector<FrameRange> SteadyWalkingRanges(const MatrixD& body_centred,
   return ranges;
 }
 
-absl::StatusOr<TrainingData> LoadTrainingData(const std::string& data_dir,
-                                              const std::vector<StyleClip>& clips,
-                                              const TrainingDataOptions& options) {
+absl::StatusOr<TrainingData> LoadTrainingData(
+    const std::string& data_dir,
+    const std::vector<StyleClip>& clips,
+    const TrainingDataOptions& options) {
   if (options.drop_rate < 1 || options.source_fps < 1) {
     return absl::InvalidArgumentError("drop_rate and source_fps must be >= 1");
   }
@@ -141,8 +157,10 @@ absl::StatusOr<TrainingData> LoadTrainingData(const std::string& data_dir,
   std::vector<int> run_labels;
   std::vector<int> seed_run(clips.size(), -1);
   for (size_t c = 0; c < clips.size(); ++c) {
-    const std::string path = absl::StrCat(data_dir, "/", clips[c].trial, ".amc");
-    absl::StatusOr<mocap::AmcMotion> motion = mocap::ReadAmc(path, data.skeleton);
+    const std::string path =
+        absl::StrCat(data_dir, "/", clips[c].trial, ".amc");
+    absl::StatusOr<mocap::AmcMotion> motion =
+        mocap::ReadAmc(path, data.skeleton);
     if (!motion.ok()) return motion.status();
     const MatrixD poses = mocap::AmcToPoses(data.skeleton, *motion);
     uint64_t size = 0;
@@ -151,13 +169,16 @@ absl::StatusOr<TrainingData> LoadTrainingData(const std::string& data_dir,
     data.style_names.push_back(clips[c].style);
     int kept_frames = 0;
     for (int phase = 0; phase < phases; ++phase) {
-      const MatrixD body = PosesToBodyCentred(DropFrames(poses, options.drop_rate, phase));
-      for (const FrameRange& range : SteadyWalkingRanges(body, data.fps, options)) {
+      const MatrixD body =
+          PosesToBodyCentred(DropFrames(poses, options.drop_rate, phase));
+      for (const FrameRange& range :
+           SteadyWalkingRanges(body, data.fps, options)) {
         runs.push_back(body.middleRows(range.begin, range.end - range.begin));
         run_labels.push_back(static_cast<int>(c));
         if (phase == 0) {
           kept_frames += range.end - range.begin;
-          if (seed_run[c] < 0 || runs.back().rows() > runs[seed_run[c]].rows()) {
+          if (seed_run[c] < 0 ||
+              runs.back().rows() > runs[seed_run[c]].rows()) {
             seed_run[c] = static_cast<int>(runs.size()) - 1;
           }
         }
@@ -165,13 +186,22 @@ absl::StatusOr<TrainingData> LoadTrainingData(const std::string& data_dir,
     }
     if (seed_run[c] < 0) {
       return absl::InvalidArgumentError(
-          absl::StrCat("clip ", clips[c].trial, " has no steady walking of at least ",
-                       options.min_segment_seconds, " s"));
+          absl::StrCat("clip ",
+                       clips[c].trial,
+                       " has no steady walking of at least ",
+                       options.min_segment_seconds,
+                       " s"));
     }
-    data.data_files.push_back(absl::StrFormat(
-        "%s.amc bytes=%d fnv1a64=%s style=%s frames=%d steady_frames_at_%gfps=%d",
-        clips[c].trial, size, *digest, clips[c].style, motion->values.rows(), data.fps,
-        kept_frames));
+    data.data_files.push_back(
+        absl::StrFormat("%s.amc bytes=%d fnv1a64=%s style=%s frames=%d "
+                        "steady_frames_at_%gfps=%d",
+                        clips[c].trial,
+                        size,
+                        *digest,
+                        clips[c].style,
+                        motion->values.rows(),
+                        data.fps,
+                        kept_frames));
   }
 
   absl::StatusOr<FeatureSpec> spec = FitFeatureSpec(runs);
@@ -179,20 +209,29 @@ absl::StatusOr<TrainingData> LoadTrainingData(const std::string& data_dir,
   data.features = *std::move(spec);
   data.sequences.num_labels = static_cast<int>(clips.size());
   for (size_t r = 0; r < runs.size(); ++r) {
-    data.sequences.sequences.push_back(NormalizeFeatures(data.features, runs[r]));
+    data.sequences.sequences.push_back(
+        NormalizeFeatures(data.features, runs[r]));
     data.sequences.labels.push_back(run_labels[r]);
   }
   for (size_t c = 0; c < clips.size(); ++c) {
-    data.seed_clips.push_back(
-        {clips[c].style, static_cast<int>(c), data.sequences.sequences[seed_run[c]]});
+    data.seed_clips.push_back({clips[c].style,
+                               static_cast<int>(c),
+                               data.sequences.sequences[seed_run[c]]});
   }
   data.treatment = absl::StrFormat(
-      "Standing and turn-arounds are cut out: frames are kept where the 0.5 s mean ground "
-      "speed is >= %.2f x the clip's median walking speed and the 1 s mean heading change "
-      "is < %.0f deg/s; each run of >= %.1f s is its own sequence, so no training window "
+      "Standing and turn-arounds are cut out: frames are kept where the 0.5 s "
+      "mean ground "
+      "speed is >= %.2f x the clip's median walking speed and the 1 s mean "
+      "heading change "
+      "is < %.0f deg/s; each run of >= %.1f s is its own sequence, so no "
+      "training window "
       "spans a turn. %d downsampling phase(s) of %d fps -> %.0f fps are used.",
-      options.min_speed_fraction, options.max_turn_degrees_per_second,
-      options.min_segment_seconds, phases, options.source_fps, data.fps);
+      options.min_speed_fraction,
+      options.max_turn_degrees_per_second,
+      options.min_segment_seconds,
+      phases,
+      options.source_fps,
+      data.fps);
   return data;
 }
 

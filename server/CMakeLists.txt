@@ -1,1 +1,35 @@
-# server: see issue 3
+# server: the gRPC animation service (issue 3). stylemotion_server_lib holds everything
+# but main(), so tests can run the server in-process.
+add_library(stylemotion_server_lib
+  bake.cc
+  conversions.cc
+  model_registry.cc
+  outbox.cc
+  scheduler.cc
+  server.cc
+  service.cc
+  session.cc
+  types.cc
+  worker_pool.cc
+)
+target_include_directories(stylemotion_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(stylemotion_server_lib
+  PUBLIC
+    stylemotion_models
+    stylemotion_proto
+    gRPC::grpc++
+    gRPC::grpc++_reflection
+    absl::status
+    absl::statusor
+    absl::strings
+    absl::str_format
+    absl::synchronization
+    absl::time
+  PRIVATE
+    absl::random_random
+    Threads::Threads
+)
+
+add_executable(stylemotion-server main.cc)
+target_link_libraries(stylemotion-server PRIVATE stylemotion_server_lib absl::flags
+                      absl::flags_parse absl::flags_usage)

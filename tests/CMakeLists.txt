@@ -1,1 +1,3 @@
 add_subdirectory(models)
+add_subdirectory(client)
+add_subdirectory(server)

@@ -1,5 +1,6 @@
-// A thin logging header: abseil 20220623 has no absl/log. Lines go to stderr with a
-// UTC timestamp and a severity letter, one fprintf per line so threads do not interleave.
+// A thin logging header: abseil 20220623 has no absl/log. Lines go to stderr
+// with a UTC timestamp and a severity letter, one fprintf per line so threads
+// do not interleave.
 #ifndef STYLEMOTION_MODELS_BASE_LOG_H_
 #define STYLEMOTION_MODELS_BASE_LOG_H_
 
@@ -13,8 +14,8 @@
 namespace stylemotion {
 
 inline void LogLine(char severity, const std::string& message) {
-  const std::string stamp =
-      absl::FormatTime("%Y-%m-%dT%H:%M:%E3SZ", absl::Now(), absl::UTCTimeZone());
+  const std::string stamp = absl::FormatTime(
+      "%Y-%m-%dT%H:%M:%E3SZ", absl::Now(), absl::UTCTimeZone());
   std::fprintf(stderr, "%c %s %s\n", severity, stamp.c_str(), message.c_str());
 }
 

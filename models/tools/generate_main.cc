@@ -1,7 +1,8 @@
 // stylemotion-generate: a model, a style spec and a mode in; BVH (and CSV) out.
 //
 //   stylemotion-generate --model=models/default_hfcrbm.smm \
-//     --style=march=0.5,quickwalk=0.5 --mode=multipath --seconds=10 --bvh=out.bvh
+//     --style=march=0.5,quickwalk=0.5 --mode=multipath --seconds=10
+//     --bvh=out.bvh
 #include <cstdio>
 #include <fstream>
 #include <memory>
@@ -18,14 +19,26 @@
 #include "models/style_spec.h"
 
 ABSL_FLAG(std::string, model, "", "model file");
-ABSL_FLAG(std::string, style, "", "style weights, e.g. march=0.5,quickwalk=0.5");
+ABSL_FLAG(std::string,
+          style,
+          "",
+          "style weights, e.g. march=0.5,quickwalk=0.5");
 ABSL_FLAG(std::string, mode, "multipath", "label or multipath");
 ABSL_FLAG(double, seconds, 10, "seconds of motion to generate");
 ABSL_FLAG(uint64_t, seed, 1, "RNG seed; the same seed gives the same frames");
-ABSL_FLAG(std::string, seed_clip, "", "seed clip name (default: the first style in --style)");
-ABSL_FLAG(int, seed_offset, 0, "first frame of the seed window in the seed clip");
+ABSL_FLAG(std::string,
+          seed_clip,
+          "",
+          "seed clip name (default: the first style in --style)");
+ABSL_FLAG(int,
+          seed_offset,
+          0,
+          "first frame of the seed window in the seed clip");
 ABSL_FLAG(int, gibbs, 0, "Gibbs iterations per frame (0: the model's default)");
-ABSL_FLAG(bool, mean_field, false, "use hidden probabilities instead of samples");
+ABSL_FLAG(bool,
+          mean_field,
+          false,
+          "use hidden probabilities instead of samples");
 ABSL_FLAG(std::string, bvh, "", "BVH file to write");
 ABSL_FLAG(std::string, csv, "", "CSV of pose channels to write");
 
@@ -41,16 +54,21 @@ std::string PoseChannelName(const mocap::Skeleton& skeleton, int channel) {
   static const char* kAxes[] = {"x", "y", "z"};
   if (channel < 3) return absl::StrCat("root_position_", kAxes[channel]);
   const int bone = (channel - 3) / 3;
-  return absl::StrCat(skeleton.bones[bone].name, "_expmap_", kAxes[(channel - 3) % 3]);
+  return absl::StrCat(
+      skeleton.bones[bone].name, "_expmap_", kAxes[(channel - 3) % 3]);
 }
 
-absl::Status WriteCsv(const std::string& path, const StyleModel& model, const MatrixD& poses) {
+absl::Status WriteCsv(const std::string& path,
+                      const StyleModel& model,
+                      const MatrixD& poses) {
   const std::string temp = path + ".tmp";
   {
     std::ofstream out(temp);
-    if (!out) return absl::PermissionDeniedError(absl::StrCat("cannot write ", path));
+    if (!out)
+      return absl::PermissionDeniedError(absl::StrCat("cannot write ", path));
     out << "frame,time";
-    for (int c = 0; c < poses.cols(); ++c) out << ',' << PoseChannelName(model.skeleton, c);
+    for (int c = 0; c < poses.cols(); ++c)
+      out << ',' << PoseChannelName(model.skeleton, c);
     out << '\n';
     for (int t = 0; t < poses.rows(); ++t) {
       out << t << ',' << t / model.fps;
@@ -60,7 +78,8 @@ absl::Status WriteCsv(const std::string& path, const StyleModel& model, const Ma
     if (!out) return absl::DataLossError(absl::StrCat("failed writing ", path));
   }
   if (std::rename(temp.c_str(), path.c_str()) != 0) {
-    return absl::PermissionDeniedError(absl::StrCat("cannot rename onto ", path));
+    return absl::PermissionDeniedError(
+        absl::StrCat("cannot rename onto ", path));
   }
   return absl::OkStatus();
 }
@@ -72,15 +91,19 @@ int Run() {
     return Fail("give --bvh and/or --csv to say where the motion goes");
   }
   const double seconds = absl::GetFlag(FLAGS_seconds);
-  if (!(seconds > 0) || seconds > 3600) return Fail("--seconds must be in (0, 3600]");
+  if (!(seconds > 0) || seconds > 3600)
+    return Fail("--seconds must be in (0, 3600]");
   absl::StatusOr<StyleModel> loaded = ReadModelFile(absl::GetFlag(FLAGS_model));
   if (!loaded.ok()) return Fail(std::string(loaded.status().message()));
   auto model = std::make_shared<const StyleModel>(*std::move(loaded));
 
   const std::optional<InterpolationMode> mode =
       StringToInterpolationMode(absl::GetFlag(FLAGS_mode));
-  if (!mode) return Fail(absl::StrCat("--mode=", absl::GetFlag(FLAGS_mode), " is not label or multipath"));
-  absl::StatusOr<std::vector<float>> style = ParseStyleSpec(*model, absl::GetFlag(FLAGS_style));
+  if (!mode)
+    return Fail(absl::StrCat(
+        "--mode=", absl::GetFlag(FLAGS_mode), " is not label or multipath"));
+  absl::StatusOr<std::vector<float>> style =
+      ParseStyleSpec(*model, absl::GetFlag(FLAGS_style));
   if (!style.ok()) return Fail(std::string(style.status().message()));
 
   GeneratorOptions options;
@@ -99,7 +122,8 @@ int Run() {
       }
     }
   }
-  absl::StatusOr<std::unique_ptr<Generator>> generator = Generator::Create(model, options);
+  absl::StatusOr<std::unique_ptr<Generator>> generator =
+      Generator::Create(model, options);
   if (!generator.ok()) return Fail(std::string(generator.status().message()));
 
   const int frames = static_cast<int>(seconds * model->fps);
@@ -111,15 +135,23 @@ int Run() {
   }
   if (!poses.allFinite()) return Fail("the model produced non-finite motion");
   if (const std::string bvh = absl::GetFlag(FLAGS_bvh); !bvh.empty()) {
-    if (absl::Status s = mocap::WriteBvh(bvh, model->skeleton, poses, model->fps); !s.ok()) {
+    if (absl::Status s =
+            mocap::WriteBvh(bvh, model->skeleton, poses, model->fps);
+        !s.ok()) {
       return Fail(std::string(s.message()));
     }
-    std::printf("wrote %s (%d frames, %.1f s at %.0f fps, %s %s, style %s)\n", bvh.c_str(),
-                frames, seconds, model->fps, ModelKindToString(model->kind),
-                InterpolationModeToString(*mode), FormatStyleVector(*model, *style).c_str());
+    std::printf("wrote %s (%d frames, %.1f s at %.0f fps, %s %s, style %s)\n",
+                bvh.c_str(),
+                frames,
+                seconds,
+                model->fps,
+                ModelKindToString(model->kind),
+                InterpolationModeToString(*mode),
+                FormatStyleVector(*model, *style).c_str());
   }
   if (const std::string csv = absl::GetFlag(FLAGS_csv); !csv.empty()) {
-    if (absl::Status s = WriteCsv(csv, *model, poses); !s.ok()) return Fail(std::string(s.message()));
+    if (absl::Status s = WriteCsv(csv, *model, poses); !s.ok())
+      return Fail(std::string(s.message()));
     std::printf("wrote %s\n", csv.c_str());
   }
   return 0;
@@ -129,7 +161,8 @@ int Run() {
 }  // namespace stylemotion
 
 int main(int argc, char** argv) {
-  absl::SetProgramUsageMessage("Generates styled walking from a StyleMotion model.");
+  absl::SetProgramUsageMessage(
+      "Generates styled walking from a StyleMotion model.");
   absl::ParseCommandLine(argc, argv);
   return stylemotion::Run();
 }

@@ -1,11 +1,13 @@
 // stylemotion-train: CMU clips + a trial -> style list in, a model file out.
 //
 //   stylemotion-train --data_dir=../shared/data/cmu-subject105 \
-//     --styles=105_19=march,105_17=quickwalk --kind=hfcrbm --out=models/default_hfcrbm.smm
+//     --styles=105_19=march,105_17=quickwalk --kind=hfcrbm
+//     --out=models/default_hfcrbm.smm
 #include <atomic>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -23,14 +25,23 @@
 #include "models/training_data.h"
 
 ABSL_FLAG(std::string, data_dir, "", "folder with the ASF and AMC files");
-ABSL_FLAG(std::string, styles, "", "trial=style list, e.g. 105_19=march,105_17=quickwalk");
+ABSL_FLAG(std::string,
+          styles,
+          "",
+          "trial=style list, e.g. 105_19=march,105_17=quickwalk");
 ABSL_FLAG(std::string, kind, "hfcrbm", "fcrbm or hfcrbm");
 ABSL_FLAG(std::string, out, "", "model file to write");
-ABSL_FLAG(uint64_t, seed, 1, "RNG seed for initialisation, batching and sampling");
+ABSL_FLAG(uint64_t,
+          seed,
+          1,
+          "RNG seed for initialisation, batching and sampling");
 ABSL_FLAG(int, threads, 2, "cores used by training");
 ABSL_FLAG(int, drop_rate, 4, "keep every n-th frame of the 120 fps clips");
 // FCRBM (or HFCRBM top layer).
-ABSL_FLAG(int, hidden, 600, "FCRBM hidden units (top layer of an HFCRBM: --top_hidden)");
+ABSL_FLAG(int,
+          hidden,
+          600,
+          "FCRBM hidden units (top layer of an HFCRBM: --top_hidden)");
 ABSL_FLAG(int, top_hidden, 360, "HFCRBM top-layer hidden units");
 ABSL_FLAG(int, order, 12, "FCRBM / top-layer order (frames of history)");
 ABSL_FLAG(int, factors, 200, "factors per factor set");
@@ -38,14 +49,23 @@ ABSL_FLAG(int, features, 100, "style feature units");
 ABSL_FLAG(int, epochs, 200, "FCRBM / top-layer epochs");
 ABSL_FLAG(int, cd_steps, 10, "CD steps of the FCRBM / top layer");
 ABSL_FLAG(int, batch_size, 100, "mini-batch size (both layers)");
-ABSL_FLAG(double, gate_init_scale, 0.3, "initial scale of label->feature and feature->factor weights");
-ABSL_FLAG(double, past_noise, -1, "std of noise added to the past; <0: 1 for Gaussian, 0 for binary");
+ABSL_FLAG(double,
+          gate_init_scale,
+          0.3,
+          "initial scale of label->feature and feature->factor weights");
+ABSL_FLAG(double,
+          past_noise,
+          -1,
+          "std of noise added to the past; <0: 1 for Gaussian, 0 for binary");
 ABSL_FLAG(double, lr_factors, 1e-2, "learning rate of visfac, featfac, hidfac");
 ABSL_FLAG(double, lr_past_a, 1e-3, "learning rate of pastfacA, visfacA");
 ABSL_FLAG(double, lr_past_b, 1e-2, "learning rate of pastfacB, hidfacB");
 ABSL_FLAG(double, lr_labels, 1e-3, "learning rate of labelfeat");
 ABSL_FLAG(double, lr_biases, 1e-2, "learning rate of the FCRBM biases");
-ABSL_FLAG(double, weight_decay, 2e-4, "weight decay (weights only, both layers)");
+ABSL_FLAG(double,
+          weight_decay,
+          2e-4,
+          "weight decay (weights only, both layers)");
 ABSL_FLAG(double, momentum, 0.9, "momentum after epoch 5 (both layers)");
 // HFCRBM bottom layer.
 ABSL_FLAG(int, bottom_hidden, 360, "reduced-CRBM hidden units (HFCRBM)");
@@ -55,7 +75,10 @@ ABSL_FLAG(int, bottom_cd_steps, 1, "reduced-CRBM CD steps");
 ABSL_FLAG(double, bottom_lr, 1e-3, "reduced-CRBM learning rate");
 // Generation defaults stored in the model.
 ABSL_FLAG(int, gibbs, 100, "default Gibbs iterations per generated frame");
-ABSL_FLAG(double, init_noise, 0.05, "default noise on v_{t-1} that starts each frame's chain");
+ABSL_FLAG(double,
+          init_noise,
+          0.05,
+          "default noise on v_{t-1} that starts each frame's chain");
 
 namespace stylemotion {
 namespace {
@@ -72,10 +95,16 @@ class ProgressBar {
     curve_.push_back(r.reconstruction_error);
     const double eta = total_seconds_ / r.epoch * (r.total_epochs - r.epoch);
     const int width = 30, filled = width * r.epoch / r.total_epochs;
-    std::fprintf(stderr, "\r[%s%s] %s epoch %d/%d  recon %.4f  ETA %s   ",
-                 std::string(filled, '=').c_str(), std::string(width - filled, ' ').c_str(),
-                 layer_.c_str(), r.epoch, r.total_epochs, r.reconstruction_error,
-                 absl::FormatDuration(absl::Seconds(static_cast<int>(eta))).c_str());
+    std::fprintf(
+        stderr,
+        "\r[%s%s] %s epoch %d/%d  recon %.4f  ETA %s   ",
+        std::string(filled, '=').c_str(),
+        std::string(width - filled, ' ').c_str(),
+        layer_.c_str(),
+        r.epoch,
+        r.total_epochs,
+        r.reconstruction_error,
+        absl::FormatDuration(absl::Seconds(static_cast<int>(eta))).c_str());
     if (r.epoch == r.total_epochs) std::fprintf(stderr, "\n");
     return !interrupted;
   }
@@ -87,7 +116,9 @@ class ProgressBar {
 };
 
 int Fail(const absl::Status& status) {
-  std::fprintf(stderr, "\nstylemotion-train: %s\n", std::string(status.message()).c_str());
+  std::fprintf(stderr,
+               "\nstylemotion-train: %s\n",
+               std::string(status.message()).c_str());
   return 1;
 }
 
@@ -97,30 +128,41 @@ std::string CommandLine(int argc, char** argv) {
 }
 
 int Run(int argc, char** argv, const std::string& command) {
+  // Ctrl-C stops after the current epoch; nothing is written (the model file is
+  // only ever written whole, through a renamed temporary).
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
   const std::string data_dir = absl::GetFlag(FLAGS_data_dir);
   const std::string out = absl::GetFlag(FLAGS_out);
-  if (data_dir.empty()) return Fail(absl::InvalidArgumentError("--data_dir is required"));
+  if (data_dir.empty())
+    return Fail(absl::InvalidArgumentError("--data_dir is required"));
   if (out.empty()) return Fail(absl::InvalidArgumentError("--out is required"));
-  const std::optional<ModelKind> kind = StringToModelKind(absl::GetFlag(FLAGS_kind));
+  const std::optional<ModelKind> kind =
+      StringToModelKind(absl::GetFlag(FLAGS_kind));
   if (!kind) {
-    return Fail(absl::InvalidArgumentError(
-        absl::StrCat("--kind=", absl::GetFlag(FLAGS_kind), " is not fcrbm or hfcrbm")));
+    return Fail(absl::InvalidArgumentError(absl::StrCat(
+        "--kind=", absl::GetFlag(FLAGS_kind), " is not fcrbm or hfcrbm")));
   }
-  absl::StatusOr<std::vector<StyleClip>> clips = ParseStyleClips(absl::GetFlag(FLAGS_styles));
+  absl::StatusOr<std::vector<StyleClip>> clips =
+      ParseStyleClips(absl::GetFlag(FLAGS_styles));
   if (!clips.ok()) return Fail(clips.status());
 
   TrainingDataOptions data_options;
   data_options.drop_rate = absl::GetFlag(FLAGS_drop_rate);
-  absl::StatusOr<TrainingData> data = LoadTrainingData(data_dir, *clips, data_options);
+  absl::StatusOr<TrainingData> data =
+      LoadTrainingData(data_dir, *clips, data_options);
   if (!data.ok()) return Fail(data.status());
   int frames = 0;
   for (const Matrix& s : data->sequences.sequences) frames += s.rows();
-  std::fprintf(stderr, "stylemotion-train: %zu styles, %zu sequences, %d frames at %.0f fps, %d features\n",
-               clips->size(), data->sequences.sequences.size(), frames, data->fps,
+  std::fprintf(stderr,
+               "stylemotion-train: %zu styles, %zu sequences, %d frames at "
+               "%.0f fps, %d features\n",
+               clips->size(),
+               data->sequences.sequences.size(),
+               frames,
+               data->fps,
                data->features.num_features());
 
-  std::signal(SIGINT, OnSignal);
-  std::signal(SIGTERM, OnSignal);
   const auto start = std::chrono::steady_clock::now();
 
   StyleModel model;
@@ -131,10 +173,12 @@ int Run(int argc, char** argv, const std::string& command) {
   model.seed_clips = data->seed_clips;
   model.fps = data->fps;
   model.defaults.gibbs_iterations = absl::GetFlag(FLAGS_gibbs);
-  model.defaults.init_noise = static_cast<float>(absl::GetFlag(FLAGS_init_noise));
+  model.defaults.init_noise =
+      static_cast<float>(absl::GetFlag(FLAGS_init_noise));
   Provenance& p = model.provenance;
   p.trainer_command = command;
-  p.created_utc = absl::FormatTime("%Y-%m-%dT%H:%M:%SZ", absl::Now(), absl::UTCTimeZone());
+  p.created_utc =
+      absl::FormatTime("%Y-%m-%dT%H:%M:%SZ", absl::Now(), absl::UTCTimeZone());
   p.data_files = data->data_files;
   p.data_treatment = data->treatment;
 
@@ -154,7 +198,9 @@ int Run(int argc, char** argv, const std::string& command) {
     bottom.threads = absl::GetFlag(FLAGS_threads);
     ProgressBar bar("bottom");
     absl::StatusOr<CrbmWeights> w =
-        TrainCrbm(data->sequences, bottom, [&](const EpochReport& r) { return bar.Update(r); });
+        TrainCrbm(data->sequences, bottom, [&](const EpochReport& r) {
+          return bar.Update(r);
+        });
     if (!w.ok()) return Fail(w.status());
     model.bottom = *std::move(w);
     p.bottom_curve = bar.curve_;
@@ -162,7 +208,8 @@ int Run(int argc, char** argv, const std::string& command) {
     p.hyperparameters["bottom.order"] = absl::StrCat(bottom.order);
     p.hyperparameters["bottom.epochs"] = absl::StrCat(bottom.epochs);
     p.hyperparameters["bottom.cd_steps"] = absl::StrCat(bottom.cd_steps);
-    p.hyperparameters["bottom.learning_rate"] = absl::StrCat(bottom.learning_rate);
+    p.hyperparameters["bottom.learning_rate"] =
+        absl::StrCat(bottom.learning_rate);
     // The top layer learns the filtering distribution, sequence by sequence.
     for (Matrix& sequence : top_data.sequences) {
       sequence = CrbmFilteringDistribution(model.bottom, sequence);
@@ -172,7 +219,7 @@ int Run(int argc, char** argv, const std::string& command) {
   FcrbmTrainingOptions top;
   top.binary_visible = *kind == ModelKind::kHfcrbm;
   top.num_hidden = *kind == ModelKind::kHfcrbm ? absl::GetFlag(FLAGS_top_hidden)
-                                                : absl::GetFlag(FLAGS_hidden);
+                                               : absl::GetFlag(FLAGS_hidden);
   top.order = absl::GetFlag(FLAGS_order);
   top.num_factors = absl::GetFlag(FLAGS_factors);
   top.num_features = absl::GetFlag(FLAGS_features);
@@ -180,9 +227,12 @@ int Run(int argc, char** argv, const std::string& command) {
   top.cd_steps = absl::GetFlag(FLAGS_cd_steps);
   top.batch_size = absl::GetFlag(FLAGS_batch_size);
   const double past_noise = absl::GetFlag(FLAGS_past_noise);
-  top.past_noise = static_cast<float>(past_noise >= 0 ? past_noise : (top.binary_visible ? 0 : 1));
-  top.gate_init_scale = static_cast<float>(absl::GetFlag(FLAGS_gate_init_scale));
-  top.learning_rate_factors = static_cast<float>(absl::GetFlag(FLAGS_lr_factors));
+  top.past_noise = static_cast<float>(
+      past_noise >= 0 ? past_noise : (top.binary_visible ? 0 : 1));
+  top.gate_init_scale =
+      static_cast<float>(absl::GetFlag(FLAGS_gate_init_scale));
+  top.learning_rate_factors =
+      static_cast<float>(absl::GetFlag(FLAGS_lr_factors));
   top.learning_rate_past_a = static_cast<float>(absl::GetFlag(FLAGS_lr_past_a));
   top.learning_rate_past_b = static_cast<float>(absl::GetFlag(FLAGS_lr_past_b));
   top.learning_rate_labels = static_cast<float>(absl::GetFlag(FLAGS_lr_labels));
@@ -192,8 +242,8 @@ int Run(int argc, char** argv, const std::string& command) {
   top.seed = absl::GetFlag(FLAGS_seed) + 1;
   top.threads = absl::GetFlag(FLAGS_threads);
   ProgressBar bar(*kind == ModelKind::kHfcrbm ? "top" : "fcrbm");
-  absl::StatusOr<FcrbmWeights> w =
-      TrainFcrbm(top_data, top, [&](const EpochReport& r) { return bar.Update(r); });
+  absl::StatusOr<FcrbmWeights> w = TrainFcrbm(
+      top_data, top, [&](const EpochReport& r) { return bar.Update(r); });
   if (!w.ok()) return Fail(w.status());
   model.fcrbm = *std::move(w);
   p.top_curve = bar.curve_;
@@ -208,12 +258,16 @@ int Run(int argc, char** argv, const std::string& command) {
   p.hyperparameters["batch_size"] = absl::StrCat(top.batch_size);
   p.hyperparameters["seed"] = absl::StrCat(absl::GetFlag(FLAGS_seed));
   p.training_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+          .count();
 
   if (absl::Status s = ValidateModel(model); !s.ok()) return Fail(s);
   if (absl::Status s = WriteModelFile(model, out); !s.ok()) return Fail(s);
-  std::fprintf(stderr, "stylemotion-train: wrote %s (%s, styles %s) in %.0f s\n", out.c_str(),
-               ModelKindToString(model.kind), absl::StrJoin(model.style_names, ",").c_str(),
+  std::fprintf(stderr,
+               "stylemotion-train: wrote %s (%s, styles %s) in %.0f s\n",
+               out.c_str(),
+               ModelKindToString(model.kind),
+               absl::StrJoin(model.style_names, ",").c_str(),
                p.training_seconds);
   return 0;
 }
@@ -222,7 +276,12 @@ int Run(int argc, char** argv, const std::string& command) {
 }  // namespace stylemotion
 
 int main(int argc, char** argv) {
-  absl::SetProgramUsageMessage("Trains an FCRBM or HFCRBM on styled CMU walks.");
+  // OpenMP's default busy-waiting collapses when the cores are shared (a build
+  // or a server next to training): sleep instead of spinning. Set before OpenMP
+  // starts.
+  setenv("OMP_WAIT_POLICY", "PASSIVE", /*overwrite=*/0);
+  absl::SetProgramUsageMessage(
+      "Trains an FCRBM or HFCRBM on styled CMU walks.");
   const std::string command = stylemotion::CommandLine(argc, argv);
   absl::ParseCommandLine(argc, argv);
   return stylemotion::Run(argc, argv, command);

@@ -5,3 +5,20 @@ stylemotion_test(models_preprocessing_test SOURCES preprocessing_test.cc LIBS st
 stylemotion_test(models_training_test SOURCES training_test.cc LIBS stylemotion_models)
 stylemotion_test(models_generator_test SOURCES generator_test.cc LIBS stylemotion_models)
 stylemotion_test(models_model_file_test SOURCES model_file_test.cc LIBS stylemotion_models protobuf::libprotobuf)
+
+# Benchmarks (Google Benchmark). ctest runs each once, briefly, so they cannot rot; the
+# figures in docs/PERFORMANCE.md come from full runs.
+add_executable(generator_benchmark generator_benchmark.cc)
+target_link_libraries(generator_benchmark PRIVATE stylemotion_models benchmark::benchmark)
+target_include_directories(generator_benchmark PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(generator_benchmark PRIVATE
+  STYLEMOTION_DEFAULT_MODELS_DIR="${PROJECT_SOURCE_DIR}/models/trained")
+add_test(NAME models_generator_benchmark_smoke
+         COMMAND generator_benchmark --benchmark_min_time=0.01 --benchmark_filter=gibbs:30/styles:2)
+stylemotion_test(models_default_model_test SOURCES default_model_test.cc LIBS stylemotion_models)
+add_subdirectory(evaluation)
+stylemotion_test(models_tools_test SOURCES tools_test.cc LIBS stylemotion_models)
+target_compile_definitions(models_tools_test PRIVATE
+  STYLEMOTION_TRAIN_BINARY="$<TARGET_FILE:stylemotion-train>"
+  STYLEMOTION_GENERATE_BINARY="$<TARGET_FILE:stylemotion-generate>")
+add_dependencies(models_tools_test stylemotion-train stylemotion-generate)

@@ -11,7 +11,8 @@ namespace {
 
 Matrix Random(int rows, int cols, Rng* rng, float scale = 0.5f) {
   Matrix m(rows, cols);
-  for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = scale * rng->Normal();
+  for (Eigen::Index i = 0; i < m.size(); ++i)
+    m.data()[i] = scale * rng->Normal();
   return m;
 }
 
@@ -47,7 +48,8 @@ TEST_P(CrbmConditionals, HiddenProbabilitiesMatchBruteForceEnergyDifferences) {
       const double e_on = CrbmEnergy(w, v.row(0), on, past.row(0));
       const double e_off = CrbmEnergy(w, v.row(0), off, past.row(0));
       const double expected = 1.0 / (1.0 + std::exp(e_on - e_off));
-      EXPECT_NEAR(probs(0, j), expected, 1e-5) << "unit " << j << " config " << config;
+      EXPECT_NEAR(probs(0, j), expected, 1e-5)
+          << "unit " << j << " config " << config;
     }
   }
 }

@@ -10,7 +10,8 @@ namespace {
 
 Matrix Random(int rows, int cols, Rng* rng, float scale = 0.5f) {
   Matrix m(rows, cols);
-  for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = scale * rng->Normal();
+  for (Eigen::Index i = 0; i < m.size(); ++i)
+    m.data()[i] = scale * rng->Normal();
   return m;
 }
 
@@ -47,11 +48,13 @@ Conditioning Condition(const FcrbmWeights& w, Rng* rng, bool fractional_label) {
   }
   FcrbmStyleGates(w, c.label, &c.gates);
   FcrbmPastProjections(w, c.past, &c.alpha, &c.beta);
-  FcrbmDynamicBiases(w, c.alpha, c.beta, c.gates, &c.visible_bias, &c.hidden_bias);
+  FcrbmDynamicBiases(
+      w, c.alpha, c.beta, c.gates, &c.visible_bias, &c.hidden_bias);
   return c;
 }
 
-class FcrbmConditionals : public ::testing::TestWithParam<std::tuple<bool, bool>> {};
+class FcrbmConditionals
+    : public ::testing::TestWithParam<std::tuple<bool, bool>> {};
 
 TEST_P(FcrbmConditionals, HiddenProbabilitiesMatchBruteForceEnergyDifferences) {
   const auto [binary, fractional] = GetParam();
@@ -69,8 +72,9 @@ TEST_P(FcrbmConditionals, HiddenProbabilitiesMatchBruteForceEnergyDifferences) {
       RowVector on = h, off = h;
       on[j] = 1;
       off[j] = 0;
-      const double diff = FcrbmEnergy(w, v.row(0), on, c.past.row(0), c.label.row(0)) -
-                          FcrbmEnergy(w, v.row(0), off, c.past.row(0), c.label.row(0));
+      const double diff =
+          FcrbmEnergy(w, v.row(0), on, c.past.row(0), c.label.row(0)) -
+          FcrbmEnergy(w, v.row(0), off, c.past.row(0), c.label.row(0));
       EXPECT_NEAR(probs(0, j), 1.0 / (1.0 + std::exp(diff)), 1e-5);
     }
   }
@@ -93,16 +97,19 @@ TEST_P(FcrbmConditionals, VisibleMeanMatchesBruteForceEnergy) {
         RowVector on = v, off = v;
         on[i] = 1;
         off[i] = 0;
-        const double diff = FcrbmEnergy(w, on, h.row(0), c.past.row(0), c.label.row(0)) -
-                            FcrbmEnergy(w, off, h.row(0), c.past.row(0), c.label.row(0));
+        const double diff =
+            FcrbmEnergy(w, on, h.row(0), c.past.row(0), c.label.row(0)) -
+            FcrbmEnergy(w, off, h.row(0), c.past.row(0), c.label.row(0));
         EXPECT_NEAR(mean(0, i), 1.0 / (1.0 + std::exp(diff)), 1e-5);
       }
     }
   } else {
-    const double e_mean = FcrbmEnergy(w, mean.row(0), h.row(0), c.past.row(0), c.label.row(0));
+    const double e_mean =
+        FcrbmEnergy(w, mean.row(0), h.row(0), c.past.row(0), c.label.row(0));
     for (int trial = 0; trial < 5; ++trial) {
       const Matrix v = Random(1, 3, &rng, 2.0f);
-      const double e_v = FcrbmEnergy(w, v.row(0), h.row(0), c.past.row(0), c.label.row(0));
+      const double e_v =
+          FcrbmEnergy(w, v.row(0), h.row(0), c.past.row(0), c.label.row(0));
       EXPECT_NEAR(e_v - e_mean, 0.5 * (v - mean).squaredNorm(), 1e-4);
     }
   }
@@ -110,7 +117,8 @@ TEST_P(FcrbmConditionals, VisibleMeanMatchesBruteForceEnergy) {
 
 INSTANTIATE_TEST_SUITE_P(GaussianAndBinaryOneHotAndFractional,
                          FcrbmConditionals,
-                         ::testing::Combine(::testing::Bool(), ::testing::Bool()));
+                         ::testing::Combine(::testing::Bool(),
+                                            ::testing::Bool()));
 
 TEST(FcrbmStyleGates, AreLinearInTheLabel) {
   Rng rng(13);
@@ -122,7 +130,8 @@ TEST(FcrbmStyleGates, AreLinearInTheLabel) {
   mixed << 0.25f, 0.75f, 0.0f;
   Matrix gates;
   FcrbmStyleGates(w, mixed, &gates);
-  EXPECT_TRUE(gates.isApprox(0.25f * one_hot.row(0) + 0.75f * one_hot.row(1), 1e-5f));
+  EXPECT_TRUE(
+      gates.isApprox(0.25f * one_hot.row(0) + 0.75f * one_hot.row(1), 1e-5f));
 }
 
 }  // namespace

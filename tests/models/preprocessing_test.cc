@@ -28,17 +28,21 @@ Clip LoadClip(const std::string& trial) {
   return clip;
 }
 
-double MaxJointDistance(const mocap::Skeleton& skeleton, const MatrixD& a, const MatrixD& b) {
+double MaxJointDistance(const mocap::Skeleton& skeleton,
+                        const MatrixD& a,
+                        const MatrixD& b) {
   double worst = 0;
   for (int t = 0; t < a.rows(); ++t) {
     const auto pa = mocap::JointWorldPositions(skeleton, a.row(t).data());
     const auto pb = mocap::JointWorldPositions(skeleton, b.row(t).data());
-    for (size_t j = 0; j < pa.size(); ++j) worst = std::max(worst, (pa[j] - pb[j]).norm());
+    for (size_t j = 0; j < pa.size(); ++j)
+      worst = std::max(worst, (pa[j] - pb[j]).norm());
   }
   return worst;
 }
 
-class PreprocessingRoundTrip : public ::testing::TestWithParam<std::tuple<std::string, int>> {};
+class PreprocessingRoundTrip
+    : public ::testing::TestWithParam<std::tuple<std::string, int>> {};
 
 TEST_P(PreprocessingRoundTrip, FeaturesReproduceJointWorldPositions) {
   const auto [trial, drop_rate] = GetParam();
@@ -47,11 +51,12 @@ TEST_P(PreprocessingRoundTrip, FeaturesReproduceJointWorldPositions) {
   const MatrixD body = PosesToBodyCentred(poses);
   auto spec = FitFeatureSpec({body});
   ASSERT_TRUE(spec.ok()) << spec.status();
-  // One-DOF joints keep two exp-map components at exactly zero: those are dropped.
+  // One-DOF joints keep two exp-map components at exactly zero: those are
+  // dropped.
   EXPECT_LT(spec->num_features(), body.cols());
   const Matrix features = NormalizeFeatures(*spec, body);
-  const MatrixD restored =
-      BodyCentredToPoses(DenormalizeFeatures(*spec, features), InitialRootState(poses));
+  const MatrixD restored = BodyCentredToPoses(
+      DenormalizeFeatures(*spec, features), InitialRootState(poses));
   // Single-precision features, with the root integrated over the whole clip.
   EXPECT_LT(MaxJointDistance(clip.skeleton, poses, restored), 2e-3) << trial;
 }
@@ -66,7 +71,8 @@ INSTANTIATE_TEST_SUITE_P(RealClips,
 TEST(Preprocessing, BodyCentredRoundTripIsExactInDoublePrecision) {
   const Clip clip = LoadClip("105_29");
   const MatrixD poses = DropFrames(clip.poses, 4);
-  const MatrixD restored = BodyCentredToPoses(PosesToBodyCentred(poses), InitialRootState(poses));
+  const MatrixD restored =
+      BodyCentredToPoses(PosesToBodyCentred(poses), InitialRootState(poses));
   EXPECT_LT(MaxJointDistance(clip.skeleton, poses, restored), 1e-6);
 }
 
@@ -96,7 +102,8 @@ TEST(TrainingData, CutsStandingAndTurnsIntoStraightWalkingRuns) {
   for (const auto& r : ranges) {
     double turned = 0;
     for (int t = r.begin; t < r.end; ++t) turned += body(t, 2);
-    EXPECT_LT(std::abs(turned) * 180 / 3.14159, 45) << "run " << r.begin << "-" << r.end;
+    EXPECT_LT(std::abs(turned) * 180 / 3.14159, 45)
+        << "run " << r.begin << "-" << r.end;
     EXPECT_GE(r.end - r.begin, 60);
   }
 }
@@ -106,7 +113,8 @@ TEST(TrainingData, LoadsLabelledNormalisedSequencesAndSeeds) {
   ASSERT_EQ(data.style_names.size(), 2u);
   EXPECT_EQ(data.style_names[0], "march");
   EXPECT_DOUBLE_EQ(data.fps, 30);
-  EXPECT_GE(data.sequences.sequences.size(), 8u);  // several runs x 4 phases x 2 styles
+  EXPECT_GE(data.sequences.sequences.size(),
+            8u);  // several runs x 4 phases x 2 styles
   ASSERT_EQ(data.seed_clips.size(), 2u);
   EXPECT_EQ(data.seed_clips[1].name, "quickwalk");
   EXPECT_GE(data.seed_clips[1].frames.rows(), 60);
@@ -120,7 +128,8 @@ TEST(TrainingData, RejectsUnknownTrialsAndBadSpecs) {
   ASSERT_TRUE(clips.ok());
   auto data = LoadTrainingData(DataDir(), *clips);
   EXPECT_FALSE(data.ok());
-  EXPECT_NE(data.status().message().find("105_99"), std::string::npos) << data.status();
+  EXPECT_NE(data.status().message().find("105_99"), std::string::npos)
+      << data.status();
 }
 
 }  // namespace

@@ -1,5 +1,5 @@
-// Shared helpers for model tests: the data folder, real subject 105 clips, and small
-// models trained on them in a few seconds.
+// Shared helpers for model tests: the data folder, real subject 105 clips, and
+// small models trained on them in a few seconds.
 #ifndef STYLEMOTION_TESTS_MODELS_TEST_UTIL_H_
 #define STYLEMOTION_TESTS_MODELS_TEST_UTIL_H_
 
@@ -15,16 +15,19 @@
 
 namespace stylemotion::testing {
 
-// STYLEMOTION_DATA_DIR is set by ctest; a test without it fails rather than skips.
+// STYLEMOTION_DATA_DIR is set by ctest; a test without it fails rather than
+// skips.
 inline std::string DataDir() {
   const char* dir = std::getenv("STYLEMOTION_DATA_DIR");
-  EXPECT_NE(dir, nullptr) << "STYLEMOTION_DATA_DIR is not set (run through ctest)";
+  EXPECT_NE(dir, nullptr)
+      << "STYLEMOTION_DATA_DIR is not set (run through ctest)";
   return dir == nullptr ? std::string() : std::string(dir);
 }
 
 inline std::string SourceDir() {
   const char* dir = std::getenv("STYLEMOTION_SOURCE_DIR");
-  EXPECT_NE(dir, nullptr) << "STYLEMOTION_SOURCE_DIR is not set (run through ctest)";
+  EXPECT_NE(dir, nullptr)
+      << "STYLEMOTION_SOURCE_DIR is not set (run through ctest)";
   return dir == nullptr ? std::string() : std::string(dir);
 }
 
@@ -55,9 +58,11 @@ inline std::shared_ptr<const StyleModel> SmallModel(ModelKind kind) {
     bottom.num_hidden = 40;
     bottom.order = 4;
     bottom.epochs = 5;
-    bottom.learning_rate = 1e-2f;  // few epochs: learn fast enough to couple the layers
+    bottom.learning_rate =
+        1e-2f;  // few epochs: learn fast enough to couple the layers
     model->bottom = *TrainCrbm(data.sequences, bottom);
-    for (Matrix& s : top.sequences) s = CrbmFilteringDistribution(model->bottom, s);
+    for (Matrix& s : top.sequences)
+      s = CrbmFilteringDistribution(model->bottom, s);
   }
   FcrbmTrainingOptions options;
   options.binary_visible = kind == ModelKind::kHfcrbm;

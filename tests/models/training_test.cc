@@ -26,7 +26,8 @@ TEST(TrainCrbm, ContrastiveDivergenceLowersReconstructionErrorOnRealData) {
   ASSERT_TRUE(trained.ok()) << trained.status();
   ASSERT_EQ(curve.size(), 8u);
   EXPECT_LT(curve.back(), 0.7 * curve.front());
-  EXPECT_LT(CrbmReconstructionError(*trained, data, 3), CrbmReconstructionError(*first, data, 3));
+  EXPECT_LT(CrbmReconstructionError(*trained, data, 3),
+            CrbmReconstructionError(*first, data, 3));
   EXPECT_TRUE(trained->reduced());
 }
 
@@ -44,7 +45,8 @@ TEST(TrainCrbm, FullCrbmLearnsPastToVisibleLinks) {
 
 class TrainFcrbmBothVisibleTypes : public ::testing::TestWithParam<bool> {};
 
-TEST_P(TrainFcrbmBothVisibleTypes, ContrastiveDivergenceLowersReconstructionErrorOnRealData) {
+TEST_P(TrainFcrbmBothVisibleTypes,
+       ContrastiveDivergenceLowersReconstructionErrorOnRealData) {
   const bool binary = GetParam();
   SequenceSet data = TwoStyleData().sequences;
   if (binary) {
@@ -76,7 +78,9 @@ TEST_P(TrainFcrbmBothVisibleTypes, ContrastiveDivergenceLowersReconstructionErro
   EXPECT_EQ(trained->binary_visible, binary);
 }
 
-INSTANTIATE_TEST_SUITE_P(GaussianAndBinary, TrainFcrbmBothVisibleTypes, ::testing::Bool());
+INSTANTIATE_TEST_SUITE_P(GaussianAndBinary,
+                         TrainFcrbmBothVisibleTypes,
+                         ::testing::Bool());
 
 TEST(Training, IsDeterministicGivenASeed) {
   CrbmTrainingOptions options;
@@ -96,9 +100,9 @@ TEST(Training, CallbackCanCancel) {
   options.order = 2;
   options.epochs = 50;
   int calls = 0;
-  auto result = TrainCrbm(TwoStyleData().sequences, options, [&](const EpochReport&) {
-    return ++calls < 2;
-  });
+  auto result = TrainCrbm(TwoStyleData().sequences,
+                          options,
+                          [&](const EpochReport&) { return ++calls < 2; });
   EXPECT_EQ(result.status().code(), absl::StatusCode::kCancelled);
   EXPECT_EQ(calls, 2);
 }
@@ -108,7 +112,8 @@ TEST(Training, RejectsBadOptionsAndDataWithAMessage) {
   crbm.learning_rate = -1;
   auto status = Validate(crbm);
   EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_NE(status.message().find("learning_rate"), std::string::npos) << status;
+  EXPECT_NE(status.message().find("learning_rate"), std::string::npos)
+      << status;
   FcrbmTrainingOptions fcrbm;
   fcrbm.cd_steps = 0;
   EXPECT_NE(Validate(fcrbm).message().find("cd_steps"), std::string::npos);
@@ -120,7 +125,8 @@ TEST(Training, RejectsBadOptionsAndDataWithAMessage) {
   data.labels.push_back(0);
   data.num_labels = 1;
   auto nan = TrainCrbm(data, CrbmTrainingOptions{});
-  EXPECT_NE(nan.status().message().find("non-finite"), std::string::npos) << nan.status();
+  EXPECT_NE(nan.status().message().find("non-finite"), std::string::npos)
+      << nan.status();
   data.sequences[0] = Matrix::Ones(3, 3);
   auto short_data = TrainCrbm(data, CrbmTrainingOptions{});
   EXPECT_NE(short_data.status().message().find("order"), std::string::npos);

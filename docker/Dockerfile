@@ -1,0 +1,13 @@
+# StyleMotion server image. It runs the same setup script as CI and the README, with
+# -march=native off so the image runs on any x86-64 host.
+#
+#   docker build -f docker/Dockerfile -t stylemotion .
+#   docker run --rm -p 50051:50051 stylemotion
+FROM debian:12
+RUN apt-get update -qq && apt-get install -y -qq --no-install-recommends ca-certificates \
+    && rm -rf /var/lib/apt/lists/*
+WORKDIR /opt/stylemotion
+COPY . .
+RUN STYLEMOTION_NATIVE=OFF bash scripts/setup.sh && rm -rf /var/lib/apt/lists/*
+EXPOSE 50051
+CMD ["build/server/stylemotion-server", "--address=0.0.0.0:50051", "--models_dir=models/trained"]

@@ -1,0 +1,33 @@
+// out = a * b for batch matrices whose row count varies from 1 (one session
+// path) to hundreds (training, batched serving). Eigen's GEMM packs b on every
+// call, which dominates for a handful of rows; row-by-row GEMV streams b once
+// per row instead. The two kernels round differently, so a row's result depends
+// on which side of kMaxRowsForGemv its batch falls: deterministic for a given
+// batch size, and equal to the other kernel to float rounding (about 1e-6
+// relative).
+#ifndef STYLEMOTION_MODELS_BATCH_PRODUCT_H_
+#define STYLEMOTION_MODELS_BATCH_PRODUCT_H_
+
+#include "models/eigen_types.h"
+
+namespace stylemotion {
+
+// Below this many rows, products run as one GEMV per row (measured in
+// tests/models/generator_benchmark.cc: 2-path sessions were 3x slower through
+// GEMM).
+constexpr int kMaxRowsForGemv = 4;
+
+template <typename Lhs, typename Rhs>
+void MultiplyInto(const Lhs& a, const Rhs& b, Matrix* out) {
+  out->resize(a.rows(), b.cols());
+  if (a.rows() <= kMaxRowsForGemv) {
+    for (Eigen::Index r = 0; r < a.rows(); ++r)
+      out->row(r).noalias() = a.row(r) * b;
+  } else {
+    out->noalias() = a * b;
+  }
+}
+
+}  // namespace stylemotion
+
+#endif  // STYLEMOTION_MODELS_BATCH_PRODUCT_H_

@@ -1,0 +1,23 @@
+# models/evaluation: the automatic judge of the paper's experiment and the tool that
+# runs it (issue 4, docs/EVALUATION.md). Not used by the server.
+add_library(stylemotion_evaluation
+  animation_blend.cc
+  experiment.cc
+  judge.cc
+  motion_measures.cc
+  real_clips.cc
+  style_classifier.cc
+)
+target_link_libraries(stylemotion_evaluation PUBLIC stylemotion_models Threads::Threads)
+
+# Heat maps for docs/img (cairo), next to plot.cc in models/render.
+add_library(stylemotion_render_heatmap ${PROJECT_SOURCE_DIR}/models/render/heatmap.cc)
+target_link_libraries(stylemotion_render_heatmap PUBLIC stylemotion_base Eigen3::Eigen
+                      PRIVATE PkgConfig::CAIRO)
+
+add_executable(stylemotion-evaluate ${PROJECT_SOURCE_DIR}/models/tools/evaluate_main.cc)
+target_link_libraries(stylemotion-evaluate PRIVATE stylemotion_evaluation
+                      stylemotion_render_heatmap absl::flags absl::flags_parse absl::flags_usage)
+# Next to the other tools: build/models/stylemotion-evaluate.
+set_target_properties(stylemotion-evaluate PROPERTIES RUNTIME_OUTPUT_DIRECTORY
+                      ${PROJECT_BINARY_DIR}/models)

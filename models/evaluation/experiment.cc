@@ -1,0 +1,683 @@
+#include "models/evaluation/experiment.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <mutex>
+#include <thread>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "models/evaluation/animation_blend.h"
+#include "models/generator.h"
+
+namespace stylemotion::evaluation {
+namespace {
+
+double Median(std::vector<double> x) {
+  if (x.empty()) return 0;
+  std::sort(x.begin(), x.end());
+  const size_t n = x.size();
+  return n % 2 == 1 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
+}
+
+bool UsesHfcrbm(Approach a) {
+  return a == Approach::kHfcrbmLabel || a == Approach::kHfcrbmMultiPath;
+}
+
+InterpolationMode ModeOf(Approach a) {
+  return a == Approach::kFcrbmLabel || a == Approach::kHfcrbmLabel
+             ? InterpolationMode::kStyleLabel
+             : InterpolationMode::kMultiPath;
+}
+
+absl::StatusOr<MatrixD> Generate(std::shared_ptr<const StyleModel> model,
+                                 InterpolationMode mode,
+                                 const std::vector<float>& style,
+                                 const std::string& seed_clip,
+                                 int frames,
+                                 int gibbs_iterations,
+                                 uint64_t seed) {
+  GeneratorOptions options;
+  options.mode = mode;
+  options.style = style;
+  options.seed_clip = seed_clip;
+  options.gibbs_iterations = gibbs_iterations;
+  options.rng_seed = seed;
+  absl::StatusOr<std::unique_ptr<Generator>> generator =
+      Generator::Create(std::move(model), options);
+  if (!generator.ok()) return generator.status();
+  MatrixD poses(frames, (*generator)->model().skeleton.pose_size());
+  GeneratedFrame frame;
+  for (int t = 0; t < frames; ++t) {
+    (*generator)->Step(&frame);
+    for (int c = 0; c < poses.cols(); ++c) poses(t, c) = frame.pose[c];
+  }
+  return poses;
+}
+
+std::string JsonString(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      absl::StrAppendFormat(&out, "\\u%04x", c);
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+std::string JsonNumber(double x) {
+  if (!std::isfinite(x)) return "null";
+  return absl::StrFormat("%.6g", x);
+}
+
+std::string Percent(double fraction) {
+  return absl::StrFormat("%.1f%%", 100 * fraction);
+}
+
+}  // namespace
+
+const char* ApproachToString(Approach approach) {
+  switch (approach) {
+    case Approach::kFcrbmLabel:
+      return "fcrbm_label";
+    case Approach::kFcrbmMultiPath:
+      return "fcrbm_multipath";
+    case Approach::kHfcrbmLabel:
+      return "hfcrbm_label";
+    case Approach::kHfcrbmMultiPath:
+      return "hfcrbm_multipath";
+    case Approach::kAnimationBlend:
+      return "animation_blend";
+  }
+  return "?";
+}
+
+std::optional<Approach> StringToApproach(std::string_view name) {
+  for (Approach a : kAllApproaches) {
+    if (name == ApproachToString(a)) return a;
+  }
+  return std::nullopt;
+}
+
+const char* ApproachTitle(Approach approach) {
+  switch (approach) {
+    case Approach::kFcrbmLabel:
+      return "FCRBM style-label";
+    case Approach::kFcrbmMultiPath:
+      return "FCRBM multi-path (visible layer)";
+    case Approach::kHfcrbmLabel:
+      return "HFCRBM style-label";
+    case Approach::kHfcrbmMultiPath:
+      return "HFCRBM multi-path (hidden layer)";
+    case Approach::kAnimationBlend:
+      return "Animation blending (time-warped linear)";
+  }
+  return "?";
+}
+
+double PaperSuccessPercent(Approach approach) {
+  switch (approach) {
+    case Approach::kFcrbmLabel:
+      return 8.3;
+    case Approach::kFcrbmMultiPath:
+      return 32.8;
+    case Approach::kHfcrbmLabel:
+      return 36.7;
+    case Approach::kHfcrbmMultiPath:
+      return 55;
+    case Approach::kAnimationBlend:
+      return -1;
+  }
+  return -1;
+}
+
+absl::Status Validate(const ExperimentOptions& o) {
+  auto invalid = [](const std::string& field,
+                    const std::string& value,
+                    const std::string& rule) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("Invalid configuration. ExperimentOptions::",
+                     field,
+                     " = ",
+                     value,
+                     ". Violated constraint: ",
+                     rule));
+  };
+  if (o.seeds < 1) return invalid("seeds", absl::StrCat(o.seeds), "seeds >= 1");
+  if (!(o.seconds >= 2 && o.seconds <= 600)) {
+    return invalid("seconds", absl::StrCat(o.seconds), "2 <= seconds <= 600");
+  }
+  if (o.gibbs_iterations < 0) {
+    return invalid("gibbs_iterations",
+                   absl::StrCat(o.gibbs_iterations),
+                   "gibbs_iterations >= 0 (0 = model default)");
+  }
+  if (o.threads < 1 || o.threads > 64) {
+    return invalid("threads", absl::StrCat(o.threads), "1 <= threads <= 64");
+  }
+  if (o.approaches.empty()) return invalid("approaches", "{}", "not empty");
+  if (!o.styles.empty() && o.styles.size() < 2) {
+    return invalid("styles",
+                   absl::StrJoin(o.styles, ","),
+                   "empty (all) or at least 2 styles");
+  }
+  return absl::OkStatus();
+}
+
+double SteadyHeadingDrift(const RealClip& clip, double fps) {
+  double sum = 0, weight = 0;
+  for (const FrameRange& r : clip.steady) {
+    const int length = r.end - r.begin;
+    if (length < 2 * fps) continue;
+    sum += length * HeadingDrift(clip.poses().middleRows(r.begin, length), fps);
+    weight += length;
+  }
+  return weight > 0 ? sum / weight : 0;
+}
+
+absl::StatusOr<ExperimentResult> RunExperiment(
+    std::shared_ptr<const StyleModel> fcrbm,
+    std::shared_ptr<const StyleModel> hfcrbm,
+    const Judge& judge,
+    const ExperimentOptions& options) {
+  if (absl::Status s = Validate(options); !s.ok()) return s;
+  const RealClips& clips = judge.clips();
+  ExperimentResult result;
+  result.seeds = options.seeds;
+  result.seconds = options.seconds;
+  result.styles = options.styles.empty() ? clips.style_names() : options.styles;
+  for (const std::string& style : result.styles) {
+    const int index = clips.Find(style);
+    if (index < 0) {
+      return absl::NotFoundError(absl::StrCat(
+          "style '", style, "' has no training clip in the judge"));
+    }
+    result.style_indices.push_back(index);
+  }
+  bool needs_fcrbm = false, needs_hfcrbm = false;
+  for (Approach a : options.approaches) {
+    if (a == Approach::kAnimationBlend) continue;
+    (UsesHfcrbm(a) ? needs_hfcrbm : needs_fcrbm) = true;
+  }
+  for (const auto& [model, needed, name] :
+       {std::make_tuple(fcrbm, needs_fcrbm, "FCRBM"),
+        std::make_tuple(hfcrbm, needs_hfcrbm, "HFCRBM")}) {
+    if (!needed) continue;
+    if (model == nullptr) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("no ", name, " model given"));
+    }
+    for (const std::string& style : result.styles) {
+      if (model->FindStyle(style) < 0 ||
+          model->FindSeedClip(style) == nullptr) {
+        return absl::NotFoundError(absl::StrCat(
+            "the ", name, " model has no style or seed clip '", style, "'"));
+      }
+    }
+    if (std::abs(model->fps - clips.fps) > 1e-9) {
+      return absl::InvalidArgumentError(absl::StrCat("the ",
+                                                     name,
+                                                     " model runs at ",
+                                                     model->fps,
+                                                     " fps; the judge at ",
+                                                     clips.fps));
+    }
+  }
+  result.fcrbm_gibbs = fcrbm == nullptr ? 0
+                       : options.gibbs_iterations > 0
+                           ? options.gibbs_iterations
+                           : fcrbm->defaults.gibbs_iterations;
+  result.hfcrbm_gibbs = hfcrbm == nullptr ? 0
+                        : options.gibbs_iterations > 0
+                            ? options.gibbs_iterations
+                            : hfcrbm->defaults.gibbs_iterations;
+
+  // Jobs: blends first, then one-hot runs.
+  const int n = static_cast<int>(result.styles.size());
+  for (Approach approach : options.approaches) {
+    for (int i = 0; i < n; ++i) {
+      for (int j = 0; j < n; ++j) {
+        const bool one_hot = i == j;
+        if (one_hot &&
+            (!options.one_hot || approach == Approach::kAnimationBlend)) {
+          continue;
+        }
+        for (int s = 1; s <= options.seeds; ++s) {
+          ExperimentRun run;
+          run.approach = approach;
+          run.a = result.style_indices[i];
+          run.b = result.style_indices[j];
+          run.seed = static_cast<uint64_t>(s);
+          result.runs.push_back(run);
+        }
+      }
+    }
+  }
+  std::stable_partition(result.runs.begin(),
+                        result.runs.end(),
+                        [](const ExperimentRun& r) { return !r.one_hot(); });
+
+  const int frames = static_cast<int>(std::lround(options.seconds * clips.fps));
+  const int total = static_cast<int>(result.runs.size());
+  std::atomic<int> next{0};
+  std::atomic<bool> failed{false};
+  std::mutex mutex;
+  int done = 0;
+  absl::Status error;
+  const auto start_time = std::chrono::steady_clock::now();
+  auto worker = [&]() {
+    while (!failed.load()) {
+      const int index = next.fetch_add(1);
+      if (index >= total) return;
+      ExperimentRun& run = result.runs[index];
+      absl::StatusOr<MatrixD> poses;
+      const std::string& name_a = clips.clips[run.a].style;
+      const std::string& name_b = clips.clips[run.b].style;
+      if (run.approach == Approach::kAnimationBlend) {
+        AnimationBlendOptions blend;
+        blend.frames = frames;
+        blend.first_cycle = static_cast<int>(run.seed) - 1;
+        poses = TimeWarpedBlend(clips.skeleton,
+                                clips.clips[run.a],
+                                clips.clips[run.b],
+                                clips.fps,
+                                blend);
+      } else {
+        std::shared_ptr<const StyleModel> model =
+            UsesHfcrbm(run.approach) ? hfcrbm : fcrbm;
+        std::vector<float> style(model->num_styles(), 0.0f);
+        style[model->FindStyle(name_a)] += 0.5f;
+        style[model->FindStyle(name_b)] += 0.5f;
+        poses = Generate(model,
+                         ModeOf(run.approach),
+                         style,
+                         name_a,
+                         frames,
+                         options.gibbs_iterations,
+                         run.seed);
+      }
+      if (!poses.ok()) {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (error.ok()) error = poses.status();
+        failed = true;
+        return;
+      }
+      run.verdict = judge.Evaluate(*poses, run.a, run.b);
+      std::lock_guard<std::mutex> lock(mutex);
+      ++done;
+      if (options.progress) {
+        options.progress(
+            done,
+            total,
+            absl::StrFormat(
+                "%s %s%s seed %d: %s",
+                ApproachTitle(run.approach),
+                name_a,
+                run.one_hot() ? "" : " x " + name_b,
+                run.seed,
+                run.verdict.success() ? "pass" : run.verdict.FailureSummary()));
+      }
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int t = 0; t < options.threads; ++t) threads.emplace_back(worker);
+  for (std::thread& t : threads) t.join();
+  if (!error.ok()) return error;
+  result.wall_seconds = std::chrono::duration<double>(
+                            std::chrono::steady_clock::now() - start_time)
+                            .count();
+
+  // Summaries.
+  std::vector<int> position(clips.num_styles(), -1);
+  for (int i = 0; i < n; ++i) position[result.style_indices[i]] = i;
+  for (Approach approach : options.approaches) {
+    ApproachSummary s;
+    s.approach = approach;
+    s.grid = Eigen::MatrixXi::Constant(n, n, -1);
+    for (int i = 0; i < n; ++i) {
+      for (int j = 0; j < n; ++j) {
+        if (i != j) s.grid(i, j) = 0;
+      }
+    }
+    std::vector<int> seed_runs(options.seeds, 0),
+        seed_successes(options.seeds, 0);
+    std::map<std::string, int> check_passes, check_counts;
+    int c1 = 0, c2 = 0, c3 = 0, c4 = 0;
+    std::vector<double> drift, skating;
+    for (const ExperimentRun& run : result.runs) {
+      if (run.approach != approach) continue;
+      const Verdict& v = run.verdict;
+      const int i = position[run.a], j = position[run.b];
+      if (run.one_hot()) {
+        ++s.one_hot_runs;
+        s.one_hot_successes += v.success();
+        if (s.grid(i, i) < 0) s.grid(i, i) = 0;
+        s.grid(i, i) += v.success();
+        continue;
+      }
+      ++s.blend_runs;
+      s.blend_successes += v.success();
+      s.grid(i, j) += v.success();
+      ++seed_runs[run.seed - 1];
+      seed_successes[run.seed - 1] += v.success();
+      c1 += v.c1;
+      c2 += v.c2;
+      c3 += v.c3;
+      c4 += v.c4;
+      for (const Check& c : v.checks) {
+        ++check_counts[c.name];
+        check_passes[c.name] += c.pass;
+      }
+      drift.push_back(v.measurement.motion.heading_drift);
+      skating.push_back(v.measurement.motion.foot_skating);
+    }
+    const double runs = std::max(1, s.blend_runs);
+    s.success_rate = s.blend_successes / runs;
+    s.c1_rate = c1 / runs;
+    s.c2_rate = c2 / runs;
+    s.c3_rate = c3 / runs;
+    s.c4_rate = c4 / runs;
+    for (int k = 0; k < options.seeds; ++k) {
+      s.seed_success_rates.push_back(
+          seed_runs[k] > 0
+              ? static_cast<double>(seed_successes[k]) / seed_runs[k]
+              : 0);
+    }
+    for (const auto& [name, count] : check_counts) {
+      s.check_pass_rates[name] =
+          static_cast<double>(check_passes[name]) / count;
+    }
+    s.median_heading_drift = Median(drift);
+    s.median_foot_skating = Median(skating);
+    result.summaries.push_back(std::move(s));
+  }
+  std::vector<double> real_skating, real_drift;
+  for (int s = 0; s < clips.num_styles(); ++s) {
+    real_skating.push_back(judge.reference(s).foot_skating);
+    real_drift.push_back(SteadyHeadingDrift(clips.clips[s], clips.fps));
+  }
+  result.real_median_foot_skating = Median(real_skating);
+  result.real_median_heading_drift = Median(real_drift);
+  return result;
+}
+
+std::string ExperimentToJson(const ExperimentResult& r, const Judge& judge) {
+  const RealClips& clips = judge.clips();
+  std::string out = "{\n";
+  std::vector<std::string> styles;
+  for (const std::string& s : r.styles) styles.push_back(JsonString(s));
+  absl::StrAppend(&out, "  \"styles\": [", absl::StrJoin(styles, ", "), "],\n");
+  absl::StrAppendFormat(
+      &out,
+      "  \"seeds\": %d,\n  \"seconds\": %s,\n  \"fps\": %s,\n"
+      "  \"gibbs_iterations\": {\"fcrbm\": %d, \"hfcrbm\": %d},\n"
+      "  \"wall_seconds\": %s,\n",
+      r.seeds,
+      JsonNumber(r.seconds),
+      JsonNumber(clips.fps),
+      r.fcrbm_gibbs,
+      r.hfcrbm_gibbs,
+      JsonNumber(r.wall_seconds));
+  const HeldOutEvaluation& h = judge.classifier().held_out();
+  absl::StrAppendFormat(&out,
+                        "  \"classifier\": {\"held_out_accuracy\": %s, "
+                        "\"held_out_windows\": %d, \"shrinkage\": %s},\n",
+                        JsonNumber(h.accuracy),
+                        h.windows,
+                        JsonNumber(judge.classifier().shrinkage()));
+  absl::StrAppend(&out, "  \"references\": {\n");
+  for (int s = 0; s < clips.num_styles(); ++s) {
+    const StyleReference& ref = judge.reference(s);
+    absl::StrAppendFormat(
+        &out,
+        "    %s: {\"trial\": %s, \"windows\": %d, \"contact_fraction\": %s, "
+        "\"longest_flight_seconds\": %s, \"foot_skating\": %s, \"gait_peak\": "
+        "%s, "
+        "\"gait_period\": %s, \"mean_speed\": %s, \"leg_std\": %s, "
+        "\"joint_jerk\": %s, \"steady_heading_drift\": %s}%s\n",
+        JsonString(clips.clips[s].style),
+        JsonString(clips.clips[s].trial),
+        ref.windows,
+        JsonNumber(ref.contact_fraction),
+        JsonNumber(ref.longest_flight_seconds),
+        JsonNumber(ref.foot_skating),
+        JsonNumber(ref.gait_peak),
+        JsonNumber(ref.gait_period),
+        JsonNumber(ref.mean_speed),
+        JsonNumber(ref.leg_std),
+        JsonNumber(ref.joint_jerk),
+        JsonNumber(SteadyHeadingDrift(clips.clips[s], clips.fps)),
+        s + 1 < clips.num_styles() ? "," : "");
+  }
+  absl::StrAppendFormat(&out,
+                        "  },\n  \"real_median_foot_skating\": %s,\n"
+                        "  \"real_median_heading_drift\": %s,\n",
+                        JsonNumber(r.real_median_foot_skating),
+                        JsonNumber(r.real_median_heading_drift));
+  absl::StrAppend(&out, "  \"approaches\": [\n");
+  for (size_t k = 0; k < r.summaries.size(); ++k) {
+    const ApproachSummary& s = r.summaries[k];
+    std::vector<std::string> seeds, checks, rows;
+    for (double x : s.seed_success_rates) seeds.push_back(JsonNumber(x));
+    for (const auto& [name, rate] : s.check_pass_rates) {
+      checks.push_back(absl::StrCat(JsonString(name), ": ", JsonNumber(rate)));
+    }
+    for (int i = 0; i < s.grid.rows(); ++i) {
+      std::vector<std::string> row;
+      for (int j = 0; j < s.grid.cols(); ++j) {
+        row.push_back(s.grid(i, j) < 0 ? "null" : absl::StrCat(s.grid(i, j)));
+      }
+      rows.push_back(absl::StrCat("[", absl::StrJoin(row, ", "), "]"));
+    }
+    absl::StrAppendFormat(
+        &out,
+        "    {\"approach\": %s, \"title\": %s, \"paper_percent\": %s, "
+        "\"blend_runs\": %d, \"blend_successes\": %d, \"success_rate\": %s, "
+        "\"seed_success_rates\": [%s], \"c1\": %s, \"c2\": %s, \"c3\": %s, "
+        "\"c4\": %s, \"checks\": {%s}, \"one_hot_runs\": %d, "
+        "\"one_hot_successes\": %d, \"median_heading_drift\": %s, "
+        "\"median_foot_skating\": %s, \"grid\": [%s]}%s\n",
+        JsonString(ApproachToString(s.approach)),
+        JsonString(ApproachTitle(s.approach)),
+        PaperSuccessPercent(s.approach) < 0
+            ? "null"
+            : JsonNumber(PaperSuccessPercent(s.approach)),
+        s.blend_runs,
+        s.blend_successes,
+        JsonNumber(s.success_rate),
+        absl::StrJoin(seeds, ", "),
+        JsonNumber(s.c1_rate),
+        JsonNumber(s.c2_rate),
+        JsonNumber(s.c3_rate),
+        JsonNumber(s.c4_rate),
+        absl::StrJoin(checks, ", "),
+        s.one_hot_runs,
+        s.one_hot_successes,
+        JsonNumber(s.median_heading_drift),
+        JsonNumber(s.median_foot_skating),
+        absl::StrJoin(rows, ", "),
+        k + 1 < r.summaries.size() ? "," : "");
+  }
+  absl::StrAppend(&out, "  ],\n  \"runs\": [\n");
+  for (size_t k = 0; k < r.runs.size(); ++k) {
+    const ExperimentRun& run = r.runs[k];
+    const Verdict& v = run.verdict;
+    const MotionMeasures& m = v.measurement.motion;
+    std::vector<std::string> p;
+    for (double x : v.measurement.style_probabilities)
+      p.push_back(JsonNumber(x));
+    absl::StrAppendFormat(
+        &out,
+        "    {\"approach\": %s, \"a\": %s, \"b\": %s, \"seed\": %d, "
+        "\"success\": %s, \"c1\": %s, \"c2\": %s, \"c3\": %s, \"c4\": %s, "
+        "\"failures\": %s, \"range_violation_fraction\": %s, "
+        "\"contact_fraction\": %s, \"longest_flight_seconds\": %s, "
+        "\"above_sinking_fraction\": %s, \"root_height\": [%s, %s], "
+        "\"foot_skating\": %s, \"gait_peak\": %s, \"gait_period\": %s, "
+        "\"mean_speed\": %s, \"leg_std\": %s, \"joint_jerk\": %s, "
+        "\"heading_drift\": %s, \"style_probabilities\": [%s]}%s\n",
+        JsonString(ApproachToString(run.approach)),
+        JsonString(clips.clips[run.a].style),
+        JsonString(clips.clips[run.b].style),
+        run.seed,
+        v.success() ? "true" : "false",
+        v.c1 ? "true" : "false",
+        v.c2 ? "true" : "false",
+        v.c3 ? "true" : "false",
+        v.c4 ? "true" : "false",
+        JsonString(v.FailureSummary()),
+        JsonNumber(v.measurement.range_violation_fraction),
+        JsonNumber(m.contact_fraction),
+        JsonNumber(m.longest_flight_seconds),
+        JsonNumber(m.above_sinking_fraction),
+        JsonNumber(m.root_height_min),
+        JsonNumber(m.root_height_max),
+        JsonNumber(m.foot_skating),
+        JsonNumber(m.gait_peak),
+        JsonNumber(m.gait_period),
+        JsonNumber(m.mean_speed),
+        JsonNumber(m.leg_std),
+        JsonNumber(m.joint_jerk),
+        JsonNumber(m.heading_drift),
+        absl::StrJoin(p, ", "),
+        k + 1 < r.runs.size() ? "," : "");
+  }
+  absl::StrAppend(&out, "  ]\n}\n");
+  return out;
+}
+
+std::string ExperimentToMarkdown(const ExperimentResult& r,
+                                 const Judge& judge,
+                                 const std::string& image_dir) {
+  std::string out;
+  const int n = static_cast<int>(r.styles.size());
+  absl::StrAppendFormat(
+      &out,
+      "%d styles (%s), %d ordered blends x %d seed(s) per approach, %.0f s "
+      "judged "
+      "after the seed at %.0f fps; Gibbs iterations: FCRBM %d, HFCRBM %d. "
+      "Wall time %.0f s.\n\n",
+      n,
+      absl::StrJoin(r.styles, ", "),
+      n * (n - 1),
+      r.seeds,
+      r.seconds,
+      judge.clips().fps,
+      r.fcrbm_gibbs,
+      r.hfcrbm_gibbs,
+      r.wall_seconds);
+  absl::StrAppend(
+      &out,
+      "| Approach | Paper | Success (blends) | Per seed | C1 | C2 | C3 | "
+      "C4 | One-hot | Heading drift (deg/s) | Foot skating (m/s) |\n"
+      "|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|\n");
+  for (const ApproachSummary& s : r.summaries) {
+    std::vector<std::string> seeds;
+    for (double x : s.seed_success_rates) seeds.push_back(Percent(x));
+    const double paper = PaperSuccessPercent(s.approach);
+    absl::StrAppendFormat(
+        &out,
+        "| %s | %s | **%s** (%d/%d) | %s | %s | %s | %s | %s | %s | %.1f | "
+        "%.3f |\n",
+        ApproachTitle(s.approach),
+        paper < 0 ? "not run" : absl::StrFormat("%.1f%%", paper),
+        Percent(s.success_rate),
+        s.blend_successes,
+        s.blend_runs,
+        absl::StrJoin(seeds, " / "),
+        Percent(s.c1_rate),
+        Percent(s.c2_rate),
+        Percent(s.c3_rate),
+        Percent(s.c4_rate),
+        s.one_hot_runs > 0
+            ? absl::StrFormat("%d/%d", s.one_hot_successes, s.one_hot_runs)
+            : std::string("-"),
+        s.median_heading_drift,
+        s.median_foot_skating);
+  }
+  absl::StrAppendFormat(
+      &out,
+      "| Real clips (steady walking; skating over 10 s windows) | "
+      "| | | | | | | | %.1f | %.3f |\n\n",
+      r.real_median_heading_drift,
+      r.real_median_foot_skating);
+
+  // Per-check pass rates.
+  std::vector<std::string> names;
+  for (const ApproachSummary& s : r.summaries) {
+    for (const auto& [name, rate] : s.check_pass_rates) {
+      if (std::find(names.begin(), names.end(), name) == names.end()) {
+        names.push_back(name);
+      }
+    }
+  }
+  std::sort(names.begin(), names.end());
+  absl::StrAppend(&out,
+                  "Pass rate of each check over the blends:\n\n| Check |");
+  for (const ApproachSummary& s : r.summaries) {
+    absl::StrAppend(&out, " ", ApproachTitle(s.approach), " |");
+  }
+  absl::StrAppend(&out, "\n|---|");
+  for (size_t k = 0; k < r.summaries.size(); ++k)
+    absl::StrAppend(&out, "---:|");
+  absl::StrAppend(&out, "\n");
+  for (const std::string& name : names) {
+    absl::StrAppend(&out, "| ", name, " |");
+    for (const ApproachSummary& s : r.summaries) {
+      const auto it = s.check_pass_rates.find(name);
+      absl::StrAppend(
+          &out,
+          " ",
+          it == s.check_pass_rates.end() ? "-" : Percent(it->second),
+          " |");
+    }
+    absl::StrAppend(&out, "\n");
+  }
+  absl::StrAppend(&out, "\n");
+
+  // Grids.
+  for (const ApproachSummary& s : r.summaries) {
+    absl::StrAppendFormat(
+        &out,
+        "**%s**: successes out of %d seed(s); row = seed style a, "
+        "column = style b; diagonal = one-hot.\n\n",
+        ApproachTitle(s.approach),
+        r.seeds);
+    if (!image_dir.empty()) {
+      absl::StrAppendFormat(&out,
+                            "![%s](%s/heatmap_%s.png)\n\n",
+                            ApproachTitle(s.approach),
+                            image_dir,
+                            ApproachToString(s.approach));
+    }
+    absl::StrAppend(&out, "| a \\ b |");
+    for (const std::string& style : r.styles)
+      absl::StrAppend(&out, " ", style, " |");
+    absl::StrAppend(&out, "\n|---|");
+    for (int j = 0; j < n; ++j) absl::StrAppend(&out, "---:|");
+    absl::StrAppend(&out, "\n");
+    for (int i = 0; i < n; ++i) {
+      absl::StrAppend(&out, "| ", r.styles[i], " |");
+      for (int j = 0; j < n; ++j) {
+        absl::StrAppend(
+            &out,
+            " ",
+            s.grid(i, j) < 0 ? std::string("-") : absl::StrCat(s.grid(i, j)),
+            " |");
+      }
+      absl::StrAppend(&out, "\n");
+    }
+    absl::StrAppend(&out, "\n");
+  }
+  return out;
+}
+
+}  // namespace stylemotion::evaluation

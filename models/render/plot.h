@@ -1,0 +1,56 @@
+// Small PNG figures drawn with cairo: line plots (training curves) and strips
+// of stick figures (generated motion), for docs/. Not used by the server.
+#ifndef STYLEMOTION_MODELS_RENDER_PLOT_H_
+#define STYLEMOTION_MODELS_RENDER_PLOT_H_
+
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "models/eigen_types.h"
+#include "models/mocap/skeleton.h"
+
+namespace stylemotion::render {
+
+struct Series {
+  std::string name;
+  std::vector<double> values;  // y at x = 1, 2, ...
+};
+
+struct LinePlotOptions {
+  std::string title;
+  std::string x_label = "epoch";
+  std::string y_label;
+  bool log_y = false;
+  int width = 720;
+  int height = 360;
+};
+
+absl::Status WriteLinePlot(const std::string& png_path,
+                           const std::vector<Series>& series,
+                           const LinePlotOptions& options);
+
+// One labelled row of frames: `poses` rows drawn left to right, every
+// `stride`-th.
+struct StripRow {
+  std::string label;
+  MatrixD poses;
+};
+
+struct StripOptions {
+  std::string title;
+  int frames_per_row = 10;
+  int stride = 6;         // pose rows between drawn frames
+  int cell_pixels = 110;  // width and height of one frame
+};
+
+// Side view (the walking direction to the right, up is up), each figure centred
+// on its root so the rows line up; left limbs blue, right limbs red.
+absl::Status WriteStickFigureStrip(const std::string& png_path,
+                                   const mocap::Skeleton& skeleton,
+                                   const std::vector<StripRow>& rows,
+                                   const StripOptions& options);
+
+}  // namespace stylemotion::render
+
+#endif  // STYLEMOTION_MODELS_RENDER_PLOT_H_

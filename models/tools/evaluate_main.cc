@@ -1,0 +1,255 @@
+// stylemotion-evaluate: the paper's experiment with the automatic judge (issue
+// 4).
+//
+//   stylemotion-evaluate --hfcrbm=models/trained/default_hfcrbm.smm
+//       --fcrbm=models/trained/default_fcrbm.smm
+//       --data_dir=../shared/data/cmu-subject105
+//       --json_out=docs/evaluation.json
+//       --markdown_out=docs/evaluation_tables.md
+//       --heatmap_dir=docs/img
+//
+// Runs every approach on every ordered pair of the models' styles (50/50,
+// seeded by the first style) for --seeds RNG seeds, plus the one-hot
+// reconstructions, judges each clip (models/evaluation/judge.h) and writes
+// JSON, markdown tables and one heat map per approach.
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/flags/flag.h"
+#include "absl/flags/parse.h"
+#include "absl/flags/usage.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_split.h"
+#include "models/evaluation/experiment.h"
+#include "models/evaluation/judge.h"
+#include "models/evaluation/real_clips.h"
+#include "models/model_file.h"
+#include "models/render/heatmap.h"
+
+ABSL_FLAG(std::string,
+          hfcrbm,
+          "models/trained/default_hfcrbm.smm",
+          "HFCRBM model file");
+ABSL_FLAG(std::string,
+          fcrbm,
+          "models/trained/default_fcrbm.smm",
+          "FCRBM model file");
+ABSL_FLAG(std::string,
+          data_dir,
+          "",
+          "folder with the ASF and the styles' AMC files (default: "
+          "$STYLEMOTION_DATA_DIR)");
+ABSL_FLAG(std::string,
+          styles,
+          "",
+          "comma-separated styles to blend (default: all)");
+ABSL_FLAG(
+    std::string,
+    approaches,
+    "",
+    "comma-separated subset of fcrbm_label, fcrbm_multipath, hfcrbm_label, "
+    "hfcrbm_multipath, animation_blend (default: all)");
+ABSL_FLAG(int, seeds, 3, "RNG seeds per configuration (1..seeds)");
+ABSL_FLAG(double, seconds, 10, "seconds of motion judged after the seed");
+ABSL_FLAG(int,
+          gibbs_iterations,
+          0,
+          "Gibbs iterations per frame (0: each model's default)");
+ABSL_FLAG(int, threads, 2, "worker threads");
+ABSL_FLAG(bool, one_hot, true, "also run the one-hot reconstructions");
+ABSL_FLAG(std::string,
+          json_out,
+          "",
+          "JSON file to write (every run and the summaries)");
+ABSL_FLAG(std::string,
+          markdown_out,
+          "",
+          "markdown file to write (the report's tables)");
+ABSL_FLAG(std::string, heatmap_dir, "", "folder for heatmap_<approach>.png");
+ABSL_FLAG(std::string,
+          markdown_image_dir,
+          "img",
+          "how the markdown refers to --heatmap_dir");
+
+namespace stylemotion::evaluation {
+namespace {
+
+int Fail(const std::string& message) {
+  std::fprintf(stderr, "stylemotion-evaluate: %s\n", message.c_str());
+  return 1;
+}
+
+absl::StatusOr<std::shared_ptr<const StyleModel>> Load(
+    const std::string& path) {
+  absl::StatusOr<StyleModel> model = ReadModelFile(path);
+  if (!model.ok()) return model.status();
+  return std::make_shared<const StyleModel>(*std::move(model));
+}
+
+absl::Status WriteText(const std::string& path, const std::string& text) {
+  const std::string temp = path + ".tmp";
+  {
+    std::ofstream out(temp, std::ios::binary);
+    out << text;
+    if (!out.good())
+      return absl::PermissionDeniedError(absl::StrCat("cannot write ", temp));
+  }
+  if (std::rename(temp.c_str(), path.c_str()) != 0) {
+    return absl::PermissionDeniedError(
+        absl::StrCat("cannot rename ", temp, " to ", path));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status WriteHeatMaps(const ExperimentResult& result,
+                           const std::string& dir) {
+  for (const ApproachSummary& s : result.summaries) {
+    const int n = static_cast<int>(result.styles.size());
+    MatrixD values(n, n);
+    std::vector<std::vector<std::string>> text(n, std::vector<std::string>(n));
+    for (int i = 0; i < n; ++i) {
+      for (int j = 0; j < n; ++j) {
+        const int k = s.grid(i, j);
+        values(i, j) =
+            k < 0 ? std::nan("") : static_cast<double>(k) / result.seeds;
+        text[i][j] = k < 0 ? "" : absl::StrCat(k, "/", result.seeds);
+      }
+    }
+    render::HeatMapOptions options;
+    options.title = absl::StrFormat("%s: %.1f%% of blends pass",
+                                    ApproachTitle(s.approach),
+                                    100 * s.success_rate);
+    options.row_axis = "seed style a";
+    options.column_axis = "style b (diagonal: one-hot a)";
+    const std::string path =
+        absl::StrCat(dir, "/heatmap_", ApproachToString(s.approach), ".png");
+    if (absl::Status st = render::WriteHeatMap(
+            path, result.styles, result.styles, values, text, options);
+        !st.ok()) {
+      return st;
+    }
+  }
+  return absl::OkStatus();
+}
+
+int Main() {
+  std::string data_dir = absl::GetFlag(FLAGS_data_dir);
+  if (data_dir.empty() && std::getenv("STYLEMOTION_DATA_DIR") != nullptr) {
+    data_dir = std::getenv("STYLEMOTION_DATA_DIR");
+  }
+  if (data_dir.empty())
+    return Fail("--data_dir is required (or STYLEMOTION_DATA_DIR)");
+
+  ExperimentOptions options;
+  const std::vector<std::string> styles =
+      absl::StrSplit(absl::GetFlag(FLAGS_styles), ',', absl::SkipWhitespace());
+  options.styles = styles;
+  if (!absl::GetFlag(FLAGS_approaches).empty()) {
+    options.approaches.clear();
+    const std::vector<std::string> names = absl::StrSplit(
+        absl::GetFlag(FLAGS_approaches), ',', absl::SkipWhitespace());
+    for (const std::string& name : names) {
+      const std::optional<Approach> a = StringToApproach(name);
+      if (!a)
+        return Fail(
+            absl::StrCat("unknown approach '", name, "' in --approaches"));
+      options.approaches.push_back(*a);
+    }
+  }
+  options.seeds = absl::GetFlag(FLAGS_seeds);
+  options.seconds = absl::GetFlag(FLAGS_seconds);
+  options.gibbs_iterations = absl::GetFlag(FLAGS_gibbs_iterations);
+  options.threads = absl::GetFlag(FLAGS_threads);
+  options.one_hot = absl::GetFlag(FLAGS_one_hot);
+  if (absl::Status s = Validate(options); !s.ok())
+    return Fail(std::string(s.message()));
+
+  auto hfcrbm = Load(absl::GetFlag(FLAGS_hfcrbm));
+  if (!hfcrbm.ok()) return Fail(std::string(hfcrbm.status().message()));
+  auto fcrbm = Load(absl::GetFlag(FLAGS_fcrbm));
+  if (!fcrbm.ok()) return Fail(std::string(fcrbm.status().message()));
+  if ((*fcrbm)->style_names != (*hfcrbm)->style_names) {
+    return Fail("the FCRBM and HFCRBM models have different styles");
+  }
+
+  auto clips = StyleClipsOfModel(**hfcrbm);
+  if (!clips.ok()) return Fail(std::string(clips.status().message()));
+  std::fprintf(stderr,
+               "loading the %zu training clips from %s ...\n",
+               clips->size(),
+               data_dir.c_str());
+  auto real = LoadRealClips(data_dir, *clips);
+  if (!real.ok()) return Fail(std::string(real.status().message()));
+  auto judge = Judge::Create(*std::move(real));
+  if (!judge.ok()) return Fail(std::string(judge.status().message()));
+  std::fprintf(stderr,
+               "style classifier: %.1f%% of %d held-out windows right\n",
+               100 * (*judge)->classifier().held_out().accuracy,
+               (*judge)->classifier().held_out().windows);
+
+  const auto start = std::chrono::steady_clock::now();
+  int last_printed = -1;
+  options.progress = [&](int done, int total, const std::string& what) {
+    const int percent = 100 * done / total;
+    if (percent == last_printed && done != total) return;
+    last_printed = percent;
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+            .count();
+    std::fprintf(stderr,
+                 "[%4d/%d] %3d%%  %4.0f s, ~%4.0f s left  %s\n",
+                 done,
+                 total,
+                 percent,
+                 elapsed,
+                 elapsed / done * (total - done),
+                 what.c_str());
+  };
+  auto result = RunExperiment(*fcrbm, *hfcrbm, **judge, options);
+  if (!result.ok()) return Fail(std::string(result.status().message()));
+
+  const std::string markdown =
+      ExperimentToMarkdown(*result,
+                           **judge,
+                           absl::GetFlag(FLAGS_heatmap_dir).empty()
+                               ? ""
+                               : absl::GetFlag(FLAGS_markdown_image_dir));
+  std::printf("%s", markdown.c_str());
+  if (!absl::GetFlag(FLAGS_json_out).empty()) {
+    if (absl::Status s = WriteText(absl::GetFlag(FLAGS_json_out),
+                                   ExperimentToJson(*result, **judge));
+        !s.ok()) {
+      return Fail(std::string(s.message()));
+    }
+  }
+  if (!absl::GetFlag(FLAGS_markdown_out).empty()) {
+    if (absl::Status s = WriteText(absl::GetFlag(FLAGS_markdown_out), markdown);
+        !s.ok()) {
+      return Fail(std::string(s.message()));
+    }
+  }
+  if (!absl::GetFlag(FLAGS_heatmap_dir).empty()) {
+    if (absl::Status s =
+            WriteHeatMaps(*result, absl::GetFlag(FLAGS_heatmap_dir));
+        !s.ok()) {
+      return Fail(std::string(s.message()));
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+}  // namespace stylemotion::evaluation
+
+int main(int argc, char** argv) {
+  absl::SetProgramUsageMessage(
+      "Runs the paper's interpolation experiment with the automatic judge.");
+  absl::ParseCommandLine(argc, argv);
+  return stylemotion::evaluation::Main();
+}

@@ -1,0 +1,163 @@
+// stylemotion-render: figures for docs/.
+//
+//   stylemotion-render curves --model=models/trained/default_hfcrbm.smm
+//   --out=docs/img/x.png stylemotion-render strip --hfcrbm=... --fcrbm=...
+//   --blend=march,quickwalk --out=...png
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/flags/flag.h"
+#include "absl/flags/parse.h"
+#include "absl/flags/usage.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
+#include "models/generator.h"
+#include "models/model_file.h"
+#include "models/preprocessing.h"
+#include "models/render/plot.h"
+
+ABSL_FLAG(std::string, model, "", "curves: model file");
+ABSL_FLAG(std::string, hfcrbm, "", "strip: HFCRBM model file");
+ABSL_FLAG(std::string, fcrbm, "", "strip: FCRBM model file");
+ABSL_FLAG(std::string,
+          blend,
+          "march,quickwalk",
+          "strip: the two styles blended 50/50");
+ABSL_FLAG(double, seconds, 6, "strip: seconds of motion per row");
+ABSL_FLAG(uint64_t, seed, 1, "strip: RNG seed");
+ABSL_FLAG(std::string, out, "", "PNG file to write");
+
+namespace stylemotion {
+namespace {
+
+int Fail(const std::string& message) {
+  std::fprintf(stderr, "stylemotion-render: %s\n", message.c_str());
+  return 1;
+}
+
+absl::StatusOr<std::shared_ptr<const StyleModel>> Load(
+    const std::string& path) {
+  absl::StatusOr<StyleModel> model = ReadModelFile(path);
+  if (!model.ok()) return model.status();
+  return std::make_shared<const StyleModel>(*std::move(model));
+}
+
+int Curves() {
+  auto model = Load(absl::GetFlag(FLAGS_model));
+  if (!model.ok()) return Fail(std::string(model.status().message()));
+  const Provenance& p = (*model)->provenance;
+  std::vector<render::Series> series;
+  if (!p.bottom_curve.empty())
+    series.push_back({"reduced CRBM (bottom)", p.bottom_curve});
+  series.push_back(
+      {(*model)->kind == ModelKind::kHfcrbm ? "FCRBM (top)" : "FCRBM",
+       p.top_curve});
+  render::LinePlotOptions options;
+  options.title = absl::StrCat("Training of ",
+                               ModelKindToString((*model)->kind),
+                               ": reconstruction error per case");
+  options.y_label = "sum (v - v1)^2";
+  options.log_y = true;
+  if (absl::Status s =
+          render::WriteLinePlot(absl::GetFlag(FLAGS_out), series, options);
+      !s.ok()) {
+    return Fail(std::string(s.message()));
+  }
+  return 0;
+}
+
+absl::StatusOr<MatrixD> Generate(std::shared_ptr<const StyleModel> model,
+                                 InterpolationMode mode,
+                                 const std::vector<float>& style,
+                                 const std::string& seed_clip,
+                                 int frames) {
+  GeneratorOptions options;
+  options.mode = mode;
+  options.style = style;
+  options.seed_clip = seed_clip;
+  options.rng_seed = absl::GetFlag(FLAGS_seed);
+  absl::StatusOr<std::unique_ptr<Generator>> generator =
+      Generator::Create(model, options);
+  if (!generator.ok()) return generator.status();
+  MatrixD poses(frames, model->skeleton.pose_size());
+  GeneratedFrame frame;
+  for (int t = 0; t < frames; ++t) {
+    (*generator)->Step(&frame);
+    for (int c = 0; c < poses.cols(); ++c) poses(t, c) = frame.pose[c];
+  }
+  return poses;
+}
+
+int Strip() {
+  auto hfcrbm = Load(absl::GetFlag(FLAGS_hfcrbm));
+  if (!hfcrbm.ok()) return Fail(std::string(hfcrbm.status().message()));
+  auto fcrbm = Load(absl::GetFlag(FLAGS_fcrbm));
+  if (!fcrbm.ok()) return Fail(std::string(fcrbm.status().message()));
+  std::vector<std::string> styles =
+      absl::StrSplit(absl::GetFlag(FLAGS_blend), ',');
+  if (styles.size() != 2)
+    return Fail("--blend names two styles, e.g. march,quickwalk");
+  const StyleModel& h = **hfcrbm;
+  const int a = h.FindStyle(styles[0]), b = h.FindStyle(styles[1]);
+  if (a < 0 || b < 0)
+    return Fail(
+        absl::StrCat("unknown style in --blend=", absl::GetFlag(FLAGS_blend)));
+  const int frames = static_cast<int>(absl::GetFlag(FLAGS_seconds) * h.fps);
+
+  std::vector<render::StripRow> rows;
+  for (int s : {a, b}) {
+    const SeedClip* clip = h.FindSeedClip(h.style_names[s]);
+    const int n = std::min<int>(frames, clip->frames.rows());
+    rows.push_back({absl::StrCat(h.style_names[s], " (data)"),
+                    BodyCentredToPoses(DenormalizeFeatures(
+                        h.features, clip->frames.topRows(n)))});
+  }
+  std::vector<float> blend(h.num_styles(), 0.0f);
+  blend[a] = blend[b] = 0.5f;
+  const struct {
+    std::shared_ptr<const StyleModel> model;
+    InterpolationMode mode;
+    const char* label;
+  } approaches[] = {
+      {*fcrbm, InterpolationMode::kStyleLabel, "FCRBM label"},
+      {*fcrbm, InterpolationMode::kMultiPath, "FCRBM multi-path"},
+      {*hfcrbm, InterpolationMode::kStyleLabel, "HFCRBM label"},
+      {*hfcrbm, InterpolationMode::kMultiPath, "HFCRBM multi-path"}};
+  for (const auto& approach : approaches) {
+    auto poses = Generate(
+        approach.model, approach.mode, blend, h.style_names[a], frames);
+    if (!poses.ok()) return Fail(std::string(poses.status().message()));
+    rows.push_back({approach.label, *std::move(poses)});
+  }
+  render::StripOptions options;
+  options.title = absl::StrCat("50/50 ",
+                               styles[0],
+                               " x ",
+                               styles[1],
+                               ", seeded by ",
+                               styles[0],
+                               ": one frame every 0.2 s");
+  if (absl::Status s = render::WriteStickFigureStrip(
+          absl::GetFlag(FLAGS_out), h.skeleton, rows, options);
+      !s.ok()) {
+    return Fail(std::string(s.message()));
+  }
+  return 0;
+}
+
+}  // namespace
+}  // namespace stylemotion
+
+int main(int argc, char** argv) {
+  absl::SetProgramUsageMessage(
+      "Draws StyleMotion figures: `curves` or `strip`.");
+  std::vector<char*> positional = absl::ParseCommandLine(argc, argv);
+  if (absl::GetFlag(FLAGS_out).empty())
+    return stylemotion::Fail("--out is required");
+  const std::string command = positional.size() > 1 ? positional[1] : "";
+  if (command == "curves") return stylemotion::Curves();
+  if (command == "strip") return stylemotion::Strip();
+  return stylemotion::Fail("give a command: curves or strip");
+}

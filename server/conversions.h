@@ -1,0 +1,102 @@
+// The only place that maps between stylemotion.v1 messages and the server's
+// domain types (server/types.h, models/), and between absl::Status and
+// grpc::Status.
+//
+// Coordinate systems. Native is the mocap's own frame: right-handed, Y up,
+// metres, and a character at heading 0 faces +Z with its left side towards +X.
+// A session in another system gets every position, offset and rotation through
+// one basis change M:
+//   p' = s * M * p            (s = 1 for metres, 100 for centimetres)
+//   R' = M * R * M^T          (M is a reflection, so R' is again a proper
+//   rotation) Unity  (LH, Y up, Z forward, m):  (x, y, z) -> (-x, y, z) Unreal
+//   (LH, Z up, X forward, cm): (x, y, z) -> 100 * (z, -x, y)
+// so native forward (+Z) is Unity +Z and Unreal +X, native up is Unity +Y and
+// Unreal +Z, and the character's right is Unity +X and Unreal +Y. Quaternions
+// are those of R' with w >= 0; rotating a vector given in the session's
+// coordinates by them (q v q*) applies the converted rotation.
+#ifndef STYLEMOTION_SERVER_CONVERSIONS_H_
+#define STYLEMOTION_SERVER_CONVERSIONS_H_
+
+#include <grpcpp/support/status.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "models/eigen_types.h"
+#include "models/generator.h"
+#include "models/mocap/skeleton.h"
+#include "models/model.h"
+#include "server/model_registry.h"
+#include "server/types.h"
+#include "stylemotion/v1/animation.pb.h"
+
+namespace stylemotion::server {
+
+namespace v1 = ::stylemotion::v1;
+
+// ---- Status
+// ---------------------------------------------------------------------- absl
+// and gRPC share the google.rpc codes: a code cast plus the message.
+grpc::Status ToGrpcStatus(const absl::Status& status);
+
+// ---- Coordinates
+// -----------------------------------------------------------------
+struct CoordinateTransform {
+  Mat3 basis = Mat3::Identity();  // M
+  double scale = 1;               // s
+};
+CoordinateTransform TransformFor(CoordinateSystem coordinates);
+Vec3 ConvertPosition(const CoordinateTransform& transform, const Vec3& p);
+Mat3 ConvertRotation(const CoordinateTransform& transform, const Mat3& r);
+// Unit quaternion of a rotation matrix, w >= 0.
+Quat RotationToQuat(const Mat3& r);
+
+// ---- Discovery
+// ------------------------------------------------------------------- The
+// interpolation modes the generator runs for this model's kind.
+std::vector<InterpolationMode> SupportedModes(const StyleModel& model);
+void FillSkeleton(const mocap::Skeleton& skeleton,
+                  CoordinateSystem coordinates,
+                  v1::Skeleton* out);
+void FillModelInfo(const HostedModel& hosted,
+                   bool include_skeleton,
+                   v1::ModelInfo* out);
+
+// ---- Requests
+// -------------------------------------------------------------------- Every
+// error names the offending field, e.g. "open.style[1].weight".
+absl::StatusOr<SessionConfig> SessionConfigFromProto(
+    const v1::OpenSession& open, const ModelRegistry& registry);
+absl::StatusOr<StyleChange> StyleChangeFromProto(const v1::StyleUpdate& update,
+                                                 const StyleModel& model);
+absl::StatusOr<ControlAction> ControlActionFromProto(
+    const v1::Control& control);
+// max_frames bounds duration_seconds * fps.
+absl::StatusOr<BakeSpec> BakeSpecFromProto(const v1::BakeRequest& request,
+                                           const ModelRegistry& registry,
+                                           int64_t max_frames);
+
+// ---- Responses
+// ------------------------------------------------------------------- Weights >
+// 0 only, in model style order.
+void FillStyleWeights(const StyleModel& model,
+                      const std::vector<float>& weights,
+                      google::protobuf::RepeatedPtrField<v1::StyleWeight>* out);
+// One generated frame in the session's coordinates. Lateness is left at 0.
+void FillFrame(const StyleModel& model,
+               const GeneratedFrame& frame,
+               const FrameOptions& options,
+               v1::Frame* out);
+void FillStarted(const std::string& session_id,
+                 const SessionConfig& config,
+                 uint64_t frame_limit,
+                 uint64_t rng_seed,
+                 v1::SessionStarted* out);
+void FillEvent(const SessionNotice& notice, v1::SessionEvent* out);
+
+}  // namespace stylemotion::server
+
+#endif  // STYLEMOTION_SERVER_CONVERSIONS_H_

@@ -1,0 +1,147 @@
+// stylemotion-server: hosts the models of --models_dir over gRPC.
+//
+//   stylemotion-server --models_dir=models/trained --address=127.0.0.1:50051
+//
+// SIGTERM or SIGINT: health turns NOT_SERVING, new sessions are refused, open
+// streams end with UNAVAILABLE "server shutting down", and the process exits 0
+// within
+// --shutdown_grace_seconds plus a moment.
+#include <pthread.h>
+#include <signal.h>
+
+#include <Eigen/Core>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "absl/flags/flag.h"
+#include "absl/flags/parse.h"
+#include "absl/flags/usage.h"
+#include "absl/strings/str_cat.h"
+#include "absl/time/time.h"
+#include "models/base/log.h"
+#include "server/model_registry.h"
+#include "server/server.h"
+
+ABSL_FLAG(std::string,
+          address,
+          "127.0.0.1:50051",
+          "host:port to listen on (port 0 picks a free port, logged at start)");
+ABSL_FLAG(std::string,
+          models_dir,
+          "models/trained",
+          "directory whose *.smm model files are hosted");
+ABSL_FLAG(int,
+          max_sessions,
+          64,
+          "live sessions at once; more get RESOURCE_EXHAUSTED");
+ABSL_FLAG(
+    int64_t,
+    max_frames_per_session,
+    30 * 3600,
+    "frames a session or bake may generate (open.frame_limit is capped to it)");
+ABSL_FLAG(
+    double,
+    idle_timeout_seconds,
+    60,
+    "end a session (DEADLINE_EXCEEDED) whose client sent nothing and read "
+    "nothing for this long");
+ABSL_FLAG(int, worker_threads, 2, "threads that run Bake requests");
+ABSL_FLAG(int64_t,
+          max_message_bytes,
+          4 << 20,
+          "largest gRPC message received or sent, in bytes");
+ABSL_FLAG(double, max_bake_seconds, 30, "wall-time limit of one Bake");
+ABSL_FLAG(
+    int,
+    outbox_frames,
+    8,
+    "frames a session may queue for its client before generation is held back");
+ABSL_FLAG(
+    double,
+    shutdown_grace_seconds,
+    5,
+    "on SIGTERM/SIGINT, how long calls get to end before they are cancelled");
+
+namespace stylemotion::server {
+namespace {
+
+int Run() {
+  // Generation runs one Eigen thread per product; OpenMP is for training only.
+  Eigen::setNbThreads(1);
+
+  ServerOptions options;
+  options.address = absl::GetFlag(FLAGS_address);
+  options.models_dir = absl::GetFlag(FLAGS_models_dir);
+  options.max_sessions = absl::GetFlag(FLAGS_max_sessions);
+  options.max_frames_per_session = absl::GetFlag(FLAGS_max_frames_per_session);
+  options.idle_timeout_seconds = absl::GetFlag(FLAGS_idle_timeout_seconds);
+  options.worker_threads = absl::GetFlag(FLAGS_worker_threads);
+  options.max_message_bytes = absl::GetFlag(FLAGS_max_message_bytes);
+  options.max_bake_seconds = absl::GetFlag(FLAGS_max_bake_seconds);
+  options.outbox_frames = absl::GetFlag(FLAGS_outbox_frames);
+  const double grace = absl::GetFlag(FLAGS_shutdown_grace_seconds);
+  if (absl::Status s = Validate(options); !s.ok()) {
+    LogError(s.message());
+    return 2;
+  }
+  if (!(grace >= 0) || grace > 600) {
+    LogError("Invalid configuration. --shutdown_grace_seconds = ",
+             grace,
+             ". Violated constraint: --shutdown_grace_seconds in [0, 600]");
+    return 2;
+  }
+
+  // Signals are taken synchronously by this thread; block them before any other
+  // thread exists so every thread inherits the mask.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  absl::StatusOr<std::unique_ptr<ModelRegistry>> registry =
+      ModelRegistry::LoadDirectory(options.models_dir);
+  if (!registry.ok()) {
+    LogError("cannot start: ", registry.status().ToString());
+    return 1;
+  }
+  absl::StatusOr<std::unique_ptr<AnimationServer>> server =
+      AnimationServer::Start(options, *std::move(registry));
+  if (!server.ok()) {
+    LogError("cannot start: ", server.status().ToString());
+    return 1;
+  }
+  LogInfo("stylemotion-server listening on ",
+          options.address,
+          " (port ",
+          (*server)->port(),
+          "), ",
+          (*server)->registry().models().size(),
+          " models, max ",
+          options.max_sessions,
+          " sessions");
+  // Tests and scripts read this line to find a port picked by the OS.
+  std::printf("listening on port %d\n", (*server)->port());
+  std::fflush(stdout);
+
+  int signal_number = 0;
+  sigwait(&signals, &signal_number);
+  LogInfo("received ",
+          signal_number == SIGTERM ? "SIGTERM" : "SIGINT",
+          "; draining");
+  (*server)->Shutdown(absl::Seconds(grace));
+  server->reset();
+  LogInfo("stopped");
+  return 0;
+}
+
+}  // namespace
+}  // namespace stylemotion::server
+
+int main(int argc, char** argv) {
+  absl::SetProgramUsageMessage(
+      "Serves StyleMotion models over gRPC (stylemotion.v1.AnimationService).");
+  absl::ParseCommandLine(argc, argv);
+  return stylemotion::server::Run();
+}

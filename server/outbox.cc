@@ -1,0 +1,182 @@
+#include "server/outbox.h"
+
+#include <algorithm>
+#include <utility>
+
+#include "absl/time/clock.h"
+
+namespace stylemotion::server {
+
+Outbox::Outbox(const Options& options, absl::Time now)
+    : options_(options), last_activity_(now) {}
+
+void Outbox::Attach(StreamWriter* writer) {
+  {
+    absl::MutexLock lock(&mu_);
+    writer_ = writer;
+  }
+  Pump();
+}
+
+void Outbox::Detach() {
+  absl::MutexLock lock(&mu_);
+  writer_ = nullptr;
+  queue_.clear();
+  frames_queued_ = events_queued_ = 0;
+}
+
+int Outbox::FrameRoom() const {
+  absl::MutexLock lock(&mu_);
+  if (finish_status_.has_value()) return 0;
+  return std::max(0, options_.frame_capacity - frames_queued_);
+}
+
+void Outbox::NoteDepth() {
+  high_water_ =
+      std::max(high_water_,
+               static_cast<int>(queue_.size()) + (write_in_flight_ ? 1 : 0));
+}
+
+bool Outbox::PushFrame(v1::SessionResponse message,
+                       std::optional<absl::Time> due) {
+  {
+    absl::MutexLock lock(&mu_);
+    if (finish_status_.has_value() ||
+        frames_queued_ >= options_.frame_capacity) {
+      return false;
+    }
+    queue_.push_back(Entry{std::move(message), due});
+    ++frames_queued_;
+    NoteDepth();
+  }
+  Pump();
+  return true;
+}
+
+bool Outbox::PushEvent(v1::SessionResponse message) {
+  {
+    absl::MutexLock lock(&mu_);
+    if (finish_status_.has_value()) return false;
+    if (events_queued_ >= options_.event_capacity) {
+      ++events_dropped_;
+      return false;
+    }
+    queue_.push_back(Entry{std::move(message), std::nullopt});
+    ++events_queued_;
+    NoteDepth();
+  }
+  Pump();
+  return true;
+}
+
+void Outbox::RequestFinish(const grpc::Status& status, bool drain) {
+  {
+    absl::MutexLock lock(&mu_);
+    if (finished_) return;
+    if (!finish_status_.has_value()) {
+      finish_status_ = status;
+      drain_ = drain;
+    } else if (!drain) {
+      drain_ = false;  // e.g. a cancel while draining: stop writing at once
+    }
+    if (!drain_) {
+      queue_.clear();
+      frames_queued_ = events_queued_ = 0;
+    }
+  }
+  Pump();
+}
+
+bool Outbox::finish_requested() const {
+  absl::MutexLock lock(&mu_);
+  return finish_status_.has_value();
+}
+
+void Outbox::OnWriteDone(bool ok) {
+  std::function<void()> on_room;
+  {
+    absl::MutexLock lock(&mu_);
+    write_in_flight_ = false;
+    if (ok) {
+      last_activity_ = absl::Now();
+      on_room = on_room_;
+    } else if (!finish_status_.has_value() || drain_) {
+      // The stream is broken (cancelled or disconnected): nothing more can be
+      // written.
+      if (!finish_status_.has_value()) {
+        finish_status_ = grpc::Status(grpc::StatusCode::CANCELLED,
+                                      "write failed: the client went away");
+      }
+      drain_ = false;
+      queue_.clear();
+      frames_queued_ = events_queued_ = 0;
+    }
+  }
+  Pump();
+  if (on_room) on_room();
+}
+
+void Outbox::NoteClientMessage(absl::Time now) {
+  absl::MutexLock lock(&mu_);
+  last_activity_ = std::max(last_activity_, now);
+}
+
+void Outbox::SetOnRoom(std::function<void()> on_room) {
+  absl::MutexLock lock(&mu_);
+  on_room_ = std::move(on_room);
+}
+
+absl::Time Outbox::last_activity() const {
+  absl::MutexLock lock(&mu_);
+  return last_activity_;
+}
+
+int Outbox::high_water() const {
+  absl::MutexLock lock(&mu_);
+  return high_water_;
+}
+
+int64_t Outbox::events_dropped() const {
+  absl::MutexLock lock(&mu_);
+  return events_dropped_;
+}
+
+void Outbox::Pump() {
+  StreamWriter* writer = nullptr;
+  const v1::SessionResponse* to_write = nullptr;
+  std::optional<grpc::Status> to_finish;
+  {
+    absl::MutexLock lock(&mu_);
+    if (finished_ || writer_ == nullptr || write_in_flight_) return;
+    if (!queue_.empty()) {
+      Entry& front = queue_.front();
+      current_ = std::move(front.message);
+      if (front.due.has_value() && current_.has_frame()) {
+        current_.mutable_frame()->set_lateness_seconds(
+            std::max(0.0, absl::ToDoubleSeconds(absl::Now() - *front.due)));
+      }
+      if (current_.has_frame()) {
+        --frames_queued_;
+      } else {
+        --events_queued_;
+      }
+      queue_.pop_front();
+      write_in_flight_ = true;
+      writer = writer_;
+      to_write = &current_;
+    } else if (finish_status_.has_value()) {
+      finished_ = true;
+      writer = writer_;
+      to_finish = *finish_status_;
+    } else {
+      return;
+    }
+  }
+  if (to_write != nullptr) {
+    writer->StartWriteMessage(to_write);
+  } else {
+    writer->FinishStream(*to_finish);
+  }
+}
+
+}  // namespace stylemotion::server

@@ -1,0 +1,119 @@
+// A session's bounded queue of outgoing messages and the one-outstanding-write
+// machinery of its stream (style guide section 6). Shared (shared_ptr) by the
+// scheduler thread, which pushes, and the session's reactor, which reports
+// write completions; it outlives whichever lets go last.
+//
+//  * Frames are pushed only while FrameRoom() > 0: the scheduler holds
+//  generation back
+//    rather than dropping frames. Events (started, style updated, ...) have a
+//    separate small budget; an event that finds it full is dropped and counted
+//    (frames carry the weights in effect, so nothing is lost that the frames do
+//    not also say).
+//  * At most one write is in flight. Decisions are made under the lock and
+//  StartWrite /
+//    Finish are called after releasing it.
+//  * Finish is called exactly once: after the queue drains (drain = true) or at
+//  once
+//    (drain = false, the queue is discarded), and never while a write is in
+//    flight.
+#ifndef STYLEMOTION_SERVER_OUTBOX_H_
+#define STYLEMOTION_SERVER_OUTBOX_H_
+
+#include <grpcpp/support/status.h>
+
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <optional>
+
+#include "absl/base/thread_annotations.h"
+#include "absl/synchronization/mutex.h"
+#include "absl/time/time.h"
+#include "stylemotion/v1/animation.pb.h"
+
+namespace stylemotion::server {
+
+// What the outbox needs from a stream; the session reactor implements it. Calls
+// come from any thread, never under the outbox lock.
+class StreamWriter {
+ public:
+  virtual ~StreamWriter() = default;
+  // The message stays alive and unchanged until Outbox::OnWriteDone.
+  virtual void StartWriteMessage(const v1::SessionResponse* message) = 0;
+  virtual void FinishStream(const grpc::Status& status) = 0;
+};
+
+class Outbox {
+ public:
+  struct Options {
+    int frame_capacity = 8;
+    int event_capacity = 8;
+  };
+  Outbox(const Options& options, absl::Time now);
+
+  Outbox(const Outbox&) = delete;
+  Outbox& operator=(const Outbox&) = delete;
+
+  // The stream to write to. Detach() (in the reactor's OnDone) forgets it.
+  void Attach(StreamWriter* writer) ABSL_LOCKS_EXCLUDED(mu_);
+  void Detach() ABSL_LOCKS_EXCLUDED(mu_);
+
+  // Free frame slots; 0 once a finish was requested.
+  int FrameRoom() const ABSL_LOCKS_EXCLUDED(mu_);
+  // Queues a frame. With `due` set, its lateness (send time - due) is filled in
+  // when its write starts. False (and nothing queued) without room.
+  bool PushFrame(v1::SessionResponse message, std::optional<absl::Time> due)
+      ABSL_LOCKS_EXCLUDED(mu_);
+  // Queues a non-frame message. False when the event budget is full (counted).
+  bool PushEvent(v1::SessionResponse message) ABSL_LOCKS_EXCLUDED(mu_);
+
+  // Ends the stream with `status`. The first request wins; a later one may only
+  // turn a draining finish into an immediate one.
+  void RequestFinish(const grpc::Status& status, bool drain)
+      ABSL_LOCKS_EXCLUDED(mu_);
+  bool finish_requested() const ABSL_LOCKS_EXCLUDED(mu_);
+
+  // From the reactor.
+  void OnWriteDone(bool ok) ABSL_LOCKS_EXCLUDED(mu_);
+  void NoteClientMessage(absl::Time now) ABSL_LOCKS_EXCLUDED(mu_);
+
+  // Called (outside the lock) after each completed write, e.g. to wake the
+  // scheduler for a session paced by its reader. Set before the first push.
+  void SetOnRoom(std::function<void()> on_room) ABSL_LOCKS_EXCLUDED(mu_);
+
+  // The later of the last client message and the last completed write.
+  absl::Time last_activity() const ABSL_LOCKS_EXCLUDED(mu_);
+  // Most messages ever queued at once (a write in flight included).
+  int high_water() const ABSL_LOCKS_EXCLUDED(mu_);
+  int64_t events_dropped() const ABSL_LOCKS_EXCLUDED(mu_);
+
+ private:
+  struct Entry {
+    v1::SessionResponse message;
+    std::optional<absl::Time> due;
+  };
+  // Starts the next write or the finish if one is due.
+  void Pump() ABSL_LOCKS_EXCLUDED(mu_);
+  void NoteDepth() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+
+  const Options options_;
+  mutable absl::Mutex mu_;
+  StreamWriter* writer_ ABSL_GUARDED_BY(mu_) = nullptr;
+  std::deque<Entry> queue_ ABSL_GUARDED_BY(mu_);
+  int frames_queued_ ABSL_GUARDED_BY(mu_) = 0;
+  int events_queued_ ABSL_GUARDED_BY(mu_) = 0;
+  v1::SessionResponse current_
+      ABSL_GUARDED_BY(mu_);  // owned by gRPC while in flight
+  bool write_in_flight_ ABSL_GUARDED_BY(mu_) = false;
+  std::optional<grpc::Status> finish_status_ ABSL_GUARDED_BY(mu_);
+  bool drain_ ABSL_GUARDED_BY(mu_) = true;
+  bool finished_ ABSL_GUARDED_BY(mu_) = false;  // Finish was called
+  std::function<void()> on_room_ ABSL_GUARDED_BY(mu_);
+  absl::Time last_activity_ ABSL_GUARDED_BY(mu_);
+  int high_water_ ABSL_GUARDED_BY(mu_) = 0;
+  int64_t events_dropped_ ABSL_GUARDED_BY(mu_) = 0;
+};
+
+}  // namespace stylemotion::server
+
+#endif  // STYLEMOTION_SERVER_OUTBOX_H_

@@ -1,0 +1,400 @@
+#include "server/scheduler.h"
+
+#include <algorithm>
+#include <utility>
+
+#include "absl/random/random.h"
+#include "absl/status/status.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/time/clock.h"
+#include "models/base/log.h"
+#include "server/conversions.h"
+
+namespace stylemotion::server {
+namespace {
+
+constexpr absl::Duration kIdleCheckInterval = absl::Milliseconds(100);
+constexpr char kShuttingDown[] = "server shutting down";
+
+std::string CodeName(const grpc::Status& status) {
+  return absl::StatusCodeToString(
+      static_cast<absl::StatusCode>(status.error_code()));
+}
+
+uint64_t RandomU64() {
+  absl::BitGen gen;
+  return absl::Uniform<uint64_t>(gen);
+}
+
+}  // namespace
+
+Scheduler::Scheduler(const SchedulerOptions& options)
+    : options_(options), epoch_(absl::Now()), id_salt_(RandomU64()) {}
+
+Scheduler::~Scheduler() { Stop(); }
+
+void Scheduler::Start() {
+  absl::MutexLock lock(&mu_);
+  if (thread_.joinable() || stopping_) return;
+  thread_ = std::thread([this] { Loop(); });
+}
+
+void Scheduler::Stop() {
+  {
+    absl::MutexLock lock(&mu_);
+    stopping_ = true;
+  }
+  if (thread_.joinable()) thread_.join();
+  // Commands that arrived after the loop ended (or without a loop): refuse the
+  // opens.
+  std::deque<Command> left;
+  {
+    absl::MutexLock lock(&mu_);
+    left.swap(commands_);
+    stopped_ = true;
+  }
+  for (Command& command : left) {
+    if (auto* open = std::get_if<OpenCommand>(&command)) {
+      open->outbox->RequestFinish(
+          grpc::Status(grpc::StatusCode::UNAVAILABLE, kShuttingDown), false);
+    }
+  }
+}
+
+std::string Scheduler::NewSessionId() {
+  return absl::StrFormat(
+      "%08x-%d", static_cast<uint32_t>(id_salt_), next_id_.fetch_add(1));
+}
+
+void Scheduler::Post(Command command) {
+  absl::MutexLock lock(&mu_);
+  commands_.push_back(std::move(command));
+}
+
+void Scheduler::Open(const std::string& id,
+                     std::shared_ptr<Outbox> outbox,
+                     SessionConfig config) {
+  {
+    absl::MutexLock lock(&mu_);
+    if (!stopping_) {
+      commands_.push_back(OpenCommand{id, outbox, std::move(config)});
+      return;
+    }
+  }
+  outbox->RequestFinish(
+      grpc::Status(grpc::StatusCode::UNAVAILABLE, kShuttingDown), false);
+}
+
+void Scheduler::UpdateStyle(const std::string& id, StyleChange change) {
+  Post(StyleCommand{id, std::move(change)});
+}
+
+void Scheduler::Control(const std::string& id, ControlAction action) {
+  Post(ControlCommand{id, action});
+}
+
+void Scheduler::HalfClose(const std::string& id) { Post(HalfCloseCommand{id}); }
+
+void Scheduler::Cancel(const std::string& id, std::string reason) {
+  absl::MutexLock lock(&mu_);
+  // Pending commands of a cancelled session are moot; an open among them must
+  // not admit it after the cancel.
+  commands_.erase(
+      std::remove_if(commands_.begin(),
+                     commands_.end(),
+                     [&id](const Command& command) {
+                       return std::visit(
+                           [&id](const auto& c) { return c.id == id; },
+                           command);
+                     }),
+      commands_.end());
+  commands_.push_front(CancelCommand{id, std::move(reason)});
+}
+
+void Scheduler::Wake() {
+  absl::MutexLock lock(&mu_);
+  woken_ = true;
+}
+
+SchedulerStats Scheduler::stats() const {
+  absl::MutexLock lock(&stats_mu_);
+  SchedulerStats stats = stats_;
+  stats.active_sessions = active_sessions_.load();
+  return stats;
+}
+
+void Scheduler::NoteOutboxDepth(int depth) {
+  absl::MutexLock lock(&stats_mu_);
+  stats_.max_outbox_depth = std::max(stats_.max_outbox_depth, depth);
+}
+
+absl::Time Scheduler::NextGridTime(absl::Time now) const {
+  if (options_.tick <= absl::ZeroDuration()) return now;
+  return epoch_ + absl::Ceil(now - epoch_, options_.tick);
+}
+
+absl::Time Scheduler::NextDeadline(absl::Time now) const {
+  absl::Time deadline = absl::InfiniteFuture();
+  for (const auto& [id, session] : sessions_) {
+    if (session->pacing() == Pacing::kRealTime) {
+      deadline = std::min(deadline, session->NextDue(now));
+    }
+  }
+  if (!sessions_.empty()) {
+    deadline = std::min(deadline, last_idle_check_ + kIdleCheckInterval);
+  }
+  return deadline;
+}
+
+void Scheduler::Loop() {
+  bool run_now = false;
+  absl::Time deadline = absl::InfiniteFuture();
+  while (true) {
+    std::deque<Command> commands;
+    bool stopping = false;
+    bool timed_out = false;
+    {
+      absl::MutexLock lock(&mu_);
+      if (!run_now && !HasWork()) {
+        const absl::Duration wait = deadline - absl::Now();
+        if (wait > absl::ZeroDuration()) {
+          timed_out = !mu_.AwaitWithTimeout(
+              absl::Condition(this, &Scheduler::HasWork), wait);
+        } else {
+          timed_out = true;
+        }
+      }
+      commands.swap(commands_);
+      stopping = stopping_;
+      woken_ = false;
+    }
+    absl::Time now = absl::Now();
+    {
+      absl::MutexLock lock(&stats_mu_);
+      ++stats_.passes;
+      if (timed_out && deadline != absl::InfiniteFuture()) {
+        stats_.max_wake_lateness =
+            std::max(stats_.max_wake_lateness, now - deadline);
+      }
+    }
+    if (stopping) {
+      for (Command& command : commands) {
+        if (auto* open = std::get_if<OpenCommand>(&command)) {
+          open->outbox->RequestFinish(
+              grpc::Status(grpc::StatusCode::UNAVAILABLE, kShuttingDown),
+              false);
+        }
+      }
+      while (!sessions_.empty()) {
+        Release(sessions_.begin(),
+                grpc::Status(grpc::StatusCode::UNAVAILABLE, kShuttingDown),
+                /*drain=*/false,
+                "server shutdown",
+                now);
+      }
+      return;
+    }
+    for (Command& command : commands) {
+      std::visit([this, now](auto& c) { Handle(c, now); }, command);
+    }
+    run_now = RunPass(now);
+    now = absl::Now();
+    if (now - last_idle_check_ >= kIdleCheckInterval) {
+      CheckIdle(now);
+      last_idle_check_ = now;
+    }
+    deadline = NextDeadline(now);
+  }
+}
+
+void Scheduler::Handle(OpenCommand& command, absl::Time now) {
+  Outbox& outbox = *command.outbox;
+  if (outbox.finish_requested()) return;  // the client left before admission
+  if (sessions_.count(command.id) > 0) return;
+  if (static_cast<int>(sessions_.size()) >= options_.max_sessions) {
+    outbox.RequestFinish(
+        grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                     absl::StrCat("the server is at its limit of ",
+                                  options_.max_sessions,
+                                  " sessions (--max_sessions); retry later")),
+        false);
+    {
+      absl::MutexLock lock(&stats_mu_);
+      ++stats_.sessions_refused;
+    }
+    LogWarning("session ",
+               command.id,
+               " refused: at the limit of ",
+               options_.max_sessions,
+               " sessions");
+    return;
+  }
+  SessionConfig& config = command.config;
+  const uint64_t max_frames = options_.max_frames_per_session;
+  const uint64_t frame_limit = config.frame_limit == 0
+                                   ? max_frames
+                                   : std::min(config.frame_limit, max_frames);
+  if (!config.rng_seed_given) config.generator.rng_seed = RandomU64();
+  absl::StatusOr<std::unique_ptr<Session>> session =
+      Session::Create(command.id,
+                      std::move(config),
+                      command.outbox,
+                      frame_limit,
+                      now,
+                      NextGridTime(now));
+  if (!session.ok()) {
+    outbox.RequestFinish(ToGrpcStatus(session.status()), false);
+    LogWarning(
+        "session ", command.id, " rejected: ", session.status().ToString());
+    return;
+  }
+  Session& s = **session;
+  if (s.pacing() == Pacing::kAsFastAsRead) outbox.SetOnRoom([this] { Wake(); });
+  s.SendStarted();
+  LogInfo("session ",
+          command.id,
+          " opened: model=",
+          s.config().model_id,
+          " mode=",
+          InterpolationModeToString(s.config().generator.mode),
+          " pacing=",
+          PacingToString(s.pacing()),
+          " coordinates=",
+          CoordinateSystemToString(s.config().frame.coordinates),
+          " frame_limit=",
+          frame_limit,
+          " rng_seed=",
+          s.config().generator.rng_seed);
+  sessions_.emplace(command.id, *std::move(session));
+  active_sessions_.store(static_cast<int>(sessions_.size()));
+  absl::MutexLock lock(&stats_mu_);
+  ++stats_.sessions_admitted;
+}
+
+void Scheduler::Handle(StyleCommand& command, absl::Time now) {
+  auto it = sessions_.find(command.id);
+  if (it != sessions_.end()) it->second->ApplyStyle(command.change);
+}
+
+void Scheduler::Handle(ControlCommand& command, absl::Time now) {
+  auto it = sessions_.find(command.id);
+  if (it == sessions_.end()) return;
+  Session& session = *it->second;
+  switch (command.action) {
+    case ControlAction::kPause:
+      session.Pause();
+      break;
+    case ControlAction::kResume:
+      session.Resume(NextGridTime(now));
+      break;
+    case ControlAction::kClose:
+      session.Close();
+      Release(it, grpc::Status::OK, /*drain=*/true, "client close", now);
+      break;
+  }
+}
+
+void Scheduler::Handle(HalfCloseCommand& command, absl::Time now) {
+  auto it = sessions_.find(command.id);
+  if (it != sessions_.end()) it->second->NoteHalfClose();
+}
+
+void Scheduler::Handle(CancelCommand& command, absl::Time now) {
+  auto it = sessions_.find(command.id);
+  if (it == sessions_.end()) return;
+  Release(it,
+          grpc::Status(grpc::StatusCode::CANCELLED, command.reason),
+          /*drain=*/false,
+          command.reason,
+          now);
+}
+
+bool Scheduler::RunPass(absl::Time now) {
+  std::map<const StyleModel*, std::vector<Session*>> groups;
+  for (auto& [id, session] : sessions_) {
+    if (session->ReadyToStep(now)) {
+      groups[&session->model()].push_back(session.get());
+    }
+  }
+  for (const auto& [model, group] : groups) StepBatch(*model, group, now);
+  if (!groups.empty()) {
+    absl::MutexLock lock(&stats_mu_);
+    stats_.batches += static_cast<int64_t>(groups.size());
+  }
+  bool more = false;
+  const absl::Time after = absl::Now();
+  for (auto it = sessions_.begin(); it != sessions_.end();) {
+    auto next = std::next(it);
+    Session& session = *it->second;
+    if (session.state() == Session::State::kDone) {
+      Release(it, grpc::Status::OK, /*drain=*/true, "frame limit", after);
+    } else if (session.outbox().finish_requested()) {
+      Release(it,
+              grpc::Status(grpc::StatusCode::CANCELLED, "stream ended"),
+              /*drain=*/false,
+              "stream ended",
+              after);
+    } else if (session.pacing() == Pacing::kAsFastAsRead &&
+               session.state() == Session::State::kGenerating &&
+               session.outbox().FrameRoom() > 0) {
+      more = true;
+    }
+    it = next;
+  }
+  return more;
+}
+
+void Scheduler::StepBatch(const StyleModel& model,
+                          const std::vector<Session*>& sessions,
+                          absl::Time now) {
+  for (Session* session : sessions) {
+    session->generator().Step(session->frame_buffer());
+  }
+  for (Session* session : sessions) session->EmitFrame(now);
+}
+
+void Scheduler::CheckIdle(absl::Time now) {
+  for (auto it = sessions_.begin(); it != sessions_.end();) {
+    auto next = std::next(it);
+    Outbox& outbox = it->second->outbox();
+    NoteOutboxDepth(outbox.high_water());
+    if (now - outbox.last_activity() > options_.idle_timeout) {
+      Release(it,
+              grpc::Status(
+                  grpc::StatusCode::DEADLINE_EXCEEDED,
+                  absl::StrCat("session idle: the client sent nothing and read "
+                               "nothing for ",
+                               absl::FormatDuration(options_.idle_timeout),
+                               " (--idle_timeout_seconds)")),
+              /*drain=*/false,
+              "idle timeout",
+              now);
+    }
+    it = next;
+  }
+}
+
+void Scheduler::Release(SessionMap::iterator it,
+                        const grpc::Status& status,
+                        bool drain,
+                        const std::string& how,
+                        absl::Time now) {
+  Session& session = *it->second;
+  Outbox& outbox = session.outbox();
+  outbox.SetOnRoom(nullptr);
+  outbox.RequestFinish(status, drain);
+  NoteOutboxDepth(outbox.high_water());
+  LogInfo("session ",
+          session.id(),
+          " ended (",
+          how,
+          ", ",
+          CodeName(status),
+          "): ",
+          session.Summary(now));
+  sessions_.erase(it);
+  active_sessions_.store(static_cast<int>(sessions_.size()));
+}
+
+}  // namespace stylemotion::server

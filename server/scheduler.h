@@ -1,0 +1,175 @@
+// The one thread that owns every live session (style guide section 5). Reactors
+// reach it only through Post*-style calls that push onto a locked command
+// queue; results go to each session's Outbox.
+//
+// Each pass of the loop: take all queued commands (opens, style updates,
+// controls, half-closes, cancels), collect the sessions that are ready
+// (real-time ones whose frame is due, fast ones with outbox room), group them
+// by model and step each group with StepBatch(), then sleep with
+// absl::Mutex::AwaitWithTimeout until the next due time, a command, or a write
+// completion of a fast session. Real-time schedules start on a fixed tick grid
+// (1 / the highest model fps), so the sessions of one model fall due in the
+// same tick and form one batch. A session whose outbox is full is not stepped
+// (held back); it never delays the others.
+#ifndef STYLEMOTION_SERVER_SCHEDULER_H_
+#define STYLEMOTION_SERVER_SCHEDULER_H_
+
+#include <grpcpp/support/status.h>
+
+#include <atomic>
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <memory>
+#include <string>
+#include <thread>
+#include <variant>
+#include <vector>
+
+#include "absl/base/thread_annotations.h"
+#include "absl/synchronization/mutex.h"
+#include "absl/time/time.h"
+#include "server/outbox.h"
+#include "server/session.h"
+#include "server/types.h"
+
+namespace stylemotion::server {
+
+struct SchedulerOptions {
+  int max_sessions = 64;
+  uint64_t max_frames_per_session = 30 * 3600;  // an hour at 30 fps
+  absl::Duration idle_timeout = absl::Seconds(60);
+  absl::Duration tick =
+      absl::Seconds(1.0 / 30);  // grid for real-time schedules
+};
+
+struct SchedulerStats {
+  int active_sessions = 0;
+  int64_t sessions_admitted = 0;
+  int64_t sessions_refused = 0;  // at the session cap
+  int64_t passes = 0;
+  int64_t batches = 0;
+  absl::Duration max_wake_lateness;  // how late the loop woke for a deadline
+  int max_outbox_depth = 0;          // over all sessions so far
+};
+
+class Scheduler {
+ public:
+  explicit Scheduler(const SchedulerOptions& options);
+  ~Scheduler();  // Stop()
+
+  Scheduler(const Scheduler&) = delete;
+  Scheduler& operator=(const Scheduler&) = delete;
+
+  void Start() ABSL_LOCKS_EXCLUDED(mu_);
+  // Refuses new sessions, ends every open one with UNAVAILABLE "server shutting
+  // down" and joins the thread. Idempotent.
+  void Stop() ABSL_LOCKS_EXCLUDED(mu_);
+
+  // A fresh, unique session id. Thread-safe.
+  std::string NewSessionId();
+
+  // Commands (thread-safe, never block for long). Commands for an unknown or
+  // ended session are ignored.
+  void Open(const std::string& id,
+            std::shared_ptr<Outbox> outbox,
+            SessionConfig config) ABSL_LOCKS_EXCLUDED(mu_);
+  void UpdateStyle(const std::string& id, StyleChange change)
+      ABSL_LOCKS_EXCLUDED(mu_);
+  void Control(const std::string& id, ControlAction action)
+      ABSL_LOCKS_EXCLUDED(mu_);
+  void HalfClose(const std::string& id) ABSL_LOCKS_EXCLUDED(mu_);
+  // Goes to the front of the queue and drops the session's pending commands;
+  // the scheduler releases the slot and logs `reason`.
+  void Cancel(const std::string& id, std::string reason)
+      ABSL_LOCKS_EXCLUDED(mu_);
+  // Makes the loop run a pass now (a fast session's outbox got room).
+  void Wake() ABSL_LOCKS_EXCLUDED(mu_);
+
+  int active_sessions() const { return active_sessions_.load(); }
+  SchedulerStats stats() const ABSL_LOCKS_EXCLUDED(stats_mu_);
+
+ private:
+  struct OpenCommand {
+    std::string id;
+    std::shared_ptr<Outbox> outbox;
+    SessionConfig config;
+  };
+  struct StyleCommand {
+    std::string id;
+    StyleChange change;
+  };
+  struct ControlCommand {
+    std::string id;
+    ControlAction action;
+  };
+  struct HalfCloseCommand {
+    std::string id;
+  };
+  struct CancelCommand {
+    std::string id;
+    std::string reason;
+  };
+  using Command = std::variant<OpenCommand,
+                               StyleCommand,
+                               ControlCommand,
+                               HalfCloseCommand,
+                               CancelCommand>;
+  using SessionMap = std::map<std::string, std::unique_ptr<Session>>;
+
+  void Post(Command command) ABSL_LOCKS_EXCLUDED(mu_);
+  bool HasWork() const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
+    return !commands_.empty() || stopping_ || woken_;
+  }
+  void Loop();
+  // Loop-thread helpers.
+  void Handle(OpenCommand& command, absl::Time now);
+  void Handle(StyleCommand& command, absl::Time now);
+  void Handle(ControlCommand& command, absl::Time now);
+  void Handle(HalfCloseCommand& command, absl::Time now);
+  void Handle(CancelCommand& command, absl::Time now);
+  // Steps every ready session; returns whether a fast session can take more at
+  // once.
+  bool RunPass(absl::Time now);
+  // One batched generation step for sessions of one model. For now each
+  // session's generator steps on its own; the performance issue makes this one
+  // batched product.
+  void StepBatch(const StyleModel& model,
+                 const std::vector<Session*>& sessions,
+                 absl::Time now);
+  void CheckIdle(absl::Time now);
+  // Removes the session, asks its outbox to finish and logs the end line.
+  void Release(SessionMap::iterator it,
+               const grpc::Status& status,
+               bool drain,
+               const std::string& how,
+               absl::Time now);
+  absl::Time NextGridTime(absl::Time now) const;
+  absl::Time NextDeadline(absl::Time now) const;
+  void NoteOutboxDepth(int depth) ABSL_LOCKS_EXCLUDED(stats_mu_);
+
+  const SchedulerOptions options_;
+  const absl::Time epoch_;
+  const uint64_t id_salt_;
+  std::atomic<uint64_t> next_id_{1};
+
+  mutable absl::Mutex mu_;
+  std::deque<Command> commands_ ABSL_GUARDED_BY(mu_);
+  bool stopping_ ABSL_GUARDED_BY(mu_) = false;
+  bool stopped_ ABSL_GUARDED_BY(mu_) =
+      false;  // the loop has ended its sessions
+  bool woken_ ABSL_GUARDED_BY(mu_) = false;
+  std::thread thread_;
+
+  // Loop thread only.
+  SessionMap sessions_;
+  absl::Time last_idle_check_ = absl::InfinitePast();
+
+  std::atomic<int> active_sessions_{0};
+  mutable absl::Mutex stats_mu_;
+  SchedulerStats stats_ ABSL_GUARDED_BY(stats_mu_);
+};
+
+}  // namespace stylemotion::server
+
+#endif  // STYLEMOTION_SERVER_SCHEDULER_H_

@@ -1,0 +1,137 @@
+#include "server/server.h"
+
+#include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <grpcpp/health_check_service_interface.h>
+#include <grpcpp/security/server_credentials.h>
+#include <grpcpp/server_builder.h>
+
+#include <cmath>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+#include "absl/time/clock.h"
+#include "models/base/log.h"
+
+namespace stylemotion::server {
+namespace {
+
+constexpr char kServiceName[] = "stylemotion.v1.AnimationService";
+
+absl::Status Violation(const std::string& flag,
+                       const std::string& value,
+                       const std::string& rule) {
+  return absl::InvalidArgumentError(absl::StrCat("Invalid configuration. --",
+                                                 flag,
+                                                 " = ",
+                                                 value,
+                                                 ". Violated constraint: --",
+                                                 flag,
+                                                 " ",
+                                                 rule));
+}
+
+}  // namespace
+
+absl::Status Validate(const ServerOptions& o) {
+  if (o.address.empty()) return Violation("address", "''", "is host:port");
+  if (o.max_sessions < 1 || o.max_sessions > 100000) {
+    return Violation(
+        "max_sessions", absl::StrCat(o.max_sessions), "in [1, 100000]");
+  }
+  if (o.max_frames_per_session < 1) {
+    return Violation("max_frames_per_session",
+                     absl::StrCat(o.max_frames_per_session),
+                     ">= 1");
+  }
+  if (!std::isfinite(o.idle_timeout_seconds) || o.idle_timeout_seconds <= 0) {
+    return Violation("idle_timeout_seconds",
+                     absl::StrCat(o.idle_timeout_seconds),
+                     "> 0 and finite");
+  }
+  if (o.worker_threads < 1 || o.worker_threads > 256) {
+    return Violation(
+        "worker_threads", absl::StrCat(o.worker_threads), "in [1, 256]");
+  }
+  if (o.max_message_bytes < 4096 || o.max_message_bytes > (int64_t{1} << 30)) {
+    return Violation("max_message_bytes",
+                     absl::StrCat(o.max_message_bytes),
+                     "in [4096, 2^30]");
+  }
+  if (!std::isfinite(o.max_bake_seconds) || o.max_bake_seconds <= 0) {
+    return Violation(
+        "max_bake_seconds", absl::StrCat(o.max_bake_seconds), "> 0 and finite");
+  }
+  if (o.outbox_frames < 1 || o.outbox_frames > 1024) {
+    return Violation(
+        "outbox_frames", absl::StrCat(o.outbox_frames), "in [1, 1024]");
+  }
+  return absl::OkStatus();
+}
+
+ServiceOptions MakeServiceOptions(const ServerOptions& o,
+                                  const ModelRegistry& registry) {
+  ServiceOptions s;
+  s.scheduler.max_sessions = o.max_sessions;
+  s.scheduler.max_frames_per_session =
+      static_cast<uint64_t>(o.max_frames_per_session);
+  s.scheduler.idle_timeout = absl::Seconds(o.idle_timeout_seconds);
+  s.scheduler.tick = absl::Seconds(1.0 / registry.max_fps());
+  s.outbox.frame_capacity = o.outbox_frames;
+  s.bake_workers = o.worker_threads;
+  s.bake_queue = 2 * o.worker_threads;
+  s.max_bake = absl::Seconds(o.max_bake_seconds);
+  s.max_message_bytes = o.max_message_bytes;
+  return s;
+}
+
+absl::StatusOr<std::unique_ptr<AnimationServer>> AnimationServer::Start(
+    const ServerOptions& options, std::unique_ptr<ModelRegistry> registry) {
+  if (absl::Status s = Validate(options); !s.ok()) return s;
+  if (registry == nullptr)
+    return absl::InvalidArgumentError("no model registry");
+  std::unique_ptr<AnimationServer> server(new AnimationServer());
+  server->registry_ = std::move(registry);
+  server->service_ = std::make_unique<AnimationServiceImpl>(
+      server->registry_.get(), MakeServiceOptions(options, *server->registry_));
+
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  grpc::ServerBuilder builder;
+  builder.AddListeningPort(
+      options.address, grpc::InsecureServerCredentials(), &server->port_);
+  builder.SetMaxReceiveMessageSize(static_cast<int>(options.max_message_bytes));
+  builder.SetMaxSendMessageSize(static_cast<int>(options.max_message_bytes));
+  builder.RegisterService(server->service_.get());
+  server->server_ = builder.BuildAndStart();
+  if (server->server_ == nullptr || server->port_ == 0) {
+    server->service_->Shutdown();
+    return absl::UnavailableError(
+        absl::StrCat("cannot listen on --address = ", options.address));
+  }
+  grpc::HealthCheckServiceInterface* health =
+      server->server_->GetHealthCheckService();
+  if (health != nullptr) {
+    health->SetServingStatus(true);
+    health->SetServingStatus(kServiceName, true);
+  }
+  return server;
+}
+
+AnimationServer::~AnimationServer() { Shutdown(absl::Seconds(5)); }
+
+void AnimationServer::Shutdown(absl::Duration grace) {
+  if (shut_down_) return;
+  shut_down_ = true;
+  if (server_ == nullptr) return;
+  if (grpc::HealthCheckServiceInterface* health =
+          server_->GetHealthCheckService()) {
+    health->SetServingStatus(false);
+  }
+  const int open = service_->active_sessions();
+  service_->Shutdown();
+  LogInfo("shutting down: ended ", open, " open sessions with UNAVAILABLE");
+  server_->Shutdown(absl::ToChronoTime(absl::Now() + grace));
+  server_->Wait();
+}
+
+}  // namespace stylemotion::server

@@ -1,0 +1,75 @@
+// The gRPC server around AnimationServiceImpl: listening port, message limits,
+// the standard health and reflection services, and an orderly shutdown. main.cc
+// fills ServerOptions from flags; tests start it in-process on port 0.
+#ifndef STYLEMOTION_SERVER_SERVER_H_
+#define STYLEMOTION_SERVER_SERVER_H_
+
+#include <grpcpp/server.h>
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/time/time.h"
+#include "server/model_registry.h"
+#include "server/service.h"
+
+namespace stylemotion::server {
+
+struct ServerOptions {
+  std::string address =
+      "127.0.0.1:50051";  // host:port; port 0 picks a free one
+  std::string models_dir;
+  int max_sessions = 64;
+  int64_t max_frames_per_session = 30 * 3600;
+  double idle_timeout_seconds = 60;
+  int worker_threads = 2;               // Bake workers
+  int64_t max_message_bytes = 4 << 20;  // both directions
+  double max_bake_seconds = 30;
+  int outbox_frames =
+      8;  // frames a session may queue before generation is held back
+};
+
+// INVALID_ARGUMENT naming the option (as its flag), the value and the rule.
+absl::Status Validate(const ServerOptions& options);
+
+// The ServiceOptions that `options` and the hosted models imply.
+ServiceOptions MakeServiceOptions(const ServerOptions& options,
+                                  const ModelRegistry& registry);
+
+class AnimationServer {
+ public:
+  // Validates `options`, builds and starts the server. UNAVAILABLE when the
+  // address cannot be bound.
+  static absl::StatusOr<std::unique_ptr<AnimationServer>> Start(
+      const ServerOptions& options, std::unique_ptr<ModelRegistry> registry);
+  ~AnimationServer();  // Shutdown(5 s) unless done
+
+  AnimationServer(const AnimationServer&) = delete;
+  AnimationServer& operator=(const AnimationServer&) = delete;
+
+  int port() const { return port_; }
+  AnimationServiceImpl& service() { return *service_; }
+  const ModelRegistry& registry() const { return *registry_; }
+
+  // Health NOT_SERVING, no new sessions or bakes, open streams end with
+  // UNAVAILABLE "server shutting down", then grpc::Server::Shutdown with
+  // `grace` as deadline (calls still running then are cancelled) and Wait.
+  // Idempotent.
+  void Shutdown(absl::Duration grace);
+
+ private:
+  AnimationServer() = default;
+
+  std::unique_ptr<ModelRegistry> registry_;
+  std::unique_ptr<AnimationServiceImpl> service_;
+  std::unique_ptr<grpc::Server> server_;
+  int port_ = 0;
+  bool shut_down_ = false;
+};
+
+}  // namespace stylemotion::server
+
+#endif  // STYLEMOTION_SERVER_SERVER_H_

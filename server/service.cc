@@ -1,0 +1,291 @@
+#include "server/service.h"
+
+#include <memory>
+#include <string>
+#include <utility>
+
+#include "absl/random/random.h"
+#include "absl/status/status.h"
+#include "absl/strings/str_cat.h"
+#include "absl/time/clock.h"
+#include "models/base/log.h"
+#include "server/bake.h"
+#include "server/conversions.h"
+
+namespace stylemotion::server {
+namespace {
+
+using ::stylemotion::v1::SessionRequest;
+using ::stylemotion::v1::SessionResponse;
+
+// One Session stream. Reactions never block: they convert, post to the
+// scheduler or hand a completion to the outbox. Deleted in OnDone only.
+class SessionReactor final
+    : public grpc::ServerBidiReactor<SessionRequest, SessionResponse>,
+      public StreamWriter {
+ public:
+  SessionReactor(const ModelRegistry& registry,
+                 Scheduler& scheduler,
+                 const Outbox::Options& outbox_options)
+      : registry_(registry),
+        scheduler_(scheduler),
+        id_(scheduler.NewSessionId()),
+        outbox_(std::make_shared<Outbox>(outbox_options, absl::Now())) {
+    outbox_->Attach(this);
+    StartRead(&request_);
+  }
+
+  void OnReadDone(bool ok) override {
+    if (!ok) {
+      // The client half-closed (or the call ended). An open session keeps
+      // streaming until its limit (proto: half-close keeps receiving frames).
+      if (opened_) {
+        scheduler_.HalfClose(id_);
+      } else if (!outbox_->finish_requested()) {
+        Fail(absl::FailedPreconditionError(
+            "the client closed its side before sending `open`; the first "
+            "SessionRequest must be `open`"));
+      }
+      return;
+    }
+    outbox_->NoteClientMessage(absl::Now());
+    if (absl::Status status = HandleRequest(); !status.ok()) {
+      Fail(status);
+      return;
+    }
+    if (!outbox_->finish_requested()) StartRead(&request_);
+  }
+
+  void OnWriteDone(bool ok) override { outbox_->OnWriteDone(ok); }
+
+  void OnCancel() override {
+    outbox_->RequestFinish(
+        grpc::Status(grpc::StatusCode::CANCELLED, "the call was cancelled"),
+        /*drain=*/false);
+    scheduler_.Cancel(id_, "cancelled (client cancel, deadline or disconnect)");
+  }
+
+  void OnDone() override {
+    outbox_->Detach();
+    scheduler_.Cancel(id_, "stream done");
+    delete this;
+  }
+
+  // StreamWriter.
+  void StartWriteMessage(const SessionResponse* message) override {
+    StartWrite(message);
+  }
+  void FinishStream(const grpc::Status& status) override { Finish(status); }
+
+ private:
+  absl::Status HandleRequest() {
+    switch (request_.request_case()) {
+      case SessionRequest::kOpen: {
+        if (opened_) {
+          return absl::FailedPreconditionError(
+              "open: the session is already open; `open` may only be the first "
+              "SessionRequest");
+        }
+        absl::StatusOr<SessionConfig> config =
+            SessionConfigFromProto(request_.open(), registry_);
+        if (!config.ok()) return config.status();
+        opened_ = true;
+        model_ = config->model;
+        scheduler_.Open(id_, outbox_, *std::move(config));
+        return absl::OkStatus();
+      }
+      case SessionRequest::kStyle: {
+        if (!opened_) {
+          return absl::FailedPreconditionError(
+              "style: a StyleUpdate came before `open`; the first "
+              "SessionRequest "
+              "must be `open`");
+        }
+        absl::StatusOr<StyleChange> change =
+            StyleChangeFromProto(request_.style(), *model_);
+        if (!change.ok()) return change.status();
+        scheduler_.UpdateStyle(id_, *std::move(change));
+        return absl::OkStatus();
+      }
+      case SessionRequest::kControl: {
+        if (!opened_) {
+          return absl::FailedPreconditionError(
+              "control: a Control came before `open`; the first SessionRequest "
+              "must be `open`");
+        }
+        absl::StatusOr<ControlAction> action =
+            ControlActionFromProto(request_.control());
+        if (!action.ok()) return action.status();
+        scheduler_.Control(id_, *action);
+        return absl::OkStatus();
+      }
+      case SessionRequest::REQUEST_NOT_SET:
+        break;
+    }
+    return absl::InvalidArgumentError(
+        "request: the SessionRequest sets none of open, style or control");
+  }
+
+  // Ends the stream with `status` and frees whatever the scheduler holds.
+  void Fail(const absl::Status& status) {
+    LogWarning("session ", id_, " request rejected: ", status.ToString());
+    outbox_->RequestFinish(ToGrpcStatus(status), /*drain=*/false);
+    scheduler_.Cancel(id_, absl::StrCat("client error ", status.ToString()));
+  }
+
+  const ModelRegistry& registry_;
+  Scheduler& scheduler_;
+  const std::string id_;
+  const std::shared_ptr<Outbox> outbox_;
+  // Reaction state: reads are serialised, so only OnReadDone touches these.
+  SessionRequest request_;
+  bool opened_ = false;
+  std::shared_ptr<const StyleModel> model_;
+};
+
+}  // namespace
+
+AnimationServiceImpl::AnimationServiceImpl(const ModelRegistry* registry,
+                                           const ServiceOptions& options)
+    : registry_(*registry),
+      options_(options),
+      scheduler_(options.scheduler),
+      bake_pool_(options.bake_workers, options.bake_queue) {
+  scheduler_.Start();
+}
+
+AnimationServiceImpl::~AnimationServiceImpl() { Shutdown(); }
+
+void AnimationServiceImpl::Shutdown() {
+  scheduler_.Stop();
+  bake_pool_.Stop();
+}
+
+grpc::ServerUnaryReactor* AnimationServiceImpl::ListModels(
+    grpc::CallbackServerContext* context,
+    const v1::ListModelsRequest* request,
+    v1::ListModelsResponse* response) {
+  for (const HostedModel& hosted : registry_.models()) {
+    FillModelInfo(hosted, /*include_skeleton=*/false, response->add_models());
+  }
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  reactor->Finish(grpc::Status::OK);
+  return reactor;
+}
+
+grpc::ServerUnaryReactor* AnimationServiceImpl::DescribeModel(
+    grpc::CallbackServerContext* context,
+    const v1::DescribeModelRequest* request,
+    v1::ModelInfo* response) {
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  absl::StatusOr<const HostedModel*> hosted =
+      registry_.Lookup(request->model_id(), "model_id");
+  if (!hosted.ok()) {
+    reactor->Finish(ToGrpcStatus(hosted.status()));
+    return reactor;
+  }
+  FillModelInfo(**hosted, /*include_skeleton=*/true, response);
+  reactor->Finish(grpc::Status::OK);
+  return reactor;
+}
+
+grpc::ServerUnaryReactor* AnimationServiceImpl::Bake(
+    grpc::CallbackServerContext* context,
+    const v1::BakeRequest* request,
+    v1::BakeResponse* response) {
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  const int64_t max_frames =
+      static_cast<int64_t>(options_.scheduler.max_frames_per_session);
+  absl::StatusOr<BakeSpec> spec =
+      BakeSpecFromProto(*request, registry_, max_frames);
+  if (!spec.ok()) {
+    reactor->Finish(ToGrpcStatus(spec.status()));
+    return reactor;
+  }
+  if (!spec->rng_seed_given) {
+    absl::BitGen gen;
+    spec->generator.rng_seed = absl::Uniform<uint64_t>(gen);
+  }
+  auto shared_spec = std::make_shared<BakeSpec>(*std::move(spec));
+  const absl::Duration max_bake = options_.max_bake;
+  const int64_t max_bytes = options_.max_message_bytes;
+  WorkerPool* pool = &bake_pool_;
+  auto job = [context,
+              response,
+              reactor,
+              shared_spec,
+              max_bake,
+              max_bytes,
+              pool](bool stopping) {
+    if (stopping) {
+      reactor->Finish(
+          grpc::Status(grpc::StatusCode::UNAVAILABLE, "server shutting down"));
+      return;
+    }
+    const BakeSpec& s = *shared_spec;
+    const absl::Time start = absl::Now();
+    response->set_model_id(s.model_id);
+    response->set_fps(s.model->fps);
+    response->set_rng_seed(s.generator.rng_seed);
+    FillSkeleton(
+        s.model->skeleton, s.frame.coordinates, response->mutable_skeleton());
+    response->mutable_frames()->Reserve(static_cast<int>(s.frames));
+    auto stop = [context, pool]() -> absl::Status {
+      if (pool->stopping())
+        return absl::UnavailableError("server shutting down");
+      if (context->IsCancelled()) return absl::CancelledError("bake cancelled");
+      return absl::OkStatus();
+    };
+    auto on_frame = [&](const GeneratedFrame& frame) -> absl::Status {
+      FillFrame(*s.model, frame, s.frame, response->add_frames());
+      if (frame.index == 0) {
+        // Refuse early what the message size limit would refuse late.
+        const int64_t estimate =
+            static_cast<int64_t>(response->ByteSizeLong()) +
+            static_cast<int64_t>(response->frames(0).ByteSizeLong() + 8) *
+                (s.frames - 1);
+        if (estimate > max_bytes) {
+          return absl::ResourceExhaustedError(absl::StrCat(
+              "duration_seconds: the baked clip would be about ",
+              estimate,
+              " bytes, over the server's message limit of ",
+              max_bytes,
+              " (--max_message_bytes); bake a shorter clip or fewer extras"));
+        }
+      }
+      return absl::OkStatus();
+    };
+    absl::Status status = RunBake(s, start + max_bake, stop, on_frame);
+    if (!status.ok()) response->Clear();
+    LogInfo("bake ended: model=",
+            s.model_id,
+            " mode=",
+            InterpolationModeToString(s.generator.mode),
+            " frames=",
+            response->frames_size(),
+            " duration=",
+            absl::FormatDuration(absl::Now() - start),
+            " status=",
+            status.ToString());
+    reactor->Finish(ToGrpcStatus(status));
+  };
+  if (!bake_pool_.TrySubmit(std::move(job))) {
+    reactor->Finish(grpc::Status(
+        bake_pool_.stopping() ? grpc::StatusCode::UNAVAILABLE
+                              : grpc::StatusCode::RESOURCE_EXHAUSTED,
+        bake_pool_.stopping()
+            ? "server shutting down"
+            : absl::StrCat(
+                  "all ",
+                  options_.bake_workers,
+                  " bake workers are busy (--worker_threads); retry later")));
+  }
+  return reactor;
+}
+
+grpc::ServerBidiReactor<SessionRequest, SessionResponse>*
+AnimationServiceImpl::Session(grpc::CallbackServerContext* context) {
+  return new SessionReactor(registry_, scheduler_, options_.outbox);
+}
+
+}  // namespace stylemotion::server

@@ -1,0 +1,72 @@
+// stylemotion.v1.AnimationService as a thin callback-API adapter (style guide
+// section 6): discovery answers straight from the registry, Bake runs on a
+// small WorkerPool, and each Session stream gets one reactor that converts
+// requests (conversions.h), posts them to the Scheduler and writes what the
+// session's Outbox holds.
+#ifndef STYLEMOTION_SERVER_SERVICE_H_
+#define STYLEMOTION_SERVER_SERVICE_H_
+
+#include <cstdint>
+#include <memory>
+
+#include "absl/time/time.h"
+#include "server/model_registry.h"
+#include "server/outbox.h"
+#include "server/scheduler.h"
+#include "server/worker_pool.h"
+#include "stylemotion/v1/animation.grpc.pb.h"
+
+namespace stylemotion::server {
+
+struct ServiceOptions {
+  SchedulerOptions scheduler;
+  Outbox::Options outbox;
+  int bake_workers = 2;
+  int bake_queue = 4;  // bakes waiting for a worker; beyond: RESOURCE_EXHAUSTED
+  absl::Duration max_bake = absl::Seconds(30);
+  int64_t max_message_bytes = 4 << 20;  // bounds a Bake response
+};
+
+class AnimationServiceImpl final
+    : public ::stylemotion::v1::AnimationService::CallbackService {
+ public:
+  // `registry` must outlive the service. Starts the scheduler thread.
+  AnimationServiceImpl(const ModelRegistry* registry,
+                       const ServiceOptions& options);
+  ~AnimationServiceImpl() override;
+
+  // Refuses new sessions and bakes (UNAVAILABLE), ends every open stream with
+  // UNAVAILABLE "server shutting down" and joins the scheduler and the bake
+  // workers.
+  void Shutdown();
+
+  // Sessions holding a scheduler slot.
+  int active_sessions() const { return scheduler_.active_sessions(); }
+  SchedulerStats stats() const { return scheduler_.stats(); }
+
+  grpc::ServerUnaryReactor* ListModels(
+      grpc::CallbackServerContext* context,
+      const ::stylemotion::v1::ListModelsRequest* request,
+      ::stylemotion::v1::ListModelsResponse* response) override;
+  grpc::ServerUnaryReactor* DescribeModel(
+      grpc::CallbackServerContext* context,
+      const ::stylemotion::v1::DescribeModelRequest* request,
+      ::stylemotion::v1::ModelInfo* response) override;
+  grpc::ServerUnaryReactor* Bake(
+      grpc::CallbackServerContext* context,
+      const ::stylemotion::v1::BakeRequest* request,
+      ::stylemotion::v1::BakeResponse* response) override;
+  grpc::ServerBidiReactor<::stylemotion::v1::SessionRequest,
+                          ::stylemotion::v1::SessionResponse>*
+  Session(grpc::CallbackServerContext* context) override;
+
+ private:
+  const ModelRegistry& registry_;
+  const ServiceOptions options_;
+  Scheduler scheduler_;
+  WorkerPool bake_pool_;
+};
+
+}  // namespace stylemotion::server
+
+#endif  // STYLEMOTION_SERVER_SERVICE_H_

@@ -1,0 +1,158 @@
+#include "server/session.h"
+
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "models/style_spec.h"
+#include "server/conversions.h"
+
+namespace stylemotion::server {
+
+absl::StatusOr<std::unique_ptr<Session>> Session::Create(
+    std::string id,
+    SessionConfig config,
+    std::shared_ptr<Outbox> outbox,
+    uint64_t frame_limit,
+    absl::Time now,
+    absl::Time first_due) {
+  absl::StatusOr<std::unique_ptr<Generator>> generator =
+      Generator::Create(config.model, config.generator);
+  if (!generator.ok()) {
+    return absl::Status(
+        generator.status().code(),
+        absl::StrCat("open: ", std::string(generator.status().message())));
+  }
+  std::unique_ptr<Session> session(new Session(std::move(id),
+                                               std::move(config),
+                                               std::move(outbox),
+                                               frame_limit,
+                                               now,
+                                               first_due));
+  session->generator_ = *std::move(generator);
+  return session;
+}
+
+Session::Session(std::string id,
+                 SessionConfig config,
+                 std::shared_ptr<Outbox> outbox,
+                 uint64_t frame_limit,
+                 absl::Time now,
+                 absl::Time first_due)
+    : id_(std::move(id)),
+      config_(std::move(config)),
+      outbox_(std::move(outbox)),
+      frame_limit_(frame_limit),
+      started_(now),
+      period_(absl::Seconds(1.0 / config_.model->fps)),
+      anchor_(first_due) {}
+
+void Session::SendStarted() {
+  v1::SessionResponse response;
+  FillStarted(id_,
+              config_,
+              frame_limit_,
+              config_.generator.rng_seed,
+              response.mutable_started());
+  outbox_->PushEvent(std::move(response));
+}
+
+absl::Time Session::DueTime() const {
+  return anchor_ + periods_since_anchor_ * period_;
+}
+
+absl::Time Session::NextDue(absl::Time now) const {
+  if (state_ != State::kGenerating) return absl::InfiniteFuture();
+  return config_.pacing == Pacing::kRealTime ? DueTime() : now;
+}
+
+bool Session::ReadyToStep(absl::Time now) {
+  if (state_ != State::kGenerating) return false;
+  const int room = outbox_->FrameRoom();
+  if (config_.pacing == Pacing::kAsFastAsRead) return room > 0;
+  if (DueTime() > now) return false;
+  if (room > 0) return true;
+  // Hold back: skip every frame period that has come due without room.
+  while (DueTime() <= now) {
+    ++periods_since_anchor_;
+    ++frames_held_back_;
+  }
+  backpressure_pending_ = true;
+  return false;
+}
+
+void Session::EmitFrame(absl::Time now) {
+  if (backpressure_pending_) {
+    backpressure_pending_ =
+        !Notify(SessionNotice::Kind::kBackpressure,
+                absl::StrCat(
+                    "the client read too slowly; generation was held back for ",
+                    frames_held_back_,
+                    " frame periods so far (frames are never dropped)"));
+  }
+  scratch_.Clear();
+  FillFrame(model(), frame_, config_.frame, scratch_.mutable_frame());
+  std::optional<absl::Time> due;
+  if (config_.pacing == Pacing::kRealTime) due = DueTime();
+  outbox_->PushFrame(std::move(scratch_), due);
+  ++frames_sent_;
+  ++periods_since_anchor_;
+  if (frames_sent_ >= frame_limit_) state_ = State::kDone;
+}
+
+bool Session::Notify(SessionNotice::Kind kind, std::string message) {
+  SessionNotice notice;
+  notice.kind = kind;
+  notice.message = std::move(message);
+  notice.frame_index = static_cast<uint64_t>(generator_->frames_generated());
+  notice.frames_held_back = frames_held_back_;
+  v1::SessionResponse response;
+  FillEvent(notice, response.mutable_event());
+  return outbox_->PushEvent(std::move(response));
+}
+
+void Session::ApplyStyle(const StyleChange& change) {
+  if (state_ == State::kDone) return;
+  // The weights were validated against this model when the request was
+  // converted.
+  if (!generator_->SetStyle(change.weights, change.transition_seconds).ok())
+    return;
+  Notify(SessionNotice::Kind::kStyleUpdated,
+         absl::StrFormat("style %s over %.3g s from frame %d",
+                         FormatStyleVector(model(), change.weights),
+                         change.transition_seconds,
+                         generator_->frames_generated()));
+}
+
+void Session::Pause() {
+  if (state_ != State::kGenerating) return;
+  state_ = State::kPaused;
+  Notify(SessionNotice::Kind::kPaused,
+         "paused; send ACTION_RESUME to continue");
+}
+
+void Session::Resume(absl::Time first_due) {
+  if (state_ != State::kPaused) return;
+  state_ = State::kGenerating;
+  anchor_ = first_due;
+  periods_since_anchor_ = 0;
+  Notify(SessionNotice::Kind::kResumed, "resumed");
+}
+
+void Session::Close() { state_ = State::kDone; }
+
+std::string Session::Summary(absl::Time now) const {
+  return absl::StrFormat(
+      "model=%s mode=%s pacing=%s frames=%d duration=%.2fs held_back=%d "
+      "events_dropped=%d half_closed=%s",
+      config_.model_id,
+      InterpolationModeToString(config_.generator.mode),
+      PacingToString(config_.pacing),
+      frames_sent_,
+      absl::ToDoubleSeconds(now - started_),
+      frames_held_back_,
+      outbox_->events_dropped(),
+      half_closed_ ? "yes" : "no");
+}
+
+}  // namespace stylemotion::server

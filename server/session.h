@@ -1,0 +1,117 @@
+// One live session's state machine, owned by the scheduler thread (scheduler.h)
+// and touched by no other thread, so it needs no lock. What it shares with its
+// reactor is the Outbox.
+//
+//   GENERATING --pause--> PAUSED --resume--> GENERATING
+//   GENERATING/PAUSED --close | frame limit--> DONE (the scheduler then drains
+//   the outbox with OK and releases the slot)
+//
+// Pacing. Real time: frame i is due at anchor + (i - anchor_index + held) /
+// fps. The anchor is the session start (snapped by the scheduler to its tick
+// grid, so sessions of one model fall due in the same tick) and moves to "now"
+// on resume. A due frame that finds the outbox full is held back: generation
+// skips that frame period (the schedule shifts, nothing is dropped) and
+// frames_held_back counts it; once the client reads again a KIND_BACKPRESSURE
+// event precedes the next frame. Fast: a frame whenever the outbox has room.
+#ifndef STYLEMOTION_SERVER_SESSION_H_
+#define STYLEMOTION_SERVER_SESSION_H_
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <string_view>
+
+#include "absl/status/statusor.h"
+#include "absl/time/time.h"
+#include "models/generator.h"
+#include "server/outbox.h"
+#include "server/types.h"
+
+namespace stylemotion::server {
+
+class Session {
+ public:
+  enum class State { kGenerating, kPaused, kDone };
+
+  // `frame_limit` is the effective limit (> 0); `first_due` when frame 0 is due
+  // in real time. Errors come from the generator (e.g. a bad seed).
+  static absl::StatusOr<std::unique_ptr<Session>> Create(
+      std::string id,
+      SessionConfig config,
+      std::shared_ptr<Outbox> outbox,
+      uint64_t frame_limit,
+      absl::Time now,
+      absl::Time first_due);
+
+  const std::string& id() const { return id_; }
+  const SessionConfig& config() const { return config_; }
+  const StyleModel& model() const { return *config_.model; }
+  Pacing pacing() const { return config_.pacing; }
+  State state() const { return state_; }
+  Outbox& outbox() { return *outbox_; }
+  uint64_t frame_limit() const { return frame_limit_; }
+  uint64_t frames_sent() const { return frames_sent_; }
+  uint64_t frames_held_back() const { return frames_held_back_; }
+
+  // Pushes SessionStarted.
+  void SendStarted();
+
+  // Real time: when the next frame is due (InfiniteFuture when not generating).
+  // Fast: `now` while generating.
+  absl::Time NextDue(absl::Time now) const;
+  // Whether to step this session in the tick at `now`. Holds a due real-time
+  // frame back when the outbox is full.
+  bool ReadyToStep(absl::Time now);
+
+  // The batch step writes the next frame here, then calls EmitFrame.
+  Generator& generator() { return *generator_; }
+  GeneratedFrame* frame_buffer() { return &frame_; }
+  // Sends frame_buffer() (with a backpressure report first if one is pending)
+  // and advances the schedule. The session is DONE after the last frame of its
+  // limit.
+  void EmitFrame(absl::Time now);
+
+  // Commands from the client.
+  void ApplyStyle(const StyleChange& change);
+  void Pause();
+  void Resume(absl::Time first_due);
+  void Close();
+  void NoteHalfClose() { half_closed_ = true; }
+
+  // "model=default_hfcrbm mode=multipath pacing=real_time frames=90
+  // duration=3.0s ..."
+  std::string Summary(absl::Time now) const;
+
+ private:
+  Session(std::string id,
+          SessionConfig config,
+          std::shared_ptr<Outbox> outbox,
+          uint64_t frame_limit,
+          absl::Time now,
+          absl::Time first_due);
+  // False when the outbox had no room for the event.
+  bool Notify(SessionNotice::Kind kind, std::string message);
+  absl::Time DueTime() const;
+
+  const std::string id_;
+  const SessionConfig config_;
+  const std::shared_ptr<Outbox> outbox_;
+  const uint64_t frame_limit_;
+  const absl::Time started_;
+  const absl::Duration period_;
+  std::unique_ptr<Generator> generator_;
+  GeneratedFrame frame_;
+  v1::SessionResponse scratch_;
+
+  State state_ = State::kGenerating;
+  absl::Time anchor_;
+  int64_t periods_since_anchor_ = 0;  // frames sent plus periods held back
+  uint64_t frames_sent_ = 0;
+  uint64_t frames_held_back_ = 0;
+  bool backpressure_pending_ = false;
+  bool half_closed_ = false;
+};
+
+}  // namespace stylemotion::server
+
+#endif  // STYLEMOTION_SERVER_SESSION_H_

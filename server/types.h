@@ -1,0 +1,85 @@
+// Domain types of the animation server: what a session is configured with and
+// what clients can ask of it, free of protobuf and gRPC. conversions.h is the
+// only code that maps them to and from stylemotion.v1 messages.
+#ifndef STYLEMOTION_SERVER_TYPES_H_
+#define STYLEMOTION_SERVER_TYPES_H_
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "models/generator.h"
+#include "models/model.h"
+
+namespace stylemotion::server {
+
+enum class Pacing {
+  kRealTime,  // frame i is due at start + i / fps (pauses shift the schedule)
+  kAsFastAsRead,  // a frame whenever the outbox has room
+};
+const char* PacingToString(Pacing pacing);  // "real_time", "fast"
+
+enum class CoordinateSystem {
+  kNative,  // right-handed, Y up, metres (the mocap's own frame)
+  kUnity,   // left-handed, Y up, Z forward, metres
+  kUnreal,  // left-handed, Z up, X forward, centimetres
+};
+const char* CoordinateSystemToString(CoordinateSystem coordinates);
+
+// What each frame carries besides the root and the joint rotations.
+struct FrameOptions {
+  CoordinateSystem coordinates = CoordinateSystem::kNative;
+  bool include_exp_map = false;
+  bool include_world_positions = false;
+};
+
+// A validated OpenSession.
+struct SessionConfig {
+  std::string model_id;
+  std::shared_ptr<const StyleModel> model;
+  GeneratorOptions generator;   // mode, style, seed, Gibbs iterations, RNG seed
+  bool rng_seed_given = false;  // false: the scheduler picks generator.rng_seed
+  Pacing pacing = Pacing::kRealTime;
+  uint64_t frame_limit = 0;  // 0: the server's maximum
+  FrameOptions frame;
+};
+
+// A validated StyleUpdate: a dense weight vector over the model's styles,
+// sum 1.
+struct StyleChange {
+  std::vector<float> weights;
+  double transition_seconds = 0;
+};
+
+enum class ControlAction { kPause, kResume, kClose };
+const char* ControlActionToString(ControlAction action);
+
+// A validated BakeRequest.
+struct BakeKey {
+  int64_t frame =
+      0;  // first frame the key applies to: ceil(time_seconds * fps)
+  StyleChange change;
+};
+struct BakeSpec {
+  std::string model_id;
+  std::shared_ptr<const StyleModel> model;
+  GeneratorOptions generator;  // style = the first key's weights
+  bool rng_seed_given = false;
+  std::vector<BakeKey> keys;  // keys[0].frame == 0, frames strictly increasing
+  int64_t frames = 0;
+  FrameOptions frame;
+};
+
+// An in-stream notice to the client (SessionEvent).
+struct SessionNotice {
+  enum class Kind { kBackpressure, kStyleUpdated, kPaused, kResumed };
+  Kind kind = Kind::kStyleUpdated;
+  std::string message;
+  uint64_t frame_index = 0;       // the next frame's index
+  uint64_t frames_held_back = 0;  // running total for the session
+};
+
+}  // namespace stylemotion::server
+
+#endif  // STYLEMOTION_SERVER_TYPES_H_

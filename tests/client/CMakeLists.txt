@@ -1,0 +1,22 @@
+# Client tests. Unit tests need only the client library (and models/mocap to parse the
+# BVH files back); the integration tests start the real stylemotion-server binary on a
+# loopback port with the models from STYLEMOTION_MODELS_DIR, else
+# ${STYLEMOTION_SOURCE_DIR}/models/trained.
+stylemotion_test(client_client_test SOURCES client_test.cc LIBS stylemotion_client)
+stylemotion_test(client_style_schedule_test SOURCES style_schedule_test.cc
+                 LIBS stylemotion_client)
+stylemotion_test(client_bvh_recorder_test SOURCES bvh_recorder_test.cc
+                 LIBS stylemotion_client stylemotion_mocap)
+
+# Integration tests against the real server binary (server/ is configured first).
+stylemotion_test(client_session_test SOURCES session_test.cc
+                 LIBS stylemotion_client stylemotion_mocap)
+stylemotion_test(client_cli_test SOURCES cli_test.cc
+                 LIBS stylemotion_client stylemotion_mocap)
+foreach(t client_session_test client_cli_test)
+  target_compile_definitions(${t} PRIVATE
+    STYLEMOTION_SERVER_PATH="$<TARGET_FILE:stylemotion-server>"
+    STYLEMOTION_CLI_PATH="$<TARGET_FILE:stylemotion>")
+  add_dependencies(${t} stylemotion-server stylemotion)
+  set_tests_properties(${t} PROPERTIES TIMEOUT 600 LABELS "client;integration")
+endforeach()

@@ -1,0 +1,215 @@
+// The `stylemotion` CLI binary against the real stylemotion-server on loopback.
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "client/client.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "models/mocap/bvh.h"
+#include "tests/client/bvh_check.h"
+#include "tests/client/test_util.h"
+
+namespace stylemotion::client {
+namespace {
+
+using ::testing::HasSubstr;
+
+class CliTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    server_ = testing::ServerProcess::Start().release();
+  }
+  static void TearDownTestSuite() {
+    delete server_;
+    server_ = nullptr;
+  }
+  void SetUp() override { ASSERT_NE(server_, nullptr) << "no server"; }
+
+  static testing::CommandResult Cli(std::vector<std::string> args) {
+    args.insert(args.begin(), STYLEMOTION_CLI_PATH);
+    return testing::RunCommand(args);
+  }
+  static std::string Server() {
+    return absl::StrCat("--server=", server_->address());
+  }
+
+  static testing::ServerProcess* server_;
+};
+
+testing::ServerProcess* CliTest::server_ = nullptr;
+
+int CountLines(const std::string& text) {
+  return static_cast<int>(std::count(text.begin(), text.end(), '\n'));
+}
+
+TEST_F(CliTest, ModelsPrintsEveryModel) {
+  const testing::CommandResult r = Cli({"models", Server()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("default_hfcrbm"));
+  EXPECT_THAT(r.out, HasSubstr("default_fcrbm"));
+  EXPECT_THAT(r.out, HasSubstr("march"));
+  EXPECT_THAT(r.out, HasSubstr("fps:"));
+  EXPECT_THAT(r.out, HasSubstr("seed clips:"));
+  EXPECT_THAT(r.out, HasSubstr("modes:"));
+}
+
+TEST_F(CliTest, StreamFastRecordMatchesTheStreamedWorldPositions) {
+  const testing::CommandResult r = Cli({"stream",
+                                        Server(),
+                                        "--model=default_hfcrbm",
+                                        "--style",
+                                        "march=1",
+                                        "--duration=1s",
+                                        "--fast",
+                                        "--seed=11",
+                                        "--gibbs=10",
+                                        "--record=cli_stream.bvh"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("recorded"));
+  EXPECT_THAT(r.err, HasSubstr("session"));
+
+  // The same session through the library, with world positions this time.
+  StyleMotionClient client(server_->address());
+  LiveSession::Options options;
+  options.model_id = "default_hfcrbm";
+  options.style = {{"march", 1.0f}};
+  options.pacing = v1::PACING_AS_FAST_AS_READ;
+  options.rng_seed = 11;
+  options.gibbs_iterations = 10;
+  options.include_world_positions = true;
+  absl::StatusOr<v1::ModelInfo> model = client.DescribeModel("default_hfcrbm");
+  ASSERT_TRUE(model.ok());
+  options.frame_limit = static_cast<uint64_t>(std::ceil(model->fps() - 1e-6));
+  auto session = client.OpenSession(options);
+  ASSERT_TRUE(session.ok());
+  absl::StatusOr<v1::SessionStarted> started =
+      (*session)->WaitStarted(absl::Seconds(10));
+  ASSERT_TRUE(started.ok()) << started.status();
+  std::vector<v1::Frame> frames;
+  v1::Frame frame;
+  while ((*session)->NextFrame(&frame, absl::Seconds(30)))
+    frames.push_back(frame);
+  ASSERT_TRUE((*session)->Await().ok());
+  ASSERT_EQ(frames.size(), options.frame_limit);
+
+  const std::string text = testing::ReadFile("cli_stream.bvh");
+  EXPECT_LT(testing::MaxWorldPositionError(text, started->skeleton(), frames),
+            1e-3);
+}
+
+TEST_F(CliTest, StreamWithAScheduleChangesStyle) {
+  const testing::CommandResult r = Cli({"stream",
+                                        Server(),
+                                        "--style",
+                                        "march=1",
+                                        "--at",
+                                        "0.3s",
+                                        "march=0.5,quickwalk=0.5",
+                                        "--at=0.6s+0.2s",
+                                        "quickwalk=1",
+                                        "--duration=1s",
+                                        "--gibbs=10",
+                                        "--record=cli_schedule.bvh"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("style -> march=0.50,quickwalk=0.50"));
+  EXPECT_THAT(r.err, HasSubstr("style -> quickwalk=1.00 over 200ms"));
+  EXPECT_THAT(r.out, HasSubstr("lateness p50"));
+  absl::StatusOr<mocap::BvhClip> clip = mocap::ReadBvh("cli_schedule.bvh");
+  ASSERT_TRUE(clip.ok()) << clip.status();
+  EXPECT_GT(clip->frames.rows(), 20);
+}
+
+TEST_F(CliTest, BakeWritesABvhClip) {
+  const testing::CommandResult r = Cli({"bake",
+                                        Server(),
+                                        "--style",
+                                        "march=1",
+                                        "--at",
+                                        "0.5s+0.25s",
+                                        "quickwalk=1",
+                                        "--duration=1s",
+                                        "--gibbs=10",
+                                        "--out=cli_bake.bvh"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("baked"));
+  absl::StatusOr<mocap::BvhClip> clip = mocap::ReadBvh("cli_bake.bvh");
+  ASSERT_TRUE(clip.ok()) << clip.status();
+  EXPECT_NEAR(clip->frames.rows(), 1.0 / clip->frame_time, 1.0);
+}
+
+struct BadArgs {
+  std::vector<std::string> args;
+  int exit_code;
+  std::string message;
+};
+
+TEST_F(CliTest, BadArgumentsExitNonZeroWithOneClearLine) {
+  const std::string server = Server();
+  const std::vector<BadArgs> cases = {
+      {{}, 2, "missing command"},
+      {{"dance", server}, 2, "unknown command 'dance'"},
+      {{"stream", server}, 2, "no style given"},
+      {{"stream", server, "--style", "march=-1"}, 2, "must be finite and >= 0"},
+      {{"stream", server, "--style", "march", "--at", "5s"}, 2, "--at needs"},
+      {{"stream",
+        server,
+        "--style",
+        "march",
+        "--at",
+        "2s",
+        "quickwalk",
+        "--at",
+        "1s",
+        "march"},
+       2,
+       "increasing time order"},
+      {{"stream", server, "--style", "march", "--mode=sideways"},
+       2,
+       "--mode=sideways"},
+      {{"stream", server, "--style", "march", "--coordinates=mars"},
+       2,
+       "--coordinates=mars"},
+      {{"stream", server, "--style", "march", "--seed=abc"}, 2, "--seed=abc"},
+      {{"stream", server, "--style", "march", "--gibbs=-1"}, 2, "--gibbs=-1"},
+      {{"stream",
+        server,
+        "--style",
+        "march",
+        "--coordinates=unity",
+        "--record=x.bvh"},
+       2,
+       "needs --coordinates=native"},
+      {{"stream", server, "--style", "moonwalk=1"},
+       2,
+       "has no style 'moonwalk'"},
+      {{"stream", server, "--style", "march", "stray"},
+       2,
+       "unexpected argument 'stray'"},
+      {{"bake", server, "--style", "march"}, 2, "bake needs --out"},
+      {{"models", server, "--style", "march"},
+       2,
+       "--style and --at are for stream"},
+      {{"stream", server, "--model=no_such_model", "--style", "march"},
+       1,
+       "NOT_FOUND"},
+      {{"models", "--server=127.0.0.1:1", "--timeout=2s"}, 1, "UNAVAILABLE"},
+  };
+  for (const BadArgs& c : cases) {
+    const testing::CommandResult r = Cli(c.args);
+    const std::string what = absl::StrJoin(c.args, " ");
+    EXPECT_EQ(r.exit_code, c.exit_code) << what << "\n" << r.err;
+    EXPECT_THAT(r.err, HasSubstr(c.message)) << what;
+    EXPECT_EQ(CountLines(r.err), 1) << what << "\n" << r.err;
+  }
+  const testing::CommandResult unknown_flag = Cli({"models", "--bogus_flag=1"});
+  EXPECT_NE(unknown_flag.exit_code, 0);
+  EXPECT_THAT(unknown_flag.err, HasSubstr("bogus_flag"));
+}
+
+}  // namespace
+}  // namespace stylemotion::client

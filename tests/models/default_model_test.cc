@@ -1,0 +1,134 @@
+// The committed default models generate walking in every style: 20 s per
+// one-hot style stay finite, keep the leg motion of that style's training clip
+// and its gait period.
+#include <algorithm>
+#include <cmath>
+#include <memory>
+
+#include "gtest/gtest.h"
+#include "models/generator.h"
+#include "models/mocap/amc.h"
+#include "models/model_file.h"
+#include "models/motion_metrics.h"
+#include "models/preprocessing.h"
+#include "models/training_data.h"
+#include "tests/models/test_util.h"
+
+namespace stylemotion {
+namespace {
+
+std::shared_ptr<const StyleModel> LoadDefault(const std::string& name) {
+  auto model = ReadModelFile(testing::SourceDir() + "/models/trained/" + name);
+  EXPECT_TRUE(model.ok()) << model.status();
+  return model.ok() ? std::make_shared<const StyleModel>(*std::move(model))
+                    : nullptr;
+}
+
+// Trial file of each style, from the model's provenance ("105_19.amc ...
+// style=march").
+std::string TrialOf(const StyleModel& model, const std::string& style) {
+  for (const std::string& line : model.provenance.data_files) {
+    if (line.find(" style=" + style + " ") != std::string::npos)
+      return line.substr(0, 6);
+  }
+  return "";
+}
+
+struct Reference {
+  double leg_std = 0;
+  double period = 0;
+};
+
+// The style's training clip, measured the way the model saw it: 30 fps, steady
+// walking.
+Reference MeasureTrainingClip(const StyleModel& model,
+                              const std::string& trial) {
+  auto motion =
+      mocap::ReadAmc(testing::DataDir() + "/" + trial + ".amc", model.skeleton);
+  EXPECT_TRUE(motion.ok()) << motion.status();
+  const MatrixD poses =
+      DropFrames(mocap::AmcToPoses(model.skeleton, *motion), 4);
+  const auto ranges =
+      SteadyWalkingRanges(PosesToBodyCentred(poses), model.fps, {});
+  EXPECT_FALSE(ranges.empty());
+  MatrixD steady(0, poses.cols());
+  FrameRange longest;
+  for (const FrameRange& r : ranges) {
+    steady.conservativeResize(steady.rows() + r.end - r.begin, Eigen::NoChange);
+    steady.bottomRows(r.end - r.begin) =
+        poses.middleRows(r.begin, r.end - r.begin);
+    if (r.end - r.begin > longest.end - longest.begin) longest = r;
+  }
+  Reference ref;
+  ref.leg_std = LegJointStd(model.skeleton, steady);
+  const MatrixD run =
+      poses.middleRows(longest.begin, longest.end - longest.begin);
+  ref.period = DominantGaitPeriod(GaitSignal(model.skeleton, run),
+                                  model.fps,
+                                  0.5,
+                                  std::min(2.5, 0.5 * run.rows() / model.fps))
+                   .seconds;
+  return ref;
+}
+
+class DefaultHfcrbmStyles : public ::testing::TestWithParam<int> {};
+
+TEST_P(DefaultHfcrbmStyles, OneHotStyleGeneratesTwentySecondsOfItsWalk) {
+  static auto model = LoadDefault("default_hfcrbm.smm");
+  ASSERT_NE(model, nullptr);
+  const int style = GetParam();
+  ASSERT_LT(style, model->num_styles());
+  const std::string name = model->style_names[style];
+  GeneratorOptions options;
+  options.mode = InterpolationMode::kMultiPath;
+  options.style.assign(model->num_styles(), 0.0f);
+  options.style[style] = 1.0f;
+  options.seed_clip = name;
+  options.rng_seed = 1;
+  auto generator = Generator::Create(model, options);
+  ASSERT_TRUE(generator.ok()) << generator.status();
+  const int frames = static_cast<int>(20 * model->fps);
+  MatrixD poses(frames, model->skeleton.pose_size());
+  GeneratedFrame frame;
+  for (int t = 0; t < frames; ++t) {
+    (*generator)->Step(&frame);
+    for (int c = 0; c < poses.cols(); ++c) poses(t, c) = frame.pose[c];
+  }
+  ASSERT_TRUE(poses.allFinite()) << name;
+
+  const Reference ref = MeasureTrainingClip(*model, TrialOf(*model, name));
+  ASSERT_GT(ref.period, 0) << name;
+  const double leg_std = LegJointStd(model->skeleton, poses);
+  EXPECT_GE(leg_std, 0.5 * ref.leg_std) << name << ": legs nearly frozen";
+  EXPECT_LE(leg_std, 2.0 * ref.leg_std) << name << ": legs flail";
+  const GaitPeriod gait =
+      DominantGaitPeriod(GaitSignal(model->skeleton, poses), model->fps);
+  EXPECT_NEAR(gait.seconds, ref.period, 0.15 * ref.period)
+      << name << ": gait period " << gait.seconds << " s vs training "
+      << ref.period << " s (autocorrelation peak " << gait.peak << ")";
+  RecordProperty("style", name);
+  RecordProperty("leg_std_ratio", std::to_string(leg_std / ref.leg_std));
+  RecordProperty("period_ratio", std::to_string(gait.seconds / ref.period));
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryStyle,
+                         DefaultHfcrbmStyles,
+                         ::testing::Range(0, 8));
+
+TEST(DefaultModels, LoadWithTheirDocumentedShapes) {
+  auto hfcrbm = LoadDefault("default_hfcrbm.smm");
+  auto fcrbm = LoadDefault("default_fcrbm.smm");
+  ASSERT_NE(hfcrbm, nullptr);
+  ASSERT_NE(fcrbm, nullptr);
+  EXPECT_EQ(hfcrbm->bottom.num_hidden(), 360);
+  EXPECT_EQ(hfcrbm->fcrbm.num_hidden(), 360);
+  EXPECT_TRUE(hfcrbm->bottom.reduced());
+  EXPECT_EQ(fcrbm->fcrbm.num_hidden(), 600);
+  EXPECT_EQ(hfcrbm->num_styles(), 8);
+  EXPECT_GE(hfcrbm->FindStyle("march"), 0);
+  EXPECT_GE(hfcrbm->FindStyle("quickwalk"), 0);
+  EXPECT_EQ(hfcrbm->style_names, fcrbm->style_names);
+}
+
+}  // namespace
+}  // namespace stylemotion

@@ -1,0 +1,23 @@
+stylemotion_test(models_evaluation_motion_measures_test SOURCES motion_measures_test.cc
+                 LIBS stylemotion_evaluation)
+stylemotion_test(models_evaluation_style_classifier_test SOURCES style_classifier_test.cc
+                 LIBS stylemotion_evaluation)
+stylemotion_test(models_evaluation_judge_test SOURCES judge_test.cc LIBS stylemotion_evaluation)
+stylemotion_test(models_evaluation_animation_blend_test SOURCES animation_blend_test.cc
+                 LIBS stylemotion_evaluation)
+stylemotion_test(models_evaluation_experiment_test SOURCES experiment_test.cc
+                 LIBS stylemotion_evaluation)
+
+# The reduced experiment end to end (two styles, one seed) on the committed default
+# models: model files -> JSON, markdown and heat maps.
+set(eval_work_dir "${CMAKE_BINARY_DIR}/test_work/models_evaluation_tool_reduced")
+file(MAKE_DIRECTORY "${eval_work_dir}")
+add_test(NAME models_evaluation_tool_reduced
+         COMMAND stylemotion-evaluate
+                 --hfcrbm=${PROJECT_SOURCE_DIR}/models/trained/default_hfcrbm.smm
+                 --fcrbm=${PROJECT_SOURCE_DIR}/models/trained/default_fcrbm.smm
+                 --data_dir=${STYLEMOTION_DATA_DIR}
+                 --styles=march,quickwalk --seeds=1
+                 --json_out=reduced.json --markdown_out=reduced.md --heatmap_dir=.
+         WORKING_DIRECTORY "${eval_work_dir}")
+stylemotion_test(models_evaluation_scratch_test SOURCES scratch_test.cc LIBS stylemotion_evaluation)

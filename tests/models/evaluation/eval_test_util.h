@@ -1,0 +1,42 @@
+// The eight default styles' real clips and a judge built on them, shared by the
+// evaluation tests (built once per test binary).
+#ifndef STYLEMOTION_TESTS_MODELS_EVALUATION_EVAL_TEST_UTIL_H_
+#define STYLEMOTION_TESTS_MODELS_EVALUATION_EVAL_TEST_UTIL_H_
+
+#include <memory>
+
+#include "gtest/gtest.h"
+#include "models/evaluation/judge.h"
+#include "models/evaluation/real_clips.h"
+#include "models/training_data.h"
+#include "tests/models/test_util.h"
+
+namespace stylemotion::evaluation::testing {
+
+inline constexpr char kDefaultStyleClips[] =
+    "105_19=march,105_17=quickwalk,105_10=slowwalk,105_13=sadwalk,"
+    "105_30=sexywalk,105_33=machowalk,105_20=shywalk,105_29=normalwalk";
+
+inline const RealClips& DefaultClips() {
+  static const RealClips* clips = [] {
+    auto parsed = ParseStyleClips(kDefaultStyleClips);
+    EXPECT_TRUE(parsed.ok()) << parsed.status();
+    auto loaded = LoadRealClips(stylemotion::testing::DataDir(), *parsed);
+    EXPECT_TRUE(loaded.ok()) << loaded.status();
+    return new RealClips(loaded.ok() ? *std::move(loaded) : RealClips{});
+  }();
+  return *clips;
+}
+
+inline const Judge& DefaultJudge() {
+  static const Judge* judge = [] {
+    auto created = Judge::Create(DefaultClips());
+    EXPECT_TRUE(created.ok()) << created.status();
+    return created.ok() ? created->release() : nullptr;
+  }();
+  return *judge;
+}
+
+}  // namespace stylemotion::evaluation::testing
+
+#endif  // STYLEMOTION_TESTS_MODELS_EVALUATION_EVAL_TEST_UTIL_H_

@@ -1,0 +1,78 @@
+// A reduced experiment on the committed default models: two styles, one seed,
+// few Gibbs iterations (the full default is run by the
+// models_evaluation_tool_reduced test and docs/EVALUATION.md).
+#include "models/evaluation/experiment.h"
+
+#include "gtest/gtest.h"
+#include "models/model_file.h"
+#include "tests/models/evaluation/eval_test_util.h"
+
+namespace stylemotion::evaluation {
+namespace {
+
+std::shared_ptr<const StyleModel> LoadDefault(const std::string& name) {
+  auto model = ReadModelFile(stylemotion::testing::SourceDir() +
+                             "/models/trained/" + name);
+  EXPECT_TRUE(model.ok()) << model.status();
+  return model.ok() ? std::make_shared<const StyleModel>(*std::move(model))
+                    : nullptr;
+}
+
+TEST(RunExperiment, RunsEveryApproachOnTwoStylesOfTheDefaultModels) {
+  auto fcrbm = LoadDefault("default_fcrbm.smm");
+  auto hfcrbm = LoadDefault("default_hfcrbm.smm");
+  ASSERT_NE(fcrbm, nullptr);
+  ASSERT_NE(hfcrbm, nullptr);
+  auto clips = StyleClipsOfModel(*hfcrbm);
+  ASSERT_TRUE(clips.ok()) << clips.status();
+  ASSERT_EQ(clips->size(), 8u);
+
+  ExperimentOptions options;
+  options.styles = {"march", "quickwalk"};
+  options.seeds = 1;
+  options.gibbs_iterations = 10;
+  int progress_calls = 0;
+  options.progress = [&](int done, int total, const std::string&) {
+    ++progress_calls;
+    EXPECT_LE(done, total);
+  };
+  auto result = RunExperiment(fcrbm, hfcrbm, testing::DefaultJudge(), options);
+  ASSERT_TRUE(result.ok()) << result.status();
+  // 5 approaches x 2 ordered blends + 4 model approaches x 2 one-hot runs.
+  EXPECT_EQ(result->runs.size(), 5u * 2 + 4 * 2);
+  EXPECT_EQ(progress_calls, 18);
+  ASSERT_EQ(result->summaries.size(), 5u);
+  for (const ApproachSummary& s : result->summaries) {
+    EXPECT_EQ(s.blend_runs, 2);
+    EXPECT_EQ(s.grid.rows(), 2);
+    EXPECT_EQ(s.seed_success_rates.size(), 1u);
+    EXPECT_EQ(s.one_hot_runs, s.approach == Approach::kAnimationBlend ? 0 : 2);
+  }
+  // The reference row blends real walking: it must pass.
+  EXPECT_EQ(result->summaries.back().approach, Approach::kAnimationBlend);
+  EXPECT_EQ(result->summaries.back().blend_successes, 2);
+
+  const std::string json = ExperimentToJson(*result, testing::DefaultJudge());
+  EXPECT_NE(json.find("\"hfcrbm_multipath\""), std::string::npos);
+  const std::string markdown =
+      ExperimentToMarkdown(*result, testing::DefaultJudge(), "img");
+  EXPECT_NE(markdown.find("HFCRBM multi-path"), std::string::npos);
+  EXPECT_NE(markdown.find("img/heatmap_animation_blend.png"),
+            std::string::npos);
+}
+
+TEST(RunExperiment, RejectsBadOptions) {
+  ExperimentOptions options;
+  options.seeds = 0;
+  EXPECT_FALSE(Validate(options).ok());
+  options.seeds = 1;
+  options.styles = {"march"};
+  EXPECT_FALSE(Validate(options).ok());
+  options.styles = {"march", "nosuchstyle"};
+  auto result =
+      RunExperiment(nullptr, nullptr, testing::DefaultJudge(), options);
+  EXPECT_EQ(result.status().code(), absl::StatusCode::kNotFound);
+}
+
+}  // namespace
+}  // namespace stylemotion::evaluation

@@ -1,0 +1,121 @@
+// Time per generated frame of one session, for each of the four modes, on the
+// default models. Prints the model-notes FLOP count per frame and the GFLOP/s
+// achieved.
+//
+//   build/tests/models/generator_benchmark --benchmark_counters_tabular=true
+//
+// Arguments: gibbs = Gibbs iterations per frame, styles = 1 (march) or 2 (50/50 march +
+// quickwalk).
+#include <cstdlib>
+#include <memory>
+#include <string>
+
+#include "benchmark/benchmark.h"
+#include "models/generator.h"
+#include "models/model_file.h"
+
+namespace stylemotion {
+namespace {
+
+std::string ModelsDir() {
+  if (const char* dir = std::getenv("STYLEMOTION_MODELS_DIR")) return dir;
+  if (const char* src = std::getenv("STYLEMOTION_SOURCE_DIR")) {
+    return std::string(src) + "/models/trained";
+  }
+  return STYLEMOTION_DEFAULT_MODELS_DIR;
+}
+
+std::shared_ptr<const StyleModel> Load(ModelKind kind) {
+  const std::string path =
+      ModelsDir() + (kind == ModelKind::kHfcrbm ? "/default_hfcrbm.smm"
+                                                : "/default_fcrbm.smm");
+  absl::StatusOr<StyleModel> model = ReadModelFile(path);
+  if (!model.ok()) {
+    std::fprintf(stderr, "%s\n", std::string(model.status().message()).c_str());
+    std::exit(1);
+  }
+  return std::make_shared<const StyleModel>(*std::move(model));
+}
+
+// Multiply-accumulates per frame by model-notes section 6 (S paths; the past
+// projections counted per path as the notes do).
+double NotesMacsPerFrame(const StyleModel& m, int paths, int gibbs) {
+  const FcrbmWeights& w = m.fcrbm;
+  const double n = w.order, v = w.num_visible(), h = w.num_hidden(),
+               f = w.num_factors();
+  const double fe = w.num_features(), l = w.num_labels();
+  const double fcrbm =
+      2 * n * v * f + (2.0 * gibbs + 2) * f * (v + h) + fe * f + l * fe;
+  if (m.kind == ModelKind::kFcrbm) return paths * fcrbm;
+  const double d = m.bottom.num_visible();
+  return paths * fcrbm + (paths > 1 ? paths * v : 0) + d * v;
+}
+
+void BM_GenerateFrame(benchmark::State& state,
+                      ModelKind kind,
+                      InterpolationMode mode) {
+  static auto fcrbm = Load(ModelKind::kFcrbm);
+  static auto hfcrbm = Load(ModelKind::kHfcrbm);
+  const auto& model = kind == ModelKind::kFcrbm ? fcrbm : hfcrbm;
+  GeneratorOptions options;
+  options.mode = mode;
+  // range(1) styles: 1 = march alone (the reference's single-style case), 2 = 50/50
+  // march + quickwalk.
+  const int styles = static_cast<int>(state.range(1));
+  options.style.assign(model->num_styles(), 0.0f);
+  for (int s = 0; s < styles; ++s) options.style[s] = 1.0f / styles;
+  options.seed_clip = model->style_names[0];
+  options.gibbs_iterations = static_cast<int>(state.range(0));
+  auto generator = Generator::Create(model, options);
+  if (!generator.ok()) {
+    state.SkipWithError(std::string(generator.status().message()).c_str());
+    return;
+  }
+  GeneratedFrame frame;
+  for (auto _ : state) {
+    (*generator)->Step(&frame);
+    benchmark::DoNotOptimize(frame.pose.data());
+  }
+  const int paths = mode == InterpolationMode::kMultiPath ? styles : 1;
+  const double flops =
+      2 * NotesMacsPerFrame(*model, paths, options.gibbs_iterations);
+  state.counters["MFLOP/frame"] = flops / 1e6;
+  state.counters["GFLOP/s"] = benchmark::Counter(
+      flops * state.iterations() / 1e9, benchmark::Counter::kIsRate);
+  state.counters["frames/s"] = benchmark::Counter(
+      static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+BENCHMARK_CAPTURE(BM_GenerateFrame,
+                  fcrbm_label,
+                  ModelKind::kFcrbm,
+                  InterpolationMode::kStyleLabel)
+    ->ArgsProduct({{100, 30}, {1, 2}})
+    ->ArgNames({"gibbs", "styles"})
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_GenerateFrame,
+                  fcrbm_multipath,
+                  ModelKind::kFcrbm,
+                  InterpolationMode::kMultiPath)
+    ->ArgsProduct({{100, 30}, {1, 2}})
+    ->ArgNames({"gibbs", "styles"})
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_GenerateFrame,
+                  hfcrbm_label,
+                  ModelKind::kHfcrbm,
+                  InterpolationMode::kStyleLabel)
+    ->ArgsProduct({{100, 30}, {1, 2}})
+    ->ArgNames({"gibbs", "styles"})
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_GenerateFrame,
+                  hfcrbm_multipath,
+                  ModelKind::kHfcrbm,
+                  InterpolationMode::kMultiPath)
+    ->ArgsProduct({{100, 30}, {1, 2}})
+    ->ArgNames({"gibbs", "styles"})
+    ->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+}  // namespace stylemotion
+
+BENCHMARK_MAIN();

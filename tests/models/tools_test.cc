@@ -1,0 +1,144 @@
+// End-to-end checks of stylemotion-train and stylemotion-generate as a user
+// runs them.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "gtest/gtest.h"
+#include "models/mocap/bvh.h"
+#include "models/model_file.h"
+#include "tests/models/test_util.h"
+
+namespace stylemotion {
+namespace {
+
+struct Result {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr
+};
+
+Result RunCommand(const std::string& command) {
+  Result result;
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  if (pipe == nullptr) return result;
+  std::array<char, 4096> buffer;
+  size_t n;
+  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
+    result.output.append(buffer.data(), n);
+  const int status = pclose(pipe);
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return result;
+}
+
+std::string TrainCommand(const std::string& out, int epochs) {
+  return std::string(STYLEMOTION_TRAIN_BINARY) +
+         " --data_dir=" + testing::DataDir() +
+         " --styles=105_19=march,105_17=quickwalk --kind=hfcrbm "
+         "--bottom_hidden=30 "
+         "--top_hidden=30 --factors=20 --features=8 --order=4 --bottom_order=4 "
+         "--epochs=" +
+         std::to_string(epochs) +
+         " --bottom_epochs=2 --cd_steps=2 --gibbs=10 --out=" + out;
+}
+
+class ToolsTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::current_path() / "tools_test";
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+  }
+  std::filesystem::path dir_;
+};
+
+TEST_F(ToolsTest, TrainThenGenerateWritesAModelAndABvhThatParses) {
+  const std::string model = (dir_ / "tiny.smm").string();
+  Result train = RunCommand(TrainCommand(model, 2));
+  ASSERT_EQ(train.exit_code, 0) << train.output;
+  EXPECT_NE(train.output.find("epoch 2/2"), std::string::npos) << train.output;
+  auto loaded = ReadModelFile(model);
+  ASSERT_TRUE(loaded.ok()) << loaded.status();
+  EXPECT_EQ(loaded->style_names,
+            (std::vector<std::string>{"march", "quickwalk"}));
+  EXPECT_NE(loaded->provenance.trainer_command.find("--kind=hfcrbm"),
+            std::string::npos);
+
+  const std::string bvh = (dir_ / "blend.bvh").string(),
+                    csv = (dir_ / "blend.csv").string();
+  Result gen = RunCommand(
+      std::string(STYLEMOTION_GENERATE_BINARY) + " --model=" + model +
+      " --style=march=0.5,quickwalk=0.5 --mode=multipath --seconds=2 --bvh=" +
+      bvh + " --csv=" + csv);
+  ASSERT_EQ(gen.exit_code, 0) << gen.output;
+  auto clip = mocap::ReadBvh(bvh);
+  ASSERT_TRUE(clip.ok()) << clip.status();
+  EXPECT_EQ(clip->frames.rows(), 60);
+  EXPECT_NEAR(clip->frame_time, 1.0 / 30, 1e-6);
+  EXPECT_TRUE(std::filesystem::exists(csv));
+}
+
+TEST_F(ToolsTest, EveryBadArgumentGetsOneClearLineAndANonZeroExit) {
+  const std::string model = (dir_ / "tiny.smm").string();
+  ASSERT_EQ(RunCommand(TrainCommand(model, 1)).exit_code, 0);
+  const std::string generate =
+      std::string(STYLEMOTION_GENERATE_BINARY) + " --model=" + model +
+      " --seconds=1 --bvh=" + (dir_ / "x.bvh").string();
+  const std::pair<std::string, std::string> cases[] = {
+      {" --style=tango=1", "unknown style 'tango'"},
+      {" --style=march=-1", "negative"},
+      {" --style=march=nan", "not finite"},
+      {" --style=march=0,quickwalk=0", "all zero"},
+      {" --style=march=1 --mode=blend", "--mode=blend"},
+      {" --style=march=1 --seed_clip=nowhere", "unknown seed clip"},
+  };
+  for (const auto& [args, expected] : cases) {
+    Result r = RunCommand(generate + args);
+    EXPECT_NE(r.exit_code, 0) << args;
+    EXPECT_NE(r.output.find(expected), std::string::npos)
+        << args << " -> " << r.output;
+  }
+  Result missing =
+      RunCommand(std::string(STYLEMOTION_GENERATE_BINARY) +
+                 " --model=/nonexistent.smm --style=march=1 --bvh=x.bvh");
+  EXPECT_NE(missing.exit_code, 0);
+  EXPECT_NE(missing.output.find("/nonexistent.smm"), std::string::npos)
+      << missing.output;
+  Result bad_train = RunCommand(std::string(STYLEMOTION_TRAIN_BINARY) +
+                                " --data_dir=" + testing::DataDir() +
+                                " --styles=105_19 --out=x.smm");
+  EXPECT_NE(bad_train.exit_code, 0);
+  EXPECT_NE(bad_train.output.find("trial=style"), std::string::npos)
+      << bad_train.output;
+}
+
+TEST_F(ToolsTest, InterruptedTrainingLeavesNoModelFile) {
+  const std::string model = (dir_ / "interrupted.smm").string();
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    execl("/bin/sh",
+          "sh",
+          "-c",
+          ("exec " + TrainCommand(model, 100000) + " >/dev/null 2>&1").c_str(),
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Let it load data and start epochs, then Ctrl-C it.
+  sleep(2);
+  kill(pid, SIGINT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) != 0);
+  EXPECT_FALSE(std::filesystem::exists(model));
+  for (const auto& entry : std::filesystem::directory_iterator(dir_)) {
+    ADD_FAILURE() << "left behind: " << entry.path();
+  }
+}
+
+}  // namespace
+}  // namespace stylemotion

@@ -1,0 +1,28 @@
+# Server tests: unit tests of the conversions and the outbox, the service end to end on
+# loopback (in-process server, real channel), and the stylemotion-server binary.
+# Models come from $STYLEMOTION_MODELS_DIR, else ${STYLEMOTION_SOURCE_DIR}/models/trained.
+
+# Client stubs of the standard health and reflection services (subsets of the upstream
+# protos; Debian ships no generated code for them).
+add_library(server_test_protos protos/health.proto protos/reflection.proto)
+protobuf_generate(TARGET server_test_protos LANGUAGE cpp
+                  IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
+                  PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})
+protobuf_generate(TARGET server_test_protos LANGUAGE grpc
+                  GENERATE_EXTENSIONS .grpc.pb.h .grpc.pb.cc
+                  PLUGIN "protoc-gen-grpc=$<TARGET_FILE:gRPC::grpc_cpp_plugin>"
+                  IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
+                  PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})
+target_include_directories(server_test_protos PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(server_test_protos PUBLIC protobuf::libprotobuf gRPC::grpc++)
+
+stylemotion_test(server_conversions_test SOURCES conversions_test.cc
+                 LIBS stylemotion_server_lib)
+stylemotion_test(server_outbox_test SOURCES outbox_test.cc LIBS stylemotion_server_lib)
+stylemotion_test(server_service_test SOURCES service_test.cc
+                 LIBS stylemotion_server_lib server_test_protos)
+stylemotion_test(server_main_test SOURCES main_test.cc
+                 LIBS stylemotion_server_lib server_test_protos)
+target_compile_definitions(server_main_test PRIVATE
+                           STYLEMOTION_SERVER_BINARY="$<TARGET_FILE:stylemotion-server>")
+add_dependencies(server_main_test stylemotion-server)

@@ -1,0 +1,160 @@
+// The stylemotion-server binary: starts on a free port, answers health checks,
+// and on SIGTERM ends open streams with UNAVAILABLE and exits 0 within a bound.
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/types.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "absl/strings/match.h"
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "absl/time/clock.h"
+#include "gtest/gtest.h"
+#include "protos/health.grpc.pb.h"
+#include "tests/server/test_util.h"
+
+namespace stylemotion::server {
+namespace {
+
+using testing::Connect;
+using testing::OpenRequest;
+using testing::SessionCall;
+
+// A child process running the server binary, stdout on a pipe.
+class ServerProcess {
+ public:
+  explicit ServerProcess(const std::vector<std::string>& flags) {
+    int out[2];
+    EXPECT_EQ(pipe(out), 0);
+    pid_ = fork();
+    if (pid_ == 0) {
+      dup2(out[1], STDOUT_FILENO);
+      close(out[0]);
+      close(out[1]);
+      std::vector<std::string> args = {STYLEMOTION_SERVER_BINARY};
+      args.insert(args.end(), flags.begin(), flags.end());
+      std::vector<char*> argv;
+      for (std::string& arg : args) argv.push_back(arg.data());
+      argv.push_back(nullptr);
+      execv(argv[0], argv.data());
+      _exit(127);
+    }
+    close(out[1]);
+    stdout_ = out[0];
+  }
+  ~ServerProcess() {
+    if (pid_ > 0 && !exited_) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+    }
+    if (stdout_ >= 0) close(stdout_);
+  }
+
+  // The port from the "listening on port N" line, or 0 after `timeout`.
+  int WaitForPort(absl::Duration timeout) {
+    const absl::Time deadline = absl::Now() + timeout;
+    std::string text;
+    while (absl::Now() < deadline) {
+      pollfd fd{stdout_, POLLIN, 0};
+      const int ms =
+          static_cast<int>(absl::ToInt64Milliseconds(deadline - absl::Now()));
+      if (poll(&fd, 1, std::max(ms, 1)) <= 0) continue;
+      char buffer[256];
+      const ssize_t n = read(stdout_, buffer, sizeof(buffer));
+      if (n <= 0) return 0;
+      text.append(buffer, static_cast<size_t>(n));
+      const size_t at = text.find("listening on port ");
+      const size_t end = at == std::string::npos ? at : text.find('\n', at);
+      if (end != std::string::npos) {
+        int port = 0;
+        const size_t start = at + std::strlen("listening on port ");
+        if (absl::SimpleAtoi(text.substr(start, end - start), &port))
+          return port;
+        return 0;
+      }
+    }
+    return 0;
+  }
+
+  // The exit code, or -1 if it did not exit within `timeout`.
+  int WaitForExit(absl::Duration timeout) {
+    const absl::Time deadline = absl::Now() + timeout;
+    while (absl::Now() < deadline) {
+      int status = 0;
+      if (waitpid(pid_, &status, WNOHANG) == pid_) {
+        exited_ = true;
+        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      }
+      absl::SleepFor(absl::Milliseconds(10));
+    }
+    return -1;
+  }
+
+  void Signal(int signal) { kill(pid_, signal); }
+
+ private:
+  pid_t pid_ = -1;
+  int stdout_ = -1;
+  bool exited_ = false;
+};
+
+TEST(ServerMain, ServesHealthAndDrainsOnSigterm) {
+  ServerProcess process({"--address=127.0.0.1:0",
+                         absl::StrCat("--models_dir=", testing::ModelsDir()),
+                         "--shutdown_grace_seconds=3"});
+  const int port = process.WaitForPort(absl::Seconds(20));
+  ASSERT_GT(port, 0);
+  auto channel = Connect(port);
+  {
+    auto stub = grpc::health::v1::Health::NewStub(channel);
+    grpc::ClientContext context;
+    context.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(5)));
+    grpc::health::v1::HealthCheckResponse response;
+    ASSERT_TRUE(stub->Check(&context, {}, &response).ok());
+    EXPECT_EQ(response.status(),
+              grpc::health::v1::HealthCheckResponse::SERVING);
+  }
+  SessionCall call(channel);
+  ASSERT_TRUE(call.Write(OpenRequest("march", v1::PACING_REAL_TIME)));
+  v1::Frame frame;
+  ASSERT_TRUE(call.ReadFrame(&frame));
+
+  const absl::Time start = absl::Now();
+  process.Signal(SIGTERM);
+  const grpc::Status status = call.Finish();
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::UNAVAILABLE);
+  EXPECT_TRUE(absl::StrContains(status.error_message(), "shutting down"))
+      << status.error_message();
+  EXPECT_EQ(process.WaitForExit(absl::Seconds(5)), 0);
+  EXPECT_LT(absl::Now() - start, absl::Seconds(5));
+}
+
+TEST(ServerMain, SigintAlsoExitsZero) {
+  ServerProcess process({"--address=127.0.0.1:0",
+                         absl::StrCat("--models_dir=", testing::ModelsDir())});
+  ASSERT_GT(process.WaitForPort(absl::Seconds(20)), 0);
+  process.Signal(SIGINT);
+  EXPECT_EQ(process.WaitForExit(absl::Seconds(5)), 0);
+}
+
+TEST(ServerMain, InvalidFlagsAreRefused) {
+  ServerProcess process({"--address=127.0.0.1:0",
+                         absl::StrCat("--models_dir=", testing::ModelsDir()),
+                         "--max_sessions=0"});
+  EXPECT_EQ(process.WaitForExit(absl::Seconds(10)), 2);
+}
+
+TEST(ServerMain, AMissingModelsDirIsFatal) {
+  ServerProcess process(
+      {"--address=127.0.0.1:0", "--models_dir=/nonexistent/models"});
+  EXPECT_EQ(process.WaitForExit(absl::Seconds(10)), 1);
+}
+
+}  // namespace
+}  // namespace stylemotion::server

@@ -1,0 +1,147 @@
+#include "server/outbox.h"
+
+#include <vector>
+
+#include "absl/time/clock.h"
+#include "gtest/gtest.h"
+
+namespace stylemotion::server {
+namespace {
+
+namespace v1 = ::stylemotion::v1;
+
+// Records what the outbox asks of the stream; completes writes only when told.
+class FakeWriter : public StreamWriter {
+ public:
+  void StartWriteMessage(const v1::SessionResponse* message) override {
+    ++writes_in_flight;
+    written.push_back(*message);
+  }
+  void FinishStream(const grpc::Status& status) override {
+    ++finishes;
+    finish_status = status;
+  }
+  int writes_in_flight = 0;
+  int finishes = 0;
+  grpc::Status finish_status;
+  std::vector<v1::SessionResponse> written;
+};
+
+v1::SessionResponse FrameMessage(uint64_t index) {
+  v1::SessionResponse response;
+  response.mutable_frame()->set_index(index);
+  return response;
+}
+
+v1::SessionResponse EventMessage() {
+  v1::SessionResponse response;
+  response.mutable_event()->set_kind(v1::SessionEvent::KIND_PAUSED);
+  return response;
+}
+
+class OutboxTest : public ::testing::Test {
+ protected:
+  OutboxTest() : outbox_(Outbox::Options{3, 2}, absl::Now()) {
+    outbox_.Attach(&writer_);
+  }
+  // Completes the write in flight, as OnWriteDone would.
+  void CompleteWrite(bool ok = true) {
+    ASSERT_EQ(writer_.writes_in_flight, 1);
+    writer_.writes_in_flight = 0;
+    outbox_.OnWriteDone(ok);
+  }
+
+  FakeWriter writer_;
+  Outbox outbox_;
+};
+
+TEST_F(OutboxTest, KeepsOneWriteInFlightAndBoundsQueuedFrames) {
+  for (uint64_t i = 0; i < 4; ++i)
+    EXPECT_TRUE(outbox_.PushFrame(FrameMessage(i), {}));
+  // One in flight plus three queued: the fifth frame has no room.
+  EXPECT_EQ(writer_.writes_in_flight, 1);
+  EXPECT_EQ(outbox_.FrameRoom(), 0);
+  EXPECT_FALSE(outbox_.PushFrame(FrameMessage(4), {}));
+  for (int i = 0; i < 4; ++i) CompleteWrite();
+  ASSERT_EQ(writer_.written.size(), 4u);
+  for (uint64_t i = 0; i < 4; ++i)
+    EXPECT_EQ(writer_.written[i].frame().index(), i);
+  EXPECT_EQ(outbox_.FrameRoom(), 3);
+  EXPECT_LE(outbox_.high_water(), 4);
+}
+
+TEST_F(OutboxTest, EventsHaveTheirOwnBudgetAndDropsAreCounted) {
+  EXPECT_TRUE(
+      outbox_.PushEvent(EventMessage()));  // goes straight to the stream
+  EXPECT_TRUE(outbox_.PushEvent(EventMessage()));
+  EXPECT_TRUE(outbox_.PushEvent(EventMessage()));
+  EXPECT_FALSE(outbox_.PushEvent(EventMessage()));
+  EXPECT_EQ(outbox_.events_dropped(), 1);
+  EXPECT_EQ(outbox_.FrameRoom(), 3);
+}
+
+TEST_F(OutboxTest, DrainingFinishWaitsForQueuedFramesAndHappensOnce) {
+  outbox_.PushFrame(FrameMessage(0), {});
+  outbox_.PushFrame(FrameMessage(1), {});
+  outbox_.RequestFinish(grpc::Status::OK, /*drain=*/true);
+  EXPECT_EQ(outbox_.FrameRoom(), 0);
+  EXPECT_FALSE(outbox_.PushFrame(FrameMessage(2), {}));
+  EXPECT_EQ(writer_.finishes, 0);
+  CompleteWrite();
+  EXPECT_EQ(writer_.finishes, 0);
+  CompleteWrite();
+  EXPECT_EQ(writer_.finishes, 1);
+  EXPECT_TRUE(writer_.finish_status.ok());
+  outbox_.RequestFinish(grpc::Status(grpc::StatusCode::UNAVAILABLE, "late"),
+                        false);
+  EXPECT_EQ(writer_.finishes, 1);
+  EXPECT_EQ(writer_.written.size(), 2u);
+}
+
+TEST_F(OutboxTest, ImmediateFinishDiscardsTheQueueButWaitsForTheWriteInFlight) {
+  outbox_.PushFrame(FrameMessage(0), {});
+  outbox_.PushFrame(FrameMessage(1), {});
+  outbox_.RequestFinish(grpc::Status(grpc::StatusCode::UNAVAILABLE, "bye"),
+                        false);
+  EXPECT_EQ(writer_.finishes, 0);  // never Finish with a write outstanding
+  CompleteWrite(/*ok=*/false);
+  EXPECT_EQ(writer_.finishes, 1);
+  EXPECT_EQ(writer_.finish_status.error_code(), grpc::StatusCode::UNAVAILABLE);
+  EXPECT_EQ(writer_.written.size(), 1u);
+}
+
+TEST_F(OutboxTest, AFailedWriteEndsTheStreamWithCancelled) {
+  outbox_.PushFrame(FrameMessage(0), {});
+  outbox_.PushFrame(FrameMessage(1), {});
+  CompleteWrite(/*ok=*/false);
+  EXPECT_TRUE(outbox_.finish_requested());
+  EXPECT_EQ(writer_.finishes, 1);
+  EXPECT_EQ(writer_.finish_status.error_code(), grpc::StatusCode::CANCELLED);
+}
+
+TEST_F(OutboxTest, FillsLatenessWhenTheWriteStarts) {
+  outbox_.PushFrame(FrameMessage(0), absl::Now() - absl::Milliseconds(50));
+  ASSERT_EQ(writer_.written.size(), 1u);
+  EXPECT_GE(writer_.written[0].frame().lateness_seconds(), 0.05);
+  EXPECT_LT(writer_.written[0].frame().lateness_seconds(), 5.0);
+}
+
+TEST_F(OutboxTest, CallsOnRoomAfterEachCompletedWrite) {
+  int calls = 0;
+  outbox_.SetOnRoom([&calls] { ++calls; });
+  outbox_.PushFrame(FrameMessage(0), {});
+  CompleteWrite();
+  EXPECT_EQ(calls, 1);
+}
+
+TEST(Outbox, NothingIsWrittenWithoutAStream) {
+  Outbox outbox(Outbox::Options{}, absl::Now());
+  EXPECT_TRUE(outbox.PushFrame(FrameMessage(0), {}));
+  outbox.RequestFinish(grpc::Status::OK, true);
+  FakeWriter writer;
+  outbox.Attach(&writer);  // attaching starts the pending write
+  EXPECT_EQ(writer.written.size(), 1u);
+}
+
+}  // namespace
+}  // namespace stylemotion::server

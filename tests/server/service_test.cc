@@ -1,0 +1,737 @@
+// AnimationService end to end: an in-process server on a loopback port and real
+// gRPC channels.
+#include "server/service.h"
+
+#include <grpcpp/grpcpp.h>
+
+#include <cmath>
+#include <limits>
+#include <map>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "absl/strings/match.h"
+#include "absl/time/clock.h"
+#include "gtest/gtest.h"
+#include "protos/health.grpc.pb.h"
+#include "protos/reflection.pb.h"
+#include "tests/server/test_util.h"
+
+namespace stylemotion::server {
+namespace {
+
+using testing::Connect;
+using testing::ControlRequest;
+using testing::OpenRequest;
+using testing::SessionCall;
+using testing::StartServer;
+using testing::StyleRequest;
+using testing::WaitFor;
+using testing::Weight;
+
+float WeightOf(const v1::Frame& frame, const std::string& style) {
+  for (const v1::StyleWeight& w : frame.style()) {
+    if (w.style() == style) return w.weight();
+  }
+  return 0;
+}
+
+bool SameMotion(const v1::Frame& a, const v1::Frame& b) {
+  v1::Frame x = a, y = b;
+  x.clear_lateness_seconds();
+  y.clear_lateness_seconds();
+  x.clear_style();
+  y.clear_style();
+  return x.SerializeAsString() == y.SerializeAsString();
+}
+
+// Reads `count` frames (and the events between them).
+std::vector<v1::Frame> ReadFrames(
+    SessionCall* call,
+    int count,
+    std::vector<v1::SessionEvent>* events = nullptr) {
+  std::vector<v1::Frame> frames;
+  v1::Frame frame;
+  while (static_cast<int>(frames.size()) < count &&
+         call->ReadFrame(&frame, events)) {
+    frames.push_back(frame);
+  }
+  return frames;
+}
+
+class ServiceTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    ServerOptions options;
+    options.max_sessions = 8;
+    options.max_message_bytes = 1 << 20;
+    server_ = StartServer(options).release();
+    ASSERT_NE(server_, nullptr);
+  }
+  static void TearDownTestSuite() {
+    delete server_;
+    server_ = nullptr;
+  }
+  void SetUp() override {
+    ASSERT_NE(server_, nullptr);
+    channel_ = Connect(server_->port());
+  }
+  void TearDown() override {
+    // Every test leaves no session behind.
+    EXPECT_TRUE(WaitFor([] {
+      return server_->service().active_sessions() == 0;
+    })) << server_->service().active_sessions()
+        << " sessions still active";
+  }
+  // Opens a session with `open`, sends `then`, and returns how the call ended.
+  grpc::Status CallStatus(const std::vector<v1::SessionRequest>& requests) {
+    SessionCall call(channel_, absl::Seconds(10));
+    for (const v1::SessionRequest& request : requests) {
+      if (!call.Write(request)) break;
+    }
+    return call.Finish();
+  }
+
+  static AnimationServer* server_;
+  std::shared_ptr<grpc::Channel> channel_;
+};
+
+AnimationServer* ServiceTest::server_ = nullptr;
+
+TEST_F(ServiceTest, ListModelsReturnsTheDefaultModels) {
+  auto stub = v1::AnimationService::NewStub(channel_);
+  grpc::ClientContext context;
+  context.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(5)));
+  v1::ListModelsResponse response;
+  ASSERT_TRUE(stub->ListModels(&context, {}, &response).ok());
+  std::map<std::string, v1::ModelInfo> models;
+  for (const v1::ModelInfo& info : response.models()) models[info.id()] = info;
+  ASSERT_EQ(models.count("default_hfcrbm"), 1u);
+  ASSERT_EQ(models.count("default_fcrbm"), 1u);
+  const v1::ModelInfo& hfcrbm = models["default_hfcrbm"];
+  EXPECT_EQ(hfcrbm.kind(), v1::MODEL_KIND_HFCRBM);
+  EXPECT_EQ(models["default_fcrbm"].kind(), v1::MODEL_KIND_FCRBM);
+  EXPECT_DOUBLE_EQ(hfcrbm.fps(), 30);
+  EXPECT_EQ(hfcrbm.styles_size(), 8);
+  EXPECT_EQ(hfcrbm.modes_size(), 2);
+  EXPECT_GT(hfcrbm.seed_clips_size(), 0);
+  EXPECT_GT(hfcrbm.seed_frames(), 0);
+  EXPECT_FALSE(hfcrbm.has_skeleton());  // sent once, by DescribeModel
+  EXPECT_FALSE(hfcrbm.provenance().empty());
+}
+
+TEST_F(ServiceTest, DescribeModelIncludesTheSkeleton) {
+  auto stub = v1::AnimationService::NewStub(channel_);
+  for (const std::string id : {"default_hfcrbm", "default_fcrbm"}) {
+    grpc::ClientContext context;
+    context.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(5)));
+    v1::DescribeModelRequest request;
+    request.set_model_id(id);
+    v1::ModelInfo info;
+    ASSERT_TRUE(stub->DescribeModel(&context, request, &info).ok()) << id;
+    const v1::Skeleton& skeleton = info.skeleton();
+    ASSERT_EQ(skeleton.joints_size(), 31) << id;
+    EXPECT_EQ(skeleton.end_offsets_size(), 31);
+    EXPECT_EQ(skeleton.joints(0).name(), "root");
+    EXPECT_EQ(skeleton.joints(0).parent(), -1);
+    for (int j = 1; j < skeleton.joints_size(); ++j) {
+      EXPECT_GE(skeleton.joints(j).parent(), 0);
+      EXPECT_LT(skeleton.joints(j).parent(), j);
+    }
+    EXPECT_EQ(skeleton.euler_order(), "ZXY");
+    EXPECT_EQ(skeleton.coordinates(), v1::COORDINATE_SYSTEM_NATIVE);
+  }
+}
+
+TEST_F(ServiceTest, DescribeModelOfAnUnknownIdIsNotFound) {
+  auto stub = v1::AnimationService::NewStub(channel_);
+  grpc::ClientContext context;
+  context.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(5)));
+  v1::DescribeModelRequest request;
+  request.set_model_id("nope");
+  v1::ModelInfo info;
+  const grpc::Status status = stub->DescribeModel(&context, request, &info);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::NOT_FOUND);
+  EXPECT_TRUE(absl::StrContains(status.error_message(), "model_id"))
+      << status.error_message();
+}
+
+TEST_F(ServiceTest, RealTimeStreamingDeliversFramesAtTheModelRate) {
+  SessionCall call(channel_);
+  ASSERT_TRUE(call.Write(OpenRequest("march", v1::PACING_REAL_TIME)));
+  v1::Frame frame;
+  ASSERT_TRUE(call.ReadFrame(&frame));
+  EXPECT_EQ(frame.index(), 0u);
+  EXPECT_DOUBLE_EQ(call.started().fps(), 30);
+  EXPECT_EQ(call.started().skeleton().joints_size(), 31);
+  const absl::Time start = absl::Now();
+  double max_lateness = 0;
+  for (uint64_t i = 1; i <= 60; ++i) {
+    ASSERT_TRUE(call.ReadFrame(&frame));
+    EXPECT_EQ(frame.index(), i);
+    EXPECT_NEAR(frame.time_seconds(), i / 30.0, 1e-9);
+    max_lateness = std::max(max_lateness, frame.lateness_seconds());
+  }
+  const double elapsed = absl::ToDoubleSeconds(absl::Now() - start);
+  EXPECT_NEAR(elapsed, 2.0, 0.3) << "60 frames at 30 fps";
+  EXPECT_LT(max_lateness, 0.1);
+  EXPECT_EQ(frame.joint_rotations_size(), 31);
+}
+
+TEST_F(ServiceTest, FastModeIsNotPaced) {
+  SessionCall call(channel_);
+  ASSERT_TRUE(
+      call.Write(OpenRequest("march", v1::PACING_AS_FAST_AS_READ, 300)));
+  const absl::Time start = absl::Now();
+  std::vector<v1::Frame> frames = ReadFrames(&call, 300);
+  const double elapsed = absl::ToDoubleSeconds(absl::Now() - start);
+  ASSERT_EQ(frames.size(), 300u);
+  EXPECT_LT(elapsed, 5.0) << "300 frames take 10 s in real time";
+  EXPECT_EQ(frames.back().lateness_seconds(), 0);
+  // The frame limit ends the call with OK.
+  EXPECT_TRUE(call.Finish().ok());
+}
+
+TEST_F(ServiceTest, TwoSessionsWithTheSameSeedGetIdenticalFrames) {
+  SessionCall a(channel_), b(channel_);
+  ASSERT_TRUE(
+      a.Write(OpenRequest("sadwalk", v1::PACING_AS_FAST_AS_READ, 60, 11)));
+  ASSERT_TRUE(
+      b.Write(OpenRequest("sadwalk", v1::PACING_AS_FAST_AS_READ, 60, 11)));
+  std::vector<v1::Frame> fa = ReadFrames(&a, 60), fb = ReadFrames(&b, 60);
+  ASSERT_EQ(fa.size(), 60u);
+  ASSERT_EQ(fb.size(), 60u);
+  for (int i = 0; i < 60; ++i) {
+    EXPECT_EQ(fa[i].SerializeAsString(), fb[i].SerializeAsString())
+        << "frame " << i;
+  }
+  EXPECT_TRUE(a.Finish().ok());
+  EXPECT_TRUE(b.Finish().ok());
+  // A different seed gives different motion.
+  SessionCall c(channel_);
+  ASSERT_TRUE(
+      c.Write(OpenRequest("sadwalk", v1::PACING_AS_FAST_AS_READ, 60, 12)));
+  std::vector<v1::Frame> fc = ReadFrames(&c, 60);
+  ASSERT_EQ(fc.size(), 60u);
+  EXPECT_FALSE(SameMotion(fa[59], fc[59]));
+}
+
+TEST_F(ServiceTest, StyleUpdateChangesTheOutputFromTheNextFrame) {
+  constexpr int kFrames = 300;
+  SessionCall updated(channel_), reference(channel_);
+  ASSERT_TRUE(
+      updated.Write(OpenRequest("march", v1::PACING_AS_FAST_AS_READ, kFrames)));
+  ASSERT_TRUE(reference.Write(
+      OpenRequest("march", v1::PACING_AS_FAST_AS_READ, kFrames)));
+  std::vector<v1::SessionEvent> events;
+  std::vector<v1::Frame> a = ReadFrames(&updated, 10, &events);
+  ASSERT_TRUE(updated.Write(StyleRequest("quickwalk")));
+  std::vector<v1::Frame> rest = ReadFrames(&updated, kFrames - 10, &events);
+  a.insert(a.end(), rest.begin(), rest.end());
+  std::vector<v1::Frame> b = ReadFrames(&reference, kFrames);
+  ASSERT_EQ(a.size(), static_cast<size_t>(kFrames));
+  ASSERT_EQ(b.size(), static_cast<size_t>(kFrames));
+
+  uint64_t from = 0;
+  int updates = 0;
+  for (const v1::SessionEvent& event : events) {
+    if (event.kind() == v1::SessionEvent::KIND_STYLE_UPDATED) {
+      from = event.frame_index();
+      ++updates;
+    }
+  }
+  ASSERT_EQ(updates, 1);
+  ASSERT_GE(from, 10u);
+  ASSERT_LT(from + 5, static_cast<uint64_t>(kFrames));
+  for (uint64_t i = 0; i < from; ++i) {
+    ASSERT_TRUE(SameMotion(a[i], b[i]))
+        << "frame " << i << " before the update";
+    EXPECT_FLOAT_EQ(WeightOf(a[i], "march"), 1.0f);
+  }
+  for (uint64_t i = from; i < static_cast<uint64_t>(kFrames); ++i) {
+    ASSERT_EQ(a[i].style_size(), 1) << "frame " << i;
+    EXPECT_FLOAT_EQ(WeightOf(a[i], "quickwalk"), 1.0f) << "frame " << i;
+  }
+  EXPECT_FALSE(SameMotion(a[from], b[from]))
+      << "the update applies to frame " << from;
+  EXPECT_FALSE(SameMotion(a[from + 5], b[from + 5]));
+  EXPECT_TRUE(updated.Finish().ok());
+  EXPECT_TRUE(reference.Finish().ok());
+}
+
+TEST_F(ServiceTest, ARampMovesTheWeightsInEffectMonotonically) {
+  SessionCall call(channel_);
+  ASSERT_TRUE(
+      call.Write(OpenRequest("march", v1::PACING_AS_FAST_AS_READ, 200)));
+  std::vector<v1::SessionEvent> events;
+  std::vector<v1::Frame> frames = ReadFrames(&call, 5, &events);
+  ASSERT_TRUE(call.Write(StyleRequest("quickwalk", 1.0f)));  // 30 frames
+  std::vector<v1::Frame> rest = ReadFrames(&call, 195, &events);
+  frames.insert(frames.end(), rest.begin(), rest.end());
+  ASSERT_EQ(frames.size(), 200u);
+  float last_march = 1, last_quick = 0;
+  int moving = 0;
+  for (const v1::Frame& frame : frames) {
+    const float march = WeightOf(frame, "march"),
+                quick = WeightOf(frame, "quickwalk");
+    EXPECT_LE(march, last_march + 1e-6f) << "frame " << frame.index();
+    EXPECT_GE(quick, last_quick - 1e-6f) << "frame " << frame.index();
+    EXPECT_NEAR(march + quick, 1.0f, 1e-5f);
+    moving += march > 0 && march < 1;
+    last_march = march;
+    last_quick = quick;
+  }
+  EXPECT_GE(moving, 25);  // about 30 frames in between
+  EXPECT_FLOAT_EQ(last_quick, 1.0f);
+  EXPECT_TRUE(call.Finish().ok());
+}
+
+TEST_F(ServiceTest, HalfCloseKeepsStreamingUntilTheLimit) {
+  SessionCall call(channel_);
+  ASSERT_TRUE(call.Write(OpenRequest("march", v1::PACING_AS_FAST_AS_READ, 20)));
+  ASSERT_TRUE(call.WritesDone());
+  EXPECT_EQ(ReadFrames(&call, 100).size(), 20u);
+  EXPECT_TRUE(call.Finish().ok());
+}
+
+TEST_F(ServiceTest, PauseResumeAndCloseControlTheSession) {
+  SessionCall call(channel_);
+  ASSERT_TRUE(call.Write(OpenRequest("march", v1::PACING_REAL_TIME)));
+  std::vector<v1::SessionEvent> events;
+  ASSERT_EQ(ReadFrames(&call, 3, &events).size(), 3u);
+  ASSERT_TRUE(call.Write(ControlRequest(v1::Control::ACTION_PAUSE)));
+  ASSERT_TRUE(call.Write(ControlRequest(v1::Control::ACTION_RESUME)));
+  std::vector<v1::Frame> after = ReadFrames(&call, 3, &events);
+  ASSERT_EQ(after.size(), 3u);
+  ASSERT_TRUE(call.Write(ControlRequest(v1::Control::ACTION_CLOSE)));
+  std::vector<v1::SessionResponse> rest;
+  EXPECT_TRUE(call.Finish(&rest).ok());
+  int paused = 0, resumed = 0;
+  for (const v1::SessionEvent& event : events) {
+    paused += event.kind() == v1::SessionEvent::KIND_PAUSED;
+    resumed += event.kind() == v1::SessionEvent::KIND_RESUMED;
+  }
+  EXPECT_EQ(paused, 1);
+  EXPECT_EQ(resumed, 1);
+  // Frames stay consecutive across the pause.
+  for (size_t i = 1; i < after.size(); ++i) {
+    EXPECT_EQ(after[i].index(), after[i - 1].index() + 1);
+  }
+}
+
+TEST_F(ServiceTest, CancelAndDisconnectFreeTheSessions) {
+  auto a = std::make_unique<SessionCall>(channel_);
+  auto b =
+      std::make_unique<SessionCall>(channel_, absl::Seconds(1));  // deadline
+  auto other_channel = Connect(server_->port());
+  auto c = std::make_unique<SessionCall>(other_channel);
+  for (SessionCall* call : {a.get(), b.get(), c.get()}) {
+    ASSERT_TRUE(call->Write(OpenRequest("march", v1::PACING_REAL_TIME)));
+    v1::Frame frame;
+    ASSERT_TRUE(call->ReadFrame(&frame));
+  }
+  EXPECT_EQ(server_->service().active_sessions(), 3);
+  a->Cancel();  // explicit cancel
+  EXPECT_EQ(a->Finish().error_code(), grpc::StatusCode::CANCELLED);
+  // b's deadline passes without the client doing anything.
+  EXPECT_EQ(b->Finish().error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
+  c.reset();  // the client goes away without finishing
+  other_channel.reset();
+  EXPECT_TRUE(WaitFor([] { return server_->service().active_sessions() == 0; },
+                      absl::Seconds(3)));
+}
+
+TEST_F(ServiceTest, BadRequestsGetTheirStatusCodes) {
+  struct Case {
+    std::string name;
+    std::vector<v1::SessionRequest> requests;
+    grpc::StatusCode code;
+    std::string field;  // the message names it
+  };
+  std::vector<Case> cases;
+  auto open = [](const std::function<void(v1::OpenSession*)>& edit) {
+    v1::SessionRequest request = OpenRequest();
+    edit(request.mutable_open());
+    return request;
+  };
+  auto weights = [&](std::vector<v1::StyleWeight> style) {
+    return open([style](v1::OpenSession* o) {
+      o->clear_style();
+      for (const v1::StyleWeight& w : style) *o->add_style() = w;
+    });
+  };
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const float inf = std::numeric_limits<float>::infinity();
+  cases.push_back({"unknown model",
+                   {open([](v1::OpenSession* o) { o->set_model_id("nope"); })},
+                   grpc::StatusCode::NOT_FOUND,
+                   "open.model_id"});
+  cases.push_back({"unknown style",
+                   {weights({Weight("moonwalk", 1)})},
+                   grpc::StatusCode::NOT_FOUND,
+                   "open.style"});
+  cases.push_back({"negative weight",
+                   {weights({Weight("march", -1)})},
+                   grpc::StatusCode::INVALID_ARGUMENT,
+                   "open.style"});
+  cases.push_back({"NaN weight",
+                   {weights({Weight("march", nan)})},
+                   grpc::StatusCode::INVALID_ARGUMENT,
+                   "open.style"});
+  cases.push_back({"infinite weight",
+                   {weights({Weight("march", inf)})},
+                   grpc::StatusCode::INVALID_ARGUMENT,
+                   "open.style"});
+  cases.push_back({"all zero",
+                   {weights({Weight("march", 0), Weight("sadwalk", 0)})},
+                   grpc::StatusCode::INVALID_ARGUMENT,
+                   "open.style"});
+  cases.push_back({"no style",
+                   {weights({})},
+                   grpc::StatusCode::INVALID_ARGUMENT,
+                   "open.style"});
+  cases.push_back({"style twice",
+                   {weights({Weight("march", 1), Weight("march", 1)})},
+                   grpc::StatusCode::INVALID_ARGUMENT,
+                   "open.style"});
+  cases.push_back({"unsupported mode",
+                   {open([](v1::OpenSession* o) {
+                     o->set_mode(static_cast<v1::InterpolationMode>(7));
+                   })},
+                   grpc::StatusCode::INVALID_ARGUMENT,
+                   "open.mode"});
+  cases.push_back({"bad pacing",
+                   {open([](v1::OpenSession* o) {
+                     o->set_pacing(static_cast<v1::Pacing>(9));
+                   })},
+                   grpc::StatusCode::INVALID_ARGUMENT,
+                   "open.pacing"});
+  cases.push_back({"bad coordinates",
+                   {open([](v1::OpenSession* o) {
+                     o->set_coordinates(static_cast<v1::CoordinateSystem>(9));
+                   })},
+                   grpc::StatusCode::INVALID_ARGUMENT,
+                   "open.coordinates"});
+  cases.push_back(
+      {"negative gibbs",
+       {open([](v1::OpenSession* o) { o->set_gibbs_iterations(-1); })},
+       grpc::StatusCode::INVALID_ARGUMENT,
+       "open.gibbs_iterations"});
+  cases.push_back(
+      {"unknown seed clip",
+       {open([](v1::OpenSession* o) { o->mutable_seed()->set_clip("nope"); })},
+       grpc::StatusCode::NOT_FOUND,
+       "open.seed.clip"});
+  cases.push_back({"seed offset out of range",
+                   {open([](v1::OpenSession* o) {
+                     o->mutable_seed()->set_offset(1000000);
+                   })},
+                   grpc::StatusCode::OUT_OF_RANGE,
+                   "open.seed.offset"});
+  cases.push_back({"short seed frames",
+                   {open([](v1::OpenSession* o) {
+                     o->mutable_seed()->add_frames()->add_channels(0);
+                   })},
+                   grpc::StatusCode::INVALID_ARGUMENT,
+                   "open.seed.frames"});
+  cases.push_back({"update before open",
+                   {StyleRequest("march")},
+                   grpc::StatusCode::FAILED_PRECONDITION,
+                   "style"});
+  cases.push_back({"control before open",
+                   {ControlRequest(v1::Control::ACTION_PAUSE)},
+                   grpc::StatusCode::FAILED_PRECONDITION,
+                   "control"});
+  cases.push_back({"second open",
+                   {OpenRequest(), OpenRequest()},
+                   grpc::StatusCode::FAILED_PRECONDITION,
+                   "open"});
+  cases.push_back({"empty request",
+                   {v1::SessionRequest()},
+                   grpc::StatusCode::INVALID_ARGUMENT,
+                   "request"});
+  cases.push_back({"unknown style in an update",
+                   {OpenRequest(), StyleRequest("moonwalk")},
+                   grpc::StatusCode::NOT_FOUND,
+                   "style.style"});
+  {
+    v1::SessionRequest update = StyleRequest("quickwalk");
+    update.mutable_style()->set_transition_seconds(-1);
+    cases.push_back({"negative transition",
+                     {OpenRequest(), update},
+                     grpc::StatusCode::INVALID_ARGUMENT,
+                     "style.transition_seconds"});
+  }
+  cases.push_back(
+      {"bad control action",
+       {OpenRequest(), ControlRequest(static_cast<v1::Control::Action>(0))},
+       grpc::StatusCode::INVALID_ARGUMENT,
+       "control.action"});
+  {
+    // Over the server's 1 MiB receive limit.
+    v1::SessionRequest big = OpenRequest();
+    for (int t = 0; t < 3000; ++t) {
+      v1::PoseFrame* frame = big.mutable_open()->mutable_seed()->add_frames();
+      for (int c = 0; c < 96; ++c) frame->add_channels(0.5f);
+    }
+    cases.push_back(
+        {"oversized message", {big}, grpc::StatusCode::RESOURCE_EXHAUSTED, ""});
+  }
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    const grpc::Status status = CallStatus(c.requests);
+    EXPECT_EQ(status.error_code(), c.code) << status.error_message();
+    EXPECT_TRUE(absl::StrContains(status.error_message(), c.field))
+        << "'" << status.error_message() << "' should name " << c.field;
+  }
+  // The closed-before-open stream.
+  SessionCall call(channel_, absl::Seconds(5));
+  ASSERT_TRUE(call.WritesDone());
+  EXPECT_EQ(call.Finish().error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+}
+
+TEST_F(ServiceTest, SeedFramesFromTheClientAreAccepted) {
+  // Record some motion with exp maps, then seed a new session with it.
+  SessionCall source(channel_);
+  v1::SessionRequest open =
+      OpenRequest("march", v1::PACING_AS_FAST_AS_READ, 40);
+  open.mutable_open()->set_include_exp_map(true);
+  ASSERT_TRUE(source.Write(open));
+  std::vector<v1::Frame> frames = ReadFrames(&source, 40);
+  ASSERT_EQ(frames.size(), 40u);
+  EXPECT_TRUE(source.Finish().ok());
+  v1::SessionRequest seeded =
+      OpenRequest("march", v1::PACING_AS_FAST_AS_READ, 10);
+  for (const v1::Frame& frame : frames) {
+    v1::PoseFrame* pose = seeded.mutable_open()->mutable_seed()->add_frames();
+    *pose->mutable_channels() = frame.exp_map();
+  }
+  SessionCall call(channel_);
+  ASSERT_TRUE(call.Write(seeded));
+  EXPECT_EQ(ReadFrames(&call, 10).size(), 10u);
+  EXPECT_TRUE(call.Finish().ok());
+}
+
+TEST_F(ServiceTest, BakeReturnsTheWholeClipWithItsSchedule) {
+  auto stub = v1::AnimationService::NewStub(channel_);
+  v1::BakeRequest request;
+  request.set_model_id("default_fcrbm");
+  request.set_mode(v1::INTERPOLATION_MODE_STYLE_LABEL);
+  v1::StyleKey* first = request.add_schedule();
+  *first->add_style() = Weight("march", 1);
+  v1::StyleKey* second = request.add_schedule();
+  second->set_time_seconds(1.0);
+  *second->add_style() = Weight("quickwalk", 1);
+  request.set_duration_seconds(2.0);
+  request.set_gibbs_iterations(10);
+  request.mutable_rng_seed()->set_value(5);
+  request.set_coordinates(v1::COORDINATE_SYSTEM_UNREAL);
+  grpc::ClientContext context;
+  context.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(20)));
+  v1::BakeResponse response;
+  const grpc::Status status = stub->Bake(&context, request, &response);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  ASSERT_EQ(response.frames_size(), 60);
+  EXPECT_EQ(response.rng_seed(), 5u);
+  EXPECT_EQ(response.skeleton().coordinates(), v1::COORDINATE_SYSTEM_UNREAL);
+  EXPECT_FLOAT_EQ(WeightOf(response.frames(29), "march"), 1.0f);
+  EXPECT_FLOAT_EQ(WeightOf(response.frames(30), "quickwalk"), 1.0f);
+
+  // Bad bakes.
+  for (auto [edit, code, field] :
+       std::vector<std::tuple<std::function<void(v1::BakeRequest*)>,
+                              grpc::StatusCode,
+                              std::string>>{
+           {[](v1::BakeRequest* r) { r->set_duration_seconds(0); },
+            grpc::StatusCode::INVALID_ARGUMENT,
+            "duration_seconds"},
+           {[](v1::BakeRequest* r) { r->set_duration_seconds(1e9); },
+            grpc::StatusCode::OUT_OF_RANGE,
+            "duration_seconds"},
+           {[](v1::BakeRequest* r) { r->set_model_id("nope"); },
+            grpc::StatusCode::NOT_FOUND,
+            "model_id"},
+           {[](v1::BakeRequest* r) {
+              r->mutable_schedule(0)->set_time_seconds(0.5);
+            },
+            grpc::StatusCode::INVALID_ARGUMENT,
+            "schedule[0].time_seconds"},
+           {[](v1::BakeRequest* r) { r->clear_schedule(); },
+            grpc::StatusCode::INVALID_ARGUMENT,
+            "schedule"},
+           {[](v1::BakeRequest* r) { r->mutable_schedule(1)->clear_style(); },
+            grpc::StatusCode::INVALID_ARGUMENT,
+            "schedule[1].style"},
+       }) {
+    v1::BakeRequest bad = request;
+    edit(&bad);
+    grpc::ClientContext bad_context;
+    bad_context.set_deadline(
+        absl::ToChronoTime(absl::Now() + absl::Seconds(5)));
+    v1::BakeResponse ignored;
+    const grpc::Status s = stub->Bake(&bad_context, bad, &ignored);
+    EXPECT_EQ(s.error_code(), code) << field << ": " << s.error_message();
+    EXPECT_TRUE(absl::StrContains(s.error_message(), field))
+        << s.error_message();
+  }
+}
+
+TEST_F(ServiceTest, HealthServiceAnswersServing) {
+  auto stub = grpc::health::v1::Health::NewStub(channel_);
+  for (const std::string service : {"", "stylemotion.v1.AnimationService"}) {
+    grpc::ClientContext context;
+    context.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(5)));
+    grpc::health::v1::HealthCheckRequest request;
+    request.set_service(service);
+    grpc::health::v1::HealthCheckResponse response;
+    ASSERT_TRUE(stub->Check(&context, request, &response).ok()) << service;
+    EXPECT_EQ(response.status(),
+              grpc::health::v1::HealthCheckResponse::SERVING);
+  }
+}
+
+TEST_F(ServiceTest, ReflectionListsTheService) {
+  namespace reflection = ::stylemotion::testing::reflection;
+  const grpc::internal::RpcMethod method(
+      "/grpc.reflection.v1alpha.ServerReflection/ServerReflectionInfo",
+      grpc::internal::RpcMethod::BIDI_STREAMING);
+  grpc::ClientContext context;
+  context.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(5)));
+  std::unique_ptr<
+      grpc::ClientReaderWriter<reflection::ServerReflectionRequest,
+                               reflection::ServerReflectionResponse>>
+      stream(grpc::internal::ClientReaderWriterFactory<
+             reflection::ServerReflectionRequest,
+             reflection::ServerReflectionResponse>::Create(channel_.get(),
+                                                           method,
+                                                           &context));
+  reflection::ServerReflectionRequest request;
+  request.set_list_services("");
+  ASSERT_TRUE(stream->Write(request));
+  stream->WritesDone();
+  reflection::ServerReflectionResponse response;
+  ASSERT_TRUE(stream->Read(&response));
+  std::vector<std::string> names;
+  for (const auto& service : response.list_services_response().service()) {
+    names.push_back(service.name());
+  }
+  EXPECT_NE(
+      std::find(names.begin(), names.end(), "stylemotion.v1.AnimationService"),
+      names.end());
+  while (stream->Read(&response)) {
+  }
+  EXPECT_TRUE(stream->Finish().ok());
+}
+
+TEST(ServiceLimits, MaxSessionsHolds) {
+  ServerOptions options;
+  options.max_sessions = 2;
+  std::unique_ptr<AnimationServer> server = StartServer(options);
+  ASSERT_NE(server, nullptr);
+  auto channel = Connect(server->port());
+  auto a = std::make_unique<SessionCall>(channel);
+  SessionCall b(channel);
+  for (SessionCall* call : {a.get(), &b}) {
+    ASSERT_TRUE(call->Write(OpenRequest("march", v1::PACING_REAL_TIME)));
+    v1::Frame frame;
+    ASSERT_TRUE(call->ReadFrame(&frame));
+  }
+  {
+    SessionCall refused(channel, absl::Seconds(5));
+    ASSERT_TRUE(refused.Write(OpenRequest("march", v1::PACING_REAL_TIME)));
+    const grpc::Status status = refused.Finish();
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+    EXPECT_TRUE(absl::StrContains(status.error_message(), "max_sessions"))
+        << status.error_message();
+  }
+  EXPECT_EQ(server->service().active_sessions(), 2);
+  a.reset();  // frees a slot
+  ASSERT_TRUE(
+      WaitFor([&] { return server->service().active_sessions() == 1; }));
+  SessionCall c(channel);
+  ASSERT_TRUE(c.Write(OpenRequest("march", v1::PACING_REAL_TIME)));
+  v1::Frame frame;
+  EXPECT_TRUE(c.ReadFrame(&frame));
+}
+
+TEST(ServiceLimits, IdleSessionsTimeOut) {
+  ServerOptions options;
+  options.idle_timeout_seconds = 0.5;
+  std::unique_ptr<AnimationServer> server = StartServer(options);
+  ASSERT_NE(server, nullptr);
+  SessionCall call(Connect(server->port()), absl::Seconds(10));
+  ASSERT_TRUE(call.Write(OpenRequest("march", v1::PACING_REAL_TIME)));
+  ASSERT_TRUE(call.Write(ControlRequest(v1::Control::ACTION_PAUSE)));
+  // Nothing sent, nothing to read: idle.
+  const absl::Time start = absl::Now();
+  const grpc::Status status = call.Finish();
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
+  EXPECT_TRUE(absl::StrContains(status.error_message(), "idle_timeout_seconds"))
+      << status.error_message();
+  EXPECT_LT(absl::Now() - start, absl::Seconds(3));
+  EXPECT_TRUE(
+      WaitFor([&] { return server->service().active_sessions() == 0; }));
+}
+
+TEST(ServiceLimits, FrameLimitIsCappedByTheServerMaximum) {
+  ServerOptions options;
+  options.max_frames_per_session = 15;
+  std::unique_ptr<AnimationServer> server = StartServer(options);
+  ASSERT_NE(server, nullptr);
+  SessionCall call(Connect(server->port()));
+  ASSERT_TRUE(
+      call.Write(OpenRequest("march", v1::PACING_AS_FAST_AS_READ, 1000)));
+  EXPECT_EQ(ReadFrames(&call, 1000).size(), 15u);
+  EXPECT_EQ(call.started().frame_limit(), 15u);
+  EXPECT_TRUE(call.Finish().ok());
+}
+
+// A client that stops reading holds its session's generation back: the outbox
+// stays bounded, frames are never dropped, and a backpressure event follows
+// once it reads.
+TEST(ServiceBackpressure, ASlowReaderIsHeldBackAndTold) {
+  ServerOptions options;
+  std::unique_ptr<AnimationServer> server = StartServer(options);
+  ASSERT_NE(server, nullptr);
+  grpc::ChannelArguments args;
+  args.SetInt(GRPC_ARG_HTTP2_BDP_PROBE, 0);
+  args.SetInt(GRPC_ARG_HTTP2_STREAM_LOOKAHEAD_BYTES, 16 * 1024);
+  auto channel = Connect(server->port(), args);
+  SessionCall slow(channel);
+  SessionCall healthy(Connect(server->port()));
+  v1::SessionRequest open = OpenRequest("march", v1::PACING_REAL_TIME);
+  open.mutable_open()->set_include_exp_map(true);
+  open.mutable_open()->set_include_world_positions(true);
+  ASSERT_TRUE(slow.Write(open));
+  ASSERT_TRUE(healthy.Write(OpenRequest("march", v1::PACING_REAL_TIME)));
+  std::vector<v1::SessionEvent> events;
+  ASSERT_EQ(ReadFrames(&slow, 3, &events).size(), 3u);
+  // The slow client stops reading for 3 s while the healthy one keeps its pace.
+  const absl::Time start = absl::Now();
+  std::vector<v1::Frame> healthy_frames = ReadFrames(&healthy, 90);
+  const double elapsed = absl::ToDoubleSeconds(absl::Now() - start);
+  ASSERT_EQ(healthy_frames.size(), 90u);
+  EXPECT_NEAR(elapsed, 3.0, 0.45);
+  EXPECT_LE(server->service().stats().max_outbox_depth,
+            options.outbox_frames + 1);
+  // Reading again: consecutive frames, and a backpressure report.
+  std::vector<v1::Frame> frames = ReadFrames(&slow, 60, &events);
+  ASSERT_EQ(frames.size(), 60u);
+  for (size_t i = 0; i < frames.size(); ++i)
+    EXPECT_EQ(frames[i].index(), i + 3);
+  uint64_t held_back = 0;
+  for (const v1::SessionEvent& event : events) {
+    if (event.kind() == v1::SessionEvent::KIND_BACKPRESSURE) {
+      held_back = std::max(held_back, event.frames_held_back());
+    }
+  }
+  EXPECT_GT(held_back, 30u)
+      << "about 3 s of frame periods minus what gRPC buffered";
+  EXPECT_LE(server->service().stats().max_outbox_depth,
+            options.outbox_frames + 1);
+}
+
+}  // namespace
+}  // namespace stylemotion::server

@@ -14,7 +14,9 @@ option(STYLEMOTION_NATIVE "Compile with -march=native" ON)
 if(STYLEMOTION_NATIVE)
   add_compile_options(-march=native)
 endif()
-add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# GCC 12 reports false -Wmaybe-uninitialized inside Eigen's AVX-512 intrinsics
+# (avx512fintrin.h `__Y = __Y`), hundreds of lines per file that would bury real warnings.
+add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-maybe-uninitialized)
 
 # Where the CMU subject 105 clips live; tests and the main job read them from here.
 set(STYLEMOTION_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data/cmu-subject105"

@@ -16,3 +16,15 @@ target_link_libraries(stylemotion_client
 add_executable(stylemotion cli_main.cc)
 target_link_libraries(stylemotion PRIVATE stylemotion_client absl::flags absl::flags_config
                       absl::flags_parse absl::flags_usage absl::strings)
+
+# stylemotion-loadtest (issue 5, section 2): the engine is a library so the tests
+# can drive it; the binary only parses flags (style guide section 7).
+add_library(stylemotion_loadtest_lib load_test.cc)
+target_include_directories(stylemotion_loadtest_lib PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(stylemotion_loadtest_lib
+  PUBLIC stylemotion_client absl::status absl::statusor absl::strings
+         absl::str_format absl::synchronization absl::time
+)
+add_executable(stylemotion-loadtest load_test_main.cc)
+target_link_libraries(stylemotion-loadtest PRIVATE stylemotion_loadtest_lib absl::flags
+                      absl::flags_parse absl::flags_usage absl::strings)

@@ -10,6 +10,7 @@ add_subdirectory(mocap)
 # models: preprocessing, the CRBM/FCRBM/HFCRBM math, training and generation. No gRPC.
 find_package(OpenMP REQUIRED)
 add_library(stylemotion_models
+  batch_stepper.cc
   crbm_math.cc
   fcrbm_math.cc
   generator.cc

@@ -17,15 +17,22 @@ namespace stylemotion {
 // GEMM).
 constexpr int kMaxRowsForGemv = 4;
 
+// out = a * b into an already sized destination (a Matrix or a block of the
+// first rows of a preallocated batch matrix); never allocates out.
+template <typename Lhs, typename Rhs, typename Out>
+void MultiplyIntoRows(const Lhs& a, const Rhs& b, Out&& out) {
+  if (a.rows() <= kMaxRowsForGemv) {
+    for (Eigen::Index r = 0; r < a.rows(); ++r)
+      out.row(r).noalias() = a.row(r) * b;
+  } else {
+    out.noalias() = a * b;
+  }
+}
+
 template <typename Lhs, typename Rhs>
 void MultiplyInto(const Lhs& a, const Rhs& b, Matrix* out) {
   out->resize(a.rows(), b.cols());
-  if (a.rows() <= kMaxRowsForGemv) {
-    for (Eigen::Index r = 0; r < a.rows(); ++r)
-      out->row(r).noalias() = a.row(r) * b;
-  } else {
-    out->noalias() = a * b;
-  }
+  MultiplyIntoRows(a, b, *out);
 }
 
 }  // namespace stylemotion

@@ -6,9 +6,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "models/activation.h"
-#include "models/batch_product.h"
+#include "models/batch_stepper.h"
 #include "models/crbm_math.h"
-#include "models/fcrbm_math.h"
 #include "models/style_spec.h"
 
 namespace stylemotion {
@@ -125,7 +124,6 @@ absl::Status Generator::Seed() {
   for (float w : style_in_effect_) sum += w;
   for (float& w : style_in_effect_) w = static_cast<float>(w / sum);
   ramp_start_ = ramp_target_ = style_in_effect_;
-  past_.resize(1, order * width);
   body_centred_.assign(m.features.channel_count, 0.0);
   paths_dirty_ = true;
   return absl::OkStatus();
@@ -189,123 +187,32 @@ void Generator::RebuildPaths() {
       path_terms_.push_back({{s, 1.0f}});
     }
   }
-  // A path with k styles costs k D H per half-step collapsed, F (D + H)
-  // factored.
-  collapsed_ = model_->interaction_cache != nullptr;
-  const double factored_cost = static_cast<double>(top_.num_factors()) *
-                               (top_.num_visible() + top_.num_hidden());
-  for (const auto& terms : path_terms_) {
-    collapsed_ &= terms.size() * static_cast<double>(top_.num_visible()) *
-                      top_.num_hidden() <
-                  factored_cost;
-  }
   paths_dirty_ = false;
 }
 
-void Generator::BuildPast() {
+Generator::~Generator() = default;
+
+void Generator::WritePast(float* out) const {
   const int order = top_.order, width = top_.num_visible();
   for (int k = 0; k < order; ++k) {
     const int slot = (history_head_ - k + order) % order;
-    std::copy_n(history_.row(slot).data(), width, past_.data() + k * width);
+    std::copy_n(history_.row(slot).data(), width, out + k * width);
   }
 }
 
-void Generator::RunChainsFactored() {
-  for (int k = 0; k < gibbs_iterations_; ++k) {
-    FcrbmHiddenProbabilities(
-        top_, visible_, gates_, hidden_bias_, &scratch_, &probs_);
-    hidden_ = probs_;
-    if (!options_.mean_field) rng_.SampleBernoulliInPlace(hidden_);
-    FcrbmVisibleMean(
-        top_, hidden_, gates_, visible_bias_, &scratch_, &visible_);
-  }
-  // The final visible is the mean given the last probabilities ("otherwise very
-  // noisy").
-  FcrbmVisibleMean(top_, probs_, gates_, visible_bias_, &scratch_, &visible_);
-}
-
-void Generator::CollapsedProduct(const Matrix& in,
-                                 bool transpose,
-                                 Matrix* out) const {
-  const auto& per_style = model_->interaction_cache->per_style;
-  out->resize(in.rows(), transpose ? top_.num_visible() : top_.num_hidden());
-  for (Eigen::Index p = 0; p < in.rows(); ++p) {
-    auto row = out->row(p);
-    bool first = true;
-    for (const auto& [style, weight] : path_terms_[p]) {
-      const Matrix& m = per_style[style];
-      if (first) {
-        if (transpose) {
-          row.noalias() = in.row(p) * m.transpose();
-        } else {
-          row.noalias() = in.row(p) * m;
-        }
-        if (weight != 1.0f) row *= weight;
-        first = false;
-      } else if (transpose) {
-        row.noalias() += weight * (in.row(p) * m.transpose());
-      } else {
-        row.noalias() += weight * (in.row(p) * m);
-      }
-    }
-  }
-}
-
-void Generator::RunChainsCollapsed() {
-  auto visible_mean = [&](const Matrix& hidden) {
-    CollapsedProduct(hidden, /*transpose=*/true, &visible_);
-    visible_ += visible_bias_;
-    if (top_.binary_visible) SigmoidInPlace(visible_);
-  };
-  for (int k = 0; k < gibbs_iterations_; ++k) {
-    CollapsedProduct(visible_, /*transpose=*/false, &probs_);
-    probs_ += hidden_bias_;
-    SigmoidInPlace(probs_);
-    hidden_ = probs_;
-    if (!options_.mean_field) rng_.SampleBernoulliInPlace(hidden_);
-    visible_mean(hidden_);
-  }
-  visible_mean(probs_);
-}
-
-void Generator::Step(GeneratedFrame* frame) {
+int Generator::PrepareStep(GeneratedFrame* frame) {
   if (paths_dirty_) RebuildPaths();
-  const StyleModel& m = *model_;
-  const int paths = static_cast<int>(path_weights_.size());
   frame->index = frame_index_;
   frame->style = style_in_effect_;
+  return static_cast<int>(path_weights_.size());
+}
 
-  // Dynamic biases: the past projections are shared by all paths (same
-  // history); only the gates differ per path.
-  BuildPast();
-  FcrbmPastProjections(top_, past_, &alpha_, &beta_);
-  gated_alpha_.resize(paths, top_.num_factors());
-  gated_beta_.resize(paths, top_.num_factors());
-  for (int p = 0; p < paths; ++p) {
-    gated_alpha_.row(p) = alpha_.row(0).cwiseProduct(gates_.row(p));
-    gated_beta_.row(p) = beta_.row(0).cwiseProduct(gates_.row(p));
-  }
-  MultiplyInto(
-      gated_alpha_, top_.visible_factors_a.transpose(), &visible_bias_);
-  visible_bias_.rowwise() += top_.visible_bias.transpose();
-  MultiplyInto(gated_beta_, top_.hidden_factors_b.transpose(), &hidden_bias_);
-  hidden_bias_.rowwise() += top_.hidden_bias.transpose();
-
-  // Start every path at the previous frame (plus noise for Gaussian visibles,
-  // as gen_sharefeatfac.m), then alternate Gibbs updates.
-  visible_.resize(paths, top_.num_visible());
-  visible_.rowwise() = blended_.row(0);
-  if (!top_.binary_visible && init_noise_ > 0)
-    rng_.AddNormalNoise(visible_, init_noise_);
-  if (collapsed_) {
-    RunChainsCollapsed();
-  } else {
-    RunChainsFactored();
-  }
-
+void Generator::FinishStep(const ConstMatrixRef& visible,
+                           GeneratedFrame* frame) {
+  const StyleModel& m = *model_;
   blended_.setZero();
-  for (int p = 0; p < paths; ++p)
-    blended_ += path_weights_[p] * visible_.row(p);
+  for (Eigen::Index p = 0; p < visible.rows(); ++p)
+    blended_ += path_weights_[p] * visible.row(p);
   history_head_ = (history_head_ + 1) % top_.order;
   history_.row(history_head_) = blended_.row(0);
 
@@ -325,6 +232,16 @@ void Generator::Step(GeneratedFrame* frame) {
 
   ++frame_index_;
   AdvanceStyle();
+}
+
+void Generator::Step(GeneratedFrame* frame) {
+  if (own_stepper_ == nullptr) {
+    own_stepper_ = std::make_unique<BatchStepper>(
+        model_, /*max_sessions=*/1, /*max_rows=*/model_->num_styles());
+  }
+  Generator* self = this;
+  own_stepper_->Step(absl::MakeConstSpan(&self, 1),
+                     absl::MakeConstSpan(&frame, 1));
 }
 
 }  // namespace stylemotion

@@ -25,6 +25,8 @@
 
 namespace stylemotion {
 
+class BatchStepper;
+
 struct GeneratorOptions {
   InterpolationMode mode = InterpolationMode::kMultiPath;
   std::vector<float> style;  // one weight per model style, >= 0, sum > 0
@@ -61,7 +63,10 @@ class Generator {
   absl::Status SetStyle(const std::vector<float>& style,
                         double ramp_seconds = 0);
 
-  // Generates the next frame.
+  ~Generator();
+
+  // Generates the next frame: a batch of one through BatchStepper, so one
+  // session and a server batch run the same code.
   void Step(GeneratedFrame* frame);
 
   const StyleModel& model() const { return *model_; }
@@ -76,14 +81,17 @@ class Generator {
   absl::Status Seed();
   void AdvanceStyle();
   void RebuildPaths();
-  void BuildPast();
-  // The Gibbs chain of every path, factored (fcrbm_math.h) or through the
-  // model's collapsed interactions (interaction_cache.h) when that is cheaper.
-  void RunChainsFactored();
-  void RunChainsCollapsed();
-  // out.row(p) = sum over path p's terms w * (in.row(p) * M_s), or M_s^T if
-  // `transpose`.
-  void CollapsedProduct(const Matrix& in, bool transpose, Matrix* out) const;
+  // The two halves of a step around the Gibbs chains, shared by Step() and
+  // BatchStepper (batch_stepper.h), which runs the chains of many sessions as
+  // one batch. PrepareStep brings the paths up to date, fills frame->index and
+  // frame->style and returns the number of paths. WritePast writes the past
+  // window (order * V, newest first). FinishStep takes the final visibles of
+  // the paths (paths x V): blend, history push, decode, root integration.
+  int PrepareStep(GeneratedFrame* frame);
+  void WritePast(float* out) const;
+  void FinishStep(const ConstMatrixRef& visible, GeneratedFrame* frame);
+
+  friend class BatchStepper;
 
   std::shared_ptr<const StyleModel> model_;
   GeneratorOptions options_;
@@ -103,20 +111,18 @@ class Generator {
   std::vector<float> path_weights_;  // blend weight per path
   // Collapsed form: path p's interaction is sum of w * M_s over path_terms_[p].
   std::vector<std::vector<std::pair<int, float>>> path_terms_;
-  bool collapsed_ = false;
   Matrix style_gates_;  // label -> factor gates of every one-hot label (L x F)
   Matrix gates_;        // P x F
   // History of the FCRBM layer's visibles, newest at history_head_.
   Matrix history_;  // order x V ring
   int history_head_ = 0;
-  Matrix past_;  // 1 x (order * V), newest first
-  Matrix alpha_, beta_, gated_alpha_, gated_beta_;
-  Matrix visible_bias_, hidden_bias_;  // P x V, P x H
-  Matrix visible_, hidden_, probs_, scratch_;
-  Matrix blended_;  // 1 x V
+  Matrix blended_;  // 1 x V: the previous frame, every path's starting point
   Matrix decoded_;  // 1 x D (HFCRBM)
   std::vector<double> body_centred_;
   RootIntegrator root_;
+  // Step() runs as a batch of one through this (created on first use, so
+  // sessions stepped by a server's shared BatchStepper never allocate it).
+  std::unique_ptr<BatchStepper> own_stepper_;
 };
 
 }  // namespace stylemotion

@@ -30,7 +30,10 @@ uint64_t RandomU64() {
 }  // namespace
 
 Scheduler::Scheduler(const SchedulerOptions& options)
-    : options_(options), epoch_(absl::Now()), id_salt_(RandomU64()) {}
+    : options_(options), epoch_(absl::Now()), id_salt_(RandomU64()) {
+  batch_generators_.reserve(std::max(options_.max_sessions, 1));
+  batch_frames_.reserve(std::max(options_.max_sessions, 1));
+}
 
 Scheduler::~Scheduler() { Stop(); }
 
@@ -348,9 +351,22 @@ bool Scheduler::RunPass(absl::Time now) {
 void Scheduler::StepBatch(const StyleModel& model,
                           const std::vector<Session*>& sessions,
                           absl::Time now) {
-  for (Session* session : sessions) {
-    session->generator().Step(session->frame_buffer());
+  if (sessions.empty()) return;
+  std::unique_ptr<BatchStepper>& stepper = steppers_[&model];
+  if (stepper == nullptr) {
+    const int capacity = std::max(options_.max_sessions, 1);
+    stepper = std::make_unique<BatchStepper>(
+        sessions.front()->config().model,
+        capacity,
+        capacity * std::max(model.num_styles(), 1));
   }
+  batch_generators_.clear();
+  batch_frames_.clear();
+  for (Session* session : sessions) {
+    batch_generators_.push_back(&session->generator());
+    batch_frames_.push_back(session->frame_buffer());
+  }
+  stepper->Step(batch_generators_, batch_frames_);
   for (Session* session : sessions) session->EmitFrame(now);
 }
 

@@ -29,6 +29,7 @@
 #include "absl/base/thread_annotations.h"
 #include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
+#include "models/batch_stepper.h"
 #include "server/outbox.h"
 #include "server/session.h"
 #include "server/types.h"
@@ -131,9 +132,9 @@ class Scheduler {
   // Steps every ready session; returns whether a fast session can take more at
   // once.
   bool RunPass(absl::Time now);
-  // One batched generation step for sessions of one model. For now each
-  // session's generator steps on its own; the performance issue makes this one
-  // batched product.
+  // One batched generation step for sessions of one model: all their paths run
+  // as one BatchStepper batch (models/batch_stepper.h), then each session emits
+  // its frame.
   void StepBatch(const StyleModel& model,
                  const std::vector<Session*>& sessions,
                  absl::Time now);
@@ -163,6 +164,12 @@ class Scheduler {
 
   // Loop thread only.
   SessionMap sessions_;
+  // One stepper per model, created at the model's first batch with room for
+  // max_sessions sessions of max_sessions x num_styles paths; it holds the
+  // model. The batch vectors are reserved to max_sessions.
+  std::map<const StyleModel*, std::unique_ptr<BatchStepper>> steppers_;
+  std::vector<Generator*> batch_generators_;
+  std::vector<GeneratedFrame*> batch_frames_;
   absl::Time last_idle_check_ = absl::InfinitePast();
 
   std::atomic<int> active_sessions_{0};

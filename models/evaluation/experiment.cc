@@ -6,6 +6,7 @@
 #include <cmath>
 #include <mutex>
 #include <thread>
+#include <tuple>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -372,10 +373,17 @@ absl::StatusOr<ExperimentResult> RunExperiment(
       c2 += v.c2;
       c3 += v.c3;
       c4 += v.c4;
+      int failed_checks = 0;
+      const Check* failed = nullptr;
       for (const Check& c : v.checks) {
         ++check_counts[c.name];
         check_passes[c.name] += c.pass;
+        if (!c.pass) {
+          ++failed_checks;
+          failed = &c;
+        }
       }
+      if (failed_checks == 1) ++s.sole_failures[failed->name];
       drift.push_back(v.measurement.motion.heading_drift);
       skating.push_back(v.measurement.motion.foot_skating);
     }
@@ -465,7 +473,10 @@ std::string ExperimentToJson(const ExperimentResult& r, const Judge& judge) {
   absl::StrAppend(&out, "  \"approaches\": [\n");
   for (size_t k = 0; k < r.summaries.size(); ++k) {
     const ApproachSummary& s = r.summaries[k];
-    std::vector<std::string> seeds, checks, rows;
+    std::vector<std::string> seeds, checks, rows, sole;
+    for (const auto& [name, count] : s.sole_failures) {
+      sole.push_back(absl::StrCat(JsonString(name), ": ", count));
+    }
     for (double x : s.seed_success_rates) seeds.push_back(JsonNumber(x));
     for (const auto& [name, rate] : s.check_pass_rates) {
       checks.push_back(absl::StrCat(JsonString(name), ": ", JsonNumber(rate)));
@@ -482,7 +493,8 @@ std::string ExperimentToJson(const ExperimentResult& r, const Judge& judge) {
         "    {\"approach\": %s, \"title\": %s, \"paper_percent\": %s, "
         "\"blend_runs\": %d, \"blend_successes\": %d, \"success_rate\": %s, "
         "\"seed_success_rates\": [%s], \"c1\": %s, \"c2\": %s, \"c3\": %s, "
-        "\"c4\": %s, \"checks\": {%s}, \"one_hot_runs\": %d, "
+        "\"c4\": %s, \"checks\": {%s}, \"sole_failures\": {%s}, "
+        "\"one_hot_runs\": %d, "
         "\"one_hot_successes\": %d, \"median_heading_drift\": %s, "
         "\"median_foot_skating\": %s, \"grid\": [%s]}%s\n",
         JsonString(ApproachToString(s.approach)),
@@ -640,6 +652,27 @@ std::string ExperimentToMarkdown(const ExperimentResult& r,
           " |");
     }
     absl::StrAppend(&out, "\n");
+  }
+  absl::StrAppend(&out, "\n");
+
+  // Sole failures.
+  absl::StrAppend(
+      &out,
+      "Diagnostic (not a success rate): blends that fail exactly one check, "
+      "by that check.\n\n| Approach | Blends failing one check only |\n"
+      "|---|---|\n");
+  for (const ApproachSummary& s : r.summaries) {
+    std::vector<std::string> parts;
+    for (const auto& [name, count] : s.sole_failures) {
+      parts.push_back(absl::StrCat(name, ": ", count));
+    }
+    absl::StrAppend(
+        &out,
+        "| ",
+        ApproachTitle(s.approach),
+        " | ",
+        parts.empty() ? std::string("none") : absl::StrJoin(parts, ", "),
+        " |\n");
   }
   absl::StrAppend(&out, "\n");
 

@@ -73,6 +73,9 @@ struct ApproachSummary {
   double c1_rate = 0, c2_rate = 0, c3_rate = 0,
          c4_rate = 0;                              // blend pass rates
   std::map<std::string, double> check_pass_rates;  // per Check name
+  // Diagnostic, not a success rate: blend runs whose only failed check is this
+  // one.
+  std::map<std::string, int> sole_failures;
   int one_hot_runs = 0;
   int one_hot_successes = 0;
   // [a][b] successes out of `seeds` over the experiment's styles; the diagonal

@@ -20,3 +20,13 @@ foreach(t client_session_test client_cli_test)
   add_dependencies(${t} stylemotion-server stylemotion)
   set_tests_properties(${t} PROPERTIES TIMEOUT 600 LABELS "client;integration")
 endforeach()
+
+# The load tester: unit tests (loopback rule, percentiles, JSON) and short runs
+# against the real server binary.
+stylemotion_test(client_load_test_test SOURCES load_test_test.cc
+                 LIBS stylemotion_loadtest_lib)
+target_compile_definitions(client_load_test_test PRIVATE
+  STYLEMOTION_SERVER_PATH="$<TARGET_FILE:stylemotion-server>"
+  STYLEMOTION_LOADTEST_PATH="$<TARGET_FILE:stylemotion-loadtest>")
+add_dependencies(client_load_test_test stylemotion-server stylemotion-loadtest)
+set_tests_properties(client_load_test_test PROPERTIES TIMEOUT 180 LABELS "client;integration")

@@ -4,6 +4,7 @@ stylemotion_test(models_fcrbm_math_test SOURCES fcrbm_math_test.cc LIBS stylemot
 stylemotion_test(models_preprocessing_test SOURCES preprocessing_test.cc LIBS stylemotion_models)
 stylemotion_test(models_training_test SOURCES training_test.cc LIBS stylemotion_models)
 stylemotion_test(models_generator_test SOURCES generator_test.cc LIBS stylemotion_models)
+stylemotion_test(models_batch_stepper_test SOURCES batch_stepper_test.cc LIBS stylemotion_models)
 stylemotion_test(models_model_file_test SOURCES model_file_test.cc LIBS stylemotion_models protobuf::libprotobuf)
 
 # Benchmarks (Google Benchmark). ctest runs each once, briefly, so they cannot rot; the
@@ -15,6 +16,17 @@ target_compile_definitions(generator_benchmark PRIVATE
   STYLEMOTION_DEFAULT_MODELS_DIR="${PROJECT_SOURCE_DIR}/models/trained")
 add_test(NAME models_generator_benchmark_smoke
          COMMAND generator_benchmark --benchmark_min_time=0.01 --benchmark_filter=gibbs:30/styles:2)
+find_package(OpenMP REQUIRED)
+add_executable(batch_benchmark batch_benchmark.cc)
+# OpenMP as in stylemotion_models, so Eigen::setNbThreads(1) reaches the same setting.
+target_link_libraries(batch_benchmark PRIVATE stylemotion_models benchmark::benchmark
+                      OpenMP::OpenMP_CXX)
+target_include_directories(batch_benchmark PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(batch_benchmark PRIVATE
+  STYLEMOTION_DEFAULT_MODELS_DIR="${PROJECT_SOURCE_DIR}/models/trained")
+add_test(NAME models_batch_benchmark_smoke
+         COMMAND batch_benchmark --benchmark_min_time=0.01
+                 --benchmark_filter=BM_BatchStep/hfcrbm_label/batch:8)
 stylemotion_test(models_default_model_test SOURCES default_model_test.cc LIBS stylemotion_models)
 add_subdirectory(evaluation)
 stylemotion_test(models_tools_test SOURCES tools_test.cc LIBS stylemotion_models)

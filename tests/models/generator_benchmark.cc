@@ -4,8 +4,8 @@
 //
 //   build/tests/models/generator_benchmark --benchmark_counters_tabular=true
 //
-// Arguments: gibbs = Gibbs iterations per frame, styles = 1 (march) or 2 (50/50 march +
-// quickwalk).
+// Arguments: gibbs = Gibbs iterations per frame, styles = 1 (march) or 2 (50/50
+// march + quickwalk).
 #include <cstdlib>
 #include <memory>
 #include <string>
@@ -13,6 +13,7 @@
 #include "benchmark/benchmark.h"
 #include "models/generator.h"
 #include "models/model_file.h"
+#include "tests/models/notes_flops.h"
 
 namespace stylemotion {
 namespace {
@@ -37,20 +38,6 @@ std::shared_ptr<const StyleModel> Load(ModelKind kind) {
   return std::make_shared<const StyleModel>(*std::move(model));
 }
 
-// Multiply-accumulates per frame by model-notes section 6 (S paths; the past
-// projections counted per path as the notes do).
-double NotesMacsPerFrame(const StyleModel& m, int paths, int gibbs) {
-  const FcrbmWeights& w = m.fcrbm;
-  const double n = w.order, v = w.num_visible(), h = w.num_hidden(),
-               f = w.num_factors();
-  const double fe = w.num_features(), l = w.num_labels();
-  const double fcrbm =
-      2 * n * v * f + (2.0 * gibbs + 2) * f * (v + h) + fe * f + l * fe;
-  if (m.kind == ModelKind::kFcrbm) return paths * fcrbm;
-  const double d = m.bottom.num_visible();
-  return paths * fcrbm + (paths > 1 ? paths * v : 0) + d * v;
-}
-
 void BM_GenerateFrame(benchmark::State& state,
                       ModelKind kind,
                       InterpolationMode mode) {
@@ -59,8 +46,8 @@ void BM_GenerateFrame(benchmark::State& state,
   const auto& model = kind == ModelKind::kFcrbm ? fcrbm : hfcrbm;
   GeneratorOptions options;
   options.mode = mode;
-  // range(1) styles: 1 = march alone (the reference's single-style case), 2 = 50/50
-  // march + quickwalk.
+  // range(1) styles: 1 = march alone (the reference's single-style case), 2 =
+  // 50/50 march + quickwalk.
   const int styles = static_cast<int>(state.range(1));
   options.style.assign(model->num_styles(), 0.0f);
   for (int s = 0; s < styles; ++s) options.style[s] = 1.0f / styles;

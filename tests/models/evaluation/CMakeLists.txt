@@ -20,4 +20,3 @@ add_test(NAME models_evaluation_tool_reduced
                  --styles=march,quickwalk --seeds=1
                  --json_out=reduced.json --markdown_out=reduced.md --heatmap_dir=.
          WORKING_DIRECTORY "${eval_work_dir}")
-stylemotion_test(models_evaluation_scratch_test SOURCES scratch_test.cc LIBS stylemotion_evaluation)

@@ -1,0 +1,563 @@
+#include "client/load_test.h"
+
+#include <unistd.h>
+
+#include <cctype>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "tests/client/test_util.h"
+
+namespace stylemotion::client::loadtest {
+namespace {
+
+using ::testing::HasSubstr;
+
+// ---------------------------------------------------------------------------
+// A minimal JSON reader, enough to check that the output parses and to read
+// fields back.
+
+struct Json {
+  enum class Type { kNull, kBool, kNumber, kString, kArray, kObject };
+  Type type = Type::kNull;
+  bool boolean = false;
+  double number = 0;
+  std::string string;
+  std::vector<Json> array;
+  std::map<std::string, Json> object;
+
+  const Json& operator[](const std::string& key) const {
+    static const Json kNull;
+    auto it = object.find(key);
+    return it == object.end() ? kNull : it->second;
+  }
+  bool Has(const std::string& key) const { return object.count(key) > 0; }
+};
+
+class JsonParser {
+ public:
+  explicit JsonParser(const std::string& text) : s_(text) {}
+
+  // False if the text is not exactly one JSON value (whitespace around it).
+  bool Parse(Json* out) {
+    SkipSpace();
+    if (!Value(out, 0)) return false;
+    SkipSpace();
+    return i_ == s_.size();
+  }
+
+ private:
+  void SkipSpace() {
+    while (i_ < s_.size() && std::isspace(static_cast<unsigned char>(s_[i_])))
+      ++i_;
+  }
+  bool Literal(const char* word) {
+    const std::string w(word);
+    if (s_.compare(i_, w.size(), w) != 0) return false;
+    i_ += w.size();
+    return true;
+  }
+  bool String(std::string* out) {
+    if (i_ >= s_.size() || s_[i_] != '"') return false;
+    ++i_;
+    while (i_ < s_.size()) {
+      const char c = s_[i_++];
+      if (c == '"') return true;
+      if (static_cast<unsigned char>(c) < 0x20) return false;
+      if (c != '\\') {
+        out->push_back(c);
+        continue;
+      }
+      if (i_ >= s_.size()) return false;
+      const char e = s_[i_++];
+      switch (e) {
+        case '"':
+        case '\\':
+        case '/':
+          out->push_back(e);
+          break;
+        case 'n':
+          out->push_back('\n');
+          break;
+        case 't':
+          out->push_back('\t');
+          break;
+        case 'r':
+          out->push_back('\r');
+          break;
+        case 'b':
+        case 'f':
+          out->push_back(' ');
+          break;
+        case 'u':
+          if (i_ + 4 > s_.size()) return false;
+          for (int k = 0; k < 4; ++k) {
+            if (!std::isxdigit(static_cast<unsigned char>(s_[i_ + k])))
+              return false;
+          }
+          out->push_back('?');
+          i_ += 4;
+          break;
+        default:
+          return false;
+      }
+    }
+    return false;
+  }
+  bool Number(double* out) {
+    const size_t start = i_;
+    if (i_ < s_.size() && s_[i_] == '-') ++i_;
+    auto digits = [&] {
+      const size_t d = i_;
+      while (i_ < s_.size() && std::isdigit(static_cast<unsigned char>(s_[i_])))
+        ++i_;
+      return i_ > d;
+    };
+    if (!digits()) return false;
+    if (i_ < s_.size() && s_[i_] == '.') {
+      ++i_;
+      if (!digits()) return false;
+    }
+    if (i_ < s_.size() && (s_[i_] == 'e' || s_[i_] == 'E')) {
+      ++i_;
+      if (i_ < s_.size() && (s_[i_] == '+' || s_[i_] == '-')) ++i_;
+      if (!digits()) return false;
+    }
+    *out = std::stod(s_.substr(start, i_ - start));
+    return true;
+  }
+  bool Value(Json* out, int depth) {
+    if (depth > 64 || i_ >= s_.size()) return false;
+    const char c = s_[i_];
+    if (c == '{') {
+      out->type = Json::Type::kObject;
+      ++i_;
+      SkipSpace();
+      if (i_ < s_.size() && s_[i_] == '}') {
+        ++i_;
+        return true;
+      }
+      while (true) {
+        SkipSpace();
+        std::string key;
+        if (!String(&key)) return false;
+        SkipSpace();
+        if (i_ >= s_.size() || s_[i_++] != ':') return false;
+        SkipSpace();
+        if (out->object.count(key) > 0) return false;  // duplicate key
+        if (!Value(&out->object[key], depth + 1)) return false;
+        SkipSpace();
+        if (i_ >= s_.size()) return false;
+        if (s_[i_] == ',') {
+          ++i_;
+          continue;
+        }
+        if (s_[i_] == '}') {
+          ++i_;
+          return true;
+        }
+        return false;
+      }
+    }
+    if (c == '[') {
+      out->type = Json::Type::kArray;
+      ++i_;
+      SkipSpace();
+      if (i_ < s_.size() && s_[i_] == ']') {
+        ++i_;
+        return true;
+      }
+      while (true) {
+        SkipSpace();
+        out->array.emplace_back();
+        if (!Value(&out->array.back(), depth + 1)) return false;
+        SkipSpace();
+        if (i_ >= s_.size()) return false;
+        if (s_[i_] == ',') {
+          ++i_;
+          continue;
+        }
+        if (s_[i_] == ']') {
+          ++i_;
+          return true;
+        }
+        return false;
+      }
+    }
+    if (c == '"') {
+      out->type = Json::Type::kString;
+      return String(&out->string);
+    }
+    if (Literal("true")) {
+      out->type = Json::Type::kBool;
+      out->boolean = true;
+      return true;
+    }
+    if (Literal("false")) {
+      out->type = Json::Type::kBool;
+      return true;
+    }
+    if (Literal("null")) return true;
+    out->type = Json::Type::kNumber;
+    return Number(&out->number);
+  }
+
+  const std::string& s_;
+  size_t i_ = 0;
+};
+
+bool ParseJson(const std::string& text, Json* out) {
+  return JsonParser(text).Parse(out);
+}
+
+TEST(JsonParser, RejectsMalformedText) {
+  Json j;
+  EXPECT_TRUE(ParseJson(R"({"a":[1,2.5e-3,true,null,"x\"y"]})", &j));
+  EXPECT_FALSE(ParseJson(R"({"a":1,})", &j));
+  EXPECT_FALSE(ParseJson(R"({"a" 1})", &j));
+  EXPECT_FALSE(ParseJson(R"([1 2])", &j));
+  EXPECT_FALSE(ParseJson(R"({"a":1}{})", &j));
+  EXPECT_FALSE(ParseJson(R"({"a":nan})", &j));
+}
+
+// ---------------------------------------------------------------------------
+// Loopback rule.
+
+TEST(ValidateLoopbackTarget, AcceptsLoopbackTargets) {
+  for (const char* target : {"127.0.0.1:50051",
+                             "127.1.2.3:1",
+                             "localhost:50051",
+                             "LOCALHOST:8080",
+                             "[::1]:50051",
+                             "dns:///localhost:50051",
+                             "ipv4:127.0.0.1:9000",
+                             "ipv6:[::1]:9000"}) {
+    EXPECT_TRUE(ValidateLoopbackTarget(target).ok()) << target;
+  }
+}
+
+TEST(ValidateLoopbackTarget, RejectsEverythingElseWithAClearMessage) {
+  for (const char* target : {"10.0.0.1:50051",
+                             "192.168.1.1:50051",
+                             "0.0.0.0:50051",
+                             "128.0.0.1:50051",
+                             "example.com:50051",
+                             "localhost.example.com:50051",
+                             "[::]:50051",
+                             "[2001:db8::1]:50051",
+                             "::1:50051",
+                             "127.0.0.1",
+                             "127.0.0.1:",
+                             "127.0.0.1:0",
+                             "127.0.0.1:70000",
+                             "127.0.0.1:50x",
+                             "unix:/tmp/socket",
+                             "dns://8.8.8.8/localhost:50051",
+                             "ipv4:127.0.0.1:1,10.0.0.1:1",
+                             ""}) {
+    const absl::Status status = ValidateLoopbackTarget(target);
+    EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument) << target;
+    EXPECT_THAT(std::string(status.message()), HasSubstr("loopback")) << target;
+  }
+}
+
+TEST(LoadTestOptions, DefaultsAreValidAndRemoteServersAreRefused) {
+  Options options;
+  EXPECT_TRUE(Validate(options).ok()) << Validate(options);
+  options.server = "10.1.2.3:50051";
+  EXPECT_EQ(Validate(options).code(), absl::StatusCode::kInvalidArgument);
+  // Run refuses before connecting.
+  EXPECT_EQ(loadtest::Run(options).status().code(),
+            absl::StatusCode::kInvalidArgument);
+}
+
+TEST(LoadTestOptions, BoundsAreEnforced) {
+  Options options;
+  options.duration = absl::Seconds(601);
+  EXPECT_THAT(std::string(Validate(options).message()),
+              HasSubstr("Options::duration"));
+  options = Options();
+  options.ramp = options.duration;
+  EXPECT_THAT(std::string(Validate(options).message()),
+              HasSubstr("Options::ramp"));
+  options = Options();
+  options.styles_per_session = 3;
+  EXPECT_FALSE(Validate(options).ok());
+  options = Options();
+  options.disconnect_fraction = 1.5;
+  EXPECT_FALSE(Validate(options).ok());
+  options = Options();
+  options.sessions = 0;
+  EXPECT_FALSE(Validate(options).ok());
+  CapacityOptions capacity;
+  capacity.probe_duration = absl::Seconds(1000);
+  EXPECT_FALSE(Validate(capacity).ok());
+}
+
+// ---------------------------------------------------------------------------
+// Percentiles.
+
+TEST(Percentile, UsesNearestRank) {
+  std::vector<double> v;
+  for (int i = 1; i <= 100; ++i) v.push_back(i);
+  EXPECT_EQ(Percentile(v, 50), 50);
+  EXPECT_EQ(Percentile(v, 95), 95);
+  EXPECT_EQ(Percentile(v, 99), 99);
+  EXPECT_EQ(Percentile(v, 100), 100);
+  EXPECT_EQ(Percentile(v, 0.5), 1);
+  EXPECT_EQ(Percentile({7}, 50), 7);
+  EXPECT_EQ(Percentile({7}, 99), 7);
+  EXPECT_EQ(Percentile({}, 99), 0);
+  // 10 samples: p50 is the 5th, p95 and p99 the 10th.
+  const std::vector<double> ten = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10};
+  EXPECT_EQ(Percentile(ten, 50), 5);
+  EXPECT_EQ(Percentile(ten, 95), 10);
+  EXPECT_EQ(Percentile(ten, 90), 9);
+}
+
+TEST(Summarize, SortsAndSummarizesEverySample) {
+  std::vector<double> samples;
+  for (int i = 1000; i >= 1; --i) samples.push_back(i * 0.001);  // unsorted
+  const Summary s = Summarize(samples);
+  EXPECT_EQ(s.count, 1000);
+  EXPECT_DOUBLE_EQ(s.p50, 0.5);
+  EXPECT_DOUBLE_EQ(s.p95, 0.95);
+  EXPECT_DOUBLE_EQ(s.p99, 0.99);
+  EXPECT_DOUBLE_EQ(s.max, 1.0);
+  EXPECT_NEAR(s.mean, 0.5005, 1e-12);
+  const Summary empty = Summarize({});
+  EXPECT_EQ(empty.count, 0);
+  EXPECT_EQ(empty.p99, 0);
+  const Summary negative = Summarize({-0.002, 0.001, -0.001});
+  EXPECT_DOUBLE_EQ(negative.p50, -0.001);
+  EXPECT_DOUBLE_EQ(negative.max, 0.001);
+}
+
+// ---------------------------------------------------------------------------
+// Report formatting.
+
+Report SampleReport() {
+  Report r;
+  r.server = "127.0.0.1:1";
+  r.model_id = "default_hfcrbm";
+  r.model_kind = "HFCRBM";
+  r.mode = "multipath";
+  r.fps = 30;
+  r.sessions = 3;
+  r.channels = 1;
+  r.styles_per_session = 2;
+  r.frames_delivered = 100;
+  r.frames_expected = 101;
+  r.client_lateness = Summarize({0.001, 0.002, 0.020});
+  r.server_lateness = Summarize({0.0005, 0.001});
+  r.errors["UNAVAILABLE"] = 2;
+  r.error_examples["UNAVAILABLE"] = "server \"shutting\"\n down\x01";
+  return r;
+}
+
+TEST(ReportToJson, IsWellFormedAndHasEveryField) {
+  const std::string text = ReportToJson(SampleReport());
+  Json j;
+  ASSERT_TRUE(ParseJson(text, &j)) << text;
+  ASSERT_EQ(j.type, Json::Type::kObject);
+  for (const char* key : {"server",
+                          "model_id",
+                          "mode",
+                          "fps",
+                          "sessions",
+                          "channels",
+                          "frames_delivered",
+                          "frames_expected",
+                          "frames_held_back",
+                          "frames_missing",
+                          "client_disconnects",
+                          "errors",
+                          "error_examples",
+                          "client_lateness_seconds",
+                          "server_lateness_seconds",
+                          "time_to_first_frame_seconds",
+                          "server_process",
+                          "meets_latency_target"}) {
+    EXPECT_TRUE(j.Has(key)) << key;
+  }
+  EXPECT_EQ(j["frames_delivered"].number, 100);
+  EXPECT_EQ(j["errors"]["UNAVAILABLE"].number, 2);
+  EXPECT_EQ(j["error_examples"]["UNAVAILABLE"].string.substr(0, 17),
+            "server \"shutting\"");
+  EXPECT_DOUBLE_EQ(j["client_lateness_seconds"]["p99"].number, 0.020);
+  EXPECT_EQ(j["client_lateness_seconds"]["count"].number, 3);
+  EXPECT_FALSE(j["server_process"]["measured"].boolean);
+  EXPECT_EQ(j["server_process"]["rss_end_kib"].type, Json::Type::kNull);
+  EXPECT_FALSE(j["meets_latency_target"].boolean);  // it has errors
+}
+
+TEST(MeetsLatencyTarget, NeedsNoErrorsFramesAndP99UnderOnePeriod) {
+  Report r = SampleReport();
+  std::string reason;
+  EXPECT_FALSE(MeetsLatencyTarget(r, &reason));
+  EXPECT_THAT(reason, HasSubstr("UNAVAILABLE"));
+  r.errors.clear();
+  EXPECT_TRUE(MeetsLatencyTarget(r, &reason)) << reason;
+  r.client_lateness.p99 = 0.034;
+  EXPECT_FALSE(MeetsLatencyTarget(r, &reason));
+  EXPECT_THAT(reason, HasSubstr("p99"));
+  r.client_lateness.p99 = 0.001;
+  r.frames_delivered = 0;
+  EXPECT_FALSE(MeetsLatencyTarget(r, &reason));
+}
+
+TEST(CapacityReportToJson, IsWellFormed) {
+  CapacityReport c;
+  c.target_seconds = 1.0 / 30;
+  c.capacity = 2;
+  c.smallest_failing = 3;
+  for (int n : {1, 2, 4, 3}) {
+    CapacityProbe p;
+    p.sessions = n;
+    p.passed = n <= 2;
+    p.report = SampleReport();
+    p.report.sessions = n;
+    c.probes.push_back(p);
+  }
+  const std::string text = CapacityReportToJson(c);
+  Json j;
+  ASSERT_TRUE(ParseJson(text, &j)) << text;
+  EXPECT_EQ(j["capacity"].number, 2);
+  ASSERT_EQ(j["probes"].array.size(), 4u);
+  EXPECT_EQ(j["probes"].array[2]["report"]["sessions"].number, 4);
+  EXPECT_THAT(FormatCapacityReport(c), HasSubstr("capacity: 2 session(s)"));
+}
+
+// ---------------------------------------------------------------------------
+// Against the real server binary.
+
+class LoadTestServerTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    server_ = testing::ServerProcess::Start().release();
+  }
+  static void TearDownTestSuite() {
+    delete server_;
+    server_ = nullptr;
+  }
+  static testing::ServerProcess* server_;
+};
+testing::ServerProcess* LoadTestServerTest::server_ = nullptr;
+
+TEST_F(LoadTestServerTest, RunDeliversRealTimeFramesAndCountsDisconnects) {
+  ASSERT_NE(server_, nullptr);
+  Options options;
+  options.server = server_->address();
+  options.sessions = 4;
+  options.channels = 2;
+  options.duration = absl::Seconds(3);
+  options.ramp = absl::Milliseconds(300);
+  options.gibbs_iterations = 10;
+  options.style_interval = absl::Seconds(1);
+  options.max_transition = absl::Milliseconds(500);
+  options.disconnect_fraction = 0.25;  // one session
+  options.server_pid = server_->pid();
+  absl::StatusOr<Report> report = loadtest::Run(options);
+  ASSERT_TRUE(report.ok()) << report.status();
+  const Report& r = *report;
+  SCOPED_TRACE(FormatReport(r));
+
+  EXPECT_EQ(r.sessions_opened, 4);
+  EXPECT_EQ(r.sessions_started, 4);
+  EXPECT_EQ(r.client_disconnects, 1);
+  EXPECT_EQ(r.sessions_closed_ok, 3);
+  EXPECT_EQ(r.error_count(), 0);
+  EXPECT_EQ(r.frames_missing, 0);
+  // Three sessions stream ~2.7-3 s, the cancelled one 10-90% of that.
+  const double full = r.fps * 3.0;
+  EXPECT_GT(r.frames_delivered, static_cast<int64_t>(3 * 0.8 * full));
+  EXPECT_LT(r.frames_delivered, static_cast<int64_t>(4 * 1.1 * full));
+  EXPECT_NEAR(static_cast<double>(r.frames_delivered),
+              static_cast<double>(r.frames_expected),
+              0.1 * static_cast<double>(r.frames_expected));
+  EXPECT_GT(r.style_updates_sent, 0);
+  EXPECT_EQ(r.client_lateness.count, r.frames_delivered);
+  EXPECT_EQ(r.server_lateness.count, r.frames_delivered);
+  EXPECT_EQ(r.time_to_first_frame.count, 4);
+  EXPECT_GT(r.time_to_first_frame.max, 0);
+  EXPECT_LE(r.client_lateness.p50, r.client_lateness.p99);
+  EXPECT_GE(r.server_lateness.p50, 0);
+  EXPECT_TRUE(r.server_stats.measured);
+  EXPECT_GT(r.server_stats.rss_end_kib, 0);
+  EXPECT_GT(r.server_stats.cpu_seconds, 0);
+
+  Json j;
+  const std::string json = ReportToJson(r);
+  ASSERT_TRUE(ParseJson(json, &j)) << json;
+  EXPECT_EQ(j["frames_delivered"].number,
+            static_cast<double>(r.frames_delivered));
+  EXPECT_EQ(j["client_lateness_seconds"]["p99"].type, Json::Type::kNumber);
+  EXPECT_EQ(j["server_lateness_seconds"]["max"].type, Json::Type::kNumber);
+  EXPECT_EQ(j["client_disconnects"].number, 1);
+}
+
+TEST_F(LoadTestServerTest, FindCapacityWithALowCapCompletes) {
+  ASSERT_NE(server_, nullptr);
+  CapacityOptions options;
+  options.base.server = server_->address();
+  options.base.gibbs_iterations = 10;
+  options.base.ramp = absl::Milliseconds(200);
+  options.base.styles_per_session = 1;
+  options.max_sessions_cap = 4;
+  options.probe_duration = absl::Seconds(2);
+  options.max_probes = 4;
+  options.settle = absl::Milliseconds(300);
+  int probes_seen = 0;
+  options.on_probe = [&](int, const Report&, bool, const std::string&) {
+    ++probes_seen;
+  };
+  absl::StatusOr<CapacityReport> result = FindCapacity(options);
+  ASSERT_TRUE(result.ok()) << result.status();
+  SCOPED_TRACE(FormatCapacityReport(*result));
+  EXPECT_GE(result->probes.size(), 1u);
+  EXPECT_LE(result->probes.size(), 4u);
+  EXPECT_EQ(probes_seen, static_cast<int>(result->probes.size()));
+  EXPECT_EQ(result->probes[0].sessions, 1);
+  EXPECT_GE(result->capacity, 0);
+  EXPECT_LE(result->capacity, 4);
+  EXPECT_NEAR(result->target_seconds, 1.0 / 30, 1e-9);
+  if (result->reached_cap) {
+    EXPECT_EQ(result->capacity, 4);
+  }
+  Json j;
+  ASSERT_TRUE(ParseJson(CapacityReportToJson(*result), &j));
+  EXPECT_EQ(j["capacity"].number, result->capacity);
+}
+
+TEST_F(LoadTestServerTest, BinaryRefusesRemoteServersAndPrintsJson) {
+  ASSERT_NE(server_, nullptr);
+  testing::CommandResult refused = testing::RunCommand(
+      {STYLEMOTION_LOADTEST_PATH, "--server=10.0.0.1:50051", "--sessions=1"},
+      absl::Seconds(20));
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_THAT(refused.err, HasSubstr("loopback"));
+
+  testing::CommandResult run =
+      testing::RunCommand({STYLEMOTION_LOADTEST_PATH,
+                           absl::StrCat("--server=", server_->address()),
+                           "--sessions=1",
+                           "--duration_seconds=1",
+                           "--ramp_seconds=0",
+                           "--gibbs=10",
+                           "--json"},
+                          absl::Seconds(30));
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  Json j;
+  ASSERT_TRUE(ParseJson(run.out, &j)) << run.out;
+  EXPECT_GT(j["frames_delivered"].number, 0);
+  EXPECT_EQ(j["error_count"].number, 0);
+}
+
+}  // namespace
+}  // namespace stylemotion::client::loadtest

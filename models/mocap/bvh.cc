@@ -17,6 +17,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/string_view.h"
+#include "models/base/file_util.h"
 #include "models/base/status_macros.h"
 #include "models/mocap/text_util.h"
 
@@ -506,28 +507,7 @@ absl::Status WriteBvh(const std::string& path,
                      " columns, skeleton pose_size is ",
                      skeleton.pose_size()));
   }
-  const std::string text = FormatBvh(skeleton, poses, fps, options);
-  // Write-then-rename so readers never see a half-written file.
-  const std::string tmp = path + ".tmp";
-  std::FILE* file = std::fopen(tmp.c_str(), "wb");
-  if (file == nullptr) {
-    return absl::UnavailableError(
-        absl::StrCat("cannot create ", tmp, ": ", std::strerror(errno)));
-  }
-  const bool wrote =
-      std::fwrite(text.data(), 1, text.size(), file) == text.size();
-  const bool closed = std::fclose(file) == 0;
-  if (!wrote || !closed) {
-    std::remove(tmp.c_str());
-    return absl::UnavailableError(absl::StrCat("cannot write ", tmp));
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int err = errno;
-    std::remove(tmp.c_str());
-    return absl::UnavailableError(absl::StrCat(
-        "cannot rename ", tmp, " to ", path, ": ", std::strerror(err)));
-  }
-  return absl::OkStatus();
+  return WriteFileAtomically(path, FormatBvh(skeleton, poses, fps, options));
 }
 
 std::vector<Vec3> BvhJointWorldPositions(const BvhClip& clip, int frame) {

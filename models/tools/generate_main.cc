@@ -4,8 +4,8 @@
 //     --style=march=0.5,quickwalk=0.5 --mode=multipath --seconds=10
 //     --bvh=out.bvh
 #include <cstdio>
-#include <fstream>
 #include <memory>
+#include <sstream>
 #include <string>
 
 #include "absl/flags/flag.h"
@@ -13,6 +13,7 @@
 #include "absl/flags/usage.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "models/base/file_util.h"
 #include "models/generator.h"
 #include "models/mocap/bvh.h"
 #include "models/model_file.h"
@@ -61,27 +62,17 @@ std::string PoseChannelName(const mocap::Skeleton& skeleton, int channel) {
 absl::Status WriteCsv(const std::string& path,
                       const StyleModel& model,
                       const MatrixD& poses) {
-  const std::string temp = path + ".tmp";
-  {
-    std::ofstream out(temp);
-    if (!out)
-      return absl::PermissionDeniedError(absl::StrCat("cannot write ", path));
-    out << "frame,time";
-    for (int c = 0; c < poses.cols(); ++c)
-      out << ',' << PoseChannelName(model.skeleton, c);
+  std::ostringstream out;
+  out << "frame,time";
+  for (int c = 0; c < poses.cols(); ++c)
+    out << ',' << PoseChannelName(model.skeleton, c);
+  out << '\n';
+  for (int t = 0; t < poses.rows(); ++t) {
+    out << t << ',' << t / model.fps;
+    for (int c = 0; c < poses.cols(); ++c) out << ',' << poses(t, c);
     out << '\n';
-    for (int t = 0; t < poses.rows(); ++t) {
-      out << t << ',' << t / model.fps;
-      for (int c = 0; c < poses.cols(); ++c) out << ',' << poses(t, c);
-      out << '\n';
-    }
-    if (!out) return absl::DataLossError(absl::StrCat("failed writing ", path));
   }
-  if (std::rename(temp.c_str(), path.c_str()) != 0) {
-    return absl::PermissionDeniedError(
-        absl::StrCat("cannot rename onto ", path));
-  }
-  return absl::OkStatus();
+  return WriteFileAtomically(path, out.str());
 }
 
 int Run() {

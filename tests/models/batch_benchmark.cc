@@ -1,6 +1,6 @@
 // Per-step cost of BatchStepper against batch size (issue 5, section 3): one
 // iteration steps `batch` sessions of one mode together. Counters: notes FLOPs
-// (notes_flops.h) per second, and their ratio to this machine's Eigen
+// (benchmark_util.h) per second, and their ratio to this machine's Eigen
 // single-precision GEMM peak, measured in the same run at the models' chain
 // shapes (BM_Gemm below shows each shape; the peak is the best of them).
 //
@@ -19,34 +19,10 @@
 #include "models/batch_stepper.h"
 #include "models/generator.h"
 #include "models/model_file.h"
-#include "tests/models/notes_flops.h"
+#include "tests/models/benchmark_util.h"
 
 namespace stylemotion {
 namespace {
-
-std::string ModelsDir() {
-  if (const char* dir = std::getenv("STYLEMOTION_MODELS_DIR")) return dir;
-  if (const char* src = std::getenv("STYLEMOTION_SOURCE_DIR")) {
-    return std::string(src) + "/models/trained";
-  }
-  return STYLEMOTION_DEFAULT_MODELS_DIR;
-}
-
-std::shared_ptr<const StyleModel> Load(ModelKind kind) {
-  static std::shared_ptr<const StyleModel> models[2];
-  auto& slot = models[kind == ModelKind::kHfcrbm];
-  if (slot != nullptr) return slot;
-  const std::string path =
-      ModelsDir() + (kind == ModelKind::kHfcrbm ? "/default_hfcrbm.smm"
-                                                : "/default_fcrbm.smm");
-  absl::StatusOr<StyleModel> model = ReadModelFile(path);
-  if (!model.ok()) {
-    std::fprintf(stderr, "%s\n", std::string(model.status().message()).c_str());
-    std::exit(1);
-  }
-  slot = std::make_shared<const StyleModel>(*std::move(model));
-  return slot;
-}
 
 // Chain shapes (rows x k) * (k x cols) at 128 rows: HFCRBM factored halves and
 // FCRBM factored halves.
@@ -118,7 +94,7 @@ BENCHMARK(BM_Gemm)
 void BM_BatchStep(benchmark::State& state,
                   ModelKind kind,
                   InterpolationMode mode) {
-  const auto model = Load(kind);
+  const auto model = LoadDefaultModel(kind);
   const int sessions = static_cast<int>(state.range(0));
   const int styles = 2;
   std::vector<std::unique_ptr<Generator>> owned;

@@ -13,36 +13,16 @@
 #include "benchmark/benchmark.h"
 #include "models/generator.h"
 #include "models/model_file.h"
-#include "tests/models/notes_flops.h"
+#include "tests/models/benchmark_util.h"
 
 namespace stylemotion {
 namespace {
 
-std::string ModelsDir() {
-  if (const char* dir = std::getenv("STYLEMOTION_MODELS_DIR")) return dir;
-  if (const char* src = std::getenv("STYLEMOTION_SOURCE_DIR")) {
-    return std::string(src) + "/models/trained";
-  }
-  return STYLEMOTION_DEFAULT_MODELS_DIR;
-}
-
-std::shared_ptr<const StyleModel> Load(ModelKind kind) {
-  const std::string path =
-      ModelsDir() + (kind == ModelKind::kHfcrbm ? "/default_hfcrbm.smm"
-                                                : "/default_fcrbm.smm");
-  absl::StatusOr<StyleModel> model = ReadModelFile(path);
-  if (!model.ok()) {
-    std::fprintf(stderr, "%s\n", std::string(model.status().message()).c_str());
-    std::exit(1);
-  }
-  return std::make_shared<const StyleModel>(*std::move(model));
-}
-
 void BM_GenerateFrame(benchmark::State& state,
                       ModelKind kind,
                       InterpolationMode mode) {
-  static auto fcrbm = Load(ModelKind::kFcrbm);
-  static auto hfcrbm = Load(ModelKind::kHfcrbm);
+  static auto fcrbm = LoadDefaultModel(ModelKind::kFcrbm);
+  static auto hfcrbm = LoadDefaultModel(ModelKind::kHfcrbm);
   const auto& model = kind == ModelKind::kFcrbm ? fcrbm : hfcrbm;
   GeneratorOptions options;
   options.mode = mode;

@@ -402,6 +402,27 @@ class StatusLine {
   absl::Time next_ = absl::InfinitePast();
 };
 
+// Fetches the model from the server and checks the schedule and mode against
+// it. Returns 0 with *model set, or the exit code after printing the error.
+int DescribeAndCheck(StyleMotionClient* client,
+                     const CommonArgs& args,
+                     const StyleSchedule& schedule,
+                     std::optional<v1::ModelInfo>* model) {
+  const std::string server = absl::GetFlag(FLAGS_server);
+  absl::StatusOr<v1::ModelInfo> described =
+      client->DescribeModel(args.model_id);
+  if (!described.ok()) {
+    return ServerError(
+        absl::StrCat("cannot describe model '", args.model_id, "' on ", server),
+        described.status());
+  }
+  if (auto error = CheckAgainstModel(*described, schedule, args.mode)) {
+    return UsageError(*error);
+  }
+  *model = *std::move(described);
+  return 0;
+}
+
 int RunStream(const StyleSchedule& schedule) {
   CommonArgs args;
   if (auto error = ParseCommonArgs(&args)) return UsageError(*error);
@@ -419,16 +440,10 @@ int RunStream(const StyleSchedule& schedule) {
         "--out is for bake; stream records with --record=FILE.bvh");
   }
 
-  const std::string server = absl::GetFlag(FLAGS_server);
-  StyleMotionClient client(server, MakeClientOptions());
-  absl::StatusOr<v1::ModelInfo> model = client.DescribeModel(args.model_id);
-  if (!model.ok()) {
-    return ServerError(
-        absl::StrCat("cannot describe model '", args.model_id, "' on ", server),
-        model.status());
-  }
-  if (auto error = CheckAgainstModel(*model, schedule, args.mode)) {
-    return UsageError(*error);
+  StyleMotionClient client(absl::GetFlag(FLAGS_server), MakeClientOptions());
+  std::optional<v1::ModelInfo> model;
+  if (int code = DescribeAndCheck(&client, args, schedule, &model); code != 0) {
+    return code;
   }
   const double fps = model->fps() > 0 ? model->fps() : 30.0;
 
@@ -598,16 +613,10 @@ int RunBake(const StyleSchedule& schedule) {
     return UsageError(
         "--fast is for stream; bake always runs as fast as it can");
   }
-  const std::string server = absl::GetFlag(FLAGS_server);
-  StyleMotionClient client(server, MakeClientOptions());
-  absl::StatusOr<v1::ModelInfo> model = client.DescribeModel(args.model_id);
-  if (!model.ok()) {
-    return ServerError(
-        absl::StrCat("cannot describe model '", args.model_id, "' on ", server),
-        model.status());
-  }
-  if (auto error = CheckAgainstModel(*model, schedule, args.mode)) {
-    return UsageError(*error);
+  StyleMotionClient client(absl::GetFlag(FLAGS_server), MakeClientOptions());
+  std::optional<v1::ModelInfo> model;
+  if (int code = DescribeAndCheck(&client, args, schedule, &model); code != 0) {
+    return code;
   }
 
   BakeOptions options;

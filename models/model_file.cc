@@ -1249,4 +1249,11 @@ absl::StatusOr<StyleModel> ReadModelFile(const std::string& path) {
   return model;
 }
 
+absl::StatusOr<std::shared_ptr<const StyleModel>> ReadSharedModelFile(
+    const std::string& path) {
+  absl::StatusOr<StyleModel> model = ReadModelFile(path);
+  if (!model.ok()) return model.status();
+  return std::make_shared<const StyleModel>(*std::move(model));
+}
+
 }  // namespace stylemotion

@@ -12,6 +12,7 @@
 #ifndef STYLEMOTION_MODELS_MODEL_FILE_H_
 #define STYLEMOTION_MODELS_MODEL_FILE_H_
 
+#include <memory>
 #include <string>
 #include <string_view>
 
@@ -48,6 +49,9 @@ absl::Status WriteModelFile(const StyleModel& model, const std::string& path);
 // Reads and parses `path`. NotFound when it does not exist; errors name the
 // path.
 absl::StatusOr<StyleModel> ReadModelFile(const std::string& path);
+// The same, as the shared immutable model generators and servers hold.
+absl::StatusOr<std::shared_ptr<const StyleModel>> ReadSharedModelFile(
+    const std::string& path);
 
 }  // namespace stylemotion
 

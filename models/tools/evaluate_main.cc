@@ -85,13 +85,6 @@ int Fail(const std::string& message) {
   return 1;
 }
 
-absl::StatusOr<std::shared_ptr<const StyleModel>> Load(
-    const std::string& path) {
-  absl::StatusOr<StyleModel> model = ReadModelFile(path);
-  if (!model.ok()) return model.status();
-  return std::make_shared<const StyleModel>(*std::move(model));
-}
-
 absl::Status WriteText(const std::string& path, const std::string& text) {
   const std::string temp = path + ".tmp";
   {
@@ -170,9 +163,9 @@ int Main() {
   if (absl::Status s = Validate(options); !s.ok())
     return Fail(std::string(s.message()));
 
-  auto hfcrbm = Load(absl::GetFlag(FLAGS_hfcrbm));
+  auto hfcrbm = ReadSharedModelFile(absl::GetFlag(FLAGS_hfcrbm));
   if (!hfcrbm.ok()) return Fail(std::string(hfcrbm.status().message()));
-  auto fcrbm = Load(absl::GetFlag(FLAGS_fcrbm));
+  auto fcrbm = ReadSharedModelFile(absl::GetFlag(FLAGS_fcrbm));
   if (!fcrbm.ok()) return Fail(std::string(fcrbm.status().message()));
   if ((*fcrbm)->style_names != (*hfcrbm)->style_names) {
     return Fail("the FCRBM and HFCRBM models have different styles");

@@ -84,9 +84,10 @@ int Run() {
   const double seconds = absl::GetFlag(FLAGS_seconds);
   if (!(seconds > 0) || seconds > 3600)
     return Fail("--seconds must be in (0, 3600]");
-  absl::StatusOr<StyleModel> loaded = ReadModelFile(absl::GetFlag(FLAGS_model));
+  absl::StatusOr<std::shared_ptr<const StyleModel>> loaded =
+      ReadSharedModelFile(absl::GetFlag(FLAGS_model));
   if (!loaded.ok()) return Fail(std::string(loaded.status().message()));
-  auto model = std::make_shared<const StyleModel>(*std::move(loaded));
+  std::shared_ptr<const StyleModel> model = *std::move(loaded);
 
   const std::optional<InterpolationMode> mode =
       StringToInterpolationMode(absl::GetFlag(FLAGS_mode));

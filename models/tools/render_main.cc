@@ -37,15 +37,8 @@ int Fail(const std::string& message) {
   return 1;
 }
 
-absl::StatusOr<std::shared_ptr<const StyleModel>> Load(
-    const std::string& path) {
-  absl::StatusOr<StyleModel> model = ReadModelFile(path);
-  if (!model.ok()) return model.status();
-  return std::make_shared<const StyleModel>(*std::move(model));
-}
-
 int Curves() {
-  auto model = Load(absl::GetFlag(FLAGS_model));
+  auto model = ReadSharedModelFile(absl::GetFlag(FLAGS_model));
   if (!model.ok()) return Fail(std::string(model.status().message()));
   const Provenance& p = (*model)->provenance;
   std::vector<render::Series> series;
@@ -91,9 +84,9 @@ absl::StatusOr<MatrixD> Generate(std::shared_ptr<const StyleModel> model,
 }
 
 int Strip() {
-  auto hfcrbm = Load(absl::GetFlag(FLAGS_hfcrbm));
+  auto hfcrbm = ReadSharedModelFile(absl::GetFlag(FLAGS_hfcrbm));
   if (!hfcrbm.ok()) return Fail(std::string(hfcrbm.status().message()));
-  auto fcrbm = Load(absl::GetFlag(FLAGS_fcrbm));
+  auto fcrbm = ReadSharedModelFile(absl::GetFlag(FLAGS_fcrbm));
   if (!fcrbm.ok()) return Fail(std::string(fcrbm.status().message()));
   std::vector<std::string> styles =
       absl::StrSplit(absl::GetFlag(FLAGS_blend), ',');

@@ -4,7 +4,7 @@
 //   stylemotion stream --model=default_hfcrbm --style march=1
 //       --at 5s march=0.5,quickwalk=0.5 --at 10s quickwalk=1 --duration=15s
 //       [--fast] [--mode=multipath|label] [--record=out.bvh] [--seed=N]
-//       [--gibbs=N]
+//       [--gibbs=N] [--raw_motion]
 //       [--coordinates=native|unity|unreal]
 //   stylemotion bake --model=default_hfcrbm --style march=1 [--at ...]
 //       --duration=10s --out=clip.bvh
@@ -78,6 +78,10 @@ ABSL_FLAG(int,
           0,
           "first frame of the seed window in the seed clip");
 ABSL_FLAG(int, gibbs, 0, "Gibbs iterations per frame (0: the model's default)");
+ABSL_FLAG(bool,
+          raw_motion,
+          false,
+          "stream the model's output unchanged (no foot-contact cleanup)");
 ABSL_FLAG(
     std::string,
     coordinates,
@@ -100,7 +104,7 @@ constexpr char kUsage[] =
     "      --at 5s march=0.5,quickwalk=0.5 --at 10s quickwalk=1 --duration=15s "
     "\\\n"
     "      [--fast] [--mode=multipath|label] [--record=out.bvh] [--seed=N] \\\n"
-    "      [--gibbs=N] [--coordinates=native|unity|unreal]\n"
+    "      [--gibbs=N] [--raw_motion] [--coordinates=native|unity|unreal]\n"
     "  stylemotion bake --model=default_hfcrbm --style march=1 [--at ...] \\\n"
     "      --duration=10s --out=clip.bvh\n"
     "\n"
@@ -157,6 +161,7 @@ struct CommonArgs {
   v1::CoordinateSystem coordinates = v1::COORDINATE_SYSTEM_NATIVE;
   std::optional<uint64_t> rng_seed;
   int gibbs = 0;
+  bool raw_motion = false;
   std::string seed_clip;
   int seed_offset = 0;
   absl::Duration duration;
@@ -192,6 +197,7 @@ std::optional<std::string> ParseCommonArgs(CommonArgs* args) {
     args->rng_seed = value;
   }
   args->gibbs = absl::GetFlag(FLAGS_gibbs);
+  args->raw_motion = absl::GetFlag(FLAGS_raw_motion);
   if (args->gibbs < 0) {
     return absl::StrCat(
         "--gibbs=", args->gibbs, " must be >= 0 (0: the model's default)");
@@ -462,6 +468,7 @@ int RunStream(const StyleSchedule& schedule) {
   options.rng_seed = args.rng_seed;
   options.coordinates = args.coordinates;
   options.gibbs_iterations = args.gibbs;
+  options.raw_motion = args.raw_motion;
   absl::StatusOr<std::unique_ptr<LiveSession>> opened =
       client.OpenSession(options);
   if (!opened.ok()) return UsageError(std::string(opened.status().message()));
@@ -630,6 +637,7 @@ int RunBake(const StyleSchedule& schedule) {
   options.rng_seed = args.rng_seed;
   options.coordinates = v1::COORDINATE_SYSTEM_NATIVE;
   options.gibbs_iterations = args.gibbs;
+  options.raw_motion = args.raw_motion;
   if (absl::Status valid = Validate(options); !valid.ok()) {
     return UsageError(std::string(valid.message()));
   }

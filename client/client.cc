@@ -507,6 +507,7 @@ v1::SessionRequest ToOpenRequest(const LiveSession::Options& options) {
   open->set_include_exp_map(options.include_exp_map);
   open->set_include_world_positions(options.include_world_positions);
   open->set_gibbs_iterations(options.gibbs_iterations);
+  open->set_raw_motion(options.raw_motion);
   return request;
 }
 
@@ -559,6 +560,7 @@ v1::BakeRequest ToBakeRequest(const BakeOptions& options) {
   request.set_include_exp_map(options.include_exp_map);
   request.set_include_world_positions(options.include_world_positions);
   request.set_gibbs_iterations(options.gibbs_iterations);
+  request.set_raw_motion(options.raw_motion);
   return request;
 }
 

@@ -71,6 +71,7 @@ struct BakeOptions {
   bool include_exp_map = false;
   bool include_world_positions = false;
   int gibbs_iterations = 0;  // 0: the model's default
+  bool raw_motion = false;   // true: no foot-contact cleanup
 };
 
 // Checks a BakeOptions before it is sent; the message names the field.
@@ -114,6 +115,7 @@ class LiveSession {
     bool include_exp_map = false;
     bool include_world_positions = false;
     int gibbs_iterations = 0;  // 0: the model's default
+    bool raw_motion = false;   // true: no foot-contact cleanup
     // Deadline of the whole call; infinite by default.
     absl::Duration deadline = absl::InfiniteDuration();
 

@@ -13,6 +13,7 @@ add_library(stylemotion_models
   batch_stepper.cc
   crbm_math.cc
   fcrbm_math.cc
+  foot_contact.cc
   generator.cc
   interaction_cache.cc
   model.cc

@@ -30,6 +30,18 @@ absl::Status Validate(const StyleModel& model, const GeneratorOptions& o) {
     return absl::InvalidArgumentError(absl::StrCat(
         "init_noise = ", o.init_noise, "; must be finite and <= 10"));
   }
+  if (o.foot_contact_cleanup && model.foot_contact == nullptr) {
+    return absl::FailedPreconditionError(absl::StrCat(
+        "foot-contact cleanup needs a skeleton with CMU foot bones (",
+        FootPointBoneNames()[0],
+        ", ",
+        FootPointBoneNames()[1],
+        ", ",
+        FootPointBoneNames()[2],
+        " and the right-side ones); skeleton '",
+        model.skeleton.name,
+        "' lacks one"));
+  }
   const int needed = model.seed_frames();
   if (o.seed_frames.size() > 0) {
     if (o.seed_frames.cols() != model.features.num_features()) {
@@ -82,7 +94,11 @@ Generator::Generator(std::shared_ptr<const StyleModel> model,
                             : model_->defaults.gibbs_iterations),
       init_noise_(options.init_noise >= 0 ? options.init_noise
                                           : model_->defaults.init_noise),
-      rng_(options.rng_seed) {}
+      rng_(options.rng_seed) {
+  if (options.foot_contact_cleanup) {
+    foot_cleanup_.emplace(model_->skeleton, *model_->foot_contact);
+  }
+}
 
 absl::StatusOr<std::unique_ptr<Generator>> Generator::Create(
     std::shared_ptr<const StyleModel> model, const GeneratorOptions& options) {
@@ -229,6 +245,7 @@ void Generator::FinishStep(const ConstMatrixRef& visible,
   root_.Next(body_centred_.data(),
              static_cast<int>(body_centred_.size()),
              frame->pose.data());
+  if (foot_cleanup_.has_value()) foot_cleanup_->Apply(frame->pose.data());
 
   ++frame_index_;
   AdvanceStyle();

@@ -13,6 +13,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -20,6 +21,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "models/eigen_types.h"
+#include "models/foot_contact.h"
 #include "models/model.h"
 #include "models/rng.h"
 
@@ -40,6 +42,10 @@ struct GeneratorOptions {
   bool mean_field = false;   // use probabilities instead of sampled hiddens
   float init_noise = -1;     // < 0: the model's default
   uint64_t rng_seed = 1;
+  // Re-derives the root's ground motion from the planted feet
+  // (foot_contact.h) in the emitted poses; features and the model's history
+  // are not affected. Needs StyleModel::foot_contact.
+  bool foot_contact_cleanup = false;
 };
 
 // One generated frame. Buffers are reused across Step() calls.
@@ -120,6 +126,7 @@ class Generator {
   Matrix decoded_;  // 1 x D (HFCRBM)
   std::vector<double> body_centred_;
   RootIntegrator root_;
+  std::optional<FootContactCleanup> foot_cleanup_;  // on request
   // Step() runs as a batch of one through this (created on first use, so
   // sessions stepped by a server's shared BatchStepper never allocate it).
   std::unique_ptr<BatchStepper> own_stepper_;

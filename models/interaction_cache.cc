@@ -1,7 +1,5 @@
 #include "models/interaction_cache.h"
 
-#include "models/model.h"
-
 namespace stylemotion {
 
 bool CollapsingPays(const FcrbmWeights& w) {
@@ -19,12 +17,6 @@ std::shared_ptr<const InteractionCache> BuildInteractionCache(
     cache->per_style.push_back(gated * w.hidden_factors.transpose());  // D x H
   }
   return cache;
-}
-
-void PrepareForGeneration(StyleModel* model) {
-  model->interaction_cache = CollapsingPays(model->fcrbm)
-                                 ? BuildInteractionCache(model->fcrbm)
-                                 : nullptr;
 }
 
 }  // namespace stylemotion

@@ -16,8 +16,6 @@
 
 namespace stylemotion {
 
-struct StyleModel;
-
 struct InteractionCache {
   std::vector<Matrix>
       per_style;  // M_s = Wv diag(zeta_s) Wh^T, one D x H per style
@@ -30,11 +28,6 @@ bool CollapsingPays(const FcrbmWeights& w);
 // Builds the cache of `w` (L matrices of D x H).
 std::shared_ptr<const InteractionCache> BuildInteractionCache(
     const FcrbmWeights& w);
-
-// Derived state for generation, computed once per loaded model and never stored
-// in the file: fills model->interaction_cache when collapsing pays, else leaves
-// it empty.
-void PrepareForGeneration(StyleModel* model);
 
 }  // namespace stylemotion
 

@@ -1,5 +1,8 @@
 #include "models/model.h"
 
+#include "models/foot_contact.h"
+#include "models/interaction_cache.h"
+
 namespace stylemotion {
 
 const char* ModelKindToString(ModelKind kind) {
@@ -36,6 +39,18 @@ const SeedClip* StyleModel::FindSeedClip(std::string_view name) const {
     if (clip.name == name) return &clip;
   }
   return nullptr;
+}
+
+void PrepareForGeneration(StyleModel* model) {
+  model->interaction_cache = CollapsingPays(model->fcrbm)
+                                 ? BuildInteractionCache(model->fcrbm)
+                                 : nullptr;
+  absl::StatusOr<FootContactCalibration> foot_contact =
+      CalibrateFootContact(*model);
+  model->foot_contact =
+      foot_contact.ok()
+          ? std::make_shared<const FootContactCalibration>(*foot_contact)
+          : nullptr;
 }
 
 }  // namespace stylemotion

@@ -19,6 +19,8 @@
 
 namespace stylemotion {
 
+struct FootContactCalibration;  // foot_contact.h
+
 enum class ModelKind { kFcrbm, kHfcrbm };
 const char* ModelKindToString(ModelKind kind);  // "fcrbm", "hfcrbm"
 std::optional<ModelKind> StringToModelKind(std::string_view name);
@@ -69,9 +71,13 @@ struct StyleModel {
   double fps = 30;
   GenerationDefaults defaults;
   Provenance provenance;
-  // Derived at load time by PrepareForGeneration (interaction_cache.h); not in
+  // Derived at load time by PrepareForGeneration (below); not in
   // the file.
   std::shared_ptr<const InteractionCache> interaction_cache;
+  // Also derived at load time: where this skeleton's feet touch the ground,
+  // for foot-contact cleanup (foot_contact.h); null when the skeleton has no
+  // CMU foot bones.
+  std::shared_ptr<const FootContactCalibration> foot_contact;
 
   int num_styles() const { return static_cast<int>(style_names.size()); }
   // Frames of real motion a seed needs: the top order, plus the bottom order
@@ -83,6 +89,12 @@ struct StyleModel {
   int FindStyle(std::string_view name) const;
   const SeedClip* FindSeedClip(std::string_view name) const;
 };
+
+// Derived state for generation, computed once per loaded model and never stored
+// in the file: the interaction cache when collapsing pays
+// (interaction_cache.h), and the foot-contact calibration when the skeleton
+// has feet (foot_contact.h).
+void PrepareForGeneration(StyleModel* model);
 
 }  // namespace stylemotion
 

@@ -381,6 +381,7 @@ void FillModelInfo(const HostedModel& hosted,
         m.skeleton, CoordinateSystem::kNative, out->mutable_skeleton());
   }
   out->set_default_gibbs_iterations(m.defaults.gibbs_iterations);
+  out->set_foot_contact_cleanup(m.foot_contact != nullptr);
   const Provenance& p = m.provenance;
   std::string line =
       absl::StrCat(ModelKindToString(m.kind),
@@ -445,6 +446,8 @@ absl::StatusOr<SessionConfig> SessionConfigFromProto(
       !s.ok()) {
     return s;
   }
+  config.generator.foot_contact_cleanup =
+      !open.raw_motion() && model.foot_contact != nullptr;
   config.frame_limit = open.frame_limit();
   config.rng_seed_given = open.has_rng_seed();
   if (config.rng_seed_given)
@@ -578,6 +581,8 @@ absl::StatusOr<BakeSpec> BakeSpecFromProto(const v1::BakeRequest& request,
       !s.ok()) {
     return s;
   }
+  spec.generator.foot_contact_cleanup =
+      !request.raw_motion() && model.foot_contact != nullptr;
   spec.rng_seed_given = request.has_rng_seed();
   if (spec.rng_seed_given) spec.generator.rng_seed = request.rng_seed().value();
   if (absl::Status s = Validate(model, spec.generator); !s.ok()) {
@@ -646,6 +651,7 @@ void FillStarted(const std::string& session_id,
   out->set_frame_limit(frame_limit);
   out->set_rng_seed(rng_seed);
   FillSkeleton(m.skeleton, config.frame.coordinates, out->mutable_skeleton());
+  out->set_foot_contact_cleanup(config.generator.foot_contact_cleanup);
 }
 
 void FillEvent(const SessionNotice& notice, v1::SessionEvent* out) {

@@ -227,6 +227,7 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::Bake(
     response->set_model_id(s.model_id);
     response->set_fps(s.model->fps);
     response->set_rng_seed(s.generator.rng_seed);
+    response->set_foot_contact_cleanup(s.generator.foot_contact_cleanup);
     FillSkeleton(
         s.model->skeleton, s.frame.coordinates, response->mutable_skeleton());
     response->mutable_frames()->Reserve(static_cast<int>(s.frames));

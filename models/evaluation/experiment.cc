@@ -12,6 +12,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "models/evaluation/animation_blend.h"
+#include "models/foot_contact.h"
 #include "models/generator.h"
 
 namespace stylemotion::evaluation {
@@ -25,11 +26,15 @@ double Median(std::vector<double> x) {
 }
 
 bool UsesHfcrbm(Approach a) {
-  return a == Approach::kHfcrbmLabel || a == Approach::kHfcrbmMultiPath;
+  return a == Approach::kHfcrbmLabel || a == Approach::kHfcrbmMultiPath ||
+         a == Approach::kHfcrbmLabelServed ||
+         a == Approach::kHfcrbmMultiPathServed;
 }
 
 InterpolationMode ModeOf(Approach a) {
-  return a == Approach::kFcrbmLabel || a == Approach::kHfcrbmLabel
+  return a == Approach::kFcrbmLabel || a == Approach::kHfcrbmLabel ||
+                 a == Approach::kFcrbmLabelServed ||
+                 a == Approach::kHfcrbmLabelServed
              ? InterpolationMode::kStyleLabel
              : InterpolationMode::kMultiPath;
 }
@@ -97,6 +102,14 @@ const char* ApproachToString(Approach approach) {
       return "hfcrbm_multipath";
     case Approach::kAnimationBlend:
       return "animation_blend";
+    case Approach::kFcrbmLabelServed:
+      return "fcrbm_label_served";
+    case Approach::kFcrbmMultiPathServed:
+      return "fcrbm_multipath_served";
+    case Approach::kHfcrbmLabelServed:
+      return "hfcrbm_label_served";
+    case Approach::kHfcrbmMultiPathServed:
+      return "hfcrbm_multipath_served";
   }
   return "?";
 }
@@ -120,6 +133,14 @@ const char* ApproachTitle(Approach approach) {
       return "HFCRBM multi-path (hidden layer)";
     case Approach::kAnimationBlend:
       return "Animation blending (time-warped linear)";
+    case Approach::kFcrbmLabelServed:
+      return "FCRBM style-label, served";
+    case Approach::kFcrbmMultiPathServed:
+      return "FCRBM multi-path, served";
+    case Approach::kHfcrbmLabelServed:
+      return "HFCRBM style-label, served";
+    case Approach::kHfcrbmMultiPathServed:
+      return "HFCRBM multi-path, served";
   }
   return "?";
 }
@@ -135,9 +156,35 @@ double PaperSuccessPercent(Approach approach) {
     case Approach::kHfcrbmMultiPath:
       return 55;
     case Approach::kAnimationBlend:
+    case Approach::kFcrbmLabelServed:
+    case Approach::kFcrbmMultiPathServed:
+    case Approach::kHfcrbmLabelServed:
+    case Approach::kHfcrbmMultiPathServed:
       return -1;
   }
   return -1;
+}
+
+bool IsServed(Approach approach) {
+  return approach == Approach::kFcrbmLabelServed ||
+         approach == Approach::kFcrbmMultiPathServed ||
+         approach == Approach::kHfcrbmLabelServed ||
+         approach == Approach::kHfcrbmMultiPathServed;
+}
+
+Approach ServedOf(Approach approach) {
+  switch (approach) {
+    case Approach::kFcrbmLabel:
+      return Approach::kFcrbmLabelServed;
+    case Approach::kFcrbmMultiPath:
+      return Approach::kFcrbmMultiPathServed;
+    case Approach::kHfcrbmLabel:
+      return Approach::kHfcrbmLabelServed;
+    case Approach::kHfcrbmMultiPath:
+      return Approach::kHfcrbmMultiPathServed;
+    default:
+      return approach;
+  }
 }
 
 absl::Status Validate(const ExperimentOptions& o) {
@@ -165,6 +212,13 @@ absl::Status Validate(const ExperimentOptions& o) {
     return invalid("threads", absl::StrCat(o.threads), "1 <= threads <= 64");
   }
   if (o.approaches.empty()) return invalid("approaches", "{}", "not empty");
+  for (Approach a : o.approaches) {
+    if (IsServed(a)) {
+      return invalid("approaches",
+                     ApproachToString(a),
+                     "no served rows (they follow from `served`)");
+    }
+  }
   if (!o.styles.empty() && o.styles.size() < 2) {
     return invalid("styles",
                    absl::StrJoin(o.styles, ","),
@@ -266,8 +320,29 @@ absl::StatusOr<ExperimentResult> RunExperiment(
                         result.runs.end(),
                         [](const ExperimentRun& r) { return !r.one_hot(); });
 
-  const int frames = static_cast<int>(std::lround(options.seconds * clips.fps));
+  // Served rows: a copy of every model run, judged after foot-contact cleanup
+  // of the same clip. served_index[k] is run k's served copy, or -1.
   const int total = static_cast<int>(result.runs.size());
+  std::vector<int> served_index(total, -1);
+  std::map<const StyleModel*, FootContactCalibration> calibrations;
+  if (options.served) {
+    for (int k = 0; k < total; ++k) {
+      if (result.runs[k].approach == Approach::kAnimationBlend) continue;
+      ExperimentRun served = result.runs[k];
+      served.approach = ServedOf(served.approach);
+      served_index[k] = static_cast<int>(result.runs.size());
+      result.runs.push_back(served);
+    }
+    for (const std::shared_ptr<const StyleModel>& model : {fcrbm, hfcrbm}) {
+      if (model == nullptr) continue;
+      absl::StatusOr<FootContactCalibration> calibration =
+          CalibrateFootContact(*model);
+      if (!calibration.ok()) return calibration.status();
+      calibrations[model.get()] = *calibration;
+    }
+  }
+
+  const int frames = static_cast<int>(std::lround(options.seconds * clips.fps));
   std::atomic<int> next{0};
   std::atomic<bool> failed{false};
   std::mutex mutex;
@@ -312,6 +387,13 @@ absl::StatusOr<ExperimentResult> RunExperiment(
         return;
       }
       run.verdict = judge.Evaluate(*poses, run.a, run.b);
+      if (served_index[index] >= 0) {
+        const StyleModel& model = UsesHfcrbm(run.approach) ? *hfcrbm : *fcrbm;
+        result.runs[served_index[index]].verdict = judge.Evaluate(
+            CleanFootContact(model.skeleton, calibrations.at(&model), *poses),
+            run.a,
+            run.b);
+      }
       std::lock_guard<std::mutex> lock(mutex);
       ++done;
       if (options.progress) {
@@ -339,7 +421,15 @@ absl::StatusOr<ExperimentResult> RunExperiment(
   // Summaries.
   std::vector<int> position(clips.num_styles(), -1);
   for (int i = 0; i < n; ++i) position[result.style_indices[i]] = i;
-  for (Approach approach : options.approaches) {
+  std::vector<Approach> reported = options.approaches;
+  if (options.served) {
+    for (Approach approach : options.approaches) {
+      if (approach != Approach::kAnimationBlend) {
+        reported.push_back(ServedOf(approach));
+      }
+    }
+  }
+  for (Approach approach : reported) {
     ApproachSummary s;
     s.approach = approach;
     s.grid = Eigen::MatrixXi::Constant(n, n, -1);
@@ -600,7 +690,9 @@ std::string ExperimentToMarkdown(const ExperimentResult& r,
         "| %s | %s | **%s** (%d/%d) | %s | %s | %s | %s | %s | %s | %.1f | "
         "%.3f |\n",
         ApproachTitle(s.approach),
-        paper < 0 ? "not run" : absl::StrFormat("%.1f%%", paper),
+        paper >= 0             ? absl::StrFormat("%.1f%%", paper)
+        : IsServed(s.approach) ? std::string("-")
+                               : std::string("not run"),
         Percent(s.success_rate),
         s.blend_successes,
         s.blend_runs,

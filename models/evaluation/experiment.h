@@ -26,17 +26,28 @@ enum class Approach {
   kHfcrbmLabel,
   kHfcrbmMultiPath,
   kAnimationBlend,  // reference row, not in the paper
+  // The model approaches' served output: the same clips after the server's
+  // foot-contact cleanup (models/foot_contact.h), judged in rows of their own.
+  kFcrbmLabelServed,
+  kFcrbmMultiPathServed,
+  kHfcrbmLabelServed,
+  kHfcrbmMultiPathServed,
 };
 inline constexpr Approach kAllApproaches[] = {Approach::kFcrbmLabel,
                                               Approach::kFcrbmMultiPath,
                                               Approach::kHfcrbmLabel,
                                               Approach::kHfcrbmMultiPath,
                                               Approach::kAnimationBlend};
+// The approaches a caller can ask for (served rows follow from `served`).
 const char* ApproachToString(Approach approach);  // "fcrbm_label", ...
 std::optional<Approach> StringToApproach(std::string_view name);
 const char* ApproachTitle(Approach approach);  // "FCRBM style-label", ...
-// The paper's success rate (percent), or a negative value for the blend row.
+// The paper's success rate (percent), or a negative value for rows the paper
+// did not have.
 double PaperSuccessPercent(Approach approach);
+bool IsServed(Approach approach);
+// The served row of a model approach (itself for the blend and served rows).
+Approach ServedOf(Approach approach);
 
 struct ExperimentOptions {
   std::vector<std::string> styles;  // empty: every style of the models
@@ -47,6 +58,9 @@ struct ExperimentOptions {
   int gibbs_iterations = 0;         // 0: each model's default
   int threads = 2;
   bool one_hot = true;  // also the one-hot reconstructions
+  // Also judges each model clip after foot-contact cleanup, as the server
+  // streams it by default, in rows of their own.
+  bool served = true;
   // Called after every run (from a worker thread, serialised).
   std::function<void(int done, int total, const std::string& what)> progress;
 };

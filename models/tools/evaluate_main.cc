@@ -63,6 +63,11 @@ ABSL_FLAG(int,
           "Gibbs iterations per frame (0: each model's default)");
 ABSL_FLAG(int, threads, 2, "worker threads");
 ABSL_FLAG(bool, one_hot, true, "also run the one-hot reconstructions");
+ABSL_FLAG(bool,
+          served,
+          true,
+          "also judge each model clip after the server's foot-contact cleanup, "
+          "in rows of its own");
 ABSL_FLAG(std::string,
           json_out,
           "",
@@ -160,6 +165,7 @@ int Main() {
   options.gibbs_iterations = absl::GetFlag(FLAGS_gibbs_iterations);
   options.threads = absl::GetFlag(FLAGS_threads);
   options.one_hot = absl::GetFlag(FLAGS_one_hot);
+  options.served = absl::GetFlag(FLAGS_served);
   if (absl::Status s = Validate(options); !s.ok())
     return Fail(std::string(s.message()));
 

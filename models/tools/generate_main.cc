@@ -40,6 +40,11 @@ ABSL_FLAG(bool,
           mean_field,
           false,
           "use hidden probabilities instead of samples");
+ABSL_FLAG(bool,
+          foot_contact_cleanup,
+          false,
+          "re-derive the root's ground motion from the planted feet, as the "
+          "server streams it by default (models/foot_contact.h)");
 ABSL_FLAG(std::string, bvh, "", "BVH file to write");
 ABSL_FLAG(std::string, csv, "", "CSV of pose channels to write");
 
@@ -105,6 +110,7 @@ int Run() {
   options.seed_offset = absl::GetFlag(FLAGS_seed_offset);
   options.gibbs_iterations = absl::GetFlag(FLAGS_gibbs);
   options.mean_field = absl::GetFlag(FLAGS_mean_field);
+  options.foot_contact_cleanup = absl::GetFlag(FLAGS_foot_contact_cleanup);
   options.seed_clip = absl::GetFlag(FLAGS_seed_clip);
   if (options.seed_clip.empty()) {
     for (int s = 0; s < model->num_styles(); ++s) {

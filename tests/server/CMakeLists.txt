@@ -26,3 +26,5 @@ stylemotion_test(server_main_test SOURCES main_test.cc
 target_compile_definitions(server_main_test PRIVATE
                            STYLEMOTION_SERVER_BINARY="$<TARGET_FILE:stylemotion-server>")
 add_dependencies(server_main_test stylemotion-server)
+stylemotion_test(server_foot_contact_test SOURCES foot_contact_service_test.cc
+                 LIBS stylemotion_server_lib)

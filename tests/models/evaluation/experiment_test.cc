@@ -38,10 +38,11 @@ TEST(RunExperiment, RunsEveryApproachOnTwoStylesOfTheDefaultModels) {
   };
   auto result = RunExperiment(fcrbm, hfcrbm, testing::DefaultJudge(), options);
   ASSERT_TRUE(result.ok()) << result.status();
-  // 5 approaches x 2 ordered blends + 4 model approaches x 2 one-hot runs.
-  EXPECT_EQ(result->runs.size(), 5u * 2 + 4 * 2);
-  EXPECT_EQ(progress_calls, 18);
-  ASSERT_EQ(result->summaries.size(), 5u);
+  // 5 approaches x 2 ordered blends + 4 model approaches x 2 one-hot runs,
+  // and the served copy of each of the 16 model runs.
+  EXPECT_EQ(result->runs.size(), 5u * 2 + 4 * 2 + 16);
+  EXPECT_EQ(progress_calls, 18);  // served rows judge the same clips
+  ASSERT_EQ(result->summaries.size(), 9u);
   for (const ApproachSummary& s : result->summaries) {
     EXPECT_EQ(s.blend_runs, 2);
     EXPECT_EQ(s.grid.rows(), 2);
@@ -49,11 +50,21 @@ TEST(RunExperiment, RunsEveryApproachOnTwoStylesOfTheDefaultModels) {
     EXPECT_EQ(s.one_hot_runs, s.approach == Approach::kAnimationBlend ? 0 : 2);
   }
   // The reference row blends real walking: it must pass.
-  EXPECT_EQ(result->summaries.back().approach, Approach::kAnimationBlend);
-  EXPECT_EQ(result->summaries.back().blend_successes, 2);
+  EXPECT_EQ(result->summaries[4].approach, Approach::kAnimationBlend);
+  EXPECT_EQ(result->summaries[4].blend_successes, 2);
+  // Served rows follow, in the order of their raw rows, and slide less.
+  for (int k = 0; k < 4; ++k) {
+    const ApproachSummary& raw = result->summaries[k];
+    const ApproachSummary& served = result->summaries[5 + k];
+    EXPECT_EQ(served.approach, ServedOf(raw.approach));
+    EXPECT_TRUE(IsServed(served.approach));
+    EXPECT_LT(served.median_foot_skating, 0.6 * raw.median_foot_skating)
+        << ApproachTitle(raw.approach);
+  }
 
   const std::string json = ExperimentToJson(*result, testing::DefaultJudge());
   EXPECT_NE(json.find("\"hfcrbm_multipath\""), std::string::npos);
+  EXPECT_NE(json.find("\"hfcrbm_multipath_served\""), std::string::npos);
   const std::string markdown =
       ExperimentToMarkdown(*result, testing::DefaultJudge(), "img");
   EXPECT_NE(markdown.find("HFCRBM multi-path"), std::string::npos);
@@ -68,6 +79,10 @@ TEST(RunExperiment, RejectsBadOptions) {
   options.seeds = 1;
   options.styles = {"march"};
   EXPECT_FALSE(Validate(options).ok());
+  options.styles = {};
+  options.approaches = {Approach::kHfcrbmMultiPathServed};
+  EXPECT_FALSE(Validate(options).ok());  // served rows follow from `served`
+  options.approaches = {Approach::kHfcrbmMultiPath};
   options.styles = {"march", "nosuchstyle"};
   auto result =
       RunExperiment(nullptr, nullptr, testing::DefaultJudge(), options);

@@ -1,0 +1,216 @@
+#include "models/foot_contact.h"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "models/preprocessing.h"
+
+namespace stylemotion {
+namespace {
+
+// Linear fall from 1 (at or below `full`) to 0 (at or above `none`).
+double ContactWeight(double height_above_ground, double full, double none) {
+  if (height_above_ground <= full) return 1;
+  if (height_above_ground >= none) return 0;
+  return (none - height_above_ground) / (none - full);
+}
+
+// Weiszfeld iterations for the geometric median and the distance (m) below
+// which a point counts as agreeing exactly.
+constexpr int kMedianIterations = 20;
+constexpr double kMedianEpsilon = 1e-5;
+
+}  // namespace
+
+const std::array<const char*, kFootPoints>& FootPointBoneNames() {
+  static const std::array<const char*, kFootPoints> names = {
+      "ltibia", "lfoot", "ltoes", "rtibia", "rfoot", "rtoes"};
+  return names;
+}
+
+absl::Status Validate(const FootContactOptions& options) {
+  if (!(options.full_contact_metres >= 0) ||
+      !(options.no_contact_metres > options.full_contact_metres) ||
+      !std::isfinite(options.no_contact_metres)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("foot contact heights must satisfy 0 <= full (",
+                     options.full_contact_metres,
+                     ") < none (",
+                     options.no_contact_metres,
+                     ")"));
+  }
+  if (!(options.ground_quantile >= 0 && options.ground_quantile <= 0.5)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("foot contact ground_quantile ",
+                     options.ground_quantile,
+                     " is not in [0, 0.5]"));
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<FootContactCalibration> CalibrateFootContact(
+    const StyleModel& model, const FootContactOptions& options) {
+  if (absl::Status s = Validate(options); !s.ok()) return s;
+  FootContactCalibration calibration;
+  for (int i = 0; i < kFootPoints; ++i) {
+    calibration.bones[i] = model.skeleton.FindBone(FootPointBoneNames()[i]);
+    if (calibration.bones[i] < 1) {
+      return absl::FailedPreconditionError(absl::StrCat("skeleton '",
+                                                        model.skeleton.name,
+                                                        "' has no bone '",
+                                                        FootPointBoneNames()[i],
+                                                        "' for foot contact"));
+    }
+  }
+  if (model.seed_clips.empty()) {
+    return absl::FailedPreconditionError(
+        "the model has no seed clips to calibrate foot contact on");
+  }
+  std::array<std::vector<double>, kFootPoints> heights;
+  for (const SeedClip& clip : model.seed_clips) {
+    const MatrixD poses =
+        BodyCentredToPoses(DenormalizeFeatures(model.features, clip.frames));
+    for (int t = 0; t < poses.rows(); ++t) {
+      const std::vector<Vec3> joints =
+          mocap::JointWorldPositions(model.skeleton, poses.row(t).data());
+      for (int i = 0; i < kFootPoints; ++i) {
+        heights[i].push_back(joints[calibration.bones[i]].y());
+      }
+    }
+  }
+  for (int i = 0; i < kFootPoints; ++i) {
+    std::vector<double>& h = heights[i];
+    const size_t k = static_cast<size_t>(std::floor(
+        options.ground_quantile * static_cast<double>(h.size() - 1)));
+    std::nth_element(h.begin(), h.begin() + k, h.end());
+    calibration.ground_heights[i] = h[k];
+  }
+  return calibration;
+}
+
+FootContactCleanup::FootContactCleanup(
+    const mocap::Skeleton& skeleton,
+    const FootContactCalibration& calibration,
+    const FootContactOptions& options)
+    : skeleton_(skeleton), calibration_(calibration), options_(options) {
+  std::set<int> needed;
+  for (int bone : calibration_.bones) {
+    for (int b = bone; b >= 0; b = skeleton_.bones[b].parent) needed.insert(b);
+  }
+  // Bones are stored parents first, so ascending bone order is a valid FK
+  // order.
+  std::vector<int> link_of(skeleton_.num_bones(), -1);
+  for (int bone : needed) {
+    const int parent = skeleton_.bones[bone].parent;
+    link_of[bone] = static_cast<int>(chain_.size());
+    chain_.push_back({bone, parent < 0 ? -1 : link_of[parent]});
+  }
+  for (int i = 0; i < kFootPoints; ++i) {
+    foot_links_[i] = link_of[calibration_.bones[i]];
+  }
+  world_rotations_.resize(chain_.size());
+  positions_.resize(chain_.size());
+}
+
+void FootContactCleanup::FootOffsets(const double* pose_row,
+                                     std::array<Vec3, kFootPoints>* offsets,
+                                     std::array<double, kFootPoints>* weights) {
+  for (size_t k = 0; k < chain_.size(); ++k) {
+    const ChainLink& link = chain_[k];
+    const Mat3 local = mocap::LocalRotation(skeleton_, link.bone, pose_row);
+    if (link.parent_link < 0) {
+      world_rotations_[k] = local;
+      positions_[k] = Vec3(pose_row[0], pose_row[1], pose_row[2]);
+      continue;
+    }
+    world_rotations_[k] = world_rotations_[link.parent_link] * local;
+    positions_[k] =
+        positions_[link.parent_link] +
+        world_rotations_[k] * skeleton_.bones[link.bone].bone_vector;
+  }
+  for (int i = 0; i < kFootPoints; ++i) {
+    const Vec3& p = positions_[foot_links_[i]];
+    (*offsets)[i] = Vec3(p.x() - pose_row[0], 0, p.z() - pose_row[2]);
+    (*weights)[i] = ContactWeight(p.y() - calibration_.ground_heights[i],
+                                  options_.full_contact_metres,
+                                  options_.no_contact_metres);
+  }
+}
+
+void FootContactCleanup::Apply(double* pose_row) {
+  std::array<Vec3, kFootPoints> offsets;
+  std::array<double, kFootPoints> weights;
+  FootOffsets(pose_row, &offsets, &weights);
+  const double raw_x = pose_row[0], raw_z = pose_row[2];
+  if (has_previous_) {
+    // Each contact point asks for the root displacement that keeps it still.
+    std::array<double, kFootPoints> c, want_x, want_z;
+    double sum = 0, foot_dx = 0, foot_dz = 0;
+    for (int i = 0; i < kFootPoints; ++i) {
+      c[i] = std::min(previous_weights_[i], weights[i]);
+      want_x[i] = -(offsets[i].x() - previous_offsets_[i].x());
+      want_z[i] = -(offsets[i].z() - previous_offsets_[i].z());
+      sum += c[i];
+      foot_dx += c[i] * want_x[i];
+      foot_dz += c[i] * want_z[i];
+    }
+    double dx = raw_x - previous_raw_x_, dz = raw_z - previous_raw_z_;
+    if (sum > 0) {
+      foot_dx /= sum;
+      foot_dz /= sum;
+      // The points may disagree (the generated legs need not keep both feet
+      // still at once). Slide is measured as speed, so take the weighted
+      // geometric median (Weiszfeld iterations from the mean): it keeps the
+      // agreeing majority still instead of letting every point slide a little.
+      for (int iteration = 0; iteration < kMedianIterations; ++iteration) {
+        double wsum = 0, mx = 0, mz = 0;
+        for (int i = 0; i < kFootPoints; ++i) {
+          if (c[i] <= 0) continue;
+          const double distance =
+              std::max(kMedianEpsilon,
+                       std::hypot(want_x[i] - foot_dx, want_z[i] - foot_dz));
+          const double w = c[i] / distance;
+          wsum += w;
+          mx += w * want_x[i];
+          mz += w * want_z[i];
+        }
+        foot_dx = mx / wsum;
+        foot_dz = mz / wsum;
+      }
+      const double a = std::min(1.0, sum);
+      dx = a * foot_dx + (1 - a) * dx;
+      dz = a * foot_dz + (1 - a) * dz;
+    }
+    pose_row[0] = previous_x_ + dx;
+    pose_row[2] = previous_z_ + dz;
+  }
+  has_previous_ = true;
+  previous_offsets_ = offsets;
+  previous_weights_ = weights;
+  previous_raw_x_ = raw_x;
+  previous_raw_z_ = raw_z;
+  previous_x_ = pose_row[0];
+  previous_z_ = pose_row[2];
+}
+
+MatrixD CleanFootContact(const mocap::Skeleton& skeleton,
+                         const FootContactCalibration& calibration,
+                         const MatrixD& poses,
+                         const FootContactOptions& options) {
+  MatrixD cleaned = poses;
+  FootContactCleanup cleanup(skeleton, calibration, options);
+  // Pose rows are contiguous only in a row-major matrix; copy through a row.
+  std::vector<double> row(poses.cols());
+  for (int t = 0; t < cleaned.rows(); ++t) {
+    for (int c = 0; c < cleaned.cols(); ++c) row[c] = cleaned(t, c);
+    cleanup.Apply(row.data());
+    cleaned(t, 0) = row[0];
+    cleaned(t, 2) = row[2];
+  }
+  return cleaned;
+}
+
+}  // namespace stylemotion

@@ -1,0 +1,142 @@
+// Foot-contact cleanup as served: on by default for models with feet, reported
+// in ModelInfo / SessionStarted / BakeResponse, off with raw_motion, and equal
+// to models/foot_contact.h applied to the raw stream.
+#include <grpcpp/grpcpp.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "gtest/gtest.h"
+#include "models/foot_contact.h"
+#include "models/model_file.h"
+#include "tests/server/test_util.h"
+
+namespace stylemotion::server {
+namespace {
+
+using testing::Connect;
+using testing::OpenRequest;
+using testing::SessionCall;
+using testing::StartServer;
+using testing::Weight;
+
+class FootContactServiceTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    server_ = StartServer(ServerOptions{}).release();
+    ASSERT_NE(server_, nullptr);
+  }
+  static void TearDownTestSuite() {
+    delete server_;
+    server_ = nullptr;
+  }
+  void SetUp() override {
+    ASSERT_NE(server_, nullptr);
+    channel_ = Connect(server_->port());
+  }
+
+  // A fast 50/50 march + quickwalk multi-path session of `frames` frames with
+  // exp-map channels.
+  std::vector<v1::Frame> Stream(bool raw_motion,
+                                int frames,
+                                v1::SessionStarted* started) {
+    v1::SessionRequest open = OpenRequest(
+        "march", v1::PACING_AS_FAST_AS_READ, frames, /*rng_seed=*/11);
+    *open.mutable_open()->add_style() = Weight("quickwalk", 1);
+    open.mutable_open()->set_mode(v1::INTERPOLATION_MODE_MULTI_PATH);
+    open.mutable_open()->set_include_exp_map(true);
+    open.mutable_open()->set_raw_motion(raw_motion);
+    SessionCall call(channel_);
+    EXPECT_TRUE(call.Write(open));
+    std::vector<v1::Frame> out;
+    v1::Frame frame;
+    while (call.ReadFrame(&frame)) out.push_back(frame);
+    EXPECT_TRUE(call.Finish().ok());
+    *started = call.started();
+    return out;
+  }
+
+  static AnimationServer* server_;
+  std::shared_ptr<grpc::Channel> channel_;
+};
+
+AnimationServer* FootContactServiceTest::server_ = nullptr;
+
+TEST_F(FootContactServiceTest, DefaultModelsOfferIt) {
+  auto stub = v1::AnimationService::NewStub(channel_);
+  grpc::ClientContext context;
+  v1::ListModelsResponse response;
+  ASSERT_TRUE(stub->ListModels(&context, {}, &response).ok());
+  ASSERT_GT(response.models_size(), 0);
+  for (const v1::ModelInfo& info : response.models()) {
+    EXPECT_TRUE(info.foot_contact_cleanup()) << info.id();
+  }
+}
+
+TEST_F(FootContactServiceTest, SessionsAreCleanedUnlessTheyAskForRawMotion) {
+  constexpr int kFrames = 90;
+  v1::SessionStarted cleaned_started, raw_started;
+  const std::vector<v1::Frame> cleaned =
+      Stream(false, kFrames, &cleaned_started);
+  const std::vector<v1::Frame> raw = Stream(true, kFrames, &raw_started);
+  EXPECT_TRUE(cleaned_started.foot_contact_cleanup());
+  EXPECT_FALSE(raw_started.foot_contact_cleanup());
+  ASSERT_EQ(cleaned.size(), static_cast<size_t>(kFrames));
+  ASSERT_EQ(raw.size(), static_cast<size_t>(kFrames));
+
+  // The cleanup changes the root's ground position only.
+  double max_ground_change = 0;
+  for (int t = 0; t < kFrames; ++t) {
+    ASSERT_EQ(cleaned[t].exp_map_size(), raw[t].exp_map_size());
+    for (int c = 0; c < raw[t].exp_map_size(); ++c) {
+      if (c == 0 || c == 2) {
+        max_ground_change = std::max<double>(
+            max_ground_change,
+            std::abs(cleaned[t].exp_map(c) - raw[t].exp_map(c)));
+        continue;
+      }
+      EXPECT_EQ(cleaned[t].exp_map(c), raw[t].exp_map(c)) << t << " " << c;
+    }
+    EXPECT_EQ(cleaned[t].root_position().y(), raw[t].root_position().y());
+  }
+  EXPECT_GT(max_ground_change, 0.01);
+
+  // And it is models/foot_contact.h applied to the raw stream (float
+  // channels: 1e-4 m).
+  auto model = ReadModelFile(testing::ModelsDir() + "/default_hfcrbm.smm");
+  ASSERT_TRUE(model.ok()) << model.status();
+  ASSERT_NE(model->foot_contact, nullptr);
+  MatrixD raw_poses(kFrames, raw[0].exp_map_size());
+  for (int t = 0; t < kFrames; ++t) {
+    for (int c = 0; c < raw_poses.cols(); ++c)
+      raw_poses(t, c) = raw[t].exp_map(c);
+  }
+  const MatrixD expected =
+      CleanFootContact(model->skeleton, *model->foot_contact, raw_poses);
+  for (int t = 0; t < kFrames; ++t) {
+    EXPECT_NEAR(cleaned[t].exp_map(0), expected(t, 0), 1e-4) << t;
+    EXPECT_NEAR(cleaned[t].exp_map(2), expected(t, 2), 1e-4) << t;
+  }
+}
+
+TEST_F(FootContactServiceTest, BakeReportsIt) {
+  auto stub = v1::AnimationService::NewStub(channel_);
+  for (bool raw : {false, true}) {
+    v1::BakeRequest request;
+    request.set_model_id("default_hfcrbm");
+    v1::StyleKey* key = request.add_schedule();
+    *key->add_style() = Weight("march", 1);
+    request.set_duration_seconds(1);
+    request.set_gibbs_iterations(10);
+    request.set_raw_motion(raw);
+    grpc::ClientContext context;
+    v1::BakeResponse response;
+    ASSERT_TRUE(stub->Bake(&context, request, &response).ok());
+    EXPECT_EQ(response.foot_contact_cleanup(), !raw);
+    EXPECT_EQ(response.frames_size(), 30);
+  }
+}
+
+}  // namespace
+}  // namespace stylemotion::server

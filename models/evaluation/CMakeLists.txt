@@ -7,6 +7,7 @@ add_library(stylemotion_evaluation
   motion_measures.cc
   real_clips.cc
   style_classifier.cc
+  weight_sweep.cc
 )
 target_link_libraries(stylemotion_evaluation PUBLIC stylemotion_models Threads::Threads)
 

@@ -25,45 +25,6 @@ double Median(std::vector<double> x) {
   return n % 2 == 1 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
 }
 
-bool UsesHfcrbm(Approach a) {
-  return a == Approach::kHfcrbmLabel || a == Approach::kHfcrbmMultiPath ||
-         a == Approach::kHfcrbmLabelServed ||
-         a == Approach::kHfcrbmMultiPathServed;
-}
-
-InterpolationMode ModeOf(Approach a) {
-  return a == Approach::kFcrbmLabel || a == Approach::kHfcrbmLabel ||
-                 a == Approach::kFcrbmLabelServed ||
-                 a == Approach::kHfcrbmLabelServed
-             ? InterpolationMode::kStyleLabel
-             : InterpolationMode::kMultiPath;
-}
-
-absl::StatusOr<MatrixD> Generate(std::shared_ptr<const StyleModel> model,
-                                 InterpolationMode mode,
-                                 const std::vector<float>& style,
-                                 const std::string& seed_clip,
-                                 int frames,
-                                 int gibbs_iterations,
-                                 uint64_t seed) {
-  GeneratorOptions options;
-  options.mode = mode;
-  options.style = style;
-  options.seed_clip = seed_clip;
-  options.gibbs_iterations = gibbs_iterations;
-  options.rng_seed = seed;
-  absl::StatusOr<std::unique_ptr<Generator>> generator =
-      Generator::Create(std::move(model), options);
-  if (!generator.ok()) return generator.status();
-  MatrixD poses(frames, (*generator)->model().skeleton.pose_size());
-  GeneratedFrame frame;
-  for (int t = 0; t < frames; ++t) {
-    (*generator)->Step(&frame);
-    for (int c = 0; c < poses.cols(); ++c) poses(t, c) = frame.pose[c];
-  }
-  return poses;
-}
-
 std::string JsonString(const std::string& s) {
   std::string out = "\"";
   for (char c : s) {
@@ -89,6 +50,45 @@ std::string Percent(double fraction) {
 }
 
 }  // namespace
+
+absl::StatusOr<MatrixD> GenerateClip(std::shared_ptr<const StyleModel> model,
+                                     InterpolationMode mode,
+                                     const std::vector<float>& style,
+                                     const std::string& seed_clip,
+                                     int frames,
+                                     int gibbs_iterations,
+                                     uint64_t seed) {
+  GeneratorOptions options;
+  options.mode = mode;
+  options.style = style;
+  options.seed_clip = seed_clip;
+  options.gibbs_iterations = gibbs_iterations;
+  options.rng_seed = seed;
+  absl::StatusOr<std::unique_ptr<Generator>> generator =
+      Generator::Create(std::move(model), options);
+  if (!generator.ok()) return generator.status();
+  MatrixD poses(frames, (*generator)->model().skeleton.pose_size());
+  GeneratedFrame frame;
+  for (int t = 0; t < frames; ++t) {
+    (*generator)->Step(&frame);
+    for (int c = 0; c < poses.cols(); ++c) poses(t, c) = frame.pose[c];
+  }
+  return poses;
+}
+
+bool UsesHfcrbm(Approach a) {
+  return a == Approach::kHfcrbmLabel || a == Approach::kHfcrbmMultiPath ||
+         a == Approach::kHfcrbmLabelServed ||
+         a == Approach::kHfcrbmMultiPathServed;
+}
+
+InterpolationMode ModeOf(Approach a) {
+  return a == Approach::kFcrbmLabel || a == Approach::kHfcrbmLabel ||
+                 a == Approach::kFcrbmLabelServed ||
+                 a == Approach::kHfcrbmLabelServed
+             ? InterpolationMode::kStyleLabel
+             : InterpolationMode::kMultiPath;
+}
 
 const char* ApproachToString(Approach approach) {
   switch (approach) {
@@ -372,13 +372,13 @@ absl::StatusOr<ExperimentResult> RunExperiment(
         std::vector<float> style(model->num_styles(), 0.0f);
         style[model->FindStyle(name_a)] += 0.5f;
         style[model->FindStyle(name_b)] += 0.5f;
-        poses = Generate(model,
-                         ModeOf(run.approach),
-                         style,
-                         name_a,
-                         frames,
-                         options.gibbs_iterations,
-                         run.seed);
+        poses = GenerateClip(model,
+                             ModeOf(run.approach),
+                             style,
+                             name_a,
+                             frames,
+                             options.gibbs_iterations,
+                             run.seed);
       }
       if (!poses.ok()) {
         std::lock_guard<std::mutex> lock(mutex);

@@ -67,6 +67,19 @@ struct ExperimentOptions {
 
 absl::Status Validate(const ExperimentOptions& options);
 
+// `frames` raw pose rows after the seed clip `seed_clip` (gibbs_iterations 0:
+// the model's default).
+absl::StatusOr<MatrixD> GenerateClip(std::shared_ptr<const StyleModel> model,
+                                     InterpolationMode mode,
+                                     const std::vector<float>& style,
+                                     const std::string& seed_clip,
+                                     int frames,
+                                     int gibbs_iterations,
+                                     uint64_t seed);
+
+bool UsesHfcrbm(Approach approach);
+InterpolationMode ModeOf(Approach approach);
+
 // One generated (or blended) clip and its verdict. Style indices are the
 // judge's.
 struct ExperimentRun {

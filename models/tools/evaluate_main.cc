@@ -15,7 +15,6 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
@@ -23,12 +22,15 @@
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
 #include "absl/flags/usage.h"
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
+#include "models/base/file_util.h"
 #include "models/evaluation/experiment.h"
 #include "models/evaluation/judge.h"
 #include "models/evaluation/real_clips.h"
+#include "models/evaluation/weight_sweep.h"
 #include "models/model_file.h"
 #include "models/render/heatmap.h"
 
@@ -78,6 +80,13 @@ ABSL_FLAG(std::string,
           "markdown file to write (the report's tables)");
 ABSL_FLAG(std::string, heatmap_dir, "", "folder for heatmap_<approach>.png");
 ABSL_FLAG(std::string,
+          sweep_weights,
+          "",
+          "instead of the experiment, sweep the blend weight of style a over "
+          "these values (e.g. 0.1,0.3,0.5,0.7,0.9) and report how the style "
+          "classifier sees the blends; --approaches defaults to "
+          "hfcrbm_multipath,animation_blend, one seed");
+ABSL_FLAG(std::string,
           markdown_image_dir,
           "img",
           "how the markdown refers to --heatmap_dir");
@@ -88,21 +97,6 @@ namespace {
 int Fail(const std::string& message) {
   std::fprintf(stderr, "stylemotion-evaluate: %s\n", message.c_str());
   return 1;
-}
-
-absl::Status WriteText(const std::string& path, const std::string& text) {
-  const std::string temp = path + ".tmp";
-  {
-    std::ofstream out(temp, std::ios::binary);
-    out << text;
-    if (!out.good())
-      return absl::PermissionDeniedError(absl::StrCat("cannot write ", temp));
-  }
-  if (std::rename(temp.c_str(), path.c_str()) != 0) {
-    return absl::PermissionDeniedError(
-        absl::StrCat("cannot rename ", temp, " to ", path));
-  }
-  return absl::OkStatus();
 }
 
 absl::Status WriteHeatMaps(const ExperimentResult& result,
@@ -134,6 +128,51 @@ absl::Status WriteHeatMaps(const ExperimentResult& result,
     }
   }
   return absl::OkStatus();
+}
+
+// --sweep_weights: the weight sweep (weight_sweep.h) with the experiment's
+// styles, approaches (default: HFCRBM multi-path and animation blending),
+// Gibbs iterations and threads.
+int RunSweep(std::shared_ptr<const StyleModel> fcrbm,
+             std::shared_ptr<const StyleModel> hfcrbm,
+             const Judge& judge,
+             const ExperimentOptions& experiment) {
+  WeightSweepOptions options;
+  options.weights.clear();
+  const std::vector<std::string> weights = absl::StrSplit(
+      absl::GetFlag(FLAGS_sweep_weights), ',', absl::SkipWhitespace());
+  for (const std::string& text : weights) {
+    double w = 0;
+    if (!absl::SimpleAtod(text, &w)) {
+      return Fail(
+          absl::StrCat("--sweep_weights: '", text, "' is not a number"));
+    }
+    options.weights.push_back(w);
+  }
+  if (!absl::GetFlag(FLAGS_approaches).empty()) {
+    options.approaches = experiment.approaches;
+  }
+  options.styles = experiment.styles;
+  options.gibbs_iterations = experiment.gibbs_iterations;
+  options.threads = experiment.threads;
+  options.seconds = experiment.seconds;
+  options.progress = [](int done, int total) {
+    if (done % 20 == 0 || done == total) {
+      std::fprintf(stderr, "[%4d/%d] sweep clips\n", done, total);
+    }
+  };
+  auto points = RunWeightSweep(fcrbm, hfcrbm, judge, options);
+  if (!points.ok()) return Fail(std::string(points.status().message()));
+  const std::string markdown = WeightSweepToMarkdown(*points);
+  std::printf("%s", markdown.c_str());
+  if (!absl::GetFlag(FLAGS_markdown_out).empty()) {
+    if (absl::Status s =
+            WriteFileAtomically(absl::GetFlag(FLAGS_markdown_out), markdown);
+        !s.ok()) {
+      return Fail(std::string(s.message()));
+    }
+  }
+  return 0;
 }
 
 int Main() {
@@ -192,6 +231,10 @@ int Main() {
                100 * (*judge)->classifier().held_out().accuracy,
                (*judge)->classifier().held_out().windows);
 
+  if (!absl::GetFlag(FLAGS_sweep_weights).empty()) {
+    return RunSweep(*fcrbm, *hfcrbm, **judge, options);
+  }
+
   const auto start = std::chrono::steady_clock::now();
   int last_printed = -1;
   options.progress = [&](int done, int total, const std::string& what) {
@@ -221,14 +264,15 @@ int Main() {
                                : absl::GetFlag(FLAGS_markdown_image_dir));
   std::printf("%s", markdown.c_str());
   if (!absl::GetFlag(FLAGS_json_out).empty()) {
-    if (absl::Status s = WriteText(absl::GetFlag(FLAGS_json_out),
-                                   ExperimentToJson(*result, **judge));
+    if (absl::Status s = WriteFileAtomically(
+            absl::GetFlag(FLAGS_json_out), ExperimentToJson(*result, **judge));
         !s.ok()) {
       return Fail(std::string(s.message()));
     }
   }
   if (!absl::GetFlag(FLAGS_markdown_out).empty()) {
-    if (absl::Status s = WriteText(absl::GetFlag(FLAGS_markdown_out), markdown);
+    if (absl::Status s =
+            WriteFileAtomically(absl::GetFlag(FLAGS_markdown_out), markdown);
         !s.ok()) {
       return Fail(std::string(s.message()));
     }

@@ -7,6 +7,8 @@ stylemotion_test(models_evaluation_animation_blend_test SOURCES animation_blend_
                  LIBS stylemotion_evaluation)
 stylemotion_test(models_evaluation_experiment_test SOURCES experiment_test.cc
                  LIBS stylemotion_evaluation)
+stylemotion_test(models_evaluation_weight_sweep_test SOURCES weight_sweep_test.cc
+                 LIBS stylemotion_evaluation)
 
 # The reduced experiment end to end (two styles, one seed) on the committed default
 # models: model files -> JSON, markdown and heat maps.

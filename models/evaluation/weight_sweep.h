@@ -1,0 +1,60 @@
+// A diagnostic beside the experiment: how the style classifier (C4) sees a
+// blend as its weight moves from one style to the other. For each approach,
+// every ordered pair of styles (seeded by the first) and each weight of the
+// first style, one clip is generated (or animation-blended) and its mean
+// window posterior recorded. It shows whether a blend moves gradually from a
+// to b or switches, and how often its windows go to a third style, which is
+// what limits C4 for a blend that really is in between.
+#ifndef STYLEMOTION_MODELS_EVALUATION_WEIGHT_SWEEP_H_
+#define STYLEMOTION_MODELS_EVALUATION_WEIGHT_SWEEP_H_
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "models/evaluation/experiment.h"
+#include "models/evaluation/judge.h"
+#include "models/model.h"
+
+namespace stylemotion::evaluation {
+
+struct WeightSweepOptions {
+  std::vector<double> weights = {0.1, 0.3, 0.5, 0.7, 0.9};  // of style a
+  std::vector<Approach> approaches = {Approach::kHfcrbmMultiPath,
+                                      Approach::kAnimationBlend};
+  std::vector<std::string> styles;  // empty: every style of the judge
+  uint64_t seed = 1;
+  double seconds = kWindowSeconds;
+  int gibbs_iterations = 0;  // 0: each model's default
+  int threads = 2;
+  std::function<void(int done, int total)> progress;  // serialised
+};
+
+absl::Status Validate(const WeightSweepOptions& options);
+
+// One (approach, weight) cell, over every ordered pair.
+struct WeightSweepPoint {
+  Approach approach = Approach::kHfcrbmMultiPath;
+  double weight_a = 0.5;
+  int clips = 0;
+  double mean_p_a = 0, mean_p_b = 0, mean_p_other = 0;  // mean posteriors
+  // Fraction of clips whose most probable style is a, b, or another one.
+  double top_a = 0, top_b = 0, top_other = 0;
+  // Fraction of clips that pass C4's blend test (P(a), P(b) >= 0.15, sum >=
+  // 0.7).
+  double c4_blend_rate = 0;
+};
+
+absl::StatusOr<std::vector<WeightSweepPoint>> RunWeightSweep(
+    std::shared_ptr<const StyleModel> fcrbm,
+    std::shared_ptr<const StyleModel> hfcrbm,
+    const Judge& judge,
+    const WeightSweepOptions& options);
+
+std::string WeightSweepToMarkdown(const std::vector<WeightSweepPoint>& points);
+
+}  // namespace stylemotion::evaluation
+
+#endif  // STYLEMOTION_MODELS_EVALUATION_WEIGHT_SWEEP_H_

@@ -23,6 +23,17 @@ double ContactWeight(double height_above_ground, double full, double none) {
 constexpr int kMedianIterations = 20;
 constexpr double kMedianEpsilon = 1e-5;
 
+// The bones on the paths from the root to `bones`, in ascending (parents
+// first) order.
+std::set<int> FootChain(const mocap::Skeleton& skeleton,
+                        const std::array<int, kFootPoints>& bones) {
+  std::set<int> chain;
+  for (int bone : bones) {
+    for (int b = bone; b >= 0; b = skeleton.bones[b].parent) chain.insert(b);
+  }
+  return chain;
+}
+
 }  // namespace
 
 const std::array<const char*, kFootPoints>& FootPointBoneNames() {
@@ -65,6 +76,16 @@ absl::StatusOr<FootContactCalibration> CalibrateFootContact(
                                                         "' for foot contact"));
     }
   }
+  const std::set<int> chain = FootChain(model.skeleton, calibration.bones);
+  if (static_cast<int>(chain.size()) > kMaxFootChainBones) {
+    return absl::FailedPreconditionError(absl::StrCat(
+        "skeleton '",
+        model.skeleton.name,
+        "' has ",
+        chain.size(),
+        " bones between the root and the feet; foot contact handles at most ",
+        kMaxFootChainBones));
+  }
   if (model.seed_clips.empty()) {
     return absl::FailedPreconditionError(
         "the model has no seed clips to calibrate foot contact on");
@@ -96,10 +117,11 @@ FootContactCleanup::FootContactCleanup(
     const FootContactCalibration& calibration,
     const FootContactOptions& options)
     : skeleton_(skeleton), calibration_(calibration), options_(options) {
-  std::set<int> needed;
-  for (int bone : calibration_.bones) {
-    for (int b = bone; b >= 0; b = skeleton_.bones[b].parent) needed.insert(b);
-  }
+  const std::set<int> needed = FootChain(skeleton_, calibration_.bones);
+  // A calibration not made by CalibrateFootContact for this skeleton may name
+  // a chain too long for FootOffsets' buffers: then Apply passes frames
+  // through.
+  if (static_cast<int>(needed.size()) > kMaxFootChainBones) return;
   // Bones are stored parents first, so ascending bone order is a valid FK
   // order.
   std::vector<int> link_of(skeleton_.num_bones(), -1);
@@ -111,28 +133,27 @@ FootContactCleanup::FootContactCleanup(
   for (int i = 0; i < kFootPoints; ++i) {
     foot_links_[i] = link_of[calibration_.bones[i]];
   }
-  world_rotations_.resize(chain_.size());
-  positions_.resize(chain_.size());
 }
 
 void FootContactCleanup::FootOffsets(const double* pose_row,
                                      std::array<Vec3, kFootPoints>* offsets,
                                      std::array<double, kFootPoints>* weights) {
+  std::array<Mat3, kMaxFootChainBones> world_rotations;
+  std::array<Vec3, kMaxFootChainBones> positions;
   for (size_t k = 0; k < chain_.size(); ++k) {
     const ChainLink& link = chain_[k];
     const Mat3 local = mocap::LocalRotation(skeleton_, link.bone, pose_row);
     if (link.parent_link < 0) {
-      world_rotations_[k] = local;
-      positions_[k] = Vec3(pose_row[0], pose_row[1], pose_row[2]);
+      world_rotations[k] = local;
+      positions[k] = Vec3(pose_row[0], pose_row[1], pose_row[2]);
       continue;
     }
-    world_rotations_[k] = world_rotations_[link.parent_link] * local;
-    positions_[k] =
-        positions_[link.parent_link] +
-        world_rotations_[k] * skeleton_.bones[link.bone].bone_vector;
+    world_rotations[k] = world_rotations[link.parent_link] * local;
+    positions[k] = positions[link.parent_link] +
+                   world_rotations[k] * skeleton_.bones[link.bone].bone_vector;
   }
   for (int i = 0; i < kFootPoints; ++i) {
-    const Vec3& p = positions_[foot_links_[i]];
+    const Vec3& p = positions[foot_links_[i]];
     (*offsets)[i] = Vec3(p.x() - pose_row[0], 0, p.z() - pose_row[2]);
     (*weights)[i] = ContactWeight(p.y() - calibration_.ground_heights[i],
                                   options_.full_contact_metres,
@@ -141,6 +162,7 @@ void FootContactCleanup::FootOffsets(const double* pose_row,
 }
 
 void FootContactCleanup::Apply(double* pose_row) {
+  if (chain_.empty()) return;
   std::array<Vec3, kFootPoints> offsets;
   std::array<double, kFootPoints> weights;
   FootOffsets(pose_row, &offsets, &weights);

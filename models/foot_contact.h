@@ -38,6 +38,8 @@
 namespace stylemotion {
 
 inline constexpr int kFootPoints = 6;
+// Most bones on the root-to-feet paths a skeleton may have (CMU: 11).
+inline constexpr int kMaxFootChainBones = 32;
 
 // The bones whose end points are the foot points: ankle (end of the shin), toe
 // base (end of the foot) and toe tip (end of the toes), left then right (CMU
@@ -89,15 +91,14 @@ class FootContactCleanup {
   const mocap::Skeleton& skeleton_;
   const FootContactCalibration calibration_;
   // Forward kinematics over only the bones on the paths from the root to the
-  // foot points (11 of CMU's 31), parents first; buffers sized once.
+  // foot points (11 of CMU's 31), parents first. Its buffers live on the stack
+  // in FootOffsets, so an idle stream costs only this state.
   struct ChainLink {
     int bone = 0;
     int parent_link = -1;  // index into chain_, -1 for the root
   };
   std::vector<ChainLink> chain_;
   std::array<int, kFootPoints> foot_links_ = {};  // chain_ index per point
-  std::vector<Mat3> world_rotations_;             // per chain link
-  std::vector<Vec3> positions_;                   // per chain link
   const FootContactOptions options_;
   bool has_previous_ = false;
   std::array<Vec3, kFootPoints> previous_offsets_;

@@ -27,4 +27,5 @@ target_link_libraries(stylemotion_loadtest_lib
 )
 add_executable(stylemotion-loadtest load_test_main.cc)
 target_link_libraries(stylemotion-loadtest PRIVATE stylemotion_loadtest_lib absl::flags
-                      absl::flags_parse absl::flags_usage absl::strings)
+                      absl::flags_parse absl::flags_usage absl::strings
+                      stylemotion_render)  # --plot_png

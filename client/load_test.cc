@@ -1323,6 +1323,94 @@ std::string FormatCapacityReport(const CapacityReport& c, bool with_probes) {
   return out;
 }
 
+absl::Status Validate(const SweepOptions& options) {
+  if (options.sessions.empty() || options.sessions.size() > 64) {
+    return OptionError("SweepOptions::sessions",
+                       absl::StrCat(options.sessions.size(), " values"),
+                       "1 to 64 values");
+  }
+  if (options.settle < absl::ZeroDuration() ||
+      options.settle > absl::Seconds(60)) {
+    return OptionError(
+        "SweepOptions::settle", Seconds(options.settle), "in [0, 60 s]");
+  }
+  for (int n : options.sessions) {
+    Options probe = options.base;
+    probe.sessions = n;
+    probe.duration = options.probe_duration;
+    absl::Status status = Validate(probe);
+    if (!status.ok()) {
+      return absl::Status(status.code(),
+                          absl::StrCat("sweep probe (sessions = ",
+                                       n,
+                                       "): ",
+                                       std::string(status.message())));
+    }
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<std::vector<CapacityProbe>> Sweep(const SweepOptions& options) {
+  RETURN_IF_ERROR(Validate(options));
+  std::vector<CapacityProbe> probes;
+  for (int n : options.sessions) {
+    if (!probes.empty()) absl::SleepFor(options.settle);
+    Options o = options.base;
+    o.sessions = n;
+    o.duration = options.probe_duration;
+    o.seed = options.base.seed + probes.size();
+    ASSIGN_OR_RETURN(Report report, Run(o));
+    CapacityProbe p;
+    p.sessions = n;
+    p.passed = MeetsLatencyTarget(report, &p.reason);
+    p.report = std::move(report);
+    probes.push_back(std::move(p));
+    if (options.on_probe) {
+      options.on_probe(static_cast<int>(probes.size()),
+                       probes.back().report,
+                       probes.back().passed,
+                       probes.back().reason);
+    }
+  }
+  return probes;
+}
+
+namespace {
+
+void WriteProbes(JsonWriter& w, const std::vector<CapacityProbe>& probes) {
+  w.Key("probes");
+  w.BeginArray();
+  for (const CapacityProbe& p : probes) {
+    w.BeginObject();
+    w.Key("sessions");
+    w.Int(p.sessions);
+    w.Key("passed");
+    w.Bool(p.passed);
+    w.Key("reason");
+    w.String(p.reason);
+    w.Key("report");
+    WriteReport(w, p.report);
+    w.EndObject();
+  }
+  w.EndArray();
+}
+
+}  // namespace
+
+std::string SweepToJson(const std::vector<CapacityProbe>& probes,
+                        double target_seconds,
+                        double probe_seconds) {
+  JsonWriter w;
+  w.BeginObject();
+  w.Key("target_seconds");
+  w.Number(target_seconds);
+  w.Key("probe_seconds");
+  w.Number(probe_seconds);
+  WriteProbes(w, probes);
+  w.EndObject();
+  return w.str();
+}
+
 std::string CapacityReportToJson(const CapacityReport& c) {
   JsonWriter w;
   w.BeginObject();
@@ -1340,21 +1428,7 @@ std::string CapacityReportToJson(const CapacityReport& c) {
   w.Int(c.max_sessions_cap);
   w.Key("probe_seconds");
   w.Number(c.probe_seconds);
-  w.Key("probes");
-  w.BeginArray();
-  for (const CapacityProbe& p : c.probes) {
-    w.BeginObject();
-    w.Key("sessions");
-    w.Int(p.sessions);
-    w.Key("passed");
-    w.Bool(p.passed);
-    w.Key("reason");
-    w.String(p.reason);
-    w.Key("report");
-    WriteReport(w, p.report);
-    w.EndObject();
-  }
-  w.EndArray();
+  WriteProbes(w, c.probes);
   w.EndObject();
   return w.str();
 }

@@ -251,6 +251,27 @@ std::string FormatCapacityReport(const CapacityReport& report,
 // "passed":.., "reason":.., "report":{...}}, ...]}
 std::string CapacityReportToJson(const CapacityReport& report);
 
+// --sweep: one probe per N in `sessions` (for a plot of lateness against N),
+// with the same probe length and settle pause as the capacity search.
+struct SweepOptions {
+  Options base;  // sessions and duration are set per probe
+  std::vector<int> sessions;
+  absl::Duration probe_duration = absl::Seconds(10);
+  absl::Duration settle = absl::Seconds(1);
+  std::function<void(
+      int probe, const Report& report, bool passed, const std::string& reason)>
+      on_probe;
+};
+
+absl::Status Validate(const SweepOptions& options);
+// The probes in the order of options.sessions (CapacityProbe per N).
+absl::StatusOr<std::vector<CapacityProbe>> Sweep(const SweepOptions& options);
+// {"target_seconds":..., "probe_seconds":..., "probes":[...]} as in
+// CapacityReportToJson.
+std::string SweepToJson(const std::vector<CapacityProbe>& probes,
+                        double target_seconds,
+                        double probe_seconds);
+
 }  // namespace stylemotion::client::loadtest
 
 #endif  // STYLEMOTION_CLIENT_LOAD_TEST_H_

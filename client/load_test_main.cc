@@ -9,20 +9,27 @@
 //       --duration_seconds=30 --server_pid=$(pidof stylemotion-server)
 //   stylemotion-loadtest --find_capacity --max_sessions_cap=32
 //       --probe_seconds=10 --styles_per_session=1 --json
+//   stylemotion-loadtest --sweep=8,16,24,32 --probe_seconds=10
+//       --plot_png=docs/img/lateness.png
 //
 // Exit codes: 0 the run (or search) completed, 1 it could not run (server
 // unreachable, unknown model...), 2 bad arguments.
+#include <algorithm>
 #include <cstdio>
+#include <limits>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
 #include "absl/flags/usage.h"
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/time/time.h"
 #include "client/load_test.h"
 #include "client/types.h"
+#include "models/render/plot.h"
 
 ABSL_FLAG(std::string,
           server,
@@ -85,12 +92,58 @@ ABSL_FLAG(double,
           10,
           "--find_capacity: length of each probe run (at most 600)");
 ABSL_FLAG(int, max_probes, 12, "--find_capacity: most probes to run");
+ABSL_FLAG(std::vector<std::string>,
+          sweep,
+          {},
+          "comma-separated N values: one probe of --probe_seconds per N (for "
+          "a plot of lateness against N)");
+ABSL_FLAG(std::string,
+          plot_png,
+          "",
+          "--sweep: also write client lateness p50/p95/p99 against N as a PNG");
+ABSL_FLAG(std::string,
+          plot_title,
+          "",
+          "--sweep: the plot's title (default: model, mode and styles)");
 
 namespace stylemotion::client {
 namespace {
 
 constexpr int kExitFailed = 1;
 constexpr int kExitUsage = 2;
+
+// p50, p95 and p99 client lateness (ms, log scale) at x = N, with the one
+// frame period target. WriteLinePlot puts value i at x = i + 1 and joins
+// finite points, so N values not probed are NaN.
+absl::Status WriteLatenessPlot(
+    const std::string& path,
+    const std::vector<loadtest::CapacityProbe>& probes,
+    double target_seconds,
+    const std::string& title) {
+  int max_n = 0;
+  for (const loadtest::CapacityProbe& p : probes)
+    max_n = std::max(max_n, p.sessions);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<render::Series> series = {{"p50", {}}, {"p95", {}}, {"p99", {}}};
+  for (render::Series& s : series) s.values.assign(max_n, nan);
+  for (const loadtest::CapacityProbe& p : probes) {
+    const loadtest::Summary& l = p.report.client_lateness;
+    // Floor at 0.1 ms for the log scale.
+    series[0].values[p.sessions - 1] = std::max(1e3 * l.p50, 0.1);
+    series[1].values[p.sessions - 1] = std::max(1e3 * l.p95, 0.1);
+    series[2].values[p.sessions - 1] = std::max(1e3 * l.p99, 0.1);
+  }
+  if (target_seconds > 0) {
+    series.push_back({"one frame period", {}});
+    series.back().values.assign(max_n, 1e3 * target_seconds);
+  }
+  render::LinePlotOptions options;
+  options.title = title;
+  options.x_label = "concurrent sessions N";
+  options.y_label = "lateness (ms, log)";
+  options.log_y = true;
+  return render::WriteLinePlot(path, series, options);
+}
 
 int Main(int argc, char** argv) {
   absl::SetProgramUsageMessage(
@@ -129,6 +182,84 @@ int Main(int argc, char** argv) {
   options.pause_sessions = absl::GetFlag(FLAGS_pause_sessions);
   const bool json = absl::GetFlag(FLAGS_json);
 
+  auto print_probe = [json](int probe,
+                            const loadtest::Report& report,
+                            bool passed,
+                            const std::string& reason) {
+    // Progress goes to stderr under --json so stdout stays one JSON object.
+    FILE* progress = json ? stderr : stdout;
+    std::fprintf(progress,
+                 "%s\n",
+                 loadtest::FormatProbe(probe, report, passed, reason).c_str());
+    std::fflush(progress);
+  };
+
+  if (!absl::GetFlag(FLAGS_sweep).empty()) {
+    if (absl::GetFlag(FLAGS_find_capacity)) {
+      std::fprintf(stderr,
+                   "stylemotion-loadtest: --sweep and --find_capacity are "
+                   "exclusive\n");
+      return kExitUsage;
+    }
+    loadtest::SweepOptions sweep;
+    sweep.base = options;
+    sweep.probe_duration = absl::Seconds(absl::GetFlag(FLAGS_probe_seconds));
+    sweep.on_probe = print_probe;
+    for (const std::string& value : absl::GetFlag(FLAGS_sweep)) {
+      int n = 0;
+      if (!absl::SimpleAtoi(value, &n)) {
+        std::fprintf(stderr,
+                     "stylemotion-loadtest: --sweep value '%s' is not an "
+                     "integer\n",
+                     value.c_str());
+        return kExitUsage;
+      }
+      sweep.sessions.push_back(n);
+    }
+    if (absl::Status s = loadtest::Validate(sweep); !s.ok()) {
+      std::fprintf(stderr, "stylemotion-loadtest: %s\n", s.ToString().c_str());
+      return kExitUsage;
+    }
+    absl::StatusOr<std::vector<loadtest::CapacityProbe>> probes =
+        loadtest::Sweep(sweep);
+    if (!probes.ok()) {
+      std::fprintf(stderr,
+                   "stylemotion-loadtest: %s\n",
+                   probes.status().ToString().c_str());
+      return kExitFailed;
+    }
+    const double fps = probes->empty() ? 0 : probes->front().report.fps;
+    const double target = fps > 0 ? 1.0 / fps : 0;
+    if (json) {
+      std::fputs(
+          (loadtest::SweepToJson(
+               *probes, target, absl::ToDoubleSeconds(sweep.probe_duration)) +
+           "\n")
+              .c_str(),
+          stdout);
+    }
+    const std::string png = absl::GetFlag(FLAGS_plot_png);
+    if (!png.empty()) {
+      std::string title = absl::GetFlag(FLAGS_plot_title);
+      if (title.empty()) {
+        title = absl::StrCat("client lateness, ",
+                             options.model_id,
+                             " ",
+                             absl::GetFlag(FLAGS_mode),
+                             ", ",
+                             options.styles_per_session,
+                             " style(s)/session");
+      }
+      if (absl::Status s = WriteLatenessPlot(png, *probes, target, title);
+          !s.ok()) {
+        std::fprintf(
+            stderr, "stylemotion-loadtest: %s\n", s.ToString().c_str());
+        return kExitFailed;
+      }
+    }
+    return 0;
+  }
+
   if (!absl::GetFlag(FLAGS_find_capacity)) {
     if (absl::Status s = loadtest::Validate(options); !s.ok()) {
       std::fprintf(stderr, "stylemotion-loadtest: %s\n", s.ToString().c_str());
@@ -152,17 +283,7 @@ int Main(int argc, char** argv) {
   capacity.max_sessions_cap = absl::GetFlag(FLAGS_max_sessions_cap);
   capacity.probe_duration = absl::Seconds(absl::GetFlag(FLAGS_probe_seconds));
   capacity.max_probes = absl::GetFlag(FLAGS_max_probes);
-  // Progress goes to stderr under --json so stdout stays one JSON object.
-  FILE* progress = json ? stderr : stdout;
-  capacity.on_probe = [progress](int probe,
-                                 const loadtest::Report& report,
-                                 bool passed,
-                                 const std::string& reason) {
-    std::fprintf(progress,
-                 "%s\n",
-                 loadtest::FormatProbe(probe, report, passed, reason).c_str());
-    std::fflush(progress);
-  };
+  capacity.on_probe = print_probe;
   if (absl::Status s = loadtest::Validate(capacity); !s.ok()) {
     std::fprintf(stderr, "stylemotion-loadtest: %s\n", s.ToString().c_str());
     return kExitUsage;

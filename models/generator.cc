@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <mutex>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
@@ -14,6 +16,29 @@ namespace stylemotion {
 namespace {
 
 constexpr int kMaxGibbsIterations = 10000;
+
+// The gates of every one-hot label depend only on the model, so generators of
+// one model share one copy (L x F floats, 6.4 KB with 8 styles, would otherwise
+// be most of an idle server session after its history). Computed by the same
+// product as before, so results are unchanged. Entries expire with the last
+// generator of their model; a generator keeps its model alive, so a live
+// entry's address cannot be reused by another model.
+std::shared_ptr<const Matrix> SharedStyleGates(const FcrbmWeights& top) {
+  static std::mutex mu;
+  static auto* cache =
+      new std::map<const FcrbmWeights*, std::weak_ptr<const Matrix>>();
+  std::lock_guard<std::mutex> lock(mu);
+  std::weak_ptr<const Matrix>& entry = (*cache)[&top];
+  if (std::shared_ptr<const Matrix> gates = entry.lock()) return gates;
+  for (auto it = cache->begin(); it != cache->end();) {
+    it = it->second.expired() && it->first != &top ? cache->erase(it)
+                                                   : std::next(it);
+  }
+  auto gates =
+      std::make_shared<const Matrix>(top.label_features * top.feature_factors);
+  entry = gates;
+  return gates;
+}
 
 }  // namespace
 
@@ -116,7 +141,7 @@ absl::Status Generator::Seed() {
   // The gates of every one-hot label: zeta = (e_s R) C = row s of R C. A
   // fractional label's gates are the same weighted sum of these rows, so both
   // modes use them.
-  style_gates_ = top_.label_features * top_.feature_factors;
+  style_gates_ = SharedStyleGates(top_);
 
   const int needed = m.seed_frames();
   Matrix window;
@@ -186,7 +211,7 @@ void Generator::RebuildPaths() {
     std::vector<std::pair<int, float>> terms;
     for (int s = 0; s < styles; ++s) {
       if (style_in_effect_[s] <= 0) continue;
-      gates_ += style_in_effect_[s] * style_gates_.row(s);
+      gates_ += style_in_effect_[s] * style_gates_->row(s);
       terms.emplace_back(s, style_in_effect_[s]);
     }
     path_weights_.push_back(1.0f);
@@ -198,7 +223,7 @@ void Generator::RebuildPaths() {
     int row = 0;
     for (int s = 0; s < styles; ++s) {
       if (style_in_effect_[s] <= 0) continue;
-      gates_.row(row++) = style_gates_.row(s);
+      gates_.row(row++) = style_gates_->row(s);
       path_weights_.push_back(style_in_effect_[s]);
       path_terms_.push_back({{s, 1.0f}});
     }

@@ -117,8 +117,10 @@ class Generator {
   std::vector<float> path_weights_;  // blend weight per path
   // Collapsed form: path p's interaction is sum of w * M_s over path_terms_[p].
   std::vector<std::vector<std::pair<int, float>>> path_terms_;
-  Matrix style_gates_;  // label -> factor gates of every one-hot label (L x F)
-  Matrix gates_;        // P x F
+  // label -> factor gates of every one-hot label (L x F), shared by every
+  // generator of the model (SharedStyleGates in generator.cc).
+  std::shared_ptr<const Matrix> style_gates_;
+  Matrix gates_;  // P x F
   // History of the FCRBM layer's visibles, newest at history_head_.
   Matrix history_;  // order x V ring
   int history_head_ = 0;

@@ -57,6 +57,18 @@ ABSL_FLAG(
     outbox_frames,
     8,
     "frames a session may queue for its client before generation is held back");
+ABSL_FLAG(int,
+          generation_threads,
+          stylemotion::server::DefaultGenerationThreads(),
+          "threads that generate frames: each tick's due sessions of a model "
+          "are split into this many batches, one per thread (default: one per "
+          "core)");
+ABSL_FLAG(bool,
+          lookahead,
+          true,
+          "generate each real-time frame one tick before it is due and send it "
+          "at its due time, so lateness excludes the step time; style updates, "
+          "pauses and closes then take effect one frame later");
 ABSL_FLAG(
     double,
     shutdown_grace_seconds,
@@ -80,6 +92,8 @@ int Run() {
   options.max_message_bytes = absl::GetFlag(FLAGS_max_message_bytes);
   options.max_bake_seconds = absl::GetFlag(FLAGS_max_bake_seconds);
   options.outbox_frames = absl::GetFlag(FLAGS_outbox_frames);
+  options.generation_threads = absl::GetFlag(FLAGS_generation_threads);
+  options.lookahead = absl::GetFlag(FLAGS_lookahead);
   const double grace = absl::GetFlag(FLAGS_shutdown_grace_seconds);
   if (absl::Status s = Validate(options); !s.ok()) {
     LogError(s.message());
@@ -120,7 +134,10 @@ int Run() {
           (*server)->registry().models().size(),
           " models, max ",
           options.max_sessions,
-          " sessions");
+          " sessions, ",
+          options.generation_threads,
+          " generation threads",
+          options.lookahead ? ", lookahead" : "");
   // Tests and scripts read this line to find a port picked by the OS.
   std::printf("listening on port %d\n", (*server)->port());
   std::fflush(stdout);

@@ -97,6 +97,10 @@ void Outbox::OnWriteDone(bool ok) {
   {
     absl::MutexLock lock(&mu_);
     write_in_flight_ = false;
+    // Free the written message (a frame's sub-messages are ~2 KB): an idle
+    // session should hold no copy of its last frame (docs/PERFORMANCE.md).
+    // Frames are built afresh each time, so this allocates nothing more.
+    current_ = v1::SessionResponse();
     if (ok) {
       last_activity_ = absl::Now();
       on_room = on_room_;

@@ -1,5 +1,6 @@
 #include "server/scheduler.h"
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <utility>
 
@@ -31,8 +32,17 @@ uint64_t RandomU64() {
 
 Scheduler::Scheduler(const SchedulerOptions& options)
     : options_(options), epoch_(absl::Now()), id_salt_(RandomU64()) {
-  batch_generators_.reserve(std::max(options_.max_sessions, 1));
-  batch_frames_.reserve(std::max(options_.max_sessions, 1));
+  const int capacity = std::max(options_.max_sessions, 1);
+  const int threads = std::max(options_.generation_threads, 1);
+  candidates_.reserve(capacity);
+  ready_.reserve(capacity);
+  models_.reserve(capacity);
+  shards_.resize(threads);
+  for (ShardState& shard : shards_) {
+    shard.generators.reserve(capacity);
+    shard.frames.reserve(capacity);
+    shard.ranges.reserve(capacity);
+  }
 }
 
 Scheduler::~Scheduler() { Stop(); }
@@ -40,6 +50,10 @@ Scheduler::~Scheduler() { Stop(); }
 void Scheduler::Start() {
   absl::MutexLock lock(&mu_);
   if (thread_.joinable() || stopping_) return;
+  // The shards are generation's parallelism; Eigen must not fork OpenMP teams
+  // inside them (models/ links OpenMP for training).
+  Eigen::setNbThreads(1);
+  pool_ = std::make_unique<ShardPool>(static_cast<int>(shards_.size()));
   thread_ = std::thread([this] { Loop(); });
 }
 
@@ -49,6 +63,7 @@ void Scheduler::Stop() {
     stopping_ = true;
   }
   if (thread_.joinable()) thread_.join();
+  pool_.reset();
   // Commands that arrived after the loop ended (or without a loop): refuse the
   // opens.
   std::deque<Command> left;
@@ -239,13 +254,14 @@ void Scheduler::Handle(OpenCommand& command, absl::Time now) {
                                    ? max_frames
                                    : std::min(config.frame_limit, max_frames);
   if (!config.rng_seed_given) config.generator.rng_seed = RandomU64();
-  absl::StatusOr<std::unique_ptr<Session>> session =
-      Session::Create(command.id,
-                      std::move(config),
-                      command.outbox,
-                      frame_limit,
-                      now,
-                      NextGridTime(now));
+  absl::StatusOr<std::unique_ptr<Session>> session = Session::Create(
+      command.id,
+      std::move(config),
+      command.outbox,
+      frame_limit,
+      now,
+      NextGridTime(now),
+      options_.lookahead ? options_.tick : absl::ZeroDuration());
   if (!session.ok()) {
     outbox.RequestFinish(ToGrpcStatus(session.status()), false);
     LogWarning(
@@ -314,16 +330,45 @@ void Scheduler::Handle(CancelCommand& command, absl::Time now) {
 }
 
 bool Scheduler::RunPass(absl::Time now) {
-  std::map<const StyleModel*, std::vector<Session*>> groups;
-  for (auto& [id, session] : sessions_) {
-    if (session->ReadyToStep(now)) {
-      groups[&session->model()].push_back(session.get());
-    }
+  // Lookahead: first send the frames generated last tick that are due now.
+  if (options_.lookahead) {
+    for (auto& [id, session] : sessions_) session->SendDueFrame(now);
   }
-  for (const auto& [model, group] : groups) StepBatch(*model, group, now);
-  if (!groups.empty()) {
+  // Ready sessions grouped by model (models in order of first appearance,
+  // sessions in id order within a model), without allocating.
+  candidates_.clear();
+  models_.clear();
+  for (auto& [id, session] : sessions_) {
+    if (!session->ReadyToStep(now)) continue;
+    candidates_.push_back(session.get());
+    const StyleModel* model = &session->model();
+    if (std::find(models_.begin(), models_.end(), model) == models_.end())
+      models_.push_back(model);
+  }
+  ready_.clear();
+  for (ShardState& shard : shards_) shard.ranges.clear();
+  const int threads = static_cast<int>(shards_.size());
+  int used_threads = 0, batches = 0;
+  for (const StyleModel* model : models_) {
+    const int begin = static_cast<int>(ready_.size());
+    for (Session* session : candidates_) {
+      if (&session->model() == model) ready_.push_back(session);
+    }
+    // Contiguous shards of near-equal session counts, shard k on thread k.
+    const int n = static_cast<int>(ready_.size()) - begin;
+    const int shards = std::min(threads, n);
+    for (int k = 0; k < shards; ++k) {
+      shards_[k].ranges.emplace_back(begin + n * k / shards,
+                                     begin + n * (k + 1) / shards);
+    }
+    used_threads = std::max(used_threads, shards);
+    batches += shards;
+  }
+  if (used_threads > 0) {
+    pool_->Run(used_threads,
+               [this, now](int thread) { StepShard(thread, now); });
     absl::MutexLock lock(&stats_mu_);
-    stats_.batches += static_cast<int64_t>(groups.size());
+    stats_.batches += batches;
   }
   bool more = false;
   const absl::Time after = absl::Now();
@@ -348,26 +393,29 @@ bool Scheduler::RunPass(absl::Time now) {
   return more;
 }
 
-void Scheduler::StepBatch(const StyleModel& model,
-                          const std::vector<Session*>& sessions,
-                          absl::Time now) {
-  if (sessions.empty()) return;
-  std::unique_ptr<BatchStepper>& stepper = steppers_[&model];
-  if (stepper == nullptr) {
-    const int capacity = std::max(options_.max_sessions, 1);
-    stepper = std::make_unique<BatchStepper>(
-        sessions.front()->config().model,
-        capacity,
-        capacity * std::max(model.num_styles(), 1));
+void Scheduler::StepShard(int thread, absl::Time now) {
+  ShardState& shard = shards_[thread];
+  for (const auto& [begin, end] : shard.ranges) {
+    const Session& first = *ready_[begin];
+    std::unique_ptr<BatchStepper>& stepper = shard.steppers[&first.model()];
+    if (stepper == nullptr) {
+      const int threads = static_cast<int>(shards_.size());
+      const int capacity =
+          (std::max(options_.max_sessions, 1) + threads - 1) / threads;
+      stepper = std::make_unique<BatchStepper>(
+          first.config().model,
+          capacity,
+          capacity * std::max(first.model().num_styles(), 1));
+    }
+    shard.generators.clear();
+    shard.frames.clear();
+    for (int i = begin; i < end; ++i) {
+      shard.generators.push_back(&ready_[i]->generator());
+      shard.frames.push_back(ready_[i]->frame_buffer());
+    }
+    stepper->Step(shard.generators, shard.frames);
+    for (int i = begin; i < end; ++i) ready_[i]->FrameStepped(now);
   }
-  batch_generators_.clear();
-  batch_frames_.clear();
-  for (Session* session : sessions) {
-    batch_generators_.push_back(&session->generator());
-    batch_frames_.push_back(session->frame_buffer());
-  }
-  stepper->Step(batch_generators_, batch_frames_);
-  for (Session* session : sessions) session->EmitFrame(now);
 }
 
 void Scheduler::CheckIdle(absl::Time now) {

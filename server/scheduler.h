@@ -11,6 +11,27 @@
 // (1 / the highest model fps), so the sessions of one model fall due in the
 // same tick and form one batch. A session whose outbox is full is not stepped
 // (held back); it never delays the others.
+//
+// Generation threads. The due sessions of each model are split into
+// generation_threads contiguous shards (in session-id order), and shard k of
+// every model is stepped on thread k of a ShardPool (worker_pool.h; shard 0 on
+// this thread) by that thread's own BatchStepper, so a tick's arithmetic runs
+// on every core and nothing is allocated per tick. While the shards run, this
+// thread only waits: each session is touched by exactly one shard thread
+// (its step and, without lookahead, its frame's send), and the hand-off
+// orders those writes before and after the wait. Eigen runs single-threaded
+// inside each shard (Start() sets Eigen::setNbThreads(1)): the shards are the
+// parallelism, and nested OpenMP GEMMs would oversubscribe the cores.
+// Determinism: a session's frames depend on the batch it is stepped in
+// (batch_stepper.h), which is now its shard: the same sessions due in the same
+// ticks with the same thread count give bit-identical frames run to run; with
+// mean_field they agree with the session alone to the tolerance in
+// batch_stepper.h, whatever the sharding.
+//
+// Lookahead (SchedulerOptions::lookahead): real-time frames are generated one
+// tick before they are due and sent at their due time (session.h), so lateness
+// is the wake-up and send cost instead of the batch's step time; style updates
+// then apply one frame later.
 #ifndef STYLEMOTION_SERVER_SCHEDULER_H_
 #define STYLEMOTION_SERVER_SCHEDULER_H_
 
@@ -23,6 +44,7 @@
 #include <memory>
 #include <string>
 #include <thread>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -33,6 +55,7 @@
 #include "server/outbox.h"
 #include "server/session.h"
 #include "server/types.h"
+#include "server/worker_pool.h"
 
 namespace stylemotion::server {
 
@@ -42,6 +65,8 @@ struct SchedulerOptions {
   absl::Duration idle_timeout = absl::Seconds(60);
   absl::Duration tick =
       absl::Seconds(1.0 / 30);  // grid for real-time schedules
+  int generation_threads = 1;   // shards per model and tick, >= 1
+  bool lookahead = false;       // generate real-time frames one tick early
 };
 
 struct SchedulerStats {
@@ -49,7 +74,7 @@ struct SchedulerStats {
   int64_t sessions_admitted = 0;
   int64_t sessions_refused = 0;  // at the session cap
   int64_t passes = 0;
-  int64_t batches = 0;
+  int64_t batches = 0;  // shards stepped (one BatchStepper::Step each)
   absl::Duration max_wake_lateness;  // how late the loop woke for a deadline
   int max_outbox_depth = 0;          // over all sessions so far
 };
@@ -132,12 +157,10 @@ class Scheduler {
   // Steps every ready session; returns whether a fast session can take more at
   // once.
   bool RunPass(absl::Time now);
-  // One batched generation step for sessions of one model: all their paths run
-  // as one BatchStepper batch (models/batch_stepper.h), then each session emits
-  // its frame.
-  void StepBatch(const StyleModel& model,
-                 const std::vector<Session*>& sessions,
-                 absl::Time now);
+  // Shard thread `thread`: steps each of its ranges of ready_ (sessions of one
+  // model) as one BatchStepper batch (models/batch_stepper.h), then hands each
+  // session its frame.
+  void StepShard(int thread, absl::Time now);
   void CheckIdle(absl::Time now);
   // Removes the session, asks its outbox to finish and logs the end line.
   void Release(SessionMap::iterator it,
@@ -162,14 +185,25 @@ class Scheduler {
   bool woken_ ABSL_GUARDED_BY(mu_) = false;
   std::thread thread_;
 
-  // Loop thread only.
+  // What one generation thread owns. Its steppers (one per model, created
+  // by the thread at the model's first shard with room for the largest shard:
+  // ceil(max_sessions / threads) sessions of num_styles paths each; they hold
+  // the model) and batch vectors are touched only by that thread; `ranges`
+  // ([begin, end) in ready_) is written by the loop thread before the tick.
+  struct ShardState {
+    std::map<const StyleModel*, std::unique_ptr<BatchStepper>> steppers;
+    std::vector<Generator*> generators;
+    std::vector<GeneratedFrame*> frames;
+    std::vector<std::pair<int, int>> ranges;
+  };
+
+  // Loop thread only (and shard threads during ShardPool::Run).
   SessionMap sessions_;
-  // One stepper per model, created at the model's first batch with room for
-  // max_sessions sessions of max_sessions x num_styles paths; it holds the
-  // model. The batch vectors are reserved to max_sessions.
-  std::map<const StyleModel*, std::unique_ptr<BatchStepper>> steppers_;
-  std::vector<Generator*> batch_generators_;
-  std::vector<GeneratedFrame*> batch_frames_;
+  // Per tick, reserved to max_sessions: the ready sessions grouped by model.
+  std::vector<Session*> candidates_, ready_;
+  std::vector<const StyleModel*> models_;
+  std::vector<ShardState> shards_;  // one per generation thread
+  std::unique_ptr<ShardPool> pool_;
   absl::Time last_idle_check_ = absl::InfinitePast();
 
   std::atomic<int> active_sessions_{0};

@@ -5,7 +5,9 @@
 #include <grpcpp/security/server_credentials.h>
 #include <grpcpp/server_builder.h>
 
+#include <algorithm>
 #include <cmath>
+#include <thread>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
@@ -31,6 +33,10 @@ absl::Status Violation(const std::string& flag,
 }
 
 }  // namespace
+
+int DefaultGenerationThreads() {
+  return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
 
 absl::Status Validate(const ServerOptions& o) {
   if (o.address.empty()) return Violation("address", "''", "is host:port");
@@ -65,6 +71,11 @@ absl::Status Validate(const ServerOptions& o) {
     return Violation(
         "outbox_frames", absl::StrCat(o.outbox_frames), "in [1, 1024]");
   }
+  if (o.generation_threads < 1 || o.generation_threads > 256) {
+    return Violation("generation_threads",
+                     absl::StrCat(o.generation_threads),
+                     "in [1, 256]");
+  }
   return absl::OkStatus();
 }
 
@@ -76,6 +87,8 @@ ServiceOptions MakeServiceOptions(const ServerOptions& o,
       static_cast<uint64_t>(o.max_frames_per_session);
   s.scheduler.idle_timeout = absl::Seconds(o.idle_timeout_seconds);
   s.scheduler.tick = absl::Seconds(1.0 / registry.max_fps());
+  s.scheduler.generation_threads = o.generation_threads;
+  s.scheduler.lookahead = o.lookahead;
   s.outbox.frame_capacity = o.outbox_frames;
   s.bake_workers = o.worker_threads;
   s.bake_queue = 2 * o.worker_threads;

@@ -18,6 +18,10 @@
 
 namespace stylemotion::server {
 
+// One generation thread per core (std::thread::hardware_concurrency, at least
+// 1).
+int DefaultGenerationThreads();
+
 struct ServerOptions {
   std::string address =
       "127.0.0.1:50051";  // host:port; port 0 picks a free one
@@ -30,6 +34,10 @@ struct ServerOptions {
   double max_bake_seconds = 30;
   int outbox_frames =
       8;  // frames a session may queue before generation is held back
+  // Threads that step each tick's batches (shards, scheduler.h).
+  int generation_threads = DefaultGenerationThreads();
+  // Generate real-time frames one tick before they are due (scheduler.h).
+  bool lookahead = true;
 };
 
 // INVALID_ARGUMENT naming the option (as its flag), the value and the rule.

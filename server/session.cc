@@ -1,5 +1,6 @@
 #include "server/session.h"
 
+#include <algorithm>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
@@ -15,7 +16,8 @@ absl::StatusOr<std::unique_ptr<Session>> Session::Create(
     std::shared_ptr<Outbox> outbox,
     uint64_t frame_limit,
     absl::Time now,
-    absl::Time first_due) {
+    absl::Time first_due,
+    absl::Duration lookahead) {
   absl::StatusOr<std::unique_ptr<Generator>> generator =
       Generator::Create(config.model, config.generator);
   if (!generator.ok()) {
@@ -28,7 +30,8 @@ absl::StatusOr<std::unique_ptr<Session>> Session::Create(
                                                std::move(outbox),
                                                frame_limit,
                                                now,
-                                               first_due));
+                                               first_due,
+                                               lookahead));
   session->generator_ = *std::move(generator);
   return session;
 }
@@ -38,13 +41,17 @@ Session::Session(std::string id,
                  std::shared_ptr<Outbox> outbox,
                  uint64_t frame_limit,
                  absl::Time now,
-                 absl::Time first_due)
+                 absl::Time first_due,
+                 absl::Duration lookahead)
     : id_(std::move(id)),
       config_(std::move(config)),
       outbox_(std::move(outbox)),
       frame_limit_(frame_limit),
       started_(now),
       period_(absl::Seconds(1.0 / config_.model->fps)),
+      lookahead_(config_.pacing == Pacing::kRealTime
+                     ? std::max(lookahead, absl::ZeroDuration())
+                     : absl::ZeroDuration()),
       anchor_(first_due) {}
 
 void Session::SendStarted() {
@@ -63,25 +70,48 @@ absl::Time Session::DueTime() const {
 
 absl::Time Session::NextDue(absl::Time now) const {
   if (state_ != State::kGenerating) return absl::InfiniteFuture();
-  return config_.pacing == Pacing::kRealTime ? DueTime() : now;
+  if (config_.pacing != Pacing::kRealTime) return now;
+  return frame_ready_ ? DueTime() : DueTime() - lookahead_;
 }
 
-bool Session::ReadyToStep(absl::Time now) {
-  if (state_ != State::kGenerating) return false;
-  const int room = outbox_->FrameRoom();
-  if (config_.pacing == Pacing::kAsFastAsRead) return room > 0;
-  if (DueTime() > now) return false;
-  if (room > 0) return true;
-  // Hold back: skip every frame period that has come due without room.
+void Session::HoldBack(absl::Time now) {
   while (DueTime() <= now) {
     ++periods_since_anchor_;
     ++frames_held_back_;
   }
   backpressure_pending_ = true;
+}
+
+bool Session::ReadyToStep(absl::Time now) {
+  if (state_ != State::kGenerating || frame_ready_) return false;
+  if (config_.pacing == Pacing::kAsFastAsRead) return outbox_->FrameRoom() > 0;
+  if (lookahead_ > absl::ZeroDuration()) return DueTime() - lookahead_ <= now;
+  if (DueTime() > now) return false;
+  if (outbox_->FrameRoom() > 0) return true;
+  HoldBack(now);
   return false;
 }
 
-void Session::EmitFrame(absl::Time now) {
+void Session::FrameStepped(absl::Time now) {
+  if (lookahead_ == absl::ZeroDuration()) {
+    EmitFrame();
+    return;
+  }
+  frame_ready_ = true;
+  SendDueFrame(now);
+}
+
+void Session::SendDueFrame(absl::Time now) {
+  if (!frame_ready_ || state_ != State::kGenerating || DueTime() > now) return;
+  if (outbox_->FrameRoom() == 0) {
+    HoldBack(now);
+    return;
+  }
+  frame_ready_ = false;
+  EmitFrame();
+}
+
+void Session::EmitFrame() {
   if (backpressure_pending_) {
     backpressure_pending_ =
         !Notify(SessionNotice::Kind::kBackpressure,

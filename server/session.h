@@ -13,6 +13,13 @@
 // skips that frame period (the schedule shifts, nothing is dropped) and
 // frames_held_back counts it; once the client reads again a KIND_BACKPRESSURE
 // event precedes the next frame. Fast: a frame whenever the outbox has room.
+//
+// Generating ahead (lookahead > 0, real time only). A frame is generated up to
+// `lookahead` before it is due and kept in frame_buffer() until then, so its
+// send time does not include the batch's step time. The generator then runs
+// one frame ahead of the stream: a style update, pause or close takes effect
+// one frame later than without lookahead (the frame already generated is
+// still sent; on close it is discarded). Hold-back happens at send time.
 #ifndef STYLEMOTION_SERVER_SESSION_H_
 #define STYLEMOTION_SERVER_SESSION_H_
 
@@ -34,14 +41,16 @@ class Session {
   enum class State { kGenerating, kPaused, kDone };
 
   // `frame_limit` is the effective limit (> 0); `first_due` when frame 0 is due
-  // in real time. Errors come from the generator (e.g. a bad seed).
+  // in real time; `lookahead` how early a real-time frame may be generated
+  // (zero: when due). Errors come from the generator (e.g. a bad seed).
   static absl::StatusOr<std::unique_ptr<Session>> Create(
       std::string id,
       SessionConfig config,
       std::shared_ptr<Outbox> outbox,
       uint64_t frame_limit,
       absl::Time now,
-      absl::Time first_due);
+      absl::Time first_due,
+      absl::Duration lookahead = absl::ZeroDuration());
 
   const std::string& id() const { return id_; }
   const SessionConfig& config() const { return config_; }
@@ -56,20 +65,25 @@ class Session {
   // Pushes SessionStarted.
   void SendStarted();
 
-  // Real time: when the next frame is due (InfiniteFuture when not generating).
-  // Fast: `now` while generating.
+  // Real time: when the scheduler must next look at the session: the next
+  // frame's due time, or with lookahead and no frame generated yet, the time
+  // to generate it (InfiniteFuture when not generating). Fast: `now` while
+  // generating.
   absl::Time NextDue(absl::Time now) const;
-  // Whether to step this session in the tick at `now`. Holds a due real-time
-  // frame back when the outbox is full.
+  // Whether to step this session in the tick at `now`. Without lookahead,
+  // holds a due real-time frame back when the outbox is full.
   bool ReadyToStep(absl::Time now);
 
-  // The batch step writes the next frame here, then calls EmitFrame.
+  // The batch step writes the next frame here, then calls FrameStepped.
   Generator& generator() { return *generator_; }
   GeneratedFrame* frame_buffer() { return &frame_; }
-  // Sends frame_buffer() (with a backpressure report first if one is pending)
-  // and advances the schedule. The session is DONE after the last frame of its
-  // limit.
-  void EmitFrame(absl::Time now);
+  // After the batch step: sends the frame now, or with lookahead keeps it
+  // until it is due (SendDueFrame). May run on a generation thread while the
+  // scheduler thread waits for the tick's shards (scheduler.h).
+  void FrameStepped(absl::Time now);
+  // Lookahead: sends the generated frame if it is due at `now`, or holds it
+  // back when the outbox is full.
+  void SendDueFrame(absl::Time now);
 
   // Commands from the client.
   void ApplyStyle(const StyleChange& change);
@@ -88,10 +102,17 @@ class Session {
           std::shared_ptr<Outbox> outbox,
           uint64_t frame_limit,
           absl::Time now,
-          absl::Time first_due);
+          absl::Time first_due,
+          absl::Duration lookahead);
   // False when the outbox had no room for the event.
   bool Notify(SessionNotice::Kind kind, std::string message);
   absl::Time DueTime() const;
+  // Skips every frame period that has come due by `now` (no outbox room).
+  void HoldBack(absl::Time now);
+  // Sends frame_buffer() (with a backpressure report first if one is pending)
+  // and advances the schedule. The session is DONE after the last frame of its
+  // limit.
+  void EmitFrame();
 
   const std::string id_;
   const SessionConfig config_;
@@ -99,6 +120,7 @@ class Session {
   const uint64_t frame_limit_;
   const absl::Time started_;
   const absl::Duration period_;
+  const absl::Duration lookahead_;  // zero unless real time with lookahead
   std::unique_ptr<Generator> generator_;
   GeneratedFrame frame_;
   v1::SessionResponse scratch_;
@@ -109,6 +131,7 @@ class Session {
   uint64_t frames_sent_ = 0;
   uint64_t frames_held_back_ = 0;
   bool backpressure_pending_ = false;
+  bool frame_ready_ = false;  // lookahead: frame_ holds the next frame
   bool half_closed_ = false;
 };
 

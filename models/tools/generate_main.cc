@@ -1,8 +1,8 @@
 // stylemotion-generate: a model, a style spec and a mode in; BVH (and CSV) out.
 //
-//   stylemotion-generate --model=models/default_hfcrbm.smm \
+//   stylemotion-generate --model=models/trained/default_hfcrbm.smm
 //     --style=march=0.5,quickwalk=0.5 --mode=multipath --seconds=10
-//     --bvh=out.bvh
+//     --bvh=out.bvh [--foot_contact_cleanup]
 #include <cstdio>
 #include <memory>
 #include <sstream>

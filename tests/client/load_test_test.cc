@@ -4,6 +4,7 @@
 
 #include <cctype>
 #include <cmath>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <string>
@@ -298,6 +299,14 @@ TEST(LoadTestOptions, BoundsAreEnforced) {
   CapacityOptions capacity;
   capacity.probe_duration = absl::Seconds(1000);
   EXPECT_FALSE(Validate(capacity).ok());
+  SweepOptions sweep;
+  EXPECT_THAT(std::string(Validate(sweep).message()),
+              HasSubstr("SweepOptions::sessions"));
+  sweep.sessions = {1, 0};
+  EXPECT_THAT(std::string(Validate(sweep).message()),
+              HasSubstr("sessions = 0"));
+  sweep.sessions = {1, 2};
+  EXPECT_TRUE(Validate(sweep).ok());
 }
 
 // ---------------------------------------------------------------------------
@@ -533,6 +542,31 @@ TEST_F(LoadTestServerTest, FindCapacityWithALowCapCompletes) {
   Json j;
   ASSERT_TRUE(ParseJson(CapacityReportToJson(*result), &j));
   EXPECT_EQ(j["capacity"].number, result->capacity);
+}
+
+// --sweep runs one probe per N, prints one JSON object and draws the plot.
+TEST_F(LoadTestServerTest, BinarySweepsAndPlots) {
+  ASSERT_NE(server_, nullptr);
+  testing::CommandResult run =
+      testing::RunCommand({STYLEMOTION_LOADTEST_PATH,
+                           absl::StrCat("--server=", server_->address()),
+                           "--sweep=1,2",
+                           "--probe_seconds=1",
+                           "--ramp_seconds=0",
+                           "--gibbs=10",
+                           "--json",
+                           "--plot_png=sweep.png"},
+                          absl::Seconds(60));
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  Json j;
+  ASSERT_TRUE(ParseJson(run.out, &j)) << run.out;
+  ASSERT_EQ(j["probes"].array.size(), 2u);
+  EXPECT_EQ(j["probes"].array[1]["sessions"].number, 2);
+  EXPECT_NEAR(j["target_seconds"].number, 1.0 / 30, 1e-9);
+  std::ifstream png("sweep.png", std::ios::binary);
+  char magic[4] = {};
+  png.read(magic, 4);
+  EXPECT_EQ(std::string(magic + 1, 3), "PNG");
 }
 
 TEST_F(LoadTestServerTest, BinaryRefusesRemoteServersAndPrintsJson) {

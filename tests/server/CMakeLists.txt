@@ -1,5 +1,6 @@
-# Server tests: unit tests of the conversions and the outbox, the service end to end on
-# loopback (in-process server, real channel), and the stylemotion-server binary.
+# Server tests: unit tests of the conversions, the outbox and the threaded scheduler, the
+# service end to end on loopback (in-process server, real channel), and the
+# stylemotion-server binary.
 # Models come from $STYLEMOTION_MODELS_DIR, else ${STYLEMOTION_SOURCE_DIR}/models/trained.
 
 # Client stubs of the standard health and reflection services (subsets of the upstream
@@ -27,4 +28,6 @@ target_compile_definitions(server_main_test PRIVATE
                            STYLEMOTION_SERVER_BINARY="$<TARGET_FILE:stylemotion-server>")
 add_dependencies(server_main_test stylemotion-server)
 stylemotion_test(server_foot_contact_test SOURCES foot_contact_service_test.cc
+                 LIBS stylemotion_server_lib)
+stylemotion_test(server_scheduler_test SOURCES scheduler_test.cc
                  LIBS stylemotion_server_lib)

@@ -148,6 +148,10 @@ TEST(ServerMain, InvalidFlagsAreRefused) {
                          absl::StrCat("--models_dir=", testing::ModelsDir()),
                          "--max_sessions=0"});
   EXPECT_EQ(process.WaitForExit(absl::Seconds(10)), 2);
+  ServerProcess threads({"--address=127.0.0.1:0",
+                         absl::StrCat("--models_dir=", testing::ModelsDir()),
+                         "--generation_threads=0"});
+  EXPECT_EQ(threads.WaitForExit(absl::Seconds(10)), 2);
 }
 
 TEST(ServerMain, AMissingModelsDirIsFatal) {

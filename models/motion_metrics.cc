@@ -38,11 +38,13 @@ GaitPeriod DominantGaitPeriod(const std::vector<double>& signal,
   const int lo = std::max(1, static_cast<int>(std::floor(min_seconds * fps)));
   const int hi =
       std::min(n - 2, static_cast<int>(std::ceil(max_seconds * fps)));
-  // Biased normalisation (divide by the whole signal's energy): a peak at k periods is
-  // damped by (1 - lag / length), so the fundamental wins over its multiples.
+  // Biased normalisation (divide by the whole signal's energy): a peak at k
+  // periods is damped by (1 - lag / length), so the fundamental wins over its
+  // multiples.
   auto autocorrelation = [&](int lag) {
     double sum = 0;
-    for (int t = 0; t + lag < n; ++t) sum += (signal[t] - mean) * (signal[t + lag] - mean);
+    for (int t = 0; t + lag < n; ++t)
+      sum += (signal[t] - mean) * (signal[t + lag] - mean);
     return sum / energy;
   };
   best.peak = -2;

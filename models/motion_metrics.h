@@ -22,9 +22,9 @@ struct GaitPeriod {
   double peak = 0;     // normalised autocorrelation at that lag, in [-1, 1]
 };
 
-// The highest local maximum of the normalised (biased) autocorrelation at a lag in
-// [min_seconds, max_seconds]; the bias makes the fundamental period win over its
-// multiples.
+// The highest local maximum of the normalised (biased) autocorrelation at a lag
+// in [min_seconds, max_seconds]; the bias makes the fundamental period win over
+// its multiples.
 GaitPeriod DominantGaitPeriod(const std::vector<double>& signal,
                               double fps,
                               double min_seconds = 0.5,

@@ -10,18 +10,20 @@
 
 namespace stylemotion::mocap {
 
-// Raw AMC values: per frame, per bone, the dof values as listed in the ASF (degrees;
-// root translations in ASF units). values[f] has one entry per channel, in skeleton
-// bone order, each bone's dofs in its ASF order.
+// Raw AMC values: per frame, per bone, the dof values as listed in the ASF
+// (degrees; root translations in ASF units). values[f] has one entry per
+// channel, in skeleton bone order, each bone's dofs in its ASF order.
 struct AmcMotion {
   MatrixD values;  // frames x channels
 };
 
-// Parses AMC text against a skeleton (CRLF-safe). Rejects: empty input, unknown bones,
-// wrong value counts, non-finite values, missing bones in a frame, frames out of order,
-// truncated last frame. Messages name the frame and bone.
-absl::StatusOr<AmcMotion> ParseAmc(std::string_view text, const Skeleton& skeleton);
-absl::StatusOr<AmcMotion> ReadAmc(const std::string& path, const Skeleton& skeleton);
+// Parses AMC text against a skeleton (CRLF-safe). Rejects: empty input, unknown
+// bones, wrong value counts, non-finite values, missing bones in a frame,
+// frames out of order, truncated last frame. Messages name the frame and bone.
+absl::StatusOr<AmcMotion> ParseAmc(std::string_view text,
+                                   const Skeleton& skeleton);
+absl::StatusOr<AmcMotion> ReadAmc(const std::string& path,
+                                  const Skeleton& skeleton);
 
 // Converts AMC values to pose rows (exp-maps, metres).
 PoseMatrix AmcToPoses(const Skeleton& skeleton, const AmcMotion& motion);

@@ -49,8 +49,6 @@ std::string Percent(double fraction) {
   return absl::StrFormat("%.1f%%", 100 * fraction);
 }
 
-}  // namespace
-
 absl::StatusOr<MatrixD> GenerateClip(std::shared_ptr<const StyleModel> model,
                                      InterpolationMode mode,
                                      const std::vector<float>& style,
@@ -76,6 +74,8 @@ absl::StatusOr<MatrixD> GenerateClip(std::shared_ptr<const StyleModel> model,
   return poses;
 }
 
+}  // namespace
+
 bool UsesHfcrbm(Approach a) {
   return a == Approach::kHfcrbmLabel || a == Approach::kHfcrbmMultiPath ||
          a == Approach::kHfcrbmLabelServed ||
@@ -88,6 +88,36 @@ InterpolationMode ModeOf(Approach a) {
                  a == Approach::kHfcrbmLabelServed
              ? InterpolationMode::kStyleLabel
              : InterpolationMode::kMultiPath;
+}
+
+absl::StatusOr<MatrixD> BlendClip(
+    Approach approach,
+    const RealClips& clips,
+    const std::shared_ptr<const StyleModel>& fcrbm,
+    const std::shared_ptr<const StyleModel>& hfcrbm,
+    int a,
+    int b,
+    double weight_a,
+    uint64_t seed,
+    int frames,
+    int gibbs_iterations) {
+  if (approach == Approach::kAnimationBlend) {
+    AnimationBlendOptions blend;
+    blend.weight_a = weight_a;
+    blend.frames = frames;
+    blend.first_cycle = static_cast<int>(seed) - 1;
+    return TimeWarpedBlend(
+        clips.skeleton, clips.clips[a], clips.clips[b], clips.fps, blend);
+  }
+  const std::shared_ptr<const StyleModel>& model =
+      UsesHfcrbm(approach) ? hfcrbm : fcrbm;
+  const std::string& name_a = clips.clips[a].style;
+  std::vector<float> style(model->num_styles(), 0.0f);
+  style[model->FindStyle(name_a)] += static_cast<float>(weight_a);
+  style[model->FindStyle(clips.clips[b].style)] +=
+      static_cast<float>(1 - weight_a);
+  return GenerateClip(
+      model, ModeOf(approach), style, name_a, frames, gibbs_iterations, seed);
 }
 
 const char* ApproachToString(Approach approach) {
@@ -354,32 +384,18 @@ absl::StatusOr<ExperimentResult> RunExperiment(
       const int index = next.fetch_add(1);
       if (index >= total) return;
       ExperimentRun& run = result.runs[index];
-      absl::StatusOr<MatrixD> poses;
       const std::string& name_a = clips.clips[run.a].style;
       const std::string& name_b = clips.clips[run.b].style;
-      if (run.approach == Approach::kAnimationBlend) {
-        AnimationBlendOptions blend;
-        blend.frames = frames;
-        blend.first_cycle = static_cast<int>(run.seed) - 1;
-        poses = TimeWarpedBlend(clips.skeleton,
-                                clips.clips[run.a],
-                                clips.clips[run.b],
-                                clips.fps,
-                                blend);
-      } else {
-        std::shared_ptr<const StyleModel> model =
-            UsesHfcrbm(run.approach) ? hfcrbm : fcrbm;
-        std::vector<float> style(model->num_styles(), 0.0f);
-        style[model->FindStyle(name_a)] += 0.5f;
-        style[model->FindStyle(name_b)] += 0.5f;
-        poses = GenerateClip(model,
-                             ModeOf(run.approach),
-                             style,
-                             name_a,
-                             frames,
-                             options.gibbs_iterations,
-                             run.seed);
-      }
+      const absl::StatusOr<MatrixD> poses = BlendClip(run.approach,
+                                                      clips,
+                                                      fcrbm,
+                                                      hfcrbm,
+                                                      run.a,
+                                                      run.b,
+                                                      /*weight_a=*/0.5,
+                                                      run.seed,
+                                                      frames,
+                                                      options.gibbs_iterations);
       if (!poses.ok()) {
         std::lock_guard<std::mutex> lock(mutex);
         if (error.ok()) error = poses.status();

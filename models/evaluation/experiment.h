@@ -67,15 +67,22 @@ struct ExperimentOptions {
 
 absl::Status Validate(const ExperimentOptions& options);
 
-// `frames` raw pose rows after the seed clip `seed_clip` (gibbs_iterations 0:
-// the model's default).
-absl::StatusOr<MatrixD> GenerateClip(std::shared_ptr<const StyleModel> model,
-                                     InterpolationMode mode,
-                                     const std::vector<float>& style,
-                                     const std::string& seed_clip,
-                                     int frames,
-                                     int gibbs_iterations,
-                                     uint64_t seed);
+// The raw clip of one run: `frames` pose rows blending the judge's styles a
+// and b (indices into `clips`; a == b: one-hot) with weight_a on a, seeded by
+// a. A model approach generates after a's seed clip with the model it uses
+// (gibbs_iterations 0: the model's default); the animation blend time-warps the
+// two real clips, starting at gait cycle seed - 1.
+absl::StatusOr<MatrixD> BlendClip(
+    Approach approach,
+    const RealClips& clips,
+    const std::shared_ptr<const StyleModel>& fcrbm,
+    const std::shared_ptr<const StyleModel>& hfcrbm,
+    int a,
+    int b,
+    double weight_a,
+    uint64_t seed,
+    int frames,
+    int gibbs_iterations);
 
 bool UsesHfcrbm(Approach approach);
 InterpolationMode ModeOf(Approach approach);

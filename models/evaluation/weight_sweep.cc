@@ -7,7 +7,6 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "models/evaluation/animation_blend.h"
 
 namespace stylemotion::evaluation {
 
@@ -111,33 +110,16 @@ absl::StatusOr<std::vector<WeightSweepPoint>> RunWeightSweep(
       if (index >= static_cast<int>(jobs.size())) return;
       const Job& job = jobs[index];
       const WeightSweepPoint& point = points[job.point];
-      const std::string& name_a = clips.clips[job.a].style;
-      const std::string& name_b = clips.clips[job.b].style;
-      absl::StatusOr<MatrixD> poses;
-      if (point.approach == Approach::kAnimationBlend) {
-        AnimationBlendOptions blend;
-        blend.weight_a = point.weight_a;
-        blend.frames = frames;
-        blend.first_cycle = static_cast<int>(options.seed) - 1;
-        poses = TimeWarpedBlend(clips.skeleton,
-                                clips.clips[job.a],
-                                clips.clips[job.b],
-                                clips.fps,
-                                blend);
-      } else {
-        const auto& model = UsesHfcrbm(point.approach) ? hfcrbm : fcrbm;
-        std::vector<float> style(model->num_styles(), 0.0f);
-        style[model->FindStyle(name_a)] = static_cast<float>(point.weight_a);
-        style[model->FindStyle(name_b)] =
-            static_cast<float>(1 - point.weight_a);
-        poses = GenerateClip(model,
-                             ModeOf(point.approach),
-                             style,
-                             name_a,
-                             frames,
-                             options.gibbs_iterations,
-                             options.seed);
-      }
+      const absl::StatusOr<MatrixD> poses = BlendClip(point.approach,
+                                                      clips,
+                                                      fcrbm,
+                                                      hfcrbm,
+                                                      job.a,
+                                                      job.b,
+                                                      point.weight_a,
+                                                      options.seed,
+                                                      frames,
+                                                      options.gibbs_iterations);
       std::vector<double> p;
       if (poses.ok()) p = judge.classifier().MeanPosterior(*poses);
       std::lock_guard<std::mutex> lock(mutex);

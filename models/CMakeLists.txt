@@ -10,6 +10,7 @@ add_subdirectory(mocap)
 # models: preprocessing, the CRBM/FCRBM/HFCRBM math, training and generation. No gRPC.
 find_package(OpenMP REQUIRED)
 add_library(stylemotion_models
+  activation.cc
   batch_stepper.cc
   crbm_math.cc
   fcrbm_math.cc
@@ -19,6 +20,8 @@ add_library(stylemotion_models
   model.cc
   model_file.cc
   motion_metrics.cc
+  packed_product.cc
+  packed_weights.cc
   preprocessing.cc
   style_spec.cc
   training.cc

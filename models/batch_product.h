@@ -1,5 +1,6 @@
-// out = a * b for batch matrices whose row count varies from 1 (one session
-// path) to hundreds (training, batched serving). Eigen's GEMM packs b on every
+// out = a * b for batch matrices whose row count varies (the training math in
+// fcrbm_math.cc, whose weights change every mini-batch; generation multiplies
+// by weights packed once, packed_product.h). Eigen's GEMM packs b on every
 // call, which dominates for a handful of rows; row-by-row GEMV streams b once
 // per row instead. The two kernels round differently, so a row's result depends
 // on which side of kMaxRowsForGemv its batch falls: deterministic for a given

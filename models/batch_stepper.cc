@@ -5,7 +5,7 @@
 #include <utility>
 
 #include "models/activation.h"
-#include "models/batch_product.h"
+#include "models/packed_product.h"
 
 namespace stylemotion {
 
@@ -13,7 +13,14 @@ BatchStepper::BatchStepper(std::shared_ptr<const StyleModel> model,
                            int max_sessions,
                            int max_rows)
     : model_(std::move(model)), top_(model_->fcrbm) {
-  style_used_.assign(model_->num_styles(), 0);
+  // Models built in code rather than loaded (tests) may lack the packed
+  // weights, or have had their interaction cache replaced: pack our own.
+  const InteractionCache* cache = model_->interaction_cache.get();
+  packed_ = model_->packed_fcrbm;
+  if (packed_ == nullptr ||
+      packed_->collapsed.size() != (cache ? cache->per_style.size() : 0)) {
+    packed_ = PackFcrbmWeights(top_, cache);
+  }
   Reserve(std::max(max_sessions, 1), std::max(max_rows, 1));
 }
 
@@ -27,6 +34,7 @@ void BatchStepper::Reserve(int sessions, int rows) {
     order_.reserve(sessions);
     row_begin_.resize(sessions);
     row_count_.resize(sessions);
+    session_factored_.resize(sessions);
   }
   if (rows > max_rows_) {
     max_rows_ = rows;
@@ -41,7 +49,10 @@ void BatchStepper::Reserve(int sessions, int rows) {
     hidden_bias_.resize(rows, h);
     hidden_.resize(rows, h);
     probs_.resize(rows, h);
-    product_.resize(rows, std::max(v, h));
+    gather_in_.resize(rows, std::max(v, h));
+    gather_out_.resize(rows, std::max(v, h));
+    gather_rows_.resize(rows);
+    row_started_.resize(rows);
     style_weight_.resize(model_->num_styles(), rows);
   }
 }
@@ -82,29 +93,40 @@ void BatchStepper::StepGroup(absl::Span<Generator* const> generators,
                              int begin,
                              int end) {
   const int sessions = end - begin;
-  const int v = top_.num_visible(), h = top_.num_hidden(),
-            f = top_.num_factors();
-  const int styles = model_->num_styles();
+  const int v = top_.num_visible();
 
-  // 1. Paths and past windows.
+  // 1. Paths and past windows. Sessions with a factored path take the first
+  // rows, so each form runs over one contiguous range.
   int rows = 0;
   for (int j = 0; j < sessions; ++j) {
-    const int i = order_[begin + j];
-    row_begin_[j] = rows;
-    row_count_[j] = generators[i]->PrepareStep(frames[i]);
+    Generator& g = *generators[order_[begin + j]];
+    row_count_[j] = g.PrepareStep(frames[order_[begin + j]]);
     rows += row_count_[j];
+    session_factored_[j] = 0;
+    for (const auto& terms : g.path_terms_)
+      session_factored_[j] |= !Collapsible(static_cast<int>(terms.size()));
   }
   Reserve(sessions, rows);
+  int next_row = 0;
+  for (const char factored : {1, 0}) {
+    for (int j = 0; j < sessions; ++j) {
+      if (session_factored_[j] != factored) continue;
+      row_begin_[j] = next_row;
+      next_row += row_count_[j];
+    }
+    if (factored) factored_rows_ = next_row;
+  }
   for (int j = 0; j < sessions; ++j)
     generators[order_[begin + j]]->WritePast(past_.row(j).data());
 
   // 2. Past projections per session, gated per path row; dynamic biases.
-  MultiplyIntoRows(
-      past_.topRows(sessions), top_.past_factors_a, alpha_.topRows(sessions));
-  MultiplyIntoRows(
-      past_.topRows(sessions), top_.past_factors_b, beta_.topRows(sessions));
+  MultiplyPacked(past_.topRows(sessions),
+                 packed_->past_factors_a,
+                 alpha_.topRows(sessions));
+  MultiplyPacked(past_.topRows(sessions),
+                 packed_->past_factors_b,
+                 beta_.topRows(sessions));
   style_weight_.leftCols(rows).setZero();
-  std::fill(style_used_.begin(), style_used_.end(), 0);
   for (int j = 0; j < sessions; ++j) {
     const Generator& g = *generators[order_[begin + j]];
     for (int p = 0; p < row_count_[j]; ++p) {
@@ -112,36 +134,18 @@ void BatchStepper::StepGroup(absl::Span<Generator* const> generators,
       gates_.row(r) = g.gates_.row(p);
       gated_alpha_.row(r) = alpha_.row(j).cwiseProduct(gates_.row(r));
       gated_beta_.row(r) = beta_.row(j).cwiseProduct(gates_.row(r));
-      for (const auto& [style, weight] : g.path_terms_[p]) {
+      for (const auto& [style, weight] : g.path_terms_[p])
         style_weight_(style, r) = weight;
-        style_used_[style] = 1;
-      }
     }
   }
-  MultiplyIntoRows(gated_alpha_.topRows(rows),
-                   top_.visible_factors_a.transpose(),
-                   visible_bias_.topRows(rows));
+  MultiplyPacked(gated_alpha_.topRows(rows),
+                 packed_->visible_factors_a_t,
+                 visible_bias_.topRows(rows));
   visible_bias_.topRows(rows).rowwise() += top_.visible_bias.transpose();
-  MultiplyIntoRows(gated_beta_.topRows(rows),
-                   top_.hidden_factors_b.transpose(),
-                   hidden_bias_.topRows(rows));
+  MultiplyPacked(gated_beta_.topRows(rows),
+                 packed_->hidden_factors_b_t,
+                 hidden_bias_.topRows(rows));
   hidden_bias_.topRows(rows).rowwise() += top_.hidden_bias.transpose();
-
-  // Collapsed interactions cost one D x H product per style present (per
-  // style of the row when rows run as GEMVs), factored ones F (D + H).
-  int present = 0;
-  for (char used : style_used_) present += used;
-  if (rows <= kMaxRowsForGemv) {
-    present = 0;
-    for (int r = 0; r < rows; ++r) {
-      int terms = 0;
-      for (int s = 0; s < styles; ++s) terms += style_weight_(s, r) != 0;
-      present = std::max(present, terms);
-    }
-  }
-  collapsed_ =
-      model_->interaction_cache != nullptr &&
-      static_cast<double>(present) * v * h < static_cast<double>(f) * (v + h);
 
   // 3. Chains. Every path starts at its session's previous frame (plus noise
   // for Gaussian visibles, as gen_sharefeatfac.m).
@@ -183,87 +187,89 @@ void BatchStepper::StepGroup(absl::Span<Generator* const> generators,
   }
 }
 
+bool BatchStepper::Collapsible(int terms) const {
+  // Collapsed interactions cost one D x H product per style term of a path,
+  // factored ones F (D + H).
+  const double v = top_.num_visible(), h = top_.num_hidden(),
+               f = top_.num_factors();
+  return !packed_->collapsed.empty() && terms * v * h < f * (v + h);
+}
+
 void BatchStepper::HiddenProbabilities(int rows, const Matrix& visible) {
-  auto probs = probs_.topRows(rows);
-  if (collapsed_) {
-    CollapsedProduct(rows, visible, /*transpose=*/false, &probs_);
-  } else {
-    auto factor = factor_.topRows(rows);
-    MultiplyIntoRows(visible.topRows(rows), top_.visible_factors, factor);
-    factor.array() *= gates_.topRows(rows).array();
-    MultiplyIntoRows(factor, top_.hidden_factors.transpose(), probs);
+  const int nf = factored_rows_;
+  if (nf > 0) {
+    auto factor = factor_.topRows(nf);
+    MultiplyPacked(visible.topRows(nf), packed_->visible_factors, factor);
+    factor.array() *= gates_.topRows(nf).array();
+    MultiplyPacked(factor, packed_->hidden_factors_t, probs_.topRows(nf));
   }
-  probs += hidden_bias_.topRows(rows);
-  SigmoidInPlace(probs);
+  if (rows > nf) {
+    CollapsedProduct(nf, rows, visible, packed_->collapsed, &probs_);
+  }
+  probs_.topRows(rows) += hidden_bias_.topRows(rows);
+  SigmoidContiguousInPlace(probs_.data(),
+                           static_cast<size_t>(rows) * probs_.cols());
 }
 
 void BatchStepper::VisibleMean(int rows, const Matrix& hidden) {
-  auto visible = visible_.topRows(rows);
-  if (collapsed_) {
-    CollapsedProduct(rows, hidden, /*transpose=*/true, &visible_);
-  } else {
-    auto factor = factor_.topRows(rows);
-    MultiplyIntoRows(hidden.topRows(rows), top_.hidden_factors, factor);
-    factor.array() *= gates_.topRows(rows).array();
-    MultiplyIntoRows(factor, top_.visible_factors.transpose(), visible);
+  const int nf = factored_rows_;
+  if (nf > 0) {
+    auto factor = factor_.topRows(nf);
+    MultiplyPacked(hidden.topRows(nf), packed_->hidden_factors, factor);
+    factor.array() *= gates_.topRows(nf).array();
+    MultiplyPacked(factor, packed_->visible_factors_t, visible_.topRows(nf));
   }
-  visible += visible_bias_.topRows(rows);
-  if (top_.binary_visible) SigmoidInPlace(visible);
+  if (rows > nf) {
+    CollapsedProduct(nf, rows, hidden, packed_->collapsed_t, &visible_);
+  }
+  visible_.topRows(rows) += visible_bias_.topRows(rows);
+  if (top_.binary_visible) {
+    SigmoidContiguousInPlace(visible_.data(),
+                             static_cast<size_t>(rows) * visible_.cols());
+  }
 }
 
-void BatchStepper::CollapsedProduct(int rows,
+void BatchStepper::CollapsedProduct(int first_row,
+                                    int end_row,
                                     const Matrix& in,
-                                    bool transpose,
+                                    const std::vector<PackedMatrix>& per_style,
                                     Matrix* out) {
-  const auto& per_style = model_->interaction_cache->per_style;
-  const int styles = model_->num_styles();
-  const int cols = transpose ? top_.num_visible() : top_.num_hidden();
-  if (rows <= kMaxRowsForGemv) {
-    // One GEMV per term of each row, skipping the styles it does not use.
-    for (int r = 0; r < rows; ++r) {
-      auto row = out->row(r).head(cols);
-      bool first = true;
-      for (int s = 0; s < styles; ++s) {
-        const float weight = style_weight_(s, r);
-        if (weight == 0) continue;
-        const Matrix& m = per_style[s];
-        if (first) {
-          if (transpose) {
-            row.noalias() = in.row(r) * m.transpose();
-          } else {
-            row.noalias() = in.row(r) * m;
-          }
-          if (weight != 1.0f) row *= weight;
-          first = false;
-        } else if (transpose) {
-          row.noalias() += weight * (in.row(r) * m.transpose());
-        } else {
-          row.noalias() += weight * (in.row(r) * m);
-        }
-      }
-    }
-    return;
-  }
-  // One GEMM per style present over all rows, weighted per row (weight 0 adds
-  // an exact zero to rows without that style).
-  auto result = out->topRows(rows).leftCols(cols);
-  auto product = product_.topRows(rows).leftCols(cols);
-  bool first = true;
+  // For each style, gather the rows that use it, multiply them by its
+  // interaction, and add the weighted result to those rows: every row does
+  // only its own terms, in style order, whatever else is in the batch.
+  const int styles = static_cast<int>(per_style.size());
+  std::fill(
+      row_started_.begin() + first_row, row_started_.begin() + end_row, 0);
   for (int s = 0; s < styles; ++s) {
-    if (!style_used_[s]) continue;
-    const Matrix& m = per_style[s];
-    if (transpose) {
-      product.noalias() = in.topRows(rows) * m.transpose();
-    } else {
-      product.noalias() = in.topRows(rows) * m;
+    const PackedMatrix& m = per_style[s];
+    int count = 0;
+    for (int r = first_row; r < end_row; ++r) {
+      if (style_weight_(s, r) == 0) continue;
+      std::copy_n(
+          in.row(r).data(), m.inner_size(), gather_in_.row(count).data());
+      gather_rows_[count++] = r;
     }
-    const auto weights =
-        style_weight_.row(s).head(rows).transpose().asDiagonal();
-    if (first) {
-      result.noalias() = weights * product;
-      first = false;
-    } else {
-      result.noalias() += weights * product;
+    if (count == 0) continue;
+    MultiplyPacked(count,
+                   gather_in_.data(),
+                   static_cast<int>(gather_in_.cols()),
+                   m,
+                   gather_out_.data(),
+                   static_cast<int>(gather_out_.cols()));
+    const int cols = m.cols();
+    for (int i = 0; i < count; ++i) {
+      const int r = gather_rows_[i];
+      const float weight = style_weight_(s, r);
+      const float* product = gather_out_.row(i).data();
+      float* result = out->row(r).data();
+      // Plain loops: the compiler fuses (or not) the same way for every
+      // element, where Eigen's packet and scalar paths might differ.
+      if (!row_started_[r]) {
+        for (int c = 0; c < cols; ++c) result[c] = weight * product[c];
+        row_started_[r] = 1;
+      } else {
+        for (int c = 0; c < cols; ++c) result[c] += weight * product[c];
+      }
     }
   }
 }

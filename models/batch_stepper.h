@@ -19,23 +19,16 @@
 //   4. Each Generator finishes its own step (blend, history, decode, root).
 // Generator::Step is this with a batch of one, so there is one implementation.
 //
-// How batched output relates to one session stepped alone. Eigen's products
-// round differently with the number of rows (GEMM kernels block and order the
-// k-sums by problem size, and MultiplyIntoRows switches from per-row GEMV to
-// GEMM above kMaxRowsForGemv), so a row's result depends on the batch it is in
-// by a few ulps; bit-identity across batch sizes is not available from Eigen.
-// What holds:
-//   - With mean_field = true, a session's frames in any batch agree with the
-//     session alone to float rounding amplified by the chain; measured max
-//     abs difference in the normalised features over 20 frames is in
-//     tests/models/batch_stepper_test.cc (bound asserted: 1e-5).
-//   - With sampling, a 1-ulp difference can flip a Bernoulli draw and the
-//     trajectories diverge, but a session stepped in batches of the same
-//     composition (same sessions, same order, same paths) is bit-identical
-//     run to run: the products are deterministic for given shapes and every
-//     session has its own RNG stream.
-//   - The collapsed/factored choice depends on the styles present in the
-//     batch; the two forms agree to about 1e-4 relative (generator_test.cc).
+// How batched output relates to one session stepped alone: bit-identical.
+// Every product is MultiplyPacked (packed_product.h), whose rows do not depend
+// on the row count or position; the sigmoid runs in fixed chunks
+// (SigmoidContiguousInPlace); every other operation is elementwise; and each
+// session owns its RNG, consumed in the order of its own step. Whether a
+// path's chain runs collapsed (interaction_cache.h) or factored depends only
+// on its own session's paths (a session with a path of more style terms than
+// collapsing pays for runs factored), never on the rest of the batch. So a
+// session's frames are the same alone, in any batch, in any shard, sampled or
+// mean-field (tests/models/batch_stepper_test.cc).
 //
 // Buffers are sized at construction (max_sessions sessions, max_rows paths in
 // all); a tick takes views of the first rows and does not allocate. A Step()
@@ -51,6 +44,7 @@
 #include "models/eigen_types.h"
 #include "models/generator.h"
 #include "models/model.h"
+#include "models/packed_weights.h"
 
 namespace stylemotion {
 
@@ -80,24 +74,30 @@ class BatchStepper {
                  absl::Span<GeneratedFrame* const> frames,
                  int begin,
                  int end);
-  // hidden probabilities / visible means of the first `rows` rows.
+  // True when a path of `terms` style terms is cheaper collapsed.
+  bool Collapsible(int terms) const;
+  // hidden probabilities / visible means of the first `rows` rows (the first
+  // factored_rows_ factored, the rest collapsed).
   void HiddenProbabilities(int rows, const Matrix& visible);
   void VisibleMean(int rows, const Matrix& hidden);
-  // out = sum over styles s of w_s(row) * (in.row * M_s), or M_s^T.
-  void CollapsedProduct(int rows,
+  // out.row(r) = sum over styles s of w_s(r) * (in.row(r) * M_s) for r in
+  // [first_row, end_row), with per_style[s] the packed M_s or M_s^T.
+  void CollapsedProduct(int first_row,
+                        int end_row,
                         const Matrix& in,
-                        bool transpose,
+                        const std::vector<PackedMatrix>& per_style,
                         Matrix* out);
 
   std::shared_ptr<const StyleModel> model_;
   const FcrbmWeights& top_;
+  std::shared_ptr<const PackedFcrbmWeights> packed_;
   int max_sessions_ = 0, max_rows_ = 0;
 
   // Per tick.
-  bool collapsed_ = false;
   std::vector<int> order_;  // session indices sorted by Gibbs count
   std::vector<int> row_begin_, row_count_;  // per session of the group
-  std::vector<char> style_used_;            // per style
+  std::vector<char> session_factored_;      // per session of the group
+  int factored_rows_ = 0;  // rows [0, factored_rows_) run factored
   // Batch matrices: sessions x ... or rows x ...; views of the first rows.
   Matrix past_;          // sessions x (order * V), newest first
   Matrix alpha_, beta_;  // sessions x F
@@ -105,7 +105,10 @@ class BatchStepper {
   Matrix gated_alpha_, gated_beta_, factor_;  // rows x F
   Matrix visible_bias_, visible_;             // rows x V
   Matrix hidden_bias_, hidden_, probs_;       // rows x H
-  Matrix product_;       // rows x max(V, H), one style's collapsed product
+  // Collapsed products: one style's rows gathered, and their results.
+  Matrix gather_in_, gather_out_;  // rows x max(V, H)
+  std::vector<int> gather_rows_;   // row of each gathered row
+  std::vector<char> row_started_;  // per row: has a first term been written
   Matrix style_weight_;  // styles x rows: w_s of each row (0 when absent)
 };
 

@@ -45,6 +45,8 @@ void PrepareForGeneration(StyleModel* model) {
   model->interaction_cache = CollapsingPays(model->fcrbm)
                                  ? BuildInteractionCache(model->fcrbm)
                                  : nullptr;
+  model->packed_fcrbm =
+      PackFcrbmWeights(model->fcrbm, model->interaction_cache.get());
   absl::StatusOr<FootContactCalibration> foot_contact =
       CalibrateFootContact(*model);
   model->foot_contact =

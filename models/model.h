@@ -14,6 +14,7 @@
 #include "models/eigen_types.h"
 #include "models/interaction_cache.h"
 #include "models/mocap/skeleton.h"
+#include "models/packed_weights.h"
 #include "models/preprocessing.h"
 #include "models/weights.h"
 
@@ -74,6 +75,9 @@ struct StyleModel {
   // Derived at load time by PrepareForGeneration (below); not in
   // the file.
   std::shared_ptr<const InteractionCache> interaction_cache;
+  // Also derived: the chain's weights (and the interaction cache) packed for
+  // the generator's products (packed_weights.h).
+  std::shared_ptr<const PackedFcrbmWeights> packed_fcrbm;
   // Also derived at load time: where this skeleton's feet touch the ground,
   // for foot-contact cleanup (foot_contact.h); null when the skeleton has no
   // CMU foot bones.
@@ -92,7 +96,8 @@ struct StyleModel {
 
 // Derived state for generation, computed once per loaded model and never stored
 // in the file: the interaction cache when collapsing pays
-// (interaction_cache.h), and the foot-contact calibration when the skeleton
+// (interaction_cache.h), the packed chain weights (packed_weights.h), and the
+// foot-contact calibration when the skeleton
 // has feet (foot_contact.h).
 void PrepareForGeneration(StyleModel* model);
 

@@ -7,6 +7,7 @@ stylemotion_test(models_generator_test SOURCES generator_test.cc LIBS stylemotio
 stylemotion_test(models_batch_stepper_test SOURCES batch_stepper_test.cc LIBS stylemotion_models)
 stylemotion_test(models_foot_contact_test SOURCES foot_contact_test.cc LIBS stylemotion_models)
 stylemotion_test(models_rng_test SOURCES rng_test.cc LIBS stylemotion_models)
+stylemotion_test(models_packed_product_test SOURCES packed_product_test.cc LIBS stylemotion_models)
 stylemotion_test(models_model_file_test SOURCES model_file_test.cc LIBS stylemotion_models protobuf::libprotobuf)
 
 # Benchmarks (Google Benchmark). ctest runs each once, briefly, so they cannot rot; the

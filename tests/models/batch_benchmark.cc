@@ -1,8 +1,10 @@
 // Per-step cost of BatchStepper against batch size (issue 5, section 3): one
 // iteration steps `batch` sessions of one mode together. Counters: notes FLOPs
-// (benchmark_util.h) per second, and their ratio to this machine's Eigen
+// (benchmark_util.h) per second, and their ratio to this machine's
 // single-precision GEMM peak, measured in the same run at the models' chain
-// shapes (BM_Gemm below shows each shape; the peak is the best of them).
+// shapes: the best of Eigen's GEMM and the generator's packed kernel
+// (packed_product.h), which is the faster of the two here (BM_Gemm and
+// BM_GemmPacked below show each shape).
 //
 //   build/tests/models/batch_benchmark --benchmark_counters_tabular=true
 //
@@ -19,6 +21,7 @@
 #include "models/batch_stepper.h"
 #include "models/generator.h"
 #include "models/model_file.h"
+#include "models/packed_product.h"
 #include "tests/models/benchmark_util.h"
 
 namespace stylemotion {
@@ -32,9 +35,10 @@ struct Shape {
 constexpr Shape kShapes[] = {
     {128, 360, 200}, {128, 200, 360}, {128, 62, 200}, {128, 200, 600}};
 
-double GemmGflops(const Shape& s, double seconds) {
+double GemmGflops(const Shape& s, double seconds, bool packed) {
   Matrix a = Matrix::Random(s.rows, s.k), b = Matrix::Random(s.k, s.cols);
   Matrix c(s.rows, s.cols);
+  const PackedMatrix packed_b(b);
   const double flops = 2.0 * s.rows * s.k * s.cols;
   double best = 0;
   for (int rep = 0; rep < 3; ++rep) {
@@ -48,7 +52,11 @@ double GemmGflops(const Shape& s, double seconds) {
     const double start = cpu_seconds();
     double elapsed = 0;
     do {
-      c.noalias() = a * b;
+      if (packed) {
+        MultiplyPacked(a, packed_b, c);
+      } else {
+        c.noalias() = a * b;
+      }
       benchmark::DoNotOptimize(c.data());
       ++n;
       elapsed = cpu_seconds() - start;
@@ -58,11 +66,15 @@ double GemmGflops(const Shape& s, double seconds) {
   return best;
 }
 
-// This machine's single-thread SGEMM peak at the chain shapes, measured once.
+// This machine's single-thread SGEMM peak at the chain shapes, measured once:
+// the best of Eigen and the packed kernel.
 double GemmPeakGflops() {
   static const double peak = [] {
     double best = 0;
-    for (const Shape& s : kShapes) best = std::max(best, GemmGflops(s, 0.3));
+    for (const Shape& s : kShapes) {
+      for (bool packed : {false, true})
+        best = std::max(best, GemmGflops(s, 0.3, packed));
+    }
     return best;
   }();
   return peak;
@@ -87,6 +99,31 @@ BENCHMARK(BM_Gemm)
     ->Args({128, 200, 360})
     ->Args({128, 62, 200})
     ->Args({128, 200, 600})
+    ->ArgNames({"m", "k", "n"});
+
+// The same products through the generator's kernel, weights packed once.
+void BM_GemmPacked(benchmark::State& state) {
+  const Shape s{static_cast<int>(state.range(0)),
+                static_cast<int>(state.range(1)),
+                static_cast<int>(state.range(2))};
+  Matrix a = Matrix::Random(s.rows, s.k), b = Matrix::Random(s.k, s.cols);
+  Matrix c(s.rows, s.cols);
+  const PackedMatrix packed_b(b);
+  for (auto _ : state) {
+    MultiplyPacked(a, packed_b, c);
+    benchmark::DoNotOptimize(c.data());
+  }
+  state.counters["GFLOP/s"] =
+      benchmark::Counter(2.0 * s.rows * s.k * s.cols * state.iterations() / 1e9,
+                         benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_GemmPacked)
+    ->Args({128, 360, 200})
+    ->Args({128, 200, 360})
+    ->Args({128, 62, 200})
+    ->Args({128, 200, 600})
+    ->Args({32, 360, 200})
+    ->Args({2, 360, 200})
     ->ArgNames({"m", "k", "n"});
 
 // range(0) = sessions in the batch; every session has 2 styles (50/50 march +

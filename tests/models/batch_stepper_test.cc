@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "gtest/gtest.h"
@@ -115,57 +116,51 @@ float MaxFeatureDifference(const Frames& a, const Frames& b) {
   return worst;
 }
 
-class BatchStepperKinds : public ::testing::TestWithParam<ModelKind> {};
-
-TEST_P(BatchStepperKinds, MeanFieldBatchesMatchEachSessionAlone) {
-  const auto model = ModelOf(GetParam());
-  const Frames alone = RunPlans(model, MixedPlans(), true, false);
-  const Frames batched = RunPlans(model, MixedPlans(), true, true);
-  const float worst = MaxFeatureDifference(alone, batched);
-  std::printf("%s: max |batched - alone| over 20 frames = %g\n",
-              ModelKindToString(GetParam()),
-              worst);
-  EXPECT_LE(worst, 1e-5f);
-}
-
-TEST_P(BatchStepperKinds, SampledBatchesOfTheSameCompositionAreBitIdentical) {
-  const auto model = ModelOf(GetParam());
-  const Frames a = RunPlans(model, MixedPlans(), false, true);
-  const Frames b = RunPlans(model, MixedPlans(), false, true);
+// Exact equality of everything a frame carries.
+void ExpectIdentical(const Frames& a, const Frames& b) {
   EXPECT_EQ(MaxFeatureDifference(a, b), 0.0f);
-  for (size_t i = 0; i < a.size(); ++i) {
-    for (size_t k = 0; k < a[i].size(); ++k)
-      ASSERT_EQ(a[i][k].pose, b[i][k].pose) << i << " " << k;
+  for (size_t i = 0; i < a.size() && i < b.size(); ++i) {
+    for (size_t k = 0; k < a[i].size() && k < b[i].size(); ++k)
+      ASSERT_EQ(a[i][k].pose, b[i][k].pose)
+          << "session " << i << " frame " << k;
   }
 }
 
-TEST_P(BatchStepperKinds, ABatchOfOneIsGeneratorStep) {
-  const auto model = ModelOf(GetParam());
-  std::vector<Plan> plans = MixedPlans();
-  plans.resize(1);
-  const Frames alone = RunPlans(model, plans, false, false);
-  const Frames batched = RunPlans(model, plans, false, true);
-  EXPECT_EQ(MaxFeatureDifference(alone, batched), 0.0f);
+class BatchStepperKinds
+    : public ::testing::TestWithParam<std::tuple<ModelKind, bool>> {};
+
+TEST_P(BatchStepperKinds, BatchesAreBitIdenticalToEachSessionAlone) {
+  const auto [kind, mean_field] = GetParam();
+  const auto model = ModelOf(kind);
+  const Frames alone = RunPlans(model, MixedPlans(), mean_field, false);
+  const Frames batched = RunPlans(model, MixedPlans(), mean_field, true);
+  ExpectIdentical(alone, batched);
 }
 
-INSTANTIATE_TEST_SUITE_P(BothKinds,
-                         BatchStepperKinds,
-                         ::testing::Values(ModelKind::kFcrbm,
-                                           ModelKind::kHfcrbm),
-                         [](const auto& info) {
-                           return std::string(ModelKindToString(info.param));
-                         });
+INSTANTIATE_TEST_SUITE_P(
+    KindsAndSampling,
+    BatchStepperKinds,
+    ::testing::Combine(::testing::Values(ModelKind::kFcrbm, ModelKind::kHfcrbm),
+                       ::testing::Bool()),
+    [](const auto& info) {
+      return std::string(ModelKindToString(std::get<0>(info.param))) +
+             (std::get<1>(info.param) ? "_mean_field" : "_sampled");
+    });
 
-TEST(BatchStepper, DefaultHfcrbmBatchMatchesEachSessionAlone) {
-  absl::StatusOr<StyleModel> read = ReadModelFile(
-      testing::SourceDir() + "/models/trained/default_hfcrbm.smm");
-  ASSERT_TRUE(read.ok()) << read.status();
-  auto model = std::make_shared<const StyleModel>(*std::move(read));
+std::shared_ptr<const StyleModel> DefaultModel(const std::string& file) {
+  absl::StatusOr<StyleModel> read =
+      ReadModelFile(testing::SourceDir() + "/models/trained/" + file);
+  EXPECT_TRUE(read.ok()) << read.status();
+  return std::make_shared<const StyleModel>(*std::move(read));
+}
+
+TEST(BatchStepper, DefaultHfcrbmBatchIsBitIdenticalToEachSessionAlone) {
+  const auto model = DefaultModel("default_hfcrbm.smm");
   std::vector<float> two(model->num_styles(), 0.0f), one = two;
   two[0] = two[1] = 0.5f;
   one[1] = 1;
   using M = InterpolationMode;
-  // Five sessions, nine rows: GEMM kernels, against GEMVs alone.
+  // Five sessions, nine rows (more than one register block of rows), sampled.
   const std::vector<Plan> plans = {
       {M::kMultiPath, two, 0, 3, -1, {}, 0},
       {M::kStyleLabel, two, 0, 3, -1, {}, 0},
@@ -173,12 +168,30 @@ TEST(BatchStepper, DefaultHfcrbmBatchMatchesEachSessionAlone) {
       {M::kMultiPath, two, 0, 3, -1, {}, 0},
       {M::kMultiPath, two, 1, 3, -1, {}, 0},
   };
-  const Frames alone = RunPlans(model, plans, true, false, 3);
-  const Frames batched = RunPlans(model, plans, true, true, 3);
-  const float worst = MaxFeatureDifference(alone, batched);
-  std::printf("default hfcrbm: max |batched - alone| over 3 frames = %g\n",
-              worst);
-  EXPECT_LE(worst, 1e-5f);
+  ExpectIdentical(RunPlans(model, plans, false, false, 3),
+                  RunPlans(model, plans, false, true, 3));
+}
+
+TEST(BatchStepper, DefaultFcrbmMixesCollapsedAndFactoredRowsExactly) {
+  // The default FCRBM runs collapsed (D = 62 is small); a label blend of four
+  // styles does not pay collapsed and runs factored, in the same batch.
+  const auto model = DefaultModel("default_fcrbm.smm");
+  ASSERT_NE(model->interaction_cache, nullptr);
+  const int styles = model->num_styles();
+  std::vector<float> four(styles, 0.0f), two = four, one = four;
+  four[0] = four[1] = four[2] = four[3] = 0.25f;
+  two[2] = two[5] = 0.5f;
+  one[4] = 1;
+  using M = InterpolationMode;
+  const std::vector<Plan> plans = {
+      {M::kStyleLabel, four, 0, 3, -1, {}, 0},
+      {M::kMultiPath, two, 0, 3, -1, {}, 0},
+      {M::kStyleLabel, two, 0, 3, 1, one, 0},
+      {M::kMultiPath, four, 0, 3, -1, {}, 0},
+      {M::kStyleLabel, one, 1, 3, 2, four, 0},
+  };
+  ExpectIdentical(RunPlans(model, plans, false, false, 3),
+                  RunPlans(model, plans, false, true, 3));
 }
 
 }  // namespace

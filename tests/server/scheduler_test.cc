@@ -1,9 +1,8 @@
 // The scheduler with generation threads (issue 5, "Threads"): sharded ticks
-// give the frames of each session alone (mean field) and are deterministic per
-// thread count (sampling); sessions join and leave while shards run; Stop ends
-// everything with the threads; lookahead sends the same frames on schedule.
-// Sessions are driven directly (no gRPC), through outboxes whose writer
-// completes every write at once.
+// give bit-identically the frames of each session alone; sessions join and
+// leave while shards run; Stop ends everything with the threads; lookahead
+// sends the same frames on schedule. Sessions are driven directly (no gRPC),
+// through outboxes whose writer completes every write at once.
 #include "server/scheduler.h"
 
 #include <malloc.h>
@@ -145,27 +144,6 @@ std::vector<v1::Frame> AloneFrames(const SessionConfig& config, int frames) {
   return out;
 }
 
-// Largest difference of the root position and the joint quaternions.
-double MaxPoseDifference(const v1::Frame& a, const v1::Frame& b) {
-  auto d = [](double x, double y) { return std::abs(x - y); };
-  double diff = std::max({d(a.root_position().x(), b.root_position().x()),
-                          d(a.root_position().y(), b.root_position().y()),
-                          d(a.root_position().z(), b.root_position().z())});
-  EXPECT_EQ(a.joint_rotations_size(), b.joint_rotations_size());
-  const int joints =
-      std::min(a.joint_rotations_size(), b.joint_rotations_size());
-  for (int j = 0; j < joints; ++j) {
-    const v1::Quat& p = a.joint_rotations(j);
-    const v1::Quat& q = b.joint_rotations(j);
-    diff = std::max({diff,
-                     d(p.w(), q.w()),
-                     d(p.x(), q.x()),
-                     d(p.y(), q.y()),
-                     d(p.z(), q.z())});
-  }
-  return diff;
-}
-
 bool SameFrames(const std::vector<v1::Frame>& a,
                 const std::vector<v1::Frame>& b) {
   if (a.size() != b.size()) return false;
@@ -248,42 +226,30 @@ class ThreadedSchedulerTest : public ::testing::TestWithParam<int> {
   std::unique_ptr<ModelRegistry> registry_;
 };
 
-// With mean field, a session's frames in any shard of any tick agree with the
-// session stepped alone to float rounding (batch_stepper.h).
-TEST_P(ThreadedSchedulerTest, MeanFieldFramesMatchEachSessionAlone) {
-  constexpr int kFrames = 8;
+// A session's frames in any shard of any tick are bit-identical to the
+// session stepped alone, sampled or mean field (batch_stepper.h).
+TEST_P(ThreadedSchedulerTest, FramesAreBitIdenticalToEachSessionAlone) {
+  constexpr int kFrames = 6;
   const std::vector<SessionSpec> specs = MixedSpecs(7);
-  const std::vector<std::vector<v1::Frame>> got =
-      RunFast(*registry_, specs, GetParam(), kFrames, /*mean_field=*/true);
-  ASSERT_EQ(got.size(), specs.size());
-  double worst = 0;
-  for (size_t i = 0; i < specs.size(); ++i) {
-    const std::vector<v1::Frame> alone = AloneFrames(
-        MakeConfig(
-            *registry_, specs[i], v1::PACING_AS_FAST_AS_READ, kFrames, true),
-        kFrames);
-    ASSERT_EQ(got[i].size(), alone.size()) << "session " << i;
-    for (int f = 0; f < kFrames; ++f) {
-      EXPECT_EQ(got[i][f].index(), static_cast<uint64_t>(f));
-      worst = std::max(worst, MaxPoseDifference(got[i][f], alone[f]));
+  for (const bool mean_field : {false, true}) {
+    const std::vector<std::vector<v1::Frame>> got =
+        RunFast(*registry_, specs, GetParam(), kFrames, mean_field);
+    ASSERT_EQ(got.size(), specs.size());
+    for (size_t i = 0; i < specs.size(); ++i) {
+      const std::vector<v1::Frame> alone =
+          AloneFrames(MakeConfig(*registry_,
+                                 specs[i],
+                                 v1::PACING_AS_FAST_AS_READ,
+                                 kFrames,
+                                 mean_field),
+                      kFrames);
+      ASSERT_EQ(got[i].size(), alone.size()) << "session " << i;
+      for (int f = 0; f < kFrames; ++f)
+        EXPECT_EQ(got[i][f].index(), static_cast<uint64_t>(f));
+      EXPECT_TRUE(SameFrames(got[i], alone))
+          << "session " << i << " threads=" << GetParam()
+          << " mean_field=" << mean_field;
     }
-  }
-  // Root positions are in metres and rotations unit quaternions.
-  EXPECT_LT(worst, 1e-4) << "threads=" << GetParam();
-}
-
-// With sampling, frames depend on the shard a session runs in, but the same
-// sessions with the same thread count give bit-identical frames run to run.
-TEST_P(ThreadedSchedulerTest, SampledFramesAreDeterministicRunToRun) {
-  const std::vector<SessionSpec> specs = MixedSpecs(6);
-  const auto first =
-      RunFast(*registry_, specs, GetParam(), 6, /*mean_field=*/false);
-  const auto second =
-      RunFast(*registry_, specs, GetParam(), 6, /*mean_field=*/false);
-  ASSERT_EQ(first.size(), second.size());
-  for (size_t i = 0; i < first.size(); ++i) {
-    EXPECT_EQ(first[i].size(), 6u);
-    EXPECT_TRUE(SameFrames(first[i], second[i])) << "session " << i;
   }
 }
 
@@ -362,8 +328,8 @@ TEST_P(ThreadedSchedulerTest, StopEndsOpenSessionsAndJoinsTheThreads) {
   }
 }
 
-// Lookahead: the same frames (mean field, compared with the session alone)
-// arrive in order on the real-time schedule.
+// Lookahead: the same frames as the session alone arrive in order on the
+// real-time schedule.
 TEST_P(ThreadedSchedulerTest, LookaheadSendsTheSameFramesOnSchedule) {
   constexpr int kFrames = 10;
   const std::vector<SessionSpec> specs = MixedSpecs(4);
@@ -390,10 +356,9 @@ TEST_P(ThreadedSchedulerTest, LookaheadSendsTheSameFramesOnSchedule) {
         MakeConfig(*registry_, specs[i], v1::PACING_REAL_TIME, kFrames, true),
         kFrames);
     ASSERT_EQ(got.size(), alone.size());
-    for (int f = 0; f < kFrames; ++f) {
+    for (int f = 0; f < kFrames; ++f)
       EXPECT_EQ(got[f].index(), static_cast<uint64_t>(f));
-      EXPECT_LT(MaxPoseDifference(got[f], alone[f]), 1e-4);
-    }
+    EXPECT_TRUE(SameFrames(got, alone)) << "session " << i;
   }
 }
 

@@ -49,8 +49,10 @@ void BatchStepper::Reserve(int sessions, int rows) {
     hidden_bias_.resize(rows, h);
     hidden_.resize(rows, h);
     probs_.resize(rows, h);
-    gather_in_.resize(rows, std::max(v, h));
-    gather_out_.resize(rows, std::max(v, h));
+    if (!packed_->collapsed.empty()) {
+      gather_in_.resize(rows, std::max(v, h));
+      gather_out_.resize(rows, std::max(v, h));
+    }
     gather_rows_.resize(rows);
     row_started_.resize(rows);
     style_weight_.resize(model_->num_styles(), rows);

@@ -144,20 +144,19 @@ void MultiplyPacked(int rows,
     return;
   }
   const Shape shape{b.k_, b.n_, b.panels_, b.data_.get()};
+  // Balanced row blocks (64 rows: 11, 11, 11, 11, 10, 10 rather than five
+  // of 12 and a slow block of 4); the blocking never changes a row's result.
+  const int blocks = (rows + kRowBlock - 1) / kRowBlock;
+  const int base = rows / blocks, larger = rows % blocks;
   int r = 0;
-  for (; r + kRowBlock <= rows; r += kRowBlock) {
-    RowBlock<kRowBlock>(x + static_cast<size_t>(r) * x_stride,
-                        x_stride,
-                        shape,
-                        out + static_cast<size_t>(r) * out_stride,
-                        out_stride);
-  }
-  if (r < rows) {
-    kRowBlocks[rows - r - 1](x + static_cast<size_t>(r) * x_stride,
-                             x_stride,
-                             shape,
-                             out + static_cast<size_t>(r) * out_stride,
-                             out_stride);
+  for (int block = 0; block < blocks; ++block) {
+    const int count = base + (block < larger ? 1 : 0);
+    kRowBlocks[count - 1](x + static_cast<size_t>(r) * x_stride,
+                          x_stride,
+                          shape,
+                          out + static_cast<size_t>(r) * out_stride,
+                          out_stride);
+    r += count;
   }
 }
 

@@ -22,11 +22,9 @@
 // orders those writes before and after the wait. Eigen runs single-threaded
 // inside each shard (Start() sets Eigen::setNbThreads(1)): the shards are the
 // parallelism, and nested OpenMP GEMMs would oversubscribe the cores.
-// Determinism: a session's frames depend on the batch it is stepped in
-// (batch_stepper.h), which is now its shard: the same sessions due in the same
-// ticks with the same thread count give bit-identical frames run to run; with
-// mean_field they agree with the session alone to the tolerance in
-// batch_stepper.h, whatever the sharding.
+// Determinism: a session's frames do not depend on the batch or shard it is
+// stepped in (batch_stepper.h): they are bit-identical to the session stepped
+// alone, whatever the thread count and whoever else is due.
 //
 // Lookahead (SchedulerOptions::lookahead): real-time frames are generated one
 // tick before they are due and sent at their due time (session.h), so lateness

@@ -1,8 +1,8 @@
 // stylemotion-train: CMU clips + a trial -> style list in, a model file out.
 //
-//   stylemotion-train --data_dir=../shared/data/cmu-subject105 \
+//   stylemotion-train --data_dir=../shared/data/cmu-subject105
 //     --styles=105_19=march,105_17=quickwalk --kind=hfcrbm
-//     --out=models/default_hfcrbm.smm
+//     --out=/tmp/model.smm   (one command line, wrapped here)
 #include <atomic>
 #include <chrono>
 #include <csignal>

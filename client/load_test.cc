@@ -1181,6 +1181,11 @@ absl::Status Validate(const CapacityOptions& options) {
                        absl::StrCat(options.max_probes),
                        "in [1, 64]");
   }
+  if (options.confirm_failures < 0 || options.confirm_failures > 5) {
+    return OptionError("CapacityOptions::confirm_failures",
+                       absl::StrCat(options.confirm_failures),
+                       "in [0, 5]");
+  }
   if (options.settle < absl::ZeroDuration() ||
       options.settle > absl::Seconds(60)) {
     return OptionError(
@@ -1230,29 +1235,55 @@ absl::StatusOr<CapacityReport> FindCapacity(const CapacityOptions& options) {
     }
     return last.passed;
   };
-  auto budget_left = [&]() {
-    return static_cast<int>(result.probes.size()) < options.max_probes;
+  ASSIGN_OR_RETURN(CapacitySearchResult search,
+                   SearchCapacity(options.max_sessions_cap,
+                                  options.max_probes,
+                                  options.confirm_failures,
+                                  probe));
+  result.capacity = search.capacity;
+  result.smallest_failing = search.smallest_failing;
+  result.reached_cap = search.reached_cap;
+  result.probes_exhausted = search.probes_exhausted;
+  return result;
+}
+
+absl::StatusOr<CapacitySearchResult> SearchCapacity(
+    int max_sessions_cap,
+    int max_probes,
+    int confirm_failures,
+    const std::function<absl::StatusOr<bool>(int sessions)>& probe) {
+  CapacitySearchResult result;
+  auto budget_left = [&]() { return result.probes < max_probes; };
+  // N passes on its first passing try; fails only when every try fails.
+  auto passes = [&](int n) -> absl::StatusOr<bool> {
+    for (int attempt = 0; attempt <= confirm_failures && budget_left();
+         ++attempt) {
+      ++result.probes;
+      ASSIGN_OR_RETURN(bool passed, probe(n));
+      if (passed) return true;
+    }
+    return false;
   };
 
   int pass = 0;  // largest passing N
   int fail = 0;  // smallest failing N
   int n = 1;
   while (budget_left()) {
-    ASSIGN_OR_RETURN(bool passed, probe(n));
+    ASSIGN_OR_RETURN(bool passed, passes(n));
     if (!passed) {
       fail = n;
       break;
     }
     pass = n;
-    if (n >= options.max_sessions_cap) {
+    if (n >= max_sessions_cap) {
       result.reached_cap = true;
       break;
     }
-    n = std::min(2 * n, options.max_sessions_cap);
+    n = std::min(2 * n, max_sessions_cap);
   }
   while (fail > 0 && fail - pass > 1 && budget_left()) {
     const int mid = pass + (fail - pass) / 2;
-    ASSIGN_OR_RETURN(bool passed, probe(mid));
+    ASSIGN_OR_RETURN(bool passed, passes(mid));
     if (passed) {
       pass = mid;
     } else {
@@ -1290,7 +1321,12 @@ std::string FormatProbe(int probe,
                           r.server_stats.cpu_percent_of_one_core,
                           r.server_stats.rss_end_kib / 1024.0);
   }
-  absl::StrAppendFormat(&line, "; load avg %.1f", r.load_average_end);
+  // The load test shares the machine with a loopback server: its own CPU is
+  // what the server could not use.
+  absl::StrAppendFormat(&line,
+                        "; client CPU %.0f%%; load avg %.1f",
+                        r.client_cpu_percent_of_one_core,
+                        r.load_average_end);
   if (!passed) absl::StrAppend(&line, " (", reason, ")");
   return line;
 }

@@ -203,11 +203,16 @@ std::string ReportToJson(const Report& report);
 // --find_capacity: probes of `probe_duration` each, N = 1, 2, 4, ... until a
 // probe fails or max_sessions_cap is reached, then a binary search between
 // the largest passing and the smallest failing N; at most max_probes probes.
+// A failing N is probed again up to confirm_failures times and counts as
+// failing only if every try fails: on a shared machine one stall of another
+// tenant fails a probe at any N, and without a retry that one stall ends the
+// search far below the knee. A real overload fails every try.
 struct CapacityOptions {
   Options base;  // sessions and duration are set per probe
   int max_sessions_cap = 64;
   absl::Duration probe_duration = absl::Seconds(10);
-  int max_probes = 12;
+  int max_probes = 16;
+  int confirm_failures = 1;
   // Pause between probes so the server has released the previous sessions.
   absl::Duration settle = absl::Seconds(1);
   // Called after each probe (e.g. to print progress).
@@ -238,6 +243,21 @@ struct CapacityReport {
 
 absl::Status Validate(const CapacityOptions& options);
 absl::StatusOr<CapacityReport> FindCapacity(const CapacityOptions& options);
+
+// The search of FindCapacity over any probe (a fake one in tests): probe(N)
+// returns whether N sessions passed, or an error that ends the search.
+struct CapacitySearchResult {
+  int capacity = 0;          // largest passing N
+  int smallest_failing = 0;  // 0 if none failed
+  bool reached_cap = false;
+  bool probes_exhausted = false;
+  int probes = 0;  // probes run, retries included
+};
+absl::StatusOr<CapacitySearchResult> SearchCapacity(
+    int max_sessions_cap,
+    int max_probes,
+    int confirm_failures,
+    const std::function<absl::StatusOr<bool>(int sessions)>& probe);
 
 // One line per probe: "probe 3: N=4 PASS p99 client 12.3 ms ...".
 std::string FormatProbe(int probe,

@@ -91,7 +91,15 @@ ABSL_FLAG(double,
           probe_seconds,
           10,
           "--find_capacity: length of each probe run (at most 600)");
-ABSL_FLAG(int, max_probes, 12, "--find_capacity: most probes to run");
+ABSL_FLAG(int,
+          max_probes,
+          16,
+          "--find_capacity: most probes to run (retries included)");
+ABSL_FLAG(int,
+          confirm_failures,
+          1,
+          "--find_capacity: probe a failing N again up to this many times; "
+          "it fails only if every try fails (0..5)");
 ABSL_FLAG(std::vector<std::string>,
           sweep,
           {},
@@ -283,6 +291,7 @@ int Main(int argc, char** argv) {
   capacity.max_sessions_cap = absl::GetFlag(FLAGS_max_sessions_cap);
   capacity.probe_duration = absl::Seconds(absl::GetFlag(FLAGS_probe_seconds));
   capacity.max_probes = absl::GetFlag(FLAGS_max_probes);
+  capacity.confirm_failures = absl::GetFlag(FLAGS_confirm_failures);
   capacity.on_probe = print_probe;
   if (absl::Status s = loadtest::Validate(capacity); !s.ok()) {
     std::fprintf(stderr, "stylemotion-loadtest: %s\n", s.ToString().c_str());

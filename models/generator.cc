@@ -231,6 +231,13 @@ void Generator::RebuildPaths() {
   paths_dirty_ = false;
 }
 
+int Generator::PathsNextStep() const {
+  if (options_.mode == InterpolationMode::kStyleLabel) return 1;
+  int paths = 0;
+  for (float weight : style_in_effect_) paths += weight > 0;
+  return paths;
+}
+
 Generator::~Generator() = default;
 
 void Generator::WritePast(float* out) const {

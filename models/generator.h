@@ -80,6 +80,9 @@ class Generator {
   int64_t frames_generated() const { return frame_index_; }
   // Weights the next Step() will use (before it advances a ramp).
   const std::vector<float>& style_in_effect() const { return style_in_effect_; }
+  // Chains (batch rows) the next Step() runs: one per style in effect for
+  // multi-path (both sides of a transition), one for a style label.
+  int PathsNextStep() const;
 
  private:
   Generator(std::shared_ptr<const StyleModel> model,

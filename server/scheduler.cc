@@ -38,6 +38,8 @@ Scheduler::Scheduler(const SchedulerOptions& options)
   ready_.reserve(capacity);
   models_.reserve(capacity);
   shards_.resize(threads);
+  shard_ends_.resize(threads);
+  row_weights_.reserve(capacity);
   for (ShardState& shard : shards_) {
     shard.generators.reserve(capacity);
     shard.frames.reserve(capacity);
@@ -354,12 +356,17 @@ bool Scheduler::RunPass(absl::Time now) {
     for (Session* session : candidates_) {
       if (&session->model() == model) ready_.push_back(session);
     }
-    // Contiguous shards of near-equal session counts, shard k on thread k.
+    // Contiguous shards of near-equal rows (shard_split.h), shard k on
+    // thread k.
     const int n = static_cast<int>(ready_.size()) - begin;
     const int shards = std::min(threads, n);
+    row_weights_.clear();
+    for (int i = begin; i < begin + n; ++i)
+      row_weights_.push_back(ready_[i]->generator().PathsNextStep());
+    SplitByWeight(row_weights_, absl::MakeSpan(shard_ends_.data(), shards));
     for (int k = 0; k < shards; ++k) {
-      shards_[k].ranges.emplace_back(begin + n * k / shards,
-                                     begin + n * (k + 1) / shards);
+      shards_[k].ranges.emplace_back(begin + (k == 0 ? 0 : shard_ends_[k - 1]),
+                                     begin + shard_ends_[k]);
     }
     used_threads = std::max(used_threads, shards);
     batches += shards;
@@ -400,12 +407,15 @@ void Scheduler::StepShard(int thread, absl::Time now) {
     std::unique_ptr<BatchStepper>& stepper = shard.steppers[&first.model()];
     if (stepper == nullptr) {
       const int threads = static_cast<int>(shards_.size());
-      const int capacity =
-          (std::max(options_.max_sessions, 1) + threads - 1) / threads;
+      // Shards are balanced by rows, so one may hold many sessions of few
+      // rows: room for every session, and for a thread's share of the most
+      // rows plus one session's worth.
+      const int sessions = std::max(options_.max_sessions, 1);
+      const int styles = std::max(first.model().num_styles(), 1);
       stepper = std::make_unique<BatchStepper>(
           first.config().model,
-          capacity,
-          capacity * std::max(first.model().num_styles(), 1));
+          sessions,
+          (sessions + threads - 1) / threads * styles + styles);
     }
     shard.generators.clear();
     shard.frames.clear();

@@ -13,7 +13,9 @@
 // (held back); it never delays the others.
 //
 // Generation threads. The due sessions of each model are split into
-// generation_threads contiguous shards (in session-id order), and shard k of
+// generation_threads contiguous shards (in session-id order) of near-equal
+// rows (shard_split.h: a session in a style transition runs more paths), and
+// shard k of
 // every model is stepped on thread k of a ShardPool (worker_pool.h; shard 0 on
 // this thread) by that thread's own BatchStepper, so a tick's arithmetic runs
 // on every core and nothing is allocated per tick. While the shards run, this
@@ -52,6 +54,7 @@
 #include "models/batch_stepper.h"
 #include "server/outbox.h"
 #include "server/session.h"
+#include "server/shard_split.h"
 #include "server/types.h"
 #include "server/worker_pool.h"
 
@@ -199,6 +202,8 @@ class Scheduler {
   SessionMap sessions_;
   // Per tick, reserved to max_sessions: the ready sessions grouped by model.
   std::vector<Session*> candidates_, ready_;
+  std::vector<int> row_weights_;  // per ready session of one model: its rows
+  std::vector<int> shard_ends_;   // per thread (shard_split.h)
   std::vector<const StyleModel*> models_;
   std::vector<ShardState> shards_;  // one per generation thread
   std::unique_ptr<ShardPool> pool_;

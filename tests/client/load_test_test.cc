@@ -2,12 +2,15 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
@@ -266,6 +269,91 @@ TEST(ValidateLoopbackTarget, RejectsEverythingElseWithAClearMessage) {
     EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument) << target;
     EXPECT_THAT(std::string(status.message()), HasSubstr("loopback")) << target;
   }
+}
+
+// A fake server that holds `capacity` sessions; `stalls` lists the tries
+// (counted from 1) that fail whatever N, as a shared machine's hiccups do.
+struct FakeProbe {
+  FakeProbe(int capacity, std::vector<int> stalls)
+      : capacity(capacity), stalls(std::move(stalls)) {}
+  int capacity;
+  std::vector<int> stalls;
+  int tries = 0;
+  std::vector<int> probed;
+  absl::StatusOr<bool> operator()(int n) {
+    ++tries;
+    probed.push_back(n);
+    for (int stall : stalls) {
+      if (stall == tries) return false;
+    }
+    return n <= capacity;
+  }
+};
+
+TEST(SearchCapacity, FindsTheKnee) {
+  FakeProbe fake{37, {}};
+  auto result = SearchCapacity(160, 16, 1, std::ref(fake));
+  ASSERT_TRUE(result.ok()) << result.status();
+  EXPECT_EQ(result->capacity, 37);
+  EXPECT_EQ(result->smallest_failing, 38);
+  EXPECT_FALSE(result->probes_exhausted);
+  EXPECT_EQ(result->probes, fake.tries);
+}
+
+TEST(SearchCapacity, OneStallDoesNotEndTheSearchWhenFailuresAreConfirmed) {
+  // The third try (N = 4) stalls.
+  FakeProbe confirmed{37, {3}};
+  auto result = SearchCapacity(160, 20, 1, std::ref(confirmed));
+  ASSERT_TRUE(result.ok()) << result.status();
+  EXPECT_EQ(result->capacity, 37);
+  EXPECT_EQ(confirmed.probed[2], 4);
+  EXPECT_EQ(confirmed.probed[3], 4);  // the retry
+
+  FakeProbe unconfirmed{37, {3}};
+  result = SearchCapacity(160, 20, 0, std::ref(unconfirmed));
+  ASSERT_TRUE(result.ok()) << result.status();
+  EXPECT_EQ(result->capacity, 3);  // what a single try makes of the stall
+}
+
+TEST(SearchCapacity, AGenuineFailureFailsEveryTry) {
+  FakeProbe fake{5, {}};
+  auto result = SearchCapacity(160, 30, 2, std::ref(fake));
+  ASSERT_TRUE(result.ok()) << result.status();
+  EXPECT_EQ(result->capacity, 5);
+  EXPECT_EQ(result->smallest_failing, 6);
+  // N = 8 and N = 6 each tried three times.
+  EXPECT_EQ(std::count(fake.probed.begin(), fake.probed.end(), 8), 3);
+  EXPECT_EQ(std::count(fake.probed.begin(), fake.probed.end(), 6), 3);
+}
+
+TEST(SearchCapacity, StopsAtTheBudgetAndTheCapAndOnErrors) {
+  FakeProbe small_budget{37, {}};
+  auto result = SearchCapacity(160, 3, 1, std::ref(small_budget));
+  ASSERT_TRUE(result.ok());
+  EXPECT_EQ(small_budget.tries, 3);
+  EXPECT_TRUE(result->probes_exhausted);
+  EXPECT_EQ(result->capacity, 4);
+
+  FakeProbe capped{37, {}};
+  result = SearchCapacity(20, 16, 1, std::ref(capped));
+  ASSERT_TRUE(result.ok());
+  EXPECT_TRUE(result->reached_cap);
+  EXPECT_EQ(result->capacity, 20);
+
+  result = SearchCapacity(160, 16, 1, [](int) -> absl::StatusOr<bool> {
+    return absl::UnavailableError("server went away");
+  });
+  EXPECT_EQ(result.status().code(), absl::StatusCode::kUnavailable);
+}
+
+TEST(CapacityOptions, ConfirmFailuresIsBounded) {
+  CapacityOptions options;
+  options.confirm_failures = -1;
+  EXPECT_THAT(Validate(options).message(), HasSubstr("confirm_failures"));
+  options.confirm_failures = 6;
+  EXPECT_FALSE(Validate(options).ok());
+  options.confirm_failures = 0;
+  EXPECT_TRUE(Validate(options).ok()) << Validate(options);
 }
 
 TEST(LoadTestOptions, DefaultsAreValidAndRemoteServersAreRefused) {

@@ -197,6 +197,27 @@ TEST(Generator, RejectsBadOptionsWithClearMessages) {
             (std::vector<float>{0.5f, 0.5f}));  // unchanged
 }
 
+TEST(Generator, PathsNextStepCountsTheChainsOfTheNextStep) {
+  auto model = ModelOf(ModelKind::kHfcrbm);
+  GeneratorOptions o = Options(InterpolationMode::kMultiPath);
+  o.style = {1.0f, 0.0f};
+  auto g = Generator::Create(model, o);
+  ASSERT_TRUE(g.ok()) << g.status();
+  EXPECT_EQ((*g)->PathsNextStep(), 1);
+  // A ramp to the other style runs both paths until it ends.
+  ASSERT_TRUE((*g)->SetStyle({0.0f, 1.0f}, /*ramp_seconds=*/0.1).ok());
+  GeneratedFrame frame;
+  (*g)->Step(&frame);
+  EXPECT_EQ((*g)->PathsNextStep(), 2);
+  for (int i = 0; i < 5; ++i) (*g)->Step(&frame);
+  EXPECT_EQ((*g)->PathsNextStep(), 1);
+  // A style label is one chain whatever the weights.
+  auto label =
+      Generator::Create(model, Options(InterpolationMode::kStyleLabel));
+  ASSERT_TRUE(label.ok());
+  EXPECT_EQ((*label)->PathsNextStep(), 1);
+}
+
 TEST(StyleSpec, ParsesAndNormalisesNamedWeights) {
   auto model = ModelOf(ModelKind::kFcrbm);
   auto w = ParseStyleSpec(*model, "march=3, quickwalk=1");

@@ -21,6 +21,7 @@
 #include "absl/time/clock.h"
 #include "gtest/gtest.h"
 #include "server/conversions.h"
+#include "server/shard_split.h"
 #include "server/worker_pool.h"
 #include "tests/server/test_util.h"
 
@@ -197,6 +198,38 @@ std::vector<std::vector<v1::Frame>> RunFast(
     out.push_back(writer->frames());
   }
   return out;
+}
+
+std::vector<int> Split(const std::vector<int>& weights, int shards) {
+  std::vector<int> ends(shards);
+  SplitByWeight(weights, absl::MakeSpan(ends));
+  return ends;
+}
+
+TEST(SplitByWeight, BalancesRowsAndKeepsEveryShardNonEmpty) {
+  // Equal weights: the session-count split.
+  EXPECT_EQ(Split({2, 2, 2, 2, 2}, 2), (std::vector<int>{2, 5}));
+  EXPECT_EQ(Split({1, 1, 1, 1, 1, 1}, 3), (std::vector<int>{2, 4, 6}));
+  // Sessions in a transition (4 rows) at the front: fewer of them per shard.
+  EXPECT_EQ(Split({4, 4, 4, 2, 2, 2, 2, 2, 2}, 2), (std::vector<int>{3, 9}));
+  // One heavy session cannot be split; the others still get a shard each.
+  EXPECT_EQ(Split({100, 1, 1}, 3), (std::vector<int>{1, 2, 3}));
+  EXPECT_EQ(Split({1, 1, 100}, 2), (std::vector<int>{2, 3}));
+  EXPECT_EQ(Split({7}, 1), (std::vector<int>{1}));
+  // Every split is contiguous, ordered and covers everything.
+  for (int n = 1; n <= 12; ++n) {
+    std::vector<int> weights;
+    for (int i = 0; i < n; ++i) weights.push_back(1 + (i * 7) % 5);
+    for (int shards = 1; shards <= n; ++shards) {
+      const std::vector<int> ends = Split(weights, shards);
+      int begin = 0;
+      for (int end : ends) {
+        EXPECT_GT(end, begin) << n << " items, " << shards << " shards";
+        begin = end;
+      }
+      EXPECT_EQ(begin, n);
+    }
+  }
 }
 
 TEST(ShardPool, RunsEveryShardOnceOnItsOwnThread) {

@@ -3,8 +3,8 @@
 // (benchmark_util.h) per second, and their ratio to this machine's
 // single-precision GEMM peak, measured in the same run at the models' chain
 // shapes: the best of Eigen's GEMM and the generator's packed kernel
-// (packed_product.h), which is the faster of the two here (BM_Gemm and
-// BM_GemmPacked below show each shape).
+// (packed_product.h), which is the faster of the two here (BM_Gemm/eigen and
+// BM_Gemm/packed below show each shape).
 //
 //   build/tests/models/batch_benchmark --benchmark_counters_tabular=true
 //
@@ -80,29 +80,9 @@ double GemmPeakGflops() {
   return peak;
 }
 
-void BM_Gemm(benchmark::State& state) {
-  const Shape s{static_cast<int>(state.range(0)),
-                static_cast<int>(state.range(1)),
-                static_cast<int>(state.range(2))};
-  Matrix a = Matrix::Random(s.rows, s.k), b = Matrix::Random(s.k, s.cols);
-  Matrix c(s.rows, s.cols);
-  for (auto _ : state) {
-    c.noalias() = a * b;
-    benchmark::DoNotOptimize(c.data());
-  }
-  state.counters["GFLOP/s"] =
-      benchmark::Counter(2.0 * s.rows * s.k * s.cols * state.iterations() / 1e9,
-                         benchmark::Counter::kIsRate);
-}
-BENCHMARK(BM_Gemm)
-    ->Args({128, 360, 200})
-    ->Args({128, 200, 360})
-    ->Args({128, 62, 200})
-    ->Args({128, 200, 600})
-    ->ArgNames({"m", "k", "n"});
-
-// The same products through the generator's kernel, weights packed once.
-void BM_GemmPacked(benchmark::State& state) {
+// The chain products through Eigen's GEMM or, with `packed`, the generator's
+// kernel with the weights packed once (packed_product.h).
+void BM_Gemm(benchmark::State& state, bool packed) {
   const Shape s{static_cast<int>(state.range(0)),
                 static_cast<int>(state.range(1)),
                 static_cast<int>(state.range(2))};
@@ -110,14 +90,24 @@ void BM_GemmPacked(benchmark::State& state) {
   Matrix c(s.rows, s.cols);
   const PackedMatrix packed_b(b);
   for (auto _ : state) {
-    MultiplyPacked(a, packed_b, c);
+    if (packed) {
+      MultiplyPacked(a, packed_b, c);
+    } else {
+      c.noalias() = a * b;
+    }
     benchmark::DoNotOptimize(c.data());
   }
   state.counters["GFLOP/s"] =
       benchmark::Counter(2.0 * s.rows * s.k * s.cols * state.iterations() / 1e9,
                          benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_GemmPacked)
+BENCHMARK_CAPTURE(BM_Gemm, eigen, false)
+    ->Args({128, 360, 200})
+    ->Args({128, 200, 360})
+    ->Args({128, 62, 200})
+    ->Args({128, 200, 600})
+    ->ArgNames({"m", "k", "n"});
+BENCHMARK_CAPTURE(BM_Gemm, packed, true)
     ->Args({128, 360, 200})
     ->Args({128, 200, 360})
     ->Args({128, 62, 200})

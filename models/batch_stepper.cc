@@ -198,36 +198,47 @@ bool BatchStepper::Collapsible(int terms) const {
 }
 
 void BatchStepper::HiddenProbabilities(int rows, const Matrix& visible) {
-  const int nf = factored_rows_;
-  if (nf > 0) {
-    auto factor = factor_.topRows(nf);
-    MultiplyPacked(visible.topRows(nf), packed_->visible_factors, factor);
-    factor.array() *= gates_.topRows(nf).array();
-    MultiplyPacked(factor, packed_->hidden_factors_t, probs_.topRows(nf));
-  }
-  if (rows > nf) {
-    CollapsedProduct(nf, rows, visible, packed_->collapsed, &probs_);
-  }
-  probs_.topRows(rows) += hidden_bias_.topRows(rows);
-  SigmoidContiguousInPlace(probs_.data(),
-                           static_cast<size_t>(rows) * probs_.cols());
+  HalfStep(rows,
+           visible,
+           packed_->visible_factors,
+           packed_->hidden_factors_t,
+           packed_->collapsed,
+           hidden_bias_,
+           /*sigmoid=*/true,
+           &probs_);
 }
 
 void BatchStepper::VisibleMean(int rows, const Matrix& hidden) {
+  HalfStep(rows,
+           hidden,
+           packed_->hidden_factors,
+           packed_->visible_factors_t,
+           packed_->collapsed_t,
+           visible_bias_,
+           top_.binary_visible,
+           &visible_);
+}
+
+void BatchStepper::HalfStep(int rows,
+                            const Matrix& in,
+                            const PackedMatrix& in_to_factors,
+                            const PackedMatrix& factors_to_out,
+                            const std::vector<PackedMatrix>& collapsed,
+                            const Matrix& bias,
+                            bool sigmoid,
+                            Matrix* out) {
   const int nf = factored_rows_;
   if (nf > 0) {
     auto factor = factor_.topRows(nf);
-    MultiplyPacked(hidden.topRows(nf), packed_->hidden_factors, factor);
+    MultiplyPacked(in.topRows(nf), in_to_factors, factor);
     factor.array() *= gates_.topRows(nf).array();
-    MultiplyPacked(factor, packed_->visible_factors_t, visible_.topRows(nf));
+    MultiplyPacked(factor, factors_to_out, out->topRows(nf));
   }
-  if (rows > nf) {
-    CollapsedProduct(nf, rows, hidden, packed_->collapsed_t, &visible_);
-  }
-  visible_.topRows(rows) += visible_bias_.topRows(rows);
-  if (top_.binary_visible) {
-    SigmoidContiguousInPlace(visible_.data(),
-                             static_cast<size_t>(rows) * visible_.cols());
+  if (rows > nf) CollapsedProduct(nf, rows, in, collapsed, out);
+  out->topRows(rows) += bias.topRows(rows);
+  if (sigmoid) {
+    SigmoidContiguousInPlace(out->data(),
+                             static_cast<size_t>(rows) * out->cols());
   }
 }
 

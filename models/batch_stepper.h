@@ -80,6 +80,16 @@ class BatchStepper {
   // factored_rows_ factored, the rest collapsed).
   void HiddenProbabilities(int rows, const Matrix& visible);
   void VisibleMean(int rows, const Matrix& hidden);
+  // Either half: out = in -> factors (gated) -> out, or collapsed, + bias,
+  // then the sigmoid when asked.
+  void HalfStep(int rows,
+                const Matrix& in,
+                const PackedMatrix& in_to_factors,
+                const PackedMatrix& factors_to_out,
+                const std::vector<PackedMatrix>& collapsed,
+                const Matrix& bias,
+                bool sigmoid,
+                Matrix* out);
   // out.row(r) = sum over styles s of w_s(r) * (in.row(r) * M_s) for r in
   // [first_row, end_row), with per_style[s] the packed M_s or M_s^T.
   void CollapsedProduct(int first_row,

@@ -1205,6 +1205,42 @@ absl::Status Validate(const CapacityOptions& options) {
   return absl::OkStatus();
 }
 
+namespace {
+
+// One probe of the capacity search or the sweep: `sessions` sessions for
+// `duration` (after `settle` when probes ran before; seeded by its position),
+// judged against the latency target, appended to *probes and reported.
+absl::Status RunProbe(
+    const Options& base,
+    absl::Duration duration,
+    absl::Duration settle,
+    int sessions,
+    const std::function<void(int, const Report&, bool, const std::string&)>&
+        on_probe,
+    std::vector<CapacityProbe>* probes) {
+  if (!probes->empty()) absl::SleepFor(settle);
+  Options o = base;
+  o.sessions = sessions;
+  o.duration = duration;
+  o.seed = base.seed + probes->size();
+  ASSIGN_OR_RETURN(Report report, Run(o));
+  CapacityProbe p;
+  p.sessions = sessions;
+  p.passed = MeetsLatencyTarget(report, &p.reason);
+  p.report = std::move(report);
+  probes->push_back(std::move(p));
+  const CapacityProbe& last = probes->back();
+  if (on_probe) {
+    on_probe(static_cast<int>(probes->size()),
+             last.report,
+             last.passed,
+             last.reason);
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
 absl::StatusOr<CapacityReport> FindCapacity(const CapacityOptions& options) {
   RETURN_IF_ERROR(Validate(options));
   CapacityReport result;
@@ -1212,26 +1248,15 @@ absl::StatusOr<CapacityReport> FindCapacity(const CapacityOptions& options) {
   result.probe_seconds = absl::ToDoubleSeconds(options.probe_duration);
 
   auto probe = [&](int sessions) -> absl::StatusOr<bool> {
-    if (!result.probes.empty()) absl::SleepFor(options.settle);
-    Options o = options.base;
-    o.sessions = sessions;
-    o.duration = options.probe_duration;
-    o.seed = options.base.seed + result.probes.size();
-    ASSIGN_OR_RETURN(Report report, Run(o));
-    CapacityProbe p;
-    p.sessions = sessions;
-    p.passed = MeetsLatencyTarget(report, &p.reason);
-    p.report = std::move(report);
-    if (result.target_seconds == 0 && p.report.fps > 0) {
-      result.target_seconds = 1.0 / p.report.fps;
-    }
-    result.probes.push_back(std::move(p));
+    RETURN_IF_ERROR(RunProbe(options.base,
+                             options.probe_duration,
+                             options.settle,
+                             sessions,
+                             options.on_probe,
+                             &result.probes));
     const CapacityProbe& last = result.probes.back();
-    if (options.on_probe) {
-      options.on_probe(static_cast<int>(result.probes.size()),
-                       last.report,
-                       last.passed,
-                       last.reason);
+    if (result.target_seconds == 0 && last.report.fps > 0) {
+      result.target_seconds = 1.0 / last.report.fps;
     }
     return last.passed;
   };
@@ -1390,23 +1415,12 @@ absl::StatusOr<std::vector<CapacityProbe>> Sweep(const SweepOptions& options) {
   RETURN_IF_ERROR(Validate(options));
   std::vector<CapacityProbe> probes;
   for (int n : options.sessions) {
-    if (!probes.empty()) absl::SleepFor(options.settle);
-    Options o = options.base;
-    o.sessions = n;
-    o.duration = options.probe_duration;
-    o.seed = options.base.seed + probes.size();
-    ASSIGN_OR_RETURN(Report report, Run(o));
-    CapacityProbe p;
-    p.sessions = n;
-    p.passed = MeetsLatencyTarget(report, &p.reason);
-    p.report = std::move(report);
-    probes.push_back(std::move(p));
-    if (options.on_probe) {
-      options.on_probe(static_cast<int>(probes.size()),
-                       probes.back().report,
-                       probes.back().passed,
-                       probes.back().reason);
-    }
+    RETURN_IF_ERROR(RunProbe(options.base,
+                             options.probe_duration,
+                             options.settle,
+                             n,
+                             options.on_probe,
+                             &probes));
   }
   return probes;
 }

@@ -4,6 +4,7 @@ add_library(stylemotion_server_lib
   bake.cc
   conversions.cc
   model_registry.cc
+  frame_pacer.cc
   outbox.cc
   scheduler.cc
   server.cc

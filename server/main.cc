@@ -63,12 +63,15 @@ ABSL_FLAG(int,
           "threads that generate frames: each tick's due sessions of a model "
           "are split into this many batches, one per thread (default: one per "
           "core)");
-ABSL_FLAG(bool,
-          lookahead,
-          true,
-          "generate each real-time frame one tick before it is due and send it "
-          "at its due time, so lateness excludes the step time; style updates, "
-          "pauses and closes then take effect one frame later");
+ABSL_FLAG(
+    int,
+    lookahead_frames,
+    3,
+    "generate real-time frames up to this many frame periods before they "
+    "are due and send each at its due time, so lateness excludes the step "
+    "time and a slow tick uses up buffered frames; style updates, pauses "
+    "and closes then take effect this many frames later (0: generate "
+    "each frame when due)");
 ABSL_FLAG(
     double,
     shutdown_grace_seconds,
@@ -93,7 +96,7 @@ int Run() {
   options.max_bake_seconds = absl::GetFlag(FLAGS_max_bake_seconds);
   options.outbox_frames = absl::GetFlag(FLAGS_outbox_frames);
   options.generation_threads = absl::GetFlag(FLAGS_generation_threads);
-  options.lookahead = absl::GetFlag(FLAGS_lookahead);
+  options.lookahead_frames = absl::GetFlag(FLAGS_lookahead_frames);
   const double grace = absl::GetFlag(FLAGS_shutdown_grace_seconds);
   if (absl::Status s = Validate(options); !s.ok()) {
     LogError(s.message());
@@ -136,8 +139,9 @@ int Run() {
           options.max_sessions,
           " sessions, ",
           options.generation_threads,
-          " generation threads",
-          options.lookahead ? ", lookahead" : "");
+          " generation threads, lookahead ",
+          options.lookahead_frames,
+          " frames");
   // Tests and scripts read this line to find a port picked by the OS.
   std::printf("listening on port %d\n", (*server)->port());
   std::fflush(stdout);

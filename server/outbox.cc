@@ -38,14 +38,15 @@ void Outbox::NoteDepth() {
 }
 
 bool Outbox::PushFrame(v1::SessionResponse message,
-                       std::optional<absl::Time> due) {
+                       std::optional<absl::Time> due,
+                       bool hold) {
   {
     absl::MutexLock lock(&mu_);
     if (finish_status_.has_value() ||
         frames_queued_ >= options_.frame_capacity) {
       return false;
     }
-    queue_.push_back(Entry{std::move(message), due});
+    queue_.push_back(Entry{std::move(message), due, hold && due.has_value()});
     ++frames_queued_;
     NoteDepth();
   }
@@ -154,10 +155,12 @@ void Outbox::Pump() {
     if (finished_ || writer_ == nullptr || write_in_flight_) return;
     if (!queue_.empty()) {
       Entry& front = queue_.front();
+      const absl::Time now = absl::Now();
+      if (front.hold && *front.due > now) return;  // SendDue() at its time
       current_ = std::move(front.message);
       if (front.due.has_value() && current_.has_frame()) {
         current_.mutable_frame()->set_lateness_seconds(
-            std::max(0.0, absl::ToDoubleSeconds(absl::Now() - *front.due)));
+            std::max(0.0, absl::ToDoubleSeconds(now - *front.due)));
       }
       if (current_.has_frame()) {
         --frames_queued_;

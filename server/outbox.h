@@ -61,9 +61,12 @@ class Outbox {
   // Free frame slots; 0 once a finish was requested.
   int FrameRoom() const ABSL_LOCKS_EXCLUDED(mu_);
   // Queues a frame. With `due` set, its lateness (send time - due) is filled in
-  // when its write starts. False (and nothing queued) without room.
-  bool PushFrame(v1::SessionResponse message, std::optional<absl::Time> due)
-      ABSL_LOCKS_EXCLUDED(mu_);
+  // when its write starts. With `hold` too, it is not written before `due`:
+  // whoever queued it early must call SendDue() then (frame_pacer.h), and what
+  // is queued behind it waits with it. False (and nothing queued) without room.
+  bool PushFrame(v1::SessionResponse message,
+                 std::optional<absl::Time> due,
+                 bool hold = false) ABSL_LOCKS_EXCLUDED(mu_);
   // Queues a non-frame message. False when the event budget is full (counted).
   bool PushEvent(v1::SessionResponse message) ABSL_LOCKS_EXCLUDED(mu_);
 
@@ -72,6 +75,10 @@ class Outbox {
   void RequestFinish(const grpc::Status& status, bool drain)
       ABSL_LOCKS_EXCLUDED(mu_);
   bool finish_requested() const ABSL_LOCKS_EXCLUDED(mu_);
+
+  // Starts the next write if the front message may go now (a held frame
+  // whose due time has come).
+  void SendDue() ABSL_LOCKS_EXCLUDED(mu_) { Pump(); }
 
   // From the reactor.
   void OnWriteDone(bool ok) ABSL_LOCKS_EXCLUDED(mu_);
@@ -91,6 +98,7 @@ class Outbox {
   struct Entry {
     v1::SessionResponse message;
     std::optional<absl::Time> due;
+    bool hold = false;  // not before `due`
   };
   // Starts the next write or the finish if one is due.
   void Pump() ABSL_LOCKS_EXCLUDED(mu_);

@@ -56,6 +56,7 @@ void Scheduler::Start() {
   // inside them (models/ links OpenMP for training).
   Eigen::setNbThreads(1);
   pool_ = std::make_unique<ShardPool>(static_cast<int>(shards_.size()));
+  pacer_.Start();
   thread_ = std::thread([this] { Loop(); });
 }
 
@@ -66,6 +67,8 @@ void Scheduler::Stop() {
   }
   if (thread_.joinable()) thread_.join();
   pool_.reset();
+  // Sessions that ended draining may still have frames held for a few ticks.
+  pacer_.Stop();
   // Commands that arrived after the loop ended (or without a loop): refuse the
   // opens.
   std::deque<Command> left;
@@ -256,14 +259,15 @@ void Scheduler::Handle(OpenCommand& command, absl::Time now) {
                                    ? max_frames
                                    : std::min(config.frame_limit, max_frames);
   if (!config.rng_seed_given) config.generator.rng_seed = RandomU64();
-  absl::StatusOr<std::unique_ptr<Session>> session = Session::Create(
-      command.id,
-      std::move(config),
-      command.outbox,
-      frame_limit,
-      now,
-      NextGridTime(now),
-      options_.lookahead ? options_.tick : absl::ZeroDuration());
+  absl::StatusOr<std::unique_ptr<Session>> session =
+      Session::Create(command.id,
+                      std::move(config),
+                      command.outbox,
+                      frame_limit,
+                      now,
+                      NextGridTime(now),
+                      options_.lookahead_frames,
+                      &pacer_);
   if (!session.ok()) {
     outbox.RequestFinish(ToGrpcStatus(session.status()), false);
     LogWarning(
@@ -332,10 +336,6 @@ void Scheduler::Handle(CancelCommand& command, absl::Time now) {
 }
 
 bool Scheduler::RunPass(absl::Time now) {
-  // Lookahead: first send the frames generated last tick that are due now.
-  if (options_.lookahead) {
-    for (auto& [id, session] : sessions_) session->SendDueFrame(now);
-  }
   // Ready sessions grouped by model (models in order of first appearance,
   // sessions in id order within a model), without allocating.
   candidates_.clear();
@@ -372,8 +372,7 @@ bool Scheduler::RunPass(absl::Time now) {
     batches += shards;
   }
   if (used_threads > 0) {
-    pool_->Run(used_threads,
-               [this, now](int thread) { StepShard(thread, now); });
+    pool_->Run(used_threads, [this](int thread) { StepShard(thread); });
     absl::MutexLock lock(&stats_mu_);
     stats_.batches += batches;
   }
@@ -400,7 +399,7 @@ bool Scheduler::RunPass(absl::Time now) {
   return more;
 }
 
-void Scheduler::StepShard(int thread, absl::Time now) {
+void Scheduler::StepShard(int thread) {
   ShardState& shard = shards_[thread];
   for (const auto& [begin, end] : shard.ranges) {
     const Session& first = *ready_[begin];
@@ -424,7 +423,7 @@ void Scheduler::StepShard(int thread, absl::Time now) {
       shard.frames.push_back(ready_[i]->frame_buffer());
     }
     stepper->Step(shard.generators, shard.frames);
-    for (int i = begin; i < end; ++i) ready_[i]->FrameStepped(now);
+    for (int i = begin; i < end; ++i) ready_[i]->FrameStepped();
   }
 }
 

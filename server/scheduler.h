@@ -28,10 +28,13 @@
 // stepped in (batch_stepper.h): they are bit-identical to the session stepped
 // alone, whatever the thread count and whoever else is due.
 //
-// Lookahead (SchedulerOptions::lookahead): real-time frames are generated one
-// tick before they are due and sent at their due time (session.h), so lateness
-// is the wake-up and send cost instead of the batch's step time; style updates
-// then apply one frame later.
+// Lookahead (SchedulerOptions::lookahead_frames = K): real-time frames are
+// generated up to K ticks before they are due, queued held in their outboxes
+// and released at their due time by the FramePacer's thread (session.h,
+// frame_pacer.h). Lateness is then the pacer's wake-up and send cost, not the
+// batch's step time, and a tick whose step overruns its period (a burst of
+// style transitions, a stall of the machine) uses up buffered frames instead of
+// making frames late; style updates apply K frames later.
 #ifndef STYLEMOTION_SERVER_SCHEDULER_H_
 #define STYLEMOTION_SERVER_SCHEDULER_H_
 
@@ -52,6 +55,7 @@
 #include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
 #include "models/batch_stepper.h"
+#include "server/frame_pacer.h"
 #include "server/outbox.h"
 #include "server/session.h"
 #include "server/shard_split.h"
@@ -67,7 +71,7 @@ struct SchedulerOptions {
   absl::Duration tick =
       absl::Seconds(1.0 / 30);  // grid for real-time schedules
   int generation_threads = 1;   // shards per model and tick, >= 1
-  bool lookahead = false;       // generate real-time frames one tick early
+  int lookahead_frames = 0;     // generate real-time frames up to K ticks early
 };
 
 struct SchedulerStats {
@@ -161,7 +165,7 @@ class Scheduler {
   // Shard thread `thread`: steps each of its ranges of ready_ (sessions of one
   // model) as one BatchStepper batch (models/batch_stepper.h), then hands each
   // session its frame.
-  void StepShard(int thread, absl::Time now);
+  void StepShard(int thread);
   void CheckIdle(absl::Time now);
   // Removes the session, asks its outbox to finish and logs the end line.
   void Release(SessionMap::iterator it,
@@ -207,6 +211,7 @@ class Scheduler {
   std::vector<const StyleModel*> models_;
   std::vector<ShardState> shards_;  // one per generation thread
   std::unique_ptr<ShardPool> pool_;
+  FramePacer pacer_;  // releases frames generated ahead (lookahead)
   absl::Time last_idle_check_ = absl::InfinitePast();
 
   std::atomic<int> active_sessions_{0};

@@ -76,6 +76,15 @@ absl::Status Validate(const ServerOptions& o) {
                      absl::StrCat(o.generation_threads),
                      "in [1, 256]");
   }
+  // Frames generated ahead wait in the outbox; leave the client room to lag.
+  if (o.lookahead_frames < 0 || o.lookahead_frames > 30 ||
+      o.lookahead_frames >= o.outbox_frames) {
+    return Violation(
+        "lookahead_frames",
+        absl::StrCat(o.lookahead_frames),
+        absl::StrCat(
+            "in [0, 30] and below --outbox_frames (", o.outbox_frames, ")"));
+  }
   return absl::OkStatus();
 }
 
@@ -88,7 +97,7 @@ ServiceOptions MakeServiceOptions(const ServerOptions& o,
   s.scheduler.idle_timeout = absl::Seconds(o.idle_timeout_seconds);
   s.scheduler.tick = absl::Seconds(1.0 / registry.max_fps());
   s.scheduler.generation_threads = o.generation_threads;
-  s.scheduler.lookahead = o.lookahead;
+  s.scheduler.lookahead_frames = o.lookahead_frames;
   s.outbox.frame_capacity = o.outbox_frames;
   s.bake_workers = o.worker_threads;
   s.bake_queue = 2 * o.worker_threads;

@@ -36,8 +36,9 @@ struct ServerOptions {
       8;  // frames a session may queue before generation is held back
   // Threads that step each tick's batches (shards, scheduler.h).
   int generation_threads = DefaultGenerationThreads();
-  // Generate real-time frames one tick before they are due (scheduler.h).
-  bool lookahead = true;
+  // Generate real-time frames up to this many ticks before they are due
+  // (scheduler.h); 0: when due.
+  int lookahead_frames = 3;
 };
 
 // INVALID_ARGUMENT naming the option (as its flag), the value and the rule.

@@ -17,7 +17,13 @@ absl::StatusOr<std::unique_ptr<Session>> Session::Create(
     uint64_t frame_limit,
     absl::Time now,
     absl::Time first_due,
-    absl::Duration lookahead) {
+    int lookahead_frames,
+    FramePacer* pacer) {
+  if (lookahead_frames < 0 || (lookahead_frames > 0 && pacer == nullptr)) {
+    return absl::InternalError(absl::StrCat("open: lookahead of ",
+                                            lookahead_frames,
+                                            " frames needs a frame pacer"));
+  }
   absl::StatusOr<std::unique_ptr<Generator>> generator =
       Generator::Create(config.model, config.generator);
   if (!generator.ok()) {
@@ -31,7 +37,8 @@ absl::StatusOr<std::unique_ptr<Session>> Session::Create(
                                                frame_limit,
                                                now,
                                                first_due,
-                                               lookahead));
+                                               lookahead_frames,
+                                               pacer));
   session->generator_ = *std::move(generator);
   return session;
 }
@@ -42,7 +49,8 @@ Session::Session(std::string id,
                  uint64_t frame_limit,
                  absl::Time now,
                  absl::Time first_due,
-                 absl::Duration lookahead)
+                 int lookahead_frames,
+                 FramePacer* pacer)
     : id_(std::move(id)),
       config_(std::move(config)),
       outbox_(std::move(outbox)),
@@ -50,8 +58,9 @@ Session::Session(std::string id,
       started_(now),
       period_(absl::Seconds(1.0 / config_.model->fps)),
       lookahead_(config_.pacing == Pacing::kRealTime
-                     ? std::max(lookahead, absl::ZeroDuration())
+                     ? lookahead_frames * period_
                      : absl::ZeroDuration()),
+      pacer_(pacer),
       anchor_(first_due) {}
 
 void Session::SendStarted() {
@@ -71,7 +80,14 @@ absl::Time Session::DueTime() const {
 absl::Time Session::NextDue(absl::Time now) const {
   if (state_ != State::kGenerating) return absl::InfiniteFuture();
   if (config_.pacing != Pacing::kRealTime) return now;
-  return frame_ready_ ? DueTime() : DueTime() - lookahead_;
+  const absl::Time generate_at = DueTime() - lookahead_;
+  // Generated ahead as far as the outbox allows: wait for the due time (to
+  // hold back then if the client still has not read).
+  if (generate_at <= now && lookahead_ > absl::ZeroDuration() &&
+      outbox_->FrameRoom() == 0) {
+    return DueTime();
+  }
+  return generate_at;
 }
 
 void Session::HoldBack(absl::Time now) {
@@ -83,35 +99,15 @@ void Session::HoldBack(absl::Time now) {
 }
 
 bool Session::ReadyToStep(absl::Time now) {
-  if (state_ != State::kGenerating || frame_ready_) return false;
+  if (state_ != State::kGenerating) return false;
   if (config_.pacing == Pacing::kAsFastAsRead) return outbox_->FrameRoom() > 0;
-  if (lookahead_ > absl::ZeroDuration()) return DueTime() - lookahead_ <= now;
-  if (DueTime() > now) return false;
+  if (DueTime() - lookahead_ > now) return false;
   if (outbox_->FrameRoom() > 0) return true;
-  HoldBack(now);
+  if (DueTime() <= now) HoldBack(now);
   return false;
 }
 
-void Session::FrameStepped(absl::Time now) {
-  if (lookahead_ == absl::ZeroDuration()) {
-    EmitFrame();
-    return;
-  }
-  frame_ready_ = true;
-  SendDueFrame(now);
-}
-
-void Session::SendDueFrame(absl::Time now) {
-  if (!frame_ready_ || state_ != State::kGenerating || DueTime() > now) return;
-  if (outbox_->FrameRoom() == 0) {
-    HoldBack(now);
-    return;
-  }
-  frame_ready_ = false;
-  EmitFrame();
-}
-
-void Session::EmitFrame() {
+void Session::FrameStepped() {
   if (backpressure_pending_) {
     backpressure_pending_ =
         !Notify(SessionNotice::Kind::kBackpressure,
@@ -124,7 +120,9 @@ void Session::EmitFrame() {
   FillFrame(model(), frame_, config_.frame, scratch_.mutable_frame());
   std::optional<absl::Time> due;
   if (config_.pacing == Pacing::kRealTime) due = DueTime();
-  outbox_->PushFrame(std::move(scratch_), due);
+  const bool hold = lookahead_ > absl::ZeroDuration();
+  outbox_->PushFrame(std::move(scratch_), due, hold);
+  if (hold) pacer_->At(*due, outbox_);
   ++frames_sent_;
   ++periods_since_anchor_;
   if (frames_sent_ >= frame_limit_) state_ = State::kDone;

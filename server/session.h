@@ -14,12 +14,14 @@
 // frames_held_back counts it; once the client reads again a KIND_BACKPRESSURE
 // event precedes the next frame. Fast: a frame whenever the outbox has room.
 //
-// Generating ahead (lookahead > 0, real time only). A frame is generated up to
-// `lookahead` before it is due and kept in frame_buffer() until then, so its
-// send time does not include the batch's step time. The generator then runs
-// one frame ahead of the stream: a style update, pause or close takes effect
-// one frame later than without lookahead (the frame already generated is
-// still sent; on close it is discarded). Hold-back happens at send time.
+// Generating ahead (lookahead_frames K > 0, real time only). A frame may be
+// generated up to K frame periods before it is due. It is converted and queued
+// at once, held in the Outbox until its due time, when the FramePacer releases
+// it (frame_pacer.h): its send time then includes neither the batch's step
+// time nor a step that overran a period, as long as generation stays less than
+// K periods behind. A style update, pause or close takes effect K frames later
+// than without lookahead (frames already queued are still sent). Hold-back
+// happens when a frame falls due and the outbox still has no room for it.
 #ifndef STYLEMOTION_SERVER_SESSION_H_
 #define STYLEMOTION_SERVER_SESSION_H_
 
@@ -31,6 +33,7 @@
 #include "absl/status/statusor.h"
 #include "absl/time/time.h"
 #include "models/generator.h"
+#include "server/frame_pacer.h"
 #include "server/outbox.h"
 #include "server/types.h"
 
@@ -41,8 +44,10 @@ class Session {
   enum class State { kGenerating, kPaused, kDone };
 
   // `frame_limit` is the effective limit (> 0); `first_due` when frame 0 is due
-  // in real time; `lookahead` how early a real-time frame may be generated
-  // (zero: when due). Errors come from the generator (e.g. a bad seed).
+  // in real time; `lookahead_frames` how many frame periods early a real-time
+  // frame may be generated (0: when due), with `pacer` releasing them (needed
+  // when lookahead_frames > 0). Errors come from the generator (e.g. a bad
+  // seed).
   static absl::StatusOr<std::unique_ptr<Session>> Create(
       std::string id,
       SessionConfig config,
@@ -50,7 +55,8 @@ class Session {
       uint64_t frame_limit,
       absl::Time now,
       absl::Time first_due,
-      absl::Duration lookahead = absl::ZeroDuration());
+      int lookahead_frames = 0,
+      FramePacer* pacer = nullptr);
 
   const std::string& id() const { return id_; }
   const SessionConfig& config() const { return config_; }
@@ -65,25 +71,22 @@ class Session {
   // Pushes SessionStarted.
   void SendStarted();
 
-  // Real time: when the scheduler must next look at the session: the next
-  // frame's due time, or with lookahead and no frame generated yet, the time
-  // to generate it (InfiniteFuture when not generating). Fast: `now` while
-  // generating.
+  // Real time: when the scheduler must next look at the session: when its next
+  // frame may be generated (its due time less the lookahead), or, if that has
+  // passed and the outbox is full, its due time (InfiniteFuture when not
+  // generating). Fast: `now` while generating.
   absl::Time NextDue(absl::Time now) const;
-  // Whether to step this session in the tick at `now`. Without lookahead,
-  // holds a due real-time frame back when the outbox is full.
+  // Whether to step this session in the tick at `now`. Holds a due real-time
+  // frame back when the outbox is full.
   bool ReadyToStep(absl::Time now);
 
   // The batch step writes the next frame here, then calls FrameStepped.
   Generator& generator() { return *generator_; }
   GeneratedFrame* frame_buffer() { return &frame_; }
-  // After the batch step: sends the frame now, or with lookahead keeps it
-  // until it is due (SendDueFrame). May run on a generation thread while the
-  // scheduler thread waits for the tick's shards (scheduler.h).
-  void FrameStepped(absl::Time now);
-  // Lookahead: sends the generated frame if it is due at `now`, or holds it
-  // back when the outbox is full.
-  void SendDueFrame(absl::Time now);
+  // After the batch step: converts the frame and queues it (held until due
+  // with lookahead). Runs on a generation thread while the scheduler thread
+  // waits for the tick's shards (scheduler.h).
+  void FrameStepped();
 
   // Commands from the client.
   void ApplyStyle(const StyleChange& change);
@@ -103,16 +106,13 @@ class Session {
           uint64_t frame_limit,
           absl::Time now,
           absl::Time first_due,
-          absl::Duration lookahead);
+          int lookahead_frames,
+          FramePacer* pacer);
   // False when the outbox had no room for the event.
   bool Notify(SessionNotice::Kind kind, std::string message);
   absl::Time DueTime() const;
   // Skips every frame period that has come due by `now` (no outbox room).
   void HoldBack(absl::Time now);
-  // Sends frame_buffer() (with a backpressure report first if one is pending)
-  // and advances the schedule. The session is DONE after the last frame of its
-  // limit.
-  void EmitFrame();
 
   const std::string id_;
   const SessionConfig config_;
@@ -121,6 +121,7 @@ class Session {
   const absl::Time started_;
   const absl::Duration period_;
   const absl::Duration lookahead_;  // zero unless real time with lookahead
+  FramePacer* const pacer_;         // releases held frames (lookahead only)
   std::unique_ptr<Generator> generator_;
   GeneratedFrame frame_;
   v1::SessionResponse scratch_;
@@ -131,7 +132,6 @@ class Session {
   uint64_t frames_sent_ = 0;
   uint64_t frames_held_back_ = 0;
   bool backpressure_pending_ = false;
-  bool frame_ready_ = false;  // lookahead: frame_ holds the next frame
   bool half_closed_ = false;
 };
 

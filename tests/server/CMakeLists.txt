@@ -20,6 +20,8 @@ target_link_libraries(server_test_protos PUBLIC protobuf::libprotobuf gRPC::grpc
 stylemotion_test(server_conversions_test SOURCES conversions_test.cc
                  LIBS stylemotion_server_lib)
 stylemotion_test(server_outbox_test SOURCES outbox_test.cc LIBS stylemotion_server_lib)
+stylemotion_test(server_frame_pacer_test SOURCES frame_pacer_test.cc
+                 LIBS stylemotion_server_lib)
 stylemotion_test(server_service_test SOURCES service_test.cc
                  LIBS stylemotion_server_lib server_test_protos)
 stylemotion_test(server_main_test SOURCES main_test.cc

@@ -152,6 +152,12 @@ TEST(ServerMain, InvalidFlagsAreRefused) {
                          absl::StrCat("--models_dir=", testing::ModelsDir()),
                          "--generation_threads=0"});
   EXPECT_EQ(threads.WaitForExit(absl::Seconds(10)), 2);
+  // Frames generated ahead must fit in the outbox with room to spare.
+  ServerProcess lookahead({"--address=127.0.0.1:0",
+                           absl::StrCat("--models_dir=", testing::ModelsDir()),
+                           "--outbox_frames=4",
+                           "--lookahead_frames=4"});
+  EXPECT_EQ(lookahead.WaitForExit(absl::Seconds(10)), 2);
 }
 
 TEST(ServerMain, AMissingModelsDirIsFatal) {

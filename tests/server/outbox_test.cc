@@ -134,6 +134,44 @@ TEST_F(OutboxTest, CallsOnRoomAfterEachCompletedWrite) {
   EXPECT_EQ(calls, 1);
 }
 
+// A frame queued ahead of its due time (lookahead) is not written before
+// SendDue() at or after that time, and what is queued behind it waits with it.
+TEST_F(OutboxTest, HeldFramesWaitForTheirDueTimeAndKeepOrder) {
+  const absl::Time now = absl::Now();
+  EXPECT_TRUE(outbox_.PushFrame(FrameMessage(0),
+                                now - absl::Milliseconds(1),
+                                /*hold=*/true));
+  EXPECT_EQ(writer_.writes_in_flight, 1);  // already due: written at once
+  EXPECT_TRUE(outbox_.PushFrame(FrameMessage(1),
+                                now + absl::Hours(1),
+                                /*hold=*/true));
+  EXPECT_TRUE(outbox_.PushEvent(EventMessage()));
+  CompleteWrite();
+  outbox_.SendDue();  // frame 1 is an hour early
+  EXPECT_EQ(writer_.writes_in_flight, 0);
+  EXPECT_EQ(writer_.written.size(), 1u);
+  // Held frames count against the room.
+  EXPECT_EQ(outbox_.FrameRoom(), 2);
+  // A draining finish waits for the held frame too.
+  outbox_.RequestFinish(grpc::Status::OK, /*drain=*/true);
+  EXPECT_EQ(writer_.finishes, 0);
+}
+
+TEST(OutboxHold, SendDueWritesAHeldFrameOnceItIsDue) {
+  FakeWriter writer;
+  Outbox outbox(Outbox::Options{3, 2}, absl::Now());
+  outbox.Attach(&writer);
+  const absl::Time due = absl::Now() + absl::Milliseconds(20);
+  EXPECT_TRUE(outbox.PushFrame(FrameMessage(7), due, /*hold=*/true));
+  EXPECT_EQ(writer.writes_in_flight, 0);
+  while (absl::Now() < due) absl::SleepFor(absl::Milliseconds(5));
+  outbox.SendDue();
+  ASSERT_EQ(writer.written.size(), 1u);
+  EXPECT_EQ(writer.written[0].frame().index(), 7u);
+  EXPECT_GE(writer.written[0].frame().lateness_seconds(), 0);
+  outbox.Detach();
+}
+
 TEST(Outbox, NothingIsWrittenWithoutAStream) {
   Outbox outbox(Outbox::Options{}, absl::Now());
   EXPECT_TRUE(outbox.PushFrame(FrameMessage(0), {}));

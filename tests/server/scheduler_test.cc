@@ -157,11 +157,11 @@ bool SameFrames(const std::vector<v1::Frame>& a,
   return true;
 }
 
-SchedulerOptions Options(int threads, bool lookahead = false) {
+SchedulerOptions Options(int threads, int lookahead_frames = 0) {
   SchedulerOptions options;
   options.max_sessions = 32;
   options.generation_threads = threads;
-  options.lookahead = lookahead;
+  options.lookahead_frames = lookahead_frames;
   return options;
 }
 
@@ -361,37 +361,43 @@ TEST_P(ThreadedSchedulerTest, StopEndsOpenSessionsAndJoinsTheThreads) {
   }
 }
 
-// Lookahead: the same frames as the session alone arrive in order on the
-// real-time schedule.
+// Lookahead of 1 and 3 frames: the same frames as the session alone arrive in
+// order, none before it is due, and the stream ends OK after the last one
+// (the frames held in the outbox at the frame limit are drained, not lost).
 TEST_P(ThreadedSchedulerTest, LookaheadSendsTheSameFramesOnSchedule) {
   constexpr int kFrames = 10;
   const std::vector<SessionSpec> specs = MixedSpecs(4);
-  Scheduler scheduler(Options(GetParam(), /*lookahead=*/true));
-  std::vector<std::unique_ptr<RecordingWriter>> writers;
-  for (size_t i = 0; i < specs.size(); ++i) {
-    writers.push_back(std::make_unique<RecordingWriter>());
-    scheduler.Open(
-        absl::StrCat("la", i),
-        writers.back()->outbox(),
-        MakeConfig(*registry_, specs[i], v1::PACING_REAL_TIME, kFrames, true));
-  }
-  const absl::Time start = absl::Now();
-  scheduler.Start();
-  for (const auto& writer : writers)
-    ASSERT_TRUE(WaitFor([&] { return writer->finished(); }));
-  // 10 frames at 30 fps take at least 9 periods.
-  EXPECT_GE(absl::Now() - start, absl::Milliseconds(290));
-  scheduler.Stop();
-  for (size_t i = 0; i < specs.size(); ++i) {
-    EXPECT_EQ(writers[i]->code(), grpc::StatusCode::OK);
-    const std::vector<v1::Frame> got = writers[i]->frames();
-    const std::vector<v1::Frame> alone = AloneFrames(
-        MakeConfig(*registry_, specs[i], v1::PACING_REAL_TIME, kFrames, true),
-        kFrames);
-    ASSERT_EQ(got.size(), alone.size());
-    for (int f = 0; f < kFrames; ++f)
-      EXPECT_EQ(got[f].index(), static_cast<uint64_t>(f));
-    EXPECT_TRUE(SameFrames(got, alone)) << "session " << i;
+  for (const int lookahead : {1, 3}) {
+    SCOPED_TRACE(absl::StrCat("lookahead ", lookahead, " frames"));
+    Scheduler scheduler(Options(GetParam(), lookahead));
+    std::vector<std::unique_ptr<RecordingWriter>> writers;
+    for (size_t i = 0; i < specs.size(); ++i) {
+      writers.push_back(std::make_unique<RecordingWriter>());
+      scheduler.Open(
+          absl::StrCat("la", i),
+          writers.back()->outbox(),
+          MakeConfig(
+              *registry_, specs[i], v1::PACING_REAL_TIME, kFrames, true));
+    }
+    const absl::Time start = absl::Now();
+    scheduler.Start();
+    for (const auto& writer : writers)
+      ASSERT_TRUE(WaitFor([&] { return writer->finished(); }));
+    // 10 frames at 30 fps take at least 9 periods however early they were
+    // generated.
+    EXPECT_GE(absl::Now() - start, absl::Milliseconds(290));
+    scheduler.Stop();
+    for (size_t i = 0; i < specs.size(); ++i) {
+      EXPECT_EQ(writers[i]->code(), grpc::StatusCode::OK);
+      const std::vector<v1::Frame> got = writers[i]->frames();
+      const std::vector<v1::Frame> alone = AloneFrames(
+          MakeConfig(*registry_, specs[i], v1::PACING_REAL_TIME, kFrames, true),
+          kFrames);
+      ASSERT_EQ(got.size(), alone.size());
+      for (int f = 0; f < kFrames; ++f)
+        EXPECT_EQ(got[f].index(), static_cast<uint64_t>(f));
+      EXPECT_TRUE(SameFrames(got, alone)) << "session " << i;
+    }
   }
 }
 

@@ -308,6 +308,11 @@ TEST_F(ServiceTest, PauseResumeAndCloseControlTheSession) {
   ASSERT_TRUE(call.Write(ControlRequest(v1::Control::ACTION_CLOSE)));
   std::vector<v1::SessionResponse> rest;
   EXPECT_TRUE(call.Finish(&rest).ok());
+  // With lookahead (the server's default) the events follow the frames
+  // generated before the commands, so some may come after the frames read.
+  for (const v1::SessionResponse& response : rest) {
+    if (response.has_event()) events.push_back(response.event());
+  }
   int paused = 0, resumed = 0;
   for (const v1::SessionEvent& event : events) {
     paused += event.kind() == v1::SessionEvent::KIND_PAUSED;

@@ -1,7 +1,9 @@
 // A session's bounded queue of outgoing messages and the one-outstanding-write
 // machinery of its stream (style guide section 6). Shared (shared_ptr) by the
-// scheduler thread, which pushes, and the session's reactor, which reports
-// write completions; it outlives whichever lets go last.
+// scheduler's threads, which push (the loop thread and the shard threads), the
+// frame pacer, which releases held frames (frame_pacer.h), and the session's
+// reactor, which reports write completions; it outlives whichever lets go
+// last.
 //
 //  * Frames are pushed only while FrameRoom() > 0: the scheduler holds
 //  generation back

@@ -29,12 +29,12 @@
 // alone, whatever the thread count and whoever else is due.
 //
 // Lookahead (SchedulerOptions::lookahead_frames = K): real-time frames are
-// generated up to K ticks before they are due, queued held in their outboxes
-// and released at their due time by the FramePacer's thread (session.h,
-// frame_pacer.h). Lateness is then the pacer's wake-up and send cost, not the
-// batch's step time, and a tick whose step overruns its period (a burst of
-// style transitions, a stall of the machine) uses up buffered frames instead of
-// making frames late; style updates apply K frames later.
+// generated up to K frame periods before they are due, queued held in their
+// outboxes and released at their due time by the FramePacer's thread
+// (session.h, frame_pacer.h). Lateness is then the pacer's wake-up and send
+// cost, not the batch's step time, and a tick whose step overruns its period (a
+// burst of style transitions, a stall of the machine) uses up buffered frames
+// instead of making frames late; style updates apply K frames later.
 #ifndef STYLEMOTION_SERVER_SCHEDULER_H_
 #define STYLEMOTION_SERVER_SCHEDULER_H_
 
@@ -71,7 +71,7 @@ struct SchedulerOptions {
   absl::Duration tick =
       absl::Seconds(1.0 / 30);  // grid for real-time schedules
   int generation_threads = 1;   // shards per model and tick, >= 1
-  int lookahead_frames = 0;     // generate real-time frames up to K ticks early
+  int lookahead_frames = 0;  // generate real-time frames up to K periods early
 };
 
 struct SchedulerStats {

@@ -162,7 +162,10 @@ void Session::Pause() {
 void Session::Resume(absl::Time first_due) {
   if (state_ != State::kPaused) return;
   state_ = State::kGenerating;
-  anchor_ = first_due;
+  // Frames generated ahead before the pause may still be queued: the next
+  // frame is due no earlier than one period after the last of them (the old
+  // schedule's next due time), or it would wait behind them and leave late.
+  anchor_ = std::max(first_due, DueTime());
   periods_since_anchor_ = 0;
   Notify(SessionNotice::Kind::kResumed, "resumed");
 }

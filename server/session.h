@@ -21,7 +21,9 @@
 // time nor a step that overran a period, as long as generation stays less than
 // K periods behind. A style update, pause or close takes effect K frames later
 // than without lookahead (frames already queued are still sent). Hold-back
-// happens when a frame falls due and the outbox still has no room for it.
+// happens when a frame falls due and the outbox still has no room for it. At
+// the frame limit the session is DONE (and its slot free) once its last frame
+// is queued; the stream ends when the outbox has sent it.
 #ifndef STYLEMOTION_SERVER_SESSION_H_
 #define STYLEMOTION_SERVER_SESSION_H_
 
@@ -91,6 +93,8 @@ class Session {
   // Commands from the client.
   void ApplyStyle(const StyleChange& change);
   void Pause();
+  // Real-time frames continue from `first_due`, or from after the frames
+  // still queued from before the pause (lookahead) if that is later.
   void Resume(absl::Time first_due);
   void Close();
   void NoteHalfClose() { half_closed_ = true; }

@@ -65,7 +65,8 @@ TEST(FramePacer, ReleasesEachHeldFrameNoEarlierThanItsDueTime) {
   const absl::Time start = absl::Now();
   std::vector<absl::Time> due;
   for (int i = 0; i < 4; ++i) {
-    due.push_back(start + absl::Milliseconds(30 * (i + 1)));
+    // Far enough ahead that a stalled test thread still pushes them early.
+    due.push_back(start + absl::Milliseconds(300 + 30 * i));
     ASSERT_TRUE(outbox->PushFrame(FrameMessage(i), due.back(), true));
   }
   // Scheduled out of order: the pacer sorts them.
@@ -91,16 +92,19 @@ TEST(FramePacer, AnEarlierReleaseWakesItSooner) {
   FramePacer pacer;
   pacer.Start();
   const absl::Time now = absl::Now();
-  ASSERT_TRUE(late->PushFrame(FrameMessage(1), now + absl::Seconds(2), true));
-  pacer.At(now + absl::Seconds(2), late);
-  absl::SleepFor(absl::Milliseconds(10));  // the pacer sleeps for 2 s now
-  ASSERT_TRUE(
-      soon->PushFrame(FrameMessage(2), now + absl::Milliseconds(20), true));
-  pacer.At(now + absl::Milliseconds(20), soon);
-  const absl::Time give_up = now + absl::Seconds(1);
-  while (soon_writer.writes().empty() && absl::Now() < give_up)
+  const absl::Time late_due = now + absl::Milliseconds(1500);
+  ASSERT_TRUE(late->PushFrame(FrameMessage(1), late_due, true));
+  pacer.At(late_due, late);
+  absl::SleepFor(absl::Milliseconds(10));  // the pacer sleeps until late_due
+  const absl::Time soon_due = absl::Now() + absl::Milliseconds(300);
+  ASSERT_TRUE(soon->PushFrame(FrameMessage(2), soon_due, true));
+  ASSERT_TRUE(soon_writer.writes().empty());  // held, not written by the push
+  pacer.At(soon_due, soon);
+  while (soon_writer.writes().empty() && absl::Now() < late_due)
     absl::SleepFor(absl::Milliseconds(2));
-  EXPECT_EQ(soon_writer.writes().size(), 1u);
+  ASSERT_EQ(soon_writer.writes().size(), 1u);
+  EXPECT_GE(soon_writer.writes()[0].at, soon_due);
+  EXPECT_LT(soon_writer.writes()[0].at, late_due) << "it slept through";
   EXPECT_TRUE(late_writer.writes().empty());
   // A finished outbox's release is harmless.
   late->RequestFinish(grpc::Status::OK, /*drain=*/false);

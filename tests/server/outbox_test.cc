@@ -161,7 +161,7 @@ TEST(OutboxHold, SendDueWritesAHeldFrameOnceItIsDue) {
   FakeWriter writer;
   Outbox outbox(Outbox::Options{3, 2}, absl::Now());
   outbox.Attach(&writer);
-  const absl::Time due = absl::Now() + absl::Milliseconds(20);
+  const absl::Time due = absl::Now() + absl::Milliseconds(200);
   EXPECT_TRUE(outbox.PushFrame(FrameMessage(7), due, /*hold=*/true));
   EXPECT_EQ(writer.writes_in_flight, 0);
   while (absl::Now() < due) absl::SleepFor(absl::Milliseconds(5));

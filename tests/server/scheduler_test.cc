@@ -401,6 +401,57 @@ TEST_P(ThreadedSchedulerTest, LookaheadSendsTheSameFramesOnSchedule) {
   }
 }
 
+// Pause and resume with frames still queued from before the pause
+// (lookahead): the resumed schedule starts after them, so the new frames do
+// not fall due while they wait behind the old ones. Driven by hand, with an
+// outbox that has no stream, so the queued frames stay queued.
+TEST(SessionLookahead, ResumeContinuesAfterTheFramesStillQueued) {
+  std::unique_ptr<ModelRegistry> registry = LoadModels();
+  ASSERT_NE(registry, nullptr);
+  constexpr int kLookahead = 3;
+  const SessionSpec spec = MixedSpecs(1)[0];
+  auto outbox = std::make_shared<Outbox>(Outbox::Options{8, 8}, absl::Now());
+  FramePacer pacer;  // not started: nothing is released
+  const absl::Time t0 = absl::FromUnixSeconds(1000000);
+  absl::StatusOr<std::unique_ptr<Session>> created = Session::Create(
+      "s",
+      MakeConfig(*registry, spec, v1::PACING_REAL_TIME, 100, true),
+      outbox,
+      100,
+      t0,
+      t0,
+      kLookahead,
+      &pacer);
+  ASSERT_TRUE(created.ok()) << created.status();
+  Session& session = **created;
+  const absl::Duration period = absl::Seconds(1.0 / session.model().fps);
+  // At t0 the frames due t0 .. t0 + 3 periods may be generated.
+  int generated = 0;
+  while (session.ReadyToStep(t0) && generated < 10) {
+    session.generator().Step(session.frame_buffer());
+    session.FrameStepped();
+    ++generated;
+  }
+  EXPECT_EQ(generated, kLookahead + 1);
+  EXPECT_EQ(pacer.pending(), kLookahead + 1);
+  EXPECT_EQ(session.NextDue(t0), t0 + period);  // the next one's turn
+
+  // Resumed one period later: frame 4 stays due at t0 + 4 periods.
+  session.Pause();
+  EXPECT_EQ(session.NextDue(t0), absl::InfiniteFuture());
+  session.Resume(t0 + period);
+  EXPECT_EQ(session.NextDue(t0 + period),
+            t0 + (kLookahead + 1) * period - kLookahead * period);
+  EXPECT_FALSE(session.ReadyToStep(t0));
+
+  // Resumed long after the queued frames: the schedule restarts there.
+  session.Pause();
+  const absl::Time later = t0 + absl::Seconds(10);
+  session.Resume(later);
+  EXPECT_EQ(session.NextDue(later), later - kLookahead * period);
+  EXPECT_TRUE(session.ReadyToStep(later));
+}
+
 // What an idle session costs the scheduler's side (Session, Generator,
 // Outbox; not gRPC's call and stream state): heap bytes per session after its
 // first frame and a pause, as docs/PERFORMANCE.md's --pause_sessions run.

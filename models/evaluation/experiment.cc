@@ -54,13 +54,23 @@ absl::StatusOr<MatrixD> GenerateClip(std::shared_ptr<const StyleModel> model,
                                      const std::vector<float>& style,
                                      const std::string& seed_clip,
                                      int frames,
-                                     int gibbs_iterations,
+                                     const GenerationSettings& generation,
                                      uint64_t seed) {
   GeneratorOptions options;
   options.mode = mode;
   options.style = style;
   options.seed_clip = seed_clip;
-  options.gibbs_iterations = gibbs_iterations;
+  const SeedClip* clip = model->FindSeedClip(seed_clip);
+  if (clip == nullptr) {
+    return absl::NotFoundError(
+        absl::StrCat("the model has no seed clip '", seed_clip, "'"));
+  }
+  const int latest_offset =
+      std::max(0, static_cast<int>(clip->frames.rows()) - model->seed_frames());
+  options.seed_offset =
+      static_cast<int>(std::lround(generation.seed_position * latest_offset));
+  options.gibbs_iterations = generation.gibbs_iterations;
+  options.mean_field = generation.mean_field;
   options.rng_seed = seed;
   absl::StatusOr<std::unique_ptr<Generator>> generator =
       Generator::Create(std::move(model), options);
@@ -100,7 +110,7 @@ absl::StatusOr<MatrixD> BlendClip(
     double weight_a,
     uint64_t seed,
     int frames,
-    int gibbs_iterations) {
+    const GenerationSettings& generation) {
   if (approach == Approach::kAnimationBlend) {
     AnimationBlendOptions blend;
     blend.weight_a = weight_a;
@@ -117,7 +127,7 @@ absl::StatusOr<MatrixD> BlendClip(
   style[model->FindStyle(clips.clips[b].style)] +=
       static_cast<float>(1 - weight_a);
   return GenerateClip(
-      model, ModeOf(approach), style, name_a, frames, gibbs_iterations, seed);
+      model, ModeOf(approach), style, name_a, frames, generation, seed);
 }
 
 const char* ApproachToString(Approach approach) {
@@ -217,6 +227,20 @@ Approach ServedOf(Approach approach) {
   }
 }
 
+absl::Status Validate(const GenerationSettings& g) {
+  if (g.gibbs_iterations < 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("gibbs_iterations = ",
+                     g.gibbs_iterations,
+                     "; must be >= 0 (0: the model's default)"));
+  }
+  if (!(g.seed_position >= 0 && g.seed_position <= 1)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "seed_position = ", g.seed_position, "; must be in [0, 1]"));
+  }
+  return absl::OkStatus();
+}
+
 absl::Status Validate(const ExperimentOptions& o) {
   auto invalid = [](const std::string& field,
                     const std::string& value,
@@ -233,11 +257,7 @@ absl::Status Validate(const ExperimentOptions& o) {
   if (!(o.seconds >= 2 && o.seconds <= 600)) {
     return invalid("seconds", absl::StrCat(o.seconds), "2 <= seconds <= 600");
   }
-  if (o.gibbs_iterations < 0) {
-    return invalid("gibbs_iterations",
-                   absl::StrCat(o.gibbs_iterations),
-                   "gibbs_iterations >= 0 (0 = model default)");
-  }
+  if (absl::Status s = Validate(o.generation); !s.ok()) return s;
   if (o.threads < 1 || o.threads > 64) {
     return invalid("threads", absl::StrCat(o.threads), "1 <= threads <= 64");
   }
@@ -316,13 +336,14 @@ absl::StatusOr<ExperimentResult> RunExperiment(
                                                      clips.fps));
     }
   }
+  result.generation = options.generation;
   result.fcrbm_gibbs = fcrbm == nullptr ? 0
-                       : options.gibbs_iterations > 0
-                           ? options.gibbs_iterations
+                       : options.generation.gibbs_iterations > 0
+                           ? options.generation.gibbs_iterations
                            : fcrbm->defaults.gibbs_iterations;
   result.hfcrbm_gibbs = hfcrbm == nullptr ? 0
-                        : options.gibbs_iterations > 0
-                            ? options.gibbs_iterations
+                        : options.generation.gibbs_iterations > 0
+                            ? options.generation.gibbs_iterations
                             : hfcrbm->defaults.gibbs_iterations;
 
   // Jobs: blends first, then one-hot runs.
@@ -395,7 +416,7 @@ absl::StatusOr<ExperimentResult> RunExperiment(
                                                       /*weight_a=*/0.5,
                                                       run.seed,
                                                       frames,
-                                                      options.gibbs_iterations);
+                                                      options.generation);
       if (!poses.ok()) {
         std::lock_guard<std::mutex> lock(mutex);
         if (error.ok()) error = poses.status();
@@ -533,12 +554,15 @@ std::string ExperimentToJson(const ExperimentResult& r, const Judge& judge) {
       &out,
       "  \"seeds\": %d,\n  \"seconds\": %s,\n  \"fps\": %s,\n"
       "  \"gibbs_iterations\": {\"fcrbm\": %d, \"hfcrbm\": %d},\n"
+      "  \"mean_field\": %s,\n  \"seed_position\": %s,\n"
       "  \"wall_seconds\": %s,\n",
       r.seeds,
       JsonNumber(r.seconds),
       JsonNumber(clips.fps),
       r.fcrbm_gibbs,
       r.hfcrbm_gibbs,
+      r.generation.mean_field ? "true" : "false",
+      JsonNumber(r.generation.seed_position),
       JsonNumber(r.wall_seconds));
   const HeldOutEvaluation& h = judge.classifier().held_out();
   absl::StrAppendFormat(&out,
@@ -692,6 +716,13 @@ std::string ExperimentToMarkdown(const ExperimentResult& r,
       r.fcrbm_gibbs,
       r.hfcrbm_gibbs,
       r.wall_seconds);
+  if (r.generation.mean_field || r.generation.seed_position != 0) {
+    absl::StrAppendFormat(&out,
+                          "Generation: %s chains, seed window at position %g "
+                          "of the seed clip.\n\n",
+                          r.generation.mean_field ? "mean-field" : "sampled",
+                          r.generation.seed_position);
+  }
   absl::StrAppend(
       &out,
       "| Approach | Paper | Success (blends) | Per seed | C1 | C2 | C3 | "

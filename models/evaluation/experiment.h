@@ -49,13 +49,25 @@ bool IsServed(Approach approach);
 // The served row of a model approach (itself for the blend and served rows).
 Approach ServedOf(Approach approach);
 
+// How the model approaches generate (the animation blend ignores it).
+struct GenerationSettings {
+  int gibbs_iterations = 0;  // per frame; 0: each model's default
+  // Chains pass hidden probabilities instead of samples (no sampling noise).
+  bool mean_field = false;
+  // Where in style a's seed clip the seed window starts: 0 = its first frame
+  // (the paper's "partial sequence of one motion"), 1 = as late as it fits.
+  double seed_position = 0;
+};
+
+absl::Status Validate(const GenerationSettings& settings);
+
 struct ExperimentOptions {
   std::vector<std::string> styles;  // empty: every style of the models
   std::vector<Approach> approaches = {std::begin(kAllApproaches),
                                       std::end(kAllApproaches)};
   int seeds = 3;                    // RNG seeds 1..seeds
   double seconds = kWindowSeconds;  // judged motion after the seed
-  int gibbs_iterations = 0;         // 0: each model's default
+  GenerationSettings generation;
   int threads = 2;
   bool one_hot = true;  // also the one-hot reconstructions
   // Also judges each model clip after foot-contact cleanup, as the server
@@ -69,8 +81,8 @@ absl::Status Validate(const ExperimentOptions& options);
 
 // The raw clip of one run: `frames` pose rows blending the judge's styles a
 // and b (indices into `clips`; a == b: one-hot) with weight_a on a, seeded by
-// a. A model approach generates after a's seed clip with the model it uses
-// (gibbs_iterations 0: the model's default); the animation blend time-warps the
+// a. A model approach generates after a's seed clip with the model it uses,
+// as `generation` says; the animation blend time-warps the
 // two real clips, starting at gait cycle seed - 1.
 absl::StatusOr<MatrixD> BlendClip(
     Approach approach,
@@ -82,7 +94,7 @@ absl::StatusOr<MatrixD> BlendClip(
     double weight_a,
     uint64_t seed,
     int frames,
-    int gibbs_iterations);
+    const GenerationSettings& generation);
 
 bool UsesHfcrbm(Approach approach);
 InterpolationMode ModeOf(Approach approach);
@@ -125,6 +137,7 @@ struct ExperimentResult {
   int seeds = 0;
   double seconds = 0;
   int fcrbm_gibbs = 0, hfcrbm_gibbs = 0;
+  GenerationSettings generation;  // as asked (gibbs 0: the defaults above)
   std::vector<ExperimentRun> runs;
   std::vector<ApproachSummary> summaries;
   double real_median_foot_skating = 0;  // medians over the styles' references

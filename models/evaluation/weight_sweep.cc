@@ -35,9 +35,10 @@ absl::Status Validate(const WeightSweepOptions& o) {
     return absl::InvalidArgumentError(
         absl::StrCat("sweep seconds ", o.seconds, " not in [2, 600]"));
   }
-  if (o.threads < 1 || o.threads > 64 || o.gibbs_iterations < 0) {
+  if (absl::Status s = Validate(o.generation); !s.ok()) return s;
+  if (o.threads < 1 || o.threads > 64) {
     return absl::InvalidArgumentError(
-        "sweep threads must be in [1, 64] and gibbs_iterations >= 0");
+        absl::StrCat("sweep threads = ", o.threads, "; must be in [1, 64]"));
   }
   return absl::OkStatus();
 }
@@ -119,7 +120,7 @@ absl::StatusOr<std::vector<WeightSweepPoint>> RunWeightSweep(
                                                       point.weight_a,
                                                       options.seed,
                                                       frames,
-                                                      options.gibbs_iterations);
+                                                      options.generation);
       std::vector<double> p;
       if (poses.ok()) p = judge.classifier().MeanPosterior(*poses);
       std::lock_guard<std::mutex> lock(mutex);

@@ -27,7 +27,7 @@ struct WeightSweepOptions {
   std::vector<std::string> styles;  // empty: every style of the judge
   uint64_t seed = 1;
   double seconds = kWindowSeconds;
-  int gibbs_iterations = 0;  // 0: each model's default
+  GenerationSettings generation;
   int threads = 2;
   std::function<void(int done, int total)> progress;  // serialised
 };

@@ -63,6 +63,15 @@ ABSL_FLAG(int,
           gibbs_iterations,
           0,
           "Gibbs iterations per frame (0: each model's default)");
+ABSL_FLAG(bool,
+          mean_field,
+          false,
+          "Gibbs chains pass hidden probabilities instead of samples");
+ABSL_FLAG(double,
+          seed_position,
+          0,
+          "where the seed window starts in style a's seed clip: 0 = its "
+          "first frame, 1 = as late as it fits");
 ABSL_FLAG(int, threads, 2, "worker threads");
 ABSL_FLAG(bool, one_hot, true, "also run the one-hot reconstructions");
 ABSL_FLAG(bool,
@@ -153,7 +162,7 @@ int RunSweep(std::shared_ptr<const StyleModel> fcrbm,
     options.approaches = experiment.approaches;
   }
   options.styles = experiment.styles;
-  options.gibbs_iterations = experiment.gibbs_iterations;
+  options.generation = experiment.generation;
   options.threads = experiment.threads;
   options.seconds = experiment.seconds;
   options.progress = [](int done, int total) {
@@ -201,7 +210,9 @@ int Main() {
   }
   options.seeds = absl::GetFlag(FLAGS_seeds);
   options.seconds = absl::GetFlag(FLAGS_seconds);
-  options.gibbs_iterations = absl::GetFlag(FLAGS_gibbs_iterations);
+  options.generation.gibbs_iterations = absl::GetFlag(FLAGS_gibbs_iterations);
+  options.generation.mean_field = absl::GetFlag(FLAGS_mean_field);
+  options.generation.seed_position = absl::GetFlag(FLAGS_seed_position);
   options.threads = absl::GetFlag(FLAGS_threads);
   options.one_hot = absl::GetFlag(FLAGS_one_hot);
   options.served = absl::GetFlag(FLAGS_served);

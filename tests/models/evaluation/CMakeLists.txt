@@ -22,3 +22,15 @@ add_test(NAME models_evaluation_tool_reduced
                  --styles=march,quickwalk --seeds=1
                  --json_out=reduced.json --markdown_out=reduced.md --heatmap_dir=.
          WORKING_DIRECTORY "${eval_work_dir}")
+
+# A bad generation setting is one clear line and a non-zero exit.
+add_test(NAME models_evaluation_tool_rejects_bad_seed_position
+         COMMAND stylemotion-evaluate --data_dir=${STYLEMOTION_DATA_DIR}
+                 --seed_position=2)
+set_tests_properties(models_evaluation_tool_rejects_bad_seed_position PROPERTIES
+                     WILL_FAIL TRUE)
+add_test(NAME models_evaluation_tool_names_the_bad_seed_position
+         COMMAND stylemotion-evaluate --data_dir=${STYLEMOTION_DATA_DIR}
+                 --seed_position=2)
+set_tests_properties(models_evaluation_tool_names_the_bad_seed_position PROPERTIES
+                     PASS_REGULAR_EXPRESSION "seed_position = 2; must be in \\[0, 1\\]")

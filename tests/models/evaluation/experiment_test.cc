@@ -30,7 +30,7 @@ TEST(RunExperiment, RunsEveryApproachOnTwoStylesOfTheDefaultModels) {
   ExperimentOptions options;
   options.styles = {"march", "quickwalk"};
   options.seeds = 1;
-  options.gibbs_iterations = 10;
+  options.generation.gibbs_iterations = 10;
   int progress_calls = 0;
   options.progress = [&](int done, int total, const std::string&) {
     ++progress_calls;
@@ -83,10 +83,47 @@ TEST(RunExperiment, RejectsBadOptions) {
   options.approaches = {Approach::kHfcrbmMultiPathServed};
   EXPECT_FALSE(Validate(options).ok());  // served rows follow from `served`
   options.approaches = {Approach::kHfcrbmMultiPath};
+  options.generation.seed_position = 1.5;
+  EXPECT_FALSE(Validate(options).ok());
+  options.generation.seed_position = 0;
+  options.generation.gibbs_iterations = -1;
+  EXPECT_FALSE(Validate(options).ok());
+  options.generation.gibbs_iterations = 0;
   options.styles = {"march", "nosuchstyle"};
   auto result =
       RunExperiment(nullptr, nullptr, testing::DefaultJudge(), options);
   EXPECT_EQ(result.status().code(), absl::StatusCode::kNotFound);
+}
+
+TEST(BlendClip, GenerationSettingsReachTheGenerator) {
+  auto hfcrbm = LoadDefault("default_hfcrbm.smm");
+  ASSERT_NE(hfcrbm, nullptr);
+  const RealClips& clips = testing::DefaultJudge().clips();
+  auto clip = [&](const GenerationSettings& g, uint64_t seed) {
+    absl::StatusOr<MatrixD> poses = BlendClip(Approach::kHfcrbmMultiPath,
+                                              clips,
+                                              nullptr,
+                                              hfcrbm,
+                                              /*a=*/0,
+                                              /*b=*/1,
+                                              /*weight_a=*/0.5,
+                                              seed,
+                                              /*frames=*/20,
+                                              g);
+    EXPECT_TRUE(poses.ok()) << poses.status();
+    return poses.ok() ? *poses : MatrixD();
+  };
+  GenerationSettings sampled;
+  sampled.gibbs_iterations = 5;
+  // Sampled chains depend on the RNG seed; mean-field chains do not.
+  EXPECT_NE(clip(sampled, 1), clip(sampled, 2));
+  GenerationSettings mean_field = sampled;
+  mean_field.mean_field = true;
+  EXPECT_EQ(clip(mean_field, 1), clip(mean_field, 2));
+  // A later seed window is other motion.
+  GenerationSettings late = mean_field;
+  late.seed_position = 1;
+  EXPECT_NE(clip(late, 1), clip(mean_field, 1));
 }
 
 }  // namespace

@@ -19,7 +19,7 @@ TEST(WeightSweep, BlendsLeanTowardsTheHeavierStyle) {
   options.weights = {0.2, 0.8};
   options.styles = {"march", "sadwalk"};
   options.seconds = 4;
-  options.gibbs_iterations = 10;
+  options.generation.gibbs_iterations = 10;
   int progress_calls = 0;
   options.progress = [&](int, int) { ++progress_calls; };
   auto points =

@@ -69,6 +69,20 @@ struct Batch {
   Matrix labels;   // N x L (one-hot)
 };
 
+// FcrbmTrainingOptions::past_mix: row i of `past` becomes (1 - m) row i + m
+// row j, with j another row and m ~ U(0, max_mix), from the unmixed rows.
+void MixPasts(float max_mix, Rng* rng, Matrix* past, Matrix* unmixed) {
+  const Eigen::Index n = past->rows();
+  if (n < 2) return;
+  *unmixed = *past;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Index j =
+        (i + 1 + static_cast<Eigen::Index>(rng->NextUint32() % (n - 1))) % n;
+    const float m = max_mix * rng->Uniform();
+    past->row(i) = (1 - m) * unmixed->row(i) + m * unmixed->row(j);
+  }
+}
+
 void GatherBatch(const SequenceSet& data,
                  const std::vector<Case>& cases,
                  size_t begin,
@@ -181,6 +195,7 @@ absl::Status Validate(const FcrbmTrainingOptions& o) {
   SM_OPTION_CHECK(std::isfinite(o.past_noise) && o.past_noise >= 0,
                   "past_noise",
                   o.past_noise);
+  SM_OPTION_CHECK(o.past_mix >= 0 && o.past_mix <= 1, "past_mix", o.past_mix);
   SM_OPTION_CHECK(o.threads >= 1, "threads", o.threads);
   return absl::OkStatus();
 }
@@ -533,6 +548,7 @@ absl::StatusOr<FcrbmWeights> TrainFcrbm(const SequenceSet& data,
 
   const std::vector<Case> cases = BuildCases(data, n, &rng);
   Batch batch;
+  Matrix unmixed_past;
   FcrbmPass pass;
   const float decay = options.weight_decay;
   for (int epoch = 1; epoch <= options.epochs; ++epoch) {
@@ -543,6 +559,8 @@ absl::StatusOr<FcrbmWeights> TrainFcrbm(const SequenceSet& data,
     for (size_t begin = 0; begin < cases.size(); begin += options.batch_size) {
       const size_t end = std::min(cases.size(), begin + options.batch_size);
       GatherBatch(data, cases, begin, end, n, &batch);
+      if (options.past_mix > 0)
+        MixPasts(options.past_mix, &rng, &batch.past, &unmixed_past);
       if (options.past_noise > 0)
         rng.AddNormalNoise(batch.past, options.past_noise);
       error +=

@@ -80,6 +80,12 @@ struct FcrbmTrainingOptions {
   // decay wins on small data sets.
   float gate_init_scale = 0.3f;
   float past_noise = 1.0f;  // N(0, past_noise^2) added to the past (Taylor: 1)
+  // History mixing (not in Taylor's code): each case's past becomes
+  // (1 - m) own + m another case's of the mini-batch (mostly another style),
+  // m ~ U(0, past_mix), before the noise. Multi-path generation feeds every
+  // path such a blended history; this trains the label to decide what follows
+  // it. 0: off.
+  float past_mix = 0.0f;
   uint64_t seed = 1;
   int threads = 2;
 };

@@ -18,7 +18,7 @@ target_link_libraries(stylemotion_render_heatmap PUBLIC stylemotion_base Eigen3:
 
 add_executable(stylemotion-evaluate ${PROJECT_SOURCE_DIR}/models/tools/evaluate_main.cc)
 target_link_libraries(stylemotion-evaluate PRIVATE stylemotion_evaluation
-                      stylemotion_render_heatmap absl::flags absl::flags_parse absl::flags_usage)
+                      stylemotion_render_heatmap stylemotion_render absl::flags absl::flags_parse absl::flags_usage)
 # Next to the other tools: build/models/stylemotion-evaluate.
 set_target_properties(stylemotion-evaluate PROPERTIES RUNTIME_OUTPUT_DIRECTORY
                       ${PROJECT_BINARY_DIR}/models)

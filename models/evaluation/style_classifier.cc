@@ -206,20 +206,31 @@ Eigen::VectorXd StyleClassifier::WindowPosterior(const MatrixD& frame_features,
   return scores / scores.sum();
 }
 
-std::vector<double> StyleClassifier::MeanPosterior(const MatrixD& poses) const {
-  std::vector<double> mean(num_styles(), 0.0);
-  if (poses.rows() < window_frames_ || !poses.allFinite()) return mean;
+std::vector<ClassifiedWindow> StyleClassifier::ClassifiedWindows(
+    const MatrixD& poses) const {
+  std::vector<ClassifiedWindow> windows;
+  if (poses.rows() < window_frames_ || !poses.allFinite()) return windows;
   const MatrixD features = FrameFeatures(poses);
   const std::vector<double> speed = RootGroundSpeed(poses, fps_);
-  Eigen::VectorXd sum = Eigen::VectorXd::Zero(num_styles());
-  int used = 0;
   for (int start :
        Starts(0, static_cast<int>(poses.rows()), window_frames_, hop_frames_)) {
     double mean_speed = 0;
     for (int t = start; t < start + window_frames_ - 1; ++t)
       mean_speed += speed[t];
-    if (mean_speed / (window_frames_ - 1) < kMovingSpeed) continue;
-    sum += WindowPosterior(features, start);
+    windows.push_back({start,
+                       mean_speed / (window_frames_ - 1) >= kMovingSpeed,
+                       WindowPosterior(features, start)});
+  }
+  return windows;
+}
+
+std::vector<double> StyleClassifier::MeanPosterior(const MatrixD& poses) const {
+  std::vector<double> mean(num_styles(), 0.0);
+  Eigen::VectorXd sum = Eigen::VectorXd::Zero(num_styles());
+  int used = 0;
+  for (const ClassifiedWindow& w : ClassifiedWindows(poses)) {
+    if (!w.moving) continue;
+    sum += w.posterior;
     ++used;
   }
   if (used == 0) return mean;

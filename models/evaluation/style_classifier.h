@@ -42,6 +42,13 @@ struct HeldOutEvaluation {
   Eigen::MatrixXi confusion;           // [true][predicted] window counts
 };
 
+// One window of a clip as the classifier sees it.
+struct ClassifiedWindow {
+  int start = 0;        // first frame
+  bool moving = false;  // mean root ground speed >= kMovingSpeed
+  Eigen::VectorXd posterior;
+};
+
 class StyleClassifier {
  public:
   static absl::StatusOr<StyleClassifier> Train(
@@ -59,6 +66,9 @@ class StyleClassifier {
   // Style posterior of the window of frame features starting at `begin`.
   Eigen::VectorXd WindowPosterior(const MatrixD& frame_features,
                                   int begin) const;
+  // Every window of the clip (one every hop_frames()), in time order; empty
+  // when the clip is shorter than a window or not finite.
+  std::vector<ClassifiedWindow> ClassifiedWindows(const MatrixD& poses) const;
   // Posterior averaged over the clip's windows (one every hop_frames()) in
   // which the root moves: mean ground speed >= kMovingSpeed. Standing carries
   // no walking style and the classifier never saw it. All zeros when no window

@@ -85,6 +85,9 @@ absl::Status WriteLinePlot(const std::string& png_path,
   }
   if (longest == 0 || !(hi >= lo))
     return absl::InvalidArgumentError("nothing to plot");
+  if (std::isfinite(o.y_min)) lo = o.log_y ? std::log10(o.y_min) : o.y_min;
+  if (std::isfinite(o.y_max)) hi = o.log_y ? std::log10(o.y_max) : o.y_max;
+  if (!(hi >= lo)) return absl::InvalidArgumentError("y_max is below y_min");
   if (hi == lo) hi = lo + 1;
   Canvas canvas(o.width, o.height);
   cairo_t* cr = canvas.cr();
@@ -101,13 +104,22 @@ absl::Status WriteLinePlot(const std::string& png_path,
   cairo_set_line_width(cr, 1);
   cairo_rectangle(cr, left, top, right - left, bottom - top);
   cairo_stroke(cr);
+  // Epochs are whole numbers: no "75.8" on their axis.
+  const bool integral_x =
+      o.x_start == std::round(o.x_start) && o.x_step == std::round(o.x_step);
   for (int i = 0; i <= 4; ++i) {
     const double y = lo + (hi - lo) * i / 4;
     const double value = o.log_y ? std::pow(10, y) : y;
     const double yy = bottom - (bottom - top) * i / 4;
     Text(cr, 8, yy + 4, absl::StrFormat("%.3g", value), 11);
     const double x = 1 + (longest - 1) * i / 4.0;
-    Text(cr, px(x), bottom + 16, absl::StrFormat("%.0f", x), 11, true);
+    Text(cr,
+         px(x),
+         bottom + 16,
+         integral_x ? absl::StrFormat("%.0f", o.x_start + (x - 1) * o.x_step)
+                    : absl::StrFormat("%.3g", o.x_start + (x - 1) * o.x_step),
+         11,
+         true);
   }
   Text(cr, o.width / 2.0, 24, o.title, 15, true);
   Text(cr, o.width / 2.0, o.height - 14, o.x_label, 12, true);
@@ -128,9 +140,18 @@ absl::Status WriteLinePlot(const std::string& png_path,
       }
     }
     cairo_stroke(cr);
-    cairo_rectangle(cr, right - 170, top + 10 + 18 * k, 14, 4);
+  }
+  // The legend last, on a light box, so no line hides it.
+  cairo_set_source_rgba(cr, 1, 1, 1, 0.85);
+  cairo_rectangle(
+      cr, right - 206, top + 4, 200, 18.0 * static_cast<double>(series.size()));
+  cairo_fill(cr);
+  for (size_t k = 0; k < series.size(); ++k) {
+    const auto& c = kColors[k % 8];
+    cairo_set_source_rgb(cr, c[0], c[1], c[2]);
+    cairo_rectangle(cr, right - 200, top + 10 + 18 * k, 14, 4);
     cairo_fill(cr);
-    Text(cr, right - 150, top + 16 + 18 * k, series[k].name, 12);
+    Text(cr, right - 180, top + 16 + 18 * k, series[k].name, 12);
   }
   return canvas.Write(png_path);
 }

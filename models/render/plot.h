@@ -3,6 +3,7 @@
 #ifndef STYLEMOTION_MODELS_RENDER_PLOT_H_
 #define STYLEMOTION_MODELS_RENDER_PLOT_H_
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -20,8 +21,13 @@ struct Series {
 struct LinePlotOptions {
   std::string title;
   std::string x_label = "epoch";
+  // The x of values[0] and the x between values, for the tick labels.
+  double x_start = 1, x_step = 1;
   std::string y_label;
   bool log_y = false;
+  // The y range; NaN: from the data.
+  double y_min = std::numeric_limits<double>::quiet_NaN();
+  double y_max = std::numeric_limits<double>::quiet_NaN();
   int width = 720;
   int height = 360;
 };

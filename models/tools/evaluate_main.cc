@@ -13,6 +13,7 @@
 // reconstructions, judges each clip (models/evaluation/judge.h) and writes
 // JSON, markdown tables and one heat map per approach.
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
@@ -33,6 +34,7 @@
 #include "models/evaluation/weight_sweep.h"
 #include "models/model_file.h"
 #include "models/render/heatmap.h"
+#include "models/render/plot.h"
 
 ABSL_FLAG(std::string,
           hfcrbm,
@@ -96,6 +98,17 @@ ABSL_FLAG(std::string,
           "classifier sees the blends; --approaches defaults to "
           "hfcrbm_multipath,animation_blend, one seed");
 ABSL_FLAG(std::string,
+          posterior_pairs,
+          "",
+          "instead of the experiment, plot the style classifier's P(a) and "
+          "P(b) window by window for these ordered pairs (a:b,...), HFCRBM "
+          "multi-path against animation blending at 50/50, RNG seed 1, into "
+          "--posterior_plot_dir");
+ABSL_FLAG(std::string,
+          posterior_plot_dir,
+          "",
+          "folder for posteriors_<a>_<b>_<approach>.png (--posterior_pairs)");
+ABSL_FLAG(std::string,
           markdown_image_dir,
           "img",
           "how the markdown refers to --heatmap_dir");
@@ -142,6 +155,86 @@ absl::Status WriteHeatMaps(const ExperimentResult& result,
 // --sweep_weights: the weight sweep (weight_sweep.h) with the experiment's
 // styles, approaches (default: HFCRBM multi-path and animation blending),
 // Gibbs iterations and threads.
+// --posterior_pairs: how the classifier sees a blend over time.
+int RunPosteriorPlots(std::shared_ptr<const StyleModel> fcrbm,
+                      std::shared_ptr<const StyleModel> hfcrbm,
+                      const Judge& judge,
+                      const ExperimentOptions& experiment) {
+  const std::string dir = absl::GetFlag(FLAGS_posterior_plot_dir);
+  if (dir.empty()) return Fail("--posterior_pairs needs --posterior_plot_dir");
+  const RealClips& clips = judge.clips();
+  const StyleClassifier& classifier = judge.classifier();
+  const int frames =
+      static_cast<int>(std::lround(experiment.seconds * clips.fps));
+  const std::vector<std::string> pairs = absl::StrSplit(
+      absl::GetFlag(FLAGS_posterior_pairs), ',', absl::SkipWhitespace());
+  for (const std::string& pair : pairs) {
+    const std::vector<std::string> names = absl::StrSplit(pair, ':');
+    const int a = names.size() == 2 ? clips.Find(names[0]) : -1;
+    const int b = names.size() == 2 ? clips.Find(names[1]) : -1;
+    if (a < 0 || b < 0 || a == b) {
+      return Fail(absl::StrCat("--posterior_pairs: '",
+                               pair,
+                               "' is not two different known styles a:b"));
+    }
+    for (Approach approach :
+         {Approach::kHfcrbmMultiPath, Approach::kAnimationBlend}) {
+      const absl::StatusOr<MatrixD> poses = BlendClip(approach,
+                                                      clips,
+                                                      fcrbm,
+                                                      hfcrbm,
+                                                      a,
+                                                      b,
+                                                      /*weight_a=*/0.5,
+                                                      /*seed=*/1,
+                                                      frames,
+                                                      experiment.generation);
+      if (!poses.ok()) return Fail(std::string(poses.status().message()));
+      const std::vector<ClassifiedWindow> windows =
+          classifier.ClassifiedWindows(*poses);
+      std::vector<render::Series> series;
+      for (int style : {a, b}) {
+        render::Series s;
+        s.name = absl::StrCat("P(", clips.clips[style].style, ")");
+        // Standing windows do not count for C4; leave them out.
+        for (const ClassifiedWindow& w : windows)
+          s.values.push_back(w.moving ? w.posterior[style] : std::nan(""));
+        series.push_back(std::move(s));
+      }
+      render::LinePlotOptions options;
+      options.title = absl::StrFormat("%s: %s x %s, 50/50, seeded by %s",
+                                      approach == Approach::kAnimationBlend
+                                          ? "Linear blend"
+                                          : "HFCRBM multi-path",
+                                      names[0],
+                                      names[1],
+                                      names[0]);
+      options.x_label = "start of the 1 s window (s after the seed)";
+      options.y_label = "posterior";
+      options.x_start = 0;
+      options.x_step = classifier.hop_frames() / clips.fps;
+      options.y_min = 0;
+      options.y_max = 1;
+      options.width = 640;
+      options.height = 260;
+      const std::string path = absl::StrCat(dir,
+                                            "/posteriors_",
+                                            names[0],
+                                            "_",
+                                            names[1],
+                                            "_",
+                                            ApproachToString(approach),
+                                            ".png");
+      if (absl::Status s = render::WriteLinePlot(path, series, options);
+          !s.ok()) {
+        return Fail(std::string(s.message()));
+      }
+      std::fprintf(stderr, "wrote %s\n", path.c_str());
+    }
+  }
+  return 0;
+}
+
 int RunSweep(std::shared_ptr<const StyleModel> fcrbm,
              std::shared_ptr<const StyleModel> hfcrbm,
              const Judge& judge,
@@ -244,6 +337,9 @@ int Main() {
 
   if (!absl::GetFlag(FLAGS_sweep_weights).empty()) {
     return RunSweep(*fcrbm, *hfcrbm, **judge, options);
+  }
+  if (!absl::GetFlag(FLAGS_posterior_pairs).empty()) {
+    return RunPosteriorPlots(*fcrbm, *hfcrbm, **judge, options);
   }
 
   const auto start = std::chrono::steady_clock::now();

@@ -57,6 +57,11 @@ ABSL_FLAG(double,
           past_noise,
           -1,
           "std of noise added to the past; <0: 1 for Gaussian, 0 for binary");
+ABSL_FLAG(double,
+          past_mix,
+          0,
+          "FCRBM / top layer: mix up to this fraction of another case's past "
+          "into each case's (0: off)");
 ABSL_FLAG(double, lr_factors, 1e-2, "learning rate of visfac, featfac, hidfac");
 ABSL_FLAG(double, lr_past_a, 1e-3, "learning rate of pastfacA, visfacA");
 ABSL_FLAG(double, lr_past_b, 1e-2, "learning rate of pastfacB, hidfacB");
@@ -229,6 +234,7 @@ int Run(int argc, char** argv, const std::string& command) {
   const double past_noise = absl::GetFlag(FLAGS_past_noise);
   top.past_noise = static_cast<float>(
       past_noise >= 0 ? past_noise : (top.binary_visible ? 0 : 1));
+  top.past_mix = static_cast<float>(absl::GetFlag(FLAGS_past_mix));
   top.gate_init_scale =
       static_cast<float>(absl::GetFlag(FLAGS_gate_init_scale));
   top.learning_rate_factors =
@@ -254,6 +260,8 @@ int Run(int argc, char** argv, const std::string& command) {
   p.hyperparameters["top.epochs"] = absl::StrCat(top.epochs);
   p.hyperparameters["top.cd_steps"] = absl::StrCat(top.cd_steps);
   p.hyperparameters["top.past_noise"] = absl::StrCat(top.past_noise);
+  if (top.past_mix > 0)
+    p.hyperparameters["top.past_mix"] = absl::StrCat(top.past_mix);
   p.hyperparameters["top.gate_init_scale"] = absl::StrCat(top.gate_init_scale);
   p.hyperparameters["batch_size"] = absl::StrCat(top.batch_size);
   p.hyperparameters["seed"] = absl::StrCat(absl::GetFlag(FLAGS_seed));

@@ -1,5 +1,7 @@
 #include "models/training.h"
 
+#include <limits>
+
 #include "gtest/gtest.h"
 #include "models/crbm_math.h"
 #include "tests/models/test_util.h"
@@ -81,6 +83,33 @@ TEST_P(TrainFcrbmBothVisibleTypes,
 INSTANTIATE_TEST_SUITE_P(GaussianAndBinary,
                          TrainFcrbmBothVisibleTypes,
                          ::testing::Bool());
+
+TEST(TrainFcrbm, PastMixIsValidatedDeterministicAndChangesTraining) {
+  FcrbmTrainingOptions options;
+  options.num_hidden = 20;
+  options.num_factors = 10;
+  options.num_features = 4;
+  options.order = 3;
+  options.cd_steps = 1;
+  options.epochs = 2;
+  options.threads = 1;
+  for (float bad : {-0.1f, 1.5f, std::numeric_limits<float>::quiet_NaN()}) {
+    options.past_mix = bad;
+    const absl::Status status = Validate(options);
+    EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument) << bad;
+    EXPECT_NE(status.message().find("past_mix"), std::string::npos) << status;
+  }
+  const SequenceSet& data = TwoStyleData().sequences;
+  options.past_mix = 0;
+  auto plain = TrainFcrbm(data, options);
+  options.past_mix = 0.5f;
+  auto mixed = TrainFcrbm(data, options);
+  auto again = TrainFcrbm(data, options);
+  ASSERT_TRUE(plain.ok() && mixed.ok() && again.ok());
+  EXPECT_EQ(mixed->past_factors_b, again->past_factors_b);
+  EXPECT_NE(mixed->past_factors_b, plain->past_factors_b);
+  EXPECT_TRUE(mixed->past_factors_b.allFinite());
+}
 
 TEST(Training, IsDeterministicGivenASeed) {
   CrbmTrainingOptions options;

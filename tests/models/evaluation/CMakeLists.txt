@@ -34,3 +34,37 @@ add_test(NAME models_evaluation_tool_names_the_bad_seed_position
                  --seed_position=2)
 set_tests_properties(models_evaluation_tool_names_the_bad_seed_position PROPERTIES
                      PASS_REGULAR_EXPRESSION "seed_position = 2; must be in \\[0, 1\\]")
+
+# --posterior_pairs end to end: one pair, both plots written.
+set(posterior_work_dir "${CMAKE_BINARY_DIR}/test_work/models_evaluation_tool_posteriors")
+file(MAKE_DIRECTORY "${posterior_work_dir}")
+add_test(NAME models_evaluation_tool_posteriors
+         COMMAND ${CMAKE_COMMAND} -E rm -f posteriors_march_quickwalk_hfcrbm_multipath.png
+                 posteriors_march_quickwalk_animation_blend.png
+         WORKING_DIRECTORY "${posterior_work_dir}")
+add_test(NAME models_evaluation_tool_posteriors_run
+         COMMAND stylemotion-evaluate
+                 --hfcrbm=${PROJECT_SOURCE_DIR}/models/trained/default_hfcrbm.smm
+                 --fcrbm=${PROJECT_SOURCE_DIR}/models/trained/default_fcrbm.smm
+                 --data_dir=${STYLEMOTION_DATA_DIR}
+                 --posterior_pairs=march:quickwalk --posterior_plot_dir=.
+         WORKING_DIRECTORY "${posterior_work_dir}")
+add_test(NAME models_evaluation_tool_posteriors_written
+         COMMAND ${CMAKE_COMMAND} -E cat posteriors_march_quickwalk_hfcrbm_multipath.png
+                 posteriors_march_quickwalk_animation_blend.png
+         WORKING_DIRECTORY "${posterior_work_dir}")
+set_tests_properties(models_evaluation_tool_posteriors PROPERTIES
+                     FIXTURES_SETUP posterior_clean)
+set_tests_properties(models_evaluation_tool_posteriors_run PROPERTIES
+                     FIXTURES_REQUIRED posterior_clean FIXTURES_SETUP posterior_plots)
+set_tests_properties(models_evaluation_tool_posteriors_written PROPERTIES
+                     FIXTURES_REQUIRED posterior_plots)
+add_test(NAME models_evaluation_tool_names_a_bad_posterior_pair
+         COMMAND stylemotion-evaluate
+                 --hfcrbm=${PROJECT_SOURCE_DIR}/models/trained/default_hfcrbm.smm
+                 --fcrbm=${PROJECT_SOURCE_DIR}/models/trained/default_fcrbm.smm
+                 --data_dir=${STYLEMOTION_DATA_DIR}
+                 --posterior_pairs=march:tango --posterior_plot_dir=.
+         WORKING_DIRECTORY "${posterior_work_dir}")
+set_tests_properties(models_evaluation_tool_names_a_bad_posterior_pair PROPERTIES
+                     PASS_REGULAR_EXPRESSION "'march:tango' is not two different known styles")

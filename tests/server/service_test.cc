@@ -17,6 +17,7 @@
 #include "gtest/gtest.h"
 #include "protos/health.grpc.pb.h"
 #include "protos/reflection.pb.h"
+#include "server/outbox.h"
 #include "tests/server/test_util.h"
 
 namespace stylemotion::server {
@@ -719,8 +720,11 @@ TEST(ServiceBackpressure, ASlowReaderIsHeldBackAndTold) {
   const double elapsed = absl::ToDoubleSeconds(absl::Now() - start);
   ASSERT_EQ(healthy_frames.size(), 90u);
   EXPECT_NEAR(elapsed, 3.0, 0.45);
-  EXPECT_LE(server->service().stats().max_outbox_depth,
-            options.outbox_frames + 1);
+  // The queue holds at most its frames and its events (a backpressure report
+  // can sit behind a full frame queue) plus the one write in flight.
+  const int max_depth =
+      options.outbox_frames + Outbox::Options{}.event_capacity + 1;
+  EXPECT_LE(server->service().stats().max_outbox_depth, max_depth);
   // Reading again: consecutive frames, and a backpressure report.
   std::vector<v1::Frame> frames = ReadFrames(&slow, 60, &events);
   ASSERT_EQ(frames.size(), 60u);
@@ -734,8 +738,7 @@ TEST(ServiceBackpressure, ASlowReaderIsHeldBackAndTold) {
   }
   EXPECT_GT(held_back, 30u)
       << "about 3 s of frame periods minus what gRPC buffered";
-  EXPECT_LE(server->service().stats().max_outbox_depth,
-            options.outbox_frames + 1);
+  EXPECT_LE(server->service().stats().max_outbox_depth, max_depth);
 }
 
 }  // namespace

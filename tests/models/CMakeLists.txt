@@ -33,6 +33,7 @@ add_test(NAME models_batch_benchmark_smoke
 stylemotion_test(models_default_model_test SOURCES default_model_test.cc LIBS stylemotion_models)
 add_subdirectory(evaluation)
 stylemotion_test(models_tools_test SOURCES tools_test.cc LIBS stylemotion_models)
+stylemotion_test(models_render_plot_test SOURCES render_plot_test.cc LIBS stylemotion_render)
 target_compile_definitions(models_tools_test PRIVATE
   STYLEMOTION_TRAIN_BINARY="$<TARGET_FILE:stylemotion-train>"
   STYLEMOTION_GENERATE_BINARY="$<TARGET_FILE:stylemotion-generate>")

@@ -1,0 +1,53 @@
+// The line plot behind docs/img's training curves and posterior plots.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "gtest/gtest.h"
+#include "models/render/plot.h"
+
+namespace stylemotion::render {
+namespace {
+
+std::string TempPng(const std::string& name) {
+  const std::filesystem::path dir =
+      std::filesystem::current_path() / "render_plot_test";
+  std::filesystem::create_directories(dir);
+  return (dir / name).string();
+}
+
+bool IsPng(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  char magic[8] = {};
+  in.read(magic, 8);
+  return in.gcount() == 8 && magic[1] == 'P' && magic[2] == 'N' &&
+         magic[3] == 'G';
+}
+
+TEST(WriteLinePlot, DrawsSeriesWithGapsInAFixedRange) {
+  Series a{"P(march)", {1, 1, std::nan(""), 0, 0.5}};
+  Series b{"P(quickwalk)", {0, 0, std::nan(""), 1, 0.5}};
+  LinePlotOptions options;
+  options.x_start = 0;
+  options.x_step = 0.1;
+  options.y_min = 0;
+  options.y_max = 1;
+  const std::string path = TempPng("posteriors.png");
+  std::filesystem::remove(path);
+  ASSERT_TRUE(WriteLinePlot(path, {a, b}, options).ok());
+  EXPECT_TRUE(IsPng(path));
+}
+
+TEST(WriteLinePlot, RejectsAnInvertedRangeAndEmptySeries) {
+  LinePlotOptions options;
+  options.y_min = 1;
+  options.y_max = 0;
+  EXPECT_EQ(
+      WriteLinePlot(TempPng("bad.png"), {{"x", {0.5, 0.6}}}, options).code(),
+      absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(WriteLinePlot(TempPng("empty.png"), {{"x", {}}}, {}).code(),
+            absl::StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace stylemotion::render

@@ -85,6 +85,8 @@ absl::Status WriteLinePlot(const std::string& png_path,
   }
   if (longest == 0 || !(hi >= lo))
     return absl::InvalidArgumentError("nothing to plot");
+  if (o.log_y && !(std::isnan(o.y_min) || o.y_min > 0))
+    return absl::InvalidArgumentError("a log y axis needs y_min > 0");
   if (std::isfinite(o.y_min)) lo = o.log_y ? std::log10(o.y_min) : o.y_min;
   if (std::isfinite(o.y_max)) hi = o.log_y ? std::log10(o.y_max) : o.y_max;
   if (!(hi >= lo)) return absl::InvalidArgumentError("y_max is below y_min");

@@ -38,7 +38,7 @@ TEST(WriteLinePlot, DrawsSeriesWithGapsInAFixedRange) {
   EXPECT_TRUE(IsPng(path));
 }
 
-TEST(WriteLinePlot, RejectsAnInvertedRangeAndEmptySeries) {
+TEST(WriteLinePlot, RejectsAnInvertedRangeALogRangeFromZeroAndEmptySeries) {
   LinePlotOptions options;
   options.y_min = 1;
   options.y_max = 0;
@@ -46,6 +46,12 @@ TEST(WriteLinePlot, RejectsAnInvertedRangeAndEmptySeries) {
       WriteLinePlot(TempPng("bad.png"), {{"x", {0.5, 0.6}}}, options).code(),
       absl::StatusCode::kInvalidArgument);
   EXPECT_EQ(WriteLinePlot(TempPng("empty.png"), {{"x", {}}}, {}).code(),
+            absl::StatusCode::kInvalidArgument);
+  LinePlotOptions log_options;
+  log_options.log_y = true;
+  log_options.y_min = 0;
+  EXPECT_EQ(WriteLinePlot(TempPng("log.png"), {{"x", {0.5, 0.6}}}, log_options)
+                .code(),
             absl::StatusCode::kInvalidArgument);
 }
 

@@ -69,20 +69,6 @@ struct Batch {
   Matrix labels;   // N x L (one-hot)
 };
 
-// FcrbmTrainingOptions::past_mix: row i of `past` becomes (1 - m) row i + m
-// row j, with j another row and m ~ U(0, max_mix), from the unmixed rows.
-void MixPasts(float max_mix, Rng* rng, Matrix* past, Matrix* unmixed) {
-  const Eigen::Index n = past->rows();
-  if (n < 2) return;
-  *unmixed = *past;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const Eigen::Index j =
-        (i + 1 + static_cast<Eigen::Index>(rng->NextUint32() % (n - 1))) % n;
-    const float m = max_mix * rng->Uniform();
-    past->row(i) = (1 - m) * unmixed->row(i) + m * unmixed->row(j);
-  }
-}
-
 void GatherBatch(const SequenceSet& data,
                  const std::vector<Case>& cases,
                  size_t begin,
@@ -152,6 +138,18 @@ double SecondsSince(std::chrono::steady_clock::time_point start) {
 }
 
 }  // namespace
+
+void MixPasts(float max_mix, Rng* rng, Matrix* past, Matrix* unmixed) {
+  const Eigen::Index n = past->rows();
+  if (n < 2) return;
+  *unmixed = *past;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Index j =
+        (i + 1 + static_cast<Eigen::Index>(rng->NextUint32() % (n - 1))) % n;
+    const float m = max_mix * rng->Uniform();
+    past->row(i) = (1 - m) * unmixed->row(i) + m * unmixed->row(j);
+  }
+}
 
 absl::Status Validate(const CrbmTrainingOptions& o) {
   SM_OPTION_CHECK(o.order >= 1, "order", o.order);

@@ -12,6 +12,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "models/eigen_types.h"
+#include "models/rng.h"
 #include "models/weights.h"
 
 namespace stylemotion {
@@ -89,6 +90,11 @@ struct FcrbmTrainingOptions {
   uint64_t seed = 1;
   int threads = 2;
 };
+
+// FcrbmTrainingOptions::past_mix on one mini-batch: row i of `past` becomes
+// (1 - m) row i + m row j, with j another row and m ~ U(0, max_mix), both
+// taken from the rows before mixing (`unmixed` is scratch).
+void MixPasts(float max_mix, Rng* rng, Matrix* past, Matrix* unmixed);
 
 absl::Status Validate(const CrbmTrainingOptions& options);
 absl::Status Validate(const FcrbmTrainingOptions& options);

@@ -111,6 +111,30 @@ TEST(TrainFcrbm, PastMixIsValidatedDeterministicAndChangesTraining) {
   EXPECT_TRUE(mixed->past_factors_b.allFinite());
 }
 
+TEST(MixPasts, EveryRowBlendsItselfWithAnotherRowByAtMostTheMaximum) {
+  const int rows = 6, cols = 4;
+  Matrix original(rows, cols);
+  for (int r = 0; r < rows; ++r) original.row(r).setConstant(10.0f * r);
+  Matrix past = original, scratch;
+  Rng rng(3);
+  MixPasts(0.5f, &rng, &past, &scratch);
+  int mixed_rows = 0;
+  for (int r = 0; r < rows; ++r) {
+    // Rows are constant, so row r became (1 - m) 10 r + m 10 j for one j != r.
+    const float value = past(r, 0);
+    EXPECT_TRUE((past.row(r).array() == value).all()) << r;
+    bool explained = false;
+    for (int j = 0; j < rows && !explained; ++j) {
+      if (j == r) continue;
+      const float m = (value - 10.0f * r) / (10.0f * (j - r));
+      explained = m >= 0 && m <= 0.5f + 1e-6f;
+    }
+    EXPECT_TRUE(explained) << "row " << r << " = " << value;
+    mixed_rows += value != original(r, 0);
+  }
+  EXPECT_GT(mixed_rows, rows / 2);
+}
+
 TEST(Training, IsDeterministicGivenASeed) {
   CrbmTrainingOptions options;
   options.num_hidden = 10;

@@ -17,6 +17,7 @@ add_library(stylemotion_models
   foot_contact.cc
   generator.cc
   interaction_cache.cc
+  leg_ik.cc
   model.cc
   model_file.cc
   motion_metrics.cc

@@ -59,6 +59,23 @@ absl::Status Validate(const FootContactOptions& options) {
                      options.ground_quantile,
                      " is not in [0, 0.5]"));
   }
+  if (!(options.lock_weight > 0 && options.lock_weight <= 1)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "foot contact lock_weight ", options.lock_weight, " is not in (0, 1]"));
+  }
+  if (!(options.max_lock_slip_metres > 0) ||
+      !std::isfinite(options.max_lock_slip_metres)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("foot contact max_lock_slip_metres ",
+                     options.max_lock_slip_metres,
+                     " must be finite and > 0"));
+  }
+  if (options.release_frames < 0 || options.release_frames > 1000) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("foot contact release_frames ",
+                     options.release_frames,
+                     " is not in [0, 1000]"));
+  }
   return absl::OkStatus();
 }
 
@@ -119,9 +136,10 @@ FootContactCleanup::FootContactCleanup(
     : skeleton_(skeleton), calibration_(calibration), options_(options) {
   const std::set<int> needed = FootChain(skeleton_, calibration_.bones);
   // A calibration not made by CalibrateFootContact for this skeleton may name
-  // a chain too long for FootOffsets' buffers: then Apply passes frames
-  // through.
+  // a chain too long for ChainPose, and options may be invalid: then Apply
+  // passes frames through.
   if (static_cast<int>(needed.size()) > kMaxFootChainBones) return;
+  if (!Validate(options_).ok()) return;
   // Bones are stored parents first, so ascending bone order is a valid FK
   // order.
   std::vector<int> link_of(skeleton_.num_bones(), -1);
@@ -133,39 +151,68 @@ FootContactCleanup::FootContactCleanup(
   for (int i = 0; i < kFootPoints; ++i) {
     foot_links_[i] = link_of[calibration_.bones[i]];
   }
+  // Each side's ankle point ends the shin that side's leg IK bends.
+  for (int side = 0; side < 2; ++side) {
+    absl::StatusOr<LegChain> leg =
+        FindLegChain(skeleton_, calibration_.bones[kPointsPerFoot * side]);
+    if (!leg.ok()) continue;
+    legs_[side] = *leg;
+    hip_links_[side] = link_of[skeleton_.bones[leg->thigh].parent];
+    has_leg_[side] = hip_links_[side] >= 0;
+  }
 }
 
-void FootContactCleanup::FootOffsets(const double* pose_row,
-                                     std::array<Vec3, kFootPoints>* offsets,
-                                     std::array<double, kFootPoints>* weights) {
-  std::array<Mat3, kMaxFootChainBones> world_rotations;
-  std::array<Vec3, kMaxFootChainBones> positions;
+void FootContactCleanup::Kinematics(const double* pose_row,
+                                    ChainPose* pose) const {
   for (size_t k = 0; k < chain_.size(); ++k) {
     const ChainLink& link = chain_[k];
     const Mat3 local = mocap::LocalRotation(skeleton_, link.bone, pose_row);
     if (link.parent_link < 0) {
-      world_rotations[k] = local;
-      positions[k] = Vec3(pose_row[0], pose_row[1], pose_row[2]);
+      pose->rotations[k] = local;
+      pose->positions[k] = Vec3(pose_row[0], pose_row[1], pose_row[2]);
       continue;
     }
-    world_rotations[k] = world_rotations[link.parent_link] * local;
-    positions[k] = positions[link.parent_link] +
-                   world_rotations[k] * skeleton_.bones[link.bone].bone_vector;
+    pose->rotations[k] = pose->rotations[link.parent_link] * local;
+    pose->positions[k] =
+        pose->positions[link.parent_link] +
+        pose->rotations[k] * skeleton_.bones[link.bone].bone_vector;
   }
+}
+
+void FootContactCleanup::ContactWeights(
+    const ChainPose& pose, std::array<double, kFootPoints>* weights) const {
   for (int i = 0; i < kFootPoints; ++i) {
-    const Vec3& p = positions[foot_links_[i]];
-    (*offsets)[i] = Vec3(p.x() - pose_row[0], 0, p.z() - pose_row[2]);
-    (*weights)[i] = ContactWeight(p.y() - calibration_.ground_heights[i],
-                                  options_.full_contact_metres,
-                                  options_.no_contact_metres);
+    (*weights)[i] = ContactWeight(
+        pose.positions[foot_links_[i]].y() - calibration_.ground_heights[i],
+        options_.full_contact_metres,
+        options_.no_contact_metres);
   }
 }
 
 void FootContactCleanup::Apply(double* pose_row) {
   if (chain_.empty()) return;
-  std::array<Vec3, kFootPoints> offsets;
+  ChainPose pose;
+  Kinematics(pose_row, &pose);
   std::array<double, kFootPoints> weights;
-  FootOffsets(pose_row, &offsets, &weights);
+  ContactWeights(pose, &weights);
+  const double raw_x = pose_row[0], raw_z = pose_row[2];
+  MoveRoot(pose, weights, pose_row);
+  if (!options_.hold_planted_feet) return;
+  // The root stage only translated the body on the ground.
+  const Vec3 moved(pose_row[0] - raw_x, 0, pose_row[2] - raw_z);
+  for (size_t k = 0; k < chain_.size(); ++k) pose.positions[k] += moved;
+  HoldPlantedFeet(pose, weights, pose_row);
+}
+
+void FootContactCleanup::MoveRoot(
+    const ChainPose& pose,
+    const std::array<double, kFootPoints>& weights,
+    double* pose_row) {
+  std::array<Vec3, kFootPoints> offsets;
+  for (int i = 0; i < kFootPoints; ++i) {
+    const Vec3& p = pose.positions[foot_links_[i]];
+    offsets[i] = Vec3(p.x() - pose_row[0], 0, p.z() - pose_row[2]);
+  }
   const double raw_x = pose_row[0], raw_z = pose_row[2];
   if (has_previous_) {
     // Each contact point asks for the root displacement that keeps it still.
@@ -218,20 +265,75 @@ void FootContactCleanup::Apply(double* pose_row) {
   previous_z_ = pose_row[2];
 }
 
+void FootContactCleanup::HoldPlantedFeet(
+    const ChainPose& pose,
+    const std::array<double, kFootPoints>& weights,
+    double* pose_row) {
+  for (int side = 0; side < 2; ++side) {
+    const int first = kPointsPerFoot * side;
+    Vec3 shift = Vec3::Zero();
+    if (release_frames_left_[side] > 0) {
+      // Letting go (the foot lifted off, or the leg outran its hold): the
+      // shift fades out over a few frames and nothing locks meanwhile.
+      --release_frames_left_[side];
+      shift = (static_cast<double>(release_frames_left_[side]) /
+               (options_.release_frames + 1)) *
+              release_shift_[side];
+    } else {
+      // Ground-plane pull back to the locks, weighted by contact.
+      Vec3 pull = Vec3::Zero();
+      double sum = 0;
+      bool outrun = false;
+      for (int i = first; i < first + kPointsPerFoot; ++i) {
+        const Vec3& p = pose.positions[foot_links_[i]];
+        const Vec3 ground(p.x(), 0, p.z());
+        if (weights[i] <= 0) {
+          locked_[i] = false;
+          continue;
+        }
+        if (!locked_[i]) {
+          if (weights[i] < options_.lock_weight) continue;
+          // Lock the point where it is shown: moved by the foot's hold.
+          locked_[i] = true;
+          locks_[i] = ground + hold_shift_[side];
+        }
+        outrun |= (locks_[i] - ground).norm() > options_.max_lock_slip_metres;
+        pull += weights[i] * (locks_[i] - ground);
+        sum += weights[i];
+      }
+      if (sum > 0 && !outrun) {
+        shift = pull / sum;
+      } else {
+        // The foot lifted off, or the leg carried it too far from its locks
+        // (it is swinging): start letting go of the hold.
+        for (int i = first; i < first + kPointsPerFoot; ++i) locked_[i] = false;
+        release_shift_[side] = hold_shift_[side];
+        release_frames_left_[side] = options_.release_frames;
+        shift = (static_cast<double>(options_.release_frames) /
+                 (options_.release_frames + 1)) *
+                release_shift_[side];
+      }
+    }
+    hold_shift_[side] = shift;
+    if (!has_leg_[side] || shift.squaredNorm() < 1e-12) continue;
+    const int ankle = foot_links_[first];
+    ReachWithLeg(skeleton_,
+                 legs_[side],
+                 pose.rotations[hip_links_[side]],
+                 pose.positions[hip_links_[side]],
+                 pose.positions[ankle] + shift,
+                 pose_row);
+  }
+}
+
 MatrixD CleanFootContact(const mocap::Skeleton& skeleton,
                          const FootContactCalibration& calibration,
                          const MatrixD& poses,
                          const FootContactOptions& options) {
   MatrixD cleaned = poses;
   FootContactCleanup cleanup(skeleton, calibration, options);
-  // Pose rows are contiguous only in a row-major matrix; copy through a row.
-  std::vector<double> row(poses.cols());
-  for (int t = 0; t < cleaned.rows(); ++t) {
-    for (int c = 0; c < cleaned.cols(); ++c) row[c] = cleaned(t, c);
-    cleanup.Apply(row.data());
-    cleaned(t, 0) = row[0];
-    cleaned(t, 2) = row[2];
-  }
+  // MatrixD is row-major, so each pose row is contiguous.
+  for (int t = 0; t < cleaned.rows(); ++t) cleanup.Apply(cleaned.row(t).data());
   return cleaned;
 }
 

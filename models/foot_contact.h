@@ -1,25 +1,33 @@
 // Foot-contact cleanup: a causal post-processing step for generated walks that
-// re-derives the root's ground motion from the feet that touch the ground, so
-// planted feet stop sliding (issue 4, "served" output).
+// keeps planted feet from sliding (issue 4, "served" output), in two stages.
 //
-// Why the root: a generated frame carries the root's ground velocity as model
+// 1. The root. A generated frame carries the root's ground velocity as model
 // channels, and the model reproduces gait, pace and style but not the coupling
-// between those channels and the legs (docs/EVALUATION.md measured planted feet
-// sliding at 0.4-0.7 m/s). The legs are the more reliable half, so while a
-// foot point is in contact the root moves by exactly what keeps that point
-// still; in the air the model's root velocity is kept. Heading, height, tilts
-// and every joint angle are left as generated.
-//
-// Per frame t, with o_i(t) the ground-plane offset of foot point i from the
-// root (forward kinematics of the generated pose) and c_i = min(w_i(t-1),
-// w_i(t)) its contact weight over the step:
-//   d_foot = -sum_i c_i (o_i(t) - o_i(t-1)) / sum_i c_i
-//   d      = a d_foot + (1 - a) d_model,   a = min(1, sum_i c_i)
-//   root(t) = root(t-1) + d
-// where d_model is the generated root displacement. w_i falls linearly from 1
-// at `full_contact_metres` above the point's ground height to 0 at
-// `no_contact_metres`. Ground heights are calibrated on the model's own
+// between those channels and the legs (docs/EVALUATION.md measured planted
+// feet sliding at 0.4-0.7 m/s). The legs are the more reliable half, so while
+// a foot point is in contact the root moves by what keeps that point still; in
+// the air the model's root velocity is kept. Per frame t, with o_i(t) the
+// ground-plane offset of foot point i from the root (forward kinematics of the
+// generated pose) and c_i = min(w_i(t-1), w_i(t)) its contact weight over the
+// step, each point asks for the root displacement -(o_i(t) - o_i(t-1)); the
+// root takes d_foot, the c-weighted geometric median of those requests (it
+// keeps the agreeing majority still), blended with the generated displacement
+// d_model as d = a d_foot + (1 - a) d_model, a = min(1, sum_i c_i). w_i falls
+// linearly from 1 at `full_contact_metres` above the point's ground height to
+// 0 at `no_contact_metres`. Ground heights are calibrated on the model's own
 // training clips (its seed clips): a low quantile of each point's height.
+// This stage changes only the root's ground position.
+//
+// 2. The legs (`hold_planted_feet`). Where the legs disagree (both feet down,
+// moving against each other), no root motion keeps every point still. Each
+// point whose contact weight reaches `lock_weight` is locked where it is shown,
+// and while the foot stays down its leg is bent by two-bone IK (leg_ik.h:
+// thigh and knee only, the knee a hinge within its limits) so the ankle moves
+// by the contact-weighted pull of the foot's points back to their locks. When
+// the foot lifts off, or the leg has carried a point more than
+// `max_lock_slip_metres` from its lock (it is swinging, not standing), the
+// hold fades out over `release_frames`, while nothing of that foot locks.
+// Heading, height, tilts and every other joint stay as generated.
 //
 // It needs only the previous frame, so a server can apply it to a live stream
 // with no added latency.
@@ -32,12 +40,14 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "models/eigen_types.h"
+#include "models/leg_ik.h"
 #include "models/mocap/skeleton.h"
 #include "models/model.h"
 
 namespace stylemotion {
 
 inline constexpr int kFootPoints = 6;
+inline constexpr int kPointsPerFoot = 3;  // ankle, toe base, toe tip
 // Most bones on the root-to-feet paths a skeleton may have (CMU: 11).
 inline constexpr int kMaxFootChainBones = 32;
 
@@ -54,6 +64,15 @@ struct FootContactOptions {
   // Quantile of a point's height over the training clips taken as its ground
   // height (the point rests on the ground for far more than 5% of a walk).
   double ground_quantile = 0.05;
+  // The second stage (leg IK holding planted points at their locks).
+  bool hold_planted_feet = true;
+  // Contact weight at which a point's ground position is locked.
+  double lock_weight = 0.5;
+  // How far (m, on the ground plane) a locked point may have been carried off
+  // before the lock is given up.
+  double max_lock_slip_metres = 0.15;
+  // Frames over which a lifted foot lets go of its hold (0.13 s at 30 fps).
+  int release_frames = 4;
 };
 
 absl::Status Validate(const FootContactOptions& options);
@@ -76,17 +95,37 @@ class FootContactCleanup {
                      const FootContactCalibration& calibration,
                      const FootContactOptions& options = {});
 
-  // Rewrites the root ground position (pose_row[0] and [2]) of the next frame
-  // of the stream in place. The first frame passes through unchanged.
+  // Rewrites the next frame of the stream in place: the root ground position
+  // (pose_row[0] and [2]) and, with hold_planted_feet, the thigh and knee
+  // rotations of a leg whose planted points have left their locks. The first
+  // frame passes through unchanged.
   void Apply(double* pose_row);
 
   // Forgets the stream (the next frame passes through).
-  void Reset() { has_previous_ = false; }
+  void Reset() {
+    has_previous_ = false;
+    locked_.fill(false);
+    release_frames_left_.fill(0);
+    hold_shift_.fill(Vec3::Zero());
+  }
 
  private:
-  void FootOffsets(const double* pose_row,
-                   std::array<Vec3, kFootPoints>* offsets,
-                   std::array<double, kFootPoints>* weights);
+  // Forward kinematics of the chain: world rotation and end point per link.
+  struct ChainPose {
+    std::array<Mat3, kMaxFootChainBones> rotations;
+    std::array<Vec3, kMaxFootChainBones> positions;
+  };
+  void Kinematics(const double* pose_row, ChainPose* pose) const;
+  // Contact weight of each foot point in that pose.
+  void ContactWeights(const ChainPose& pose,
+                      std::array<double, kFootPoints>* weights) const;
+  void MoveRoot(const ChainPose& pose,
+                const std::array<double, kFootPoints>& weights,
+                double* pose_row);
+  // `pose` is the kinematics after the root stage.
+  void HoldPlantedFeet(const ChainPose& pose,
+                       const std::array<double, kFootPoints>& weights,
+                       double* pose_row);
 
   const mocap::Skeleton& skeleton_;
   const FootContactCalibration calibration_;
@@ -99,12 +138,26 @@ class FootContactCleanup {
   };
   std::vector<ChainLink> chain_;
   std::array<int, kFootPoints> foot_links_ = {};  // chain_ index per point
+  // Per side (left, right): the leg the second stage bends, the chain index of
+  // its thigh's parent, and whether the skeleton has such a leg.
+  std::array<LegChain, 2> legs_;
+  std::array<int, 2> hip_links_ = {-1, -1};
+  std::array<bool, 2> has_leg_ = {false, false};
   const FootContactOptions options_;
   bool has_previous_ = false;
   std::array<Vec3, kFootPoints> previous_offsets_;
   std::array<double, kFootPoints> previous_weights_ = {};
   double previous_raw_x_ = 0, previous_raw_z_ = 0;  // generated root
   double previous_x_ = 0, previous_z_ = 0;          // cleaned root
+  // Second stage: whether each point is locked, and where (ground plane).
+  std::array<bool, kFootPoints> locked_ = {};
+  std::array<Vec3, kFootPoints> locks_;
+  // Per side: the last hold's shift while it is let go of, and for how many
+  // more frames.
+  std::array<Vec3, 2> release_shift_;
+  // Per side: the shift the last frame's hold applied to the foot.
+  std::array<Vec3, 2> hold_shift_ = {Vec3::Zero(), Vec3::Zero()};
+  std::array<int, 2> release_frames_left_ = {0, 0};
 };
 
 // A whole clip (pose rows) through a fresh cleanup.

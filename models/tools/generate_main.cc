@@ -43,8 +43,9 @@ ABSL_FLAG(bool,
 ABSL_FLAG(bool,
           foot_contact_cleanup,
           false,
-          "re-derive the root's ground motion from the planted feet, as the "
-          "server streams it by default (models/foot_contact.h)");
+          "keep planted feet still (root motion from the planted feet, leg "
+          "IK where the legs disagree), as the server streams it by default "
+          "(models/foot_contact.h)");
 ABSL_FLAG(std::string, bvh, "", "BVH file to write");
 ABSL_FLAG(std::string, csv, "", "CSV of pose channels to write");
 

@@ -6,6 +6,7 @@ stylemotion_test(models_training_test SOURCES training_test.cc LIBS stylemotion_
 stylemotion_test(models_generator_test SOURCES generator_test.cc LIBS stylemotion_models)
 stylemotion_test(models_batch_stepper_test SOURCES batch_stepper_test.cc LIBS stylemotion_models)
 stylemotion_test(models_foot_contact_test SOURCES foot_contact_test.cc LIBS stylemotion_models)
+stylemotion_test(models_leg_ik_test SOURCES leg_ik_test.cc LIBS stylemotion_models)
 stylemotion_test(models_rng_test SOURCES rng_test.cc LIBS stylemotion_models)
 stylemotion_test(models_packed_product_test SOURCES packed_product_test.cc LIBS stylemotion_models)
 stylemotion_test(models_model_file_test SOURCES model_file_test.cc LIBS stylemotion_models protobuf::libprotobuf)
@@ -18,7 +19,7 @@ target_include_directories(generator_benchmark PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(generator_benchmark PRIVATE
   STYLEMOTION_DEFAULT_MODELS_DIR="${PROJECT_SOURCE_DIR}/models/trained")
 add_test(NAME models_generator_benchmark_smoke
-         COMMAND generator_benchmark --benchmark_min_time=0.01 --benchmark_filter=gibbs:30/styles:2)
+         COMMAND generator_benchmark --benchmark_min_time=0.01 --benchmark_filter=gibbs:30/styles:2|FootContact)
 find_package(OpenMP REQUIRED)
 add_executable(batch_benchmark batch_benchmark.cc)
 # OpenMP as in stylemotion_models, so Eigen::setNbThreads(1) reaches the same setting.

@@ -1,10 +1,13 @@
 // Foot-contact cleanup: planted feet stay put, feet in the air leave the
-// generated root motion alone, only the root's ground position changes, and on
-// the default model it removes most of the skating of generated walks.
+// generated root motion alone, the root stage changes only the root's ground
+// position and the leg stage only the legs, and on the default model they
+// remove most of the skating of generated walks.
 #include "models/foot_contact.h"
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
+#include <set>
 
 #include "gtest/gtest.h"
 #include "models/generator.h"
@@ -67,13 +70,19 @@ double Skating(const StyleModel& model,
   return count > 0 ? sum / count : 0;
 }
 
-// A real standing-height pose: the first frame of the march seed clip.
-MatrixD FirstSeedPose(const StyleModel& model) {
-  const SeedClip* clip = model.FindSeedClip("march");
+// A real pose: frame `frame` of a seed clip (decoded as the cleanup sees it).
+MatrixD SeedPose(const StyleModel& model, const char* clip_name, int frame) {
+  const SeedClip* clip = model.FindSeedClip(clip_name);
   EXPECT_NE(clip, nullptr);
   const MatrixD poses =
       BodyCentredToPoses(DenormalizeFeatures(model.features, clip->frames));
-  return poses.topRows(1);
+  return poses.middleRows(frame, 1);
+}
+
+// A real standing-height pose with the left foot planted: the first frame of
+// the march seed clip.
+MatrixD FirstSeedPose(const StyleModel& model) {
+  return SeedPose(model, "march", 0);
 }
 
 TEST(FootContactTest, CalibratesGroundHeightsOnTheSeedClips) {
@@ -118,10 +127,92 @@ TEST(FootContactTest, FeetInTheAirKeepTheGeneratedRootMotion) {
   EXPECT_LT((cleaned - poses).cwiseAbs().maxCoeff(), 1e-12);
 }
 
-TEST(FootContactTest, RemovesMostSkatingOfGeneratedWalksAndChangesOnlyTheRoot) {
+// Horizontal movement (m) of every foot point from frame t - 1 to t that is
+// within `height` of its ground height at both.
+double PlantedPointMotion(const StyleModel& model,
+                          const FootContactCalibration& calibration,
+                          const MatrixD& poses,
+                          int t,
+                          double height = 0.03) {
+  const auto p =
+      FootPointsOf(model.skeleton, calibration, poses.row(t - 1).data());
+  const auto q = FootPointsOf(model.skeleton, calibration, poses.row(t).data());
+  double most = 0;
+  for (int i = 0; i < kFootPoints; ++i) {
+    const double limit = calibration.ground_heights[i] + height;
+    if (p[i].y() < limit && q[i].y() < limit) {
+      most =
+          std::max(most, std::hypot(q[i].x() - p[i].x(), q[i].z() - p[i].z()));
+    }
+  }
+  return most;
+}
+
+// Both feet planted while the left thigh swings forward a little each frame:
+// no root motion keeps both feet still, so the root stage alone leaves a foot
+// sliding; the leg stage holds every planted point where it touched down. Once
+// the body is lifted clear, the hold is let go of within release_frames.
+TEST(FootContactTest, HoldsPlantedFeetTheLegsDisagreeAboutAndLetsGoInTheAir) {
   const StyleModel& model = DefaultHfcrbm();
   auto calibration = CalibrateFootContact(model);
   ASSERT_TRUE(calibration.ok());
+  const int thigh = model.skeleton.FindBone("lfemur");
+  // Sadwalk frame 5: all six foot points within 3 cm of the ground.
+  const MatrixD pose = SeedPose(model, "sadwalk", 5);
+  constexpr int kDrag = 8, kAir = 8;
+  MatrixD poses = pose.replicate(kDrag + kAir, 1);
+  for (int t = 0; t < poses.rows(); ++t) {
+    // A small extra thigh rotation about the thigh's own x axis (swing).
+    const int step = std::min(t, kDrag - 1);
+    const Mat3 swing = mocap::AxisRotation(mocap::DofKind::kRx, -0.4 * step);
+    const Vec3 r(
+        pose(0, 3 + 3 * thigh), pose(0, 4 + 3 * thigh), pose(0, 5 + 3 * thigh));
+    const Vec3 swung =
+        mocap::RotationToExpMap(swing * mocap::ExpMapToRotation(r));
+    for (int k = 0; k < 3; ++k) poses(t, 3 + 3 * thigh + k) = swung[k];
+    if (t >= kDrag) poses(t, 1) += 0.5;  // lifted clear of the ground
+  }
+  FootContactOptions root_only;
+  root_only.hold_planted_feet = false;
+  const MatrixD rooted =
+      CleanFootContact(model.skeleton, *calibration, poses, root_only);
+  const MatrixD held = CleanFootContact(model.skeleton, *calibration, poses);
+  double rooted_slide = 0, held_slide = 0;
+  for (int t = 1; t < kDrag; ++t) {
+    rooted_slide = std::max(rooted_slide,
+                            PlantedPointMotion(model, *calibration, rooted, t));
+    held_slide =
+        std::max(held_slide, PlantedPointMotion(model, *calibration, held, t));
+  }
+  std::printf(
+      "largest planted-point step: root moved %.4f m, feet held %.4f m\n",
+      rooted_slide,
+      held_slide);
+  EXPECT_GT(rooted_slide, 0.002);  // a few mm a frame
+  EXPECT_LT(held_slide, 0.1 * rooted_slide);
+  // In the air the legs return to the generated pose.
+  const int released = kDrag + FootContactOptions{}.release_frames;
+  for (int t = released; t < poses.rows(); ++t) {
+    for (int c = 3; c < poses.cols(); ++c) {
+      EXPECT_NEAR(held(t, c), poses(t, c), 1e-12) << t << " " << c;
+    }
+  }
+  EXPECT_GT((held.row(kDrag - 1) - poses.row(kDrag - 1)).cwiseAbs().maxCoeff(),
+            1e-3);
+}
+
+// On generated blends: moving the root alone removes most of the skating and
+// changes only the root's ground position; holding planted feet with leg IK
+// removes more and also changes only the thighs and shins.
+TEST(FootContactTest, RemovesMostSkatingOfGeneratedWalks) {
+  const StyleModel& model = DefaultHfcrbm();
+  auto calibration = CalibrateFootContact(model);
+  ASSERT_TRUE(calibration.ok());
+  std::set<int> leg_columns = {0, 2};
+  for (const char* name : {"lfemur", "ltibia", "rfemur", "rtibia"}) {
+    const int bone = model.skeleton.FindBone(name);
+    for (int k = 0; k < 3; ++k) leg_columns.insert(3 + 3 * bone + k);
+  }
   for (const auto& [a, b] :
        {std::pair<const char*, const char*>{"march", "quickwalk"},
         {"sadwalk", "sexywalk"}}) {
@@ -140,19 +231,33 @@ TEST(FootContactTest, RemovesMostSkatingOfGeneratedWalksAndChangesOnlyTheRoot) {
       (*generator)->Step(&frame);
       for (int c = 0; c < poses.cols(); ++c) poses(t, c) = frame.pose[c];
     }
-    const MatrixD cleaned =
-        CleanFootContact(model.skeleton, *calibration, poses);
+    FootContactOptions root_only;
+    root_only.hold_planted_feet = false;
+    const MatrixD rooted =
+        CleanFootContact(model.skeleton, *calibration, poses, root_only);
+    const MatrixD held = CleanFootContact(model.skeleton, *calibration, poses);
     const double raw = Skating(model, *calibration, poses);
-    const double clean = Skating(model, *calibration, cleaned);
+    const double root_skating = Skating(model, *calibration, rooted);
+    const double held_skating = Skating(model, *calibration, held);
     std::printf(
-        "%s x %s: skating raw %.3f m/s, cleaned %.3f m/s\n", a, b, raw, clean);
-    EXPECT_LT(clean, 0.5 * raw) << a << " x " << b;
-    // Only the root's ground position changes.
+        "%s x %s: skating raw %.3f m/s, root moved %.3f m/s, feet held %.3f "
+        "m/s\n",
+        a,
+        b,
+        raw,
+        root_skating,
+        held_skating);
+    EXPECT_LT(root_skating, 0.5 * raw) << a << " x " << b;
+    EXPECT_LT(held_skating, root_skating) << a << " x " << b;
     for (int c = 0; c < poses.cols(); ++c) {
-      if (c == 0 || c == 2) continue;
-      EXPECT_EQ(cleaned.col(c), poses.col(c)) << "column " << c;
+      if (c != 0 && c != 2) {
+        EXPECT_EQ(rooted.col(c), poses.col(c)) << "column " << c;
+      }
+      if (leg_columns.count(c) == 0) {
+        EXPECT_EQ(held.col(c), poses.col(c)) << "column " << c;
+      }
     }
-    EXPECT_TRUE(cleaned.allFinite());
+    EXPECT_TRUE(held.allFinite());
   }
 }
 
@@ -226,6 +331,15 @@ TEST(FootContactTest, ValidatesOptions) {
   EXPECT_FALSE(Validate(options).ok());
   options = {};
   options.no_contact_metres = NAN;
+  EXPECT_FALSE(Validate(options).ok());
+  options = {};
+  options.lock_weight = 0;
+  EXPECT_FALSE(Validate(options).ok());
+  options = {};
+  options.max_lock_slip_metres = INFINITY;
+  EXPECT_FALSE(Validate(options).ok());
+  options = {};
+  options.release_frames = -1;
   EXPECT_FALSE(Validate(options).ok());
 }
 

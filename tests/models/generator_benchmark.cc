@@ -9,8 +9,10 @@
 #include <cstdlib>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "benchmark/benchmark.h"
+#include "models/foot_contact.h"
 #include "models/generator.h"
 #include "models/model_file.h"
 #include "tests/models/benchmark_util.h"
@@ -80,6 +82,53 @@ BENCHMARK_CAPTURE(BM_GenerateFrame,
                   InterpolationMode::kMultiPath)
     ->ArgsProduct({{100, 30}, {1, 2}})
     ->ArgNames({"gibbs", "styles"})
+    ->Unit(benchmark::kMicrosecond);
+
+// Time per frame of the served foot-contact cleanup on a generated 50/50
+// march + quickwalk clip (150 frames, replayed): range(0) = 0 moves the root
+// only, 1 also holds planted feet with leg IK (the server's default).
+void BM_FootContactCleanup(benchmark::State& state) {
+  static auto model = LoadDefaultModel(ModelKind::kHfcrbm);
+  GeneratorOptions options;
+  options.style.assign(model->num_styles(), 0.0f);
+  options.style[model->FindStyle("march")] = 0.5f;
+  options.style[model->FindStyle("quickwalk")] = 0.5f;
+  options.seed_clip = "march";
+  options.gibbs_iterations = 30;
+  auto generator = Generator::Create(model, options);
+  if (!generator.ok() || model->foot_contact == nullptr) {
+    state.SkipWithError("no generator or no foot-contact calibration");
+    return;
+  }
+  constexpr int kFrames = 150;
+  std::vector<std::vector<double>> clip(kFrames);
+  GeneratedFrame frame;
+  for (auto& row : clip) {
+    (*generator)->Step(&frame);
+    row = frame.pose;
+  }
+  FootContactOptions cleanup_options;
+  cleanup_options.hold_planted_feet = state.range(0) != 0;
+  FootContactCleanup cleanup(
+      model->skeleton, *model->foot_contact, cleanup_options);
+  std::vector<double> row;
+  int t = 0;
+  for (auto _ : state) {
+    if (t == kFrames) {
+      t = 0;
+      cleanup.Reset();
+    }
+    row = clip[t++];
+    cleanup.Apply(row.data());
+    benchmark::DoNotOptimize(row.data());
+  }
+  state.counters["frames/s"] = benchmark::Counter(
+      static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_FootContactCleanup)
+    ->Arg(0)
+    ->Arg(1)
+    ->ArgName("hold_feet")
     ->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -3,6 +3,8 @@
 // to models/foot_contact.h applied to the raw stream.
 #include <grpcpp/grpcpp.h>
 
+#include <algorithm>
+#include <cmath>
 #include <memory>
 #include <string>
 #include <vector>
@@ -85,28 +87,38 @@ TEST_F(FootContactServiceTest, SessionsAreCleanedUnlessTheyAskForRawMotion) {
   ASSERT_EQ(cleaned.size(), static_cast<size_t>(kFrames));
   ASSERT_EQ(raw.size(), static_cast<size_t>(kFrames));
 
-  // The cleanup changes the root's ground position only.
-  double max_ground_change = 0;
+  auto model = ReadModelFile(testing::ModelsDir() + "/default_hfcrbm.smm");
+  ASSERT_TRUE(model.ok()) << model.status();
+  ASSERT_NE(model->foot_contact, nullptr);
+  // The cleanup moves the root on the ground and bends the legs (thighs and
+  // shins); everything else is as generated.
+  std::vector<bool> may_change(raw[0].exp_map_size(), false);
+  may_change[0] = may_change[2] = true;
+  for (const char* name : {"lfemur", "ltibia", "rfemur", "rtibia"}) {
+    const int bone = model->skeleton.FindBone(name);
+    ASSERT_GE(bone, 1) << name;
+    for (int k = 0; k < 3; ++k) may_change[3 + 3 * bone + k] = true;
+  }
+  double max_ground_change = 0, max_leg_change = 0;
   for (int t = 0; t < kFrames; ++t) {
     ASSERT_EQ(cleaned[t].exp_map_size(), raw[t].exp_map_size());
     for (int c = 0; c < raw[t].exp_map_size(); ++c) {
+      const double change = std::abs(cleaned[t].exp_map(c) - raw[t].exp_map(c));
       if (c == 0 || c == 2) {
-        max_ground_change = std::max<double>(
-            max_ground_change,
-            std::abs(cleaned[t].exp_map(c) - raw[t].exp_map(c)));
-        continue;
+        max_ground_change = std::max(max_ground_change, change);
+      } else if (may_change[c]) {
+        max_leg_change = std::max(max_leg_change, change);
+      } else {
+        EXPECT_EQ(cleaned[t].exp_map(c), raw[t].exp_map(c)) << t << " " << c;
       }
-      EXPECT_EQ(cleaned[t].exp_map(c), raw[t].exp_map(c)) << t << " " << c;
     }
     EXPECT_EQ(cleaned[t].root_position().y(), raw[t].root_position().y());
   }
   EXPECT_GT(max_ground_change, 0.01);
+  EXPECT_GT(max_leg_change, 0.01);
 
   // And it is models/foot_contact.h applied to the raw stream (float
-  // channels: 1e-4 m).
-  auto model = ReadModelFile(testing::ModelsDir() + "/default_hfcrbm.smm");
-  ASSERT_TRUE(model.ok()) << model.status();
-  ASSERT_NE(model->foot_contact, nullptr);
+  // channels: 1e-4 m and 1e-4 rad).
   MatrixD raw_poses(kFrames, raw[0].exp_map_size());
   for (int t = 0; t < kFrames; ++t) {
     for (int c = 0; c < raw_poses.cols(); ++c)
@@ -115,8 +127,9 @@ TEST_F(FootContactServiceTest, SessionsAreCleanedUnlessTheyAskForRawMotion) {
   const MatrixD expected =
       CleanFootContact(model->skeleton, *model->foot_contact, raw_poses);
   for (int t = 0; t < kFrames; ++t) {
-    EXPECT_NEAR(cleaned[t].exp_map(0), expected(t, 0), 1e-4) << t;
-    EXPECT_NEAR(cleaned[t].exp_map(2), expected(t, 2), 1e-4) << t;
+    for (int c = 0; c < raw_poses.cols(); ++c) {
+      EXPECT_NEAR(cleaned[t].exp_map(c), expected(t, c), 1e-4) << t << " " << c;
+    }
   }
 }
 

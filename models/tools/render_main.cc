@@ -1,8 +1,11 @@
 // stylemotion-render: figures for docs/.
 //
-//   stylemotion-render curves --model=models/trained/default_hfcrbm.smm
-//   --out=docs/img/x.png stylemotion-render strip --hfcrbm=... --fcrbm=...
-//   --blend=march,quickwalk --out=...png
+//   stylemotion-render curves --model=models/trained/default_hfcrbm.smm \
+//     --out=docs/img/x.png
+//   stylemotion-render strip --hfcrbm=... --fcrbm=... \
+//     --blend=march,quickwalk --out=...png
+//   stylemotion-render feet --hfcrbm=... --blend=march,quickwalk --out=...png
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -13,19 +16,20 @@
 #include "absl/flags/usage.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
+#include "models/foot_contact.h"
 #include "models/generator.h"
 #include "models/model_file.h"
 #include "models/preprocessing.h"
 #include "models/render/plot.h"
 
 ABSL_FLAG(std::string, model, "", "curves: model file");
-ABSL_FLAG(std::string, hfcrbm, "", "strip: HFCRBM model file");
+ABSL_FLAG(std::string, hfcrbm, "", "strip, feet: HFCRBM model file");
 ABSL_FLAG(std::string, fcrbm, "", "strip: FCRBM model file");
 ABSL_FLAG(std::string,
           blend,
           "march,quickwalk",
-          "strip: the two styles blended 50/50");
-ABSL_FLAG(double, seconds, 6, "strip: seconds of motion per row");
+          "strip, feet: the two styles blended 50/50");
+ABSL_FLAG(double, seconds, 6, "strip, feet: seconds of motion (per row)");
 ABSL_FLAG(uint64_t, seed, 1, "strip: RNG seed");
 ABSL_FLAG(std::string, out, "", "PNG file to write");
 
@@ -140,17 +144,83 @@ int Strip() {
   return 0;
 }
 
+// The ground speed of one foot point of an HFCRBM multi-path blend, raw and
+// after each stage of the served foot-contact cleanup: a planted foot should
+// read 0 while it stands.
+int Feet() {
+  auto hfcrbm = ReadSharedModelFile(absl::GetFlag(FLAGS_hfcrbm));
+  if (!hfcrbm.ok()) return Fail(std::string(hfcrbm.status().message()));
+  const StyleModel& h = **hfcrbm;
+  if (h.foot_contact == nullptr) return Fail("the model has no foot bones");
+  std::vector<std::string> styles =
+      absl::StrSplit(absl::GetFlag(FLAGS_blend), ',');
+  if (styles.size() != 2)
+    return Fail("--blend names two styles, e.g. march,quickwalk");
+  const int a = h.FindStyle(styles[0]), b = h.FindStyle(styles[1]);
+  if (a < 0 || b < 0)
+    return Fail(
+        absl::StrCat("unknown style in --blend=", absl::GetFlag(FLAGS_blend)));
+  std::vector<float> blend(h.num_styles(), 0.0f);
+  blend[a] = blend[b] = 0.5f;
+  const int frames = static_cast<int>(absl::GetFlag(FLAGS_seconds) * h.fps);
+  auto raw = Generate(
+      *hfcrbm, InterpolationMode::kMultiPath, blend, styles[0], frames);
+  if (!raw.ok()) return Fail(std::string(raw.status().message()));
+  FootContactOptions root_only;
+  root_only.hold_planted_feet = false;
+  const struct {
+    const char* name;
+    MatrixD poses;
+  } versions[] = {
+      {"raw model output", *raw},
+      {"root stage",
+       CleanFootContact(h.skeleton, *h.foot_contact, *raw, root_only)},
+      {"root and leg stages (served)",
+       CleanFootContact(h.skeleton, *h.foot_contact, *raw)}};
+  const int bone = h.foot_contact->bones[4];  // right toe base
+  std::vector<render::Series> series;
+  for (const auto& version : versions) {
+    render::Series s{version.name, {}};
+    for (int t = 1; t < frames; ++t) {
+      const Vec3 p = mocap::JointWorldPositions(
+          h.skeleton, version.poses.row(t - 1).data())[bone];
+      const Vec3 q = mocap::JointWorldPositions(
+          h.skeleton, version.poses.row(t).data())[bone];
+      s.values.push_back(std::hypot(q.x() - p.x(), q.z() - p.z()) * h.fps);
+    }
+    series.push_back(std::move(s));
+  }
+  render::LinePlotOptions options;
+  options.title = absl::StrCat("Right toe base of a 50/50 ",
+                               styles[0],
+                               " x ",
+                               styles[1],
+                               " HFCRBM multi-path blend");
+  options.x_label = "seconds";
+  options.x_start = 0;
+  options.x_step = 1.0 / h.fps;
+  options.y_label = "ground speed (m/s)";
+  options.y_min = 0;
+  if (absl::Status s =
+          render::WriteLinePlot(absl::GetFlag(FLAGS_out), series, options);
+      !s.ok()) {
+    return Fail(std::string(s.message()));
+  }
+  return 0;
+}
+
 }  // namespace
 }  // namespace stylemotion
 
 int main(int argc, char** argv) {
   absl::SetProgramUsageMessage(
-      "Draws StyleMotion figures: `curves` or `strip`.");
+      "Draws StyleMotion figures: `curves`, `strip` or `feet`.");
   std::vector<char*> positional = absl::ParseCommandLine(argc, argv);
   if (absl::GetFlag(FLAGS_out).empty())
     return stylemotion::Fail("--out is required");
   const std::string command = positional.size() > 1 ? positional[1] : "";
   if (command == "curves") return stylemotion::Curves();
   if (command == "strip") return stylemotion::Strip();
-  return stylemotion::Fail("give a command: curves or strip");
+  if (command == "feet") return stylemotion::Feet();
+  return stylemotion::Fail("give a command: curves, strip or feet");
 }

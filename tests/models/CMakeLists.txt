@@ -37,5 +37,6 @@ stylemotion_test(models_tools_test SOURCES tools_test.cc LIBS stylemotion_models
 stylemotion_test(models_render_plot_test SOURCES render_plot_test.cc LIBS stylemotion_render)
 target_compile_definitions(models_tools_test PRIVATE
   STYLEMOTION_TRAIN_BINARY="$<TARGET_FILE:stylemotion-train>"
-  STYLEMOTION_GENERATE_BINARY="$<TARGET_FILE:stylemotion-generate>")
-add_dependencies(models_tools_test stylemotion-train stylemotion-generate)
+  STYLEMOTION_GENERATE_BINARY="$<TARGET_FILE:stylemotion-generate>"
+  STYLEMOTION_RENDER_BINARY="$<TARGET_FILE:stylemotion-render>")
+add_dependencies(models_tools_test stylemotion-train stylemotion-generate stylemotion-render)

@@ -1,5 +1,5 @@
-// End-to-end checks of stylemotion-train and stylemotion-generate as a user
-// runs them.
+// End-to-end checks of stylemotion-train, stylemotion-generate and
+// stylemotion-render as a user runs them.
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -114,6 +114,49 @@ TEST_F(ToolsTest, EveryBadArgumentGetsOneClearLineAndANonZeroExit) {
   EXPECT_NE(bad_train.exit_code, 0);
   EXPECT_NE(bad_train.output.find("trial=style"), std::string::npos)
       << bad_train.output;
+}
+
+bool IsPng(const std::filesystem::path& path) {
+  FILE* f = std::fopen(path.c_str(), "rb");
+  if (f == nullptr) return false;
+  std::array<unsigned char, 8> head = {};
+  const size_t n = std::fread(head.data(), 1, head.size(), f);
+  std::fclose(f);
+  const std::array<unsigned char, 8> png = {
+      0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  return n == head.size() && head == png;
+}
+
+TEST_F(ToolsTest, RenderDrawsEachFigureAndNamesBadArguments) {
+  const std::string models = testing::SourceDir() + "/models/trained";
+  const std::string render = std::string(STYLEMOTION_RENDER_BINARY);
+  const std::string hfcrbm = " --hfcrbm=" + models + "/default_hfcrbm.smm";
+  const std::string fcrbm = " --fcrbm=" + models + "/default_fcrbm.smm";
+  const std::pair<std::string, std::string> figures[] = {
+      {"feet.png", " feet" + hfcrbm + " --blend=march,quickwalk --seconds=1"},
+      {"strip.png", " strip" + hfcrbm + fcrbm + " --seconds=1"},
+      {"curves.png", " curves --model=" + models + "/default_fcrbm.smm"},
+  };
+  for (const auto& [file, args] : figures) {
+    Result r = RunCommand(render + args + " --out=" + (dir_ / file).string());
+    EXPECT_EQ(r.exit_code, 0) << args << " -> " << r.output;
+    EXPECT_TRUE(IsPng(dir_ / file)) << file;
+  }
+  const std::string out = " --out=" + (dir_ / "bad.png").string();
+  const std::pair<std::string, std::string> bad[] = {
+      {" feet" + hfcrbm + " --blend=march,tango" + out, "unknown style"},
+      {" feet" + hfcrbm + " --blend=march" + out, "names two styles"},
+      {" feet --hfcrbm=/nonexistent.smm" + out, "/nonexistent.smm"},
+      {" feet" + hfcrbm, "--out is required"},
+      {" dance" + hfcrbm + out, "give a command"},
+  };
+  for (const auto& [args, expected] : bad) {
+    Result r = RunCommand(render + args);
+    EXPECT_NE(r.exit_code, 0) << args;
+    EXPECT_NE(r.output.find(expected), std::string::npos)
+        << args << " -> " << r.output;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "bad.png"));
 }
 
 TEST_F(ToolsTest, InterruptedTrainingLeavesNoModelFile) {

@@ -142,6 +142,12 @@ absl::StatusOr<TrainingData> LoadTrainingData(
   if (options.drop_rate < 1 || options.source_fps < 1) {
     return absl::InvalidArgumentError("drop_rate and source_fps must be >= 1");
   }
+  if (!(options.root_velocity_weight > 0 &&
+        options.root_velocity_weight <= 100)) {
+    return absl::InvalidArgumentError(absl::StrCat("root_velocity_weight ",
+                                                   options.root_velocity_weight,
+                                                   " is not in (0, 100]"));
+  }
   absl::StatusOr<std::string> asf_path = FindAsf(data_dir);
   if (!asf_path.ok()) return asf_path.status();
   absl::StatusOr<mocap::Skeleton> skeleton = mocap::ReadAsf(*asf_path);
@@ -207,6 +213,14 @@ absl::StatusOr<TrainingData> LoadTrainingData(
   absl::StatusOr<FeatureSpec> spec = FitFeatureSpec(runs);
   if (!spec.ok()) return spec.status();
   data.features = *std::move(spec);
+  // Body-centred channels 2-4 are heading change, forward and lateral speed.
+  for (int k = 0; k < data.features.num_features(); ++k) {
+    const int channel = data.features.kept_channels[k];
+    if (channel >= 2 && channel <= 4) {
+      data.features.stddev[k] /=
+          static_cast<Scalar>(options.root_velocity_weight);
+    }
+  }
   data.sequences.num_labels = static_cast<int>(clips.size());
   for (size_t r = 0; r < runs.size(); ++r) {
     data.sequences.sequences.push_back(

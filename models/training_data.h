@@ -40,6 +40,10 @@ struct TrainingDataOptions {
   double min_speed_fraction = 0.5;
   double max_turn_degrees_per_second = 30;
   double min_segment_seconds = 1.5;
+  // Weight of the root's velocity channels (heading change, forward and
+  // lateral speed) against the other features: their normalised values are
+  // scaled by it, so their errors count weight^2 times as much in training.
+  double root_velocity_weight = 1;
 };
 
 // Steady-walking frame runs [begin, end) of one body-centred clip at `fps`.

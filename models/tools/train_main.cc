@@ -37,6 +37,11 @@ ABSL_FLAG(uint64_t,
           "RNG seed for initialisation, batching and sampling");
 ABSL_FLAG(int, threads, 2, "cores used by training");
 ABSL_FLAG(int, drop_rate, 4, "keep every n-th frame of the 120 fps clips");
+ABSL_FLAG(double,
+          root_velocity_weight,
+          1,
+          "scale of the root velocity features (heading change, forward and "
+          "lateral speed) against the others in training");
 // FCRBM (or HFCRBM top layer).
 ABSL_FLAG(int,
           hidden,
@@ -154,6 +159,7 @@ int Run(int argc, char** argv, const std::string& command) {
 
   TrainingDataOptions data_options;
   data_options.drop_rate = absl::GetFlag(FLAGS_drop_rate);
+  data_options.root_velocity_weight = absl::GetFlag(FLAGS_root_velocity_weight);
   absl::StatusOr<TrainingData> data =
       LoadTrainingData(data_dir, *clips, data_options);
   if (!data.ok()) return Fail(data.status());

@@ -1,6 +1,7 @@
 #include "models/preprocessing.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "gtest/gtest.h"
 #include "models/mocap/amc.h"
@@ -119,6 +120,38 @@ TEST(TrainingData, LoadsLabelledNormalisedSequencesAndSeeds) {
   EXPECT_EQ(data.seed_clips[1].name, "quickwalk");
   EXPECT_GE(data.seed_clips[1].frames.rows(), 60);
   for (const Matrix& s : data.sequences.sequences) ASSERT_TRUE(s.allFinite());
+}
+
+TEST(TrainingData, RootVelocityWeightScalesOnlyTheVelocityFeatures) {
+  auto clips = ParseStyleClips("105_19=march");
+  ASSERT_TRUE(clips.ok());
+  TrainingDataOptions options;
+  auto plain = LoadTrainingData(DataDir(), *clips, options);
+  options.root_velocity_weight = 3;
+  auto weighted = LoadTrainingData(DataDir(), *clips, options);
+  ASSERT_TRUE(plain.ok() && weighted.ok());
+  const FeatureSpec& p = plain->features;
+  const FeatureSpec& w = weighted->features;
+  ASSERT_EQ(p.kept_channels, w.kept_channels);
+  int velocities = 0;
+  for (int k = 0; k < p.num_features(); ++k) {
+    const int channel = p.kept_channels[k];
+    const bool velocity = channel >= 2 && channel <= 4;
+    velocities += velocity;
+    EXPECT_FLOAT_EQ(w.stddev[k], velocity ? p.stddev[k] / 3 : p.stddev[k]) << k;
+    EXPECT_FLOAT_EQ(w.mean[k], p.mean[k]) << k;
+    // The features themselves: 3x the plain ones on velocity channels.
+    const Matrix& ps = plain->sequences.sequences[0];
+    const Matrix& ws = weighted->sequences.sequences[0];
+    EXPECT_NEAR(ws(10, k), (velocity ? 3 : 1) * ps(10, k), 1e-4) << k;
+  }
+  EXPECT_EQ(velocities, 3);
+  for (double bad : {0.0, -1.0, 1000.0, std::nan("")}) {
+    options.root_velocity_weight = bad;
+    auto refused = LoadTrainingData(DataDir(), *clips, options);
+    EXPECT_EQ(refused.status().code(), absl::StatusCode::kInvalidArgument)
+        << bad;
+  }
 }
 
 TEST(TrainingData, RejectsUnknownTrialsAndBadSpecs) {

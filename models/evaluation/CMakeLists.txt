@@ -6,6 +6,7 @@ add_library(stylemotion_evaluation
   judge.cc
   motion_measures.cc
   real_clips.cc
+  reconstruction.cc
   style_classifier.cc
   weight_sweep.cc
 )

@@ -31,6 +31,7 @@
 #include "models/evaluation/experiment.h"
 #include "models/evaluation/judge.h"
 #include "models/evaluation/real_clips.h"
+#include "models/evaluation/reconstruction.h"
 #include "models/evaluation/weight_sweep.h"
 #include "models/model_file.h"
 #include "models/render/heatmap.h"
@@ -90,6 +91,11 @@ ABSL_FLAG(std::string,
           "",
           "markdown file to write (the report's tables)");
 ABSL_FLAG(std::string, heatmap_dir, "", "folder for heatmap_<approach>.png");
+ABSL_FLAG(bool,
+          bottom_reconstruction,
+          false,
+          "instead of the experiment, measure the foot skating of the HFCRBM's "
+          "seed clips after its reduced CRBM encodes and decodes them");
 ABSL_FLAG(std::string,
           sweep_weights,
           "",
@@ -340,6 +346,20 @@ int Main() {
   }
   if (!absl::GetFlag(FLAGS_posterior_pairs).empty()) {
     return RunPosteriorPlots(*fcrbm, *hfcrbm, **judge, options);
+  }
+  if (absl::GetFlag(FLAGS_bottom_reconstruction)) {
+    auto rows = MeasureBottomReconstruction(**hfcrbm, **judge);
+    if (!rows.ok()) return Fail(std::string(rows.status().message()));
+    const std::string markdown = ReconstructionToMarkdown(*rows);
+    std::printf("%s", markdown.c_str());
+    if (!absl::GetFlag(FLAGS_markdown_out).empty()) {
+      if (absl::Status s =
+              WriteFileAtomically(absl::GetFlag(FLAGS_markdown_out), markdown);
+          !s.ok()) {
+        return Fail(std::string(s.message()));
+      }
+    }
+    return 0;
   }
 
   const auto start = std::chrono::steady_clock::now();

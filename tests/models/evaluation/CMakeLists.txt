@@ -68,3 +68,19 @@ add_test(NAME models_evaluation_tool_names_a_bad_posterior_pair
          WORKING_DIRECTORY "${posterior_work_dir}")
 set_tests_properties(models_evaluation_tool_names_a_bad_posterior_pair PROPERTIES
                      PASS_REGULAR_EXPRESSION "'march:tango' is not two different known styles")
+
+# --bottom_reconstruction: the seed clips through the reduced CRBM alone.
+add_test(NAME models_evaluation_tool_bottom_reconstruction
+         COMMAND stylemotion-evaluate
+                 --hfcrbm=${PROJECT_SOURCE_DIR}/models/trained/default_hfcrbm.smm
+                 --fcrbm=${PROJECT_SOURCE_DIR}/models/trained/default_fcrbm.smm
+                 --data_dir=${STYLEMOTION_DATA_DIR} --bottom_reconstruction)
+set_tests_properties(models_evaluation_tool_bottom_reconstruction PROPERTIES
+                     PASS_REGULAR_EXPRESSION "\\| quickwalk \\| [0-9]+ \\| [0-9.]+ \\| [0-9.]+ \\|")
+add_test(NAME models_evaluation_tool_bottom_reconstruction_needs_an_hfcrbm
+         COMMAND stylemotion-evaluate
+                 --hfcrbm=${PROJECT_SOURCE_DIR}/models/trained/default_fcrbm.smm
+                 --fcrbm=${PROJECT_SOURCE_DIR}/models/trained/default_fcrbm.smm
+                 --data_dir=${STYLEMOTION_DATA_DIR} --bottom_reconstruction)
+set_tests_properties(models_evaluation_tool_bottom_reconstruction_needs_an_hfcrbm PROPERTIES
+                     PASS_REGULAR_EXPRESSION "needs an HFCRBM")

@@ -191,6 +191,15 @@ void FootContactCleanup::ContactWeights(
 
 void FootContactCleanup::Apply(double* pose_row) {
   if (chain_.empty()) return;
+  // A non-finite frame passes through and starts the stream afresh, so one
+  // bad frame cannot poison the state every later frame is cleaned with.
+  const int size = skeleton_.pose_size();
+  for (int c = 0; c < size; ++c) {
+    if (!std::isfinite(pose_row[c])) {
+      Reset();
+      return;
+    }
+  }
   ChainPose pose;
   Kinematics(pose_row, &pose);
   std::array<double, kFootPoints> weights;

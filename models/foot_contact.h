@@ -98,7 +98,8 @@ class FootContactCleanup {
   // Rewrites the next frame of the stream in place: the root ground position
   // (pose_row[0] and [2]) and, with hold_planted_feet, the thigh and knee
   // rotations of a leg whose planted points have left their locks. The first
-  // frame passes through unchanged.
+  // frame passes through unchanged, and so does a frame with a non-finite
+  // value, after which the stream starts afresh.
   void Apply(double* pose_row);
 
   // Forgets the stream (the next frame passes through).

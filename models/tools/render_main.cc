@@ -1,10 +1,11 @@
-// stylemotion-render: figures for docs/.
+// stylemotion-render: figures for docs/ (the commands are in
+// docs/EVALUATION.md).
 //
-//   stylemotion-render curves --model=models/trained/default_hfcrbm.smm \
-//     --out=docs/img/x.png
-//   stylemotion-render strip --hfcrbm=... --fcrbm=... \
-//     --blend=march,quickwalk --out=...png
-//   stylemotion-render feet --hfcrbm=... --blend=march,quickwalk --out=...png
+//   stylemotion-render curves --model=MODEL.smm --out=curves.png
+//   stylemotion-render strip --hfcrbm=H.smm --fcrbm=F.smm
+//       --blend=march,quickwalk --out=strip.png
+//   stylemotion-render feet --hfcrbm=H.smm --blend=march,quickwalk
+//       --out=feet.png
 #include <cmath>
 #include <cstdio>
 #include <memory>

@@ -201,6 +201,29 @@ TEST(FootContactTest, HoldsPlantedFeetTheLegsDisagreeAboutAndLetsGoInTheAir) {
             1e-3);
 }
 
+// A non-finite frame passes through and the stream starts afresh after it:
+// the frames after it are cleaned exactly as a new stream would clean them.
+TEST(FootContactTest, ANonFiniteFrameDoesNotPoisonTheFramesAfterIt) {
+  const StyleModel& model = DefaultHfcrbm();
+  auto calibration = CalibrateFootContact(model);
+  ASSERT_TRUE(calibration.ok());
+  const SeedClip* clip = model.FindSeedClip("sadwalk");
+  ASSERT_NE(clip, nullptr);
+  const MatrixD poses =
+      BodyCentredToPoses(DenormalizeFeatures(model.features, clip->frames))
+          .topRows(60);
+  MatrixD broken = poses;
+  broken(30, 3 + 3 * model.skeleton.FindBone("lfemur")) = NAN;
+  const MatrixD cleaned =
+      CleanFootContact(model.skeleton, *calibration, broken);
+  EXPECT_TRUE(
+      std::isnan(cleaned(30, 3 + 3 * model.skeleton.FindBone("lfemur"))));
+  const MatrixD fresh = CleanFootContact(
+      model.skeleton, *calibration, MatrixD(poses.bottomRows(29)));
+  EXPECT_TRUE(cleaned.bottomRows(29).allFinite());
+  EXPECT_EQ(MatrixD(cleaned.bottomRows(29)), fresh);
+}
+
 // On generated blends: moving the root alone removes most of the skating and
 // changes only the root's ground position; holding planted feet with leg IK
 // removes more and also changes only the thighs and shins.

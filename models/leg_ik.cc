@@ -64,9 +64,14 @@ Vec3 ReachWithLeg(const mocap::Skeleton& skeleton,
   const mocap::Bone& thigh = skeleton.bones[leg.thigh];
   const mocap::Bone& shin = skeleton.bones[leg.shin];
   const int dof = SingleRotationalDof(shin);
-  const mocap::DofKind axis = shin.dofs[dof];
   const Mat3 thigh_world =
       parent_world * mocap::LocalRotation(skeleton, leg.thigh, pose_row);
+  if (dof < 0) {  // not a chain FindLegChain accepts: leave the pose alone
+    const Mat3 shin_local = mocap::LocalRotation(skeleton, leg.shin, pose_row);
+    return hip +
+           thigh_world * (thigh.bone_vector + shin_local * shin.bone_vector);
+  }
+  const mocap::DofKind axis = shin.dofs[dof];
   const Mat3 shin_dof = mocap::ExpMapToRotation(ExpMapAt(pose_row, leg.shin));
 
   // With the knee turned by delta about its axis (R = R_axis(delta) * R_now),

@@ -32,7 +32,8 @@ absl::StatusOr<LegChain> FindLegChain(const mocap::Skeleton& skeleton,
 // point moves to `target` (world, metres), as closely as the leg's length and
 // the knee's limits allow. `parent_world` is the world rotation of the
 // thigh's parent and `hip` the thigh's start point, both from forward
-// kinematics of the same pose row. Returns where the ankle ends up.
+// kinematics of the same pose row. Returns where the ankle ends up. A chain
+// whose shin is not a one-dof hinge (not from FindLegChain) changes nothing.
 Vec3 ReachWithLeg(const mocap::Skeleton& skeleton,
                   const LegChain& leg,
                   const Mat3& parent_world,

@@ -119,6 +119,25 @@ TEST(LegIkTest, LeavesThePoseAloneWhenTheAnkleIsOnTarget) {
     EXPECT_NEAR(pose[c], f.pose[c], 1e-9) << c;
 }
 
+TEST(LegIkTest, AChainWhoseShinIsNotAHingeChangesNothing) {
+  const LegFixture& f = Fixture();
+  // lhipjoint -> lfemur: the "shin" has three dofs.
+  const LegChain not_a_leg{f.hip_bone, f.leg.thigh};
+  const int parent = f.skeleton.bones[f.hip_bone].parent;
+  std::vector<double> pose = f.pose;
+  const std::vector<Vec3> joints =
+      mocap::JointWorldPositions(f.skeleton, pose.data());
+  const Vec3 reached =
+      ReachWithLeg(f.skeleton,
+                   not_a_leg,
+                   WorldRotation(f.skeleton, parent, pose.data()),
+                   joints[parent],
+                   joints[f.leg.thigh] + Vec3(0.1, 0, 0),
+                   pose.data());
+  EXPECT_EQ(pose, f.pose);
+  EXPECT_LT((reached - joints[f.leg.thigh]).norm(), 1e-9);
+}
+
 TEST(LegIkTest, ReachesTowardsAnUnreachableTargetWithoutHyperextending) {
   const LegFixture& f = Fixture();
   std::vector<double> pose = f.pose;

@@ -32,6 +32,11 @@ ABSL_FLAG(std::string,
           "strip, feet: the two styles blended 50/50");
 ABSL_FLAG(double, seconds, 6, "strip, feet: seconds of motion (per row)");
 ABSL_FLAG(uint64_t, seed, 1, "strip: RNG seed");
+ABSL_FLAG(bool,
+          served,
+          false,
+          "strip: draw the model rows as the server streams them (after the "
+          "foot-contact cleanup)");
 ABSL_FLAG(std::string, out, "", "PNG file to write");
 
 namespace stylemotion {
@@ -76,6 +81,8 @@ absl::StatusOr<MatrixD> Generate(std::shared_ptr<const StyleModel> model,
   options.style = style;
   options.seed_clip = seed_clip;
   options.rng_seed = absl::GetFlag(FLAGS_seed);
+  options.foot_contact_cleanup =
+      absl::GetFlag(FLAGS_served) && model->foot_contact != nullptr;
   absl::StatusOr<std::unique_ptr<Generator>> generator =
       Generator::Create(model, options);
   if (!generator.ok()) return generator.status();
@@ -136,6 +143,7 @@ int Strip() {
                                styles[1],
                                ", seeded by ",
                                styles[0],
+                               absl::GetFlag(FLAGS_served) ? ", served" : "",
                                ": one frame every 0.2 s");
   if (absl::Status s = render::WriteStickFigureStrip(
           absl::GetFlag(FLAGS_out), h.skeleton, rows, options);

@@ -135,6 +135,7 @@ TEST_F(ToolsTest, RenderDrawsEachFigureAndNamesBadArguments) {
   const std::pair<std::string, std::string> figures[] = {
       {"feet.png", " feet" + hfcrbm + " --blend=march,quickwalk --seconds=1"},
       {"strip.png", " strip" + hfcrbm + fcrbm + " --seconds=1"},
+      {"served.png", " strip" + hfcrbm + fcrbm + " --seconds=1 --served"},
       {"curves.png", " curves --model=" + models + "/default_fcrbm.smm"},
   };
   for (const auto& [file, args] : figures) {

@@ -70,11 +70,11 @@ absl::Status Validate(const FootContactOptions& options) {
                      options.max_lock_slip_metres,
                      " must be finite and > 0"));
   }
-  if (options.release_frames < 0 || options.release_frames > 1000) {
+  if (!(options.release_seconds >= 0 && options.release_seconds <= 10)) {
     return absl::InvalidArgumentError(
-        absl::StrCat("foot contact release_frames ",
-                     options.release_frames,
-                     " is not in [0, 1000]"));
+        absl::StrCat("foot contact release_seconds ",
+                     options.release_seconds,
+                     " is not in [0, 10]"));
   }
   return absl::OkStatus();
 }
@@ -126,6 +126,7 @@ absl::StatusOr<FootContactCalibration> CalibrateFootContact(
     std::nth_element(h.begin(), h.begin() + k, h.end());
     calibration.ground_heights[i] = h[k];
   }
+  calibration.fps = model.fps;
   return calibration;
 }
 
@@ -140,6 +141,9 @@ FootContactCleanup::FootContactCleanup(
   // passes frames through.
   if (static_cast<int>(needed.size()) > kMaxFootChainBones) return;
   if (!Validate(options_).ok()) return;
+  if (!(calibration_.fps > 0 && calibration_.fps <= 1000)) return;
+  release_frames_ = static_cast<int>(
+      std::lround(options_.release_seconds * calibration_.fps));
   // Bones are stored parents first, so ascending bone order is a valid FK
   // order.
   std::vector<int> link_of(skeleton_.num_bones(), -1);
@@ -286,7 +290,7 @@ void FootContactCleanup::HoldPlantedFeet(
       // shift fades out over a few frames and nothing locks meanwhile.
       --release_frames_left_[side];
       shift = (static_cast<double>(release_frames_left_[side]) /
-               (options_.release_frames + 1)) *
+               (release_frames_ + 1)) *
               release_shift_[side];
     } else {
       // Ground-plane pull back to the locks, weighted by contact.
@@ -317,9 +321,8 @@ void FootContactCleanup::HoldPlantedFeet(
         // (it is swinging): start letting go of the hold.
         for (int i = first; i < first + kPointsPerFoot; ++i) locked_[i] = false;
         release_shift_[side] = hold_shift_[side];
-        release_frames_left_[side] = options_.release_frames;
-        shift = (static_cast<double>(options_.release_frames) /
-                 (options_.release_frames + 1)) *
+        release_frames_left_[side] = release_frames_;
+        shift = (static_cast<double>(release_frames_) / (release_frames_ + 1)) *
                 release_shift_[side];
       }
     }

@@ -26,7 +26,7 @@
 // by the contact-weighted pull of the foot's points back to their locks. When
 // the foot lifts off, or the leg has carried a point more than
 // `max_lock_slip_metres` from its lock (it is swinging, not standing), the
-// hold fades out over `release_frames`, while nothing of that foot locks.
+// hold fades out over `release_seconds`, while nothing of that foot locks.
 // Heading, height, tilts and every other joint stay as generated.
 //
 // It needs only the previous frame, so a server can apply it to a live stream
@@ -71,8 +71,8 @@ struct FootContactOptions {
   // How far (m, on the ground plane) a locked point may have been carried off
   // before the lock is given up.
   double max_lock_slip_metres = 0.15;
-  // Frames over which a lifted foot lets go of its hold (0.13 s at 30 fps).
-  int release_frames = 4;
+  // Time over which a lifted foot lets go of its hold (4 frames at 30 fps).
+  double release_seconds = 0.13;
 };
 
 absl::Status Validate(const FootContactOptions& options);
@@ -81,6 +81,7 @@ absl::Status Validate(const FootContactOptions& options);
 struct FootContactCalibration {
   std::array<int, kFootPoints> bones = {};  // bone index of each foot point
   std::array<double, kFootPoints> ground_heights = {};  // metres (y up)
+  double fps = 30;  // frame rate of the model's poses
 };
 
 // Calibrates on the model's seed clips (its training data, decoded to poses).
@@ -159,6 +160,7 @@ class FootContactCleanup {
   // Per side: the shift the last frame's hold applied to the foot.
   std::array<Vec3, 2> hold_shift_ = {Vec3::Zero(), Vec3::Zero()};
   std::array<int, 2> release_frames_left_ = {0, 0};
+  int release_frames_ = 0;  // release_seconds at the calibration's fps
 };
 
 // A whole clip (pose rows) through a fresh cleanup.

@@ -151,7 +151,7 @@ double PlantedPointMotion(const StyleModel& model,
 // Both feet planted while the left thigh swings forward a little each frame:
 // no root motion keeps both feet still, so the root stage alone leaves a foot
 // sliding; the leg stage holds every planted point where it touched down. Once
-// the body is lifted clear, the hold is let go of within release_frames.
+// the body is lifted clear, the hold is let go of within release_seconds.
 TEST(FootContactTest, HoldsPlantedFeetTheLegsDisagreeAboutAndLetsGoInTheAir) {
   const StyleModel& model = DefaultHfcrbm();
   auto calibration = CalibrateFootContact(model);
@@ -191,7 +191,10 @@ TEST(FootContactTest, HoldsPlantedFeetTheLegsDisagreeAboutAndLetsGoInTheAir) {
   EXPECT_GT(rooted_slide, 0.002);  // a few mm a frame
   EXPECT_LT(held_slide, 0.1 * rooted_slide);
   // In the air the legs return to the generated pose.
-  const int released = kDrag + FootContactOptions{}.release_frames;
+  const int released =
+      kDrag + static_cast<int>(std::lround(
+                  FootContactOptions{}.release_seconds * calibration->fps));
+  EXPECT_EQ(calibration->fps, model.fps);
   for (int t = released; t < poses.rows(); ++t) {
     for (int c = 3; c < poses.cols(); ++c) {
       EXPECT_NEAR(held(t, c), poses(t, c), 1e-12) << t << " " << c;
@@ -362,7 +365,9 @@ TEST(FootContactTest, ValidatesOptions) {
   options.max_lock_slip_metres = INFINITY;
   EXPECT_FALSE(Validate(options).ok());
   options = {};
-  options.release_frames = -1;
+  options.release_seconds = -1;
+  EXPECT_FALSE(Validate(options).ok());
+  options.release_seconds = NAN;
   EXPECT_FALSE(Validate(options).ok());
 }
 

@@ -70,6 +70,12 @@ absl::Status Validate(const FootContactOptions& options) {
                      options.max_lock_slip_metres,
                      " must be finite and > 0"));
   }
+  if (!(options.lock_delay_seconds >= 0 && options.lock_delay_seconds <= 10)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("foot contact lock_delay_seconds ",
+                     options.lock_delay_seconds,
+                     " is not in [0, 10]"));
+  }
   if (!(options.release_seconds >= 0 && options.release_seconds <= 10)) {
     return absl::InvalidArgumentError(
         absl::StrCat("foot contact release_seconds ",
@@ -144,6 +150,8 @@ FootContactCleanup::FootContactCleanup(
   if (!(calibration_.fps > 0 && calibration_.fps <= 1000)) return;
   release_frames_ = static_cast<int>(
       std::lround(options_.release_seconds * calibration_.fps));
+  lock_delay_frames_ = static_cast<int>(
+      std::lround(options_.lock_delay_seconds * calibration_.fps));
   // Bones are stored parents first, so ascending bone order is a valid FK
   // order.
   std::vector<int> link_of(skeleton_.num_bones(), -1);
@@ -302,10 +310,15 @@ void FootContactCleanup::HoldPlantedFeet(
         const Vec3 ground(p.x(), 0, p.z());
         if (weights[i] <= 0) {
           locked_[i] = false;
+          down_frames_[i] = 0;
           continue;
         }
+        down_frames_[i] =
+            weights[i] >= options_.lock_weight ? down_frames_[i] + 1 : 0;
         if (!locked_[i]) {
-          if (weights[i] < options_.lock_weight) continue;
+          // A point locks once it has stayed down for lock_delay_seconds: a
+          // landing foot still slides to a stop for a frame or two.
+          if (down_frames_[i] <= lock_delay_frames_) continue;
           // Lock the point where it is shown: moved by the foot's hold.
           locked_[i] = true;
           locks_[i] = ground + hold_shift_[side];
@@ -318,12 +331,16 @@ void FootContactCleanup::HoldPlantedFeet(
         shift = pull / sum;
       } else {
         // The foot lifted off, or the leg carried it too far from its locks
-        // (it is swinging): start letting go of the hold.
+        // (it is swinging): start letting go of the hold, if there is one (a
+        // foot with nothing to let go of may lock again at once).
         for (int i = first; i < first + kPointsPerFoot; ++i) locked_[i] = false;
-        release_shift_[side] = hold_shift_[side];
-        release_frames_left_[side] = release_frames_;
-        shift = (static_cast<double>(release_frames_) / (release_frames_ + 1)) *
-                release_shift_[side];
+        if (hold_shift_[side].squaredNorm() > 0) {
+          release_shift_[side] = hold_shift_[side];
+          release_frames_left_[side] = release_frames_;
+          shift =
+              (static_cast<double>(release_frames_) / (release_frames_ + 1)) *
+              release_shift_[side];
+        }
       }
     }
     hold_shift_[side] = shift;

@@ -20,10 +20,12 @@
 //
 // 2. The legs (`hold_planted_feet`). Where the legs disagree (both feet down,
 // moving against each other), no root motion keeps every point still. Each
-// point whose contact weight reaches `lock_weight` is locked where it is shown,
-// and while the foot stays down its leg is bent by two-bone IK (leg_ik.h:
-// thigh and knee only, the knee a hinge within its limits) so the ankle moves
-// by the contact-weighted pull of the foot's points back to their locks. When
+// point whose contact weight has stayed at `lock_weight` or more for longer
+// than `lock_delay_seconds` (a landing foot slides to a stop first) is locked
+// where it is shown, and while the foot stays down its leg is bent by two-bone
+// IK (leg_ik.h: thigh and knee only, the knee a hinge within its limits) so
+// the ankle moves by the contact-weighted pull of the foot's points back to
+// their locks. When
 // the foot lifts off, or the leg has carried a point more than
 // `max_lock_slip_metres` from its lock (it is swinging, not standing), the
 // hold fades out over `release_seconds`, while nothing of that foot locks.
@@ -66,8 +68,10 @@ struct FootContactOptions {
   double ground_quantile = 0.05;
   // The second stage (leg IK holding planted points at their locks).
   bool hold_planted_feet = true;
-  // Contact weight at which a point's ground position is locked.
+  // Contact weight at which a point's ground position is locked, and how long
+  // it must have stayed at least that far down first.
   double lock_weight = 0.5;
+  double lock_delay_seconds = 0.067;
   // How far (m, on the ground plane) a locked point may have been carried off
   // before the lock is given up.
   double max_lock_slip_metres = 0.15;
@@ -107,6 +111,7 @@ class FootContactCleanup {
   void Reset() {
     has_previous_ = false;
     locked_.fill(false);
+    down_frames_.fill(0);
     release_frames_left_.fill(0);
     hold_shift_.fill(Vec3::Zero());
   }
@@ -154,6 +159,9 @@ class FootContactCleanup {
   // Second stage: whether each point is locked, and where (ground plane).
   std::array<bool, kFootPoints> locked_ = {};
   std::array<Vec3, kFootPoints> locks_;
+  // Frames each point has been down (contact weight >= lock_weight).
+  std::array<int, kFootPoints> down_frames_ = {};
+  int lock_delay_frames_ = 0;  // lock_delay_seconds at the calibration's fps
   // Per side: the last hold's shift while it is let go of, and for how many
   // more frames.
   std::array<Vec3, 2> release_shift_;

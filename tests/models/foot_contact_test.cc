@@ -148,7 +148,8 @@ double PlantedPointMotion(const StyleModel& model,
   return most;
 }
 
-// Both feet planted while the left thigh swings forward a little each frame:
+// Both feet planted (standing still long enough to lock), then the left thigh
+// swings forward a little each frame:
 // no root motion keeps both feet still, so the root stage alone leaves a foot
 // sliding; the leg stage holds every planted point where it touched down. Once
 // the body is lifted clear, the hold is let go of within release_seconds.
@@ -159,11 +160,15 @@ TEST(FootContactTest, HoldsPlantedFeetTheLegsDisagreeAboutAndLetsGoInTheAir) {
   const int thigh = model.skeleton.FindBone("lfemur");
   // Sadwalk frame 5: all six foot points within 3 cm of the ground.
   const MatrixD pose = SeedPose(model, "sadwalk", 5);
-  constexpr int kDrag = 8, kAir = 8;
+  // Still for kStill frames (longer than the lock delay), swinging until kDrag.
+  constexpr int kStill = 4, kDrag = 12, kAir = 8;
+  ASSERT_GT(
+      kStill,
+      std::lround(FootContactOptions{}.lock_delay_seconds * calibration->fps));
   MatrixD poses = pose.replicate(kDrag + kAir, 1);
   for (int t = 0; t < poses.rows(); ++t) {
     // A small extra thigh rotation about the thigh's own x axis (swing).
-    const int step = std::min(t, kDrag - 1);
+    const int step = std::clamp(t - kStill, 0, kDrag - 1 - kStill);
     const Mat3 swing = mocap::AxisRotation(mocap::DofKind::kRx, -0.4 * step);
     const Vec3 r(
         pose(0, 3 + 3 * thigh), pose(0, 4 + 3 * thigh), pose(0, 5 + 3 * thigh));
@@ -178,7 +183,7 @@ TEST(FootContactTest, HoldsPlantedFeetTheLegsDisagreeAboutAndLetsGoInTheAir) {
       CleanFootContact(model.skeleton, *calibration, poses, root_only);
   const MatrixD held = CleanFootContact(model.skeleton, *calibration, poses);
   double rooted_slide = 0, held_slide = 0;
-  for (int t = 1; t < kDrag; ++t) {
+  for (int t = kStill + 1; t < kDrag; ++t) {
     rooted_slide = std::max(rooted_slide,
                             PlantedPointMotion(model, *calibration, rooted, t));
     held_slide =
@@ -368,6 +373,9 @@ TEST(FootContactTest, ValidatesOptions) {
   options.release_seconds = -1;
   EXPECT_FALSE(Validate(options).ok());
   options.release_seconds = NAN;
+  EXPECT_FALSE(Validate(options).ok());
+  options = {};
+  options.lock_delay_seconds = -0.1;
   EXPECT_FALSE(Validate(options).ok());
 }
 

@@ -25,11 +25,10 @@
 // where it is shown, and while the foot stays down its leg is bent by two-bone
 // IK (leg_ik.h: thigh and knee only, the knee a hinge within its limits) so
 // the ankle moves by the contact-weighted pull of the foot's points back to
-// their locks. When
-// the foot lifts off, or the leg has carried a point more than
-// `max_lock_slip_metres` from its lock (it is swinging, not standing), the
-// hold fades out over `release_seconds`, while nothing of that foot locks.
-// Heading, height, tilts and every other joint stay as generated.
+// their locks. When the foot lifts off, or the leg has carried a point more
+// than `max_lock_slip_metres` from its lock (it is swinging, not standing),
+// the hold fades out over `release_seconds`, while nothing of that foot
+// locks. Heading, height, tilts and every other joint stay as generated.
 //
 // It needs only the previous frame, so a server can apply it to a live stream
 // with no added latency.
@@ -73,7 +72,7 @@ struct FootContactOptions {
   double lock_weight = 0.5;
   double lock_delay_seconds = 0.067;
   // How far (m, on the ground plane) a locked point may have been carried off
-  // before the lock is given up.
+  // before the hold lets go (the foot is then swinging).
   double max_lock_slip_metres = 0.15;
   // Time over which a lifted foot lets go of its hold (4 frames at 30 fps).
   double release_seconds = 0.13;

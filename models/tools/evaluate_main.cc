@@ -127,6 +127,19 @@ int Fail(const std::string& message) {
   return 1;
 }
 
+// Prints a report's markdown and writes it to --markdown_out if given; the
+// exit code.
+int PrintAndWriteMarkdown(const std::string& markdown) {
+  std::printf("%s", markdown.c_str());
+  if (absl::GetFlag(FLAGS_markdown_out).empty()) return 0;
+  if (absl::Status s =
+          WriteFileAtomically(absl::GetFlag(FLAGS_markdown_out), markdown);
+      !s.ok()) {
+    return Fail(std::string(s.message()));
+  }
+  return 0;
+}
+
 absl::Status WriteHeatMaps(const ExperimentResult& result,
                            const std::string& dir) {
   for (const ApproachSummary& s : result.summaries) {
@@ -271,16 +284,7 @@ int RunSweep(std::shared_ptr<const StyleModel> fcrbm,
   };
   auto points = RunWeightSweep(fcrbm, hfcrbm, judge, options);
   if (!points.ok()) return Fail(std::string(points.status().message()));
-  const std::string markdown = WeightSweepToMarkdown(*points);
-  std::printf("%s", markdown.c_str());
-  if (!absl::GetFlag(FLAGS_markdown_out).empty()) {
-    if (absl::Status s =
-            WriteFileAtomically(absl::GetFlag(FLAGS_markdown_out), markdown);
-        !s.ok()) {
-      return Fail(std::string(s.message()));
-    }
-  }
-  return 0;
+  return PrintAndWriteMarkdown(WeightSweepToMarkdown(*points));
 }
 
 int Main() {
@@ -350,16 +354,7 @@ int Main() {
   if (absl::GetFlag(FLAGS_bottom_reconstruction)) {
     auto rows = MeasureBottomReconstruction(**hfcrbm, **judge);
     if (!rows.ok()) return Fail(std::string(rows.status().message()));
-    const std::string markdown = ReconstructionToMarkdown(*rows);
-    std::printf("%s", markdown.c_str());
-    if (!absl::GetFlag(FLAGS_markdown_out).empty()) {
-      if (absl::Status s =
-              WriteFileAtomically(absl::GetFlag(FLAGS_markdown_out), markdown);
-          !s.ok()) {
-        return Fail(std::string(s.message()));
-      }
-    }
-    return 0;
+    return PrintAndWriteMarkdown(ReconstructionToMarkdown(*rows));
   }
 
   const auto start = std::chrono::steady_clock::now();
@@ -389,17 +384,10 @@ int Main() {
                            absl::GetFlag(FLAGS_heatmap_dir).empty()
                                ? ""
                                : absl::GetFlag(FLAGS_markdown_image_dir));
-  std::printf("%s", markdown.c_str());
+  if (int code = PrintAndWriteMarkdown(markdown); code != 0) return code;
   if (!absl::GetFlag(FLAGS_json_out).empty()) {
     if (absl::Status s = WriteFileAtomically(
             absl::GetFlag(FLAGS_json_out), ExperimentToJson(*result, **judge));
-        !s.ok()) {
-      return Fail(std::string(s.message()));
-    }
-  }
-  if (!absl::GetFlag(FLAGS_markdown_out).empty()) {
-    if (absl::Status s =
-            WriteFileAtomically(absl::GetFlag(FLAGS_markdown_out), markdown);
         !s.ok()) {
       return Fail(std::string(s.message()));
     }

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/flags/flag.h"
@@ -45,6 +46,22 @@ namespace {
 int Fail(const std::string& message) {
   std::fprintf(stderr, "stylemotion-render: %s\n", message.c_str());
   return 1;
+}
+
+// The two styles of --blend, as indices into the model's styles.
+absl::StatusOr<std::pair<int, int>> BlendStyles(const StyleModel& model) {
+  const std::vector<std::string> styles =
+      absl::StrSplit(absl::GetFlag(FLAGS_blend), ',');
+  if (styles.size() != 2) {
+    return absl::InvalidArgumentError(
+        "--blend names two styles, e.g. march,quickwalk");
+  }
+  const int a = model.FindStyle(styles[0]), b = model.FindStyle(styles[1]);
+  if (a < 0 || b < 0) {
+    return absl::NotFoundError(
+        absl::StrCat("unknown style in --blend=", absl::GetFlag(FLAGS_blend)));
+  }
+  return std::make_pair(a, b);
 }
 
 int Curves() {
@@ -100,15 +117,11 @@ int Strip() {
   if (!hfcrbm.ok()) return Fail(std::string(hfcrbm.status().message()));
   auto fcrbm = ReadSharedModelFile(absl::GetFlag(FLAGS_fcrbm));
   if (!fcrbm.ok()) return Fail(std::string(fcrbm.status().message()));
-  std::vector<std::string> styles =
-      absl::StrSplit(absl::GetFlag(FLAGS_blend), ',');
-  if (styles.size() != 2)
-    return Fail("--blend names two styles, e.g. march,quickwalk");
   const StyleModel& h = **hfcrbm;
-  const int a = h.FindStyle(styles[0]), b = h.FindStyle(styles[1]);
-  if (a < 0 || b < 0)
-    return Fail(
-        absl::StrCat("unknown style in --blend=", absl::GetFlag(FLAGS_blend)));
+  const absl::StatusOr<std::pair<int, int>> pair = BlendStyles(h);
+  if (!pair.ok()) return Fail(std::string(pair.status().message()));
+  const auto [a, b] = *pair;
+  const std::vector<std::string> styles = {h.style_names[a], h.style_names[b]};
   const int frames = static_cast<int>(absl::GetFlag(FLAGS_seconds) * h.fps);
 
   std::vector<render::StripRow> rows;
@@ -161,14 +174,10 @@ int Feet() {
   if (!hfcrbm.ok()) return Fail(std::string(hfcrbm.status().message()));
   const StyleModel& h = **hfcrbm;
   if (h.foot_contact == nullptr) return Fail("the model has no foot bones");
-  std::vector<std::string> styles =
-      absl::StrSplit(absl::GetFlag(FLAGS_blend), ',');
-  if (styles.size() != 2)
-    return Fail("--blend names two styles, e.g. march,quickwalk");
-  const int a = h.FindStyle(styles[0]), b = h.FindStyle(styles[1]);
-  if (a < 0 || b < 0)
-    return Fail(
-        absl::StrCat("unknown style in --blend=", absl::GetFlag(FLAGS_blend)));
+  const absl::StatusOr<std::pair<int, int>> pair = BlendStyles(h);
+  if (!pair.ok()) return Fail(std::string(pair.status().message()));
+  const auto [a, b] = *pair;
+  const std::vector<std::string> styles = {h.style_names[a], h.style_names[b]};
   std::vector<float> blend(h.num_styles(), 0.0f);
   blend[a] = blend[b] = 0.5f;
   const int frames = static_cast<int>(absl::GetFlag(FLAGS_seconds) * h.fps);

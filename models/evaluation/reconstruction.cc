@@ -1,5 +1,7 @@
 #include "models/evaluation/reconstruction.h"
 
+#include <algorithm>
+
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "models/crbm_math.h"
@@ -32,10 +34,21 @@ absl::StatusOr<std::vector<ReconstructionSkating>> MeasureBottomReconstruction(
                          hfcrbm.fps,
                          settings.foot_rest_heights);
     };
+    // Features are in channel order, so the root's come first.
+    const int root_features = static_cast<int>(
+        std::count_if(hfcrbm.features.kept_channels.begin(),
+                      hfcrbm.features.kept_channels.end(),
+                      [](int channel) { return channel < kRootChannels; }));
+    Matrix decoded_joints = decoded;
+    decoded_joints.leftCols(root_features) = data.leftCols(root_features);
+    Matrix decoded_root = data;
+    decoded_root.leftCols(root_features) = decoded.leftCols(root_features);
     rows.push_back({clip.name,
                     frames,
                     skating(data),
                     skating(decoded),
+                    skating(decoded_joints),
+                    skating(decoded_root),
                     (decoded - data).squaredNorm() / frames});
   }
   return rows;
@@ -45,18 +58,21 @@ std::string ReconstructionToMarkdown(
     const std::vector<ReconstructionSkating>& rows) {
   std::string out =
       "| Style | Frames | Foot skating, data (m/s) | Foot skating, bottom "
-      "layer's reconstruction (m/s) | Ratio | Reconstruction error per frame "
-      "|\n|---|---:|---:|---:|---:|---:|\n";
+      "layer's reconstruction (m/s) | Ratio | Decoded joints, data's root "
+      "(m/s) | Data's joints, decoded root (m/s) | Reconstruction error per "
+      "frame |\n|---|---:|---:|---:|---:|---:|---:|---:|\n";
   for (const ReconstructionSkating& r : rows) {
     absl::StrAppend(
         &out,
         absl::StrFormat(
-            "| %s | %d | %.3f | %.3f | %.1fx | %.2f |\n",
+            "| %s | %d | %.3f | %.3f | %.1fx | %.3f | %.3f | %.2f |\n",
             r.style,
             r.frames,
             r.data_skating,
             r.reconstructed_skating,
             r.data_skating > 0 ? r.reconstructed_skating / r.data_skating : 0.0,
+            r.decoded_joints_skating,
+            r.decoded_root_skating,
             r.reconstruction_error));
   }
   return out;

@@ -76,7 +76,7 @@ add_test(NAME models_evaluation_tool_bottom_reconstruction
                  --fcrbm=${PROJECT_SOURCE_DIR}/models/trained/default_fcrbm.smm
                  --data_dir=${STYLEMOTION_DATA_DIR} --bottom_reconstruction)
 set_tests_properties(models_evaluation_tool_bottom_reconstruction PROPERTIES
-                     PASS_REGULAR_EXPRESSION "\\| quickwalk \\| [0-9]+ \\| [0-9.]+ \\| [0-9.]+ \\|")
+                     PASS_REGULAR_EXPRESSION "\\| quickwalk \\| [0-9]+ \\| [0-9.]+ \\| [0-9.]+ \\| [0-9.]+x \\| [0-9.]+ \\| [0-9.]+ \\| [0-9.]+ \\|")
 add_test(NAME models_evaluation_tool_bottom_reconstruction_needs_an_hfcrbm
          COMMAND stylemotion-evaluate
                  --hfcrbm=${PROJECT_SOURCE_DIR}/models/trained/default_fcrbm.smm

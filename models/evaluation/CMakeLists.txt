@@ -5,6 +5,7 @@ add_library(stylemotion_evaluation
   experiment.cc
   judge.cc
   motion_measures.cc
+  pair_separation.cc
   real_clips.cc
   reconstruction.cc
   style_classifier.cc

@@ -30,6 +30,7 @@
 #include "models/base/file_util.h"
 #include "models/evaluation/experiment.h"
 #include "models/evaluation/judge.h"
+#include "models/evaluation/pair_separation.h"
 #include "models/evaluation/real_clips.h"
 #include "models/evaluation/reconstruction.h"
 #include "models/evaluation/weight_sweep.h"
@@ -106,10 +107,12 @@ ABSL_FLAG(std::string,
 ABSL_FLAG(std::string,
           posterior_pairs,
           "",
-          "instead of the experiment, plot the style classifier's P(a) and "
-          "P(b) window by window for these ordered pairs (a:b,...), HFCRBM "
-          "multi-path against animation blending at 50/50, RNG seed 1, into "
-          "--posterior_plot_dir");
+          "instead of the experiment, show how the style classifier sees "
+          "50/50 blends of these ordered pairs (a:b,... or all), HFCRBM "
+          "multi-path against animation blending, RNG seed 1: how far their "
+          "windows sit from the a-b boundary and how much they swing about "
+          "it (a table), and with --posterior_plot_dir P(a) and P(b) window "
+          "by window");
 ABSL_FLAG(std::string,
           posterior_plot_dir,
           "",
@@ -175,18 +178,26 @@ absl::Status WriteHeatMaps(const ExperimentResult& result,
 // styles, approaches (default: HFCRBM multi-path and animation blending),
 // Gibbs iterations and threads.
 // --posterior_pairs: how the classifier sees a blend over time.
-int RunPosteriorPlots(std::shared_ptr<const StyleModel> fcrbm,
+int RunPosteriorPairs(std::shared_ptr<const StyleModel> fcrbm,
                       std::shared_ptr<const StyleModel> hfcrbm,
                       const Judge& judge,
                       const ExperimentOptions& experiment) {
   const std::string dir = absl::GetFlag(FLAGS_posterior_plot_dir);
-  if (dir.empty()) return Fail("--posterior_pairs needs --posterior_plot_dir");
   const RealClips& clips = judge.clips();
   const StyleClassifier& classifier = judge.classifier();
   const int frames =
       static_cast<int>(std::lround(experiment.seconds * clips.fps));
-  const std::vector<std::string> pairs = absl::StrSplit(
+  std::vector<std::string> pairs = absl::StrSplit(
       absl::GetFlag(FLAGS_posterior_pairs), ',', absl::SkipWhitespace());
+  if (pairs == std::vector<std::string>{"all"}) {
+    pairs.clear();
+    for (const RealClip& a : clips.clips) {
+      for (const RealClip& b : clips.clips) {
+        if (&a != &b) pairs.push_back(absl::StrCat(a.style, ":", b.style));
+      }
+    }
+  }
+  std::vector<PairSeparationRow> rows;
   for (const std::string& pair : pairs) {
     const std::vector<std::string> names = absl::StrSplit(pair, ':');
     const int a = names.size() == 2 ? clips.Find(names[0]) : -1;
@@ -211,6 +222,23 @@ int RunPosteriorPlots(std::shared_ptr<const StyleModel> fcrbm,
       if (!poses.ok()) return Fail(std::string(poses.status().message()));
       const std::vector<ClassifiedWindow> windows =
           classifier.ClassifiedWindows(*poses);
+      rows.push_back({ApproachToString(approach),
+                      names[0],
+                      names[1],
+                      SeparatePair(windows, a, b)});
+      const PairSeparation& separation = rows.back().separation;
+      std::fprintf(stderr,
+                   "%s %s x %s: log-odds mean %.1f, std %.1f, %.0f%% of %d "
+                   "windows on %s's side\n",
+                   ApproachToString(approach),
+                   names[0].c_str(),
+                   names[1].c_str(),
+                   separation.mean_log_odds,
+                   separation.stddev_log_odds,
+                   100 * separation.fraction_on_a,
+                   separation.windows,
+                   names[0].c_str());
+      if (dir.empty()) continue;
       std::vector<render::Series> series;
       for (int style : {a, b}) {
         render::Series s;
@@ -251,7 +279,8 @@ int RunPosteriorPlots(std::shared_ptr<const StyleModel> fcrbm,
       std::fprintf(stderr, "wrote %s\n", path.c_str());
     }
   }
-  return 0;
+  return PrintAndWriteMarkdown(
+      PairSeparationToMarkdown(rows, kMinBlendStyleProbability));
 }
 
 int RunSweep(std::shared_ptr<const StyleModel> fcrbm,
@@ -349,7 +378,7 @@ int Main() {
     return RunSweep(*fcrbm, *hfcrbm, **judge, options);
   }
   if (!absl::GetFlag(FLAGS_posterior_pairs).empty()) {
-    return RunPosteriorPlots(*fcrbm, *hfcrbm, **judge, options);
+    return RunPosteriorPairs(*fcrbm, *hfcrbm, **judge, options);
   }
   if (absl::GetFlag(FLAGS_bottom_reconstruction)) {
     auto rows = MeasureBottomReconstruction(**hfcrbm, **judge);

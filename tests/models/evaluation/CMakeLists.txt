@@ -9,6 +9,8 @@ stylemotion_test(models_evaluation_experiment_test SOURCES experiment_test.cc
                  LIBS stylemotion_evaluation)
 stylemotion_test(models_evaluation_weight_sweep_test SOURCES weight_sweep_test.cc
                  LIBS stylemotion_evaluation)
+stylemotion_test(models_evaluation_pair_separation_test SOURCES pair_separation_test.cc
+                 LIBS stylemotion_evaluation)
 
 # The reduced experiment end to end (two styles, one seed) on the committed default
 # models: model files -> JSON, markdown and heat maps.
@@ -68,6 +70,16 @@ add_test(NAME models_evaluation_tool_names_a_bad_posterior_pair
          WORKING_DIRECTORY "${posterior_work_dir}")
 set_tests_properties(models_evaluation_tool_names_a_bad_posterior_pair PROPERTIES
                      PASS_REGULAR_EXPRESSION "'march:tango' is not two different known styles")
+
+# --posterior_pairs without a plot folder: the separation table alone.
+add_test(NAME models_evaluation_tool_pair_separation
+         COMMAND stylemotion-evaluate
+                 --hfcrbm=${PROJECT_SOURCE_DIR}/models/trained/default_hfcrbm.smm
+                 --fcrbm=${PROJECT_SOURCE_DIR}/models/trained/default_fcrbm.smm
+                 --data_dir=${STYLEMOTION_DATA_DIR}
+                 --posterior_pairs=march:quickwalk,quickwalk:march)
+set_tests_properties(models_evaluation_tool_pair_separation PROPERTIES
+                     PASS_REGULAR_EXPRESSION "\\| animation_blend \\| 2 \\| [0-9.]+ \\| [0-9.]+ \\| [0-9.]+ \\| [0-2] \\|")
 
 # --bottom_reconstruction: the seed clips through the reduced CRBM alone.
 add_test(NAME models_evaluation_tool_bottom_reconstruction

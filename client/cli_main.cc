@@ -4,7 +4,7 @@
 //   stylemotion stream --model=default_hfcrbm --style march=1
 //       --at 5s march=0.5,quickwalk=0.5 --at 10s quickwalk=1 --duration=15s
 //       [--fast] [--mode=multipath|label] [--record=out.bvh] [--seed=N]
-//       [--gibbs=N] [--raw_motion]
+//       [--gibbs=N] [--raw_motion | --hold_planted_feet]
 //       [--coordinates=native|unity|unreal]
 //   stylemotion bake --model=default_hfcrbm --style march=1 [--at ...]
 //       --duration=10s --out=clip.bvh
@@ -82,6 +82,12 @@ ABSL_FLAG(bool,
           raw_motion,
           false,
           "stream the model's output unchanged (no foot-contact cleanup)");
+ABSL_FLAG(bool,
+          hold_planted_feet,
+          false,
+          "the foot-contact cleanup also bends planted legs to hold each foot "
+          "where it touched down (feet slide less; the legs are no longer the "
+          "model's pose)");
 ABSL_FLAG(
     std::string,
     coordinates,
@@ -104,7 +110,8 @@ constexpr char kUsage[] =
     "      --at 5s march=0.5,quickwalk=0.5 --at 10s quickwalk=1 --duration=15s "
     "\\\n"
     "      [--fast] [--mode=multipath|label] [--record=out.bvh] [--seed=N] \\\n"
-    "      [--gibbs=N] [--raw_motion] [--coordinates=native|unity|unreal]\n"
+    "      [--gibbs=N] [--raw_motion | --hold_planted_feet] \\\n"
+    "      [--coordinates=native|unity|unreal]\n"
     "  stylemotion bake --model=default_hfcrbm --style march=1 [--at ...] \\\n"
     "      --duration=10s --out=clip.bvh\n"
     "\n"
@@ -162,6 +169,7 @@ struct CommonArgs {
   std::optional<uint64_t> rng_seed;
   int gibbs = 0;
   bool raw_motion = false;
+  bool hold_planted_feet = false;
   std::string seed_clip;
   int seed_offset = 0;
   absl::Duration duration;
@@ -198,6 +206,12 @@ std::optional<std::string> ParseCommonArgs(CommonArgs* args) {
   }
   args->gibbs = absl::GetFlag(FLAGS_gibbs);
   args->raw_motion = absl::GetFlag(FLAGS_raw_motion);
+  args->hold_planted_feet = absl::GetFlag(FLAGS_hold_planted_feet);
+  if (args->raw_motion && args->hold_planted_feet) {
+    return std::string(
+        "--hold_planted_feet is a stage of the foot-contact cleanup, which "
+        "--raw_motion turns off; give one of them");
+  }
   if (args->gibbs < 0) {
     return absl::StrCat(
         "--gibbs=", args->gibbs, " must be >= 0 (0: the model's default)");
@@ -469,6 +483,7 @@ int RunStream(const StyleSchedule& schedule) {
   options.coordinates = args.coordinates;
   options.gibbs_iterations = args.gibbs;
   options.raw_motion = args.raw_motion;
+  options.hold_planted_feet = args.hold_planted_feet;
   absl::StatusOr<std::unique_ptr<LiveSession>> opened =
       client.OpenSession(options);
   if (!opened.ok()) return UsageError(std::string(opened.status().message()));
@@ -638,6 +653,7 @@ int RunBake(const StyleSchedule& schedule) {
   options.coordinates = v1::COORDINATE_SYSTEM_NATIVE;
   options.gibbs_iterations = args.gibbs;
   options.raw_motion = args.raw_motion;
+  options.hold_planted_feet = args.hold_planted_feet;
   if (absl::Status valid = Validate(options); !valid.ok()) {
     return UsageError(std::string(valid.message()));
   }

@@ -508,6 +508,7 @@ v1::SessionRequest ToOpenRequest(const LiveSession::Options& options) {
   open->set_include_world_positions(options.include_world_positions);
   open->set_gibbs_iterations(options.gibbs_iterations);
   open->set_raw_motion(options.raw_motion);
+  open->set_hold_planted_feet(options.hold_planted_feet);
   return request;
 }
 
@@ -561,6 +562,7 @@ v1::BakeRequest ToBakeRequest(const BakeOptions& options) {
   request.set_include_world_positions(options.include_world_positions);
   request.set_gibbs_iterations(options.gibbs_iterations);
   request.set_raw_motion(options.raw_motion);
+  request.set_hold_planted_feet(options.hold_planted_feet);
   return request;
 }
 

@@ -70,8 +70,9 @@ struct BakeOptions {
   v1::CoordinateSystem coordinates = v1::COORDINATE_SYSTEM_NATIVE;
   bool include_exp_map = false;
   bool include_world_positions = false;
-  int gibbs_iterations = 0;  // 0: the model's default
-  bool raw_motion = false;   // true: no foot-contact cleanup
+  int gibbs_iterations = 0;        // 0: the model's default
+  bool raw_motion = false;         // true: no foot-contact cleanup
+  bool hold_planted_feet = false;  // the cleanup's leg stage too
 };
 
 // Checks a BakeOptions before it is sent; the message names the field.
@@ -114,8 +115,9 @@ class LiveSession {
     v1::CoordinateSystem coordinates = v1::COORDINATE_SYSTEM_NATIVE;
     bool include_exp_map = false;
     bool include_world_positions = false;
-    int gibbs_iterations = 0;  // 0: the model's default
-    bool raw_motion = false;   // true: no foot-contact cleanup
+    int gibbs_iterations = 0;        // 0: the model's default
+    bool raw_motion = false;         // true: no foot-contact cleanup
+    bool hold_planted_feet = false;  // the cleanup's leg stage too
     // Deadline of the whole call; infinite by default.
     absl::Duration deadline = absl::InfiniteDuration();
 

@@ -18,7 +18,8 @@
 // training clips (its seed clips): a low quantile of each point's height.
 // This stage changes only the root's ground position.
 //
-// 2. The legs (`hold_planted_feet`). Where the legs disagree (both feet down,
+// 2. The legs (`hold_planted_feet`, off by default). Where the legs disagree
+// (both feet down,
 // moving against each other), no root motion keeps every point still. Each
 // point whose contact weight has stayed at `lock_weight` or more for longer
 // than `lock_delay_seconds` (a landing foot slides to a stop first) is locked
@@ -29,6 +30,10 @@
 // than `max_lock_slip_metres` from its lock (it is swinging, not standing),
 // the hold fades out over `release_seconds`, while nothing of that foot
 // locks. Heading, height, tilts and every other joint stay as generated.
+// This stage changes the legs' pose, and the judge's style classifier reads
+// it: on the default models it cost more style (C4) than it gained in
+// skating, so it is opt-in (docs/EVALUATION.md, "Served output"). Stage 1
+// leaves every root-relative joint position as generated, so it cannot.
 //
 // It needs only the previous frame, so a server can apply it to a live stream
 // with no added latency.
@@ -66,7 +71,7 @@ struct FootContactOptions {
   // height (the point rests on the ground for far more than 5% of a walk).
   double ground_quantile = 0.05;
   // The second stage (leg IK holding planted points at their locks).
-  bool hold_planted_feet = true;
+  bool hold_planted_feet = false;
   // Contact weight at which a point's ground position is locked, and how long
   // it must have stayed at least that far down first.
   double lock_weight = 0.5;

@@ -55,6 +55,11 @@ absl::Status Validate(const StyleModel& model, const GeneratorOptions& o) {
     return absl::InvalidArgumentError(absl::StrCat(
         "init_noise = ", o.init_noise, "; must be finite and <= 10"));
   }
+  if (o.hold_planted_feet && !o.foot_contact_cleanup) {
+    return absl::InvalidArgumentError(
+        "hold_planted_feet is a stage of the foot-contact cleanup; it needs "
+        "foot_contact_cleanup");
+  }
   if (o.foot_contact_cleanup && model.foot_contact == nullptr) {
     return absl::FailedPreconditionError(absl::StrCat(
         "foot-contact cleanup needs a skeleton with CMU foot bones (",
@@ -121,7 +126,9 @@ Generator::Generator(std::shared_ptr<const StyleModel> model,
                                           : model_->defaults.init_noise),
       rng_(options.rng_seed) {
   if (options.foot_contact_cleanup) {
-    foot_cleanup_.emplace(model_->skeleton, *model_->foot_contact);
+    FootContactOptions cleanup;
+    cleanup.hold_planted_feet = options.hold_planted_feet;
+    foot_cleanup_.emplace(model_->skeleton, *model_->foot_contact, cleanup);
   }
 }
 

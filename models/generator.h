@@ -46,6 +46,9 @@ struct GeneratorOptions {
   // (foot_contact.h) in the emitted poses; features and the model's history
   // are not affected. Needs StyleModel::foot_contact.
   bool foot_contact_cleanup = false;
+  // With the cleanup, also bends planted legs to hold their feet
+  // (FootContactOptions::hold_planted_feet); changes the legs' pose.
+  bool hold_planted_feet = false;
 };
 
 // One generated frame. Buffers are reused across Step() calls.

@@ -158,6 +158,26 @@ absl::Status GibbsFromProto(int32_t gibbs, const std::string& field, int* out) {
   return absl::OkStatus();
 }
 
+// The cleanup is on unless the request asks for raw motion or the model has no
+// feet; its leg stage only on request. `prefix` names the request's fields.
+absl::Status FootContactFromProto(bool raw_motion,
+                                  bool hold_planted_feet,
+                                  const StyleModel& model,
+                                  const std::string& prefix,
+                                  GeneratorOptions* options) {
+  if (raw_motion && hold_planted_feet) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        prefix,
+        "hold_planted_feet is a stage of the foot-contact cleanup, which ",
+        prefix,
+        "raw_motion turns off; ask for one of them"));
+  }
+  options->foot_contact_cleanup = !raw_motion && model.foot_contact != nullptr;
+  options->hold_planted_feet =
+      hold_planted_feet && options->foot_contact_cleanup;
+  return absl::OkStatus();
+}
+
 // Fills options->seed_clip/seed_offset or options->seed_frames. options->style
 // picks the default clip.
 absl::Status SeedFromProto(const v1::Seed& seed,
@@ -446,8 +466,14 @@ absl::StatusOr<SessionConfig> SessionConfigFromProto(
       !s.ok()) {
     return s;
   }
-  config.generator.foot_contact_cleanup =
-      !open.raw_motion() && model.foot_contact != nullptr;
+  if (absl::Status s = FootContactFromProto(open.raw_motion(),
+                                            open.hold_planted_feet(),
+                                            model,
+                                            "open.",
+                                            &config.generator);
+      !s.ok()) {
+    return s;
+  }
   config.frame_limit = open.frame_limit();
   config.rng_seed_given = open.has_rng_seed();
   if (config.rng_seed_given)
@@ -581,8 +607,14 @@ absl::StatusOr<BakeSpec> BakeSpecFromProto(const v1::BakeRequest& request,
       !s.ok()) {
     return s;
   }
-  spec.generator.foot_contact_cleanup =
-      !request.raw_motion() && model.foot_contact != nullptr;
+  if (absl::Status s = FootContactFromProto(request.raw_motion(),
+                                            request.hold_planted_feet(),
+                                            model,
+                                            "",
+                                            &spec.generator);
+      !s.ok()) {
+    return s;
+  }
   spec.rng_seed_given = request.has_rng_seed();
   if (spec.rng_seed_given) spec.generator.rng_seed = request.rng_seed().value();
   if (absl::Status s = Validate(model, spec.generator); !s.ok()) {
@@ -652,6 +684,7 @@ void FillStarted(const std::string& session_id,
   out->set_rng_seed(rng_seed);
   FillSkeleton(m.skeleton, config.frame.coordinates, out->mutable_skeleton());
   out->set_foot_contact_cleanup(config.generator.foot_contact_cleanup);
+  out->set_hold_planted_feet(config.generator.hold_planted_feet);
 }
 
 void FillEvent(const SessionNotice& notice, v1::SessionEvent* out) {

@@ -228,6 +228,7 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::Bake(
     response->set_fps(s.model->fps);
     response->set_rng_seed(s.generator.rng_seed);
     response->set_foot_contact_cleanup(s.generator.foot_contact_cleanup);
+    response->set_hold_planted_feet(s.generator.hold_planted_feet);
     FillSkeleton(
         s.model->skeleton, s.frame.coordinates, response->mutable_skeleton());
     response->mutable_frames()->Reserve(static_cast<int>(s.frames));

@@ -258,6 +258,7 @@ absl::Status Validate(const ExperimentOptions& o) {
     return invalid("seconds", absl::StrCat(o.seconds), "2 <= seconds <= 600");
   }
   if (absl::Status s = Validate(o.generation); !s.ok()) return s;
+  if (absl::Status s = Validate(o.served_cleanup); !s.ok()) return s;
   if (o.threads < 1 || o.threads > 64) {
     return invalid("threads", absl::StrCat(o.threads), "1 <= threads <= 64");
   }
@@ -387,7 +388,7 @@ absl::StatusOr<ExperimentResult> RunExperiment(
     for (const std::shared_ptr<const StyleModel>& model : {fcrbm, hfcrbm}) {
       if (model == nullptr) continue;
       absl::StatusOr<FootContactCalibration> calibration =
-          CalibrateFootContact(*model);
+          CalibrateFootContact(*model, options.served_cleanup);
       if (!calibration.ok()) return calibration.status();
       calibrations[model.get()] = *calibration;
     }
@@ -426,10 +427,13 @@ absl::StatusOr<ExperimentResult> RunExperiment(
       run.verdict = judge.Evaluate(*poses, run.a, run.b);
       if (served_index[index] >= 0) {
         const StyleModel& model = UsesHfcrbm(run.approach) ? *hfcrbm : *fcrbm;
-        result.runs[served_index[index]].verdict = judge.Evaluate(
-            CleanFootContact(model.skeleton, calibrations.at(&model), *poses),
-            run.a,
-            run.b);
+        result.runs[served_index[index]].verdict =
+            judge.Evaluate(CleanFootContact(model.skeleton,
+                                            calibrations.at(&model),
+                                            *poses,
+                                            options.served_cleanup),
+                           run.a,
+                           run.b);
       }
       std::lock_guard<std::mutex> lock(mutex);
       ++done;

@@ -16,6 +16,7 @@
 
 #include "absl/status/statusor.h"
 #include "models/evaluation/judge.h"
+#include "models/foot_contact.h"
 #include "models/model.h"
 
 namespace stylemotion::evaluation {
@@ -73,6 +74,8 @@ struct ExperimentOptions {
   // Also judges each model clip after foot-contact cleanup, as the server
   // streams it by default, in rows of their own.
   bool served = true;
+  // The cleanup of the served rows (the server's default unless changed).
+  FootContactOptions served_cleanup;
   // Called after every run (from a worker thread, serialised).
   std::function<void(int done, int total, const std::string& what)> progress;
 };

@@ -83,6 +83,12 @@ ABSL_FLAG(bool,
           true,
           "also judge each model clip after the server's foot-contact cleanup, "
           "in rows of its own");
+ABSL_FLAG(bool,
+          served_hold_planted_feet,
+          false,
+          "the served rows' cleanup also holds planted feet with leg IK, as "
+          "the server does for sessions that ask for hold_planted_feet "
+          "(default: its root stage only, the server's default)");
 ABSL_FLAG(std::string,
           json_out,
           "",
@@ -348,6 +354,8 @@ int Main() {
   options.threads = absl::GetFlag(FLAGS_threads);
   options.one_hot = absl::GetFlag(FLAGS_one_hot);
   options.served = absl::GetFlag(FLAGS_served);
+  options.served_cleanup.hold_planted_feet =
+      absl::GetFlag(FLAGS_served_hold_planted_feet);
   if (absl::Status s = Validate(options); !s.ok())
     return Fail(std::string(s.message()));
 

@@ -2,7 +2,7 @@
 //
 //   stylemotion-generate --model=models/trained/default_hfcrbm.smm
 //     --style=march=0.5,quickwalk=0.5 --mode=multipath --seconds=10
-//     --bvh=out.bvh [--foot_contact_cleanup]
+//     --bvh=out.bvh [--foot_contact_cleanup [--hold_planted_feet]]
 #include <cstdio>
 #include <memory>
 #include <sstream>
@@ -43,9 +43,13 @@ ABSL_FLAG(bool,
 ABSL_FLAG(bool,
           foot_contact_cleanup,
           false,
-          "keep planted feet still (root motion from the planted feet, leg "
-          "IK where the legs disagree), as the server streams it by default "
-          "(models/foot_contact.h)");
+          "move the root by the planted feet so they do not slide, as the "
+          "server streams it by default (models/foot_contact.h)");
+ABSL_FLAG(bool,
+          hold_planted_feet,
+          false,
+          "with --foot_contact_cleanup, also bend planted legs (leg IK) to "
+          "hold each foot where it touched down; changes the legs' pose");
 ABSL_FLAG(std::string, bvh, "", "BVH file to write");
 ABSL_FLAG(std::string, csv, "", "CSV of pose channels to write");
 
@@ -112,6 +116,7 @@ int Run() {
   options.gibbs_iterations = absl::GetFlag(FLAGS_gibbs);
   options.mean_field = absl::GetFlag(FLAGS_mean_field);
   options.foot_contact_cleanup = absl::GetFlag(FLAGS_foot_contact_cleanup);
+  options.hold_planted_feet = absl::GetFlag(FLAGS_hold_planted_feet);
   options.seed_clip = absl::GetFlag(FLAGS_seed_clip);
   if (options.seed_clip.empty()) {
     for (int s = 0; s < model->num_styles(); ++s) {

@@ -167,7 +167,7 @@ int Strip() {
 }
 
 // The ground speed of one foot point of an HFCRBM multi-path blend, raw and
-// after each stage of the served foot-contact cleanup: a planted foot should
+// after each stage of the foot-contact cleanup: a planted foot should
 // read 0 while it stands.
 int Feet() {
   auto hfcrbm = ReadSharedModelFile(absl::GetFlag(FLAGS_hfcrbm));
@@ -184,17 +184,17 @@ int Feet() {
   auto raw = Generate(
       *hfcrbm, InterpolationMode::kMultiPath, blend, styles[0], frames);
   if (!raw.ok()) return Fail(std::string(raw.status().message()));
-  FootContactOptions root_only;
-  root_only.hold_planted_feet = false;
+  FootContactOptions holding;
+  holding.hold_planted_feet = true;
   const struct {
     const char* name;
     MatrixD poses;
   } versions[] = {
       {"raw model output", *raw},
-      {"root stage",
-       CleanFootContact(h.skeleton, *h.foot_contact, *raw, root_only)},
-      {"root and leg stages (served)",
-       CleanFootContact(h.skeleton, *h.foot_contact, *raw)}};
+      {"root stage (served)",
+       CleanFootContact(h.skeleton, *h.foot_contact, *raw)},
+      {"root and leg stages (opt-in)",
+       CleanFootContact(h.skeleton, *h.foot_contact, *raw, holding)}};
   const int bone = h.foot_contact->bones[4];  // right toe base
   std::vector<render::Series> series;
   for (const auto& version : versions) {

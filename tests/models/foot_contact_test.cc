@@ -177,11 +177,13 @@ TEST(FootContactTest, HoldsPlantedFeetTheLegsDisagreeAboutAndLetsGoInTheAir) {
     for (int k = 0; k < 3; ++k) poses(t, 3 + 3 * thigh + k) = swung[k];
     if (t >= kDrag) poses(t, 1) += 0.5;  // lifted clear of the ground
   }
-  FootContactOptions root_only;
-  root_only.hold_planted_feet = false;
+  const FootContactOptions root_only;  // the default
+  FootContactOptions holding;
+  holding.hold_planted_feet = true;
   const MatrixD rooted =
       CleanFootContact(model.skeleton, *calibration, poses, root_only);
-  const MatrixD held = CleanFootContact(model.skeleton, *calibration, poses);
+  const MatrixD held =
+      CleanFootContact(model.skeleton, *calibration, poses, holding);
   double rooted_slide = 0, held_slide = 0;
   for (int t = kStill + 1; t < kDrag; ++t) {
     rooted_slide = std::max(rooted_slide,
@@ -222,14 +224,18 @@ TEST(FootContactTest, ANonFiniteFrameDoesNotPoisonTheFramesAfterIt) {
           .topRows(60);
   MatrixD broken = poses;
   broken(30, 3 + 3 * model.skeleton.FindBone("lfemur")) = NAN;
-  const MatrixD cleaned =
-      CleanFootContact(model.skeleton, *calibration, broken);
-  EXPECT_TRUE(
-      std::isnan(cleaned(30, 3 + 3 * model.skeleton.FindBone("lfemur"))));
-  const MatrixD fresh = CleanFootContact(
-      model.skeleton, *calibration, MatrixD(poses.bottomRows(29)));
-  EXPECT_TRUE(cleaned.bottomRows(29).allFinite());
-  EXPECT_EQ(MatrixD(cleaned.bottomRows(29)), fresh);
+  for (bool hold : {false, true}) {
+    FootContactOptions options;
+    options.hold_planted_feet = hold;
+    const MatrixD cleaned =
+        CleanFootContact(model.skeleton, *calibration, broken, options);
+    EXPECT_TRUE(
+        std::isnan(cleaned(30, 3 + 3 * model.skeleton.FindBone("lfemur"))));
+    const MatrixD fresh = CleanFootContact(
+        model.skeleton, *calibration, MatrixD(poses.bottomRows(29)), options);
+    EXPECT_TRUE(cleaned.bottomRows(29).allFinite()) << hold;
+    EXPECT_EQ(MatrixD(cleaned.bottomRows(29)), fresh) << hold;
+  }
 }
 
 // On generated blends: moving the root alone removes most of the skating and
@@ -262,11 +268,13 @@ TEST(FootContactTest, RemovesMostSkatingOfGeneratedWalks) {
       (*generator)->Step(&frame);
       for (int c = 0; c < poses.cols(); ++c) poses(t, c) = frame.pose[c];
     }
-    FootContactOptions root_only;
-    root_only.hold_planted_feet = false;
+    const FootContactOptions root_only;  // the default
+    FootContactOptions holding;
+    holding.hold_planted_feet = true;
     const MatrixD rooted =
         CleanFootContact(model.skeleton, *calibration, poses, root_only);
-    const MatrixD held = CleanFootContact(model.skeleton, *calibration, poses);
+    const MatrixD held =
+        CleanFootContact(model.skeleton, *calibration, poses, holding);
     const double raw = Skating(model, *calibration, poses);
     const double root_skating = Skating(model, *calibration, rooted);
     const double held_skating = Skating(model, *calibration, held);
@@ -292,9 +300,9 @@ TEST(FootContactTest, RemovesMostSkatingOfGeneratedWalks) {
   }
 }
 
-// The generator's option is the same cleanup applied to its raw output, so the
-// evaluation's served rows (CleanFootContact of the raw clip) are what the
-// server streams.
+// The generator's options are the same cleanup applied to its raw output, so
+// the evaluation's served rows (CleanFootContact of the raw clip) are what the
+// server streams, with and without the leg stage.
 TEST(FootContactTest, GeneratorOptionEqualsCleaningTheRawOutput) {
   const StyleModel& model = DefaultHfcrbm();
   ASSERT_NE(model.foot_contact, nullptr);
@@ -308,9 +316,12 @@ TEST(FootContactTest, GeneratorOptionEqualsCleaningTheRawOutput) {
   auto raw = Generator::Create(SharedDefaultHfcrbm(), options);
   options.foot_contact_cleanup = true;
   auto clean = Generator::Create(SharedDefaultHfcrbm(), options);
-  ASSERT_TRUE(raw.ok() && clean.ok());
+  options.hold_planted_feet = true;
+  auto held = Generator::Create(SharedDefaultHfcrbm(), options);
+  ASSERT_TRUE(raw.ok() && clean.ok() && held.ok());
   MatrixD raw_poses(60, model.skeleton.pose_size());
   MatrixD clean_poses(60, model.skeleton.pose_size());
+  MatrixD held_poses(60, model.skeleton.pose_size());
   GeneratedFrame frame;
   for (int t = 0; t < 60; ++t) {
     (*raw)->Step(&frame);
@@ -318,10 +329,32 @@ TEST(FootContactTest, GeneratorOptionEqualsCleaningTheRawOutput) {
     (*clean)->Step(&frame);
     for (int c = 0; c < clean_poses.cols(); ++c)
       clean_poses(t, c) = frame.pose[c];
+    (*held)->Step(&frame);
+    for (int c = 0; c < held_poses.cols(); ++c)
+      held_poses(t, c) = frame.pose[c];
   }
   EXPECT_EQ(clean_poses,
             CleanFootContact(model.skeleton, *model.foot_contact, raw_poses));
+  FootContactOptions holding;
+  holding.hold_planted_feet = true;
+  EXPECT_EQ(held_poses,
+            CleanFootContact(
+                model.skeleton, *model.foot_contact, raw_poses, holding));
   EXPECT_NE(clean_poses, raw_poses);
+  EXPECT_NE(held_poses, clean_poses);
+}
+
+TEST(FootContactTest, GeneratorRefusesToHoldFeetWithoutTheCleanup) {
+  GeneratorOptions options;
+  options.style.assign(DefaultHfcrbm().num_styles(), 0.0f);
+  options.style[0] = 1;
+  options.hold_planted_feet = true;
+  auto generator = Generator::Create(SharedDefaultHfcrbm(), options);
+  ASSERT_FALSE(generator.ok());
+  EXPECT_EQ(generator.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(generator.status().message().find("needs foot_contact_cleanup"),
+            std::string::npos)
+      << generator.status();
 }
 
 TEST(FootContactTest, GeneratorRefusesCleanupWithoutFeet) {

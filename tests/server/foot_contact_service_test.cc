@@ -1,6 +1,7 @@
-// Foot-contact cleanup as served: on by default for models with feet, reported
-// in ModelInfo / SessionStarted / BakeResponse, off with raw_motion, and equal
-// to models/foot_contact.h applied to the raw stream.
+// Foot-contact cleanup as served: on by default for models with feet (the root
+// stage), its leg stage on request (hold_planted_feet), reported in ModelInfo /
+// SessionStarted / BakeResponse, off with raw_motion, and equal to
+// models/foot_contact.h applied to the raw stream.
 #include <grpcpp/grpcpp.h>
 
 #include <algorithm>
@@ -41,6 +42,7 @@ class FootContactServiceTest : public ::testing::Test {
   // A fast 50/50 march + quickwalk multi-path session of `frames` frames with
   // exp-map channels.
   std::vector<v1::Frame> Stream(bool raw_motion,
+                                bool hold_planted_feet,
                                 int frames,
                                 v1::SessionStarted* started) {
     v1::SessionRequest open = OpenRequest(
@@ -49,6 +51,7 @@ class FootContactServiceTest : public ::testing::Test {
     open.mutable_open()->set_mode(v1::INTERPOLATION_MODE_MULTI_PATH);
     open.mutable_open()->set_include_exp_map(true);
     open.mutable_open()->set_raw_motion(raw_motion);
+    open.mutable_open()->set_hold_planted_feet(hold_planted_feet);
     SessionCall call(channel_);
     EXPECT_TRUE(call.Write(open));
     std::vector<v1::Frame> out;
@@ -76,66 +79,112 @@ TEST_F(FootContactServiceTest, DefaultModelsOfferIt) {
   }
 }
 
+// Which pose channels a cleanup may change: the root's ground position, and
+// with the leg stage the thighs and shins.
+std::vector<bool> MayChange(const StyleModel& model, int channels, bool legs) {
+  std::vector<bool> may_change(channels, false);
+  may_change[0] = may_change[2] = true;
+  if (!legs) return may_change;
+  for (const char* name : {"lfemur", "ltibia", "rfemur", "rtibia"}) {
+    const int bone = model.skeleton.FindBone(name);
+    EXPECT_GE(bone, 1) << name;
+    for (int k = 0; k < 3; ++k) may_change[3 + 3 * bone + k] = true;
+  }
+  return may_change;
+}
+
+MatrixD ExpMapRows(const std::vector<v1::Frame>& frames) {
+  MatrixD poses(frames.size(), frames[0].exp_map_size());
+  for (int t = 0; t < poses.rows(); ++t) {
+    for (int c = 0; c < poses.cols(); ++c) poses(t, c) = frames[t].exp_map(c);
+  }
+  return poses;
+}
+
 TEST_F(FootContactServiceTest, SessionsAreCleanedUnlessTheyAskForRawMotion) {
   constexpr int kFrames = 90;
-  v1::SessionStarted cleaned_started, raw_started;
-  const std::vector<v1::Frame> cleaned =
-      Stream(false, kFrames, &cleaned_started);
-  const std::vector<v1::Frame> raw = Stream(true, kFrames, &raw_started);
-  EXPECT_TRUE(cleaned_started.foot_contact_cleanup());
-  EXPECT_FALSE(raw_started.foot_contact_cleanup());
-  ASSERT_EQ(cleaned.size(), static_cast<size_t>(kFrames));
-  ASSERT_EQ(raw.size(), static_cast<size_t>(kFrames));
-
   auto model = ReadModelFile(testing::ModelsDir() + "/default_hfcrbm.smm");
   ASSERT_TRUE(model.ok()) << model.status();
   ASSERT_NE(model->foot_contact, nullptr);
-  // The cleanup moves the root on the ground and bends the legs (thighs and
-  // shins); everything else is as generated.
-  std::vector<bool> may_change(raw[0].exp_map_size(), false);
-  may_change[0] = may_change[2] = true;
-  for (const char* name : {"lfemur", "ltibia", "rfemur", "rtibia"}) {
-    const int bone = model->skeleton.FindBone(name);
-    ASSERT_GE(bone, 1) << name;
-    for (int k = 0; k < 3; ++k) may_change[3 + 3 * bone + k] = true;
-  }
-  double max_ground_change = 0, max_leg_change = 0;
-  for (int t = 0; t < kFrames; ++t) {
-    ASSERT_EQ(cleaned[t].exp_map_size(), raw[t].exp_map_size());
-    for (int c = 0; c < raw[t].exp_map_size(); ++c) {
-      const double change = std::abs(cleaned[t].exp_map(c) - raw[t].exp_map(c));
-      if (c == 0 || c == 2) {
-        max_ground_change = std::max(max_ground_change, change);
-      } else if (may_change[c]) {
-        max_leg_change = std::max(max_leg_change, change);
-      } else {
-        EXPECT_EQ(cleaned[t].exp_map(c), raw[t].exp_map(c)) << t << " " << c;
-      }
-    }
-    EXPECT_EQ(cleaned[t].root_position().y(), raw[t].root_position().y());
-  }
-  EXPECT_GT(max_ground_change, 0.01);
-  EXPECT_GT(max_leg_change, 0.01);
+  v1::SessionStarted raw_started;
+  const std::vector<v1::Frame> raw =
+      Stream(/*raw_motion=*/true, false, kFrames, &raw_started);
+  EXPECT_FALSE(raw_started.foot_contact_cleanup());
+  EXPECT_FALSE(raw_started.hold_planted_feet());
+  ASSERT_EQ(raw.size(), static_cast<size_t>(kFrames));
+  const MatrixD raw_poses = ExpMapRows(raw);
 
-  // And it is models/foot_contact.h applied to the raw stream (float
-  // channels: 1e-4 m and 1e-4 rad).
-  MatrixD raw_poses(kFrames, raw[0].exp_map_size());
-  for (int t = 0; t < kFrames; ++t) {
-    for (int c = 0; c < raw_poses.cols(); ++c)
-      raw_poses(t, c) = raw[t].exp_map(c);
-  }
-  const MatrixD expected =
-      CleanFootContact(model->skeleton, *model->foot_contact, raw_poses);
-  for (int t = 0; t < kFrames; ++t) {
-    for (int c = 0; c < raw_poses.cols(); ++c) {
-      EXPECT_NEAR(cleaned[t].exp_map(c), expected(t, c), 1e-4) << t << " " << c;
+  for (bool hold : {false, true}) {
+    SCOPED_TRACE(hold ? "hold_planted_feet" : "default");
+    v1::SessionStarted started;
+    const std::vector<v1::Frame> cleaned =
+        Stream(/*raw_motion=*/false, hold, kFrames, &started);
+    EXPECT_TRUE(started.foot_contact_cleanup());
+    EXPECT_EQ(started.hold_planted_feet(), hold);
+    ASSERT_EQ(cleaned.size(), static_cast<size_t>(kFrames));
+    // The root moves on the ground (and with the leg stage the legs bend);
+    // everything else is as generated.
+    const std::vector<bool> may_change =
+        MayChange(*model, raw[0].exp_map_size(), hold);
+    double max_ground_change = 0, max_leg_change = 0;
+    for (int t = 0; t < kFrames; ++t) {
+      ASSERT_EQ(cleaned[t].exp_map_size(), raw[t].exp_map_size());
+      for (int c = 0; c < raw[t].exp_map_size(); ++c) {
+        const double change =
+            std::abs(cleaned[t].exp_map(c) - raw[t].exp_map(c));
+        if (c == 0 || c == 2) {
+          max_ground_change = std::max(max_ground_change, change);
+        } else if (may_change[c]) {
+          max_leg_change = std::max(max_leg_change, change);
+        } else {
+          EXPECT_EQ(cleaned[t].exp_map(c), raw[t].exp_map(c)) << t << " " << c;
+        }
+      }
+      EXPECT_EQ(cleaned[t].root_position().y(), raw[t].root_position().y());
+    }
+    EXPECT_GT(max_ground_change, 0.01);
+    if (hold) {
+      EXPECT_GT(max_leg_change, 0.01);
+    }
+
+    // And it is models/foot_contact.h applied to the raw stream (float
+    // channels: 1e-4 m and 1e-4 rad).
+    FootContactOptions options;
+    options.hold_planted_feet = hold;
+    const MatrixD expected = CleanFootContact(
+        model->skeleton, *model->foot_contact, raw_poses, options);
+    for (int t = 0; t < kFrames; ++t) {
+      for (int c = 0; c < raw_poses.cols(); ++c) {
+        EXPECT_NEAR(cleaned[t].exp_map(c), expected(t, c), 1e-4)
+            << t << " " << c;
+      }
     }
   }
 }
 
+TEST_F(FootContactServiceTest, HoldingFeetWithRawMotionIsRefused) {
+  v1::SessionRequest open =
+      OpenRequest("march", v1::PACING_AS_FAST_AS_READ, 30, /*rng_seed=*/11);
+  open.mutable_open()->set_raw_motion(true);
+  open.mutable_open()->set_hold_planted_feet(true);
+  SessionCall call(channel_);
+  EXPECT_TRUE(call.Write(open));
+  v1::Frame frame;
+  EXPECT_FALSE(call.ReadFrame(&frame));
+  const grpc::Status status = call.Finish();
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(status.error_message().find(
+                "open.hold_planted_feet is a stage of the foot-contact "
+                "cleanup, which open.raw_motion turns off"),
+            std::string::npos)
+      << status.error_message();
+}
+
 TEST_F(FootContactServiceTest, BakeReportsIt) {
   auto stub = v1::AnimationService::NewStub(channel_);
-  for (bool raw : {false, true}) {
+  for (const auto& [raw, hold] : {std::pair{false, false},
+                                  std::pair{false, true},
+                                  std::pair{true, false}}) {
     v1::BakeRequest request;
     request.set_model_id("default_hfcrbm");
     v1::StyleKey* key = request.add_schedule();
@@ -143,12 +192,27 @@ TEST_F(FootContactServiceTest, BakeReportsIt) {
     request.set_duration_seconds(1);
     request.set_gibbs_iterations(10);
     request.set_raw_motion(raw);
+    request.set_hold_planted_feet(hold);
     grpc::ClientContext context;
     v1::BakeResponse response;
     ASSERT_TRUE(stub->Bake(&context, request, &response).ok());
     EXPECT_EQ(response.foot_contact_cleanup(), !raw);
+    EXPECT_EQ(response.hold_planted_feet(), hold);
     EXPECT_EQ(response.frames_size(), 30);
   }
+  v1::BakeRequest contradictory;
+  contradictory.set_model_id("default_hfcrbm");
+  *contradictory.add_schedule()->add_style() = Weight("march", 1);
+  contradictory.set_duration_seconds(1);
+  contradictory.set_raw_motion(true);
+  contradictory.set_hold_planted_feet(true);
+  grpc::ClientContext context;
+  v1::BakeResponse response;
+  const grpc::Status status = stub->Bake(&context, contradictory, &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(status.error_message().find("hold_planted_feet is a stage"),
+            std::string::npos)
+      << status.error_message();
 }
 
 }  // namespace

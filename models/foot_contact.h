@@ -30,10 +30,11 @@
 // than `max_lock_slip_metres` from its lock (it is swinging, not standing),
 // the hold fades out over `release_seconds`, while nothing of that foot
 // locks. Heading, height, tilts and every other joint stay as generated.
-// This stage changes the legs' pose, and the judge's style classifier reads
-// it: on the default models it cost more style (C4) than it gained in
-// skating, so it is opt-in (docs/EVALUATION.md, "Served output"). Stage 1
-// leaves every root-relative joint position as generated, so it cannot.
+// This stage changes the legs' pose, which the judge's style classifier reads:
+// it cut one model's blends that show both styles from 41% to 18%, and on the
+// default models it lowered the success rate, so it is opt-in
+// (docs/EVALUATION.md, "Served output"). Stage 1 leaves every root-relative
+// joint position as generated, so it cannot change the style.
 //
 // It needs only the previous frame, so a server can apply it to a live stream
 // with no added latency.

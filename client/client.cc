@@ -468,6 +468,12 @@ absl::Status Validate(const LiveSession::Options& options) {
                        absl::StrCat(options.seed_offset),
                        "must be >= 0");
   }
+  if (options.raw_motion && options.hold_planted_feet) {
+    return OptionError("LiveSession::Options::hold_planted_feet",
+                       "true",
+                       "a stage of the foot-contact cleanup, which raw_motion "
+                       "turns off");
+  }
   if (options.gibbs_iterations < 0) {
     return OptionError("LiveSession::Options::gibbs_iterations",
                        absl::StrCat(options.gibbs_iterations),
@@ -536,6 +542,12 @@ absl::Status Validate(const BakeOptions& options) {
     return OptionError("BakeOptions::gibbs_iterations",
                        absl::StrCat(options.gibbs_iterations),
                        "must be >= 0 (0: the model's default)");
+  }
+  if (options.raw_motion && options.hold_planted_feet) {
+    return OptionError("BakeOptions::hold_planted_feet",
+                       "true",
+                       "a stage of the foot-contact cleanup, which raw_motion "
+                       "turns off");
   }
   return absl::OkStatus();
 }

@@ -60,6 +60,13 @@ TEST(ValidateLiveSessionOptions, NamesTheOffendingField) {
   options = GoodOptions();
   options.mode = static_cast<v1::InterpolationMode>(99);
   EXPECT_THAT(Validate(options).message(), HasSubstr("mode"));
+  options = GoodOptions();
+  options.hold_planted_feet = true;
+  EXPECT_TRUE(Validate(options).ok());
+  options.raw_motion = true;
+  EXPECT_THAT(Validate(options).message(),
+              HasSubstr("hold_planted_feet = true; a stage of the foot-contact "
+                        "cleanup, which raw_motion turns off"));
 }
 
 TEST(ToOpenRequest, CarriesEveryOption) {
@@ -92,6 +99,10 @@ TEST(ToOpenRequest, CarriesEveryOption) {
   EXPECT_TRUE(open.include_exp_map());
   EXPECT_TRUE(open.include_world_positions());
   EXPECT_EQ(open.gibbs_iterations(), 10);
+  EXPECT_FALSE(open.raw_motion());
+  EXPECT_FALSE(open.hold_planted_feet());
+  options.hold_planted_feet = true;
+  EXPECT_TRUE(ToOpenRequest(options).open().hold_planted_feet());
 
   options.rng_seed.reset();
   EXPECT_FALSE(ToOpenRequest(options).open().has_rng_seed());
@@ -113,6 +124,12 @@ TEST(BakeOptions, ValidateAndRequest) {
   EXPECT_EQ(request.schedule(1).style(0).style(), "sadwalk");
   EXPECT_DOUBLE_EQ(request.duration_seconds(), 4.0);
   EXPECT_FALSE(request.has_rng_seed());
+  EXPECT_FALSE(request.hold_planted_feet());
+  options.hold_planted_feet = true;
+  EXPECT_TRUE(ToBakeRequest(options).hold_planted_feet());
+  options.raw_motion = true;
+  EXPECT_THAT(Validate(options).message(), HasSubstr("hold_planted_feet"));
+  options.raw_motion = false;
 
   options.duration = absl::ZeroDuration();
   EXPECT_THAT(Validate(options).message(), HasSubstr("duration"));

@@ -229,5 +229,50 @@ TEST(SessionConfigFromProto, DefaultsAreMultiPathRealTimeNative) {
   EXPECT_EQ(config->generator.rng_seed, 7u);
 }
 
+// The cleanup's root stage by default, its leg stage on request, neither with
+// raw_motion or for a model without feet; asking for both is an error.
+TEST(SessionConfigFromProto, FootContactCleanupFollowsTheRequestAndTheModel) {
+  std::unique_ptr<ModelRegistry> registry = LoadModels();
+  ASSERT_NE(registry, nullptr);
+  v1::SessionRequest request = testing::OpenRequest("march");
+  v1::OpenSession& open = *request.mutable_open();
+  auto config = SessionConfigFromProto(open, *registry);
+  ASSERT_TRUE(config.ok()) << config.status();
+  EXPECT_TRUE(config->generator.foot_contact_cleanup);
+  EXPECT_FALSE(config->generator.hold_planted_feet);
+
+  open.set_hold_planted_feet(true);
+  config = SessionConfigFromProto(open, *registry);
+  ASSERT_TRUE(config.ok()) << config.status();
+  EXPECT_TRUE(config->generator.foot_contact_cleanup);
+  EXPECT_TRUE(config->generator.hold_planted_feet);
+
+  open.set_raw_motion(true);
+  config = SessionConfigFromProto(open, *registry);
+  ASSERT_FALSE(config.ok());
+  EXPECT_EQ(config.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(config.status().message().find("open.hold_planted_feet"),
+            std::string::npos)
+      << config.status();
+
+  open.set_hold_planted_feet(false);
+  config = SessionConfigFromProto(open, *registry);
+  ASSERT_TRUE(config.ok()) << config.status();
+  EXPECT_FALSE(config->generator.foot_contact_cleanup);
+
+  // A model without foot bones: no cleanup, and the hold is not applied.
+  const HostedModel* hosted = registry->Find(open.model_id());
+  ASSERT_NE(hosted, nullptr);
+  auto footless = std::make_shared<StyleModel>(*hosted->model);
+  footless->foot_contact = nullptr;
+  ModelRegistry footless_registry({{open.model_id(), "", footless}});
+  open.set_raw_motion(false);
+  open.set_hold_planted_feet(true);
+  config = SessionConfigFromProto(open, footless_registry);
+  ASSERT_TRUE(config.ok()) << config.status();
+  EXPECT_FALSE(config->generator.foot_contact_cleanup);
+  EXPECT_FALSE(config->generator.hold_planted_feet);
+}
+
 }  // namespace
 }  // namespace stylemotion::server

@@ -12,18 +12,12 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "models/evaluation/animation_blend.h"
+#include "models/evaluation/motion_measures.h"
 #include "models/foot_contact.h"
 #include "models/generator.h"
 
 namespace stylemotion::evaluation {
 namespace {
-
-double Median(std::vector<double> x) {
-  if (x.empty()) return 0;
-  std::sort(x.begin(), x.end());
-  const size_t n = x.size();
-  return n % 2 == 1 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
-}
 
 std::string JsonString(const std::string& s) {
   std::string out = "\"";

@@ -245,6 +245,13 @@ double FootSkating(const std::vector<std::array<Vec3, 6>>& foot_points,
   return count > 0 ? sum / count : 0;
 }
 
+double Median(std::vector<double> x) {
+  if (x.empty()) return 0;
+  std::sort(x.begin(), x.end());
+  const size_t n = x.size();
+  return n % 2 == 1 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
+}
+
 double HeadingDrift(const MatrixD& poses, double fps) {
   const int frames = static_cast<int>(poses.rows());
   if (frames < 2) return 0;

@@ -90,6 +90,9 @@ double FootSkating(const std::vector<std::array<Vec3, 6>>& foot_points,
                    double fps,
                    const std::array<double, 6>& rest_heights);
 
+// The median (the mean of the middle two for an even count); 0 if empty.
+double Median(std::vector<double> x);
+
 // Degrees per second of turning: the mean root heading over the last
 // kHeadingAverageSeconds minus that over the first, over the time between them.
 double HeadingDrift(const MatrixD& poses, double fps);

@@ -6,21 +6,9 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "models/evaluation/motion_measures.h"
 
 namespace stylemotion::evaluation {
-namespace {
-
-double Median(std::vector<double> values) {
-  if (values.empty()) return 0;
-  const size_t middle = values.size() / 2;
-  std::nth_element(values.begin(), values.begin() + middle, values.end());
-  if (values.size() % 2 == 1) return values[middle];
-  const double upper = values[middle];
-  return 0.5 *
-         (upper + *std::max_element(values.begin(), values.begin() + middle));
-}
-
-}  // namespace
 
 PairSeparation SeparatePair(const std::vector<ClassifiedWindow>& windows,
                             int a,

@@ -85,6 +85,13 @@ MatrixD FirstSeedPose(const StyleModel& model) {
   return SeedPose(model, "march", 0);
 }
 
+// The cleanup with its opt-in leg stage; the default is the root stage alone.
+FootContactOptions Holding() {
+  FootContactOptions options;
+  options.hold_planted_feet = true;
+  return options;
+}
+
 TEST(FootContactTest, CalibratesGroundHeightsOnTheSeedClips) {
   const StyleModel& model = DefaultHfcrbm();
   auto calibration = CalibrateFootContact(model);
@@ -177,13 +184,9 @@ TEST(FootContactTest, HoldsPlantedFeetTheLegsDisagreeAboutAndLetsGoInTheAir) {
     for (int k = 0; k < 3; ++k) poses(t, 3 + 3 * thigh + k) = swung[k];
     if (t >= kDrag) poses(t, 1) += 0.5;  // lifted clear of the ground
   }
-  const FootContactOptions root_only;  // the default
-  FootContactOptions holding;
-  holding.hold_planted_feet = true;
-  const MatrixD rooted =
-      CleanFootContact(model.skeleton, *calibration, poses, root_only);
+  const MatrixD rooted = CleanFootContact(model.skeleton, *calibration, poses);
   const MatrixD held =
-      CleanFootContact(model.skeleton, *calibration, poses, holding);
+      CleanFootContact(model.skeleton, *calibration, poses, Holding());
   double rooted_slide = 0, held_slide = 0;
   for (int t = kStill + 1; t < kDrag; ++t) {
     rooted_slide = std::max(rooted_slide,
@@ -268,13 +271,10 @@ TEST(FootContactTest, RemovesMostSkatingOfGeneratedWalks) {
       (*generator)->Step(&frame);
       for (int c = 0; c < poses.cols(); ++c) poses(t, c) = frame.pose[c];
     }
-    const FootContactOptions root_only;  // the default
-    FootContactOptions holding;
-    holding.hold_planted_feet = true;
     const MatrixD rooted =
-        CleanFootContact(model.skeleton, *calibration, poses, root_only);
+        CleanFootContact(model.skeleton, *calibration, poses);
     const MatrixD held =
-        CleanFootContact(model.skeleton, *calibration, poses, holding);
+        CleanFootContact(model.skeleton, *calibration, poses, Holding());
     const double raw = Skating(model, *calibration, poses);
     const double root_skating = Skating(model, *calibration, rooted);
     const double held_skating = Skating(model, *calibration, held);
@@ -335,11 +335,9 @@ TEST(FootContactTest, GeneratorOptionEqualsCleaningTheRawOutput) {
   }
   EXPECT_EQ(clean_poses,
             CleanFootContact(model.skeleton, *model.foot_contact, raw_poses));
-  FootContactOptions holding;
-  holding.hold_planted_feet = true;
   EXPECT_EQ(held_poses,
             CleanFootContact(
-                model.skeleton, *model.foot_contact, raw_poses, holding));
+                model.skeleton, *model.foot_contact, raw_poses, Holding()));
   EXPECT_NE(clean_poses, raw_poses);
   EXPECT_NE(held_poses, clean_poses);
 }

@@ -11,6 +11,12 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
+TEST(Median, TakesTheMiddleOrTheMeanOfTheMiddleTwo) {
+  EXPECT_EQ(Median({}), 0);
+  EXPECT_EQ(Median({3, 1, 2}), 2);
+  EXPECT_EQ(Median({4, 1, 3, 2}), 2.5);
+}
+
 TEST(JointDofAngles, RebuildEveryBoneRotationOfARealClip) {
   const RealClips& clips = testing::DefaultClips();
   const mocap::Skeleton& skeleton = clips.skeleton;

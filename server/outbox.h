@@ -6,18 +6,15 @@
 // last.
 //
 //  * Frames are pushed only while FrameRoom() > 0: the scheduler holds
-//  generation back
-//    rather than dropping frames. Events (started, style updated, ...) have a
-//    separate small budget; an event that finds it full is dropped and counted
-//    (frames carry the weights in effect, so nothing is lost that the frames do
-//    not also say).
+//    generation back rather than dropping frames. Events (started, style
+//    updated, ...) have a separate small budget; an event that finds it full
+//    is dropped and counted (frames carry the weights in effect, so nothing is
+//    lost that the frames do not also say).
 //  * At most one write is in flight. Decisions are made under the lock and
-//  StartWrite /
-//    Finish are called after releasing it.
-//  * Finish is called exactly once: after the queue drains (drain = true) or at
-//  once
-//    (drain = false, the queue is discarded), and never while a write is in
-//    flight.
+//    StartWrite / Finish are called after releasing it.
+//  * Finish is called exactly once: after the queue drains (drain = true) or
+//    at once (drain = false, the queue is discarded), and never while a write
+//    is in flight.
 #ifndef STYLEMOTION_SERVER_OUTBOX_H_
 #define STYLEMOTION_SERVER_OUTBOX_H_
 

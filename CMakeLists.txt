@@ -18,8 +18,14 @@ endif()
 # (avx512fintrin.h `__Y = __Y`), hundreds of lines per file that would bury real warnings.
 add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-maybe-uninitialized)
 
-# Where the CMU subject 105 clips live; tests and the main job read them from here.
-set(STYLEMOTION_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data/cmu-subject105"
+# Where the CMU subject 105 clips live; the tests read them from here. The first
+# configure takes $STYLEMOTION_DATA_DIR if it is set (scripts/fetch_cmu_data.sh).
+if(DEFINED ENV{STYLEMOTION_DATA_DIR})
+  set(stylemotion_default_data_dir "$ENV{STYLEMOTION_DATA_DIR}")
+else()
+  set(stylemotion_default_data_dir "${CMAKE_SOURCE_DIR}/../shared/data/cmu-subject105")
+endif()
+set(STYLEMOTION_DATA_DIR "${stylemotion_default_data_dir}"
     CACHE PATH "CMU subject 105 ASF/AMC folder")
 
 find_package(Threads REQUIRED)
@@ -27,6 +33,7 @@ find_package(absl CONFIG REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Protobuf REQUIRED)
 find_package(gRPC CONFIG REQUIRED)
+find_package(nlohmann_json 3.11 CONFIG REQUIRED)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(PkgConfig REQUIRED)

@@ -24,6 +24,7 @@ target_include_directories(stylemotion_loadtest_lib PUBLIC ${PROJECT_SOURCE_DIR}
 target_link_libraries(stylemotion_loadtest_lib
   PUBLIC stylemotion_client absl::status absl::statusor absl::strings
          absl::str_format absl::synchronization absl::time
+  PRIVATE nlohmann_json::nlohmann_json
 )
 add_executable(stylemotion-loadtest load_test_main.cc)
 target_link_libraries(stylemotion-loadtest PRIVATE stylemotion_loadtest_lib absl::flags

@@ -22,7 +22,7 @@ constexpr double kRadToDeg = 180.0 / M_PI;
 // " v" with 6 decimals; tiny values print as 0 (no "-0.000000").
 void AppendNumber(std::string* out, double v, bool first = false) {
   if (std::fabs(v) < 5e-7) v = 0.0;
-  absl::StrAppendFormat(out, first ? "%.6f" : " %.6f", v);
+  absl::StrAppendFormat(out, "%s%.6f", first ? "" : " ", v);
 }
 
 std::array<double, 3> ToArray(const v1::Vec3& v) {

@@ -27,9 +27,6 @@
 
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
-#include "absl/flags/usage.h"
-#include "absl/flags/usage_config.h"
-#include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -40,6 +37,7 @@
 #include "client/client.h"
 #include "client/style_schedule.h"
 #include "client/types.h"
+#include "models/base/program_usage.h"
 
 ABSL_FLAG(std::string, server, "127.0.0.1:50051", "server address (host:port)");
 ABSL_FLAG(std::string,
@@ -688,13 +686,7 @@ int RunBake(const StyleSchedule& schedule) {
 }
 
 int Main(int argc, char** argv) {
-  absl::SetProgramUsageMessage(kUsage);
-  // --help lists this file's flags (absl matches files named after the binary).
-  absl::FlagsUsageConfig usage_config;
-  usage_config.contains_help_flags = [](absl::string_view file) {
-    return absl::EndsWith(file, "cli_main.cc");
-  };
-  absl::SetFlagsUsageConfig(usage_config);
+  stylemotion::SetProgramUsage(kUsage, __FILE__);
   absl::StatusOr<SplitArgs> split = SplitScheduleArgs(argc, argv);
   if (!split.ok()) return UsageError(std::string(split.status().message()));
   std::vector<char*> rest = split->rest;

@@ -36,6 +36,7 @@
 #include "grpcpp/security/credentials.h"
 #include "grpcpp/support/channel_arguments.h"
 #include "models/base/status_macros.h"
+#include "nlohmann/json.hpp"
 
 namespace stylemotion::client::loadtest {
 namespace {
@@ -251,255 +252,88 @@ std::shared_ptr<grpc::Channel> MakeChannel(const std::string& target,
 }
 
 // ---------------------------------------------------------------------------
-// A minimal JSON writer: objects, arrays, strings, numbers, booleans, null.
+// JSON reports.
 
-class JsonWriter {
- public:
-  void BeginObject() { Open('{'); }
-  void EndObject() { Close('}'); }
-  void BeginArray() { Open('['); }
-  void EndArray() { Close(']'); }
+using Json = nlohmann::ordered_json;
 
-  void Key(std::string_view key) {
-    Separate();
-    AppendString(key);
-    out_ += ':';
-    after_key_ = true;
-  }
-  void String(std::string_view value) {
-    Separate();
-    AppendString(value);
-  }
-  void Number(double value) {
-    Separate();
-    if (!std::isfinite(value)) {
-      out_ += "null";
-    } else {
-      out_ += absl::StrFormat("%.9g", value);
-    }
-  }
-  void Int(int64_t value) {
-    Separate();
-    absl::StrAppend(&out_, value);
-  }
-  void Uint(uint64_t value) {
-    Separate();
-    absl::StrAppend(&out_, value);
-  }
-  void Bool(bool value) {
-    Separate();
-    out_ += value ? "true" : "false";
-  }
-  void Null() {
-    Separate();
-    out_ += "null";
-  }
-
-  const std::string& str() const { return out_; }
-
- private:
-  void Open(char c) {
-    Separate();
-    out_ += c;
-    first_.push_back(true);
-  }
-  void Close(char c) {
-    out_ += c;
-    first_.pop_back();
-  }
-  // A comma before every value of a container but its first; nothing right
-  // after a key.
-  void Separate() {
-    if (after_key_) {
-      after_key_ = false;
-      return;
-    }
-    if (first_.empty()) return;
-    if (!first_.back()) out_ += ',';
-    first_.back() = false;
-  }
-  void AppendString(std::string_view s) {
-    out_ += '"';
-    for (const char ch : s) {
-      const unsigned char c = static_cast<unsigned char>(ch);
-      switch (c) {
-        case '"':
-          out_ += "\\\"";
-          break;
-        case '\\':
-          out_ += "\\\\";
-          break;
-        case '\n':
-          out_ += "\\n";
-          break;
-        case '\r':
-          out_ += "\\r";
-          break;
-        case '\t':
-          out_ += "\\t";
-          break;
-        default:
-          if (c < 0x20) {
-            out_ += absl::StrFormat("\\u%04x", c);
-          } else {
-            out_ += ch;
-          }
-      }
-    }
-    out_ += '"';
-  }
-
-  std::string out_;
-  std::vector<bool> first_;
-  bool after_key_ = false;
-};
-
-void WriteSummary(JsonWriter& w, const Summary& s) {
-  w.BeginObject();
-  w.Key("count");
-  w.Int(s.count);
-  w.Key("mean");
-  w.Number(s.mean);
-  w.Key("p50");
-  w.Number(s.p50);
-  w.Key("p95");
-  w.Number(s.p95);
-  w.Key("p99");
-  w.Number(s.p99);
-  w.Key("max");
-  w.Number(s.max);
-  w.EndObject();
+// Compact; non-finite numbers are written as null and invalid UTF-8 (an
+// error message from the server) is replaced rather than thrown on.
+std::string Dump(const Json& j) {
+  return j.dump(-1, ' ', false, Json::error_handler_t::replace);
 }
 
-void WriteReport(JsonWriter& w, const Report& r) {
-  w.BeginObject();
-  w.Key("server");
-  w.String(r.server);
-  w.Key("model_id");
-  w.String(r.model_id);
-  w.Key("model_kind");
-  w.String(r.model_kind);
-  w.Key("mode");
-  w.String(r.mode);
-  w.Key("fps");
-  w.Number(r.fps);
-  w.Key("frame_period_seconds");
-  w.Number(r.fps > 0 ? 1.0 / r.fps : 0);
-  w.Key("gibbs_iterations");
-  w.Int(r.gibbs_iterations);
-  w.Key("default_gibbs_iterations");
-  w.Int(r.default_gibbs_iterations);
-  w.Key("sessions");
-  w.Int(r.sessions);
-  w.Key("channels");
-  w.Int(r.channels);
-  w.Key("styles_per_session");
-  w.Int(r.styles_per_session);
-  w.Key("duration_seconds");
-  w.Number(r.duration_seconds);
-  w.Key("ramp_seconds");
-  w.Number(r.ramp_seconds);
-  w.Key("disconnect_fraction");
-  w.Number(r.disconnect_fraction);
-  w.Key("paused");
-  w.Bool(r.paused);
-  w.Key("seed");
-  w.Uint(r.seed);
-  w.Key("wall_seconds");
-  w.Number(r.wall_seconds);
+Json SummaryJson(const Summary& s) {
+  return {{"count", s.count},
+          {"mean", s.mean},
+          {"p50", s.p50},
+          {"p95", s.p95},
+          {"p99", s.p99},
+          {"max", s.max}};
+}
 
-  w.Key("sessions_opened");
-  w.Int(r.sessions_opened);
-  w.Key("sessions_started");
-  w.Int(r.sessions_started);
-  w.Key("client_disconnects");
-  w.Int(r.client_disconnects);
-  w.Key("sessions_closed_ok");
-  w.Int(r.sessions_closed_ok);
-  w.Key("sessions_cancelled_at_end");
-  w.Int(r.sessions_cancelled_at_end);
-  w.Key("error_count");
-  w.Int(r.error_count());
-  w.Key("errors");
-  w.BeginObject();
-  for (const auto& [code, count] : r.errors) {
-    w.Key(code);
-    w.Int(count);
-  }
-  w.EndObject();
-  w.Key("error_examples");
-  w.BeginObject();
+Json ReportJson(const Report& r) {
+  Json j = {{"server", r.server},
+            {"model_id", r.model_id},
+            {"model_kind", r.model_kind},
+            {"mode", r.mode},
+            {"fps", r.fps},
+            {"frame_period_seconds", r.fps > 0 ? 1.0 / r.fps : 0},
+            {"gibbs_iterations", r.gibbs_iterations},
+            {"default_gibbs_iterations", r.default_gibbs_iterations},
+            {"sessions", r.sessions},
+            {"channels", r.channels},
+            {"styles_per_session", r.styles_per_session},
+            {"duration_seconds", r.duration_seconds},
+            {"ramp_seconds", r.ramp_seconds},
+            {"disconnect_fraction", r.disconnect_fraction},
+            {"paused", r.paused},
+            {"seed", r.seed},
+            {"wall_seconds", r.wall_seconds},
+            {"sessions_opened", r.sessions_opened},
+            {"sessions_started", r.sessions_started},
+            {"client_disconnects", r.client_disconnects},
+            {"sessions_closed_ok", r.sessions_closed_ok},
+            {"sessions_cancelled_at_end", r.sessions_cancelled_at_end},
+            {"error_count", r.error_count()}};
+  Json& errors = j["errors"] = Json::object();
+  for (const auto& [code, count] : r.errors) errors[code] = count;
+  Json& examples = j["error_examples"] = Json::object();
   for (const auto& [code, message] : r.error_examples) {
-    w.Key(code);
-    w.String(message);
+    examples[code] = message;
   }
-  w.EndObject();
+  j["frames_delivered"] = r.frames_delivered;
+  j["frames_expected"] = r.frames_expected;
+  j["frames_missing"] = r.frames_missing;
+  j["frames_held_back"] = r.frames_held_back;
+  j["backpressure_events"] = r.backpressure_events;
+  j["style_updates_sent"] = r.style_updates_sent;
+  j["style_updates_acknowledged"] = r.style_updates_acknowledged;
+  j["style_update_failures"] = r.style_update_failures;
+  j["client_lateness_seconds"] = SummaryJson(r.client_lateness);
+  j["server_lateness_seconds"] = SummaryJson(r.server_lateness);
+  j["time_to_first_frame_seconds"] = SummaryJson(r.time_to_first_frame);
 
-  w.Key("frames_delivered");
-  w.Int(r.frames_delivered);
-  w.Key("frames_expected");
-  w.Int(r.frames_expected);
-  w.Key("frames_missing");
-  w.Int(r.frames_missing);
-  w.Key("frames_held_back");
-  w.Int(r.frames_held_back);
-  w.Key("backpressure_events");
-  w.Int(r.backpressure_events);
-  w.Key("style_updates_sent");
-  w.Int(r.style_updates_sent);
-  w.Key("style_updates_acknowledged");
-  w.Int(r.style_updates_acknowledged);
-  w.Key("style_update_failures");
-  w.Int(r.style_update_failures);
-
-  w.Key("client_lateness_seconds");
-  WriteSummary(w, r.client_lateness);
-  w.Key("server_lateness_seconds");
-  WriteSummary(w, r.server_lateness);
-  w.Key("time_to_first_frame_seconds");
-  WriteSummary(w, r.time_to_first_frame);
-
+  // Null where the server process was not measured (no --server_pid).
   const ServerStats& s = r.server_stats;
-  w.Key("server_process");
-  w.BeginObject();
-  w.Key("measured");
-  w.Bool(s.measured);
-  w.Key("pid");
-  if (s.measured) {
-    w.Int(s.pid);
-  } else {
-    w.Null();
-  }
-  auto number_or_null = [&](const char* key, double value) {
-    w.Key(key);
-    if (s.measured) {
-      w.Number(value);
-    } else {
-      w.Null();
-    }
-  };
-  number_or_null("cores", s.cores);
-  number_or_null("cpu_seconds", s.cpu_seconds);
-  number_or_null("window_seconds", s.window_seconds);
-  number_or_null("cpu_percent_of_one_core", s.cpu_percent_of_one_core);
-  number_or_null("cpu_percent_of_all_cores", s.cpu_percent_of_all_cores);
-  number_or_null("rss_start_kib", static_cast<double>(s.rss_start_kib));
-  number_or_null("rss_end_kib", static_cast<double>(s.rss_end_kib));
-  number_or_null("rss_peak_kib", static_cast<double>(s.rss_peak_kib));
-  w.EndObject();
-  w.Key("client_cpu_percent_of_one_core");
-  w.Number(r.client_cpu_percent_of_one_core);
-  w.Key("load_average_start");
-  w.Number(r.load_average_start);
-  w.Key("load_average_end");
-  w.Number(r.load_average_end);
+  auto measured = [&](auto value) { return s.measured ? Json(value) : Json(); };
+  j["server_process"] = {
+      {"measured", s.measured},
+      {"pid", measured(s.pid)},
+      {"cores", measured(s.cores)},
+      {"cpu_seconds", measured(s.cpu_seconds)},
+      {"window_seconds", measured(s.window_seconds)},
+      {"cpu_percent_of_one_core", measured(s.cpu_percent_of_one_core)},
+      {"cpu_percent_of_all_cores", measured(s.cpu_percent_of_all_cores)},
+      {"rss_start_kib", measured(s.rss_start_kib)},
+      {"rss_end_kib", measured(s.rss_end_kib)},
+      {"rss_peak_kib", measured(s.rss_peak_kib)}};
+  j["client_cpu_percent_of_one_core"] = r.client_cpu_percent_of_one_core;
+  j["load_average_start"] = r.load_average_start;
+  j["load_average_end"] = r.load_average_end;
   std::string reason;
-  const bool meets = MeetsLatencyTarget(r, &reason);
-  w.Key("meets_latency_target");
-  w.Bool(meets);
-  w.Key("latency_target_reason");
-  w.String(reason);
-  w.EndObject();
+  j["meets_latency_target"] = MeetsLatencyTarget(r, &reason);
+  j["latency_target_reason"] = reason;
+  return j;
 }
 
 std::string Ms(double seconds) {
@@ -1162,9 +996,7 @@ std::string FormatReport(const Report& r) {
 }
 
 std::string ReportToJson(const Report& report) {
-  JsonWriter w;
-  WriteReport(w, report);
-  return w.str();
+  return Dump(ReportJson(report));
 }
 
 // ---------------------------------------------------------------------------
@@ -1427,22 +1259,15 @@ absl::StatusOr<std::vector<CapacityProbe>> Sweep(const SweepOptions& options) {
 
 namespace {
 
-void WriteProbes(JsonWriter& w, const std::vector<CapacityProbe>& probes) {
-  w.Key("probes");
-  w.BeginArray();
+Json ProbesJson(const std::vector<CapacityProbe>& probes) {
+  Json j = Json::array();
   for (const CapacityProbe& p : probes) {
-    w.BeginObject();
-    w.Key("sessions");
-    w.Int(p.sessions);
-    w.Key("passed");
-    w.Bool(p.passed);
-    w.Key("reason");
-    w.String(p.reason);
-    w.Key("report");
-    WriteReport(w, p.report);
-    w.EndObject();
+    j.push_back({{"sessions", p.sessions},
+                 {"passed", p.passed},
+                 {"reason", p.reason},
+                 {"report", ReportJson(p.report)}});
   }
-  w.EndArray();
+  return j;
 }
 
 }  // namespace
@@ -1450,37 +1275,20 @@ void WriteProbes(JsonWriter& w, const std::vector<CapacityProbe>& probes) {
 std::string SweepToJson(const std::vector<CapacityProbe>& probes,
                         double target_seconds,
                         double probe_seconds) {
-  JsonWriter w;
-  w.BeginObject();
-  w.Key("target_seconds");
-  w.Number(target_seconds);
-  w.Key("probe_seconds");
-  w.Number(probe_seconds);
-  WriteProbes(w, probes);
-  w.EndObject();
-  return w.str();
+  return Dump({{"target_seconds", target_seconds},
+               {"probe_seconds", probe_seconds},
+               {"probes", ProbesJson(probes)}});
 }
 
 std::string CapacityReportToJson(const CapacityReport& c) {
-  JsonWriter w;
-  w.BeginObject();
-  w.Key("target_seconds");
-  w.Number(c.target_seconds);
-  w.Key("capacity");
-  w.Int(c.capacity);
-  w.Key("smallest_failing");
-  w.Int(c.smallest_failing);
-  w.Key("reached_cap");
-  w.Bool(c.reached_cap);
-  w.Key("probes_exhausted");
-  w.Bool(c.probes_exhausted);
-  w.Key("max_sessions_cap");
-  w.Int(c.max_sessions_cap);
-  w.Key("probe_seconds");
-  w.Number(c.probe_seconds);
-  WriteProbes(w, c.probes);
-  w.EndObject();
-  return w.str();
+  return Dump({{"target_seconds", c.target_seconds},
+               {"capacity", c.capacity},
+               {"smallest_failing", c.smallest_failing},
+               {"reached_cap", c.reached_cap},
+               {"probes_exhausted", c.probes_exhausted},
+               {"max_sessions_cap", c.max_sessions_cap},
+               {"probe_seconds", c.probe_seconds},
+               {"probes", ProbesJson(c.probes)}});
 }
 
 }  // namespace stylemotion::client::loadtest

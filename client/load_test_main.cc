@@ -23,12 +23,12 @@
 
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
-#include "absl/flags/usage.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/time/time.h"
 #include "client/load_test.h"
 #include "client/types.h"
+#include "models/base/program_usage.h"
 #include "models/render/plot.h"
 
 ABSL_FLAG(std::string,
@@ -154,12 +154,13 @@ absl::Status WriteLatenessPlot(
 }
 
 int Main(int argc, char** argv) {
-  absl::SetProgramUsageMessage(
+  stylemotion::SetProgramUsage(
       "Load-tests a stylemotion-server on loopback.\n"
       "  stylemotion-loadtest --sessions=N --duration_seconds=T "
       "[--server_pid=PID] [--json]\n"
       "  stylemotion-loadtest --find_capacity --max_sessions_cap=N "
-      "--probe_seconds=T");
+      "--probe_seconds=T",
+      __FILE__);
   absl::ParseCommandLine(argc, argv);
 
   loadtest::Options options;

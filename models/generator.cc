@@ -61,16 +61,20 @@ absl::Status Validate(const StyleModel& model, const GeneratorOptions& o) {
         "foot_contact_cleanup");
   }
   if (o.foot_contact_cleanup && model.foot_contact == nullptr) {
+    // The calibration is made at load from the foot bones and the seed clips.
     return absl::FailedPreconditionError(absl::StrCat(
-        "foot-contact cleanup needs a skeleton with CMU foot bones (",
+        "foot-contact cleanup needs a calibration this model could not make: "
+        "it needs CMU foot bones (",
         FootPointBoneNames()[0],
         ", ",
         FootPointBoneNames()[1],
         ", ",
         FootPointBoneNames()[2],
-        " and the right-side ones); skeleton '",
+        " and the right-side ones) in the skeleton ('",
         model.skeleton.name,
-        "' lacks one"));
+        "') and seed clips to calibrate on (the model has ",
+        model.seed_clips.size(),
+        ")"));
   }
   const int needed = model.seed_frames();
   if (o.seed_frames.size() > 0) {
@@ -99,10 +103,14 @@ absl::Status Validate(const StyleModel& model, const GeneratorOptions& o) {
     std::string names;
     for (const SeedClip& c : model.seed_clips)
       absl::StrAppend(&names, names.empty() ? "" : ", ", c.name);
-    return absl::NotFoundError(absl::StrCat(
-        "unknown seed clip '", o.seed_clip, "'; this model has: ", names));
+    return absl::NotFoundError(
+        absl::StrCat("unknown seed clip '",
+                     o.seed_clip,
+                     "'; ",
+                     names.empty() ? "this model has no seed clips"
+                                   : absl::StrCat("this model has: ", names)));
   }
-  if (o.seed_offset < 0 || o.seed_offset + needed > clip->frames.rows()) {
+  if (o.seed_offset < 0 || o.seed_offset > clip->frames.rows() - needed) {
     return absl::OutOfRangeError(absl::StrCat("seed offset ",
                                               o.seed_offset,
                                               " of clip '",

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "absl/status/status.h"
+#include "absl/strings/ascii.h"
 #include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
@@ -37,7 +38,7 @@ using Shape = std::vector<int64_t>;
 
 // Upper bound on the floats a file holds (tensors and seed clips): protobuf
 // messages must stay under 2 GiB.
-constexpr int64_t kMaxFileValues = int64_t{400} * 1000 * 1000;
+constexpr int64_t kMaxFileValues = kMaxModelValues;
 
 constexpr char kLoading[] = "error loading";
 constexpr char kValidating[] = "invalid";
@@ -439,12 +440,39 @@ absl::Status CheckStyles(const StyleModel& model, const Sizes& s) {
                      s.labels,
                      "; they must be equal"));
   }
+  // Loading builds one visible x hidden matrix per style (the interaction
+  // cache, interaction_cache.h): bound it as the file's own values are.
+  const int64_t cache = s.labels * s.visible * s.hidden;
+  if (s.visible > 0 && s.hidden > 0 &&
+      (s.labels > kMaxFileValues / (s.visible * s.hidden) ||
+       cache > kMaxFileValues)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(s.labels,
+                     " styles of ",
+                     s.visible,
+                     " x ",
+                     s.hidden,
+                     " interactions would take more than ",
+                     kMaxFileValues,
+                     " values to load"));
+  }
   std::map<std::string, size_t> seen;
   for (size_t i = 0; i < names.size(); ++i) {
     const std::string field = absl::StrCat("style_names[", i, "]");
     if (names[i].empty())
       return absl::InvalidArgumentError(absl::StrCat(field, " is empty"));
     RETURN_IF_ERROR(CheckUtf8(field, names[i]));
+    // A style is selected by name=weight lists (style_spec.h): a name with
+    // ',' or '=' or surrounding spaces could never be selected.
+    if (names[i].find_first_of(",=") != std::string::npos ||
+        absl::StripAsciiWhitespace(names[i]) != names[i]) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(field,
+                       " '",
+                       names[i],
+                       "' has ',', '=' or surrounding whitespace; no style "
+                       "list could select it"));
+    }
     const auto [it, inserted] = seen.emplace(names[i], i);
     if (!inserted) {
       return absl::InvalidArgumentError(absl::StrCat(
@@ -563,17 +591,22 @@ absl::Status CheckSkeleton(const mocap::Skeleton& skeleton,
   return absl::OkStatus();
 }
 
+// The same bounds as GeneratorOptions (generator.h): a default the generator
+// would refuse as an option must not hang it from the file.
 absl::Status CheckGeneration(const StyleModel& model) {
-  if (!(model.fps > 0) || !std::isfinite(model.fps)) {
+  if (!(model.fps > 0 && model.fps <= 1000)) {
     return absl::InvalidArgumentError(
-        absl::StrCat("fps is ", model.fps, "; must be positive and finite"));
+        absl::StrCat("fps is ", model.fps, "; must be in (0, 1000]"));
   }
-  RETURN_IF_ERROR(CheckPositive("defaults.gibbs_iterations",
-                                model.defaults.gibbs_iterations));
-  const float noise = model.defaults.init_noise;
-  if (!(noise >= 0) || !std::isfinite(noise)) {
+  const int gibbs = model.defaults.gibbs_iterations;
+  if (gibbs < 1 || gibbs > 10000) {
     return absl::InvalidArgumentError(absl::StrCat(
-        "defaults.init_noise is ", noise, "; must be non-negative and finite"));
+        "defaults.gibbs_iterations is ", gibbs, "; must be in [1, 10000]"));
+  }
+  const float noise = model.defaults.init_noise;
+  if (!(noise >= 0 && noise <= 10)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("defaults.init_noise is ", noise, "; must be in [0, 10]"));
   }
   return absl::OkStatus();
 }
@@ -1209,6 +1242,9 @@ absl::Status WriteModelFile(const StyleModel& model, const std::string& path) {
 }
 
 absl::StatusOr<StyleModel> ReadModelFile(const std::string& path) {
+  if (path.empty()) {
+    return absl::InvalidArgumentError("no model file given (empty path)");
+  }
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0)
     return absl::ErrnoToStatus(errno,
@@ -1222,6 +1258,10 @@ absl::StatusOr<StyleModel> ReadModelFile(const std::string& path) {
   } else if (S_ISDIR(info.st_mode)) {
     status = absl::InvalidArgumentError(
         absl::StrCat(path, ": is a directory, not a model file"));
+  } else if (S_ISREG(info.st_mode) && info.st_size > INT_MAX) {
+    // Refused before reading: a sparse 100 GB file must not be allocated.
+    status = absl::DataLossError(absl::StrCat(
+        path, ": is larger than 2 GiB; not a StyleMotion model file"));
   } else {
     if (S_ISREG(info.st_mode) && info.st_size > 0) bytes.reserve(info.st_size);
     char buffer[1 << 16];

@@ -151,12 +151,16 @@ void MixPasts(float max_mix, Rng* rng, Matrix* past, Matrix* unmixed) {
   }
 }
 
+// Upper bounds keep a typo (--hidden=2000000000) from reaching the allocator.
 absl::Status Validate(const CrbmTrainingOptions& o) {
-  SM_OPTION_CHECK(o.order >= 1, "order", o.order);
-  SM_OPTION_CHECK(o.num_hidden >= 1, "num_hidden", o.num_hidden);
-  SM_OPTION_CHECK(o.epochs >= 1, "epochs", o.epochs);
-  SM_OPTION_CHECK(o.batch_size >= 1, "batch_size", o.batch_size);
-  SM_OPTION_CHECK(o.cd_steps >= 1, "cd_steps", o.cd_steps);
+  SM_OPTION_CHECK(o.order >= 1 && o.order <= 1000, "order", o.order);
+  SM_OPTION_CHECK(
+      o.num_hidden >= 1 && o.num_hidden <= 100000, "num_hidden", o.num_hidden);
+  SM_OPTION_CHECK(o.epochs >= 1 && o.epochs <= 1000000, "epochs", o.epochs);
+  SM_OPTION_CHECK(
+      o.batch_size >= 1 && o.batch_size <= 100000, "batch_size", o.batch_size);
+  SM_OPTION_CHECK(
+      o.cd_steps >= 1 && o.cd_steps <= 1000, "cd_steps", o.cd_steps);
   SM_OPTION_CHECK(std::isfinite(o.learning_rate) && o.learning_rate > 0,
                   "learning_rate",
                   o.learning_rate);
@@ -167,18 +171,29 @@ absl::Status Validate(const CrbmTrainingOptions& o) {
   SM_OPTION_CHECK(std::isfinite(o.past_noise) && o.past_noise >= 0,
                   "past_noise",
                   o.past_noise);
-  SM_OPTION_CHECK(o.threads >= 1, "threads", o.threads);
+  SM_OPTION_CHECK(o.threads >= 1 && o.threads <= 256, "threads", o.threads);
   return absl::OkStatus();
 }
 
 absl::Status Validate(const FcrbmTrainingOptions& o) {
-  SM_OPTION_CHECK(o.order >= 1, "order", o.order);
-  SM_OPTION_CHECK(o.num_hidden >= 1, "num_hidden", o.num_hidden);
-  SM_OPTION_CHECK(o.num_factors >= 1, "num_factors", o.num_factors);
-  SM_OPTION_CHECK(o.num_features >= 1, "num_features", o.num_features);
-  SM_OPTION_CHECK(o.epochs >= 1, "epochs", o.epochs);
-  SM_OPTION_CHECK(o.batch_size >= 1, "batch_size", o.batch_size);
-  SM_OPTION_CHECK(o.cd_steps >= 1, "cd_steps", o.cd_steps);
+  SM_OPTION_CHECK(o.order >= 1 && o.order <= 1000, "order", o.order);
+  SM_OPTION_CHECK(
+      o.num_hidden >= 1 && o.num_hidden <= 100000, "num_hidden", o.num_hidden);
+  SM_OPTION_CHECK(o.num_factors >= 1 && o.num_factors <= 100000,
+                  "num_factors",
+                  o.num_factors);
+  SM_OPTION_CHECK(o.num_features >= 1 && o.num_features <= 100000,
+                  "num_features",
+                  o.num_features);
+  SM_OPTION_CHECK(o.epochs >= 1 && o.epochs <= 1000000, "epochs", o.epochs);
+  SM_OPTION_CHECK(
+      o.batch_size >= 1 && o.batch_size <= 100000, "batch_size", o.batch_size);
+  SM_OPTION_CHECK(
+      o.cd_steps >= 1 && o.cd_steps <= 1000, "cd_steps", o.cd_steps);
+  SM_OPTION_CHECK(std::isfinite(o.gate_init_scale) && o.gate_init_scale > 0 &&
+                      o.gate_init_scale <= 10,
+                  "gate_init_scale",
+                  o.gate_init_scale);
   for (float rate : {o.learning_rate_factors,
                      o.learning_rate_past_a,
                      o.learning_rate_past_b,
@@ -194,9 +209,26 @@ absl::Status Validate(const FcrbmTrainingOptions& o) {
                   "past_noise",
                   o.past_noise);
   SM_OPTION_CHECK(o.past_mix >= 0 && o.past_mix <= 1, "past_mix", o.past_mix);
-  SM_OPTION_CHECK(o.threads >= 1, "threads", o.threads);
+  SM_OPTION_CHECK(o.threads >= 1 && o.threads <= 256, "threads", o.threads);
   return absl::OkStatus();
 }
+
+namespace {
+
+absl::Status CheckModelSize(absl::string_view layer, int64_t weights) {
+  if (weights > kMaxModelValues) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("Invalid training options: the ",
+                     layer,
+                     " would have ",
+                     weights,
+                     " weights; a model holds at most ",
+                     kMaxModelValues));
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
 
 absl::Status Validate(const SequenceSet& data, int order) {
   if (data.sequences.empty())
@@ -297,6 +329,11 @@ absl::StatusOr<CrbmWeights> TrainCrbm(const SequenceSet& data,
                                       const EpochCallback& on_epoch) {
   if (absl::Status s = Validate(options); !s.ok()) return s;
   if (absl::Status s = Validate(data, options.order); !s.ok()) return s;
+  const int64_t dims64 = data.sequences[0].cols();
+  const int64_t crbm_weights =
+      dims64 * options.num_hidden * (1 + options.order) +
+      (options.reduced ? 0 : dims64 * dims64 * options.order);
+  if (absl::Status s = CheckModelSize("CRBM", crbm_weights); !s.ok()) return s;
   ScopedEigenThreads threads(options.threads);
   Rng rng(options.seed);
   const int dims = static_cast<int>(data.sequences[0].cols());
@@ -519,6 +556,16 @@ absl::StatusOr<FcrbmWeights> TrainFcrbm(const SequenceSet& data,
   if (absl::Status s = Validate(data, options.order); !s.ok()) return s;
   if (data.num_labels < 1)
     return absl::InvalidArgumentError("FCRBM training needs labels");
+  {
+    // visfac, hidfac, the two past factor sets, featfac, labelfeat.
+    const int64_t v = data.sequences[0].cols(), f = options.num_factors;
+    const int64_t fcrbm_weights =
+        f * (v + options.num_hidden + options.order * v * 2 +
+             options.num_features * 3) +
+        int64_t{data.num_labels} * options.num_features;
+    if (absl::Status s = CheckModelSize("FCRBM", fcrbm_weights); !s.ok())
+      return s;
+  }
   ScopedEigenThreads threads(options.threads);
   Rng rng(options.seed);
   const int dims = static_cast<int>(data.sequences[0].cols());

@@ -80,6 +80,10 @@ absl::StatusOr<std::vector<StyleClip>> ParseStyleClips(
        absl::StrSplit(spec, ',', absl::SkipWhitespace())) {
     std::vector<std::string> parts =
         absl::StrSplit(absl::StripAsciiWhitespace(item), '=');
+    // Names are looked up stripped (style_spec.h): store them so.
+    for (std::string& part : parts) {
+      part = std::string(absl::StripAsciiWhitespace(part));
+    }
     if (parts.size() != 2 || parts[0].empty() || parts[1].empty()) {
       return absl::InvalidArgumentError(absl::StrCat(
           "style clip '", item, "' is not of the form trial=style"));
@@ -139,8 +143,14 @@ absl::StatusOr<TrainingData> LoadTrainingData(
     const std::string& data_dir,
     const std::vector<StyleClip>& clips,
     const TrainingDataOptions& options) {
-  if (options.drop_rate < 1 || options.source_fps < 1) {
-    return absl::InvalidArgumentError("drop_rate and source_fps must be >= 1");
+  if (options.source_fps < 1 || options.source_fps > 1000 ||
+      options.drop_rate < 1 || options.drop_rate > options.source_fps) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("drop_rate = ",
+                     options.drop_rate,
+                     " and source_fps = ",
+                     options.source_fps,
+                     "; need 1 <= drop_rate <= source_fps <= 1000"));
   }
   if (!(options.root_velocity_weight > 0 &&
         options.root_velocity_weight <= 100)) {

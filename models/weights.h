@@ -10,6 +10,10 @@
 
 namespace stylemotion {
 
+// The most weights and seed-frame values a model may hold (its file's limit,
+// model_file.h); training refuses sizes beyond it before it starts.
+inline constexpr int64_t kMaxModelValues = int64_t{400} * 1000 * 1000;
+
 // Conditional RBM, Gaussian visible (unit variance), binary hidden. The reduced
 // CRBM has no past-to-visible links: `past_to_visible` is empty.
 struct CrbmWeights {

@@ -4,9 +4,10 @@
 #
 #   bash scripts/fetch_cmu_data.sh [DEST]     (default DEST: data/cmu-subject105)
 #
-# Then build with -DSTYLEMOTION_DATA_DIR=DEST (or export STYLEMOTION_DATA_DIR=DEST before
-# scripts/setup.sh). The data is free for research and commercial use but may not be
-# resold; see http://mocap.cs.cmu.edu and docs/DATA.md for the acknowledgement to cite.
+# Then export STYLEMOTION_DATA_DIR=DEST before the first build (or configure with
+# -DSTYLEMOTION_DATA_DIR=DEST). The data is free for research and commercial use but may
+# not be resold; see http://mocap.cs.cmu.edu and the README's "Data" section for the
+# acknowledgement to cite. Needs curl and sha1sum.
 set -euo pipefail
 dest="${1:-data/cmu-subject105}"
 base="http://mocap.cs.cmu.edu/subjects/105"
@@ -44,7 +45,8 @@ while read -r name sha; do
     curl -fsSL --retry 3 -o "$out.part" "$base/$name" && mv "$out.part" "$out" || {
       echo "fetch_cmu_data: could not download $name"; rm -f "$out.part"; status=1; continue; }
   fi
-  got=$(git hash-object "$out")
+  # git's blob SHA-1 ("blob <size>\0" + content), without needing git.
+  got=$( { printf 'blob %d\0' "$(stat -c %s "$out")"; cat "$out"; } | sha1sum | cut -d' ' -f1)
   if [ "$got" != "$sha" ]; then
     # CMU serves the same motion; a different line-ending convention changes the hash.
     echo "fetch_cmu_data: $name has blob $got, expected $sha (check line endings / version)"

@@ -13,7 +13,6 @@
 namespace stylemotion::server {
 namespace {
 
-constexpr int kMaxGibbsIterations = 10000;
 constexpr double kMaxTransitionSeconds = 3600;
 constexpr char kEulerOrder[] = "ZXY";
 
@@ -155,6 +154,25 @@ absl::Status GibbsFromProto(int32_t gibbs, const std::string& field, int* out) {
                      "] (0: the model's default)"));
   }
   *out = gibbs;
+  return absl::OkStatus();
+}
+
+// A streaming session's chains run in every tick beside all other sessions'.
+absl::Status SessionGibbsFromProto(int32_t gibbs,
+                                   int max_gibbs,
+                                   const std::string& field,
+                                   int* out) {
+  if (absl::Status s = GibbsFromProto(gibbs, field, out); !s.ok()) return s;
+  if (gibbs > max_gibbs) {
+    return absl::OutOfRangeError(absl::StrCat(
+        field,
+        " = ",
+        gibbs,
+        " exceeds this server's limit for streaming sessions, ",
+        max_gibbs,
+        " (--max_session_gibbs_iterations: every session is stepped in the "
+        "same tick); use Bake for longer chains"));
+  }
   return absl::OkStatus();
 }
 
@@ -305,10 +323,19 @@ absl::Status TransitionFromProto(float seconds,
 
 }  // namespace
 
+std::string BoundedMessage(absl::string_view message) {
+  constexpr size_t kMaxBytes = 1024;
+  if (message.size() <= kMaxBytes) return std::string(message);
+  return absl::StrCat(message.substr(0, kMaxBytes),
+                      "... (",
+                      message.size() - kMaxBytes,
+                      " more bytes)");
+}
+
 grpc::Status ToGrpcStatus(const absl::Status& status) {
   if (status.ok()) return grpc::Status::OK;
   return grpc::Status(static_cast<grpc::StatusCode>(status.code()),
-                      std::string(status.message()));
+                      BoundedMessage(status.message()));
 }
 
 CoordinateTransform TransformFor(CoordinateSystem coordinates) {
@@ -418,7 +445,9 @@ void FillModelInfo(const HostedModel& hosted,
 }
 
 absl::StatusOr<SessionConfig> SessionConfigFromProto(
-    const v1::OpenSession& open, const ModelRegistry& registry) {
+    const v1::OpenSession& open,
+    const ModelRegistry& registry,
+    int max_gibbs_iterations) {
   absl::StatusOr<const HostedModel*> found =
       registry.Lookup(open.model_id(), "open.model_id");
   if (!found.ok()) return found.status();
@@ -455,9 +484,11 @@ absl::StatusOr<SessionConfig> SessionConfigFromProto(
   config.frame.coordinates = *coordinates;
   config.frame.include_exp_map = open.include_exp_map();
   config.frame.include_world_positions = open.include_world_positions();
-  if (absl::Status s = GibbsFromProto(open.gibbs_iterations(),
-                                      "open.gibbs_iterations",
-                                      &config.generator.gibbs_iterations);
+  if (absl::Status s =
+          SessionGibbsFromProto(open.gibbs_iterations(),
+                                max_gibbs_iterations,
+                                "open.gibbs_iterations",
+                                &config.generator.gibbs_iterations);
       !s.ok()) {
     return s;
   }
@@ -560,7 +591,9 @@ absl::StatusOr<BakeSpec> BakeSpecFromProto(const v1::BakeRequest& request,
     }
     previous_time = time;
     BakeKey bake_key;
-    bake_key.frame = static_cast<int64_t>(std::ceil(time * model.fps - 1e-6));
+    // Clamped before the cast: a key beyond any clip (1e18 s) never fires.
+    bake_key.frame = static_cast<int64_t>(
+        std::ceil(std::min(time * model.fps, 1e15) - 1e-6));
     absl::StatusOr<std::vector<float>> weights =
         StyleFromProto(key.style(), model, absl::StrCat(field, ".style"));
     if (!weights.ok()) return weights.status();

@@ -25,6 +25,7 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
 #include "models/eigen_types.h"
 #include "models/generator.h"
 #include "models/mocap/skeleton.h"
@@ -37,13 +38,19 @@ namespace stylemotion::server {
 
 namespace v1 = ::stylemotion::v1;
 
-// ---- Status
-// ---------------------------------------------------------------------- absl
-// and gRPC share the google.rpc codes: a code cast plus the message.
-grpc::Status ToGrpcStatus(const absl::Status& status);
+// Gibbs iterations per frame any request may ask for (bakes; streaming
+// sessions are capped lower by the server, ServerOptions).
+inline constexpr int kMaxGibbsIterations = 10000;
 
-// ---- Coordinates
-// -----------------------------------------------------------------
+// ---- Status ----------------------------------------------------------------
+// absl and gRPC share the google.rpc codes: a code cast plus the message.
+// The status a client sees. Messages are cut to 1 KiB: they echo request
+// values (names), and a long one would overflow the client's metadata limit.
+grpc::Status ToGrpcStatus(const absl::Status& status);
+// `message` cut to 1 KiB, saying how much was left out (also for log lines).
+std::string BoundedMessage(absl::string_view message);
+
+// ---- Coordinates -----------------------------------------------------------
 struct CoordinateTransform {
   Mat3 basis = Mat3::Identity();  // M
   double scale = 1;               // s
@@ -54,9 +61,8 @@ Mat3 ConvertRotation(const CoordinateTransform& transform, const Mat3& r);
 // Unit quaternion of a rotation matrix, w >= 0.
 Quat RotationToQuat(const Mat3& r);
 
-// ---- Discovery
-// ------------------------------------------------------------------- The
-// interpolation modes the generator runs for this model's kind.
+// ---- Discovery -------------------------------------------------------------
+// The interpolation modes the generator runs for this model's kind.
 std::vector<InterpolationMode> SupportedModes(const StyleModel& model);
 void FillSkeleton(const mocap::Skeleton& skeleton,
                   CoordinateSystem coordinates,
@@ -65,11 +71,13 @@ void FillModelInfo(const HostedModel& hosted,
                    bool include_skeleton,
                    v1::ModelInfo* out);
 
-// ---- Requests
-// -------------------------------------------------------------------- Every
-// error names the offending field, e.g. "open.style[1].weight".
+// ---- Requests --------------------------------------------------------------
+// Every error names the offending field, e.g. "open.style[1].weight".
+// open.gibbs_iterations above max_gibbs_iterations is OUT_OF_RANGE.
 absl::StatusOr<SessionConfig> SessionConfigFromProto(
-    const v1::OpenSession& open, const ModelRegistry& registry);
+    const v1::OpenSession& open,
+    const ModelRegistry& registry,
+    int max_gibbs_iterations = kMaxGibbsIterations);
 absl::StatusOr<StyleChange> StyleChangeFromProto(const v1::StyleUpdate& update,
                                                  const StyleModel& model);
 absl::StatusOr<ControlAction> ControlActionFromProto(
@@ -79,9 +87,8 @@ absl::StatusOr<BakeSpec> BakeSpecFromProto(const v1::BakeRequest& request,
                                            const ModelRegistry& registry,
                                            int64_t max_frames);
 
-// ---- Responses
-// ------------------------------------------------------------------- Weights >
-// 0 only, in model style order.
+// ---- Responses -------------------------------------------------------------
+// Weights > 0 only, in model style order.
 void FillStyleWeights(const StyleModel& model,
                       const std::vector<float>& weights,
                       google::protobuf::RepeatedPtrField<v1::StyleWeight>* out);

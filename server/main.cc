@@ -16,10 +16,10 @@
 
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
-#include "absl/flags/usage.h"
 #include "absl/strings/str_cat.h"
 #include "absl/time/time.h"
 #include "models/base/log.h"
+#include "models/base/program_usage.h"
 #include "server/model_registry.h"
 #include "server/server.h"
 
@@ -72,6 +72,12 @@ ABSL_FLAG(
     "time and a slow tick uses up buffered frames; style updates, pauses "
     "and closes then take effect this many frames later (0: generate "
     "each frame when due)");
+ABSL_FLAG(int,
+          max_session_gibbs_iterations,
+          300,
+          "most Gibbs iterations per frame a streaming session may ask for "
+          "(open.gibbs_iterations; more get OUT_OF_RANGE): all sessions are "
+          "stepped together, so long chains would make every session late");
 ABSL_FLAG(
     double,
     shutdown_grace_seconds,
@@ -97,6 +103,8 @@ int Run() {
   options.outbox_frames = absl::GetFlag(FLAGS_outbox_frames);
   options.generation_threads = absl::GetFlag(FLAGS_generation_threads);
   options.lookahead_frames = absl::GetFlag(FLAGS_lookahead_frames);
+  options.max_session_gibbs_iterations =
+      absl::GetFlag(FLAGS_max_session_gibbs_iterations);
   const double grace = absl::GetFlag(FLAGS_shutdown_grace_seconds);
   if (absl::Status s = Validate(options); !s.ok()) {
     LogError(s.message());
@@ -161,8 +169,9 @@ int Run() {
 }  // namespace stylemotion::server
 
 int main(int argc, char** argv) {
-  absl::SetProgramUsageMessage(
-      "Serves StyleMotion models over gRPC (stylemotion.v1.AnimationService).");
+  stylemotion::SetProgramUsage(
+      "Serves StyleMotion models over gRPC (stylemotion.v1.AnimationService).",
+      __FILE__);
   absl::ParseCommandLine(argc, argv);
   return stylemotion::server::Run();
 }

@@ -81,8 +81,24 @@ void Scheduler::Stop() {
     if (auto* open = std::get_if<OpenCommand>(&command)) {
       open->outbox->RequestFinish(
           grpc::Status(grpc::StatusCode::UNAVAILABLE, kShuttingDown), false);
+    } else if (auto* await = std::get_if<AwaitOpenCommand>(&command)) {
+      await->outbox->RequestFinish(
+          grpc::Status(grpc::StatusCode::UNAVAILABLE, kShuttingDown), false);
     }
   }
+}
+
+void Scheduler::AwaitOpen(const std::string& id,
+                          std::shared_ptr<Outbox> outbox) {
+  {
+    absl::MutexLock lock(&mu_);
+    if (!stopping_) {
+      commands_.push_back(AwaitOpenCommand{id, outbox});
+      return;
+    }
+  }
+  outbox->RequestFinish(
+      grpc::Status(grpc::StatusCode::UNAVAILABLE, kShuttingDown), false);
 }
 
 std::string Scheduler::NewSessionId() {
@@ -164,7 +180,7 @@ absl::Time Scheduler::NextDeadline(absl::Time now) const {
       deadline = std::min(deadline, session->NextDue(now));
     }
   }
-  if (!sessions_.empty()) {
+  if (!sessions_.empty() || !awaiting_open_.empty()) {
     deadline = std::min(deadline, last_idle_check_ + kIdleCheckInterval);
   }
   return deadline;
@@ -207,8 +223,14 @@ void Scheduler::Loop() {
           open->outbox->RequestFinish(
               grpc::Status(grpc::StatusCode::UNAVAILABLE, kShuttingDown),
               false);
+        } else if (auto* await = std::get_if<AwaitOpenCommand>(&command)) {
+          await->outbox->RequestFinish(
+              grpc::Status(grpc::StatusCode::UNAVAILABLE, kShuttingDown),
+              false);
         }
       }
+      EndAwaitingOpen(
+          grpc::Status(grpc::StatusCode::UNAVAILABLE, kShuttingDown));
       while (!sessions_.empty()) {
         Release(sessions_.begin(),
                 grpc::Status(grpc::StatusCode::UNAVAILABLE, kShuttingDown),
@@ -231,7 +253,19 @@ void Scheduler::Loop() {
   }
 }
 
+void Scheduler::Handle(AwaitOpenCommand& command, absl::Time now) {
+  if (command.outbox->finish_requested()) return;
+  awaiting_open_.emplace(command.id, std::move(command.outbox));
+}
+
+void Scheduler::EndAwaitingOpen(const grpc::Status& status) {
+  for (auto& [id, outbox] : awaiting_open_)
+    outbox->RequestFinish(status, false);
+  awaiting_open_.clear();
+}
+
 void Scheduler::Handle(OpenCommand& command, absl::Time now) {
+  awaiting_open_.erase(command.id);
   Outbox& outbox = *command.outbox;
   if (outbox.finish_requested()) return;  // the client left before admission
   if (sessions_.count(command.id) > 0) return;
@@ -326,6 +360,7 @@ void Scheduler::Handle(HalfCloseCommand& command, absl::Time now) {
 }
 
 void Scheduler::Handle(CancelCommand& command, absl::Time now) {
+  awaiting_open_.erase(command.id);
   auto it = sessions_.find(command.id);
   if (it == sessions_.end()) return;
   Release(it,
@@ -428,18 +463,45 @@ void Scheduler::StepShard(int thread) {
 }
 
 void Scheduler::CheckIdle(absl::Time now) {
+  for (auto it = awaiting_open_.begin(); it != awaiting_open_.end();) {
+    Outbox& outbox = *it->second;
+    if (outbox.finish_requested()) {
+      it = awaiting_open_.erase(it);
+    } else if (now - outbox.last_activity() > options_.idle_timeout) {
+      outbox.RequestFinish(
+          grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED,
+                       absl::StrCat("no `open` within ",
+                                    absl::FormatDuration(options_.idle_timeout),
+                                    " (--idle_timeout_seconds) of the stream's "
+                                    "start; the first SessionRequest must be "
+                                    "`open`")),
+          false);
+      it = awaiting_open_.erase(it);
+    } else {
+      ++it;
+    }
+  }
   for (auto it = sessions_.begin(); it != sessions_.end();) {
     auto next = std::next(it);
     Outbox& outbox = it->second->outbox();
     NoteOutboxDepth(outbox.high_water());
     if (now - outbox.last_activity() > options_.idle_timeout) {
+      // A paused session has nothing to send, so only the client can keep it.
+      const bool paused = it->second->state() == Session::State::kPaused;
+      const std::string timeout =
+          absl::StrCat(absl::FormatDuration(options_.idle_timeout),
+                       " (--idle_timeout_seconds)");
       Release(it,
               grpc::Status(
                   grpc::StatusCode::DEADLINE_EXCEEDED,
-                  absl::StrCat("session idle: the client sent nothing and read "
-                               "nothing for ",
-                               absl::FormatDuration(options_.idle_timeout),
-                               " (--idle_timeout_seconds)")),
+                  paused ? absl::StrCat("session idle: paused, and the client "
+                                        "sent nothing for ",
+                                        timeout,
+                                        "; send PAUSE again to keep a paused "
+                                        "session")
+                         : absl::StrCat("session idle: the client sent nothing "
+                                        "and read nothing for ",
+                                        timeout)),
               /*drain=*/false,
               "idle timeout",
               now);

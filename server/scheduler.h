@@ -102,6 +102,12 @@ class Scheduler {
 
   // Commands (thread-safe, never block for long). Commands for an unknown or
   // ended session are ignored.
+  //
+  // A stream that has not sent `open` yet: it is ended like an idle session
+  // (DEADLINE_EXCEEDED) if `open` does not come within the idle timeout, and
+  // with UNAVAILABLE at shutdown. Open or Cancel for `id` forgets it.
+  void AwaitOpen(const std::string& id, std::shared_ptr<Outbox> outbox)
+      ABSL_LOCKS_EXCLUDED(mu_);
   void Open(const std::string& id,
             std::shared_ptr<Outbox> outbox,
             SessionConfig config) ABSL_LOCKS_EXCLUDED(mu_);
@@ -121,6 +127,10 @@ class Scheduler {
   SchedulerStats stats() const ABSL_LOCKS_EXCLUDED(stats_mu_);
 
  private:
+  struct AwaitOpenCommand {
+    std::string id;
+    std::shared_ptr<Outbox> outbox;
+  };
   struct OpenCommand {
     std::string id;
     std::shared_ptr<Outbox> outbox;
@@ -141,7 +151,8 @@ class Scheduler {
     std::string id;
     std::string reason;
   };
-  using Command = std::variant<OpenCommand,
+  using Command = std::variant<AwaitOpenCommand,
+                               OpenCommand,
                                StyleCommand,
                                ControlCommand,
                                HalfCloseCommand,
@@ -154,6 +165,7 @@ class Scheduler {
   }
   void Loop();
   // Loop-thread helpers.
+  void Handle(AwaitOpenCommand& command, absl::Time now);
   void Handle(OpenCommand& command, absl::Time now);
   void Handle(StyleCommand& command, absl::Time now);
   void Handle(ControlCommand& command, absl::Time now);
@@ -167,6 +179,8 @@ class Scheduler {
   // session its frame.
   void StepShard(int thread);
   void CheckIdle(absl::Time now);
+  // Ends every stream still waiting for `open` with `status`.
+  void EndAwaitingOpen(const grpc::Status& status);
   // Removes the session, asks its outbox to finish and logs the end line.
   void Release(SessionMap::iterator it,
                const grpc::Status& status,
@@ -204,6 +218,8 @@ class Scheduler {
 
   // Loop thread only (and shard threads during ShardPool::Run).
   SessionMap sessions_;
+  // Streams that have not sent `open` yet (AwaitOpen).
+  std::map<std::string, std::shared_ptr<Outbox>> awaiting_open_;
   // Per tick, reserved to max_sessions: the ready sessions grouped by model.
   std::vector<Session*> candidates_, ready_;
   std::vector<int> row_weights_;  // per ready session of one model: its rows

@@ -76,6 +76,12 @@ absl::Status Validate(const ServerOptions& o) {
                      absl::StrCat(o.generation_threads),
                      "in [1, 256]");
   }
+  if (o.max_session_gibbs_iterations < 1 ||
+      o.max_session_gibbs_iterations > 10000) {
+    return Violation("max_session_gibbs_iterations",
+                     absl::StrCat(o.max_session_gibbs_iterations),
+                     "in [1, 10000]");
+  }
   // Frames generated ahead wait in the outbox; leave the client room to lag.
   if (o.lookahead_frames < 0 || o.lookahead_frames > 30 ||
       o.lookahead_frames >= o.outbox_frames) {
@@ -103,6 +109,7 @@ ServiceOptions MakeServiceOptions(const ServerOptions& o,
   s.bake_queue = 2 * o.worker_threads;
   s.max_bake = absl::Seconds(o.max_bake_seconds);
   s.max_message_bytes = o.max_message_bytes;
+  s.max_session_gibbs_iterations = o.max_session_gibbs_iterations;
   return s;
 }
 

@@ -39,6 +39,11 @@ struct ServerOptions {
   // Generate real-time frames up to this many ticks before they are due
   // (scheduler.h); 0: when due.
   int lookahead_frames = 3;
+  // Most Gibbs iterations per frame a streaming session may ask for: every
+  // tick steps all sessions together, so one session's long chains would make
+  // every other session late. Bakes run on their own workers and may ask for
+  // up to 10000.
+  int max_session_gibbs_iterations = 300;
 };
 
 // INVALID_ARGUMENT naming the option (as its flag), the value and the rule.

@@ -26,12 +26,15 @@ class SessionReactor final
  public:
   SessionReactor(const ModelRegistry& registry,
                  Scheduler& scheduler,
-                 const Outbox::Options& outbox_options)
+                 const Outbox::Options& outbox_options,
+                 int max_gibbs_iterations)
       : registry_(registry),
         scheduler_(scheduler),
+        max_gibbs_iterations_(max_gibbs_iterations),
         id_(scheduler.NewSessionId()),
         outbox_(std::make_shared<Outbox>(outbox_options, absl::Now())) {
     outbox_->Attach(this);
+    scheduler_.AwaitOpen(id_, outbox_);
     StartRead(&request_);
   }
 
@@ -86,8 +89,8 @@ class SessionReactor final
               "open: the session is already open; `open` may only be the first "
               "SessionRequest");
         }
-        absl::StatusOr<SessionConfig> config =
-            SessionConfigFromProto(request_.open(), registry_);
+        absl::StatusOr<SessionConfig> config = SessionConfigFromProto(
+            request_.open(), registry_, max_gibbs_iterations_);
         if (!config.ok()) return config.status();
         opened_ = true;
         model_ = config->model;
@@ -128,13 +131,15 @@ class SessionReactor final
 
   // Ends the stream with `status` and frees whatever the scheduler holds.
   void Fail(const absl::Status& status) {
-    LogWarning("session ", id_, " request rejected: ", status.ToString());
+    const std::string message = BoundedMessage(status.ToString());
+    LogWarning("session ", id_, " request rejected: ", message);
     outbox_->RequestFinish(ToGrpcStatus(status), /*drain=*/false);
-    scheduler_.Cancel(id_, absl::StrCat("client error ", status.ToString()));
+    scheduler_.Cancel(id_, absl::StrCat("client error ", message));
   }
 
   const ModelRegistry& registry_;
   Scheduler& scheduler_;
+  const int max_gibbs_iterations_;
   const std::string id_;
   const std::shared_ptr<Outbox> outbox_;
   // Reaction state: reads are serialised, so only OnReadDone touches these.
@@ -258,6 +263,17 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::Bake(
       return absl::OkStatus();
     };
     absl::Status status = RunBake(s, start + max_bake, stop, on_frame);
+    // The estimate above is made from frame 0; this is the exact size, so the
+    // client never meets gRPC's own "larger than max" instead.
+    if (status.ok() &&
+        static_cast<int64_t>(response->ByteSizeLong()) > max_bytes) {
+      status = absl::ResourceExhaustedError(absl::StrCat(
+          "duration_seconds: the baked clip is ",
+          response->ByteSizeLong(),
+          " bytes, over the server's message limit of ",
+          max_bytes,
+          " (--max_message_bytes); bake a shorter clip or fewer extras"));
+    }
     if (!status.ok()) response->Clear();
     LogInfo("bake ended: model=",
             s.model_id,
@@ -268,7 +284,7 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::Bake(
             " duration=",
             absl::FormatDuration(absl::Now() - start),
             " status=",
-            status.ToString());
+            BoundedMessage(status.ToString()));
     reactor->Finish(ToGrpcStatus(status));
   };
   if (!bake_pool_.TrySubmit(std::move(job))) {
@@ -287,7 +303,10 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::Bake(
 
 grpc::ServerBidiReactor<SessionRequest, SessionResponse>*
 AnimationServiceImpl::Session(grpc::CallbackServerContext* context) {
-  return new SessionReactor(registry_, scheduler_, options_.outbox);
+  return new SessionReactor(registry_,
+                            scheduler_,
+                            options_.outbox,
+                            options_.max_session_gibbs_iterations);
 }
 
 }  // namespace stylemotion::server

@@ -24,7 +24,8 @@ struct ServiceOptions {
   int bake_workers = 2;
   int bake_queue = 4;  // bakes waiting for a worker; beyond: RESOURCE_EXHAUSTED
   absl::Duration max_bake = absl::Seconds(30);
-  int64_t max_message_bytes = 4 << 20;  // bounds a Bake response
+  int64_t max_message_bytes = 4 << 20;     // bounds a Bake response
+  int max_session_gibbs_iterations = 300;  // ServerOptions has the why
 };
 
 class AnimationServiceImpl final

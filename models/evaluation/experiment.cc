@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <mutex>
+#include <set>
 #include <thread>
 #include <tuple>
 
@@ -15,28 +16,23 @@
 #include "models/evaluation/motion_measures.h"
 #include "models/foot_contact.h"
 #include "models/generator.h"
+#include "nlohmann/json.hpp"
 
 namespace stylemotion::evaluation {
 namespace {
 
-std::string JsonString(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      absl::StrAppendFormat(&out, "\\u%04x", c);
-    } else {
-      out += c;
-    }
-  }
-  return out + "\"";
+using Json = nlohmann::ordered_json;
+
+// Six significant digits, as the markdown tables; NaN and infinities become
+// null (nlohmann writes non-finite numbers as null).
+double JsonNumber(double x) {
+  if (!std::isfinite(x)) return x;
+  return std::strtod(absl::StrFormat("%.6g", x).c_str(), nullptr);
 }
 
-std::string JsonNumber(double x) {
-  if (!std::isfinite(x)) return "null";
-  return absl::StrFormat("%.6g", x);
+// Compact, with any invalid UTF-8 replaced rather than thrown on.
+std::string Dump(const Json& j) {
+  return j.dump(-1, ' ', false, Json::error_handler_t::replace);
 }
 
 std::string Percent(double fraction) {
@@ -264,10 +260,12 @@ absl::Status Validate(const ExperimentOptions& o) {
                      "no served rows (they follow from `served`)");
     }
   }
-  if (!o.styles.empty() && o.styles.size() < 2) {
+  const std::set<std::string> distinct(o.styles.begin(), o.styles.end());
+  if ((!o.styles.empty() && o.styles.size() < 2) ||
+      distinct.size() != o.styles.size()) {
     return invalid("styles",
                    absl::StrJoin(o.styles, ","),
-                   "empty (all) or at least 2 styles");
+                   "empty (all) or at least 2 different styles");
   }
   return absl::OkStatus();
 }
@@ -544,154 +542,134 @@ absl::StatusOr<ExperimentResult> RunExperiment(
 
 std::string ExperimentToJson(const ExperimentResult& r, const Judge& judge) {
   const RealClips& clips = judge.clips();
-  std::string out = "{\n";
-  std::vector<std::string> styles;
-  for (const std::string& s : r.styles) styles.push_back(JsonString(s));
-  absl::StrAppend(&out, "  \"styles\": [", absl::StrJoin(styles, ", "), "],\n");
-  absl::StrAppendFormat(
-      &out,
-      "  \"seeds\": %d,\n  \"seconds\": %s,\n  \"fps\": %s,\n"
-      "  \"gibbs_iterations\": {\"fcrbm\": %d, \"hfcrbm\": %d},\n"
-      "  \"mean_field\": %s,\n  \"seed_position\": %s,\n"
-      "  \"wall_seconds\": %s,\n",
-      r.seeds,
-      JsonNumber(r.seconds),
-      JsonNumber(clips.fps),
-      r.fcrbm_gibbs,
-      r.hfcrbm_gibbs,
-      r.generation.mean_field ? "true" : "false",
-      JsonNumber(r.generation.seed_position),
-      JsonNumber(r.wall_seconds));
+  Json out;
+  out["styles"] = r.styles;
+  out["seeds"] = r.seeds;
+  out["seconds"] = JsonNumber(r.seconds);
+  out["fps"] = JsonNumber(clips.fps);
+  out["gibbs_iterations"] = {{"fcrbm", r.fcrbm_gibbs},
+                             {"hfcrbm", r.hfcrbm_gibbs}};
+  out["mean_field"] = r.generation.mean_field;
+  out["seed_position"] = JsonNumber(r.generation.seed_position);
+  out["wall_seconds"] = JsonNumber(r.wall_seconds);
   const HeldOutEvaluation& h = judge.classifier().held_out();
-  absl::StrAppendFormat(&out,
-                        "  \"classifier\": {\"held_out_accuracy\": %s, "
-                        "\"held_out_windows\": %d, \"shrinkage\": %s},\n",
-                        JsonNumber(h.accuracy),
-                        h.windows,
-                        JsonNumber(judge.classifier().shrinkage()));
-  absl::StrAppend(&out, "  \"references\": {\n");
+  out["classifier"] = {
+      {"held_out_accuracy", JsonNumber(h.accuracy)},
+      {"held_out_windows", h.windows},
+      {"shrinkage", JsonNumber(judge.classifier().shrinkage())}};
+  Json& references = out["references"] = Json::object();
   for (int s = 0; s < clips.num_styles(); ++s) {
     const StyleReference& ref = judge.reference(s);
-    absl::StrAppendFormat(
-        &out,
-        "    %s: {\"trial\": %s, \"windows\": %d, \"contact_fraction\": %s, "
-        "\"longest_flight_seconds\": %s, \"foot_skating\": %s, \"gait_peak\": "
-        "%s, "
-        "\"gait_period\": %s, \"mean_speed\": %s, \"leg_std\": %s, "
-        "\"joint_jerk\": %s, \"steady_heading_drift\": %s}%s\n",
-        JsonString(clips.clips[s].style),
-        JsonString(clips.clips[s].trial),
-        ref.windows,
-        JsonNumber(ref.contact_fraction),
-        JsonNumber(ref.longest_flight_seconds),
-        JsonNumber(ref.foot_skating),
-        JsonNumber(ref.gait_peak),
-        JsonNumber(ref.gait_period),
-        JsonNumber(ref.mean_speed),
-        JsonNumber(ref.leg_std),
-        JsonNumber(ref.joint_jerk),
-        JsonNumber(SteadyHeadingDrift(clips.clips[s], clips.fps)),
-        s + 1 < clips.num_styles() ? "," : "");
+    references[clips.clips[s].style] = {
+        {"trial", clips.clips[s].trial},
+        {"windows", ref.windows},
+        {"contact_fraction", JsonNumber(ref.contact_fraction)},
+        {"longest_flight_seconds", JsonNumber(ref.longest_flight_seconds)},
+        {"foot_skating", JsonNumber(ref.foot_skating)},
+        {"gait_peak", JsonNumber(ref.gait_peak)},
+        {"gait_period", JsonNumber(ref.gait_period)},
+        {"mean_speed", JsonNumber(ref.mean_speed)},
+        {"leg_std", JsonNumber(ref.leg_std)},
+        {"joint_jerk", JsonNumber(ref.joint_jerk)},
+        {"steady_heading_drift",
+         JsonNumber(SteadyHeadingDrift(clips.clips[s], clips.fps))}};
   }
-  absl::StrAppendFormat(&out,
-                        "  },\n  \"real_median_foot_skating\": %s,\n"
-                        "  \"real_median_heading_drift\": %s,\n",
-                        JsonNumber(r.real_median_foot_skating),
-                        JsonNumber(r.real_median_heading_drift));
-  absl::StrAppend(&out, "  \"approaches\": [\n");
-  for (size_t k = 0; k < r.summaries.size(); ++k) {
-    const ApproachSummary& s = r.summaries[k];
-    std::vector<std::string> seeds, checks, rows, sole;
-    for (const auto& [name, count] : s.sole_failures) {
-      sole.push_back(absl::StrCat(JsonString(name), ": ", count));
-    }
+  out["real_median_foot_skating"] = JsonNumber(r.real_median_foot_skating);
+  out["real_median_heading_drift"] = JsonNumber(r.real_median_heading_drift);
+
+  Json& approaches = out["approaches"] = Json::array();
+  for (const ApproachSummary& s : r.summaries) {
+    Json seeds = Json::array(), checks = Json::object(), sole = Json::object(),
+         grid = Json::array();
     for (double x : s.seed_success_rates) seeds.push_back(JsonNumber(x));
     for (const auto& [name, rate] : s.check_pass_rates) {
-      checks.push_back(absl::StrCat(JsonString(name), ": ", JsonNumber(rate)));
+      checks[name] = JsonNumber(rate);
     }
+    for (const auto& [name, count] : s.sole_failures) sole[name] = count;
     for (int i = 0; i < s.grid.rows(); ++i) {
-      std::vector<std::string> row;
+      Json row = Json::array();
       for (int j = 0; j < s.grid.cols(); ++j) {
-        row.push_back(s.grid(i, j) < 0 ? "null" : absl::StrCat(s.grid(i, j)));
+        // Negative cells had no runs (the reference row's diagonal).
+        row.push_back(s.grid(i, j) < 0 ? Json() : Json(s.grid(i, j)));
       }
-      rows.push_back(absl::StrCat("[", absl::StrJoin(row, ", "), "]"));
+      grid.push_back(std::move(row));
     }
-    absl::StrAppendFormat(
-        &out,
-        "    {\"approach\": %s, \"title\": %s, \"paper_percent\": %s, "
-        "\"blend_runs\": %d, \"blend_successes\": %d, \"success_rate\": %s, "
-        "\"seed_success_rates\": [%s], \"c1\": %s, \"c2\": %s, \"c3\": %s, "
-        "\"c4\": %s, \"checks\": {%s}, \"sole_failures\": {%s}, "
-        "\"one_hot_runs\": %d, "
-        "\"one_hot_successes\": %d, \"median_heading_drift\": %s, "
-        "\"median_foot_skating\": %s, \"grid\": [%s]}%s\n",
-        JsonString(ApproachToString(s.approach)),
-        JsonString(ApproachTitle(s.approach)),
-        PaperSuccessPercent(s.approach) < 0
-            ? "null"
-            : JsonNumber(PaperSuccessPercent(s.approach)),
-        s.blend_runs,
-        s.blend_successes,
-        JsonNumber(s.success_rate),
-        absl::StrJoin(seeds, ", "),
-        JsonNumber(s.c1_rate),
-        JsonNumber(s.c2_rate),
-        JsonNumber(s.c3_rate),
-        JsonNumber(s.c4_rate),
-        absl::StrJoin(checks, ", "),
-        s.one_hot_runs,
-        s.one_hot_successes,
-        JsonNumber(s.median_heading_drift),
-        JsonNumber(s.median_foot_skating),
-        absl::StrJoin(rows, ", "),
-        k + 1 < r.summaries.size() ? "," : "");
+    const double paper = PaperSuccessPercent(s.approach);
+    approaches.push_back(
+        {{"approach", ApproachToString(s.approach)},
+         {"title", ApproachTitle(s.approach)},
+         {"paper_percent", paper < 0 ? Json() : Json(JsonNumber(paper))},
+         {"blend_runs", s.blend_runs},
+         {"blend_successes", s.blend_successes},
+         {"success_rate", JsonNumber(s.success_rate)},
+         {"seed_success_rates", std::move(seeds)},
+         {"c1", JsonNumber(s.c1_rate)},
+         {"c2", JsonNumber(s.c2_rate)},
+         {"c3", JsonNumber(s.c3_rate)},
+         {"c4", JsonNumber(s.c4_rate)},
+         {"checks", std::move(checks)},
+         {"sole_failures", std::move(sole)},
+         {"one_hot_runs", s.one_hot_runs},
+         {"one_hot_successes", s.one_hot_successes},
+         {"median_heading_drift", JsonNumber(s.median_heading_drift)},
+         {"median_foot_skating", JsonNumber(s.median_foot_skating)},
+         {"grid", std::move(grid)}});
   }
-  absl::StrAppend(&out, "  ],\n  \"runs\": [\n");
-  for (size_t k = 0; k < r.runs.size(); ++k) {
-    const ExperimentRun& run = r.runs[k];
+
+  Json& runs = out["runs"] = Json::array();
+  for (const ExperimentRun& run : r.runs) {
     const Verdict& v = run.verdict;
     const MotionMeasures& m = v.measurement.motion;
-    std::vector<std::string> p;
-    for (double x : v.measurement.style_probabilities)
-      p.push_back(JsonNumber(x));
-    absl::StrAppendFormat(
-        &out,
-        "    {\"approach\": %s, \"a\": %s, \"b\": %s, \"seed\": %d, "
-        "\"success\": %s, \"c1\": %s, \"c2\": %s, \"c3\": %s, \"c4\": %s, "
-        "\"failures\": %s, \"range_violation_fraction\": %s, "
-        "\"contact_fraction\": %s, \"longest_flight_seconds\": %s, "
-        "\"above_sinking_fraction\": %s, \"root_height\": [%s, %s], "
-        "\"foot_skating\": %s, \"gait_peak\": %s, \"gait_period\": %s, "
-        "\"mean_speed\": %s, \"leg_std\": %s, \"joint_jerk\": %s, "
-        "\"heading_drift\": %s, \"style_probabilities\": [%s]}%s\n",
-        JsonString(ApproachToString(run.approach)),
-        JsonString(clips.clips[run.a].style),
-        JsonString(clips.clips[run.b].style),
-        run.seed,
-        v.success() ? "true" : "false",
-        v.c1 ? "true" : "false",
-        v.c2 ? "true" : "false",
-        v.c3 ? "true" : "false",
-        v.c4 ? "true" : "false",
-        JsonString(v.FailureSummary()),
-        JsonNumber(v.measurement.range_violation_fraction),
-        JsonNumber(m.contact_fraction),
-        JsonNumber(m.longest_flight_seconds),
-        JsonNumber(m.above_sinking_fraction),
-        JsonNumber(m.root_height_min),
-        JsonNumber(m.root_height_max),
-        JsonNumber(m.foot_skating),
-        JsonNumber(m.gait_peak),
-        JsonNumber(m.gait_period),
-        JsonNumber(m.mean_speed),
-        JsonNumber(m.leg_std),
-        JsonNumber(m.joint_jerk),
-        JsonNumber(m.heading_drift),
-        absl::StrJoin(p, ", "),
-        k + 1 < r.runs.size() ? "," : "");
+    Json probabilities = Json::array();
+    for (double x : v.measurement.style_probabilities) {
+      probabilities.push_back(JsonNumber(x));
+    }
+    runs.push_back(
+        {{"approach", ApproachToString(run.approach)},
+         {"a", clips.clips[run.a].style},
+         {"b", clips.clips[run.b].style},
+         {"seed", run.seed},
+         {"success", v.success()},
+         {"c1", v.c1},
+         {"c2", v.c2},
+         {"c3", v.c3},
+         {"c4", v.c4},
+         {"failures", v.FailureSummary()},
+         {"range_violation_fraction",
+          JsonNumber(v.measurement.range_violation_fraction)},
+         {"contact_fraction", JsonNumber(m.contact_fraction)},
+         {"longest_flight_seconds", JsonNumber(m.longest_flight_seconds)},
+         {"above_sinking_fraction", JsonNumber(m.above_sinking_fraction)},
+         {"root_height",
+          {JsonNumber(m.root_height_min), JsonNumber(m.root_height_max)}},
+         {"foot_skating", JsonNumber(m.foot_skating)},
+         {"gait_peak", JsonNumber(m.gait_peak)},
+         {"gait_period", JsonNumber(m.gait_period)},
+         {"mean_speed", JsonNumber(m.mean_speed)},
+         {"leg_std", JsonNumber(m.leg_std)},
+         {"joint_jerk", JsonNumber(m.joint_jerk)},
+         {"heading_drift", JsonNumber(m.heading_drift)},
+         {"style_probabilities", std::move(probabilities)}});
   }
-  absl::StrAppend(&out, "  ]\n}\n");
-  return out;
+  // One run per line keeps the committed file readable and its diffs small.
+  std::string text = "{\n";
+  for (auto it = out.begin(); it != out.end(); ++it) {
+    absl::StrAppend(&text, "  ", Dump(Json(it.key())), ": ");
+    if (it.value().is_array() && it.key() != "styles") {
+      text += "[\n";
+      for (size_t k = 0; k < it.value().size(); ++k) {
+        absl::StrAppend(&text,
+                        "    ",
+                        Dump(it.value()[k]),
+                        k + 1 < it.value().size() ? ",\n" : "\n");
+      }
+      text += "  ]";
+    } else {
+      text += Dump(it.value());
+    }
+    text += std::next(it) != out.end() ? ",\n" : "\n";
+  }
+  return text + "}\n";
 }
 
 std::string ExperimentToMarkdown(const ExperimentResult& r,

@@ -3,6 +3,7 @@
 #include <atomic>
 #include <cmath>
 #include <mutex>
+#include <set>
 #include <thread>
 
 #include "absl/strings/str_cat.h"
@@ -28,8 +29,11 @@ absl::Status Validate(const WeightSweepOptions& o) {
           "sweep approach ", ApproachToString(a), " is a served row"));
     }
   }
-  if (!o.styles.empty() && o.styles.size() < 2) {
-    return absl::InvalidArgumentError("sweep needs at least 2 styles");
+  const std::set<std::string> distinct(o.styles.begin(), o.styles.end());
+  if ((!o.styles.empty() && o.styles.size() < 2) ||
+      distinct.size() != o.styles.size()) {
+    return absl::InvalidArgumentError(
+        "sweep needs at least 2 different styles");
   }
   if (!(o.seconds >= 2 && o.seconds <= 600)) {
     return absl::InvalidArgumentError(

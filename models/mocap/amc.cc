@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cassert>
+#include <cmath>
 #include <string>
 #include <string_view>
 #include <unordered_map>
@@ -186,6 +187,19 @@ absl::StatusOr<AmcMotion> ParseAmc(std::string_view text,
                          " '",
                          tokens[v + 1],
                          "' is not a finite number"));
+      }
+      // Degrees or ASF length units; beyond this no capture is meant, and
+      // sums over frames (moving averages) would lose all precision.
+      if (std::fabs(out[v]) > 1e6) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(Where(line_number, frame_number),
+                         "bone '",
+                         tokens[0],
+                         "' value ",
+                         v + 1,
+                         " is ",
+                         out[v],
+                         "; must be within +-1e6"));
       }
     }
   }

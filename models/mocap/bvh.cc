@@ -53,7 +53,7 @@ Vec3 EulerZxyDegrees(const Mat3& r) {
 // error far below 1e-4 m.
 void AppendNumber(std::string* out, double v, bool first = false) {
   if (std::fabs(v) < 5e-7) v = 0.0;  // no "-0.000000"
-  absl::StrAppendFormat(out, first ? "%.6f" : " %.6f", v);
+  absl::StrAppendFormat(out, "%s%.6f", first ? "" : " ", v);
 }
 
 struct Writer {

@@ -264,11 +264,13 @@ class AsfParser {
         }
       } else if (key == "length") {
         double length;
-        if (!ParseFiniteDouble(value, &length) || length <= 0.0) {
-          return AsfError(
-              number,
-              absl::StrCat(
-                  "'length' must be a positive number, got '", value, "'"));
+        if (!ParseFiniteDouble(value, &length) || !(length >= 1e-6) ||
+            length > 1e6) {
+          return AsfError(number,
+                          absl::StrCat("'length' must be a number in [1e-6, "
+                                       "1e6], got '",
+                                       value,
+                                       "'"));
         }
         // CMU's conversion: ASF units are inches / length.
         skeleton_.length_to_metres = kInchesToMetres / length;
@@ -601,6 +603,12 @@ class AsfParser {
       Bone bone = std::move(raw.bone);
       bone.parent = parent[old] < 0 ? -1 : new_index[parent[old]];
       if (old != 0) bone.bone_vector = raw.direction * raw.length * scale;
+      if (!bone.bone_vector.allFinite()) {
+        return AsfError(
+            raw.line,
+            absl::StrCat(
+                "bone '", bone.name, "': direction x length overflows"));
+      }
       skeleton_.bones.push_back(std::move(bone));
     }
     return std::move(skeleton_);

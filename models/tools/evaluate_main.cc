@@ -4,30 +4,34 @@
 //   stylemotion-evaluate --hfcrbm=models/trained/default_hfcrbm.smm
 //       --fcrbm=models/trained/default_fcrbm.smm
 //       --data_dir=../shared/data/cmu-subject105
-//       --json_out=docs/evaluation.json
-//       --markdown_out=docs/evaluation_tables.md
+//       --json_out=docs/evaluation_results.json
+//       --markdown_out=docs/evaluation_results.md
 //       --heatmap_dir=docs/img
 //
 // Runs every approach on every ordered pair of the models' styles (50/50,
 // seeded by the first style) for --seeds RNG seeds, plus the one-hot
 // reconstructions, judges each clip (models/evaluation/judge.h) and writes
 // JSON, markdown tables and one heat map per approach.
+#include <unistd.h>
+
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
-#include "absl/flags/usage.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
 #include "models/base/file_util.h"
+#include "models/base/program_usage.h"
 #include "models/evaluation/experiment.h"
 #include "models/evaluation/judge.h"
 #include "models/evaluation/pair_separation.h"
@@ -203,6 +207,9 @@ int RunPosteriorPairs(std::shared_ptr<const StyleModel> fcrbm,
       }
     }
   }
+  if (pairs.empty()) {
+    return Fail("--posterior_pairs names no pair; give a:b,... or all");
+  }
   std::vector<PairSeparationRow> rows;
   for (const std::string& pair : pairs) {
     const std::vector<std::string> names = absl::StrSplit(pair, ':');
@@ -322,7 +329,36 @@ int RunSweep(std::shared_ptr<const StyleModel> fcrbm,
   return PrintAndWriteMarkdown(WeightSweepToMarkdown(*points));
 }
 
+// The folders the outputs go to exist and are writable, checked before a
+// run of minutes rather than after it.
+absl::Status CheckOutputs() {
+  auto check_dir = [](const std::string& flag, const std::string& dir) {
+    if (dir.empty() || ::access(dir.c_str(), W_OK) == 0) {
+      return absl::OkStatus();
+    }
+    return absl::ErrnoToStatus(
+        errno, absl::StrCat("--", flag, "=", dir, ": cannot write there"));
+  };
+  auto dir_of = [](const std::string& file) -> std::string {
+    if (file.empty()) return "";
+    const size_t slash = file.find_last_of('/');
+    return slash == std::string::npos ? "." : file.substr(0, slash + 1);
+  };
+  for (const auto& [flag, dir] :
+       std::vector<std::pair<std::string, std::string>>{
+           {"json_out", dir_of(absl::GetFlag(FLAGS_json_out))},
+           {"markdown_out", dir_of(absl::GetFlag(FLAGS_markdown_out))},
+           {"heatmap_dir", absl::GetFlag(FLAGS_heatmap_dir)},
+           {"posterior_plot_dir", absl::GetFlag(FLAGS_posterior_plot_dir)}}) {
+    if (absl::Status s = check_dir(flag, dir); !s.ok()) return s;
+  }
+  return absl::OkStatus();
+}
+
 int Main() {
+  if (absl::Status s = CheckOutputs(); !s.ok()) {
+    return Fail(std::string(s.message()));
+  }
   std::string data_dir = absl::GetFlag(FLAGS_data_dir);
   if (data_dir.empty() && std::getenv("STYLEMOTION_DATA_DIR") != nullptr) {
     data_dir = std::getenv("STYLEMOTION_DATA_DIR");
@@ -363,6 +399,14 @@ int Main() {
   if (!hfcrbm.ok()) return Fail(std::string(hfcrbm.status().message()));
   auto fcrbm = ReadSharedModelFile(absl::GetFlag(FLAGS_fcrbm));
   if (!fcrbm.ok()) return Fail(std::string(fcrbm.status().message()));
+  if ((*hfcrbm)->kind != ModelKind::kHfcrbm ||
+      (*fcrbm)->kind != ModelKind::kFcrbm) {
+    return Fail(absl::StrCat("--hfcrbm is a ",
+                             ModelKindToString((*hfcrbm)->kind),
+                             " and --fcrbm a ",
+                             ModelKindToString((*fcrbm)->kind),
+                             " model; pass one of each"));
+  }
   if ((*fcrbm)->style_names != (*hfcrbm)->style_names) {
     return Fail("the FCRBM and HFCRBM models have different styles");
   }
@@ -443,8 +487,9 @@ int Main() {
 }  // namespace stylemotion::evaluation
 
 int main(int argc, char** argv) {
-  absl::SetProgramUsageMessage(
-      "Runs the paper's interpolation experiment with the automatic judge.");
+  stylemotion::SetProgramUsage(
+      "Runs the paper's interpolation experiment with the automatic judge.",
+      __FILE__);
   absl::ParseCommandLine(argc, argv);
   return stylemotion::evaluation::Main();
 }

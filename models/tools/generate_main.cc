@@ -10,10 +10,10 @@
 
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
-#include "absl/flags/usage.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "models/base/file_util.h"
+#include "models/base/program_usage.h"
 #include "models/generator.h"
 #include "models/mocap/bvh.h"
 #include "models/model_file.h"
@@ -131,6 +131,13 @@ int Run() {
   if (!generator.ok()) return Fail(std::string(generator.status().message()));
 
   const int frames = static_cast<int>(seconds * model->fps);
+  if (frames < 1) {
+    return Fail(absl::StrCat("--seconds=",
+                             seconds,
+                             " is less than one frame at the model's ",
+                             model->fps,
+                             " fps"));
+  }
   MatrixD poses(frames, model->skeleton.pose_size());
   GeneratedFrame frame;
   for (int t = 0; t < frames; ++t) {
@@ -165,8 +172,8 @@ int Run() {
 }  // namespace stylemotion
 
 int main(int argc, char** argv) {
-  absl::SetProgramUsageMessage(
-      "Generates styled walking from a StyleMotion model.");
+  stylemotion::SetProgramUsage(
+      "Generates styled walking from a StyleMotion model.", __FILE__);
   absl::ParseCommandLine(argc, argv);
   return stylemotion::Run();
 }

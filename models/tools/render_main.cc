@@ -15,9 +15,9 @@
 
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
-#include "absl/flags/usage.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
+#include "models/base/program_usage.h"
 #include "models/foot_contact.h"
 #include "models/generator.h"
 #include "models/model_file.h"
@@ -61,7 +61,21 @@ absl::StatusOr<std::pair<int, int>> BlendStyles(const StyleModel& model) {
     return absl::NotFoundError(
         absl::StrCat("unknown style in --blend=", absl::GetFlag(FLAGS_blend)));
   }
+  if (a == b) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--blend=", absl::GetFlag(FLAGS_blend), " names one style twice"));
+  }
   return std::make_pair(a, b);
+}
+
+// --seconds as a frame count at `fps`: a drawable length, not a huge buffer.
+absl::StatusOr<int> FramesOfSeconds(double fps) {
+  const double seconds = absl::GetFlag(FLAGS_seconds);
+  if (!(seconds >= 0.5 && seconds <= 60)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--seconds=", seconds, " must be in [0.5, 60]"));
+  }
+  return static_cast<int>(seconds * fps);
 }
 
 int Curves() {
@@ -122,12 +136,29 @@ int Strip() {
   if (!pair.ok()) return Fail(std::string(pair.status().message()));
   const auto [a, b] = *pair;
   const std::vector<std::string> styles = {h.style_names[a], h.style_names[b]};
-  const int frames = static_cast<int>(absl::GetFlag(FLAGS_seconds) * h.fps);
+  const absl::StatusOr<int> frames = FramesOfSeconds(h.fps);
+  if (!frames.ok()) return Fail(std::string(frames.status().message()));
+  // The FCRBM rows use the HFCRBM's style indices.
+  const StyleModel& f = **fcrbm;
+  if (h.kind != ModelKind::kHfcrbm || f.kind != ModelKind::kFcrbm) {
+    return Fail(absl::StrCat("--hfcrbm is a ",
+                             ModelKindToString(h.kind),
+                             " and --fcrbm a ",
+                             ModelKindToString(f.kind),
+                             " model; pass one of each"));
+  }
+  if (f.style_names != h.style_names) {
+    return Fail("the two models have different styles (names or order)");
+  }
 
   std::vector<render::StripRow> rows;
   for (int s : {a, b}) {
     const SeedClip* clip = h.FindSeedClip(h.style_names[s]);
-    const int n = std::min<int>(frames, clip->frames.rows());
+    if (clip == nullptr) {
+      return Fail(absl::StrCat(
+          "the HFCRBM has no seed clip named '", h.style_names[s], "'"));
+    }
+    const int n = std::min<int>(*frames, clip->frames.rows());
     rows.push_back({absl::StrCat(h.style_names[s], " (data)"),
                     BodyCentredToPoses(DenormalizeFeatures(
                         h.features, clip->frames.topRows(n)))});
@@ -145,7 +176,7 @@ int Strip() {
       {*hfcrbm, InterpolationMode::kMultiPath, "HFCRBM multi-path"}};
   for (const auto& approach : approaches) {
     auto poses = Generate(
-        approach.model, approach.mode, blend, h.style_names[a], frames);
+        approach.model, approach.mode, blend, h.style_names[a], *frames);
     if (!poses.ok()) return Fail(std::string(poses.status().message()));
     rows.push_back({approach.label, *std::move(poses)});
   }
@@ -173,14 +204,20 @@ int Feet() {
   auto hfcrbm = ReadSharedModelFile(absl::GetFlag(FLAGS_hfcrbm));
   if (!hfcrbm.ok()) return Fail(std::string(hfcrbm.status().message()));
   const StyleModel& h = **hfcrbm;
-  if (h.foot_contact == nullptr) return Fail("the model has no foot bones");
+  if (h.foot_contact == nullptr) {
+    return Fail(
+        "the model has no foot-contact calibration (it needs foot bones and "
+        "seed clips to calibrate on)");
+  }
   const absl::StatusOr<std::pair<int, int>> pair = BlendStyles(h);
   if (!pair.ok()) return Fail(std::string(pair.status().message()));
   const auto [a, b] = *pair;
   const std::vector<std::string> styles = {h.style_names[a], h.style_names[b]};
   std::vector<float> blend(h.num_styles(), 0.0f);
   blend[a] = blend[b] = 0.5f;
-  const int frames = static_cast<int>(absl::GetFlag(FLAGS_seconds) * h.fps);
+  const absl::StatusOr<int> frames_or = FramesOfSeconds(h.fps);
+  if (!frames_or.ok()) return Fail(std::string(frames_or.status().message()));
+  const int frames = *frames_or;
   auto raw = Generate(
       *hfcrbm, InterpolationMode::kMultiPath, blend, styles[0], frames);
   if (!raw.ok()) return Fail(std::string(raw.status().message()));
@@ -231,8 +268,8 @@ int Feet() {
 }  // namespace stylemotion
 
 int main(int argc, char** argv) {
-  absl::SetProgramUsageMessage(
-      "Draws StyleMotion figures: `curves`, `strip` or `feet`.");
+  stylemotion::SetProgramUsage(
+      "Draws StyleMotion figures: `curves`, `strip` or `feet`.", __FILE__);
   std::vector<char*> positional = absl::ParseCommandLine(argc, argv);
   if (absl::GetFlag(FLAGS_out).empty())
     return stylemotion::Fail("--out is required");

@@ -3,8 +3,12 @@
 //   stylemotion-train --data_dir=../shared/data/cmu-subject105
 //     --styles=105_19=march,105_17=quickwalk --kind=hfcrbm
 //     --out=/tmp/model.smm   (one command line, wrapped here)
+#include <unistd.h>
+
 #include <atomic>
+#include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -13,12 +17,12 @@
 
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
-#include "absl/flags/usage.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
+#include "models/base/program_usage.h"
 #include "models/crbm_math.h"
 #include "models/model_file.h"
 #include "models/training.h"
@@ -132,6 +136,39 @@ int Fail(const absl::Status& status) {
   return 1;
 }
 
+// What can be checked before any data is read or any epoch runs, so a bad flag
+// fails in a second rather than after an hour of training.
+absl::Status CheckFlagsBeforeTraining(const std::string& out) {
+  const int gibbs = absl::GetFlag(FLAGS_gibbs);
+  if (gibbs < 1 || gibbs > 10000) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--gibbs=", gibbs, " must be in [1, 10000]"));
+  }
+  const double init_noise = absl::GetFlag(FLAGS_init_noise);
+  if (!(init_noise >= 0 && init_noise <= 10)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--init_noise=", init_noise, " must be in [0, 10]"));
+  }
+  if (std::isnan(absl::GetFlag(FLAGS_past_noise))) {
+    return absl::InvalidArgumentError(
+        "--past_noise=nan; give a value >= 0, or < 0 for the default");
+  }
+  const int drop_rate = absl::GetFlag(FLAGS_drop_rate);
+  if (drop_rate < 1 || drop_rate > 120) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--drop_rate=", drop_rate, " must be in [1, 120] (the clips' fps)"));
+  }
+  // The model is written through a temporary next to --out.
+  const size_t slash = out.find_last_of('/');
+  const std::string dir =
+      slash == std::string::npos ? "." : out.substr(0, slash + 1);
+  if (::access(dir.c_str(), W_OK) != 0) {
+    return absl::ErrnoToStatus(
+        errno, absl::StrCat("--out=", out, ": cannot write in '", dir, "'"));
+  }
+  return absl::OkStatus();
+}
+
 std::string CommandLine(int argc, char** argv) {
   std::vector<std::string> args(argv, argv + argc);
   return absl::StrJoin(args, " ");
@@ -147,6 +184,7 @@ int Run(int argc, char** argv, const std::string& command) {
   if (data_dir.empty())
     return Fail(absl::InvalidArgumentError("--data_dir is required"));
   if (out.empty()) return Fail(absl::InvalidArgumentError("--out is required"));
+  if (absl::Status s = CheckFlagsBeforeTraining(out); !s.ok()) return Fail(s);
   const std::optional<ModelKind> kind =
       StringToModelKind(absl::GetFlag(FLAGS_kind));
   if (!kind) {
@@ -163,6 +201,24 @@ int Run(int argc, char** argv, const std::string& command) {
   absl::StatusOr<TrainingData> data =
       LoadTrainingData(data_dir, *clips, data_options);
   if (!data.ok()) return Fail(data.status());
+  // Generation starts from a window of each seed clip as long as the model's
+  // history (StyleModel::seed_frames()).
+  const int history =
+      absl::GetFlag(FLAGS_order) +
+      (*kind == ModelKind::kHfcrbm ? absl::GetFlag(FLAGS_bottom_order) : 0);
+  for (const SeedClip& clip : data->seed_clips) {
+    if (clip.frames.rows() < history) {
+      return Fail(absl::InvalidArgumentError(
+          absl::StrCat("seed clip '",
+                       clip.name,
+                       "' has ",
+                       clip.frames.rows(),
+                       " frames; the model's history (--order",
+                       *kind == ModelKind::kHfcrbm ? " + --bottom_order" : "",
+                       ") needs ",
+                       history)));
+    }
+  }
   int frames = 0;
   for (const Matrix& s : data->sequences.sequences) frames += s.rows();
   std::fprintf(stderr,
@@ -294,8 +350,8 @@ int main(int argc, char** argv) {
   // or a server next to training): sleep instead of spinning. Set before OpenMP
   // starts.
   setenv("OMP_WAIT_POLICY", "PASSIVE", /*overwrite=*/0);
-  absl::SetProgramUsageMessage(
-      "Trains an FCRBM or HFCRBM on styled CMU walks.");
+  stylemotion::SetProgramUsage("Trains an FCRBM or HFCRBM on styled CMU walks.",
+                               __FILE__);
   const std::string command = stylemotion::CommandLine(argc, argv);
   absl::ParseCommandLine(argc, argv);
   return stylemotion::Run(argc, argv, command);

@@ -24,7 +24,7 @@ endforeach()
 # The load tester: unit tests (loopback rule, percentiles, JSON) and short runs
 # against the real server binary.
 stylemotion_test(client_load_test_test SOURCES load_test_test.cc
-                 LIBS stylemotion_loadtest_lib)
+                 LIBS stylemotion_loadtest_lib nlohmann_json::nlohmann_json)
 target_compile_definitions(client_load_test_test PRIVATE
   STYLEMOTION_SERVER_PATH="$<TARGET_FILE:stylemotion-server>"
   STYLEMOTION_LOADTEST_PATH="$<TARGET_FILE:stylemotion-loadtest>")

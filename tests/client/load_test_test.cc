@@ -3,11 +3,9 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <functional>
-#include <map>
 #include <memory>
 #include <string>
 #include <utility>
@@ -16,6 +14,7 @@
 #include "absl/strings/str_cat.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "nlohmann/json.hpp"
 #include "tests/client/test_util.h"
 
 namespace stylemotion::client::loadtest {
@@ -23,211 +22,12 @@ namespace {
 
 using ::testing::HasSubstr;
 
-// ---------------------------------------------------------------------------
-// A minimal JSON reader, enough to check that the output parses and to read
-// fields back.
+using Json = nlohmann::json;
 
-struct Json {
-  enum class Type { kNull, kBool, kNumber, kString, kArray, kObject };
-  Type type = Type::kNull;
-  bool boolean = false;
-  double number = 0;
-  std::string string;
-  std::vector<Json> array;
-  std::map<std::string, Json> object;
-
-  const Json& operator[](const std::string& key) const {
-    static const Json kNull;
-    auto it = object.find(key);
-    return it == object.end() ? kNull : it->second;
-  }
-  bool Has(const std::string& key) const { return object.count(key) > 0; }
-};
-
-class JsonParser {
- public:
-  explicit JsonParser(const std::string& text) : s_(text) {}
-
-  // False if the text is not exactly one JSON value (whitespace around it).
-  bool Parse(Json* out) {
-    SkipSpace();
-    if (!Value(out, 0)) return false;
-    SkipSpace();
-    return i_ == s_.size();
-  }
-
- private:
-  void SkipSpace() {
-    while (i_ < s_.size() && std::isspace(static_cast<unsigned char>(s_[i_])))
-      ++i_;
-  }
-  bool Literal(const char* word) {
-    const std::string w(word);
-    if (s_.compare(i_, w.size(), w) != 0) return false;
-    i_ += w.size();
-    return true;
-  }
-  bool String(std::string* out) {
-    if (i_ >= s_.size() || s_[i_] != '"') return false;
-    ++i_;
-    while (i_ < s_.size()) {
-      const char c = s_[i_++];
-      if (c == '"') return true;
-      if (static_cast<unsigned char>(c) < 0x20) return false;
-      if (c != '\\') {
-        out->push_back(c);
-        continue;
-      }
-      if (i_ >= s_.size()) return false;
-      const char e = s_[i_++];
-      switch (e) {
-        case '"':
-        case '\\':
-        case '/':
-          out->push_back(e);
-          break;
-        case 'n':
-          out->push_back('\n');
-          break;
-        case 't':
-          out->push_back('\t');
-          break;
-        case 'r':
-          out->push_back('\r');
-          break;
-        case 'b':
-        case 'f':
-          out->push_back(' ');
-          break;
-        case 'u':
-          if (i_ + 4 > s_.size()) return false;
-          for (int k = 0; k < 4; ++k) {
-            if (!std::isxdigit(static_cast<unsigned char>(s_[i_ + k])))
-              return false;
-          }
-          out->push_back('?');
-          i_ += 4;
-          break;
-        default:
-          return false;
-      }
-    }
-    return false;
-  }
-  bool Number(double* out) {
-    const size_t start = i_;
-    if (i_ < s_.size() && s_[i_] == '-') ++i_;
-    auto digits = [&] {
-      const size_t d = i_;
-      while (i_ < s_.size() && std::isdigit(static_cast<unsigned char>(s_[i_])))
-        ++i_;
-      return i_ > d;
-    };
-    if (!digits()) return false;
-    if (i_ < s_.size() && s_[i_] == '.') {
-      ++i_;
-      if (!digits()) return false;
-    }
-    if (i_ < s_.size() && (s_[i_] == 'e' || s_[i_] == 'E')) {
-      ++i_;
-      if (i_ < s_.size() && (s_[i_] == '+' || s_[i_] == '-')) ++i_;
-      if (!digits()) return false;
-    }
-    *out = std::stod(s_.substr(start, i_ - start));
-    return true;
-  }
-  bool Value(Json* out, int depth) {
-    if (depth > 64 || i_ >= s_.size()) return false;
-    const char c = s_[i_];
-    if (c == '{') {
-      out->type = Json::Type::kObject;
-      ++i_;
-      SkipSpace();
-      if (i_ < s_.size() && s_[i_] == '}') {
-        ++i_;
-        return true;
-      }
-      while (true) {
-        SkipSpace();
-        std::string key;
-        if (!String(&key)) return false;
-        SkipSpace();
-        if (i_ >= s_.size() || s_[i_++] != ':') return false;
-        SkipSpace();
-        if (out->object.count(key) > 0) return false;  // duplicate key
-        if (!Value(&out->object[key], depth + 1)) return false;
-        SkipSpace();
-        if (i_ >= s_.size()) return false;
-        if (s_[i_] == ',') {
-          ++i_;
-          continue;
-        }
-        if (s_[i_] == '}') {
-          ++i_;
-          return true;
-        }
-        return false;
-      }
-    }
-    if (c == '[') {
-      out->type = Json::Type::kArray;
-      ++i_;
-      SkipSpace();
-      if (i_ < s_.size() && s_[i_] == ']') {
-        ++i_;
-        return true;
-      }
-      while (true) {
-        SkipSpace();
-        out->array.emplace_back();
-        if (!Value(&out->array.back(), depth + 1)) return false;
-        SkipSpace();
-        if (i_ >= s_.size()) return false;
-        if (s_[i_] == ',') {
-          ++i_;
-          continue;
-        }
-        if (s_[i_] == ']') {
-          ++i_;
-          return true;
-        }
-        return false;
-      }
-    }
-    if (c == '"') {
-      out->type = Json::Type::kString;
-      return String(&out->string);
-    }
-    if (Literal("true")) {
-      out->type = Json::Type::kBool;
-      out->boolean = true;
-      return true;
-    }
-    if (Literal("false")) {
-      out->type = Json::Type::kBool;
-      return true;
-    }
-    if (Literal("null")) return true;
-    out->type = Json::Type::kNumber;
-    return Number(&out->number);
-  }
-
-  const std::string& s_;
-  size_t i_ = 0;
-};
-
+// Exactly one JSON value; false if the text is malformed.
 bool ParseJson(const std::string& text, Json* out) {
-  return JsonParser(text).Parse(out);
-}
-
-TEST(JsonParser, RejectsMalformedText) {
-  Json j;
-  EXPECT_TRUE(ParseJson(R"({"a":[1,2.5e-3,true,null,"x\"y"]})", &j));
-  EXPECT_FALSE(ParseJson(R"({"a":1,})", &j));
-  EXPECT_FALSE(ParseJson(R"({"a" 1})", &j));
-  EXPECT_FALSE(ParseJson(R"([1 2])", &j));
-  EXPECT_FALSE(ParseJson(R"({"a":1}{})", &j));
-  EXPECT_FALSE(ParseJson(R"({"a":nan})", &j));
+  *out = Json::parse(text, nullptr, /*allow_exceptions=*/false);
+  return !out->is_discarded();
 }
 
 // ---------------------------------------------------------------------------
@@ -462,7 +262,7 @@ TEST(ReportToJson, IsWellFormedAndHasEveryField) {
   const std::string text = ReportToJson(SampleReport());
   Json j;
   ASSERT_TRUE(ParseJson(text, &j)) << text;
-  ASSERT_EQ(j.type, Json::Type::kObject);
+  ASSERT_TRUE(j.is_object());
   for (const char* key : {"server",
                           "model_id",
                           "mode",
@@ -481,17 +281,17 @@ TEST(ReportToJson, IsWellFormedAndHasEveryField) {
                           "time_to_first_frame_seconds",
                           "server_process",
                           "meets_latency_target"}) {
-    EXPECT_TRUE(j.Has(key)) << key;
+    EXPECT_TRUE(j.contains(key)) << key;
   }
-  EXPECT_EQ(j["frames_delivered"].number, 100);
-  EXPECT_EQ(j["errors"]["UNAVAILABLE"].number, 2);
-  EXPECT_EQ(j["error_examples"]["UNAVAILABLE"].string.substr(0, 17),
+  EXPECT_EQ(j["frames_delivered"].get<double>(), 100);
+  EXPECT_EQ(j["errors"]["UNAVAILABLE"].get<double>(), 2);
+  EXPECT_EQ(j["error_examples"]["UNAVAILABLE"].get<std::string>().substr(0, 17),
             "server \"shutting\"");
-  EXPECT_DOUBLE_EQ(j["client_lateness_seconds"]["p99"].number, 0.020);
-  EXPECT_EQ(j["client_lateness_seconds"]["count"].number, 3);
-  EXPECT_FALSE(j["server_process"]["measured"].boolean);
-  EXPECT_EQ(j["server_process"]["rss_end_kib"].type, Json::Type::kNull);
-  EXPECT_FALSE(j["meets_latency_target"].boolean);  // it has errors
+  EXPECT_DOUBLE_EQ(j["client_lateness_seconds"]["p99"].get<double>(), 0.020);
+  EXPECT_EQ(j["client_lateness_seconds"]["count"].get<double>(), 3);
+  EXPECT_FALSE(j["server_process"]["measured"].get<bool>());
+  EXPECT_TRUE(j["server_process"]["rss_end_kib"].is_null());
+  EXPECT_FALSE(j["meets_latency_target"].get<bool>());  // it has errors
 }
 
 TEST(MeetsLatencyTarget, NeedsNoErrorsFramesAndP99UnderOnePeriod) {
@@ -525,9 +325,9 @@ TEST(CapacityReportToJson, IsWellFormed) {
   const std::string text = CapacityReportToJson(c);
   Json j;
   ASSERT_TRUE(ParseJson(text, &j)) << text;
-  EXPECT_EQ(j["capacity"].number, 2);
-  ASSERT_EQ(j["probes"].array.size(), 4u);
-  EXPECT_EQ(j["probes"].array[2]["report"]["sessions"].number, 4);
+  EXPECT_EQ(j["capacity"].get<double>(), 2);
+  ASSERT_EQ(j["probes"].size(), 4u);
+  EXPECT_EQ(j["probes"][2]["report"]["sessions"].get<double>(), 4);
   EXPECT_THAT(FormatCapacityReport(c), HasSubstr("capacity: 2 session(s)"));
 }
 
@@ -592,11 +392,11 @@ TEST_F(LoadTestServerTest, RunDeliversRealTimeFramesAndCountsDisconnects) {
   Json j;
   const std::string json = ReportToJson(r);
   ASSERT_TRUE(ParseJson(json, &j)) << json;
-  EXPECT_EQ(j["frames_delivered"].number,
+  EXPECT_EQ(j["frames_delivered"].get<double>(),
             static_cast<double>(r.frames_delivered));
-  EXPECT_EQ(j["client_lateness_seconds"]["p99"].type, Json::Type::kNumber);
-  EXPECT_EQ(j["server_lateness_seconds"]["max"].type, Json::Type::kNumber);
-  EXPECT_EQ(j["client_disconnects"].number, 1);
+  EXPECT_TRUE(j["client_lateness_seconds"]["p99"].is_number());
+  EXPECT_TRUE(j["server_lateness_seconds"]["max"].is_number());
+  EXPECT_EQ(j["client_disconnects"].get<double>(), 1);
 }
 
 TEST_F(LoadTestServerTest, FindCapacityWithALowCapCompletes) {
@@ -629,7 +429,7 @@ TEST_F(LoadTestServerTest, FindCapacityWithALowCapCompletes) {
   }
   Json j;
   ASSERT_TRUE(ParseJson(CapacityReportToJson(*result), &j));
-  EXPECT_EQ(j["capacity"].number, result->capacity);
+  EXPECT_EQ(j["capacity"].get<double>(), result->capacity);
 }
 
 // --sweep runs one probe per N, prints one JSON object and draws the plot.
@@ -648,9 +448,9 @@ TEST_F(LoadTestServerTest, BinarySweepsAndPlots) {
   ASSERT_EQ(run.exit_code, 0) << run.err;
   Json j;
   ASSERT_TRUE(ParseJson(run.out, &j)) << run.out;
-  ASSERT_EQ(j["probes"].array.size(), 2u);
-  EXPECT_EQ(j["probes"].array[1]["sessions"].number, 2);
-  EXPECT_NEAR(j["target_seconds"].number, 1.0 / 30, 1e-9);
+  ASSERT_EQ(j["probes"].size(), 2u);
+  EXPECT_EQ(j["probes"][1]["sessions"].get<double>(), 2);
+  EXPECT_NEAR(j["target_seconds"].get<double>(), 1.0 / 30, 1e-9);
   std::ifstream png("sweep.png", std::ios::binary);
   char magic[4] = {};
   png.read(magic, 4);
@@ -677,8 +477,8 @@ TEST_F(LoadTestServerTest, BinaryRefusesRemoteServersAndPrintsJson) {
   ASSERT_EQ(run.exit_code, 0) << run.err;
   Json j;
   ASSERT_TRUE(ParseJson(run.out, &j)) << run.out;
-  EXPECT_GT(j["frames_delivered"].number, 0);
-  EXPECT_EQ(j["error_count"].number, 0);
+  EXPECT_GT(j["frames_delivered"].get<double>(), 0);
+  EXPECT_EQ(j["error_count"].get<double>(), 0);
 }
 
 }  // namespace

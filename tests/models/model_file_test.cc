@@ -735,17 +735,57 @@ TEST(ModelFileTest, ANonPositiveFpsIsRejected) {
   StyleModel model = MakeModel(ModelKind::kFcrbm);
   model.fps = 0;
   ExpectRejected(
-      model, "generation settings", "fps is 0; must be positive and finite");
+      model, "generation settings", "fps is 0; must be in (0, 1000]");
+  model.fps = 1e8;  // finite, but frame buffers of seconds x fps would not be
+  ExpectRejected(
+      model, "generation settings", "fps is 1e+08; must be in (0, 1000]");
 }
 
-TEST(ModelFileTest, ZeroGibbsIterationsIsRejected) {
+// The defaults must lie within what GeneratorOptions accepts: a model file
+// must not be able to hang the generator.
+TEST(ModelFileTest, GenerationDefaultsOutsideTheGeneratorsLimitsAreRejected) {
   StyleModel model = MakeModel(ModelKind::kFcrbm);
   model.defaults.gibbs_iterations = 0;
-  ValidateModel(model).IgnoreError();
-  EXPECT_EQ(Message(ValidateModel(model)),
-            "invalid model generation settings: defaults.gibbs_iterations is "
-            "0; must be at "
-            "least 1");
+  ExpectRejected(model,
+                 "generation settings",
+                 "defaults.gibbs_iterations is 0; must be in [1, 10000]");
+  model.defaults.gibbs_iterations = 2000000000;
+  ExpectRejected(
+      model,
+      "generation settings",
+      "defaults.gibbs_iterations is 2000000000; must be in [1, 10000]");
+  model.defaults.gibbs_iterations = 10;
+  model.defaults.init_noise = 1e30f;
+  ExpectRejected(model,
+                 "generation settings",
+                 "defaults.init_noise is 1e+30; must be in [0, 10]");
+}
+
+TEST(ModelFileTest, StyleNamesThatNoStyleListCouldSelectAreRejected) {
+  for (const std::string name : {" march", "march ", "a,b", "a=b"}) {
+    StyleModel model = MakeModel(ModelKind::kFcrbm);
+    model.style_names[0] = name;
+    EXPECT_THAT(Message(ValidateModel(model)),
+                HasSubstr("no style list could select it"))
+        << "'" << name << "'";
+  }
+}
+
+// A small file must not make loading build gigabytes of per-style caches.
+TEST(ModelFileTest, TooManyStylesForTheLoadTimeCacheAreRejected) {
+  StyleModel model = MakeModel(ModelKind::kFcrbm);
+  FcrbmWeights& w = model.fcrbm;
+  const int hidden = 100000, factors = w.num_factors();
+  w.hidden_factors = Matrix::Zero(hidden, factors);
+  w.hidden_factors_b = Matrix::Zero(hidden, factors);
+  w.hidden_bias = Vector::Zero(hidden);
+  const int64_t per_style = int64_t{w.num_visible()} * hidden;
+  const int labels = static_cast<int>(kMaxModelValues / per_style) + 1;
+  w.label_features = Matrix::Zero(labels, w.num_features());
+  model.style_names.clear();
+  for (int i = 0; i < labels; ++i)
+    model.style_names.push_back(absl::StrCat("s", i));
+  EXPECT_THAT(Message(ValidateModel(model)), HasSubstr("values to load"));
 }
 
 TEST(ModelFileTest, ProvenanceThatIsNotUtf8CannotBeWritten) {
@@ -820,6 +860,25 @@ TEST(ModelFileTest, ReadingAMissingFileIsNotFound) {
   const absl::StatusOr<StyleModel> loaded = ReadModelFile(path);
   EXPECT_EQ(loaded.status().code(), absl::StatusCode::kNotFound);
   EXPECT_THAT(Message(loaded.status()), StartsWith(path));
+}
+
+TEST(ModelFileTest, ReadingAnEmptyPathSaysSo) {
+  EXPECT_EQ(Message(ReadModelFile("").status()),
+            "no model file given (empty path)");
+}
+
+// Refused from its size alone: a sparse 100 GB file is never allocated.
+TEST(ModelFileTest, AFileOver2GiBIsRejectedBeforeItIsRead) {
+  const std::string path = TempPath("model_file_test_sparse.smm");
+  {
+    std::ofstream f(path, std::ios::binary);
+    f << "x";
+  }
+  fs::resize_file(path, uintmax_t{100} << 30);
+  const absl::StatusOr<StyleModel> loaded = ReadModelFile(path);
+  EXPECT_EQ(loaded.status().code(), absl::StatusCode::kDataLoss);
+  EXPECT_THAT(Message(loaded.status()), HasSubstr("larger than 2 GiB"));
+  fs::remove(path);
 }
 
 TEST(ModelFileTest, ReadingADirectoryIsAnError) {

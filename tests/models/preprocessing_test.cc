@@ -154,6 +154,28 @@ TEST(TrainingData, RootVelocityWeightScalesOnlyTheVelocityFeatures) {
   }
 }
 
+// Names are stored as the style lists that select them are parsed: stripped.
+TEST(TrainingData, StyleClipNamesAreStripped) {
+  auto clips = ParseStyleClips("105_19 = march , 105_17=\tquickwalk");
+  ASSERT_TRUE(clips.ok()) << clips.status();
+  ASSERT_EQ(clips->size(), 2u);
+  EXPECT_EQ((*clips)[0].trial, "105_19");
+  EXPECT_EQ((*clips)[0].style, "march");
+  EXPECT_EQ((*clips)[1].style, "quickwalk");
+}
+
+TEST(TrainingData, RejectsADropRateAboveTheSourceRate) {
+  auto clips = ParseStyleClips("105_19=march");
+  ASSERT_TRUE(clips.ok());
+  TrainingDataOptions options;
+  options.drop_rate = 2147483647;
+  auto data = LoadTrainingData(DataDir(), *clips, options);
+  EXPECT_EQ(data.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(data.status().message().find("drop_rate = 2147483647"),
+            std::string::npos)
+      << data.status();
+}
+
 TEST(TrainingData, RejectsUnknownTrialsAndBadSpecs) {
   EXPECT_FALSE(ParseStyleClips("105_19").ok());
   EXPECT_FALSE(ParseStyleClips("105_19=march,105_17=march").ok());

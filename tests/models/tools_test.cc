@@ -95,6 +95,9 @@ TEST_F(ToolsTest, EveryBadArgumentGetsOneClearLineAndANonZeroExit) {
       {" --style=march=0,quickwalk=0", "all zero"},
       {" --style=march=1 --mode=blend", "--mode=blend"},
       {" --style=march=1 --seed_clip=nowhere", "unknown seed clip"},
+      // An offset whose sum with the history overflows an int.
+      {" --style=march=1 --seed_offset=2147483647", "seed offset 2147483647"},
+      {" --style=march=1 --seconds=0.01", "less than one frame"},
   };
   for (const auto& [args, expected] : cases) {
     Result r = RunCommand(generate + args);
@@ -114,6 +117,27 @@ TEST_F(ToolsTest, EveryBadArgumentGetsOneClearLineAndANonZeroExit) {
   EXPECT_NE(bad_train.exit_code, 0);
   EXPECT_NE(bad_train.output.find("trial=style"), std::string::npos)
       << bad_train.output;
+  // Flags the trainer can check up front fail before any data is read.
+  const std::pair<std::string, std::string> train_cases[] = {
+      {" --gibbs=2000000000 --out=" + (dir_ / "y.smm").string(),
+       "--gibbs=2000000000 must be in [1, 10000]"},
+      {" --init_noise=nan --out=" + (dir_ / "y.smm").string(),
+       "--init_noise=nan"},
+      {" --drop_rate=2147483647 --out=" + (dir_ / "y.smm").string(),
+       "--drop_rate=2147483647"},
+      {" --out=/nonexistent/dir/y.smm", "cannot write in '/nonexistent/dir/'"},
+      {" --hidden=2000000000 --kind=fcrbm --out=" + (dir_ / "y.smm").string(),
+       "num_hidden = 2000000000"},
+  };
+  for (const auto& [args, expected] : train_cases) {
+    Result r = RunCommand(std::string(STYLEMOTION_TRAIN_BINARY) +
+                          " --data_dir=" + testing::DataDir() +
+                          " --styles=105_19=march,105_17=quickwalk" + args);
+    EXPECT_NE(r.exit_code, 0) << args;
+    EXPECT_NE(r.output.find(expected), std::string::npos)
+        << args << " -> " << r.output;
+    EXPECT_FALSE(std::filesystem::exists(dir_ / "y.smm")) << args;
+  }
 }
 
 bool IsPng(const std::filesystem::path& path) {
@@ -150,6 +174,13 @@ TEST_F(ToolsTest, RenderDrawsEachFigureAndNamesBadArguments) {
       {" feet --hfcrbm=/nonexistent.smm" + out, "/nonexistent.smm"},
       {" feet" + hfcrbm, "--out is required"},
       {" dance" + hfcrbm + out, "give a command"},
+      {" feet" + hfcrbm + " --blend=march,march" + out, "one style twice"},
+      {" feet" + hfcrbm + " --seconds=-1" + out, "--seconds=-1"},
+      {" strip" + hfcrbm + fcrbm + " --seconds=nan" + out, "--seconds=nan"},
+      {" strip --hfcrbm=" + models + "/default_fcrbm.smm --fcrbm=" + models +
+           "/default_hfcrbm.smm" + out,
+       "pass one of each"},
+      {" curves" + out, "no model file given"},
   };
   for (const auto& [args, expected] : bad) {
     Result r = RunCommand(render + args);

@@ -185,5 +185,30 @@ TEST(Training, RejectsBadOptionsAndDataWithAMessage) {
   EXPECT_NE(short_data.status().message().find("order"), std::string::npos);
 }
 
+// Sizes a typo makes huge are refused before anything is allocated.
+TEST(Training, RejectsSizesBeyondWhatAModelCanHold) {
+  FcrbmTrainingOptions fcrbm;
+  fcrbm.num_hidden = 2000000000;
+  EXPECT_NE(Validate(fcrbm).message().find("num_hidden = 2000000000"),
+            std::string::npos);
+  fcrbm = FcrbmTrainingOptions{};
+  fcrbm.gate_init_scale = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_NE(Validate(fcrbm).message().find("gate_init_scale"),
+            std::string::npos);
+  // Each within its bound, together over a model's 400M values.
+  fcrbm = FcrbmTrainingOptions{};
+  fcrbm.num_hidden = 100000;
+  fcrbm.num_factors = 100000;
+  SequenceSet data;
+  data.sequences.push_back(Matrix::Ones(20, 3));
+  data.labels.push_back(0);
+  data.num_labels = 1;
+  const auto huge = TrainFcrbm(data, fcrbm);
+  EXPECT_EQ(huge.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(huge.status().message().find("a model holds at most"),
+            std::string::npos)
+      << huge.status();
+}
+
 }  // namespace
 }  // namespace stylemotion

@@ -425,6 +425,12 @@ TEST_F(ServiceTest, BadRequestsGetTheirStatusCodes) {
        {open([](v1::OpenSession* o) { o->set_gibbs_iterations(-1); })},
        grpc::StatusCode::INVALID_ARGUMENT,
        "open.gibbs_iterations"});
+  // Streaming sessions are capped below what a bake may ask for.
+  cases.push_back(
+      {"gibbs over the session limit",
+       {open([](v1::OpenSession* o) { o->set_gibbs_iterations(301); })},
+       grpc::StatusCode::OUT_OF_RANGE,
+       "--max_session_gibbs_iterations"});
   cases.push_back(
       {"unknown seed clip",
        {open([](v1::OpenSession* o) { o->mutable_seed()->set_clip("nope"); })},
@@ -485,12 +491,21 @@ TEST_F(ServiceTest, BadRequestsGetTheirStatusCodes) {
     cases.push_back(
         {"oversized message", {big}, grpc::StatusCode::RESOURCE_EXHAUSTED, ""});
   }
+  // A 100 KB name is echoed cut short, not as a transport error about
+  // metadata size.
+  cases.push_back({"very long model name",
+                   {open([](v1::OpenSession* o) {
+                     o->set_model_id(std::string(100000, 'x'));
+                   })},
+                   grpc::StatusCode::NOT_FOUND,
+                   "more bytes)"});
   for (const Case& c : cases) {
     SCOPED_TRACE(c.name);
     const grpc::Status status = CallStatus(c.requests);
     EXPECT_EQ(status.error_code(), c.code) << status.error_message();
     EXPECT_TRUE(absl::StrContains(status.error_message(), c.field))
         << "'" << status.error_message() << "' should name " << c.field;
+    EXPECT_LE(status.error_message().size(), 1100u);
   }
   // The closed-before-open stream.
   SessionCall call(channel_, absl::Seconds(5));
@@ -544,6 +559,77 @@ TEST_F(ServiceTest, BakeReturnsTheWholeClipWithItsSchedule) {
   EXPECT_EQ(response.skeleton().coordinates(), v1::COORDINATE_SYSTEM_UNREAL);
   EXPECT_FLOAT_EQ(WeightOf(response.frames(29), "march"), 1.0f);
   EXPECT_FLOAT_EQ(WeightOf(response.frames(30), "quickwalk"), 1.0f);
+
+  // A key far beyond the clip never fires (its frame number is clamped, not
+  // overflowed into a negative one).
+  {
+    v1::BakeRequest late = request;
+    late.mutable_schedule(1)->set_time_seconds(1e18);
+    grpc::ClientContext late_context;
+    late_context.set_deadline(
+        absl::ToChronoTime(absl::Now() + absl::Seconds(20)));
+    v1::BakeResponse late_response;
+    ASSERT_TRUE(stub->Bake(&late_context, late, &late_response).ok());
+    ASSERT_EQ(late_response.frames_size(), 60);
+    EXPECT_FLOAT_EQ(WeightOf(late_response.frames(59), "march"), 1.0f);
+  }
+  // Frames after the first can be larger than the first (here they carry all
+  // eight style weights): a clip that the estimate from frame 0 lets through
+  // but that is over the message limit is refused by its exact size, with the
+  // server's message rather than gRPC's.
+  {
+    v1::BakeRequest wide = request;
+    wide.set_gibbs_iterations(1);
+    wide.mutable_schedule(1)->set_time_seconds(1.0 / 30);
+    wide.mutable_schedule(1)->set_transition_seconds(0);
+    wide.mutable_schedule(1)->clear_style();
+    for (const char* style : {"march",
+                              "quickwalk",
+                              "slowwalk",
+                              "sadwalk",
+                              "sexywalk",
+                              "machowalk",
+                              "shywalk",
+                              "normalwalk"}) {
+      *wide.mutable_schedule(1)->add_style() = Weight(style, 1);
+    }
+    wide.set_duration_seconds(1.0);
+    grpc::ClientContext probe_context;
+    v1::BakeResponse probe;
+    ASSERT_TRUE(stub->Bake(&probe_context, wide, &probe).ok());
+    const double first = probe.frames(0).ByteSizeLong() + 8;
+    const double later = probe.frames(29).ByteSizeLong() + 3;
+    v1::BakeResponse header = probe;
+    header.clear_frames();
+    const double limit = 1 << 20;  // the suite's --max_message_bytes
+    const int frames =
+        static_cast<int>((limit - header.ByteSizeLong()) / first) - 30;
+    ASSERT_GT(header.ByteSizeLong() + later * frames, limit + 4096)
+        << "frames too alike to test";
+    wide.set_duration_seconds(frames / 30.0);
+    grpc::ClientContext wide_context;
+    wide_context.set_deadline(
+        absl::ToChronoTime(absl::Now() + absl::Seconds(60)));
+    v1::BakeResponse wide_response;
+    const grpc::Status s = stub->Bake(&wide_context, wide, &wide_response);
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+    EXPECT_TRUE(absl::StrContains(s.error_message(), "the baked clip is"))
+        << s.error_message();
+  }
+  // Bakes may run longer chains than streaming sessions.
+  {
+    v1::BakeRequest long_chains = request;
+    long_chains.set_duration_seconds(0.2);
+    long_chains.set_gibbs_iterations(1000);
+    grpc::ClientContext long_context;
+    long_context.set_deadline(
+        absl::ToChronoTime(absl::Now() + absl::Seconds(20)));
+    v1::BakeResponse long_response;
+    const grpc::Status s =
+        stub->Bake(&long_context, long_chains, &long_response);
+    ASSERT_TRUE(s.ok()) << s.error_message();
+    EXPECT_EQ(long_response.frames_size(), 6);
+  }
 
   // Bad bakes.
   for (auto [edit, code, field] :
@@ -676,9 +762,61 @@ TEST(ServiceLimits, IdleSessionsTimeOut) {
   EXPECT_EQ(status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
   EXPECT_TRUE(absl::StrContains(status.error_message(), "idle_timeout_seconds"))
       << status.error_message();
+  // It was paused: the message says how to keep a paused session.
+  EXPECT_TRUE(absl::StrContains(status.error_message(), "send PAUSE again"))
+      << status.error_message();
   EXPECT_LT(absl::Now() - start, absl::Seconds(3));
   EXPECT_TRUE(
       WaitFor([&] { return server->service().active_sessions() == 0; }));
+}
+
+// A stream that never sends `open` holds no slot, but it is not kept forever.
+TEST(ServiceLimits, AStreamWithoutOpenTimesOut) {
+  ServerOptions options;
+  options.idle_timeout_seconds = 0.5;
+  std::unique_ptr<AnimationServer> server = StartServer(options);
+  ASSERT_NE(server, nullptr);
+  SessionCall call(Connect(server->port()), absl::Seconds(10));
+  const absl::Time start = absl::Now();
+  const grpc::Status status = call.Finish();
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
+  EXPECT_TRUE(absl::StrContains(status.error_message(), "no `open` within"))
+      << status.error_message();
+  EXPECT_LT(absl::Now() - start, absl::Seconds(3));
+}
+
+TEST(ServiceLimits, ShutdownEndsStreamsWithoutOpen) {
+  std::unique_ptr<AnimationServer> server = StartServer(ServerOptions());
+  ASSERT_NE(server, nullptr);
+  SessionCall call(Connect(server->port()), absl::Seconds(10));
+  absl::SleepFor(absl::Milliseconds(300));  // the stream reaches the server
+  const absl::Time start = absl::Now();
+  std::thread stopper([&] { server->Shutdown(absl::Seconds(5)); });
+  const grpc::Status status = call.Finish();
+  stopper.join();
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::UNAVAILABLE);
+  EXPECT_TRUE(absl::StrContains(status.error_message(), "shutting down"))
+      << status.error_message();
+  // Ended at once, not after the 5 s grace period.
+  EXPECT_LT(absl::Now() - start, absl::Seconds(3));
+}
+
+TEST(ServiceLimits, APausedSessionStaysWhileItsClientSendsPause) {
+  ServerOptions options;
+  options.idle_timeout_seconds = 0.5;
+  std::unique_ptr<AnimationServer> server = StartServer(options);
+  ASSERT_NE(server, nullptr);
+  SessionCall call(Connect(server->port()), absl::Seconds(10));
+  ASSERT_TRUE(call.Write(OpenRequest("march", v1::PACING_REAL_TIME)));
+  ASSERT_TRUE(call.Write(ControlRequest(v1::Control::ACTION_PAUSE)));
+  // Three idle timeouts long, with a PAUSE every 0.15 s.
+  for (int i = 0; i < 10; ++i) {
+    absl::SleepFor(absl::Milliseconds(150));
+    ASSERT_TRUE(call.Write(ControlRequest(v1::Control::ACTION_PAUSE)));
+  }
+  EXPECT_EQ(server->service().active_sessions(), 1);
+  ASSERT_TRUE(call.Write(ControlRequest(v1::Control::ACTION_CLOSE)));
+  EXPECT_TRUE(call.Finish().ok());
 }
 
 TEST(ServiceLimits, FrameLimitIsCappedByTheServerMaximum) {

@@ -6,7 +6,7 @@ stylemotion_test(models_evaluation_judge_test SOURCES judge_test.cc LIBS stylemo
 stylemotion_test(models_evaluation_animation_blend_test SOURCES animation_blend_test.cc
                  LIBS stylemotion_evaluation)
 stylemotion_test(models_evaluation_experiment_test SOURCES experiment_test.cc
-                 LIBS stylemotion_evaluation)
+                 LIBS stylemotion_evaluation nlohmann_json::nlohmann_json)
 stylemotion_test(models_evaluation_weight_sweep_test SOURCES weight_sweep_test.cc
                  LIBS stylemotion_evaluation)
 stylemotion_test(models_evaluation_pair_separation_test SOURCES pair_separation_test.cc
@@ -31,6 +31,12 @@ add_test(NAME models_evaluation_tool_rejects_bad_seed_position
                  --seed_position=2)
 set_tests_properties(models_evaluation_tool_rejects_bad_seed_position PROPERTIES
                      WILL_FAIL TRUE)
+# Outputs that cannot be written fail before the run, not after it.
+add_test(NAME models_evaluation_tool_checks_outputs_first
+         COMMAND stylemotion-evaluate --data_dir=${STYLEMOTION_DATA_DIR}
+                 --json_out=/nonexistent/dir/results.json)
+set_tests_properties(models_evaluation_tool_checks_outputs_first PROPERTIES
+                     PASS_REGULAR_EXPRESSION "--json_out=/nonexistent/dir/: cannot write there")
 add_test(NAME models_evaluation_tool_names_the_bad_seed_position
          COMMAND stylemotion-evaluate --data_dir=${STYLEMOTION_DATA_DIR}
                  --seed_position=2)
@@ -95,4 +101,4 @@ add_test(NAME models_evaluation_tool_bottom_reconstruction_needs_an_hfcrbm
                  --fcrbm=${PROJECT_SOURCE_DIR}/models/trained/default_fcrbm.smm
                  --data_dir=${STYLEMOTION_DATA_DIR} --bottom_reconstruction)
 set_tests_properties(models_evaluation_tool_bottom_reconstruction_needs_an_hfcrbm PROPERTIES
-                     PASS_REGULAR_EXPRESSION "needs an HFCRBM")
+                     PASS_REGULAR_EXPRESSION "--hfcrbm is a fcrbm and --fcrbm a fcrbm model; pass one of each")

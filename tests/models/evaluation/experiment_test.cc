@@ -5,6 +5,7 @@
 
 #include "gtest/gtest.h"
 #include "models/model_file.h"
+#include "nlohmann/json.hpp"
 #include "tests/models/evaluation/eval_test_util.h"
 
 namespace stylemotion::evaluation {
@@ -62,9 +63,29 @@ TEST(RunExperiment, RunsEveryApproachOnTwoStylesOfTheDefaultModels) {
         << ApproachTitle(raw.approach);
   }
 
-  const std::string json = ExperimentToJson(*result, testing::DefaultJudge());
-  EXPECT_NE(json.find("\"hfcrbm_multipath\""), std::string::npos);
-  EXPECT_NE(json.find("\"hfcrbm_multipath_served\""), std::string::npos);
+  // The JSON parses and holds every summary and every run.
+  const nlohmann::json json =
+      nlohmann::json::parse(ExperimentToJson(*result, testing::DefaultJudge()));
+  ASSERT_EQ(json["approaches"].size(), result->summaries.size());
+  for (size_t k = 0; k < result->summaries.size(); ++k) {
+    const ApproachSummary& s = result->summaries[k];
+    const nlohmann::json& j = json["approaches"][k];
+    EXPECT_EQ(j["approach"], ApproachToString(s.approach));
+    EXPECT_EQ(j["blend_runs"], s.blend_runs);
+    EXPECT_EQ(j["blend_successes"], s.blend_successes);
+    EXPECT_EQ(j["grid"].size(), 2u);
+    // The diagonal holds the one-hot runs; the reference row has none.
+    if (s.one_hot_runs == 0) {
+      EXPECT_TRUE(j["grid"][0][0].is_null());
+    } else {
+      EXPECT_EQ(j["grid"][0][0], s.grid(0, 0));
+    }
+  }
+  EXPECT_EQ(json["approaches"][0]["paper_percent"], 8.3);
+  EXPECT_TRUE(json["approaches"][4]["paper_percent"].is_null());
+  ASSERT_EQ(json["runs"].size(), result->runs.size());
+  EXPECT_EQ(json["runs"][0]["style_probabilities"].size(), 8u);
+  EXPECT_EQ(json["styles"], nlohmann::json({"march", "quickwalk"}));
   const std::string markdown =
       ExperimentToMarkdown(*result, testing::DefaultJudge(), "img");
   EXPECT_NE(markdown.find("HFCRBM multi-path"), std::string::npos);

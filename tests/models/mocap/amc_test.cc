@@ -219,6 +219,11 @@ TEST(AmcParse, RejectsNanInfAndUnparsableValues) {
                  skeleton,
                  absl::StatusCode::kInvalidArgument,
                  "'4.0.1' is not a finite number");
+  // Finite, but no capture means it (and sums over frames would lose it).
+  ExpectAmcError(MiniAmcWith("back -1 -2 -3", "back -1 -2 1e300"),
+                 skeleton,
+                 absl::StatusCode::kInvalidArgument,
+                 "bone 'back' value 3 is 1e+300; must be within +-1e6");
 }
 
 TEST(AmcParse, RejectsEmptyAndHeaderOnlyInput) {

@@ -173,7 +173,10 @@ TEST(AsfParse, RejectsABadNumberNamingTheField) {
   ExpectAsfError(MiniWith("(-10.0 170.0)", "(-10.0 abc)"),
                  "bad number 'abc' in limits");
   ExpectAsfError(MiniWith("length 0.45", "length 0"),
-                 "'length' must be a positive");
+                 "'length' must be a number in [1e-6, 1e6]");
+  // Finite but so small that its inverse, the unit scale, is not.
+  ExpectAsfError(MiniWith("length 0.45", "length 1e-320"),
+                 "'length' must be a number in [1e-6, 1e6]");
 }
 
 TEST(AsfParse, RejectsABoneWithNoParentPathToRoot) {

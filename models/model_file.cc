@@ -577,6 +577,43 @@ absl::Status CheckSkeleton(const mocap::Skeleton& skeleton,
         absl::StrCat(what, " bone_vector"), bone.bone_vector.data(), 3));
     RETURN_IF_ERROR(
         CheckFinite(absl::StrCat(what, " axis"), bone.axis.data(), 9));
+    // What the ASF parser guarantees for the bones it reads.
+    const double off_rotation =
+        (bone.axis.transpose() * bone.axis - Mat3::Identity()).norm();
+    if (off_rotation > 1e-6 || bone.axis.determinant() <= 0) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(what, " axis is not a rotation matrix"));
+    }
+    std::set<mocap::DofKind> dofs;
+    size_t rotations = 0;
+    for (const mocap::DofKind dof : bone.dofs) {
+      if (!dofs.insert(dof).second) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(what, " lists a degree of freedom twice"));
+      }
+      rotations += dof == mocap::DofKind::kRx || dof == mocap::DofKind::kRy ||
+                   dof == mocap::DofKind::kRz;
+    }
+    if (!bone.limits.empty() && bone.limits.size() != rotations) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(what,
+                       " has ",
+                       bone.limits.size(),
+                       " limits for ",
+                       rotations,
+                       " rotational degrees of freedom"));
+    }
+    for (const auto& [low, high] : bone.limits) {
+      if (!std::isfinite(low) || !std::isfinite(high) || low > high) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(what,
+                         " has a limit (",
+                         low,
+                         ", ",
+                         high,
+                         "); need finite min <= max"));
+      }
+    }
   }
   if (skeleton.pose_size() != features.channel_count) {
     return absl::InvalidArgumentError(

@@ -42,6 +42,8 @@ class SessionReactor final
     if (!ok) {
       // The client half-closed (or the call ended). An open session keeps
       // streaming until its limit (proto: half-close keeps receiving frames).
+      // gRPC's callback API reports a message that does not parse the same
+      // way; telling the two apart would need raw ByteBuffer reads.
       if (opened_) {
         scheduler_.HalfClose(id_);
       } else if (!outbox_->finish_requested()) {

@@ -651,21 +651,32 @@ std::string ExperimentToJson(const ExperimentResult& r, const Judge& judge) {
          {"heading_drift", JsonNumber(m.heading_drift)},
          {"style_probabilities", std::move(probabilities)}});
   }
-  // One run per line keeps the committed file readable and its diffs small.
+  // One run (summary, reference) per line keeps the committed file readable
+  // and its diffs small.
   std::string text = "{\n";
   for (auto it = out.begin(); it != out.end(); ++it) {
     absl::StrAppend(&text, "  ", Dump(Json(it.key())), ": ");
-    if (it.value().is_array() && it.key() != "styles") {
+    const Json& value = it.value();
+    if (it.key() == "runs" || it.key() == "approaches") {
       text += "[\n";
-      for (size_t k = 0; k < it.value().size(); ++k) {
-        absl::StrAppend(&text,
-                        "    ",
-                        Dump(it.value()[k]),
-                        k + 1 < it.value().size() ? ",\n" : "\n");
+      for (size_t k = 0; k < value.size(); ++k) {
+        absl::StrAppend(
+            &text, "    ", Dump(value[k]), k + 1 < value.size() ? ",\n" : "\n");
       }
       text += "  ]";
+    } else if (it.key() == "references") {
+      text += "{\n";
+      for (auto ref = value.begin(); ref != value.end(); ++ref) {
+        absl::StrAppend(&text,
+                        "    ",
+                        Dump(Json(ref.key())),
+                        ": ",
+                        Dump(ref.value()),
+                        std::next(ref) != value.end() ? ",\n" : "\n");
+      }
+      text += "  }";
     } else {
-      text += Dump(it.value());
+      text += Dump(value);
     }
     text += std::next(it) != out.end() ? ",\n" : "\n";
   }

@@ -721,6 +721,26 @@ TEST(ModelFileTest, ABoneAxisWithTheWrongSizeIsRejected) {
             "(3x3 row-major)");
 }
 
+// What the ASF parser guarantees holds for a skeleton from a file too.
+TEST(ModelFileTest, BoneAxesDofsAndLimitsMustBeWhatAnAsfCouldGive) {
+  StyleModel model = MakeModel(ModelKind::kFcrbm);
+  model.skeleton.bones[1].axis = Mat3::Zero();
+  EXPECT_THAT(Message(ValidateModel(model)),
+              HasSubstr("bone 1 'lfemur' axis is not a rotation matrix"));
+  model = MakeModel(ModelKind::kFcrbm);
+  model.skeleton.bones[1].dofs = {mocap::DofKind::kRx, mocap::DofKind::kRx};
+  EXPECT_THAT(Message(ValidateModel(model)),
+              HasSubstr("lists a degree of freedom twice"));
+  model = MakeModel(ModelKind::kFcrbm);
+  model.skeleton.bones[1].limits.pop_back();
+  EXPECT_THAT(Message(ValidateModel(model)),
+              HasSubstr("has 1 limits for 2 rotational degrees of freedom"));
+  model = MakeModel(ModelKind::kFcrbm);
+  model.skeleton.bones[1].limits[0] = {20.0, -160.0};
+  EXPECT_THAT(Message(ValidateModel(model)),
+              HasSubstr("need finite min <= max"));
+}
+
 TEST(ModelFileTest, AnUnknownDofIsRejected) {
   pb::ModelFile file =
       ToProto(SerializeModelFile(MakeModel(ModelKind::kFcrbm)));

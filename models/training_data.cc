@@ -49,11 +49,17 @@ absl::StatusOr<std::string> FileDigest(const std::string& path,
   return absl::StrFormat("%016x", hash);
 }
 
-absl::StatusOr<std::string> FindAsf(const std::string& data_dir) {
+}  // namespace
+
+absl::StatusOr<std::string> FindAsfFile(const std::string& data_dir) {
   std::error_code error;
-  if (!std::filesystem::is_directory(data_dir, error)) {
+  if (!std::filesystem::exists(data_dir, error)) {
     return absl::NotFoundError(
-        absl::StrCat("data folder ", data_dir, " does not exist"));
+        absl::StrCat("data folder '", data_dir, "' does not exist"));
+  }
+  if (!std::filesystem::is_directory(data_dir, error)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("data folder '", data_dir, "' is not a folder"));
   }
   std::vector<std::string> found;
   for (const auto& entry :
@@ -62,16 +68,14 @@ absl::StatusOr<std::string> FindAsf(const std::string& data_dir) {
       found.push_back(entry.path().string());
   }
   if (found.size() != 1) {
-    return absl::InvalidArgumentError(absl::StrCat("data folder ",
+    return absl::InvalidArgumentError(absl::StrCat("data folder '",
                                                    data_dir,
-                                                   " has ",
+                                                   "' has ",
                                                    found.size(),
                                                    " .asf files; expected 1"));
   }
   return found[0];
 }
-
-}  // namespace
 
 absl::StatusOr<std::vector<StyleClip>> ParseStyleClips(
     const std::string& spec) {
@@ -158,7 +162,7 @@ absl::StatusOr<TrainingData> LoadTrainingData(
                                                    options.root_velocity_weight,
                                                    " is not in (0, 100]"));
   }
-  absl::StatusOr<std::string> asf_path = FindAsf(data_dir);
+  absl::StatusOr<std::string> asf_path = FindAsfFile(data_dir);
   if (!asf_path.ok()) return asf_path.status();
   absl::StatusOr<mocap::Skeleton> skeleton = mocap::ReadAsf(*asf_path);
   if (!skeleton.ok()) return skeleton.status();

@@ -30,6 +30,9 @@ struct StyleClip {
   std::string style;  // style name, e.g. "march"
 };
 
+// The one .asf file of a CMU subject folder.
+absl::StatusOr<std::string> FindAsfFile(const std::string& data_dir);
+
 // "105_19=march,105_17=quickwalk" -> clips.
 absl::StatusOr<std::vector<StyleClip>> ParseStyleClips(const std::string& spec);
 

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
@@ -11,32 +10,6 @@
 #include "models/preprocessing.h"
 
 namespace stylemotion::evaluation {
-namespace {
-
-absl::StatusOr<std::string> FindAsf(const std::string& data_dir) {
-  std::error_code error;
-  if (!std::filesystem::is_directory(data_dir, error)) {
-    return absl::NotFoundError(
-        absl::StrCat("data folder '", data_dir, "' does not exist"));
-  }
-  std::vector<std::string> found;
-  for (const auto& entry :
-       std::filesystem::directory_iterator(data_dir, error)) {
-    if (entry.path().extension() == ".asf") {
-      found.push_back(entry.path().string());
-    }
-  }
-  if (found.size() != 1) {
-    return absl::InvalidArgumentError(absl::StrCat("data folder '",
-                                                   data_dir,
-                                                   "' has ",
-                                                   found.size(),
-                                                   " .asf files; expected 1"));
-  }
-  return found[0];
-}
-
-}  // namespace
 
 int RealClips::Find(std::string_view style) const {
   for (int i = 0; i < num_styles(); ++i) {
@@ -59,7 +32,7 @@ absl::StatusOr<RealClips> LoadRealClips(const std::string& data_dir,
         absl::StrCat("drop_rate = ", drop_rate, "; must be >= 1"));
   }
   if (clips.empty()) return absl::InvalidArgumentError("no style clips given");
-  absl::StatusOr<std::string> asf = FindAsf(data_dir);
+  absl::StatusOr<std::string> asf = FindAsfFile(data_dir);
   if (!asf.ok()) return asf.status();
   absl::StatusOr<mocap::Skeleton> skeleton = mocap::ReadAsf(*asf);
   if (!skeleton.ok()) return skeleton.status();

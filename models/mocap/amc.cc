@@ -177,29 +177,24 @@ absl::StatusOr<AmcMotion> ParseAmc(std::string_view text,
     double* out =
         data.data() + (frame_count - 1) * num_channels + offsets[bone];
     for (size_t v = 0; v < expected; ++v) {
-      if (!ParseFiniteDouble(tokens[v + 1], &out[v])) {
+      auto bad_value = [&](absl::string_view what) {
         return absl::InvalidArgumentError(
             absl::StrCat(Where(line_number, frame_number),
                          "bone '",
                          tokens[0],
                          "' value ",
                          v + 1,
-                         " '",
-                         tokens[v + 1],
-                         "' is not a finite number"));
+                         " ",
+                         what));
+      };
+      if (!ParseFiniteDouble(tokens[v + 1], &out[v])) {
+        return bad_value(
+            absl::StrCat("'", tokens[v + 1], "' is not a finite number"));
       }
       // Degrees or ASF length units; beyond this no capture is meant, and
       // sums over frames (moving averages) would lose all precision.
       if (std::fabs(out[v]) > 1e6) {
-        return absl::InvalidArgumentError(
-            absl::StrCat(Where(line_number, frame_number),
-                         "bone '",
-                         tokens[0],
-                         "' value ",
-                         v + 1,
-                         " is ",
-                         out[v],
-                         "; must be within +-1e6"));
+        return bad_value(absl::StrCat("is ", out[v], "; must be within +-1e6"));
       }
     }
   }

@@ -748,10 +748,14 @@ TEST(ServiceLimits, MaxSessionsHolds) {
   EXPECT_TRUE(c.ReadFrame(&frame));
 }
 
-TEST(ServiceLimits, IdleSessionsTimeOut) {
+std::unique_ptr<AnimationServer> StartServerWithIdleTimeout(double seconds) {
   ServerOptions options;
-  options.idle_timeout_seconds = 0.5;
-  std::unique_ptr<AnimationServer> server = StartServer(options);
+  options.idle_timeout_seconds = seconds;
+  return StartServer(options);
+}
+
+TEST(ServiceLimits, IdleSessionsTimeOut) {
+  std::unique_ptr<AnimationServer> server = StartServerWithIdleTimeout(0.5);
   ASSERT_NE(server, nullptr);
   SessionCall call(Connect(server->port()), absl::Seconds(10));
   ASSERT_TRUE(call.Write(OpenRequest("march", v1::PACING_REAL_TIME)));
@@ -772,9 +776,7 @@ TEST(ServiceLimits, IdleSessionsTimeOut) {
 
 // A stream that never sends `open` holds no slot, but it is not kept forever.
 TEST(ServiceLimits, AStreamWithoutOpenTimesOut) {
-  ServerOptions options;
-  options.idle_timeout_seconds = 0.5;
-  std::unique_ptr<AnimationServer> server = StartServer(options);
+  std::unique_ptr<AnimationServer> server = StartServerWithIdleTimeout(0.5);
   ASSERT_NE(server, nullptr);
   SessionCall call(Connect(server->port()), absl::Seconds(10));
   const absl::Time start = absl::Now();
@@ -802,9 +804,7 @@ TEST(ServiceLimits, ShutdownEndsStreamsWithoutOpen) {
 }
 
 TEST(ServiceLimits, APausedSessionStaysWhileItsClientSendsPause) {
-  ServerOptions options;
-  options.idle_timeout_seconds = 0.5;
-  std::unique_ptr<AnimationServer> server = StartServer(options);
+  std::unique_ptr<AnimationServer> server = StartServerWithIdleTimeout(0.5);
   ASSERT_NE(server, nullptr);
   SessionCall call(Connect(server->port()), absl::Seconds(10));
   ASSERT_TRUE(call.Write(OpenRequest("march", v1::PACING_REAL_TIME)));

@@ -37,6 +37,7 @@ find_package(nlohmann_json 3.11 CONFIG REQUIRED)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib>=0.11)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 
 include(CTest)

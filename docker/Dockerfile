@@ -2,12 +2,13 @@
 # -march=native off so the image runs on any x86-64 host.
 #
 #   docker build -f docker/Dockerfile -t stylemotion .
-#   docker run --rm -p 50051:50051 stylemotion
+#   docker run --rm -p 50051:50051 -p 9464:9464 stylemotion   (9464: GET /metrics)
 FROM debian:12
 RUN apt-get update -qq && apt-get install -y -qq --no-install-recommends ca-certificates \
     && rm -rf /var/lib/apt/lists/*
 WORKDIR /opt/stylemotion
 COPY . .
 RUN STYLEMOTION_NATIVE=OFF bash scripts/setup.sh && rm -rf /var/lib/apt/lists/*
-EXPOSE 50051
-CMD ["build/server/stylemotion-server", "--address=0.0.0.0:50051", "--models_dir=models/trained"]
+EXPOSE 50051 9464
+CMD ["build/server/stylemotion-server", "--address=0.0.0.0:50051", "--models_dir=models/trained", \
+     "--metrics_address=0.0.0.0:9464"]

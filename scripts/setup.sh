@@ -10,7 +10,7 @@ packages=(
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
   libabsl-dev libeigen3-dev zlib1g-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libcairo2-dev nlohmann-json3-dev
+  libcairo2-dev nlohmann-json3-dev libcpp-httplib-dev
   python3 python3-protobuf
 )
 missing=()

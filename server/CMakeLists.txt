@@ -5,6 +5,8 @@ add_library(stylemotion_server_lib
   conversions.cc
   model_registry.cc
   frame_pacer.cc
+  metrics.cc
+  metrics_http.cc
   outbox.cc
   scheduler.cc
   server.cc
@@ -29,6 +31,7 @@ target_link_libraries(stylemotion_server_lib
   PRIVATE
     absl::random_random
     Threads::Threads
+    PkgConfig::HTTPLIB
 )
 
 add_executable(stylemotion-server main.cc)

@@ -78,6 +78,11 @@ ABSL_FLAG(int,
           "most Gibbs iterations per frame a streaming session may ask for "
           "(open.gibbs_iterations; more get OUT_OF_RANGE): all sessions are "
           "stepped together, so long chains would make every session late");
+ABSL_FLAG(std::string,
+          metrics_address,
+          "",
+          "host:port for GET /metrics in the Prometheus text format, e.g. "
+          "127.0.0.1:9464 (empty: no metrics listener)");
 ABSL_FLAG(
     double,
     shutdown_grace_seconds,
@@ -105,6 +110,7 @@ int Run() {
   options.lookahead_frames = absl::GetFlag(FLAGS_lookahead_frames);
   options.max_session_gibbs_iterations =
       absl::GetFlag(FLAGS_max_session_gibbs_iterations);
+  options.metrics_address = absl::GetFlag(FLAGS_metrics_address);
   const double grace = absl::GetFlag(FLAGS_shutdown_grace_seconds);
   if (absl::Status s = Validate(options); !s.ok()) {
     LogError(s.message());
@@ -150,6 +156,14 @@ int Run() {
           " generation threads, lookahead ",
           options.lookahead_frames,
           " frames");
+  if ((*server)->metrics_port() > 0) {
+    LogInfo(
+        "metrics on http://",
+        options.metrics_address.substr(0, options.metrics_address.rfind(':')),
+        ":",
+        (*server)->metrics_port(),
+        "/metrics");
+  }
   // Tests and scripts read this line to find a port picked by the OS.
   std::printf("listening on port %d\n", (*server)->port());
   std::fflush(stdout);

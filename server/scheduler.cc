@@ -407,9 +407,13 @@ bool Scheduler::RunPass(absl::Time now) {
     batches += shards;
   }
   if (used_threads > 0) {
+    const absl::Time step_start = absl::Now();
     pool_->Run(used_threads, [this](int thread) { StepShard(thread); });
+    const absl::Duration step_time = absl::Now() - step_start;
     absl::MutexLock lock(&stats_mu_);
     stats_.batches += batches;
+    stats_.frames_generated += static_cast<int64_t>(ready_.size());
+    stats_.generation_time += step_time;
   }
   bool more = false;
   const absl::Time after = absl::Now();

@@ -79,7 +79,9 @@ struct SchedulerStats {
   int64_t sessions_admitted = 0;
   int64_t sessions_refused = 0;  // at the session cap
   int64_t passes = 0;
-  int64_t batches = 0;  // shards stepped (one BatchStepper::Step each)
+  int64_t batches = 0;           // shards stepped (one BatchStepper::Step each)
+  int64_t frames_generated = 0;  // over all sessions
+  absl::Duration generation_time;    // wall time of the ticks' steps
   absl::Duration max_wake_lateness;  // how late the loop woke for a deadline
   int max_outbox_depth = 0;          // over all sessions so far
 };

@@ -13,6 +13,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
 #include "models/base/log.h"
+#include "server/metrics.h"
 
 namespace stylemotion::server {
 namespace {
@@ -143,7 +144,30 @@ absl::StatusOr<std::unique_ptr<AnimationServer>> AnimationServer::Start(
     health->SetServingStatus(true);
     health->SetServingStatus(kServiceName, true);
   }
+  if (!options.metrics_address.empty()) {
+    AnimationServer* self = server.get();
+    const int max_sessions = options.max_sessions;
+    absl::StatusOr<std::unique_ptr<MetricsHttpServer>> metrics =
+        MetricsHttpServer::Start(options.metrics_address, [self, max_sessions] {
+          ServerMetrics m;
+          m.scheduler = self->service_->stats();
+          m.max_sessions = max_sessions;
+          m.bakes_ok = self->service_->bakes_ok();
+          m.bakes_failed = self->service_->bakes_failed();
+          m.serving = !self->shut_down_;
+          return ToPrometheusText(m);
+        });
+    if (!metrics.ok()) {
+      server->Shutdown(absl::ZeroDuration());
+      return metrics.status();
+    }
+    server->metrics_ = *std::move(metrics);
+  }
   return server;
+}
+
+int AnimationServer::metrics_port() const {
+  return metrics_ == nullptr ? 0 : metrics_->port();
 }
 
 AnimationServer::~AnimationServer() { Shutdown(absl::Seconds(5)); }

@@ -6,6 +6,7 @@
 
 #include <grpcpp/server.h>
 
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -13,6 +14,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/time/time.h"
+#include "server/metrics_http.h"
 #include "server/model_registry.h"
 #include "server/service.h"
 
@@ -44,6 +46,9 @@ struct ServerOptions {
   // every other session late. Bakes run on their own workers and may ask for
   // up to 10000.
   int max_session_gibbs_iterations = 300;
+  // host:port of an HTTP listener for GET /metrics (Prometheus text format,
+  // metrics.h); empty: none. Port 0 picks a free one (metrics_port()).
+  std::string metrics_address;
 };
 
 // INVALID_ARGUMENT naming the option (as its flag), the value and the rule.
@@ -65,6 +70,8 @@ class AnimationServer {
   AnimationServer& operator=(const AnimationServer&) = delete;
 
   int port() const { return port_; }
+  // The /metrics listener's port; 0 without --metrics_address.
+  int metrics_port() const;
   AnimationServiceImpl& service() { return *service_; }
   const ModelRegistry& registry() const { return *registry_; }
 
@@ -81,7 +88,9 @@ class AnimationServer {
   std::unique_ptr<AnimationServiceImpl> service_;
   std::unique_ptr<grpc::Server> server_;
   int port_ = 0;
-  bool shut_down_ = false;
+  std::atomic<bool> shut_down_{false};
+  // Last, so it is destroyed first: its scrapes read service_.
+  std::unique_ptr<MetricsHttpServer> metrics_;
 };
 
 }  // namespace stylemotion::server

@@ -206,6 +206,7 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::Bake(
   absl::StatusOr<BakeSpec> spec =
       BakeSpecFromProto(*request, registry_, max_frames);
   if (!spec.ok()) {
+    ++bakes_failed_;
     reactor->Finish(ToGrpcStatus(spec.status()));
     return reactor;
   }
@@ -217,7 +218,11 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::Bake(
   const absl::Duration max_bake = options_.max_bake;
   const int64_t max_bytes = options_.max_message_bytes;
   WorkerPool* pool = &bake_pool_;
+  std::atomic<int64_t>* bakes_ok = &bakes_ok_;
+  std::atomic<int64_t>* bakes_failed = &bakes_failed_;
   auto job = [context,
+              bakes_ok,
+              bakes_failed,
               response,
               reactor,
               shared_spec,
@@ -225,6 +230,7 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::Bake(
               max_bytes,
               pool](bool stopping) {
     if (stopping) {
+      ++*bakes_failed;
       reactor->Finish(
           grpc::Status(grpc::StatusCode::UNAVAILABLE, "server shutting down"));
       return;
@@ -277,6 +283,7 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::Bake(
           " (--max_message_bytes); bake a shorter clip or fewer extras"));
     }
     if (!status.ok()) response->Clear();
+    ++*(status.ok() ? bakes_ok : bakes_failed);
     LogInfo("bake ended: model=",
             s.model_id,
             " mode=",
@@ -290,6 +297,7 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::Bake(
     reactor->Finish(ToGrpcStatus(status));
   };
   if (!bake_pool_.TrySubmit(std::move(job))) {
+    ++bakes_failed_;
     reactor->Finish(grpc::Status(
         bake_pool_.stopping() ? grpc::StatusCode::UNAVAILABLE
                               : grpc::StatusCode::RESOURCE_EXHAUSTED,

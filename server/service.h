@@ -6,6 +6,7 @@
 #ifndef STYLEMOTION_SERVER_SERVICE_H_
 #define STYLEMOTION_SERVER_SERVICE_H_
 
+#include <atomic>
 #include <cstdint>
 #include <memory>
 
@@ -44,6 +45,8 @@ class AnimationServiceImpl final
   // Sessions holding a scheduler slot.
   int active_sessions() const { return scheduler_.active_sessions(); }
   SchedulerStats stats() const { return scheduler_.stats(); }
+  int64_t bakes_ok() const { return bakes_ok_.load(); }
+  int64_t bakes_failed() const { return bakes_failed_.load(); }
 
   grpc::ServerUnaryReactor* ListModels(
       grpc::CallbackServerContext* context,
@@ -66,6 +69,7 @@ class AnimationServiceImpl final
   const ServiceOptions options_;
   Scheduler scheduler_;
   WorkerPool bake_pool_;
+  std::atomic<int64_t> bakes_ok_{0}, bakes_failed_{0};
 };
 
 }  // namespace stylemotion::server

@@ -24,6 +24,8 @@ stylemotion_test(server_frame_pacer_test SOURCES frame_pacer_test.cc
                  LIBS stylemotion_server_lib)
 stylemotion_test(server_service_test SOURCES service_test.cc
                  LIBS stylemotion_server_lib server_test_protos)
+stylemotion_test(server_metrics_test SOURCES metrics_test.cc
+                 LIBS stylemotion_server_lib PkgConfig::HTTPLIB)
 stylemotion_test(server_main_test SOURCES main_test.cc
                  LIBS stylemotion_server_lib server_test_protos)
 target_compile_definitions(server_main_test PRIVATE

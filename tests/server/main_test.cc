@@ -158,6 +158,15 @@ TEST(ServerMain, InvalidFlagsAreRefused) {
                            "--outbox_frames=4",
                            "--lookahead_frames=4"});
   EXPECT_EQ(lookahead.WaitForExit(absl::Seconds(10)), 2);
+  ServerProcess gibbs({"--address=127.0.0.1:0",
+                       absl::StrCat("--models_dir=", testing::ModelsDir()),
+                       "--max_session_gibbs_iterations=0"});
+  EXPECT_EQ(gibbs.WaitForExit(absl::Seconds(10)), 2);
+  // Valid flags, but a metrics address that is not host:port: it cannot start.
+  ServerProcess metrics({"--address=127.0.0.1:0",
+                         absl::StrCat("--models_dir=", testing::ModelsDir()),
+                         "--metrics_address=nonsense"});
+  EXPECT_EQ(metrics.WaitForExit(absl::Seconds(10)), 1);
 }
 
 TEST(ServerMain, AMissingModelsDirIsFatal) {

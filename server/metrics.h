@@ -1,0 +1,27 @@
+// The server's counters in the Prometheus text exposition format (version
+// 0.0.4), for operators' scrapers: GET /metrics on --metrics_address
+// (metrics_http.h). Formatting only; the numbers come from the scheduler and
+// the service.
+#ifndef STYLEMOTION_SERVER_METRICS_H_
+#define STYLEMOTION_SERVER_METRICS_H_
+
+#include <cstdint>
+#include <string>
+
+#include "server/scheduler.h"
+
+namespace stylemotion::server {
+
+struct ServerMetrics {
+  SchedulerStats scheduler;
+  int max_sessions = 0;
+  int64_t bakes_ok = 0;
+  int64_t bakes_failed = 0;  // any non-OK status, the client's fault or not
+  bool serving = true;       // false once shutdown has begun
+};
+
+std::string ToPrometheusText(const ServerMetrics& metrics);
+
+}  // namespace stylemotion::server
+
+#endif  // STYLEMOTION_SERVER_METRICS_H_

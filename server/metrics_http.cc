@@ -1,0 +1,58 @@
+#include "server/metrics_http.h"
+
+#include <httplib.h>
+
+#include <chrono>
+#include <utility>
+
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+
+namespace stylemotion::server {
+
+MetricsHttpServer::MetricsHttpServer()
+    : http_(std::make_unique<httplib::Server>()) {}
+
+absl::StatusOr<std::unique_ptr<MetricsHttpServer>> MetricsHttpServer::Start(
+    const std::string& address, std::function<std::string()> body) {
+  const size_t colon = address.rfind(':');
+  int port = -1;
+  if (colon == std::string::npos || colon == 0 ||
+      !absl::SimpleAtoi(address.substr(colon + 1), &port) || port < 0 ||
+      port > 65535) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--metrics_address = '", address, "' is not host:port"));
+  }
+  const std::string host = address.substr(0, colon);
+  std::unique_ptr<MetricsHttpServer> server(new MetricsHttpServer());
+  server->http_->Get("/metrics",
+                     [body = std::move(body)](const httplib::Request&,
+                                              httplib::Response& response) {
+                       response.set_content(
+                           body(), "text/plain; version=0.0.4; charset=utf-8");
+                     });
+  server->port_ = port == 0
+                      ? server->http_->bind_to_any_port(host)
+                      : (server->http_->bind_to_port(host, port) ? port : -1);
+  if (server->port_ <= 0) {
+    return absl::UnavailableError(
+        absl::StrCat("cannot listen on --metrics_address = ", address));
+  }
+  MetricsHttpServer* self = server.get();
+  server->thread_ = std::thread([self] {
+    self->http_->listen_after_bind();
+    self->listen_returned_ = true;
+  });
+  return server;
+}
+
+MetricsHttpServer::~MetricsHttpServer() {
+  // stop() only acts on a running listener: wait until the thread is in it.
+  while (!http_->is_running() && !listen_returned_) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  http_->stop();
+  if (thread_.joinable()) thread_.join();
+}
+
+}  // namespace stylemotion::server

@@ -7,8 +7,8 @@ target_link_libraries(stylemotion_base INTERFACE absl::status absl::statusor abs
 # models/mocap: ASF/AMC/BVH I/O and forward kinematics.
 add_subdirectory(mocap)
 
-# models: preprocessing, the CRBM/FCRBM/HFCRBM math, training and generation. No gRPC.
-find_package(OpenMP REQUIRED)
+# models: preprocessing, the CRBM/FCRBM/HFCRBM math, the model file and generation. No
+# gRPC, no training: the server links this and nothing else of models/.
 add_library(stylemotion_models
   activation.cc
   batch_stepper.cc
@@ -25,11 +25,7 @@ add_library(stylemotion_models
   packed_weights.cc
   preprocessing.cc
   style_spec.cc
-  training.cc
-  training_data.cc
 )
-# OpenMP only lets Eigen's GEMMs use both cores while training (ScopedEigenThreads);
-# generation runs one thread per product.
 # The model file's schema; the generated header is "models/model_file.pb.h" and only
 # model_file.cc includes it.
 protobuf_generate(TARGET stylemotion_models LANGUAGE cpp
@@ -38,12 +34,19 @@ protobuf_generate(TARGET stylemotion_models LANGUAGE cpp
 target_include_directories(stylemotion_models PUBLIC ${PROJECT_BINARY_DIR})
 find_package(ZLIB REQUIRED)  # crc32 of the model file's checksum trailer
 target_link_libraries(stylemotion_models PRIVATE protobuf::libprotobuf ZLIB::ZLIB)
-target_link_libraries(stylemotion_models PUBLIC stylemotion_mocap stylemotion_base Eigen3::Eigen
-                      PRIVATE OpenMP::OpenMP_CXX)
+target_link_libraries(stylemotion_models PUBLIC stylemotion_mocap stylemotion_base Eigen3::Eigen)
+
+# Training (contrastive divergence) and the training data from the CMU clips: the
+# trainer, the evaluation and the tests. OpenMP lets Eigen's GEMMs use both cores while
+# training only (ScopedEigenThreads); generation, in stylemotion_models, runs one thread
+# per product.
+find_package(OpenMP REQUIRED)
+add_library(stylemotion_training training.cc training_data.cc)
+target_link_libraries(stylemotion_training PUBLIC stylemotion_models PRIVATE OpenMP::OpenMP_CXX)
 
 # Command-line tools.
 add_executable(stylemotion-train tools/train_main.cc)
-target_link_libraries(stylemotion-train PRIVATE stylemotion_models absl::flags absl::flags_parse
+target_link_libraries(stylemotion-train PRIVATE stylemotion_training absl::flags absl::flags_parse
                       absl::flags_usage)
 add_executable(stylemotion-generate tools/generate_main.cc)
 target_link_libraries(stylemotion-generate PRIVATE stylemotion_models absl::flags absl::flags_parse

@@ -37,7 +37,8 @@ double CrbmEnergy(const CrbmWeights& w,
 // sequence (T x D): (T - order) x H. The HFCRBM top layer trains on it.
 Matrix CrbmFilteringDistribution(const CrbmWeights& w, const Matrix& sequence);
 
-// Past rows of a sequence: row i is the past of frame first_frame + i.
+// The past of frame `frame` of a sequence (its `order` previous rows, newest
+// first) into one row of order * D values.
 void GatherPast(const Matrix& sequence, int order, int frame, float* out_row);
 
 }  // namespace stylemotion

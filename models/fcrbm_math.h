@@ -1,7 +1,8 @@
 // Batched conditionals of the style-gated FCRBM with shared feature-factor
-// weights, model-notes section 3. Rows are cases (training) or session paths
-// (generation); each row may carry its own label, so sessions with different
-// styles share one product.
+// weights, model-notes section 3 (../shared/docs/model-notes.md). Rows are
+// training cases, each may carry its own label. Training and the tests use
+// these; generation runs the same conditionals on packed weights in
+// batch_stepper.h.
 #ifndef STYLEMOTION_MODELS_FCRBM_MATH_H_
 #define STYLEMOTION_MODELS_FCRBM_MATH_H_
 

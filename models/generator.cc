@@ -15,8 +15,6 @@
 namespace stylemotion {
 namespace {
 
-constexpr int kMaxGibbsIterations = 10000;
-
 // The gates of every one-hot label depend only on the model, so generators of
 // one model share one copy (L x F floats, 6.4 KB with 8 styles, would otherwise
 // be most of an idle server session after its history). Computed by the same

@@ -20,6 +20,10 @@
 
 namespace stylemotion {
 
+// The most Gibbs iterations per frame anything may run: a model's default, a
+// generator's option, a request.
+inline constexpr int kMaxGibbsIterations = 10000;
+
 struct FootContactCalibration;  // foot_contact.h
 
 enum class ModelKind { kFcrbm, kHfcrbm };
@@ -53,7 +57,8 @@ struct Provenance {
   std::string trainer_command;
   std::string created_utc;
   double training_seconds = 0;
-  std::vector<std::string> data_files;  // "105_19.amc sha1=... style=march"
+  // One line per clip: "105_19.amc bytes=... fnv1a64=... style=march ...".
+  std::vector<std::string> data_files;
   std::map<std::string, std::string> hyperparameters;
   std::vector<double>
       bottom_curve;  // reconstruction error per epoch (HFCRBM bottom)

@@ -636,9 +636,13 @@ absl::Status CheckGeneration(const StyleModel& model) {
         absl::StrCat("fps is ", model.fps, "; must be in (0, 1000]"));
   }
   const int gibbs = model.defaults.gibbs_iterations;
-  if (gibbs < 1 || gibbs > 10000) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "defaults.gibbs_iterations is ", gibbs, "; must be in [1, 10000]"));
+  if (gibbs < 1 || gibbs > kMaxGibbsIterations) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("defaults.gibbs_iterations is ",
+                     gibbs,
+                     "; must be in [1, ",
+                     kMaxGibbsIterations,
+                     "]"));
   }
   const float noise = model.defaults.init_noise;
   if (!(noise >= 0 && noise <= 10)) {

@@ -194,12 +194,14 @@ absl::Status Validate(const FcrbmTrainingOptions& o) {
                       o.gate_init_scale <= 10,
                   "gate_init_scale",
                   o.gate_init_scale);
-  for (float rate : {o.learning_rate_factors,
-                     o.learning_rate_past_a,
-                     o.learning_rate_past_b,
-                     o.learning_rate_labels,
-                     o.learning_rate_biases}) {
-    SM_OPTION_CHECK(std::isfinite(rate) && rate >= 0, "learning_rate", rate);
+  for (const auto& [name, rate] :
+       {std::pair<const char*, float>{"learning_rate_factors",
+                                      o.learning_rate_factors},
+        {"learning_rate_past_a", o.learning_rate_past_a},
+        {"learning_rate_past_b", o.learning_rate_past_b},
+        {"learning_rate_labels", o.learning_rate_labels},
+        {"learning_rate_biases", o.learning_rate_biases}}) {
+    SM_OPTION_CHECK(std::isfinite(rate) && rate >= 0, name, rate);
   }
   SM_OPTION_CHECK(std::isfinite(o.weight_decay) && o.weight_decay >= 0,
                   "weight_decay",

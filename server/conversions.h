@@ -38,10 +38,6 @@ namespace stylemotion::server {
 
 namespace v1 = ::stylemotion::v1;
 
-// Gibbs iterations per frame any request may ask for (bakes; streaming
-// sessions are capped lower by the server, ServerOptions).
-inline constexpr int kMaxGibbsIterations = 10000;
-
 // ---- Status ----------------------------------------------------------------
 // absl and gRPC share the google.rpc codes: a code cast plus the message.
 // The status a client sees. Messages are cut to 1 KiB: they echo request
@@ -73,7 +69,8 @@ void FillModelInfo(const HostedModel& hosted,
 
 // ---- Requests --------------------------------------------------------------
 // Every error names the offending field, e.g. "open.style[1].weight".
-// open.gibbs_iterations above max_gibbs_iterations is OUT_OF_RANGE.
+// open.gibbs_iterations above max_gibbs_iterations is OUT_OF_RANGE; bakes may
+// ask for up to kMaxGibbsIterations (model.h).
 absl::StatusOr<SessionConfig> SessionConfigFromProto(
     const v1::OpenSession& open,
     const ModelRegistry& registry,

@@ -9,7 +9,6 @@
 #include <pthread.h>
 #include <signal.h>
 
-#include <Eigen/Core>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -93,9 +92,6 @@ namespace stylemotion::server {
 namespace {
 
 int Run() {
-  // Generation runs one Eigen thread per product; OpenMP is for training only.
-  Eigen::setNbThreads(1);
-
   ServerOptions options;
   options.address = absl::GetFlag(FLAGS_address);
   options.models_dir = absl::GetFlag(FLAGS_models_dir);

@@ -87,7 +87,8 @@ std::string ToPrometheusText(const ServerMetrics& m) {
   Append(&out,
          "stylemotion_outbox_max_depth",
          "gauge",
-         "the most frames any session has had queued for its client",
+         "the most messages (frames and events, a write in flight included) "
+         "any session has had queued for its client",
          s.max_outbox_depth);
   Append(&out,
          "stylemotion_bakes_ok_total",

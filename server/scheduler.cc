@@ -1,6 +1,5 @@
 #include "server/scheduler.h"
 
-#include <Eigen/Core>
 #include <algorithm>
 #include <utility>
 
@@ -52,9 +51,6 @@ Scheduler::~Scheduler() { Stop(); }
 void Scheduler::Start() {
   absl::MutexLock lock(&mu_);
   if (thread_.joinable() || stopping_) return;
-  // The shards are generation's parallelism; Eigen must not fork OpenMP teams
-  // inside them (models/ links OpenMP for training).
-  Eigen::setNbThreads(1);
   pool_ = std::make_unique<ShardPool>(static_cast<int>(shards_.size()));
   pacer_.Start();
   thread_ = std::thread([this] { Loop(); });

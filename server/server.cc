@@ -78,10 +78,10 @@ absl::Status Validate(const ServerOptions& o) {
                      "in [1, 256]");
   }
   if (o.max_session_gibbs_iterations < 1 ||
-      o.max_session_gibbs_iterations > 10000) {
+      o.max_session_gibbs_iterations > kMaxGibbsIterations) {
     return Violation("max_session_gibbs_iterations",
                      absl::StrCat(o.max_session_gibbs_iterations),
-                     "in [1, 10000]");
+                     absl::StrCat("in [1, ", kMaxGibbsIterations, "]"));
   }
   // Frames generated ahead wait in the outbox; leave the client room to lag.
   if (o.lookahead_frames < 0 || o.lookahead_frames > 30 ||

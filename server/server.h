@@ -38,8 +38,8 @@ struct ServerOptions {
       8;  // frames a session may queue before generation is held back
   // Threads that step each tick's batches (shards, scheduler.h).
   int generation_threads = DefaultGenerationThreads();
-  // Generate real-time frames up to this many ticks before they are due
-  // (scheduler.h); 0: when due.
+  // Generate real-time frames up to this many frame periods before they are
+  // due (scheduler.h); 0: when due.
   int lookahead_frames = 3;
   // Most Gibbs iterations per frame a streaming session may ask for: every
   // tick steps all sessions together, so one session's long chains would make

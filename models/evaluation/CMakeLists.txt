@@ -11,7 +11,7 @@ add_library(stylemotion_evaluation
   style_classifier.cc
   weight_sweep.cc
 )
-target_link_libraries(stylemotion_evaluation PUBLIC stylemotion_models Threads::Threads
+target_link_libraries(stylemotion_evaluation PUBLIC stylemotion_training Threads::Threads
   PRIVATE nlohmann_json::nlohmann_json)
 
 # Heat maps for docs/img (cairo), next to plot.cc in models/render.

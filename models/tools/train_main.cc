@@ -140,9 +140,9 @@ int Fail(const absl::Status& status) {
 // fails in a second rather than after an hour of training.
 absl::Status CheckFlagsBeforeTraining(const std::string& out) {
   const int gibbs = absl::GetFlag(FLAGS_gibbs);
-  if (gibbs < 1 || gibbs > 10000) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("--gibbs=", gibbs, " must be in [1, 10000]"));
+  if (gibbs < 1 || gibbs > kMaxGibbsIterations) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--gibbs=", gibbs, " must be in [1, ", kMaxGibbsIterations, "]"));
   }
   const double init_noise = absl::GetFlag(FLAGS_init_noise);
   if (!(init_noise >= 0 && init_noise <= 10)) {

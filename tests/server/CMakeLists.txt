@@ -35,3 +35,8 @@ stylemotion_test(server_foot_contact_test SOURCES foot_contact_service_test.cc
                  LIBS stylemotion_server_lib)
 stylemotion_test(server_scheduler_test SOURCES scheduler_test.cc
                  LIBS stylemotion_server_lib)
+
+# The server is free of training code (house rule): none of models/'s training entry
+# points is in its binary.
+add_test(NAME server_links_no_training_code
+         COMMAND sh -c "nm -C \"$<TARGET_FILE:stylemotion-server>\" | grep -E 'TrainFcrbm|TrainCrbm|LoadTrainingData' && exit 1 || exit 0")

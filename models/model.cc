@@ -41,6 +41,19 @@ const SeedClip* StyleModel::FindSeedClip(std::string_view name) const {
   return nullptr;
 }
 
+const SeedClip* StyleModel::DefaultSeedClip(
+    const std::vector<float>& style) const {
+  if (seed_clips.empty()) return nullptr;
+  for (size_t s = 0; s < style.size(); ++s) {
+    if (style[s] <= 0) continue;
+    for (const SeedClip& clip : seed_clips) {
+      if (clip.style == static_cast<int>(s)) return &clip;
+    }
+    break;
+  }
+  return &seed_clips.front();
+}
+
 void PrepareForGeneration(StyleModel* model) {
   model->interaction_cache = CollapsingPays(model->fcrbm)
                                  ? BuildInteractionCache(model->fcrbm)

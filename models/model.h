@@ -97,6 +97,9 @@ struct StyleModel {
   }
   int FindStyle(std::string_view name) const;
   const SeedClip* FindSeedClip(std::string_view name) const;
+  // The seed clip a generation starts from when none is named: the clip of the
+  // first style with weight > 0, else the first clip; null without clips.
+  const SeedClip* DefaultSeedClip(const std::vector<float>& style) const;
 };
 
 // Derived state for generation, computed once per loaded model and never stored

@@ -260,20 +260,7 @@ absl::Status SeedFromProto(const v1::Seed& seed,
                                               field,
                                               ".frames"));
     }
-    int first_style = -1;
-    for (int s = 0; s < model.num_styles(); ++s) {
-      if (options->style[s] > 0) {
-        first_style = s;
-        break;
-      }
-    }
-    for (const SeedClip& c : model.seed_clips) {
-      if (c.style == first_style) {
-        clip = &c;
-        break;
-      }
-    }
-    if (clip == nullptr) clip = &model.seed_clips.front();
+    clip = model.DefaultSeedClip(options->style);
   } else {
     clip = model.FindSeedClip(seed.clip());
     if (clip == nullptr) {

@@ -119,12 +119,11 @@ int Run() {
   options.hold_planted_feet = absl::GetFlag(FLAGS_hold_planted_feet);
   options.seed_clip = absl::GetFlag(FLAGS_seed_clip);
   if (options.seed_clip.empty()) {
-    for (int s = 0; s < model->num_styles(); ++s) {
-      if ((*style)[s] > 0) {
-        options.seed_clip = model->style_names[s];
-        break;
-      }
+    const SeedClip* clip = model->DefaultSeedClip(*style);
+    if (clip == nullptr) {
+      return Fail("the model has no seed clips to start from");
     }
+    options.seed_clip = clip->name;
   }
   absl::StatusOr<std::unique_ptr<Generator>> generator =
       Generator::Create(model, options);

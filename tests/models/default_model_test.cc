@@ -130,5 +130,21 @@ TEST(DefaultModels, LoadWithTheirDocumentedShapes) {
   EXPECT_EQ(hfcrbm->style_names, fcrbm->style_names);
 }
 
+// The server and stylemotion-generate start from the same clip when none is
+// named: the one of the first style with weight > 0.
+TEST(DefaultModels, TheDefaultSeedClipIsTheFirstWeightedStyles) {
+  auto model = LoadDefault("default_hfcrbm.smm");
+  ASSERT_NE(model, nullptr);
+  std::vector<float> style(model->num_styles(), 0.0f);
+  style[model->FindStyle("sadwalk")] = 0.4f;
+  style[model->FindStyle("machowalk")] = 0.6f;
+  const SeedClip* clip = model->DefaultSeedClip(style);
+  ASSERT_NE(clip, nullptr);
+  EXPECT_EQ(clip->name, "sadwalk");
+  StyleModel without_clips = *model;
+  without_clips.seed_clips.clear();
+  EXPECT_EQ(without_clips.DefaultSeedClip(style), nullptr);
+}
+
 }  // namespace
 }  // namespace stylemotion

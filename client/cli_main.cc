@@ -12,7 +12,7 @@
 // The style schedule (--style W, --at T[+R] W, repeatable) is not an absl flag:
 // it is taken out of argv before absl::ParseCommandLine
 // (client/style_schedule.h has the syntax). Exit codes: 0 success, 1 the server
-// or a file failed, 2 bad arguments.
+// or a file failed, 2 bad arguments, 130 a stream aborted by a second Ctrl-C.
 #include <unistd.h>
 
 #include <algorithm>
@@ -94,7 +94,8 @@ ABSL_FLAG(
 ABSL_FLAG(absl::Duration,
           timeout,
           absl::Seconds(10),
-          "deadline of discovery calls and of the session start");
+          "deadline of discovery calls and of the session start; a stream "
+          "that gets no frame for this long gives up");
 ABSL_FLAG(bool, status, true, "stream: show the live status line on stderr");
 
 namespace stylemotion::client {
@@ -124,10 +125,12 @@ constexpr char kUsage[] =
     "change lands a few frames later, after the frames already in flight); "
     "bake\n"
     "applies them exactly.\n"
-    "Exit codes: 0 success, 1 server or file error, 2 bad arguments.";
+    "Exit codes: 0 success, 1 server or file error, 2 bad arguments, 130 a "
+    "stream aborted by a second Ctrl-C.";
 
 constexpr int kExitServer = 1;
 constexpr int kExitUsage = 2;
+constexpr int kExitInterrupted = 130;  // 128 + SIGINT, as shells report it
 
 volatile std::sig_atomic_t g_interrupts = 0;
 void OnInterrupt(int) { g_interrupts = g_interrupts + 1; }
@@ -220,11 +223,16 @@ std::optional<std::string> ParseCommonArgs(CommonArgs* args) {
     return absl::StrCat("--seed_offset=", args->seed_offset, " must be >= 0");
   }
   args->duration = absl::GetFlag(FLAGS_duration);
+  // 100 h is far beyond any server's frame limit and keeps duration * fps an
+  // exact integer.
   if (args->duration < absl::ZeroDuration() ||
-      args->duration == absl::InfiniteDuration()) {
+      args->duration > absl::Hours(100)) {
     return absl::StrCat("--duration=",
                         absl::FormatDuration(args->duration),
-                        " must be finite and >= 0");
+                        " must be in [0, 100h] (0: until stopped)");
+  }
+  if (absl::GetFlag(FLAGS_server).empty()) {
+    return "--server must be host:port, e.g. 127.0.0.1:50051";
   }
   if (absl::GetFlag(FLAGS_timeout) <= absl::ZeroDuration()) {
     return "--timeout must be > 0";
@@ -457,6 +465,16 @@ int RunStream(const StyleSchedule& schedule) {
     return UsageError(
         "--out is for bake; stream records with --record=FILE.bvh");
   }
+  // Checked before streaming, not after a session that may run for hours.
+  if (!record_path.empty()) {
+    const size_t slash = record_path.find_last_of('/');
+    const std::string dir =
+        slash == std::string::npos ? "." : record_path.substr(0, slash + 1);
+    if (::access(dir.c_str(), W_OK) != 0) {
+      return UsageError(absl::StrCat(
+          "--record=", record_path, ": cannot write in '", dir, "'"));
+    }
+  }
 
   StyleMotionClient client(absl::GetFlag(FLAGS_server), MakeClientOptions());
   std::optional<v1::ModelInfo> model;
@@ -472,10 +490,13 @@ int RunStream(const StyleSchedule& schedule) {
   options.seed_clip = args.seed_clip;
   options.seed_offset = args.seed_offset;
   options.pacing = fast ? v1::PACING_AS_FAST_AS_READ : v1::PACING_REAL_TIME;
+  // At least one frame: a positive duration must not become 0, "no limit".
   options.frame_limit =
       args.duration > absl::ZeroDuration()
-          ? static_cast<uint64_t>(
-                std::ceil(absl::ToDoubleSeconds(args.duration) * fps - 1e-6))
+          ? std::max<uint64_t>(
+                1,
+                static_cast<uint64_t>(std::ceil(
+                    absl::ToDoubleSeconds(args.duration) * fps - 1e-6)))
           : 0;
   options.rng_seed = args.rng_seed;
   options.coordinates = args.coordinates;
@@ -534,11 +555,21 @@ int RunStream(const StyleSchedule& schedule) {
   size_t next_key = 1;
   int handled_interrupts = 0;
   absl::Status record_error;
+  // A server that stops answering (stopped, partitioned) must not hang us.
+  const absl::Duration stall_timeout = absl::GetFlag(FLAGS_timeout);
+  absl::Time last_frame_time = absl::Now();
+  bool stalled = false;
   v1::Frame frame;
   while (true) {
     const bool got = session.NextFrame(&frame, absl::Milliseconds(50));
     const absl::Time now = absl::Now();
+    if (!got && !stalled && !session.finished() &&
+        now - last_frame_time > stall_timeout) {
+      stalled = true;
+      session.Cancel();
+    }
     if (got) {
+      last_frame_time = now;
       stats.Add(frame, now);
       if (recorder && record_error.ok())
         record_error = recorder->AddFrame(frame);
@@ -578,9 +609,18 @@ int RunStream(const StyleSchedule& schedule) {
   status_line.Clear();
 
   int exit_code = 0;
-  if (!final_status.ok() &&
-      !(handled_interrupts > 0 &&
-        final_status.code() == absl::StatusCode::kCancelled)) {
+  if (stalled) {
+    std::fprintf(stderr,
+                 "stylemotion: stream failed: no frame from the server for %s "
+                 "(--timeout); gave up\n",
+                 absl::FormatDuration(stall_timeout).c_str());
+    exit_code = kExitServer;
+  } else if (handled_interrupts > 1) {
+    std::fprintf(stderr, "stylemotion: stream aborted (second interrupt)\n");
+    exit_code = kExitInterrupted;
+  } else if (!final_status.ok() &&
+             !(handled_interrupts > 0 &&
+               final_status.code() == absl::StatusCode::kCancelled)) {
     exit_code = ServerError("stream failed", final_status);
   }
   std::printf("streamed %llu frames of %s in %.2f s (%.1f fps measured, %s)",

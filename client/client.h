@@ -8,12 +8,14 @@
 //   options.model_id = "default_hfcrbm";
 //   options.style = {{"march", 1.0f}};
 //   options.frame_limit = 300;
-//   auto session = client.OpenSession(options);     //
-//   StatusOr<unique_ptr<...>> v1::Frame frame; while
-//   ((*session)->NextFrame(&frame, absl::Seconds(1))) {
+//   // StatusOr<unique_ptr<LiveSession>>:
+//   auto session = client.OpenSession(options);
+//   v1::Frame frame;
+//   while ((*session)->NextFrame(&frame, absl::Seconds(1))) {
 //     if (frame.index() == 150) (*session)->SetStyle({{"quickwalk", 1.0f}});
 //   }
-//   absl::Status status = (*session)->Await();       // OK at the frame limit
+//   // OK at the frame limit:
+//   absl::Status status = (*session)->Await();
 //
 // Threading: every method of StyleMotionClient and LiveSession is thread-safe.
 // A live session is one gRPC callback-API bidi stream (a ClientBidiReactor);

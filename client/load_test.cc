@@ -535,6 +535,15 @@ bool MeetsLatencyTarget(const Report& report, std::string* reason) {
     why = absl::StrCat("errors: ", absl::StrJoin(parts, ", "));
   } else if (report.frames_delivered == 0) {
     why = "no frames delivered";
+  } else if (report.frames_expected > 0 &&
+             report.frames_delivered < 0.95 * report.frames_expected) {
+    // Lateness is measured on the frames that came: a server that stalls
+    // delivers few frames, none of them late.
+    why = absl::StrFormat(
+        "only %d of %d expected frames arrived (%.1f%%; at least 95%% needed)",
+        report.frames_delivered,
+        report.frames_expected,
+        100.0 * report.frames_delivered / report.frames_expected);
   } else if (!(report.client_lateness.p99 < period)) {
     why = absl::StrFormat(
         "p99 client lateness %.1f ms >= one frame period "

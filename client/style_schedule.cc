@@ -318,14 +318,16 @@ absl::Status ValidateStyleSchedule(const StyleSchedule& schedule) {
                        " at ",
                        FormatSeconds(schedule[k - 1].at)));
     }
+    // The server's limit (StyleUpdate.transition_seconds), checked here so
+    // that a stream does not fail when it reaches the key.
     if (key.transition < absl::ZeroDuration() ||
-        key.transition == absl::InfiniteDuration()) {
+        key.transition > absl::Seconds(3600)) {
       return absl::InvalidArgumentError(
           absl::StrCat("style schedule key ",
                        k,
                        ": transition ",
                        FormatSeconds(key.transition),
-                       " must be finite and >= 0"));
+                       " must be in [0, 3600 s]"));
     }
     absl::Status status = ValidateStyleWeights(key.weights);
     if (!status.ok()) {

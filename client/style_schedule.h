@@ -13,8 +13,8 @@
 //   strictly increasing time order. "--at 0s W" may replace --style. A key that
 //   starts during a ramp ramps on from the weights in effect at that moment.
 //
-// Example: --style march=1 --at 5s+1s march=0.5,quickwalk=0.5 --at 10s
-// quickwalk=1
+// Example:
+//   --style march=1 --at 5s+1s march=0.5,quickwalk=0.5 --at 10s quickwalk=1
 #ifndef STYLEMOTION_CLIENT_STYLE_SCHEDULE_H_
 #define STYLEMOTION_CLIENT_STYLE_SCHEDULE_H_
 
@@ -61,10 +61,10 @@ absl::Status ValidateStyleSchedule(const StyleSchedule& schedule);
 
 // Absl flags cannot express repeated "--at T W" pairs, so the CLI takes the
 // schedule out of argv before absl::ParseCommandLine: every "--style X",
-// "--style=X",
-// "--at T X" and "--at=T X" moves (with its values) into `schedule_tokens`, and
-// the rest, argv[0] first, stays in `rest` (pointers into argv). Scanning stops
-// at "--". Fails when a --style or --at lacks its values.
+// "--style=X", "--at T X" and "--at=T X" moves (with its values) into
+// `schedule_tokens`, and the rest, argv[0] first, stays in `rest` (pointers
+// into argv). Scanning stops at "--". Fails when a --style or --at lacks its
+// values.
 struct SplitArgs {
   std::vector<std::string> schedule_tokens;
   std::vector<char*> rest;

@@ -3,12 +3,12 @@
 // Loading validates in layers, each error prefixed with the layer it failed in
 // ("error loading model tensors: tensor 'past_factors_a' has wrong shape;
 // ..."):
-//   file       protobuf parse, magic, format version, checksum
-//   header     layer sizes positive and consistent
-//   tensors    every tensor present once with the shape the header implies,
-//   finite features, styles, seed clips, skeleton, generation: agree with the
-//   weights and
-//              with each other (see ValidateModel).
+//   file: protobuf parse, magic, format version, checksum;
+//   header: layer sizes positive and consistent;
+//   tensors: every tensor present once with the shape the header implies,
+//     finite;
+//   features, styles, seed clips, skeleton, generation: agree with the weights
+//     and with each other (see ValidateModel).
 #ifndef STYLEMOTION_MODELS_MODEL_FILE_H_
 #define STYLEMOTION_MODELS_MODEL_FILE_H_
 

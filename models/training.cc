@@ -698,22 +698,4 @@ absl::StatusOr<FcrbmWeights> TrainFcrbm(const SequenceSet& data,
   return w;
 }
 
-double FcrbmReconstructionError(const FcrbmWeights& w,
-                                const SequenceSet& data,
-                                uint64_t seed) {
-  Rng rng(seed);
-  SequenceSet unbalanced = data;
-  unbalanced.balance_labels = false;
-  const std::vector<Case> cases = BuildCases(unbalanced, w.order, &rng);
-  Batch batch;
-  FcrbmPass pass;
-  double error = 0;
-  for (size_t begin = 0; begin < cases.size(); begin += 500) {
-    const size_t end = std::min(cases.size(), begin + 500);
-    GatherBatch(unbalanced, cases, begin, end, w.order, &batch);
-    error += FcrbmContrastiveDivergence(w, batch, 1, &rng, &pass);
-  }
-  return error / cases.size();
-}
-
 }  // namespace stylemotion

@@ -113,9 +113,6 @@ absl::StatusOr<FcrbmWeights> TrainFcrbm(
 double CrbmReconstructionError(const CrbmWeights& w,
                                const SequenceSet& data,
                                uint64_t seed);
-double FcrbmReconstructionError(const FcrbmWeights& w,
-                                const SequenceSet& data,
-                                uint64_t seed);
 
 }  // namespace stylemotion
 

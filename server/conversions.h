@@ -6,10 +6,11 @@
 // metres, and a character at heading 0 faces +Z with its left side towards +X.
 // A session in another system gets every position, offset and rotation through
 // one basis change M:
-//   p' = s * M * p            (s = 1 for metres, 100 for centimetres)
-//   R' = M * R * M^T          (M is a reflection, so R' is again a proper
-//   rotation) Unity  (LH, Y up, Z forward, m):  (x, y, z) -> (-x, y, z) Unreal
-//   (LH, Z up, X forward, cm): (x, y, z) -> 100 * (z, -x, y)
+//   p' = s * M * p   (s = 1 for metres, 100 for centimetres)
+//   R' = M * R * M^T (M is a reflection, so R' is again a proper rotation)
+// with
+//   Unity  (LH, Y up, Z forward, m):  (x, y, z) -> (-x, y, z)
+//   Unreal (LH, Z up, X forward, cm): (x, y, z) -> 100 * (z, -x, y)
 // so native forward (+Z) is Unity +Z and Unreal +X, native up is Unity +Y and
 // Unreal +Z, and the character's right is Unity +X and Unreal +Y. Quaternions
 // are those of R' with w >= 0; rotating a vector given in the session's

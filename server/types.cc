@@ -18,16 +18,4 @@ const char* CoordinateSystemToString(CoordinateSystem coordinates) {
   return "native";
 }
 
-const char* ControlActionToString(ControlAction action) {
-  switch (action) {
-    case ControlAction::kPause:
-      return "pause";
-    case ControlAction::kResume:
-      return "resume";
-    case ControlAction::kClose:
-      return "close";
-  }
-  return "close";
-}
-
 }  // namespace stylemotion::server

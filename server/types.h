@@ -53,7 +53,6 @@ struct StyleChange {
 };
 
 enum class ControlAction { kPause, kResume, kClose };
-const char* ControlActionToString(ControlAction action);
 
 // A validated BakeRequest.
 struct BakeKey {

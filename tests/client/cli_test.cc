@@ -1,12 +1,16 @@
 // The `stylemotion` CLI binary against the real stylemotion-server on loopback.
+#include <signal.h>
+
 #include <algorithm>
 #include <cmath>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "absl/time/clock.h"
 #include "client/client.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
@@ -148,6 +152,39 @@ struct BadArgs {
   std::string message;
 };
 
+// A positive duration shorter than a frame still bounds the stream (it used to
+// round to 0, "no limit").
+TEST_F(CliTest, ATinyDurationStreamsOneFrame) {
+  const testing::CommandResult r = Cli(
+      {"stream", Server(), "--style", "march", "--fast", "--duration=10ns"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, ::testing::HasSubstr("streamed 1 frames")) << r.out;
+}
+
+// A server that stops answering mid-stream: the CLI gives up after --timeout
+// without frames instead of waiting forever.
+TEST_F(CliTest, AStreamFromAStoppedServerGivesUp) {
+  std::unique_ptr<testing::ServerProcess> stopped =
+      testing::ServerProcess::Start();
+  ASSERT_NE(stopped, nullptr);
+  std::thread stopper([&] {
+    absl::SleepFor(absl::Seconds(1.5));
+    kill(stopped->pid(), SIGSTOP);
+  });
+  const testing::CommandResult r =
+      Cli({"stream",
+           absl::StrCat("--server=", stopped->address()),
+           "--style",
+           "march",
+           "--duration=30s",
+           "--timeout=2s"});
+  stopper.join();
+  kill(stopped->pid(), SIGCONT);
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_THAT(r.err, ::testing::HasSubstr("no frame from the server for 2s"))
+      << r.err;
+}
+
 TEST_F(CliTest, BadArgumentsExitNonZeroWithOneClearLine) {
   const std::string server = Server();
   const std::vector<BadArgs> cases = {
@@ -198,6 +235,23 @@ TEST_F(CliTest, BadArgumentsExitNonZeroWithOneClearLine) {
       {{"stream", server, "--style", "march", "stray"},
        2,
        "unexpected argument 'stray'"},
+      // Checked before streaming, not when the stream or the key gets there.
+      {{"stream",
+        server,
+        "--style",
+        "march",
+        "--record=/nonexistent/dir/x.bvh"},
+       2,
+       "cannot write in '/nonexistent/dir/'"},
+      {{"stream", server, "--style", "march", "--at", "1s+9e18", "quickwalk"},
+       2,
+       "must be in [0, 3600 s]"},
+      {{"stream", "--server=", "--style", "march"},
+       2,
+       "--server must be host:port"},
+      {{"stream", server, "--style", "march", "--duration=1000h"},
+       2,
+       "must be in [0, 100h]"},
       {{"bake", server, "--style", "march"}, 2, "bake needs --out"},
       {{"models", server, "--style", "march"},
        2,

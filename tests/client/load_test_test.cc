@@ -305,6 +305,10 @@ TEST(MeetsLatencyTarget, NeedsNoErrorsFramesAndP99UnderOnePeriod) {
   EXPECT_FALSE(MeetsLatencyTarget(r, &reason));
   EXPECT_THAT(reason, HasSubstr("p99"));
   r.client_lateness.p99 = 0.001;
+  // A stalled server: few frames, none late.
+  r.frames_delivered = 40;
+  EXPECT_FALSE(MeetsLatencyTarget(r, &reason));
+  EXPECT_THAT(reason, HasSubstr("only 40 of 101 expected frames arrived"));
   r.frames_delivered = 0;
   EXPECT_FALSE(MeetsLatencyTarget(r, &reason));
 }

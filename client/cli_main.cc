@@ -449,9 +449,30 @@ int DescribeAndCheck(StyleMotionClient* client,
   return 0;
 }
 
+// A key at or after the end of the motion would never apply: say so rather
+// than drop it.
+std::optional<std::string> KeyBeyondTheEnd(const StyleSchedule& schedule,
+                                           absl::Duration duration) {
+  for (const StyleKeyframe& key : schedule) {
+    if (key.at >= duration) {
+      return absl::StrCat("--at ",
+                          absl::FormatDuration(key.at),
+                          " is not before the end of the motion (--duration=",
+                          absl::FormatDuration(duration),
+                          ")");
+    }
+  }
+  return std::nullopt;
+}
+
 int RunStream(const StyleSchedule& schedule) {
   CommonArgs args;
   if (auto error = ParseCommonArgs(&args)) return UsageError(*error);
+  if (args.duration > absl::ZeroDuration()) {
+    if (auto error = KeyBeyondTheEnd(schedule, args.duration)) {
+      return UsageError(*error);
+    }
+  }
   const std::string record_path = absl::GetFlag(FLAGS_record);
   const bool fast = absl::GetFlag(FLAGS_fast);
   if (!record_path.empty() &&
@@ -658,6 +679,11 @@ int RunStream(const StyleSchedule& schedule) {
 int RunBake(const StyleSchedule& schedule) {
   CommonArgs args;
   if (auto error = ParseCommonArgs(&args)) return UsageError(*error);
+  const absl::Duration duration =
+      args.duration > absl::ZeroDuration() ? args.duration : absl::Seconds(10);
+  if (auto error = KeyBeyondTheEnd(schedule, duration)) {
+    return UsageError(*error);
+  }
   const std::string out_path = absl::GetFlag(FLAGS_out);
   if (out_path.empty()) return UsageError("bake needs --out=FILE.bvh");
   if (args.coordinates != v1::COORDINATE_SYSTEM_NATIVE) {
@@ -682,8 +708,7 @@ int RunBake(const StyleSchedule& schedule) {
   BakeOptions options;
   options.model_id = args.model_id;
   options.schedule = schedule;
-  options.duration =
-      args.duration > absl::ZeroDuration() ? args.duration : absl::Seconds(10);
+  options.duration = duration;
   options.mode = args.mode;
   options.seed_clip = args.seed_clip;
   options.seed_offset = args.seed_offset;

@@ -1088,14 +1088,47 @@ absl::StatusOr<CapacityReport> FindCapacity(const CapacityOptions& options) {
   result.max_sessions_cap = options.max_sessions_cap;
   result.probe_seconds = absl::ToDoubleSeconds(options.probe_duration);
 
+  // A server that crashes or cannot be reached is not a capacity limit: the
+  // search stops, and the error says what the probes so far found.
+  auto probes_so_far = [&result] {
+    std::vector<std::string> parts;
+    for (const CapacityProbe& p : result.probes) {
+      parts.push_back(
+          absl::StrCat("N=", p.sessions, p.passed ? " passed" : " failed"));
+    }
+    return parts.empty() ? std::string("none") : absl::StrJoin(parts, ", ");
+  };
   auto probe = [&](int sessions) -> absl::StatusOr<bool> {
-    RETURN_IF_ERROR(RunProbe(options.base,
-                             options.probe_duration,
-                             options.settle,
-                             sessions,
-                             options.on_probe,
-                             &result.probes));
+    const size_t before = result.probes.size();
+    if (absl::Status s = RunProbe(options.base,
+                                  options.probe_duration,
+                                  options.settle,
+                                  sessions,
+                                  options.on_probe,
+                                  &result.probes);
+        !s.ok()) {
+      return absl::Status(s.code(),
+                          absl::StrCat("capacity search stopped at N=",
+                                       sessions,
+                                       ": ",
+                                       s.message(),
+                                       " (probes so far: ",
+                                       probes_so_far(),
+                                       ")"));
+    }
     const CapacityProbe& last = result.probes.back();
+    if (result.probes.size() > before &&
+        last.report.errors.count("UNAVAILABLE") > 0) {
+      return absl::UnavailableError(
+          absl::StrCat("capacity search stopped at N=",
+                       sessions,
+                       ": the server became unavailable during the probe (",
+                       last.report.errors.at("UNAVAILABLE"),
+                       " sessions), which is not a "
+                       "capacity limit (probes so far: ",
+                       probes_so_far(),
+                       ")"));
+    }
     if (result.target_seconds == 0 && last.report.fps > 0) {
       result.target_seconds = 1.0 / last.report.fps;
     }

@@ -1,5 +1,6 @@
 #include "client/load_test.h"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -8,6 +9,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -434,6 +436,40 @@ TEST_F(LoadTestServerTest, FindCapacityWithALowCapCompletes) {
   Json j;
   ASSERT_TRUE(ParseJson(CapacityReportToJson(*result), &j));
   EXPECT_EQ(j["capacity"].get<double>(), result->capacity);
+}
+
+// A server that dies during a probe is not a capacity limit: the search stops
+// with UNAVAILABLE and says what the probes before it found.
+TEST(FindCapacity, AServerThatDiesStopsTheSearch) {
+  std::unique_ptr<testing::ServerProcess> dying =
+      testing::ServerProcess::Start();
+  ASSERT_NE(dying, nullptr);
+  CapacityOptions options;
+  options.base.server = dying->address();
+  options.base.gibbs_iterations = 10;
+  options.base.ramp = absl::Milliseconds(200);
+  options.base.styles_per_session = 1;
+  options.max_sessions_cap = 4;
+  options.probe_duration = absl::Seconds(2);
+  options.max_probes = 4;
+  options.settle = absl::Milliseconds(300);
+  std::thread killer;
+  options.on_probe = [&](int probe, const Report&, bool, const std::string&) {
+    if (probe != 1) return;
+    // One second into the second probe.
+    killer = std::thread([&] {
+      absl::SleepFor(absl::Milliseconds(1300));
+      kill(dying->pid(), SIGKILL);
+    });
+  };
+  absl::StatusOr<CapacityReport> result = FindCapacity(options);
+  if (killer.joinable()) killer.join();
+  EXPECT_EQ(result.status().code(), absl::StatusCode::kUnavailable)
+      << result.status();
+  EXPECT_THAT(std::string(result.status().message()),
+              HasSubstr("capacity search stopped at N="));
+  EXPECT_THAT(std::string(result.status().message()),
+              HasSubstr("probes so far: N=1 "));
 }
 
 // --sweep runs one probe per N, prints one JSON object and draws the plot.

@@ -405,10 +405,11 @@ TEST_F(LoadTestServerTest, RunDeliversRealTimeFramesAndCountsDisconnects) {
   EXPECT_EQ(j["client_disconnects"].get<double>(), 1);
 }
 
-TEST_F(LoadTestServerTest, FindCapacityWithALowCapCompletes) {
-  ASSERT_NE(server_, nullptr);
+// A capacity search small enough for a test: up to 4 one-style sessions, 2 s
+// probes.
+CapacityOptions SmallCapacitySearch(const std::string& server) {
   CapacityOptions options;
-  options.base.server = server_->address();
+  options.base.server = server;
   options.base.gibbs_iterations = 10;
   options.base.ramp = absl::Milliseconds(200);
   options.base.styles_per_session = 1;
@@ -416,6 +417,12 @@ TEST_F(LoadTestServerTest, FindCapacityWithALowCapCompletes) {
   options.probe_duration = absl::Seconds(2);
   options.max_probes = 4;
   options.settle = absl::Milliseconds(300);
+  return options;
+}
+
+TEST_F(LoadTestServerTest, FindCapacityWithALowCapCompletes) {
+  ASSERT_NE(server_, nullptr);
+  CapacityOptions options = SmallCapacitySearch(server_->address());
   int probes_seen = 0;
   options.on_probe = [&](int, const Report&, bool, const std::string&) {
     ++probes_seen;
@@ -444,15 +451,7 @@ TEST(FindCapacity, AServerThatDiesStopsTheSearch) {
   std::unique_ptr<testing::ServerProcess> dying =
       testing::ServerProcess::Start();
   ASSERT_NE(dying, nullptr);
-  CapacityOptions options;
-  options.base.server = dying->address();
-  options.base.gibbs_iterations = 10;
-  options.base.ramp = absl::Milliseconds(200);
-  options.base.styles_per_session = 1;
-  options.max_sessions_cap = 4;
-  options.probe_duration = absl::Seconds(2);
-  options.max_probes = 4;
-  options.settle = absl::Milliseconds(300);
+  CapacityOptions options = SmallCapacitySearch(dying->address());
   std::thread killer;
   options.on_probe = [&](int probe, const Report&, bool, const std::string&) {
     if (probe != 1) return;

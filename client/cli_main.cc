@@ -96,6 +96,11 @@ ABSL_FLAG(absl::Duration,
           absl::Seconds(10),
           "deadline of discovery calls and of the session start; a stream "
           "that gets no frame for this long gives up");
+ABSL_FLAG(absl::Duration,
+          bake_timeout,
+          absl::Minutes(5),
+          "bake: deadline of the bake call (a long clip with many Gibbs "
+          "iterations takes a while)");
 ABSL_FLAG(bool, status, true, "stream: show the live status line on stderr");
 
 namespace stylemotion::client {
@@ -112,7 +117,7 @@ constexpr char kUsage[] =
     "      [--gibbs=N] [--raw_motion | --hold_planted_feet] \\\n"
     "      [--coordinates=native|unity|unreal]\n"
     "  stylemotion bake --model=default_hfcrbm --style march=1 [--at ...] \\\n"
-    "      --duration=10s --out=clip.bvh\n"
+    "      --duration=10s --out=clip.bvh [--bake_timeout=5m]\n"
     "\n"
     "Style schedule: --style NAME=W[,NAME=W...] gives the starting weights; "
     "each\n"
@@ -237,12 +242,16 @@ std::optional<std::string> ParseCommonArgs(CommonArgs* args) {
   if (absl::GetFlag(FLAGS_timeout) <= absl::ZeroDuration()) {
     return "--timeout must be > 0";
   }
+  if (absl::GetFlag(FLAGS_bake_timeout) <= absl::ZeroDuration()) {
+    return "--bake_timeout must be > 0";
+  }
   return std::nullopt;
 }
 
 ClientOptions MakeClientOptions() {
   ClientOptions options;
   options.rpc_timeout = absl::GetFlag(FLAGS_timeout);
+  options.bake_timeout = absl::GetFlag(FLAGS_bake_timeout);
   return options;
 }
 

@@ -146,6 +146,22 @@ TEST_F(CliTest, BakeWritesABvhClip) {
   EXPECT_NEAR(clip->frames.rows(), 1.0 / clip->frame_time, 1.0);
 }
 
+// --bake_timeout bounds the bake call: a clip that cannot be baked in time
+// fails with the deadline, and the server goes on serving.
+TEST_F(CliTest, ABakeThatOverrunsBakeTimeoutFailsWithTheDeadline) {
+  const testing::CommandResult r = Cli({"bake",
+                                        Server(),
+                                        "--style",
+                                        "march",
+                                        "--duration=60s",
+                                        "--bake_timeout=50ms",
+                                        "--out=cli_bake_timeout.bvh"});
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("DEADLINE_EXCEEDED")) << r.err;
+  const testing::CommandResult models = Cli({"models", Server()});
+  EXPECT_EQ(models.exit_code, 0) << models.err;
+}
+
 struct BadArgs {
   std::vector<std::string> args;
   int exit_code;
@@ -263,6 +279,9 @@ TEST_F(CliTest, BadArgumentsExitNonZeroWithOneClearLine) {
        2,
        "--at 12s is not before the end of the motion (--duration=10s)"},
       {{"bake", server, "--style", "march"}, 2, "bake needs --out"},
+      {{"bake", server, "--style", "march", "--bake_timeout=0s", "--out=x.bvh"},
+       2,
+       "--bake_timeout must be > 0"},
       {{"models", server, "--style", "march"},
        2,
        "--style and --at are for stream"},

@@ -19,7 +19,13 @@ target_link_libraries(stylemotion PRIVATE stylemotion_client absl::flags absl::f
 
 # stylemotion-loadtest (issue 5, section 2): the engine is a library so the tests
 # can drive it; the binary only parses flags (style guide section 7).
-add_library(stylemotion_loadtest_lib load_test.cc)
+add_library(stylemotion_loadtest_lib
+  capacity_search.cc
+  load_test.cc
+  load_test_options.cc
+  load_test_report.cc
+  process_stats.cc
+)
 target_include_directories(stylemotion_loadtest_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(stylemotion_loadtest_lib
   PUBLIC stylemotion_client absl::status absl::statusor absl::strings

@@ -12,6 +12,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
+#include "models/base/config_error.h"
 #include "models/base/log.h"
 #include "server/metrics.h"
 
@@ -23,14 +24,8 @@ constexpr char kServiceName[] = "stylemotion.v1.AnimationService";
 absl::Status Violation(const std::string& flag,
                        const std::string& value,
                        const std::string& rule) {
-  return absl::InvalidArgumentError(absl::StrCat("Invalid configuration. --",
-                                                 flag,
-                                                 " = ",
-                                                 value,
-                                                 ". Violated constraint: --",
-                                                 flag,
-                                                 " ",
-                                                 rule));
+  return ConfigurationError(
+      absl::StrCat("--", flag), value, absl::StrCat("--", flag, " ", rule));
 }
 
 }  // namespace

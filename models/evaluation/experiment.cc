@@ -12,6 +12,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "models/base/config_error.h"
 #include "models/evaluation/animation_blend.h"
 #include "models/evaluation/motion_measures.h"
 #include "models/foot_contact.h"
@@ -235,13 +236,8 @@ absl::Status Validate(const ExperimentOptions& o) {
   auto invalid = [](const std::string& field,
                     const std::string& value,
                     const std::string& rule) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("Invalid configuration. ExperimentOptions::",
-                     field,
-                     " = ",
-                     value,
-                     ". Violated constraint: ",
-                     rule));
+    return ConfigurationError(
+        absl::StrCat("ExperimentOptions::", field), value, rule);
   };
   if (o.seeds < 1) return invalid("seeds", absl::StrCat(o.seeds), "seeds >= 1");
   if (!(o.seconds >= 2 && o.seconds <= 600)) {

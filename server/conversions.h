@@ -1,6 +1,6 @@
-// The only place that maps between stylemotion.v1 messages and the server's
-// domain types (server/types.h, models/), and between absl::Status and
-// grpc::Status.
+// Maps the server's domain types (server/types.h, models/) to stylemotion.v1
+// messages, and absl::Status to grpc::Status. Requests go the other way in
+// server/requests.h.
 //
 // Coordinate systems. Native is the mocap's own frame: right-handed, Y up,
 // metres, and a character at heading 0 faces +Z with its left side towards +X.
@@ -59,6 +59,7 @@ Mat3 ConvertRotation(const CoordinateTransform& transform, const Mat3& r);
 Quat RotationToQuat(const Mat3& r);
 
 // ---- Discovery -------------------------------------------------------------
+v1::InterpolationMode ModeToProto(InterpolationMode mode);
 // The interpolation modes the generator runs for this model's kind.
 std::vector<InterpolationMode> SupportedModes(const StyleModel& model);
 void FillSkeleton(const mocap::Skeleton& skeleton,
@@ -67,23 +68,6 @@ void FillSkeleton(const mocap::Skeleton& skeleton,
 void FillModelInfo(const HostedModel& hosted,
                    bool include_skeleton,
                    v1::ModelInfo* out);
-
-// ---- Requests --------------------------------------------------------------
-// Every error names the offending field, e.g. "open.style[1].weight".
-// open.gibbs_iterations above max_gibbs_iterations is OUT_OF_RANGE; bakes may
-// ask for up to kMaxGibbsIterations (model.h).
-absl::StatusOr<SessionConfig> SessionConfigFromProto(
-    const v1::OpenSession& open,
-    const ModelRegistry& registry,
-    int max_gibbs_iterations = kMaxGibbsIterations);
-absl::StatusOr<StyleChange> StyleChangeFromProto(const v1::StyleUpdate& update,
-                                                 const StyleModel& model);
-absl::StatusOr<ControlAction> ControlActionFromProto(
-    const v1::Control& control);
-// max_frames bounds duration_seconds * fps.
-absl::StatusOr<BakeSpec> BakeSpecFromProto(const v1::BakeRequest& request,
-                                           const ModelRegistry& registry,
-                                           int64_t max_frames);
 
 // ---- Responses -------------------------------------------------------------
 // Weights > 0 only, in model style order.

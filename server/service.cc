@@ -11,6 +11,7 @@
 #include "models/base/log.h"
 #include "server/bake.h"
 #include "server/conversions.h"
+#include "server/requests.h"
 
 namespace stylemotion::server {
 namespace {

@@ -1,7 +1,7 @@
 // stylemotion.v1.AnimationService as a thin callback-API adapter (style guide
 // section 6): discovery answers straight from the registry, Bake runs on a
 // small WorkerPool, and each Session stream gets one reactor that converts
-// requests (conversions.h), posts them to the Scheduler and writes what the
+// requests (requests.h), posts them to the Scheduler and writes what the
 // session's Outbox holds.
 #ifndef STYLEMOTION_SERVER_SERVICE_H_
 #define STYLEMOTION_SERVER_SERVICE_H_

@@ -1,6 +1,7 @@
 // Domain types of the animation server: what a session is configured with and
-// what clients can ask of it, free of protobuf and gRPC. conversions.h is the
-// only code that maps them to and from stylemotion.v1 messages.
+// what clients can ask of it, free of protobuf and gRPC. requests.h (from
+// stylemotion.v1 messages) and conversions.h (to them) are the only code that
+// maps them.
 #ifndef STYLEMOTION_SERVER_TYPES_H_
 #define STYLEMOTION_SERVER_TYPES_H_
 

@@ -1,4 +1,4 @@
-# Server tests: unit tests of the conversions, the outbox and the threaded scheduler, the
+# Server tests: unit tests of the conversions (requests.h, conversions.h), the outbox and the threaded scheduler, the
 # service end to end on loopback (in-process server, real channel), and the
 # stylemotion-server binary.
 # Models come from $STYLEMOTION_MODELS_DIR, else ${STYLEMOTION_SOURCE_DIR}/models/trained.

@@ -8,6 +8,7 @@
 #include "gtest/gtest.h"
 #include "models/generator.h"
 #include "models/mocap/skeleton.h"
+#include "server/requests.h"
 #include "tests/server/test_util.h"
 
 namespace stylemotion::server {

@@ -17,8 +17,8 @@
 namespace stylemotion::server {
 namespace {
 
-using ::testing::HasSubstr;
 using testing::Connect;
+using ::testing::HasSubstr;
 using testing::LoadModels;
 using testing::OpenRequest;
 using testing::SessionCall;

@@ -21,6 +21,7 @@
 #include "absl/time/clock.h"
 #include "gtest/gtest.h"
 #include "server/conversions.h"
+#include "server/requests.h"
 #include "server/shard_split.h"
 #include "server/worker_pool.h"
 #include "tests/server/test_util.h"

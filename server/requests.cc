@@ -1,0 +1,489 @@
+#include "server/requests.h"
+
+#include <cmath>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "models/preprocessing.h"
+#include "models/style_spec.h"
+#include "server/conversions.h"
+
+namespace stylemotion::server {
+namespace {
+
+constexpr double kMaxTransitionSeconds = 3600;
+
+// `status` with "field: " in front of its message, same code.
+absl::Status InField(const std::string& field, const absl::Status& status) {
+  return absl::Status(status.code(),
+                      absl::StrCat(field, ": ", std::string(status.message())));
+}
+
+std::string ModeNames(const StyleModel& model) {
+  std::vector<std::string> names;
+  for (InterpolationMode mode : SupportedModes(model)) {
+    names.push_back(v1::InterpolationMode_Name(ModeToProto(mode)));
+  }
+  return absl::StrJoin(names, ", ");
+}
+
+absl::StatusOr<std::vector<float>> StyleFromProto(
+    const google::protobuf::RepeatedPtrField<v1::StyleWeight>& style,
+    const StyleModel& model,
+    const std::string& field) {
+  if (style.empty()) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        field,
+        " is empty; name at least one style with a weight > 0 (styles: ",
+        absl::StrJoin(model.style_names, ", "),
+        ")"));
+  }
+  std::vector<std::pair<std::string, float>> named;
+  named.reserve(style.size());
+  for (const v1::StyleWeight& w : style)
+    named.emplace_back(w.style(), w.weight());
+  absl::StatusOr<std::vector<float>> weights =
+      StyleVectorFromNamedWeights(model, named);
+  if (!weights.ok()) return InField(field, weights.status());
+  return weights;
+}
+
+absl::StatusOr<InterpolationMode> ModeFromProto(v1::InterpolationMode mode,
+                                                const HostedModel& hosted,
+                                                const std::string& field) {
+  InterpolationMode domain;
+  switch (mode) {
+    case v1::INTERPOLATION_MODE_UNSPECIFIED:
+    case v1::INTERPOLATION_MODE_MULTI_PATH:
+      domain = InterpolationMode::kMultiPath;
+      break;
+    case v1::INTERPOLATION_MODE_STYLE_LABEL:
+      domain = InterpolationMode::kStyleLabel;
+      break;
+    default:
+      return absl::InvalidArgumentError(
+          absl::StrCat(field,
+                       " = ",
+                       static_cast<int>(mode),
+                       " is not an interpolation mode model '",
+                       hosted.id,
+                       "' supports; it supports: ",
+                       ModeNames(*hosted.model)));
+  }
+  for (InterpolationMode supported : SupportedModes(*hosted.model)) {
+    if (supported == domain) return domain;
+  }
+  return absl::InvalidArgumentError(
+      absl::StrCat(field,
+                   " = ",
+                   v1::InterpolationMode_Name(mode),
+                   " is not supported by model '",
+                   hosted.id,
+                   "' (",
+                   ModelKindToString(hosted.model->kind),
+                   "); it supports: ",
+                   ModeNames(*hosted.model)));
+}
+
+absl::StatusOr<CoordinateSystem> CoordinatesFromProto(
+    v1::CoordinateSystem coordinates, const std::string& field) {
+  switch (coordinates) {
+    case v1::COORDINATE_SYSTEM_UNSPECIFIED:
+    case v1::COORDINATE_SYSTEM_NATIVE:
+      return CoordinateSystem::kNative;
+    case v1::COORDINATE_SYSTEM_UNITY:
+      return CoordinateSystem::kUnity;
+    case v1::COORDINATE_SYSTEM_UNREAL:
+      return CoordinateSystem::kUnreal;
+    default:
+      return absl::InvalidArgumentError(absl::StrCat(
+          field,
+          " = ",
+          static_cast<int>(coordinates),
+          " is not a coordinate system; use NATIVE, UNITY or UNREAL"));
+  }
+}
+
+absl::Status GibbsFromProto(int32_t gibbs, const std::string& field, int* out) {
+  if (gibbs < 0 || gibbs > kMaxGibbsIterations) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(field,
+                     " = ",
+                     gibbs,
+                     "; must be in [0, ",
+                     kMaxGibbsIterations,
+                     "] (0: the model's default)"));
+  }
+  *out = gibbs;
+  return absl::OkStatus();
+}
+
+// A streaming session's chains run in every tick beside all other sessions'.
+absl::Status SessionGibbsFromProto(int32_t gibbs,
+                                   int max_gibbs,
+                                   const std::string& field,
+                                   int* out) {
+  if (absl::Status s = GibbsFromProto(gibbs, field, out); !s.ok()) return s;
+  if (gibbs > max_gibbs) {
+    return absl::OutOfRangeError(absl::StrCat(
+        field,
+        " = ",
+        gibbs,
+        " exceeds this server's limit for streaming sessions, ",
+        max_gibbs,
+        " (--max_session_gibbs_iterations: every session is stepped in the "
+        "same tick); use Bake for longer chains"));
+  }
+  return absl::OkStatus();
+}
+
+// The cleanup is on unless the request asks for raw motion or the model has no
+// feet; its leg stage only on request. `prefix` names the request's fields.
+absl::Status FootContactFromProto(bool raw_motion,
+                                  bool hold_planted_feet,
+                                  const StyleModel& model,
+                                  const std::string& prefix,
+                                  GeneratorOptions* options) {
+  if (raw_motion && hold_planted_feet) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        prefix,
+        "hold_planted_feet is a stage of the foot-contact cleanup, which ",
+        prefix,
+        "raw_motion turns off; ask for one of them"));
+  }
+  options->foot_contact_cleanup = !raw_motion && model.foot_contact != nullptr;
+  options->hold_planted_feet =
+      hold_planted_feet && options->foot_contact_cleanup;
+  return absl::OkStatus();
+}
+
+// Fills options->seed_clip/seed_offset or options->seed_frames. options->style
+// picks the default clip.
+absl::Status SeedFromProto(const v1::Seed& seed,
+                           const HostedModel& hosted,
+                           const std::string& field,
+                           GeneratorOptions* options) {
+  const StyleModel& model = *hosted.model;
+  const int needed = model.seed_frames();
+  if (!seed.frames().empty()) {
+    const int rows = seed.frames_size();
+    const int width = model.skeleton.pose_size();
+    if (rows < needed) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(field,
+                       ".frames has ",
+                       rows,
+                       " frames; model '",
+                       hosted.id,
+                       "' needs at least ",
+                       needed,
+                       " (ModelInfo.seed_frames)"));
+    }
+    MatrixD poses(rows, width);
+    for (int t = 0; t < rows; ++t) {
+      const auto& channels = seed.frames(t).channels();
+      if (channels.size() != width) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(field,
+                         ".frames[",
+                         t,
+                         "].channels has ",
+                         channels.size(),
+                         " values; model '",
+                         hosted.id,
+                         "' needs ",
+                         width,
+                         " (3 root position + 3 exp-map per joint)"));
+      }
+      for (int c = 0; c < width; ++c) {
+        if (!std::isfinite(channels[c])) {
+          return absl::InvalidArgumentError(absl::StrCat(
+              field, ".frames[", t, "].channels[", c, "] is not finite"));
+        }
+        poses(t, c) = channels[c];
+      }
+    }
+    Matrix features =
+        NormalizeFeatures(model.features, PosesToBodyCentred(poses));
+    if (!features.allFinite()) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          field, ".frames give non-finite model features; send real motion"));
+    }
+    options->seed_frames = std::move(features);
+    return absl::OkStatus();
+  }
+  const SeedClip* clip = nullptr;
+  if (seed.clip().empty()) {
+    if (model.seed_clips.empty()) {
+      return absl::NotFoundError(absl::StrCat("model '",
+                                              hosted.id,
+                                              "' has no seed clips; send ",
+                                              field,
+                                              ".frames"));
+    }
+    clip = model.DefaultSeedClip(options->style);
+  } else {
+    clip = model.FindSeedClip(seed.clip());
+    if (clip == nullptr) {
+      std::vector<std::string> names;
+      for (const SeedClip& c : model.seed_clips) names.push_back(c.name);
+      return absl::NotFoundError(absl::StrCat(field,
+                                              ".clip = '",
+                                              seed.clip(),
+                                              "' is not a seed clip of model '",
+                                              hosted.id,
+                                              "'; it has: ",
+                                              absl::StrJoin(names, ", ")));
+    }
+  }
+  const int64_t last = static_cast<int64_t>(clip->frames.rows()) - needed;
+  if (seed.offset() < 0 || seed.offset() > last) {
+    return absl::OutOfRangeError(absl::StrCat(field,
+                                              ".offset = ",
+                                              seed.offset(),
+                                              " is out of range for clip '",
+                                              clip->name,
+                                              "'; must be in [0, ",
+                                              last,
+                                              "]"));
+  }
+  options->seed_clip = clip->name;
+  options->seed_offset = seed.offset();
+  return absl::OkStatus();
+}
+
+absl::Status TransitionFromProto(float seconds,
+                                 const std::string& field,
+                                 double* out) {
+  if (!std::isfinite(seconds) || seconds < 0 ||
+      seconds > kMaxTransitionSeconds) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(field,
+                     " = ",
+                     seconds,
+                     "; must be finite and in [0, ",
+                     kMaxTransitionSeconds,
+                     "]"));
+  }
+  *out = seconds;
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::StatusOr<SessionConfig> SessionConfigFromProto(
+    const v1::OpenSession& open,
+    const ModelRegistry& registry,
+    int max_gibbs_iterations) {
+  absl::StatusOr<const HostedModel*> found =
+      registry.Lookup(open.model_id(), "open.model_id");
+  if (!found.ok()) return found.status();
+  const HostedModel* hosted = *found;
+  const StyleModel& model = *hosted->model;
+  SessionConfig config;
+  config.model_id = hosted->id;
+  config.model = hosted->model;
+  absl::StatusOr<std::vector<float>> style =
+      StyleFromProto(open.style(), model, "open.style");
+  if (!style.ok()) return style.status();
+  config.generator.style = *std::move(style);
+  absl::StatusOr<InterpolationMode> mode =
+      ModeFromProto(open.mode(), *hosted, "open.mode");
+  if (!mode.ok()) return mode.status();
+  config.generator.mode = *mode;
+  switch (open.pacing()) {
+    case v1::PACING_UNSPECIFIED:
+    case v1::PACING_REAL_TIME:
+      config.pacing = Pacing::kRealTime;
+      break;
+    case v1::PACING_AS_FAST_AS_READ:
+      config.pacing = Pacing::kAsFastAsRead;
+      break;
+    default:
+      return absl::InvalidArgumentError(
+          absl::StrCat("open.pacing = ",
+                       static_cast<int>(open.pacing()),
+                       " is not a pacing; use REAL_TIME or AS_FAST_AS_READ"));
+  }
+  absl::StatusOr<CoordinateSystem> coordinates =
+      CoordinatesFromProto(open.coordinates(), "open.coordinates");
+  if (!coordinates.ok()) return coordinates.status();
+  config.frame.coordinates = *coordinates;
+  config.frame.include_exp_map = open.include_exp_map();
+  config.frame.include_world_positions = open.include_world_positions();
+  if (absl::Status s =
+          SessionGibbsFromProto(open.gibbs_iterations(),
+                                max_gibbs_iterations,
+                                "open.gibbs_iterations",
+                                &config.generator.gibbs_iterations);
+      !s.ok()) {
+    return s;
+  }
+  if (absl::Status s =
+          SeedFromProto(open.seed(), *hosted, "open.seed", &config.generator);
+      !s.ok()) {
+    return s;
+  }
+  if (absl::Status s = FootContactFromProto(open.raw_motion(),
+                                            open.hold_planted_feet(),
+                                            model,
+                                            "open.",
+                                            &config.generator);
+      !s.ok()) {
+    return s;
+  }
+  config.frame_limit = open.frame_limit();
+  config.rng_seed_given = open.has_rng_seed();
+  if (config.rng_seed_given)
+    config.generator.rng_seed = open.rng_seed().value();
+  if (absl::Status s = Validate(model, config.generator); !s.ok()) {
+    return InField("open", s);
+  }
+  return config;
+}
+
+absl::StatusOr<StyleChange> StyleChangeFromProto(const v1::StyleUpdate& update,
+                                                 const StyleModel& model) {
+  StyleChange change;
+  absl::StatusOr<std::vector<float>> weights =
+      StyleFromProto(update.style(), model, "style.style");
+  if (!weights.ok()) return weights.status();
+  change.weights = *std::move(weights);
+  if (absl::Status s = TransitionFromProto(update.transition_seconds(),
+                                           "style.transition_seconds",
+                                           &change.transition_seconds);
+      !s.ok()) {
+    return s;
+  }
+  return change;
+}
+
+absl::StatusOr<ControlAction> ControlActionFromProto(
+    const v1::Control& control) {
+  switch (control.action()) {
+    case v1::Control::ACTION_PAUSE:
+      return ControlAction::kPause;
+    case v1::Control::ACTION_RESUME:
+      return ControlAction::kResume;
+    case v1::Control::ACTION_CLOSE:
+      return ControlAction::kClose;
+    default:
+      return absl::InvalidArgumentError(
+          absl::StrCat("control.action = ",
+                       static_cast<int>(control.action()),
+                       "; use ACTION_PAUSE, ACTION_RESUME or ACTION_CLOSE"));
+  }
+}
+
+absl::StatusOr<BakeSpec> BakeSpecFromProto(const v1::BakeRequest& request,
+                                           const ModelRegistry& registry,
+                                           int64_t max_frames) {
+  absl::StatusOr<const HostedModel*> found =
+      registry.Lookup(request.model_id(), "model_id");
+  if (!found.ok()) return found.status();
+  const HostedModel* hosted = *found;
+  const StyleModel& model = *hosted->model;
+  BakeSpec spec;
+  spec.model_id = hosted->id;
+  spec.model = hosted->model;
+  absl::StatusOr<InterpolationMode> mode =
+      ModeFromProto(request.mode(), *hosted, "mode");
+  if (!mode.ok()) return mode.status();
+  spec.generator.mode = *mode;
+  if (request.schedule().empty()) {
+    return absl::InvalidArgumentError(
+        "schedule is empty; give at least one StyleKey at time_seconds 0");
+  }
+  double previous_time = -1;
+  for (int k = 0; k < request.schedule_size(); ++k) {
+    const v1::StyleKey& key = request.schedule(k);
+    const std::string field = absl::StrCat("schedule[", k, "]");
+    const double time = key.time_seconds();
+    if (!std::isfinite(time) || time < 0) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          field, ".time_seconds = ", time, "; must be finite and >= 0"));
+    }
+    if (k == 0 && time != 0) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          field, ".time_seconds = ", time, "; the first key must be at 0"));
+    }
+    if (k > 0 && !(time > previous_time)) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(field,
+                       ".time_seconds = ",
+                       time,
+                       "; keys must be in increasing time order (previous ",
+                       previous_time,
+                       ")"));
+    }
+    previous_time = time;
+    BakeKey bake_key;
+    // Clamped before the cast: a key beyond any clip (1e18 s) never fires.
+    bake_key.frame = static_cast<int64_t>(
+        std::ceil(std::min(time * model.fps, 1e15) - 1e-6));
+    absl::StatusOr<std::vector<float>> weights =
+        StyleFromProto(key.style(), model, absl::StrCat(field, ".style"));
+    if (!weights.ok()) return weights.status();
+    bake_key.change.weights = *std::move(weights);
+    if (absl::Status s =
+            TransitionFromProto(key.transition_seconds(),
+                                absl::StrCat(field, ".transition_seconds"),
+                                &bake_key.change.transition_seconds);
+        !s.ok()) {
+      return s;
+    }
+    spec.keys.push_back(std::move(bake_key));
+  }
+  spec.generator.style = spec.keys.front().change.weights;
+  const double duration = request.duration_seconds();
+  const double max_seconds = static_cast<double>(max_frames) / model.fps;
+  if (!std::isfinite(duration) || duration <= 0) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "duration_seconds = ", duration, "; must be finite and > 0"));
+  }
+  if (duration > max_seconds) {
+    return absl::OutOfRangeError(
+        absl::StrCat("duration_seconds = ",
+                     duration,
+                     " exceeds the server's maximum of ",
+                     max_seconds,
+                     " s (--max_frames_per_session)"));
+  }
+  spec.frames = std::max<int64_t>(1, std::llround(duration * model.fps));
+  absl::StatusOr<CoordinateSystem> coordinates =
+      CoordinatesFromProto(request.coordinates(), "coordinates");
+  if (!coordinates.ok()) return coordinates.status();
+  spec.frame.coordinates = *coordinates;
+  spec.frame.include_exp_map = request.include_exp_map();
+  spec.frame.include_world_positions = request.include_world_positions();
+  if (absl::Status s = GibbsFromProto(request.gibbs_iterations(),
+                                      "gibbs_iterations",
+                                      &spec.generator.gibbs_iterations);
+      !s.ok()) {
+    return s;
+  }
+  if (absl::Status s =
+          SeedFromProto(request.seed(), *hosted, "seed", &spec.generator);
+      !s.ok()) {
+    return s;
+  }
+  if (absl::Status s = FootContactFromProto(request.raw_motion(),
+                                            request.hold_planted_feet(),
+                                            model,
+                                            "",
+                                            &spec.generator);
+      !s.ok()) {
+    return s;
+  }
+  spec.rng_seed_given = request.has_rng_seed();
+  if (spec.rng_seed_given) spec.generator.rng_seed = request.rng_seed().value();
+  if (absl::Status s = Validate(model, spec.generator); !s.ok()) {
+    return InField("BakeRequest", s);
+  }
+  return spec;
+}
+
+}  // namespace stylemotion::server

@@ -14,6 +14,15 @@ option(STYLEMOTION_NATIVE "Compile with -march=native" ON)
 if(STYLEMOTION_NATIVE)
   add_compile_options(-march=native)
 endif()
+# AddressSanitizer + UndefinedBehaviorSanitizer for the tests (scripts/sanitize.sh).
+# Off by default: several times slower. (No ThreadSanitizer: Debian's gRPC and abseil
+# are not instrumented, so it would report their own synchronisation as races.)
+option(STYLEMOTION_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+if(STYLEMOTION_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 # GCC 12 reports false -Wmaybe-uninitialized inside Eigen's AVX-512 intrinsics
 # (avx512fintrin.h `__Y = __Y`), hundreds of lines per file that would bury real warnings.
 add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-maybe-uninitialized)

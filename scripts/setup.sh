@@ -29,5 +29,8 @@ fi
 
 build_dir="${BUILD_DIR:-build}"
 native="${STYLEMOTION_NATIVE:-ON}"
-cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release -DSTYLEMOTION_NATIVE="$native" >/dev/null
+build_type="${STYLEMOTION_BUILD_TYPE:-Release}"
+sanitize="${STYLEMOTION_SANITIZE:-OFF}"
+cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE="$build_type" -DSTYLEMOTION_NATIVE="$native" \
+  -DSTYLEMOTION_SANITIZE="$sanitize" >/dev/null
 cmake --build "$build_dir" -j"$(nproc)"

@@ -23,9 +23,20 @@ if(STYLEMOTION_SANITIZE)
                       -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# libFuzzer builds of tests/fuzz (scripts/fuzz.sh; clang only): every library gets
+# coverage instrumentation, ASan and UBSan, the fuzz targets libFuzzer's main.
+option(STYLEMOTION_FUZZ "Build tests/fuzz as libFuzzer targets (clang)" OFF)
+if(STYLEMOTION_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "STYLEMOTION_FUZZ needs clang: -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 # GCC 12 reports false -Wmaybe-uninitialized inside Eigen's AVX-512 intrinsics
 # (avx512fintrin.h `__Y = __Y`), hundreds of lines per file that would bury real warnings.
-add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-maybe-uninitialized)
+add_compile_options(-Wall -Wextra -Wno-unused-parameter
+                    $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 
 # Where the CMU subject 105 clips live; the tests read them from here. The first
 # configure takes $STYLEMOTION_DATA_DIR if it is set (scripts/fetch_cmu_data.sh).

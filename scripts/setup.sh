@@ -27,6 +27,9 @@ if ((${#missing[@]})); then
   DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
+# SKIP_BUILD=1: packages only (scripts/fuzz.sh configures its own tree).
+[ "${SKIP_BUILD:-0}" = 1 ] && exit 0
+
 build_dir="${BUILD_DIR:-build}"
 native="${STYLEMOTION_NATIVE:-ON}"
 build_type="${STYLEMOTION_BUILD_TYPE:-Release}"

@@ -15,7 +15,8 @@ target_link_libraries(stylemotion_client
 
 add_executable(stylemotion cli_main.cc)
 target_link_libraries(stylemotion PRIVATE stylemotion_client absl::flags absl::flags_config
-                      absl::flags_parse absl::flags_usage absl::strings)
+                      absl::flags_parse absl::flags_reflection absl::flags_usage
+                      absl::strings)
 
 # stylemotion-loadtest (issue 5, section 2): the engine is a library so the tests
 # can drive it; the binary only parses flags (style guide section 7).

@@ -25,8 +25,11 @@
 #include <string>
 #include <vector>
 
+#include "absl/flags/commandlineflag.h"
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
+#include "absl/flags/reflection.h"
+#include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -759,11 +762,61 @@ int RunBake(const StyleSchedule& schedule) {
   return 0;
 }
 
+// absl::ParseCommandLine exits with 1 on an unknown flag or a bad value; this
+// CLI promises 2 for bad arguments, so it checks them first, by absl's rules
+// (--name=value, --name value for non-bool flags, --noname for bools, "--"
+// ends the flags).
+std::optional<std::string> FlagSyntaxError(const std::vector<char*>& args) {
+  for (size_t i = 1; i < args.size(); ++i) {
+    absl::string_view token = args[i];
+    if (token == "--") break;
+    if (token.size() < 2 || token[0] != '-') continue;
+    token.remove_prefix(token[1] == '-' ? 2 : 1);
+    const size_t eq = token.find('=');
+    const absl::string_view name = token.substr(0, eq);
+    std::optional<absl::string_view> value;
+    if (eq != absl::string_view::npos) value = token.substr(eq + 1);
+    // absl's usage flags are handled by ParseCommandLine, outside the
+    // registry.
+    if (name == "help" || name == "helpfull" || name == "helpshort" ||
+        name == "helppackage" || name == "version" ||
+        name == "only_check_args") {
+      continue;
+    }
+    if (name == "helpon" || name == "helpmatch") {
+      if (!value) ++i;
+      continue;
+    }
+    absl::CommandLineFlag* flag = absl::FindCommandLineFlag(name);
+    if (flag == nullptr && absl::StartsWith(name, "no") && !value) {
+      absl::CommandLineFlag* negated =
+          absl::FindCommandLineFlag(name.substr(2));
+      if (negated != nullptr && negated->IsOfType<bool>()) continue;
+    }
+    if (flag == nullptr) {
+      return absl::StrCat("unknown flag --", name, " (see --help)");
+    }
+    if (!value) {
+      if (flag->IsOfType<bool>()) continue;
+      if (i + 1 >= args.size()) {
+        return absl::StrCat("--", name, " needs a value");
+      }
+      value = absl::string_view(args[++i]);
+    }
+    std::string error;
+    if (!flag->ParseFrom(*value, &error)) {
+      return absl::StrCat("--", name, "=", *value, ": ", error);
+    }
+  }
+  return std::nullopt;
+}
+
 int Main(int argc, char** argv) {
   stylemotion::SetProgramUsage(kUsage, __FILE__);
   absl::StatusOr<SplitArgs> split = SplitScheduleArgs(argc, argv);
   if (!split.ok()) return UsageError(std::string(split.status().message()));
   std::vector<char*> rest = split->rest;
+  if (auto error = FlagSyntaxError(rest)) return UsageError(*error);
   const std::vector<char*> positional =
       absl::ParseCommandLine(static_cast<int>(rest.size()), rest.data());
   if (positional.size() < 2) {

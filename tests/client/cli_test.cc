@@ -297,9 +297,29 @@ TEST_F(CliTest, BadArgumentsExitNonZeroWithOneClearLine) {
     EXPECT_THAT(r.err, HasSubstr(c.message)) << what;
     EXPECT_EQ(CountLines(r.err), 1) << what << "\n" << r.err;
   }
-  const testing::CommandResult unknown_flag = Cli({"models", "--bogus_flag=1"});
-  EXPECT_NE(unknown_flag.exit_code, 0);
-  EXPECT_THAT(unknown_flag.err, HasSubstr("bogus_flag"));
+  // Flag syntax too is a usage error (absl's own parser would exit 1).
+  const std::vector<BadArgs> flag_cases = {
+      {{"models", "--bogus_flag=1"}, 2, "unknown flag --bogus_flag"},
+      {{"models", "--nobogus"}, 2, "unknown flag --nobogus"},
+      {{"stream", server, "--style", "march", "--duration=5q"},
+       2,
+       "--duration=5q: Illegal value '5q'"},
+      {{"models", server, "--timeout"}, 2, "--timeout needs a value"},
+      {{"stream", server, "--style", "march", "--fast=maybe"},
+       2,
+       "--fast=maybe"},
+  };
+  for (const BadArgs& c : flag_cases) {
+    const testing::CommandResult r = Cli(c.args);
+    const std::string what = absl::StrJoin(c.args, " ");
+    EXPECT_EQ(r.exit_code, c.exit_code) << what << "\n" << r.err;
+    EXPECT_THAT(r.err, HasSubstr(c.message)) << what;
+    EXPECT_EQ(CountLines(r.err), 1) << what << "\n" << r.err;
+  }
+  // Flags in both forms and negated bools still parse.
+  const testing::CommandResult good = Cli(
+      {"models", "--server", server_->address(), "--nostatus", "--timeout=5s"});
+  EXPECT_EQ(good.exit_code, 0) << good.err;
 }
 
 }  // namespace

@@ -765,33 +765,55 @@ int RunBake(const StyleSchedule& schedule) {
 // absl::ParseCommandLine exits with 1 on an unknown flag or a bad value; this
 // CLI promises 2 for bad arguments, so it checks them first, by absl's rules
 // (--name=value, --name value for non-bool flags, --noname for bools, "--"
-// ends the flags).
+// ends the flags). Command lines that read flags from elsewhere (--flagfile,
+// --fromenv, --tryfromenv) or excuse unknown ones (--undefok) are left to
+// absl whole. A value is checked by parsing it into its flag, which absl then
+// sets again in order.
 std::optional<std::string> FlagSyntaxError(const std::vector<char*>& args) {
+  auto flag_name = [](absl::string_view token) {
+    token.remove_prefix(token[1] == '-' ? 2 : 1);
+    return token.substr(0, token.find('='));
+  };
   for (size_t i = 1; i < args.size(); ++i) {
-    absl::string_view token = args[i];
+    const absl::string_view token = args[i];
     if (token == "--") break;
     if (token.size() < 2 || token[0] != '-') continue;
-    token.remove_prefix(token[1] == '-' ? 2 : 1);
-    const size_t eq = token.find('=');
-    const absl::string_view name = token.substr(0, eq);
+    const absl::string_view name = flag_name(token);
+    if (name == "flagfile" || name == "fromenv" || name == "tryfromenv" ||
+        name == "undefok") {
+      return std::nullopt;
+    }
+  }
+  for (size_t i = 1; i < args.size(); ++i) {
+    const absl::string_view token = args[i];
+    if (token == "--") break;
+    if (token.size() < 2 || token[0] != '-') continue;
+    const absl::string_view name = flag_name(token);
     std::optional<absl::string_view> value;
-    if (eq != absl::string_view::npos) value = token.substr(eq + 1);
-    // absl's usage flags are handled by ParseCommandLine, outside the
-    // registry.
+    if (const size_t eq = token.find('='); eq != absl::string_view::npos) {
+      value = token.substr(eq + 1);
+    }
+    // absl's usage flags (--help, --helpon=...) are handled by
+    // ParseCommandLine, outside the registry.
     if (name == "help" || name == "helpfull" || name == "helpshort" ||
         name == "helppackage" || name == "version" ||
-        name == "only_check_args") {
-      continue;
-    }
-    if (name == "helpon" || name == "helpmatch") {
-      if (!value) ++i;
+        name == "only_check_args" || name == "helpon" || name == "helpmatch") {
       continue;
     }
     absl::CommandLineFlag* flag = absl::FindCommandLineFlag(name);
-    if (flag == nullptr && absl::StartsWith(name, "no") && !value) {
+    if (flag == nullptr && absl::StartsWith(name, "no")) {
       absl::CommandLineFlag* negated =
           absl::FindCommandLineFlag(name.substr(2));
-      if (negated != nullptr && negated->IsOfType<bool>()) continue;
+      if (negated != nullptr && negated->IsOfType<bool>()) {
+        if (!value) continue;
+        return absl::StrCat("--",
+                            name,
+                            "=",
+                            *value,
+                            ": the negative form of --",
+                            name.substr(2),
+                            " takes no value");
+      }
     }
     if (flag == nullptr) {
       return absl::StrCat("unknown flag --", name, " (see --help)");

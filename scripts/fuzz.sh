@@ -13,11 +13,17 @@ seconds="${FUZZ_SECONDS:-60}"
 targets=("$@")
 ((${#targets[@]})) || targets=(asf amc bvh style_schedule requests)
 
-command -v clang++ >/dev/null 2>&1 || {
+# clang, and the runtimes of libFuzzer and the sanitizers (only a Recommends of
+# clang's, so --no-install-recommends would leave them out).
+missing=()
+for p in clang libclang-rt-14-dev; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
   sudo_cmd=""; [ "$(id -u)" -eq 0 ] || sudo_cmd="sudo"
   $sudo_cmd apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq --no-install-recommends clang
-}
+  DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
 SKIP_BUILD=1 bash scripts/setup.sh >/dev/null  # the Debian packages, if missing
 CXX=clang++ cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DSTYLEMOTION_FUZZ=ON >/dev/null
@@ -31,7 +37,7 @@ data_dir="${STYLEMOTION_DATA_DIR:-$root/../shared/data/cmu-subject105}"
 for t in "${targets[@]}"; do
   work="$build_dir/corpus/$t"
   mkdir -p "$work"
-  if [ "$t" = asf ] && [ -f "$data_dir/105.asf" ]; then cp "$data_dir/105.asf" "$work/"; fi
+  if [ "$t" = asf ] && [ -f "$data_dir/105.asf" ]; then cp -f "$data_dir/105.asf" "$work/"; fi
   echo "fuzz: $t for ${seconds}s"
   (cd "$build_dir" && "./tests/fuzz/${t}_fuzzer" -max_total_time="$seconds" \
     -max_len=65536 -timeout=10 -rss_limit_mb=4096 -print_final_stats=1 \

@@ -59,6 +59,7 @@ Mat3 ConvertRotation(const CoordinateTransform& transform, const Mat3& r);
 Quat RotationToQuat(const Mat3& r);
 
 // ---- Discovery -------------------------------------------------------------
+// The proto enum of a mode (also for request errors that list the modes).
 v1::InterpolationMode ModeToProto(InterpolationMode mode);
 // The interpolation modes the generator runs for this model's kind.
 std::vector<InterpolationMode> SupportedModes(const StyleModel& model);

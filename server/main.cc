@@ -17,6 +17,7 @@
 #include "absl/flags/parse.h"
 #include "absl/strings/str_cat.h"
 #include "absl/time/time.h"
+#include "models/base/config_error.h"
 #include "models/base/log.h"
 #include "models/base/program_usage.h"
 #include "server/model_registry.h"
@@ -113,9 +114,10 @@ int Run() {
     return 2;
   }
   if (!(grace >= 0) || grace > 600) {
-    LogError("Invalid configuration. --shutdown_grace_seconds = ",
-             grace,
-             ". Violated constraint: --shutdown_grace_seconds in [0, 600]");
+    LogError(ConfigurationError("--shutdown_grace_seconds",
+                                absl::StrCat(grace),
+                                "--shutdown_grace_seconds in [0, 600]")
+                 .message());
     return 2;
   }
 

@@ -24,6 +24,11 @@
 namespace stylemotion::mocap {
 namespace {
 
+// Offsets and channel values (centimetres or metres, degrees) beyond this are
+// no capture (1e9 cm is 10,000 km of walking); near DBL_MAX, forward kinematics
+// of a few would overflow to infinity.
+constexpr double kMaxBvhValue = 1e9;
+
 using internal::ParseFiniteDouble;
 using internal::Tokenize;
 
@@ -228,6 +233,14 @@ class BvhParser {
                                      token,
                                      "' is not a finite number"));
       }
+      if (std::fabs((*offset)[i]) > kMaxBvhValue) {
+        return BvhError(line_number(),
+                        absl::StrCat("joint '",
+                                     joint,
+                                     "': OFFSET value ",
+                                     token,
+                                     " must be within +-1e9"));
+      }
     }
     return absl::OkStatus();
   }
@@ -410,6 +423,16 @@ class BvhParser {
                                        " '",
                                        tokens_[c],
                                        "' is not a finite number"));
+        }
+        if (std::fabs(row[c]) > kMaxBvhValue) {
+          return BvhError(line.number,
+                          absl::StrCat("frame ",
+                                       frame,
+                                       " value ",
+                                       c + 1,
+                                       " is ",
+                                       tokens_[c],
+                                       "; must be within +-1e9"));
         }
       }
       ++frame;

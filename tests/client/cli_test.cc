@@ -308,6 +308,9 @@ TEST_F(CliTest, BadArgumentsExitNonZeroWithOneClearLine) {
       {{"stream", server, "--style", "march", "--fast=maybe"},
        2,
        "--fast=maybe"},
+      {{"models", server, "--nostatus=false"},
+       2,
+       "the negative form of --status takes no value"},
   };
   for (const BadArgs& c : flag_cases) {
     const testing::CommandResult r = Cli(c.args);
@@ -320,6 +323,10 @@ TEST_F(CliTest, BadArgumentsExitNonZeroWithOneClearLine) {
   const testing::CommandResult good = Cli(
       {"models", "--server", server_->address(), "--nostatus", "--timeout=5s"});
   EXPECT_EQ(good.exit_code, 0) << good.err;
+  // --undefok excuses unknown flags, as absl does.
+  const testing::CommandResult excused =
+      Cli({"models", server, "--undefok=legacy_flag", "--legacy_flag=1"});
+  EXPECT_EQ(excused.exit_code, 0) << excused.err;
 }
 
 }  // namespace

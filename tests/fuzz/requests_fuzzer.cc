@@ -3,16 +3,18 @@
 // message: 'o' a SessionRequest and 'b' a BakeRequest in protobuf text format
 // (the committed seeds), 'O' and 'B' the same in binary; anything else is a
 // binary SessionRequest. Every request is either refused with a message or
-// runs: a session for a few frames (with a style update or control applied
-// where the request is one), a bake until a short deadline. Every frame sent
-// must be finite.
+// goes on: an open runs its session for a few frames, a style update is
+// applied to a session mid-stream, a control is parsed, and a bake runs (at
+// most kBakeFramesRun frames of kMaxBakeGibbs iterations, so each input stays
+// quick and the run is deterministic). Every frame sent must be finite.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
 #include <string>
 
-#include "absl/time/clock.h"
+#include "absl/time/time.h"
 #include "google/protobuf/stubs/logging.h"
 #include "google/protobuf/text_format.h"
 #include "models/generator.h"
@@ -34,6 +36,8 @@ const server::ModelRegistry* registry = nullptr;
 // frame bound for bakes far below the server's so one input stays quick.
 constexpr int kMaxSessionGibbs = 300;
 constexpr int64_t kMaxBakeFrames = 300;
+constexpr int64_t kBakeFramesRun = 30;
+constexpr int kMaxBakeGibbs = 20;
 constexpr int kSessionFrames = 3;
 
 // A refusal must say why; FUZZ_VERBOSE=1 prints it (to check the seeds).
@@ -66,7 +70,9 @@ void RunSession(const server::SessionConfig& config,
                 const v1::SessionRequest* then) {
   absl::StatusOr<std::unique_ptr<Generator>> generator =
       Generator::Create(config.model, config.generator);
-  FUZZ_CHECK(generator.ok());  // the config was validated for this model
+  // SessionConfigFromProto checks everything Generator::Create does, so a
+  // config it passed must make a generator.
+  FUZZ_CHECK(generator.ok());
   v1::SessionStarted started;
   server::FillStarted("fuzz", config, 100, 1, &started);
   for (int t = 0; t < kSessionFrames; ++t) {
@@ -122,10 +128,15 @@ void HandleBake(const v1::BakeRequest& request) {
   absl::StatusOr<server::BakeSpec> spec =
       server::BakeSpecFromProto(request, *registry, kMaxBakeFrames);
   if (!spec.ok()) return Refused(spec.status());
+  spec->frames = std::min(spec->frames, kBakeFramesRun);
+  if (spec->generator.gibbs_iterations == 0 ||
+      spec->generator.gibbs_iterations > kMaxBakeGibbs) {
+    spec->generator.gibbs_iterations = kMaxBakeGibbs;
+  }
   int64_t frames = 0;
   const absl::Status status = server::RunBake(
       *spec,
-      absl::Now() + absl::Milliseconds(200),
+      absl::InfiniteFuture(),
       [] { return absl::OkStatus(); },
       [&](const GeneratedFrame& frame) {
         v1::Frame out;
@@ -134,9 +145,8 @@ void HandleBake(const v1::BakeRequest& request) {
         ++frames;
         return absl::OkStatus();
       });
-  FUZZ_CHECK(status.ok() ||
-             status.code() == absl::StatusCode::kDeadlineExceeded);
-  FUZZ_CHECK(!status.ok() || frames == spec->frames);
+  FUZZ_CHECK(status.ok());
+  FUZZ_CHECK(frames == spec->frames);
 }
 
 }  // namespace

@@ -307,6 +307,15 @@ TEST(BvhParse, RejectsNonFiniteAndUnparsableValues) {
       HandWith("OFFSET 1 0 0\r\n    CHANNELS", "OFFSET 1 x 0\r\n    CHANNELS"),
       absl::StatusCode::kInvalidArgument,
       "joint 'Left Leg': OFFSET value 'x' is not a finite number");
+  // Finite but beyond any capture: nested offsets like these overflowed
+  // forward kinematics to infinity.
+  ExpectBvhError(
+      HandWith("OFFSET 1 0 0\r\n    CHANNELS", "OFFSET 1e308 0 0\r\n    CHANNELS"),
+      absl::StatusCode::kInvalidArgument,
+      "joint 'Left Leg': OFFSET value 1e308 must be within +-1e9");
+  ExpectBvhError(HandWith("0.5 0 0 0 0 90", "0.5 0 0 0 0 2e9"),
+                 absl::StatusCode::kInvalidArgument,
+                 "frame 1 value 6 is 2e9; must be within +-1e9");
   ExpectBvhError(HandWith("Frame Time: 0.04", "Frame Time: fast"),
                  absl::StatusCode::kInvalidArgument,
                  "Frame Time must be a positive number");

@@ -4,9 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 
 #include "absl/strings/str_cat.h"
+#include "models/render/png_file.h"
 
 namespace stylemotion::render {
 namespace {
@@ -150,16 +150,9 @@ absl::Status WriteHeatMap(const std::string& png_path,
        -M_PI / 2);
 
   cairo_destroy(cr);
-  const std::string temp = png_path + ".tmp.png";
-  const cairo_status_t status =
-      cairo_surface_write_to_png(surface, temp.c_str());
+  const absl::Status written = WritePngAtomically(surface, png_path);
   cairo_surface_destroy(surface);
-  if (status != CAIRO_STATUS_SUCCESS ||
-      std::rename(temp.c_str(), png_path.c_str()) != 0) {
-    std::remove(temp.c_str());
-    return absl::PermissionDeniedError(absl::StrCat("cannot write ", png_path));
-  }
-  return absl::OkStatus();
+  return written;
 }
 
 }  // namespace stylemotion::render

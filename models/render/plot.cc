@@ -8,6 +8,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "models/render/png_file.h"
 
 namespace stylemotion::render {
 namespace {
@@ -38,14 +39,7 @@ class Canvas {
   }
   cairo_t* cr() { return cr_; }
   absl::Status Write(const std::string& path) {
-    const std::string temp = path + ".tmp.png";
-    if (cairo_surface_write_to_png(surface_, temp.c_str()) !=
-            CAIRO_STATUS_SUCCESS ||
-        std::rename(temp.c_str(), path.c_str()) != 0) {
-      std::remove(temp.c_str());
-      return absl::PermissionDeniedError(absl::StrCat("cannot write ", path));
-    }
-    return absl::OkStatus();
+    return WritePngAtomically(surface_, path);
   }
 
  private:

@@ -55,5 +55,26 @@ TEST(WriteLinePlot, RejectsAnInvertedRangeALogRangeFromZeroAndEmptySeries) {
             absl::StatusCode::kInvalidArgument);
 }
 
+// The PNG goes through a temporary file: a failed write names the path and
+// leaves nothing behind, and a written file replaces the old one whole.
+TEST(WriteLinePlot, WritesAtomicallyAndNamesAPathItCannotWrite) {
+  const absl::Status missing_dir =
+      WriteLinePlot("/nonexistent/dir/plot.png", {{"x", {0.5, 0.6}}}, {});
+  EXPECT_EQ(missing_dir.code(), absl::StatusCode::kUnavailable);
+  EXPECT_NE(missing_dir.message().find("/nonexistent/dir/plot.png"),
+            std::string::npos)
+      << missing_dir;
+
+  const std::string path = TempPng("replaced.png");
+  { std::ofstream(path) << "old contents"; }
+  ASSERT_TRUE(WriteLinePlot(path, {{"x", {0.5, 0.6}}}, {}).ok());
+  EXPECT_TRUE(IsPng(path));
+  for (const auto& entry : std::filesystem::directory_iterator(
+           std::filesystem::path(path).parent_path())) {
+    EXPECT_EQ(entry.path().string().find(".tmp"), std::string::npos)
+        << entry.path();
+  }
+}
+
 }  // namespace
 }  // namespace stylemotion::render

@@ -12,7 +12,8 @@
 // The style schedule (--style W, --at T[+R] W, repeatable) is not an absl flag:
 // it is taken out of argv before absl::ParseCommandLine
 // (client/style_schedule.h has the syntax). Exit codes: 0 success, 1 the server
-// or a file failed, 2 bad arguments, 130 a stream aborted by a second Ctrl-C.
+// or a file failed, 2 bad arguments, 130 a stream aborted by a second Ctrl-C
+// (--help exits 1: absl's ParseCommandLine does that).
 #include <unistd.h>
 
 #include <algorithm>
@@ -134,7 +135,7 @@ constexpr char kUsage[] =
     "bake\n"
     "applies them exactly.\n"
     "Exit codes: 0 success, 1 server or file error, 2 bad arguments, 130 a "
-    "stream aborted by a second Ctrl-C.";
+    "stream aborted by a second Ctrl-C; --help exits 1, as absl's help does.";
 
 constexpr int kExitServer = 1;
 constexpr int kExitUsage = 2;

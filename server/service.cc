@@ -21,8 +21,12 @@ using ::stylemotion::v1::SessionResponse;
 
 // One Session stream. Reactions never block: they convert, post to the
 // scheduler or hand a completion to the outbox. Deleted in OnDone only.
+//
+// The method is raw (ByteBuffer in and out) so that a message that does not
+// parse is told apart from a half-close: gRPC's typed callback API reports both
+// as a failed read, and would let a malformed update pass for a half-close.
 class SessionReactor final
-    : public grpc::ServerBidiReactor<SessionRequest, SessionResponse>,
+    : public grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>,
       public StreamWriter {
  public:
   SessionReactor(const ModelRegistry& registry,
@@ -36,15 +40,13 @@ class SessionReactor final
         outbox_(std::make_shared<Outbox>(outbox_options, absl::Now())) {
     outbox_->Attach(this);
     scheduler_.AwaitOpen(id_, outbox_);
-    StartRead(&request_);
+    StartRead(&request_bytes_);
   }
 
   void OnReadDone(bool ok) override {
     if (!ok) {
       // The client half-closed (or the call ended). An open session keeps
       // streaming until its limit (proto: half-close keeps receiving frames).
-      // gRPC's callback API reports a message that does not parse the same
-      // way; telling the two apart would need raw ByteBuffer reads.
       if (opened_) {
         scheduler_.HalfClose(id_);
       } else if (!outbox_->finish_requested()) {
@@ -55,11 +57,15 @@ class SessionReactor final
       return;
     }
     outbox_->NoteClientMessage(absl::Now());
+    if (absl::Status status = ParseRequest(); !status.ok()) {
+      Fail(status);
+      return;
+    }
     if (absl::Status status = HandleRequest(); !status.ok()) {
       Fail(status);
       return;
     }
-    if (!outbox_->finish_requested()) StartRead(&request_);
+    if (!outbox_->finish_requested()) StartRead(&request_bytes_);
   }
 
   void OnWriteDone(bool ok) override { outbox_->OnWriteDone(ok); }
@@ -78,12 +84,42 @@ class SessionReactor final
   }
 
   // StreamWriter.
+  // The outbox keeps one write in flight, so one buffer serves them all.
   void StartWriteMessage(const SessionResponse* message) override {
-    StartWrite(message);
+    bool own_buffer = false;
+    response_bytes_.Clear();  // the last write is done with it
+    const grpc::Status serialized =
+        grpc::SerializationTraits<SessionResponse>::Serialize(
+            *message, &response_bytes_, &own_buffer);
+    if (!serialized.ok()) {
+      // Only a message over protobuf's 2 GB limit gets here; frames are KBs.
+      outbox_->RequestFinish(
+          grpc::Status(grpc::StatusCode::INTERNAL,
+                       absl::StrCat("the server could not serialize a "
+                                    "SessionResponse: ",
+                                    serialized.error_message())),
+          /*drain=*/false);
+      outbox_->OnWriteDone(false);
+      return;
+    }
+    StartWrite(&response_bytes_);
   }
   void FinishStream(const grpc::Status& status) override { Finish(status); }
 
  private:
+  absl::Status ParseRequest() {
+    request_.Clear();
+    if (!grpc::SerializationTraits<SessionRequest>::Deserialize(&request_bytes_,
+                                                                &request_)
+             .ok()) {
+      return absl::InvalidArgumentError(
+          "request: the message does not parse as a "
+          "stylemotion.v1.SessionRequest (wrong message type or corrupt "
+          "bytes)");
+    }
+    return absl::OkStatus();
+  }
+
   absl::Status HandleRequest() {
     switch (request_.request_case()) {
       case SessionRequest::kOpen: {
@@ -146,9 +182,11 @@ class SessionReactor final
   const std::string id_;
   const std::shared_ptr<Outbox> outbox_;
   // Reaction state: reads are serialised, so only OnReadDone touches these.
+  grpc::ByteBuffer request_bytes_;
   SessionRequest request_;
   bool opened_ = false;
   std::shared_ptr<const StyleModel> model_;
+  grpc::ByteBuffer response_bytes_;  // the write in flight
 };
 
 }  // namespace
@@ -312,7 +350,7 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::Bake(
   return reactor;
 }
 
-grpc::ServerBidiReactor<SessionRequest, SessionResponse>*
+grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>*
 AnimationServiceImpl::Session(grpc::CallbackServerContext* context) {
   return new SessionReactor(registry_,
                             scheduler_,

@@ -29,8 +29,16 @@ struct ServiceOptions {
   int max_session_gibbs_iterations = 300;  // ServerOptions has the why
 };
 
-class AnimationServiceImpl final
-    : public ::stylemotion::v1::AnimationService::CallbackService {
+// The generated CallbackService with Session made raw (ByteBuffer in and out;
+// service.cc says why). The wire format is the proto's either way.
+using AnimationCallbackService =
+    ::stylemotion::v1::AnimationService::WithCallbackMethod_ListModels<
+        ::stylemotion::v1::AnimationService::WithCallbackMethod_DescribeModel<
+            ::stylemotion::v1::AnimationService::WithRawCallbackMethod_Session<
+                ::stylemotion::v1::AnimationService::WithCallbackMethod_Bake<
+                    ::stylemotion::v1::AnimationService::Service>>>>;
+
+class AnimationServiceImpl final : public AnimationCallbackService {
  public:
   // `registry` must outlive the service. Starts the scheduler thread.
   AnimationServiceImpl(const ModelRegistry* registry,
@@ -60,9 +68,8 @@ class AnimationServiceImpl final
       grpc::CallbackServerContext* context,
       const ::stylemotion::v1::BakeRequest* request,
       ::stylemotion::v1::BakeResponse* response) override;
-  grpc::ServerBidiReactor<::stylemotion::v1::SessionRequest,
-                          ::stylemotion::v1::SessionResponse>*
-  Session(grpc::CallbackServerContext* context) override;
+  grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>* Session(
+      grpc::CallbackServerContext* context) override;
 
  private:
   const ModelRegistry& registry_;

@@ -12,6 +12,7 @@
 #include <thread>
 #include <vector>
 
+#include "absl/strings/escaping.h"
 #include "absl/strings/match.h"
 #include "absl/time/clock.h"
 #include "gtest/gtest.h"
@@ -511,6 +512,69 @@ TEST_F(ServiceTest, BadRequestsGetTheirStatusCodes) {
   SessionCall call(channel_, absl::Seconds(5));
   ASSERT_TRUE(call.WritesDone());
   EXPECT_EQ(call.Finish().error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+}
+
+// Sends `messages` as they are (raw bytes) on a Session call, half-closes,
+// reads whatever comes back and returns how the call ended.
+grpc::Status RawSessionStatus(grpc::Channel* channel,
+                              const std::vector<std::string>& messages,
+                              int* responses_read) {
+  const grpc::internal::RpcMethod method(
+      "/stylemotion.v1.AnimationService/Session",
+      grpc::internal::RpcMethod::BIDI_STREAMING);
+  grpc::ClientContext context;
+  context.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(10)));
+  std::unique_ptr<grpc::ClientReaderWriter<grpc::ByteBuffer, grpc::ByteBuffer>>
+      stream(grpc::internal::ClientReaderWriterFactory<
+             grpc::ByteBuffer,
+             grpc::ByteBuffer>::Create(channel, method, &context));
+  for (const std::string& bytes : messages) {
+    grpc::Slice slice(bytes);
+    if (!stream->Write(grpc::ByteBuffer(&slice, 1))) break;
+  }
+  stream->WritesDone();
+  grpc::ByteBuffer response;
+  *responses_read = 0;
+  while (stream->Read(&response)) ++*responses_read;
+  return stream->Finish();
+}
+
+// gRPC's typed callback API reports a message that does not parse as a failed
+// read, like a half-close; the raw Session method tells them apart, so a
+// corrupt message is an error and never passes for a half-close.
+TEST_F(ServiceTest, AMessageThatDoesNotParseIsInvalidArgument) {
+  // A truncated tag, and field 1 (`open`) claiming 5 bytes and holding 1.
+  for (const std::string& garbage :
+       {std::string("\xff\xff\xff"), std::string("\x0a\x05\x01", 3)}) {
+    SCOPED_TRACE(absl::CEscape(garbage));
+    int read = 0;
+    grpc::Status status = RawSessionStatus(channel_.get(), {garbage}, &read);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT)
+        << status.error_message();
+    EXPECT_TRUE(absl::StrContains(status.error_message(),
+                                  "does not parse as a "
+                                  "stylemotion.v1.SessionRequest"))
+        << status.error_message();
+    EXPECT_EQ(read, 0);
+
+    // After a good `open` with no frame limit: a half-close would keep the
+    // stream going until the server's maximum; the corrupt update ends it.
+    const std::string open =
+        OpenRequest("march", v1::PACING_REAL_TIME).SerializeAsString();
+    status = RawSessionStatus(channel_.get(), {open, garbage}, &read);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT)
+        << status.error_message();
+    EXPECT_TRUE(absl::StrContains(status.error_message(), "does not parse"))
+        << status.error_message();
+  }
+  // Well-formed raw bytes still work: the wire format is the proto's.
+  int read = 0;
+  const grpc::Status status = RawSessionStatus(
+      channel_.get(),
+      {OpenRequest("march", v1::PACING_AS_FAST_AS_READ, 5).SerializeAsString()},
+      &read);
+  EXPECT_TRUE(status.ok()) << status.error_message();
+  EXPECT_EQ(read, 6);  // `started`, then 5 frames
 }
 
 TEST_F(ServiceTest, SeedFramesFromTheClientAreAccepted) {

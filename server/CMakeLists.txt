@@ -8,6 +8,7 @@ add_library(stylemotion_server_lib
   metrics.cc
   metrics_http.cc
   outbox.cc
+  raw_messages.cc
   requests.cc
   scheduler.cc
   server.cc

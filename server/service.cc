@@ -11,6 +11,7 @@
 #include "models/base/log.h"
 #include "server/bake.h"
 #include "server/conversions.h"
+#include "server/raw_messages.h"
 #include "server/requests.h"
 
 namespace stylemotion::server {
@@ -21,10 +22,8 @@ using ::stylemotion::v1::SessionResponse;
 
 // One Session stream. Reactions never block: they convert, post to the
 // scheduler or hand a completion to the outbox. Deleted in OnDone only.
-//
-// The method is raw (ByteBuffer in and out) so that a message that does not
-// parse is told apart from a half-close: gRPC's typed callback API reports both
-// as a failed read, and would let a malformed update pass for a half-close.
+// The method is raw (raw_messages.h): a failed read is a half-close, and a
+// message that does not parse is INVALID_ARGUMENT.
 class SessionReactor final
     : public grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>,
       public StreamWriter {
@@ -57,7 +56,8 @@ class SessionReactor final
       return;
     }
     outbox_->NoteClientMessage(absl::Now());
-    if (absl::Status status = ParseRequest(); !status.ok()) {
+    if (absl::Status status = ParseMessage(request_bytes_, &request_);
+        !status.ok()) {
       Fail(status);
       return;
     }
@@ -86,19 +86,9 @@ class SessionReactor final
   // StreamWriter.
   // The outbox keeps one write in flight, so one buffer serves them all.
   void StartWriteMessage(const SessionResponse* message) override {
-    bool own_buffer = false;
-    response_bytes_.Clear();  // the last write is done with it
-    const grpc::Status serialized =
-        grpc::SerializationTraits<SessionResponse>::Serialize(
-            *message, &response_bytes_, &own_buffer);
-    if (!serialized.ok()) {
-      // Only a message over protobuf's 2 GB limit gets here; frames are KBs.
-      outbox_->RequestFinish(
-          grpc::Status(grpc::StatusCode::INTERNAL,
-                       absl::StrCat("the server could not serialize a "
-                                    "SessionResponse: ",
-                                    serialized.error_message())),
-          /*drain=*/false);
+    if (absl::Status status = SerializeMessage(*message, &response_bytes_);
+        !status.ok()) {
+      outbox_->RequestFinish(ToGrpcStatus(status), /*drain=*/false);
       outbox_->OnWriteDone(false);
       return;
     }
@@ -107,19 +97,6 @@ class SessionReactor final
   void FinishStream(const grpc::Status& status) override { Finish(status); }
 
  private:
-  absl::Status ParseRequest() {
-    request_.Clear();
-    if (!grpc::SerializationTraits<SessionRequest>::Deserialize(&request_bytes_,
-                                                                &request_)
-             .ok()) {
-      return absl::InvalidArgumentError(
-          "request: the message does not parse as a "
-          "stylemotion.v1.SessionRequest (wrong message type or corrupt "
-          "bytes)");
-    }
-    return absl::OkStatus();
-  }
-
   absl::Status HandleRequest() {
     switch (request_.request_case()) {
       case SessionRequest::kOpen: {
@@ -209,41 +186,57 @@ void AnimationServiceImpl::Shutdown() {
 
 grpc::ServerUnaryReactor* AnimationServiceImpl::ListModels(
     grpc::CallbackServerContext* context,
-    const v1::ListModelsRequest* request,
-    v1::ListModelsResponse* response) {
-  for (const HostedModel& hosted : registry_.models()) {
-    FillModelInfo(hosted, /*include_skeleton=*/false, response->add_models());
-  }
+    const grpc::ByteBuffer* request_bytes,
+    grpc::ByteBuffer* response_bytes) {
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
-  reactor->Finish(grpc::Status::OK);
+  v1::ListModelsRequest request;
+  v1::ListModelsResponse response;
+  absl::Status status = ParseMessage(*request_bytes, &request);
+  if (status.ok()) {
+    for (const HostedModel& hosted : registry_.models()) {
+      FillModelInfo(hosted, /*include_skeleton=*/false, response.add_models());
+    }
+  }
+  FinishUnary(reactor, status, response, response_bytes);
   return reactor;
 }
 
 grpc::ServerUnaryReactor* AnimationServiceImpl::DescribeModel(
     grpc::CallbackServerContext* context,
-    const v1::DescribeModelRequest* request,
-    v1::ModelInfo* response) {
+    const grpc::ByteBuffer* request_bytes,
+    grpc::ByteBuffer* response_bytes) {
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
-  absl::StatusOr<const HostedModel*> hosted =
-      registry_.Lookup(request->model_id(), "model_id");
-  if (!hosted.ok()) {
-    reactor->Finish(ToGrpcStatus(hosted.status()));
-    return reactor;
+  v1::DescribeModelRequest request;
+  v1::ModelInfo response;
+  absl::Status status = ParseMessage(*request_bytes, &request);
+  if (status.ok()) {
+    absl::StatusOr<const HostedModel*> hosted =
+        registry_.Lookup(request.model_id(), "model_id");
+    status = hosted.status();
+    if (hosted.ok()) {
+      FillModelInfo(**hosted, /*include_skeleton=*/true, &response);
+    }
   }
-  FillModelInfo(**hosted, /*include_skeleton=*/true, response);
-  reactor->Finish(grpc::Status::OK);
+  FinishUnary(reactor, status, response, response_bytes);
   return reactor;
 }
 
 grpc::ServerUnaryReactor* AnimationServiceImpl::Bake(
     grpc::CallbackServerContext* context,
-    const v1::BakeRequest* request,
-    v1::BakeResponse* response) {
+    const grpc::ByteBuffer* request_bytes,
+    grpc::ByteBuffer* response_bytes) {
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  v1::BakeRequest request;
+  if (absl::Status status = ParseMessage(*request_bytes, &request);
+      !status.ok()) {
+    ++bakes_failed_;
+    reactor->Finish(ToGrpcStatus(status));
+    return reactor;
+  }
   const int64_t max_frames =
       static_cast<int64_t>(options_.scheduler.max_frames_per_session);
   absl::StatusOr<BakeSpec> spec =
-      BakeSpecFromProto(*request, registry_, max_frames);
+      BakeSpecFromProto(request, registry_, max_frames);
   if (!spec.ok()) {
     ++bakes_failed_;
     reactor->Finish(ToGrpcStatus(spec.status()));
@@ -262,7 +255,7 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::Bake(
   auto job = [context,
               bakes_ok,
               bakes_failed,
-              response,
+              response_bytes,
               reactor,
               shared_spec,
               max_bake,
@@ -276,6 +269,7 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::Bake(
     }
     const BakeSpec& s = *shared_spec;
     const absl::Time start = absl::Now();
+    auto response = std::make_unique<v1::BakeResponse>();
     response->set_model_id(s.model_id);
     response->set_fps(s.model->fps);
     response->set_rng_seed(s.generator.rng_seed);
@@ -333,7 +327,7 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::Bake(
             absl::FormatDuration(absl::Now() - start),
             " status=",
             BoundedMessage(status.ToString()));
-    reactor->Finish(ToGrpcStatus(status));
+    FinishUnary(reactor, status, *response, response_bytes);
   };
   if (!bake_pool_.TrySubmit(std::move(job))) {
     ++bakes_failed_;

@@ -29,14 +29,19 @@ struct ServiceOptions {
   int max_session_gibbs_iterations = 300;  // ServerOptions has the why
 };
 
-// The generated CallbackService with Session made raw (ByteBuffer in and out;
-// service.cc says why). The wire format is the proto's either way.
+// The generated callback service with every method raw (ByteBuffer in and
+// out), so that a request that does not parse gets INVALID_ARGUMENT
+// (raw_messages.h says why). The wire format is the proto's.
 using AnimationCallbackService =
-    ::stylemotion::v1::AnimationService::WithCallbackMethod_ListModels<
-        ::stylemotion::v1::AnimationService::WithCallbackMethod_DescribeModel<
-            ::stylemotion::v1::AnimationService::WithRawCallbackMethod_Session<
-                ::stylemotion::v1::AnimationService::WithCallbackMethod_Bake<
-                    ::stylemotion::v1::AnimationService::Service>>>>;
+    ::stylemotion::v1::AnimationService::WithRawCallbackMethod_ListModels<
+        ::stylemotion::v1::AnimationService::
+            WithRawCallbackMethod_DescribeModel<
+                ::stylemotion::v1::AnimationService::
+                    WithRawCallbackMethod_Session<
+                        ::stylemotion::v1::AnimationService::
+                            WithRawCallbackMethod_Bake<
+                                ::stylemotion::v1::AnimationService::
+                                    Service>>>>;
 
 class AnimationServiceImpl final : public AnimationCallbackService {
  public:
@@ -56,18 +61,19 @@ class AnimationServiceImpl final : public AnimationCallbackService {
   int64_t bakes_ok() const { return bakes_ok_.load(); }
   int64_t bakes_failed() const { return bakes_failed_.load(); }
 
-  grpc::ServerUnaryReactor* ListModels(
-      grpc::CallbackServerContext* context,
-      const ::stylemotion::v1::ListModelsRequest* request,
-      ::stylemotion::v1::ListModelsResponse* response) override;
-  grpc::ServerUnaryReactor* DescribeModel(
-      grpc::CallbackServerContext* context,
-      const ::stylemotion::v1::DescribeModelRequest* request,
-      ::stylemotion::v1::ModelInfo* response) override;
-  grpc::ServerUnaryReactor* Bake(
-      grpc::CallbackServerContext* context,
-      const ::stylemotion::v1::BakeRequest* request,
-      ::stylemotion::v1::BakeResponse* response) override;
+  // Request: ListModelsRequest; response: ListModelsResponse.
+  grpc::ServerUnaryReactor* ListModels(grpc::CallbackServerContext* context,
+                                       const grpc::ByteBuffer* request,
+                                       grpc::ByteBuffer* response) override;
+  // Request: DescribeModelRequest; response: ModelInfo.
+  grpc::ServerUnaryReactor* DescribeModel(grpc::CallbackServerContext* context,
+                                          const grpc::ByteBuffer* request,
+                                          grpc::ByteBuffer* response) override;
+  // Request: BakeRequest; response: BakeResponse.
+  grpc::ServerUnaryReactor* Bake(grpc::CallbackServerContext* context,
+                                 const grpc::ByteBuffer* request,
+                                 grpc::ByteBuffer* response) override;
+  // Stream of SessionRequest in, SessionResponse out.
   grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>* Session(
       grpc::CallbackServerContext* context) override;
 

@@ -3,6 +3,7 @@
 #include "server/service.h"
 
 #include <grpcpp/grpcpp.h>
+#include <grpcpp/impl/client_unary_call.h>
 
 #include <cmath>
 #include <limits>
@@ -14,6 +15,7 @@
 
 #include "absl/strings/escaping.h"
 #include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
 #include "gtest/gtest.h"
 #include "protos/health.grpc.pb.h"
@@ -575,6 +577,32 @@ TEST_F(ServiceTest, AMessageThatDoesNotParseIsInvalidArgument) {
       &read);
   EXPECT_TRUE(status.ok()) << status.error_message();
   EXPECT_EQ(read, 6);  // `started`, then 5 frames
+}
+
+// The unary methods too: a request that does not parse is INVALID_ARGUMENT
+// naming the message type (gRPC's typed callback API answers UNIMPLEMENTED with
+// no message, as if the method did not exist).
+TEST_F(ServiceTest, AUnaryRequestThatDoesNotParseIsInvalidArgument) {
+  for (const char* method : {"ListModels", "DescribeModel", "Bake"}) {
+    SCOPED_TRACE(method);
+    grpc::ClientContext context;
+    context.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(10)));
+    // RpcMethod keeps the pointer: the path must outlive the call.
+    const std::string path =
+        absl::StrCat("/stylemotion.v1.AnimationService/", method);
+    const grpc::internal::RpcMethod rpc(path.c_str(),
+                                        grpc::internal::RpcMethod::NORMAL_RPC);
+    grpc::Slice slice(std::string("\xff\xff\xff"));
+    const grpc::ByteBuffer request(&slice, 1);
+    grpc::ByteBuffer response;
+    const grpc::Status status =
+        grpc::internal::BlockingUnaryCall<grpc::ByteBuffer, grpc::ByteBuffer>(
+            channel_.get(), rpc, &context, request, &response);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT)
+        << status.error_message();
+    EXPECT_TRUE(absl::StrContains(status.error_message(), "does not parse"))
+        << status.error_message();
+  }
 }
 
 TEST_F(ServiceTest, SeedFramesFromTheClientAreAccepted) {

@@ -77,8 +77,11 @@ void Outbox::RequestFinish(const grpc::Status& status, bool drain) {
     if (!finish_status_.has_value()) {
       finish_status_ = status;
       drain_ = drain;
-    } else if (!drain) {
-      drain_ = false;  // e.g. a cancel while draining: stop writing at once
+    } else if (!drain && drain_) {
+      // E.g. a cancel or an error while draining: stop writing at once. The
+      // queued frames are dropped, so a draining OK no longer tells the truth.
+      drain_ = false;
+      if (!status.ok()) finish_status_ = status;
     }
     if (!drain_) {
       queue_.clear();

@@ -69,8 +69,9 @@ class Outbox {
   // Queues a non-frame message. False when the event budget is full (counted).
   bool PushEvent(v1::SessionResponse message) ABSL_LOCKS_EXCLUDED(mu_);
 
-  // Ends the stream with `status`. The first request wins; a later one may only
-  // turn a draining finish into an immediate one.
+  // Ends the stream with `status`. The first request wins, except that a later
+  // immediate one turns a draining finish into an immediate one, and its status
+  // replaces the draining one's when it is an error (queued frames are lost).
   void RequestFinish(const grpc::Status& status, bool drain)
       ABSL_LOCKS_EXCLUDED(mu_);
   bool finish_requested() const ABSL_LOCKS_EXCLUDED(mu_);

@@ -7,18 +7,19 @@
 
 namespace stylemotion::server {
 
+namespace {
 using Traits = grpc::SerializationTraits<google::protobuf::MessageLite>;
+}  // namespace
 
 absl::Status ParseMessage(const grpc::ByteBuffer& bytes,
                           google::protobuf::Message* message) {
-  message->Clear();
   grpc::ByteBuffer copy(bytes);  // Deserialize consumes it; the copy is a ref
   if (!Traits::Deserialize(&copy, message).ok()) {
     message->Clear();
     return absl::InvalidArgumentError(
         absl::StrCat("request: the message does not parse as a ",
                      message->GetTypeName(),
-                     " (wrong message type or corrupt bytes)"));
+                     " (corrupt or truncated bytes)"));
   }
   return absl::OkStatus();
 }

@@ -88,8 +88,11 @@ class SessionReactor final
   void StartWriteMessage(const SessionResponse* message) override {
     if (absl::Status status = SerializeMessage(*message, &response_bytes_);
         !status.ok()) {
+      // Only a message over protobuf's 2 GB limit gets here; frames are KBs.
+      LogWarning("session ", id_, " ended: ", status.ToString());
       outbox_->RequestFinish(ToGrpcStatus(status), /*drain=*/false);
-      outbox_->OnWriteDone(false);
+      outbox_->OnWriteDone(false);  // the write never started
+      scheduler_.Cancel(id_, status.ToString());
       return;
     }
     StartWrite(&response_bytes_);
@@ -163,7 +166,9 @@ class SessionReactor final
   SessionRequest request_;
   bool opened_ = false;
   std::shared_ptr<const StyleModel> model_;
-  grpc::ByteBuffer response_bytes_;  // the write in flight
+  // The write in flight; written by whichever thread starts a write, one at a
+  // time (the outbox's lock orders them).
+  grpc::ByteBuffer response_bytes_;
 };
 
 }  // namespace

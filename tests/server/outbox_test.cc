@@ -110,6 +110,34 @@ TEST_F(OutboxTest, ImmediateFinishDiscardsTheQueueButWaitsForTheWriteInFlight) {
   EXPECT_EQ(writer_.written.size(), 1u);
 }
 
+// A draining OK says every frame was sent; an error that cuts the drain short
+// drops the queued frames, so its status is the one the client gets.
+TEST_F(OutboxTest, AnErrorWhileDrainingReplacesTheDrainingOk) {
+  outbox_.PushFrame(FrameMessage(0), {});
+  outbox_.PushFrame(FrameMessage(1), {});
+  outbox_.RequestFinish(grpc::Status::OK, /*drain=*/true);
+  outbox_.RequestFinish(grpc::Status(grpc::StatusCode::INTERNAL, "broken"),
+                        /*drain=*/false);
+  EXPECT_EQ(writer_.finishes, 0);  // the write in flight first
+  CompleteWrite();
+  EXPECT_EQ(writer_.finishes, 1);
+  EXPECT_EQ(writer_.finish_status.error_code(), grpc::StatusCode::INTERNAL);
+  EXPECT_EQ(writer_.written.size(), 1u);  // frame 1 was dropped
+}
+
+// An immediate finish keeps the first immediate one's status.
+TEST_F(OutboxTest, TheFirstImmediateFinishKeepsItsStatus) {
+  outbox_.PushFrame(FrameMessage(0), {});
+  outbox_.RequestFinish(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "bad"),
+                        /*drain=*/false);
+  outbox_.RequestFinish(grpc::Status(grpc::StatusCode::CANCELLED, "gone"),
+                        /*drain=*/false);
+  CompleteWrite();
+  EXPECT_EQ(writer_.finishes, 1);
+  EXPECT_EQ(writer_.finish_status.error_code(),
+            grpc::StatusCode::INVALID_ARGUMENT);
+}
+
 TEST_F(OutboxTest, AFailedWriteEndsTheStreamWithCancelled) {
   outbox_.PushFrame(FrameMessage(0), {});
   outbox_.PushFrame(FrameMessage(1), {});

@@ -30,3 +30,12 @@ target_compile_definitions(client_load_test_test PRIVATE
   STYLEMOTION_LOADTEST_PATH="$<TARGET_FILE:stylemotion-loadtest>")
 add_dependencies(client_load_test_test stylemotion-server stylemotion-loadtest)
 set_tests_properties(client_load_test_test PROPERTIES TIMEOUT 180 LABELS "client;integration")
+
+# The Python agent example (client/python/) against the real server binary, with stubs
+# from protoc and Debian's grpc_python_plugin and Debian's python3-grpcio.
+add_test(NAME client_python_agent_example
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python_agent_test.sh
+                 $<TARGET_FILE:stylemotion-server> ${PROJECT_SOURCE_DIR}/models/trained
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/python_agent)
+set_tests_properties(client_python_agent_example PROPERTIES TIMEOUT 120
+                     LABELS "client;integration")

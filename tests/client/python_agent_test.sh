@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# The Python agent example (client/python/stylemotion_agent.py) against the real
+# server: stubs generated with protoc's Python back end and Debian's
+# grpc_python_plugin, a server on a port the OS picks, three moods streamed
+# as fast as read. Also: an unknown style is a gRPC error (exit 3, NOT_FOUND) and a
+# malformed --mood a usage error (exit 2).
+#   python_agent_test.sh SERVER_BINARY MODELS_DIR SOURCE_DIR WORK_DIR
+# ($STYLEMOTION_MODELS_DIR, when set, replaces MODELS_DIR, as for the other tests.)
+set -euo pipefail
+server_bin="$1" models_dir="${STYLEMOTION_MODELS_DIR:-$2}" source_dir="$3" work="$4"
+python=/usr/bin/python3  # Debian's, which python3-grpcio serves
+rm -rf "$work" && mkdir -p "$work/py"
+protoc -I "$source_dir/proto" --python_out="$work/py" --grpc_python_out="$work/py" \
+  --plugin=protoc-gen-grpc_python="$(command -v grpc_python_plugin)" \
+  stylemotion/v1/animation.proto
+
+"$server_bin" --address=127.0.0.1:0 --models_dir="$models_dir" >"$work/server.out" 2>"$work/server.log" &
+server_pid=$!
+trap 'kill -TERM "$server_pid" 2>/dev/null || true; wait "$server_pid" 2>/dev/null || true' EXIT
+port=""
+for _ in $(seq 1 200); do  # up to 20 s to load the models
+  port="$(sed -n 's/^listening on port \([0-9]*\)$/\1/p' "$work/server.out")"
+  [ -n "$port" ] && break
+  kill -0 "$server_pid" 2>/dev/null || { cat "$work/server.log"; exit 1; }
+  sleep 0.1
+done
+[ -n "$port" ] || { echo "the server never said its port"; cat "$work/server.log"; exit 1; }
+
+agent() {
+  PYTHONPATH="$work/py" "$python" "$source_dir/client/python/stylemotion_agent.py" \
+    --server="127.0.0.1:$port" "$@"
+}
+failures=0
+check() {  # check NAME EXPECTED_EXIT PATTERN -- ARGS...
+  local name="$1" want="$2" pattern="$3"
+  shift 4
+  local code=0
+  agent "$@" >"$work/$name.out" 2>&1 || code=$?
+  if [ "$code" != "$want" ] || ! grep -q -- "$pattern" "$work/$name.out"; then
+    echo "FAIL $name: exit $code (want $want), output:"; cat "$work/$name.out"
+    failures=$((failures + 1))
+  else
+    echo "ok   $name"
+  fi
+}
+check moods 0 "moods reached: 3 of 3" -- --fast --seconds=6 --transition=0.5 \
+  --mood 0:normalwalk=1 --mood 2:sadwalk=0.6,normalwalk=0.4 --mood 4:march=1
+check unknown_style 3 "NOT_FOUND: open.style" -- --fast --seconds=1 --mood 0:moonwalk=1
+check bad_mood 2 "is not SECONDS:STYLE=WEIGHT" -- --fast --mood march=1
+cat "$work/moods.out"
+[ "$failures" = 0 ] && echo "3 passed, 0 failed"

@@ -126,7 +126,8 @@ absl::Status SessionGibbsFromProto(int32_t gibbs,
                                    int max_gibbs,
                                    const std::string& field,
                                    int* out) {
-  if (absl::Status s = GibbsFromProto(gibbs, field, out); !s.ok()) return s;
+  // The session limit first: above it, even a value Bake would take is out of
+  // range here, and the message should quote the limit that applies.
   if (gibbs > max_gibbs) {
     return absl::OutOfRangeError(absl::StrCat(
         field,
@@ -137,7 +138,7 @@ absl::Status SessionGibbsFromProto(int32_t gibbs,
         " (--max_session_gibbs_iterations: every session is stepped in the "
         "same tick); use Bake for longer chains"));
   }
-  return absl::OkStatus();
+  return GibbsFromProto(gibbs, field, out);
 }
 
 // The cleanup is on unless the request asks for raw motion or the model has no

@@ -56,6 +56,12 @@ class SessionReactor final
       return;
     }
     outbox_->NoteClientMessage(absl::Now());
+    if (close_requested_) {
+      // CLOSE promised OK after the queued frames: what follows cannot change
+      // the session, so it is read and ignored, valid or not.
+      StartRead(&request_bytes_);
+      return;
+    }
     if (absl::Status status = ParseMessage(request_bytes_, &request_);
         !status.ok()) {
       Fail(status);
@@ -138,6 +144,7 @@ class SessionReactor final
         absl::StatusOr<ControlAction> action =
             ControlActionFromProto(request_.control());
         if (!action.ok()) return action.status();
+        if (*action == ControlAction::kClose) close_requested_ = true;
         scheduler_.Control(id_, *action);
         return absl::OkStatus();
       }
@@ -165,6 +172,7 @@ class SessionReactor final
   grpc::ByteBuffer request_bytes_;
   SessionRequest request_;
   bool opened_ = false;
+  bool close_requested_ = false;
   std::shared_ptr<const StyleModel> model_;
   // The write in flight; written by whichever thread starts a write, one at a
   // time (the outbox's lock orders them).

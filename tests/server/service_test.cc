@@ -65,6 +65,31 @@ std::vector<v1::Frame> ReadFrames(
   return frames;
 }
 
+// Sends `messages` as they are (raw bytes) on a Session call, half-closes,
+// reads whatever comes back and returns how the call ended.
+grpc::Status RawSessionStatus(grpc::Channel* channel,
+                              const std::vector<std::string>& messages,
+                              int* responses_read) {
+  const grpc::internal::RpcMethod method(
+      "/stylemotion.v1.AnimationService/Session",
+      grpc::internal::RpcMethod::BIDI_STREAMING);
+  grpc::ClientContext context;
+  context.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(10)));
+  std::unique_ptr<grpc::ClientReaderWriter<grpc::ByteBuffer, grpc::ByteBuffer>>
+      stream(grpc::internal::ClientReaderWriterFactory<
+             grpc::ByteBuffer,
+             grpc::ByteBuffer>::Create(channel, method, &context));
+  for (const std::string& bytes : messages) {
+    grpc::Slice slice(bytes);
+    if (!stream->Write(grpc::ByteBuffer(&slice, 1))) break;
+  }
+  stream->WritesDone();
+  grpc::ByteBuffer response;
+  *responses_read = 0;
+  while (stream->Read(&response)) ++*responses_read;
+  return stream->Finish();
+}
+
 class ServiceTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -330,6 +355,26 @@ TEST_F(ServiceTest, PauseResumeAndCloseControlTheSession) {
   }
 }
 
+// CLOSE promises OK after the queued frames; nothing the client sends after it,
+// valid or not, takes that back or cuts the frames short.
+TEST_F(ServiceTest, MessagesAfterCloseAreIgnored) {
+  v1::SessionRequest nan_style = StyleRequest("quickwalk", 1);
+  nan_style.mutable_style()->mutable_style(0)->set_weight(
+      std::numeric_limits<float>::quiet_NaN());
+  int read = 0;
+  const grpc::Status status = RawSessionStatus(
+      channel_.get(),
+      {OpenRequest("march", v1::PACING_REAL_TIME).SerializeAsString(),
+       ControlRequest(v1::Control::ACTION_CLOSE).SerializeAsString(),
+       v1::SessionRequest().SerializeAsString(),  // sets nothing
+       nan_style.SerializeAsString(),
+       OpenRequest().SerializeAsString(),  // a second open
+       std::string("\xff\xff\xff")},       // does not parse
+      &read);
+  EXPECT_TRUE(status.ok()) << status.error_message();
+  EXPECT_GE(read, 1);  // `started`, then the frames queued before the close
+}
+
 TEST_F(ServiceTest, CancelAndDisconnectFreeTheSessions) {
   auto a = std::make_unique<SessionCall>(channel_);
   auto b =
@@ -434,6 +479,14 @@ TEST_F(ServiceTest, BadRequestsGetTheirStatusCodes) {
        {open([](v1::OpenSession* o) { o->set_gibbs_iterations(301); })},
        grpc::StatusCode::OUT_OF_RANGE,
        "--max_session_gibbs_iterations"});
+  // Above Bake's limit too: still the session limit that applies.
+  cases.push_back({"gibbs over every limit",
+                   {open([](v1::OpenSession* o) {
+                     o->set_gibbs_iterations(
+                         std::numeric_limits<int32_t>::max());
+                   })},
+                   grpc::StatusCode::OUT_OF_RANGE,
+                   "--max_session_gibbs_iterations"});
   cases.push_back(
       {"unknown seed clip",
        {open([](v1::OpenSession* o) { o->mutable_seed()->set_clip("nope"); })},
@@ -514,31 +567,6 @@ TEST_F(ServiceTest, BadRequestsGetTheirStatusCodes) {
   SessionCall call(channel_, absl::Seconds(5));
   ASSERT_TRUE(call.WritesDone());
   EXPECT_EQ(call.Finish().error_code(), grpc::StatusCode::FAILED_PRECONDITION);
-}
-
-// Sends `messages` as they are (raw bytes) on a Session call, half-closes,
-// reads whatever comes back and returns how the call ended.
-grpc::Status RawSessionStatus(grpc::Channel* channel,
-                              const std::vector<std::string>& messages,
-                              int* responses_read) {
-  const grpc::internal::RpcMethod method(
-      "/stylemotion.v1.AnimationService/Session",
-      grpc::internal::RpcMethod::BIDI_STREAMING);
-  grpc::ClientContext context;
-  context.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(10)));
-  std::unique_ptr<grpc::ClientReaderWriter<grpc::ByteBuffer, grpc::ByteBuffer>>
-      stream(grpc::internal::ClientReaderWriterFactory<
-             grpc::ByteBuffer,
-             grpc::ByteBuffer>::Create(channel, method, &context));
-  for (const std::string& bytes : messages) {
-    grpc::Slice slice(bytes);
-    if (!stream->Write(grpc::ByteBuffer(&slice, 1))) break;
-  }
-  stream->WritesDone();
-  grpc::ByteBuffer response;
-  *responses_read = 0;
-  while (stream->Read(&response)) ++*responses_read;
-  return stream->Finish();
 }
 
 // gRPC's typed callback API reports a message that does not parse as a failed

@@ -91,6 +91,18 @@ std::string ToPrometheusText(const ServerMetrics& m) {
          "any session has had queued for its client",
          s.max_outbox_depth);
   Append(&out,
+         "stylemotion_frames_held_back_total",
+         "counter",
+         "frame periods generation was held back because a client read too "
+         "slowly (counted when its session ends)",
+         static_cast<double>(s.frames_held_back));
+  Append(&out,
+         "stylemotion_events_dropped_total",
+         "counter",
+         "session events dropped because the session's event budget was full; "
+         "frames are never dropped (counted when the session ends)",
+         static_cast<double>(s.events_dropped));
+  Append(&out,
          "stylemotion_bakes_ok_total",
          "counter",
          "Bake requests answered with a clip",

@@ -520,6 +520,11 @@ void Scheduler::Release(SessionMap::iterator it,
   outbox.SetOnRoom(nullptr);
   outbox.RequestFinish(status, drain);
   NoteOutboxDepth(outbox.high_water());
+  {
+    absl::MutexLock lock(&stats_mu_);
+    stats_.events_dropped += outbox.events_dropped();
+    stats_.frames_held_back += static_cast<int64_t>(session.frames_held_back());
+  }
   LogInfo("session ",
           session.id(),
           " ended (",

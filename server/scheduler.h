@@ -84,6 +84,9 @@ struct SchedulerStats {
   absl::Duration generation_time;    // wall time of the ticks' steps
   absl::Duration max_wake_lateness;  // how late the loop woke for a deadline
   int max_outbox_depth = 0;          // over all sessions so far
+  // Of the sessions that have ended (counted at their end):
+  int64_t events_dropped = 0;    // events that found the event budget full
+  int64_t frames_held_back = 0;  // frame periods held back for slow readers
 };
 
 class Scheduler {

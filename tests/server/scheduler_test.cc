@@ -32,6 +32,7 @@ namespace {
 namespace v1 = ::stylemotion::v1;
 using testing::LoadModels;
 using testing::OpenRequest;
+using testing::StyleRequest;
 using testing::WaitFor;
 using testing::Weight;
 
@@ -451,6 +452,53 @@ TEST(SessionLookahead, ResumeContinuesAfterTheFramesStillQueued) {
   session.Resume(later);
   EXPECT_EQ(session.NextDue(later), later - kLookahead * period);
   EXPECT_TRUE(session.ReadyToStep(later));
+}
+
+// A stream whose first write never completes: a client that stopped reading.
+class StalledWriter : public StreamWriter {
+ public:
+  StalledWriter()
+      : outbox_(std::make_shared<Outbox>(Outbox::Options{8, 8}, absl::Now())) {
+    outbox_->Attach(this);
+  }
+  ~StalledWriter() override { outbox_->Detach(); }
+  void StartWriteMessage(const v1::SessionResponse*) override {}
+  void FinishStream(const grpc::Status&) override {}
+  const std::shared_ptr<Outbox>& outbox() const { return outbox_; }
+
+ private:
+  const std::shared_ptr<Outbox> outbox_;
+};
+
+// The scheduler's counters of what slow readers cost, added when a session
+// ends (the /metrics counters stylemotion_events_dropped_total and
+// stylemotion_frames_held_back_total).
+TEST(SchedulerStats, CountEventsDroppedAndFramesHeldBackWhenASessionEnds) {
+  std::unique_ptr<ModelRegistry> registry = LoadModels();
+  ASSERT_NE(registry, nullptr);
+  Scheduler scheduler(Options(1));
+  StalledWriter writer;
+  const SessionConfig config = MakeConfig(*registry,
+                                          MixedSpecs(1)[0],
+                                          v1::PACING_REAL_TIME,
+                                          0,
+                                          /*mean_field=*/false);
+  absl::StatusOr<StyleChange> change =
+      StyleChangeFromProto(StyleRequest("sadwalk", 1).style(), *config.model);
+  ASSERT_TRUE(change.ok()) << change.status();
+  scheduler.Open("slow", writer.outbox(), config);
+  scheduler.Start();
+  // `started` is the write that never completes; 8 events fit behind it.
+  constexpr int kUpdates = 20;
+  for (int i = 0; i < kUpdates; ++i) scheduler.UpdateStyle("slow", *change);
+  // The 8 frame slots fill, then each period is held back.
+  absl::SleepFor(absl::Milliseconds(500));
+  scheduler.Cancel("slow", "test");
+  ASSERT_TRUE(WaitFor([&] { return scheduler.active_sessions() == 0; }));
+  const SchedulerStats stats = scheduler.stats();
+  scheduler.Stop();
+  EXPECT_EQ(stats.events_dropped, kUpdates - 8);
+  EXPECT_GT(stats.frames_held_back, 0);
 }
 
 // What an idle session costs the scheduler's side (Session, Generator,

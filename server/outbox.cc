@@ -70,7 +70,7 @@ bool Outbox::PushEvent(v1::SessionResponse message) {
   return true;
 }
 
-void Outbox::RequestFinish(const grpc::Status& status, bool drain) {
+void Outbox::RequestFinish(const absl::Status& status, bool drain) {
   {
     absl::MutexLock lock(&mu_);
     if (finished_) return;
@@ -112,8 +112,8 @@ void Outbox::OnWriteDone(bool ok) {
       // The stream is broken (cancelled or disconnected): nothing more can be
       // written.
       if (!finish_status_.has_value()) {
-        finish_status_ = grpc::Status(grpc::StatusCode::CANCELLED,
-                                      "write failed: the client went away");
+        finish_status_ =
+            absl::CancelledError("write failed: the client went away");
       }
       drain_ = false;
       queue_.clear();
@@ -152,7 +152,7 @@ int64_t Outbox::events_dropped() const {
 void Outbox::Pump() {
   StreamWriter* writer = nullptr;
   const v1::SessionResponse* to_write = nullptr;
-  std::optional<grpc::Status> to_finish;
+  std::optional<absl::Status> to_finish;
   {
     absl::MutexLock lock(&mu_);
     if (finished_ || writer_ == nullptr || write_in_flight_) return;

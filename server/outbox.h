@@ -18,14 +18,13 @@
 #ifndef STYLEMOTION_SERVER_OUTBOX_H_
 #define STYLEMOTION_SERVER_OUTBOX_H_
 
-#include <grpcpp/support/status.h>
-
 #include <cstdint>
 #include <deque>
 #include <functional>
 #include <optional>
 
 #include "absl/base/thread_annotations.h"
+#include "absl/status/status.h"
 #include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
 #include "stylemotion/v1/animation.pb.h"
@@ -39,7 +38,7 @@ class StreamWriter {
   virtual ~StreamWriter() = default;
   // The message stays alive and unchanged until Outbox::OnWriteDone.
   virtual void StartWriteMessage(const v1::SessionResponse* message) = 0;
-  virtual void FinishStream(const grpc::Status& status) = 0;
+  virtual void FinishStream(const absl::Status& status) = 0;
 };
 
 class Outbox {
@@ -72,7 +71,7 @@ class Outbox {
   // Ends the stream with `status`. The first request wins, except that a later
   // immediate one turns a draining finish into an immediate one, and its status
   // replaces the draining one's when it is an error (queued frames are lost).
-  void RequestFinish(const grpc::Status& status, bool drain)
+  void RequestFinish(const absl::Status& status, bool drain)
       ABSL_LOCKS_EXCLUDED(mu_);
   bool finish_requested() const ABSL_LOCKS_EXCLUDED(mu_);
 
@@ -113,7 +112,7 @@ class Outbox {
   v1::SessionResponse current_
       ABSL_GUARDED_BY(mu_);  // owned by gRPC while in flight
   bool write_in_flight_ ABSL_GUARDED_BY(mu_) = false;
-  std::optional<grpc::Status> finish_status_ ABSL_GUARDED_BY(mu_);
+  std::optional<absl::Status> finish_status_ ABSL_GUARDED_BY(mu_);
   bool drain_ ABSL_GUARDED_BY(mu_) = true;
   bool finished_ ABSL_GUARDED_BY(mu_) = false;  // Finish was called
   std::function<void()> on_room_ ABSL_GUARDED_BY(mu_);

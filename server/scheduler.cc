@@ -17,9 +17,8 @@ namespace {
 constexpr absl::Duration kIdleCheckInterval = absl::Milliseconds(100);
 constexpr char kShuttingDown[] = "server shutting down";
 
-std::string CodeName(const grpc::Status& status) {
-  return absl::StatusCodeToString(
-      static_cast<absl::StatusCode>(status.error_code()));
+std::string CodeName(const absl::Status& status) {
+  return absl::StatusCodeToString(status.code());
 }
 
 uint64_t RandomU64() {
@@ -75,11 +74,10 @@ void Scheduler::Stop() {
   }
   for (Command& command : left) {
     if (auto* open = std::get_if<OpenCommand>(&command)) {
-      open->outbox->RequestFinish(
-          grpc::Status(grpc::StatusCode::UNAVAILABLE, kShuttingDown), false);
+      open->outbox->RequestFinish(absl::UnavailableError(kShuttingDown), false);
     } else if (auto* await = std::get_if<AwaitOpenCommand>(&command)) {
-      await->outbox->RequestFinish(
-          grpc::Status(grpc::StatusCode::UNAVAILABLE, kShuttingDown), false);
+      await->outbox->RequestFinish(absl::UnavailableError(kShuttingDown),
+                                   false);
     }
   }
 }
@@ -93,8 +91,7 @@ void Scheduler::AwaitOpen(const std::string& id,
       return;
     }
   }
-  outbox->RequestFinish(
-      grpc::Status(grpc::StatusCode::UNAVAILABLE, kShuttingDown), false);
+  outbox->RequestFinish(absl::UnavailableError(kShuttingDown), false);
 }
 
 std::string Scheduler::NewSessionId() {
@@ -117,8 +114,7 @@ void Scheduler::Open(const std::string& id,
       return;
     }
   }
-  outbox->RequestFinish(
-      grpc::Status(grpc::StatusCode::UNAVAILABLE, kShuttingDown), false);
+  outbox->RequestFinish(absl::UnavailableError(kShuttingDown), false);
 }
 
 void Scheduler::UpdateStyle(const std::string& id, StyleChange change) {
@@ -216,20 +212,17 @@ void Scheduler::Loop() {
     if (stopping) {
       for (Command& command : commands) {
         if (auto* open = std::get_if<OpenCommand>(&command)) {
-          open->outbox->RequestFinish(
-              grpc::Status(grpc::StatusCode::UNAVAILABLE, kShuttingDown),
-              false);
+          open->outbox->RequestFinish(absl::UnavailableError(kShuttingDown),
+                                      false);
         } else if (auto* await = std::get_if<AwaitOpenCommand>(&command)) {
-          await->outbox->RequestFinish(
-              grpc::Status(grpc::StatusCode::UNAVAILABLE, kShuttingDown),
-              false);
+          await->outbox->RequestFinish(absl::UnavailableError(kShuttingDown),
+                                       false);
         }
       }
-      EndAwaitingOpen(
-          grpc::Status(grpc::StatusCode::UNAVAILABLE, kShuttingDown));
+      EndAwaitingOpen(absl::UnavailableError(kShuttingDown));
       while (!sessions_.empty()) {
         Release(sessions_.begin(),
-                grpc::Status(grpc::StatusCode::UNAVAILABLE, kShuttingDown),
+                absl::UnavailableError(kShuttingDown),
                 /*drain=*/false,
                 "server shutdown",
                 now);
@@ -254,7 +247,7 @@ void Scheduler::Handle(AwaitOpenCommand& command, absl::Time now) {
   awaiting_open_.emplace(command.id, std::move(command.outbox));
 }
 
-void Scheduler::EndAwaitingOpen(const grpc::Status& status) {
+void Scheduler::EndAwaitingOpen(const absl::Status& status) {
   for (auto& [id, outbox] : awaiting_open_)
     outbox->RequestFinish(status, false);
   awaiting_open_.clear();
@@ -266,12 +259,11 @@ void Scheduler::Handle(OpenCommand& command, absl::Time now) {
   if (outbox.finish_requested()) return;  // the client left before admission
   if (sessions_.count(command.id) > 0) return;
   if (static_cast<int>(sessions_.size()) >= options_.max_sessions) {
-    outbox.RequestFinish(
-        grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                     absl::StrCat("the server is at its limit of ",
-                                  options_.max_sessions,
-                                  " sessions (--max_sessions); retry later")),
-        false);
+    outbox.RequestFinish(absl::ResourceExhaustedError(absl::StrCat(
+                             "the server is at its limit of ",
+                             options_.max_sessions,
+                             " sessions (--max_sessions); retry later")),
+                         false);
     {
       absl::MutexLock lock(&stats_mu_);
       ++stats_.sessions_refused;
@@ -299,7 +291,7 @@ void Scheduler::Handle(OpenCommand& command, absl::Time now) {
                       options_.lookahead_frames,
                       &pacer_);
   if (!session.ok()) {
-    outbox.RequestFinish(ToGrpcStatus(session.status()), false);
+    outbox.RequestFinish(session.status(), false);
     LogWarning(
         "session ", command.id, " rejected: ", session.status().ToString());
     return;
@@ -345,7 +337,7 @@ void Scheduler::Handle(ControlCommand& command, absl::Time now) {
       break;
     case ControlAction::kClose:
       session.Close();
-      Release(it, grpc::Status::OK, /*drain=*/true, "client close", now);
+      Release(it, absl::OkStatus(), /*drain=*/true, "client close", now);
       break;
   }
 }
@@ -360,7 +352,7 @@ void Scheduler::Handle(CancelCommand& command, absl::Time now) {
   auto it = sessions_.find(command.id);
   if (it == sessions_.end()) return;
   Release(it,
-          grpc::Status(grpc::StatusCode::CANCELLED, command.reason),
+          absl::CancelledError(command.reason),
           /*drain=*/false,
           command.reason,
           now);
@@ -417,10 +409,10 @@ bool Scheduler::RunPass(absl::Time now) {
     auto next = std::next(it);
     Session& session = *it->second;
     if (session.state() == Session::State::kDone) {
-      Release(it, grpc::Status::OK, /*drain=*/true, "frame limit", after);
+      Release(it, absl::OkStatus(), /*drain=*/true, "frame limit", after);
     } else if (session.outbox().finish_requested()) {
       Release(it,
-              grpc::Status(grpc::StatusCode::CANCELLED, "stream ended"),
+              absl::CancelledError("stream ended"),
               /*drain=*/false,
               "stream ended",
               after);
@@ -468,14 +460,13 @@ void Scheduler::CheckIdle(absl::Time now) {
     if (outbox.finish_requested()) {
       it = awaiting_open_.erase(it);
     } else if (now - outbox.last_activity() > options_.idle_timeout) {
-      outbox.RequestFinish(
-          grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED,
-                       absl::StrCat("no `open` within ",
-                                    absl::FormatDuration(options_.idle_timeout),
-                                    " (--idle_timeout_seconds) of the stream's "
-                                    "start; the first SessionRequest must be "
-                                    "`open`")),
-          false);
+      outbox.RequestFinish(absl::DeadlineExceededError(absl::StrCat(
+                               "no `open` within ",
+                               absl::FormatDuration(options_.idle_timeout),
+                               " (--idle_timeout_seconds) of the stream's "
+                               "start; the first SessionRequest must be "
+                               "`open`")),
+                           false);
       it = awaiting_open_.erase(it);
     } else {
       ++it;
@@ -492,8 +483,7 @@ void Scheduler::CheckIdle(absl::Time now) {
           absl::StrCat(absl::FormatDuration(options_.idle_timeout),
                        " (--idle_timeout_seconds)");
       Release(it,
-              grpc::Status(
-                  grpc::StatusCode::DEADLINE_EXCEEDED,
+              absl::DeadlineExceededError(
                   paused ? absl::StrCat("session idle: paused, and the client "
                                         "sent nothing for ",
                                         timeout,
@@ -511,7 +501,7 @@ void Scheduler::CheckIdle(absl::Time now) {
 }
 
 void Scheduler::Release(SessionMap::iterator it,
-                        const grpc::Status& status,
+                        const absl::Status& status,
                         bool drain,
                         const std::string& how,
                         absl::Time now) {

@@ -38,8 +38,6 @@
 #ifndef STYLEMOTION_SERVER_SCHEDULER_H_
 #define STYLEMOTION_SERVER_SCHEDULER_H_
 
-#include <grpcpp/support/status.h>
-
 #include <atomic>
 #include <cstdint>
 #include <deque>
@@ -52,6 +50,7 @@
 #include <vector>
 
 #include "absl/base/thread_annotations.h"
+#include "absl/status/status.h"
 #include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
 #include "models/batch_stepper.h"
@@ -185,10 +184,10 @@ class Scheduler {
   void StepShard(int thread);
   void CheckIdle(absl::Time now);
   // Ends every stream still waiting for `open` with `status`.
-  void EndAwaitingOpen(const grpc::Status& status);
+  void EndAwaitingOpen(const absl::Status& status);
   // Removes the session, asks its outbox to finish and logs the end line.
   void Release(SessionMap::iterator it,
-               const grpc::Status& status,
+               const absl::Status& status,
                bool drain,
                const std::string& how,
                absl::Time now);

@@ -77,9 +77,8 @@ class SessionReactor final
   void OnWriteDone(bool ok) override { outbox_->OnWriteDone(ok); }
 
   void OnCancel() override {
-    outbox_->RequestFinish(
-        grpc::Status(grpc::StatusCode::CANCELLED, "the call was cancelled"),
-        /*drain=*/false);
+    outbox_->RequestFinish(absl::CancelledError("the call was cancelled"),
+                           /*drain=*/false);
     scheduler_.Cancel(id_, "cancelled (client cancel, deadline or disconnect)");
   }
 
@@ -96,14 +95,16 @@ class SessionReactor final
         !status.ok()) {
       // Only a message over protobuf's 2 GB limit gets here; frames are KBs.
       LogWarning("session ", id_, " ended: ", status.ToString());
-      outbox_->RequestFinish(ToGrpcStatus(status), /*drain=*/false);
+      outbox_->RequestFinish(status, /*drain=*/false);
       outbox_->OnWriteDone(false);  // the write never started
       scheduler_.Cancel(id_, status.ToString());
       return;
     }
     StartWrite(&response_bytes_);
   }
-  void FinishStream(const grpc::Status& status) override { Finish(status); }
+  void FinishStream(const absl::Status& status) override {
+    Finish(ToGrpcStatus(status));
+  }
 
  private:
   absl::Status HandleRequest() {
@@ -159,7 +160,7 @@ class SessionReactor final
   void Fail(const absl::Status& status) {
     const std::string message = BoundedMessage(status.ToString());
     LogWarning("session ", id_, " request rejected: ", message);
-    outbox_->RequestFinish(ToGrpcStatus(status), /*drain=*/false);
+    outbox_->RequestFinish(status, /*drain=*/false);
     scheduler_.Cancel(id_, absl::StrCat("client error ", message));
   }
 

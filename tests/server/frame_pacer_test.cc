@@ -26,7 +26,7 @@ class TimedWriter : public StreamWriter {
     }
     outbox_->OnWriteDone(true);
   }
-  void FinishStream(const grpc::Status& status) override {
+  void FinishStream(const absl::Status& status) override {
     absl::MutexLock lock(&mu_);
     finished_ = true;
   }
@@ -107,7 +107,7 @@ TEST(FramePacer, AnEarlierReleaseWakesItSooner) {
   EXPECT_LT(soon_writer.writes()[0].at, late_due) << "it slept through";
   EXPECT_TRUE(late_writer.writes().empty());
   // A finished outbox's release is harmless.
-  late->RequestFinish(grpc::Status::OK, /*drain=*/false);
+  late->RequestFinish(absl::OkStatus(), /*drain=*/false);
   pacer.Stop();
   EXPECT_TRUE(late_writer.writes().empty());
   late->Detach();

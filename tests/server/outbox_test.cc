@@ -17,13 +17,13 @@ class FakeWriter : public StreamWriter {
     ++writes_in_flight;
     written.push_back(*message);
   }
-  void FinishStream(const grpc::Status& status) override {
+  void FinishStream(const absl::Status& status) override {
     ++finishes;
     finish_status = status;
   }
   int writes_in_flight = 0;
   int finishes = 0;
-  grpc::Status finish_status;
+  absl::Status finish_status;
   std::vector<v1::SessionResponse> written;
 };
 
@@ -83,7 +83,7 @@ TEST_F(OutboxTest, EventsHaveTheirOwnBudgetAndDropsAreCounted) {
 TEST_F(OutboxTest, DrainingFinishWaitsForQueuedFramesAndHappensOnce) {
   outbox_.PushFrame(FrameMessage(0), {});
   outbox_.PushFrame(FrameMessage(1), {});
-  outbox_.RequestFinish(grpc::Status::OK, /*drain=*/true);
+  outbox_.RequestFinish(absl::OkStatus(), /*drain=*/true);
   EXPECT_EQ(outbox_.FrameRoom(), 0);
   EXPECT_FALSE(outbox_.PushFrame(FrameMessage(2), {}));
   EXPECT_EQ(writer_.finishes, 0);
@@ -92,8 +92,7 @@ TEST_F(OutboxTest, DrainingFinishWaitsForQueuedFramesAndHappensOnce) {
   CompleteWrite();
   EXPECT_EQ(writer_.finishes, 1);
   EXPECT_TRUE(writer_.finish_status.ok());
-  outbox_.RequestFinish(grpc::Status(grpc::StatusCode::UNAVAILABLE, "late"),
-                        false);
+  outbox_.RequestFinish(absl::UnavailableError("late"), false);
   EXPECT_EQ(writer_.finishes, 1);
   EXPECT_EQ(writer_.written.size(), 2u);
 }
@@ -101,12 +100,11 @@ TEST_F(OutboxTest, DrainingFinishWaitsForQueuedFramesAndHappensOnce) {
 TEST_F(OutboxTest, ImmediateFinishDiscardsTheQueueButWaitsForTheWriteInFlight) {
   outbox_.PushFrame(FrameMessage(0), {});
   outbox_.PushFrame(FrameMessage(1), {});
-  outbox_.RequestFinish(grpc::Status(grpc::StatusCode::UNAVAILABLE, "bye"),
-                        false);
+  outbox_.RequestFinish(absl::UnavailableError("bye"), false);
   EXPECT_EQ(writer_.finishes, 0);  // never Finish with a write outstanding
   CompleteWrite(/*ok=*/false);
   EXPECT_EQ(writer_.finishes, 1);
-  EXPECT_EQ(writer_.finish_status.error_code(), grpc::StatusCode::UNAVAILABLE);
+  EXPECT_EQ(writer_.finish_status.code(), absl::StatusCode::kUnavailable);
   EXPECT_EQ(writer_.written.size(), 1u);
 }
 
@@ -115,27 +113,26 @@ TEST_F(OutboxTest, ImmediateFinishDiscardsTheQueueButWaitsForTheWriteInFlight) {
 TEST_F(OutboxTest, AnErrorWhileDrainingReplacesTheDrainingOk) {
   outbox_.PushFrame(FrameMessage(0), {});
   outbox_.PushFrame(FrameMessage(1), {});
-  outbox_.RequestFinish(grpc::Status::OK, /*drain=*/true);
-  outbox_.RequestFinish(grpc::Status(grpc::StatusCode::INTERNAL, "broken"),
+  outbox_.RequestFinish(absl::OkStatus(), /*drain=*/true);
+  outbox_.RequestFinish(absl::InternalError("broken"),
                         /*drain=*/false);
   EXPECT_EQ(writer_.finishes, 0);  // the write in flight first
   CompleteWrite();
   EXPECT_EQ(writer_.finishes, 1);
-  EXPECT_EQ(writer_.finish_status.error_code(), grpc::StatusCode::INTERNAL);
+  EXPECT_EQ(writer_.finish_status.code(), absl::StatusCode::kInternal);
   EXPECT_EQ(writer_.written.size(), 1u);  // frame 1 was dropped
 }
 
 // An immediate finish keeps the first immediate one's status.
 TEST_F(OutboxTest, TheFirstImmediateFinishKeepsItsStatus) {
   outbox_.PushFrame(FrameMessage(0), {});
-  outbox_.RequestFinish(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "bad"),
+  outbox_.RequestFinish(absl::InvalidArgumentError("bad"),
                         /*drain=*/false);
-  outbox_.RequestFinish(grpc::Status(grpc::StatusCode::CANCELLED, "gone"),
+  outbox_.RequestFinish(absl::CancelledError("gone"),
                         /*drain=*/false);
   CompleteWrite();
   EXPECT_EQ(writer_.finishes, 1);
-  EXPECT_EQ(writer_.finish_status.error_code(),
-            grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(writer_.finish_status.code(), absl::StatusCode::kInvalidArgument);
 }
 
 TEST_F(OutboxTest, AFailedWriteEndsTheStreamWithCancelled) {
@@ -144,7 +141,7 @@ TEST_F(OutboxTest, AFailedWriteEndsTheStreamWithCancelled) {
   CompleteWrite(/*ok=*/false);
   EXPECT_TRUE(outbox_.finish_requested());
   EXPECT_EQ(writer_.finishes, 1);
-  EXPECT_EQ(writer_.finish_status.error_code(), grpc::StatusCode::CANCELLED);
+  EXPECT_EQ(writer_.finish_status.code(), absl::StatusCode::kCancelled);
 }
 
 TEST_F(OutboxTest, FillsLatenessWhenTheWriteStarts) {
@@ -181,7 +178,7 @@ TEST_F(OutboxTest, HeldFramesWaitForTheirDueTimeAndKeepOrder) {
   // Held frames count against the room.
   EXPECT_EQ(outbox_.FrameRoom(), 2);
   // A draining finish waits for the held frame too.
-  outbox_.RequestFinish(grpc::Status::OK, /*drain=*/true);
+  outbox_.RequestFinish(absl::OkStatus(), /*drain=*/true);
   EXPECT_EQ(writer_.finishes, 0);
 }
 
@@ -203,7 +200,7 @@ TEST(OutboxHold, SendDueWritesAHeldFrameOnceItIsDue) {
 TEST(Outbox, NothingIsWrittenWithoutAStream) {
   Outbox outbox(Outbox::Options{}, absl::Now());
   EXPECT_TRUE(outbox.PushFrame(FrameMessage(0), {}));
-  outbox.RequestFinish(grpc::Status::OK, true);
+  outbox.RequestFinish(absl::OkStatus(), true);
   FakeWriter writer;
   outbox.Attach(&writer);  // attaching starts the pending write
   EXPECT_EQ(writer.written.size(), 1u);

@@ -53,7 +53,7 @@ class RecordingWriter : public StreamWriter {
     }
     outbox_->OnWriteDone(true);
   }
-  void FinishStream(const grpc::Status& status) override {
+  void FinishStream(const absl::Status& status) override {
     absl::MutexLock lock(&mu_);
     status_ = status;
     finished_ = true;
@@ -64,9 +64,9 @@ class RecordingWriter : public StreamWriter {
     absl::MutexLock lock(&mu_);
     return finished_;
   }
-  grpc::StatusCode code() const {
+  absl::StatusCode code() const {
     absl::MutexLock lock(&mu_);
-    return status_.error_code();
+    return status_.code();
   }
   std::vector<v1::Frame> frames() const {
     absl::MutexLock lock(&mu_);
@@ -82,7 +82,7 @@ class RecordingWriter : public StreamWriter {
   const std::shared_ptr<Outbox> outbox_;
   mutable absl::Mutex mu_;
   std::vector<v1::Frame> frames_ ABSL_GUARDED_BY(mu_);
-  grpc::Status status_ ABSL_GUARDED_BY(mu_);
+  absl::Status status_ ABSL_GUARDED_BY(mu_);
   bool finished_ ABSL_GUARDED_BY(mu_) = false;
 };
 
@@ -196,7 +196,7 @@ std::vector<std::vector<v1::Frame>> RunFast(
   scheduler.Stop();
   std::vector<std::vector<v1::Frame>> out;
   for (const auto& writer : writers) {
-    EXPECT_EQ(writer->code(), grpc::StatusCode::OK);
+    EXPECT_EQ(writer->code(), absl::StatusCode::kOk);
     out.push_back(writer->frames());
   }
   return out;
@@ -314,10 +314,10 @@ TEST_P(ThreadedSchedulerTest, SessionsJoinAndLeaveDuringThreadedTicks) {
         << "session " << i;
     const bool cancelled = i % 4 == 1;
     if (cancelled) {
-      EXPECT_EQ(writers[i]->code(), grpc::StatusCode::CANCELLED);
+      EXPECT_EQ(writers[i]->code(), absl::StatusCode::kCancelled);
       continue;
     }
-    EXPECT_EQ(writers[i]->code(), grpc::StatusCode::OK) << "session " << i;
+    EXPECT_EQ(writers[i]->code(), absl::StatusCode::kOk) << "session " << i;
     const std::vector<v1::Frame> frames = writers[i]->frames();
     ASSERT_EQ(frames.size(), static_cast<size_t>(kFrames)) << "session " << i;
     for (int f = 0; f < kFrames; ++f)
@@ -359,7 +359,7 @@ TEST_P(ThreadedSchedulerTest, StopEndsOpenSessionsAndJoinsTheThreads) {
   }
   for (const auto& writer : writers) {
     EXPECT_TRUE(writer->finished());
-    EXPECT_EQ(writer->code(), grpc::StatusCode::UNAVAILABLE);
+    EXPECT_EQ(writer->code(), absl::StatusCode::kUnavailable);
   }
 }
 
@@ -390,7 +390,7 @@ TEST_P(ThreadedSchedulerTest, LookaheadSendsTheSameFramesOnSchedule) {
     EXPECT_GE(absl::Now() - start, absl::Milliseconds(290));
     scheduler.Stop();
     for (size_t i = 0; i < specs.size(); ++i) {
-      EXPECT_EQ(writers[i]->code(), grpc::StatusCode::OK);
+      EXPECT_EQ(writers[i]->code(), absl::StatusCode::kOk);
       const std::vector<v1::Frame> got = writers[i]->frames();
       const std::vector<v1::Frame> alone = AloneFrames(
           MakeConfig(*registry_, specs[i], v1::PACING_REAL_TIME, kFrames, true),
@@ -463,7 +463,7 @@ class StalledWriter : public StreamWriter {
   }
   ~StalledWriter() override { outbox_->Detach(); }
   void StartWriteMessage(const v1::SessionResponse*) override {}
-  void FinishStream(const grpc::Status&) override {}
+  void FinishStream(const absl::Status&) override {}
   const std::shared_ptr<Outbox>& outbox() const { return outbox_; }
 
  private:

@@ -59,7 +59,7 @@ class SessionReactor final
     if (close_requested_) {
       // CLOSE promised OK after the queued frames: what follows cannot change
       // the session, so it is read and ignored, valid or not.
-      StartRead(&request_bytes_);
+      if (!outbox_->finish_requested()) StartRead(&request_bytes_);
       return;
     }
     if (absl::Status status = ParseMessage(request_bytes_, &request_);

@@ -5,6 +5,7 @@ add_library(stylemotion_server_lib
   conversions.cc
   model_registry.cc
   frame_pacer.cc
+  latency_histogram.cc
   metrics.cc
   metrics_http.cc
   outbox.cc

@@ -1,31 +1,55 @@
 #include "server/metrics.h"
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/string_view.h"
 #include "absl/time/time.h"
 
 namespace stylemotion::server {
 namespace {
 
+// A sample's value: integers exactly (a counter past a million must still
+// move by one), seconds to the nanosecond.
+std::string Value(int64_t count) { return absl::StrCat(count); }
+std::string Value(double seconds) { return absl::StrFormat("%.9g", seconds); }
+
+void AppendHeader(std::string* out,
+                  absl::string_view name,
+                  absl::string_view type,
+                  absl::string_view help) {
+  absl::StrAppend(
+      out, "# HELP ", name, " ", help, "\n# TYPE ", name, " ", type, "\n");
+}
+
 // One metric: its HELP and TYPE lines and its value.
+template <typename T>
 void Append(std::string* out,
-            const char* name,
-            const char* type,
-            const char* help,
-            double value) {
-  absl::StrAppend(out,
-                  "# HELP ",
-                  name,
-                  " ",
-                  help,
-                  "\n# TYPE ",
-                  name,
-                  " ",
-                  type,
-                  "\n",
-                  name,
-                  " ",
-                  value,
-                  "\n");
+            absl::string_view name,
+            absl::string_view type,
+            absl::string_view help,
+            T value) {
+  AppendHeader(out, name, type, help);
+  absl::StrAppend(out, name, " ", Value(value), "\n");
+}
+
+// A histogram: cumulative buckets by upper bound, +Inf, sum and count.
+void AppendHistogram(std::string* out,
+                     absl::string_view name,
+                     absl::string_view help,
+                     const LatencyHistogram::Snapshot& h) {
+  AppendHeader(out, name, "histogram", help);
+  for (size_t i = 0; i < h.upper_bounds.size(); ++i) {
+    absl::StrAppend(out,
+                    name,
+                    "_bucket{le=\"",
+                    Value(h.upper_bounds[i]),
+                    "\"} ",
+                    Value(h.cumulative[i]),
+                    "\n");
+  }
+  absl::StrAppend(out, name, "_bucket{le=\"+Inf\"} ", Value(h.count), "\n");
+  absl::StrAppend(out, name, "_sum ", Value(h.sum_seconds), "\n");
+  absl::StrAppend(out, name, "_count ", Value(h.count), "\n");
 }
 
 }  // namespace
@@ -37,32 +61,32 @@ std::string ToPrometheusText(const ServerMetrics& m) {
          "stylemotion_serving",
          "gauge",
          "1 while the server accepts sessions, 0 once shutdown has begun",
-         m.serving ? 1 : 0);
+         int64_t{m.serving ? 1 : 0});
   Append(&out,
          "stylemotion_sessions_active",
          "gauge",
          "sessions holding a slot",
-         s.active_sessions);
+         int64_t{s.active_sessions});
   Append(&out,
          "stylemotion_sessions_max",
          "gauge",
          "the session limit (--max_sessions)",
-         m.max_sessions);
+         int64_t{m.max_sessions});
   Append(&out,
          "stylemotion_sessions_admitted_total",
          "counter",
          "sessions given a slot",
-         static_cast<double>(s.sessions_admitted));
+         s.sessions_admitted);
   Append(&out,
          "stylemotion_sessions_refused_total",
          "counter",
          "sessions refused at the session limit (RESOURCE_EXHAUSTED)",
-         static_cast<double>(s.sessions_refused));
+         s.sessions_refused);
   Append(&out,
          "stylemotion_frames_generated_total",
          "counter",
          "frames generated for streaming sessions",
-         static_cast<double>(s.frames_generated));
+         s.frames_generated);
   Append(&out,
          "stylemotion_generation_seconds_total",
          "counter",
@@ -73,12 +97,12 @@ std::string ToPrometheusText(const ServerMetrics& m) {
          "stylemotion_scheduler_passes_total",
          "counter",
          "scheduler loop passes",
-         static_cast<double>(s.passes));
+         s.passes);
   Append(&out,
          "stylemotion_batches_total",
          "counter",
          "batched steps (one per model shard per tick)",
-         static_cast<double>(s.batches));
+         s.batches);
   Append(&out,
          "stylemotion_scheduler_max_wake_lateness_seconds",
          "gauge",
@@ -89,29 +113,49 @@ std::string ToPrometheusText(const ServerMetrics& m) {
          "gauge",
          "the most messages (frames and events, a write in flight included) "
          "any session has had queued for its client",
-         s.max_outbox_depth);
+         int64_t{s.max_outbox_depth});
   Append(&out,
          "stylemotion_frames_held_back_total",
          "counter",
          "frame periods generation was held back because a client read too "
          "slowly (counted when its session ends)",
-         static_cast<double>(s.frames_held_back));
+         s.frames_held_back);
   Append(&out,
          "stylemotion_events_dropped_total",
          "counter",
          "session events dropped because the session's event budget was full; "
          "frames are never dropped (counted when the session ends)",
-         static_cast<double>(s.events_dropped));
+         s.events_dropped);
   Append(&out,
          "stylemotion_bakes_ok_total",
          "counter",
          "Bake requests answered with a clip",
-         static_cast<double>(m.bakes_ok));
+         m.bakes_ok);
   Append(&out,
          "stylemotion_bakes_failed_total",
          "counter",
          "Bake requests answered with an error",
-         static_cast<double>(m.bakes_failed));
+         m.bakes_failed);
+  AppendHistogram(&out,
+                  "stylemotion_step_seconds",
+                  "wall time of each scheduler pass's batched step of every "
+                  "due session (all generation threads)",
+                  s.step_seconds);
+  AppendHistogram(&out,
+                  "stylemotion_frame_lateness_seconds",
+                  "real-time frames: when the write started minus when the "
+                  "frame was due",
+                  m.frame_lateness);
+  AppendHistogram(&out,
+                  "stylemotion_time_to_first_frame_seconds",
+                  "from a Session call's start to the write of its first frame",
+                  m.time_to_first_frame);
+  AppendHistogram(&out,
+                  "stylemotion_style_update_delay_seconds",
+                  "from reading a StyleUpdate to the write of the first frame "
+                  "generated with it (lookahead_frames periods and the frames "
+                  "queued for a slow reader included)",
+                  m.style_update_delay);
   return out;
 }
 

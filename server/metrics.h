@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <string>
 
+#include "server/latency_histogram.h"
 #include "server/scheduler.h"
 
 namespace stylemotion::server {
@@ -18,6 +19,10 @@ struct ServerMetrics {
   int64_t bakes_ok = 0;
   int64_t bakes_failed = 0;  // any non-OK status, the client's fault or not
   bool serving = true;       // false once shutdown has begun
+  // StreamLatencies (latency_histogram.h), read at the scrape.
+  LatencyHistogram::Snapshot frame_lateness;
+  LatencyHistogram::Snapshot time_to_first_frame;
+  LatencyHistogram::Snapshot style_update_delay;
 };
 
 std::string ToPrometheusText(const ServerMetrics& metrics);

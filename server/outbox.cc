@@ -8,7 +8,7 @@
 namespace stylemotion::server {
 
 Outbox::Outbox(const Options& options, absl::Time now)
-    : options_(options), last_activity_(now) {}
+    : options_(options), started_(now), last_activity_(now) {}
 
 void Outbox::Attach(StreamWriter* writer) {
   {
@@ -39,14 +39,16 @@ void Outbox::NoteDepth() {
 
 bool Outbox::PushFrame(v1::SessionResponse message,
                        std::optional<absl::Time> due,
-                       bool hold) {
+                       bool hold,
+                       std::optional<absl::Time> style_received) {
   {
     absl::MutexLock lock(&mu_);
     if (finish_status_.has_value() ||
         frames_queued_ >= options_.frame_capacity) {
       return false;
     }
-    queue_.push_back(Entry{std::move(message), due, hold && due.has_value()});
+    queue_.push_back(Entry{
+        std::move(message), due, hold && due.has_value(), style_received});
     ++frames_queued_;
     NoteDepth();
   }
@@ -62,7 +64,8 @@ bool Outbox::PushEvent(v1::SessionResponse message) {
       ++events_dropped_;
       return false;
     }
-    queue_.push_back(Entry{std::move(message), std::nullopt});
+    queue_.push_back(
+        Entry{std::move(message), std::nullopt, false, std::nullopt});
     ++events_queued_;
     NoteDepth();
   }
@@ -149,6 +152,19 @@ int64_t Outbox::events_dropped() const {
   return events_dropped_;
 }
 
+void Outbox::CountFrameWrite(const Entry& frame, absl::Time now) {
+  const bool first = !frame_written_;
+  frame_written_ = true;
+  StreamLatencies* latencies = options_.latencies.get();
+  if (latencies == nullptr) return;
+  if (frame.due.has_value())
+    latencies->frame_lateness.Observe(now - *frame.due);
+  if (first) latencies->time_to_first_frame.Observe(now - started_);
+  if (frame.style_received.has_value()) {
+    latencies->style_update_delay.Observe(now - *frame.style_received);
+  }
+}
+
 void Outbox::Pump() {
   StreamWriter* writer = nullptr;
   const v1::SessionResponse* to_write = nullptr;
@@ -161,11 +177,12 @@ void Outbox::Pump() {
       const absl::Time now = absl::Now();
       if (front.hold && *front.due > now) return;  // SendDue() at its time
       current_ = std::move(front.message);
-      if (front.due.has_value() && current_.has_frame()) {
-        current_.mutable_frame()->set_lateness_seconds(
-            std::max(0.0, absl::ToDoubleSeconds(now - *front.due)));
-      }
       if (current_.has_frame()) {
+        if (front.due.has_value()) {
+          current_.mutable_frame()->set_lateness_seconds(
+              std::max(0.0, absl::ToDoubleSeconds(now - *front.due)));
+        }
+        CountFrameWrite(front, now);
         --frames_queued_;
       } else {
         --events_queued_;

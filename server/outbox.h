@@ -21,12 +21,14 @@
 #include <cstdint>
 #include <deque>
 #include <functional>
+#include <memory>
 #include <optional>
 
 #include "absl/base/thread_annotations.h"
 #include "absl/status/status.h"
 #include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
+#include "server/latency_histogram.h"
 #include "stylemotion/v1/animation.pb.h"
 
 namespace stylemotion::server {
@@ -46,7 +48,11 @@ class Outbox {
   struct Options {
     int frame_capacity = 8;
     int event_capacity = 8;
+    // Where the writes' latencies are counted (frame lateness, time to the
+    // first frame, style update delay); none when null.
+    std::shared_ptr<StreamLatencies> latencies;
   };
+  // `now`: when the stream started (time to first frame counts from it).
   Outbox(const Options& options, absl::Time now);
 
   Outbox(const Outbox&) = delete;
@@ -61,10 +67,15 @@ class Outbox {
   // Queues a frame. With `due` set, its lateness (send time - due) is filled in
   // when its write starts. With `hold` too, it is not written before `due`:
   // whoever queued it early must call SendDue() then (frame_pacer.h), and what
-  // is queued behind it waits with it. False (and nothing queued) without room.
+  // is queued behind it waits with it. `style_received`: when the server read
+  // the style update this frame is the first to show (its write then counts
+  // in StreamLatencies::style_update_delay). False (and nothing queued) without
+  // room.
   bool PushFrame(v1::SessionResponse message,
                  std::optional<absl::Time> due,
-                 bool hold = false) ABSL_LOCKS_EXCLUDED(mu_);
+                 bool hold = false,
+                 std::optional<absl::Time> style_received = std::nullopt)
+      ABSL_LOCKS_EXCLUDED(mu_);
   // Queues a non-frame message. False when the event budget is full (counted).
   bool PushEvent(v1::SessionResponse message) ABSL_LOCKS_EXCLUDED(mu_);
 
@@ -98,12 +109,17 @@ class Outbox {
     v1::SessionResponse message;
     std::optional<absl::Time> due;
     bool hold = false;  // not before `due`
+    std::optional<absl::Time> style_received;
   };
   // Starts the next write or the finish if one is due.
   void Pump() ABSL_LOCKS_EXCLUDED(mu_);
   void NoteDepth() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // The latencies of a frame whose write starts at `now`.
+  void CountFrameWrite(const Entry& frame, absl::Time now)
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
 
   const Options options_;
+  const absl::Time started_;
   mutable absl::Mutex mu_;
   StreamWriter* writer_ ABSL_GUARDED_BY(mu_) = nullptr;
   std::deque<Entry> queue_ ABSL_GUARDED_BY(mu_);
@@ -119,6 +135,7 @@ class Outbox {
   absl::Time last_activity_ ABSL_GUARDED_BY(mu_);
   int high_water_ ABSL_GUARDED_BY(mu_) = 0;
   int64_t events_dropped_ ABSL_GUARDED_BY(mu_) = 0;
+  bool frame_written_ ABSL_GUARDED_BY(mu_) = false;  // any frame so far
 };
 
 }  // namespace stylemotion::server

@@ -152,6 +152,7 @@ SchedulerStats Scheduler::stats() const {
   absl::MutexLock lock(&stats_mu_);
   SchedulerStats stats = stats_;
   stats.active_sessions = active_sessions_.load();
+  stats.step_seconds = step_histogram_.Read();
   return stats;
 }
 
@@ -398,6 +399,7 @@ bool Scheduler::RunPass(absl::Time now) {
     const absl::Time step_start = absl::Now();
     pool_->Run(used_threads, [this](int thread) { StepShard(thread); });
     const absl::Duration step_time = absl::Now() - step_start;
+    step_histogram_.Observe(step_time);
     absl::MutexLock lock(&stats_mu_);
     stats_.batches += batches;
     stats_.frames_generated += static_cast<int64_t>(ready_.size());

@@ -55,6 +55,7 @@
 #include "absl/time/time.h"
 #include "models/batch_stepper.h"
 #include "server/frame_pacer.h"
+#include "server/latency_histogram.h"
 #include "server/outbox.h"
 #include "server/session.h"
 #include "server/shard_split.h"
@@ -86,6 +87,9 @@ struct SchedulerStats {
   // Of the sessions that have ended (counted at their end):
   int64_t events_dropped = 0;    // events that found the event budget full
   int64_t frames_held_back = 0;  // frame periods held back for slow readers
+  // Wall time of each pass's step (all its shards), one observation a pass
+  // that stepped anything.
+  LatencyHistogram::Snapshot step_seconds;
 };
 
 class Scheduler {
@@ -237,6 +241,7 @@ class Scheduler {
   std::atomic<int> active_sessions_{0};
   mutable absl::Mutex stats_mu_;
   SchedulerStats stats_ ABSL_GUARDED_BY(stats_mu_);
+  LatencyHistogram step_histogram_;  // lock-free; read into stats()
 };
 
 }  // namespace stylemotion::server

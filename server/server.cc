@@ -150,6 +150,10 @@ absl::StatusOr<std::unique_ptr<AnimationServer>> AnimationServer::Start(
           m.bakes_ok = self->service_->bakes_ok();
           m.bakes_failed = self->service_->bakes_failed();
           m.serving = !self->shut_down_;
+          const StreamLatencies& latencies = self->service_->stream_latencies();
+          m.frame_lateness = latencies.frame_lateness.Read();
+          m.time_to_first_frame = latencies.time_to_first_frame.Read();
+          m.style_update_delay = latencies.style_update_delay.Read();
           return ToPrometheusText(m);
         });
     if (!metrics.ok()) {

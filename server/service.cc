@@ -133,6 +133,7 @@ class SessionReactor final
         absl::StatusOr<StyleChange> change =
             StyleChangeFromProto(request_.style(), *model_);
         if (!change.ok()) return change.status();
+        change->received = absl::Now();
         scheduler_.UpdateStyle(id_, *std::move(change));
         return absl::OkStatus();
       }
@@ -180,12 +181,20 @@ class SessionReactor final
   grpc::ByteBuffer response_bytes_;
 };
 
+// Every session's outbox counts into one StreamLatencies, the caller's or a new
+// one.
+ServiceOptions WithStreamLatencies(ServiceOptions options) {
+  if (options.outbox.latencies == nullptr)
+    options.outbox.latencies = std::make_shared<StreamLatencies>();
+  return options;
+}
+
 }  // namespace
 
 AnimationServiceImpl::AnimationServiceImpl(const ModelRegistry* registry,
                                            const ServiceOptions& options)
     : registry_(*registry),
-      options_(options),
+      options_(WithStreamLatencies(options)),
       scheduler_(options.scheduler),
       bake_pool_(options.bake_workers, options.bake_queue) {
   scheduler_.Start();

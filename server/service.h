@@ -58,6 +58,10 @@ class AnimationServiceImpl final : public AnimationCallbackService {
   // Sessions holding a scheduler slot.
   int active_sessions() const { return scheduler_.active_sessions(); }
   SchedulerStats stats() const { return scheduler_.stats(); }
+  // The streams' latencies so far (latency_histogram.h).
+  const StreamLatencies& stream_latencies() const {
+    return *options_.outbox.latencies;
+  }
   int64_t bakes_ok() const { return bakes_ok_.load(); }
   int64_t bakes_failed() const { return bakes_failed_.load(); }
 

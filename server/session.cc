@@ -121,7 +121,8 @@ void Session::FrameStepped() {
   std::optional<absl::Time> due;
   if (config_.pacing == Pacing::kRealTime) due = DueTime();
   const bool hold = lookahead_ > absl::ZeroDuration();
-  outbox_->PushFrame(std::move(scratch_), due, hold);
+  outbox_->PushFrame(std::move(scratch_), due, hold, style_received_);
+  style_received_.reset();
   if (hold) pacer_->At(*due, outbox_);
   ++frames_sent_;
   ++periods_since_anchor_;
@@ -145,6 +146,8 @@ void Session::ApplyStyle(const StyleChange& change) {
   // converted.
   if (!generator_->SetStyle(change.weights, change.transition_seconds).ok())
     return;
+  // A paused session's delay would measure the pause, not the server.
+  if (state_ == State::kGenerating) style_received_ = change.received;
   Notify(SessionNotice::Kind::kStyleUpdated,
          absl::StrFormat("style %s over %.3g s from frame %d",
                          FormatStyleVector(model(), change.weights),
@@ -155,6 +158,7 @@ void Session::ApplyStyle(const StyleChange& change) {
 void Session::Pause() {
   if (state_ != State::kGenerating) return;
   state_ = State::kPaused;
+  style_received_.reset();
   Notify(SessionNotice::Kind::kPaused,
          "paused; send ACTION_RESUME to continue");
 }

@@ -29,6 +29,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -137,6 +138,8 @@ class Session {
   uint64_t frames_held_back_ = 0;
   bool backpressure_pending_ = false;
   bool half_closed_ = false;
+  // When the latest style update not yet in a frame was read.
+  std::optional<absl::Time> style_received_;
 };
 
 }  // namespace stylemotion::server

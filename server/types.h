@@ -7,9 +7,11 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "absl/time/time.h"
 #include "models/generator.h"
 #include "models/model.h"
 
@@ -51,6 +53,9 @@ struct SessionConfig {
 struct StyleChange {
   std::vector<float> weights;
   double transition_seconds = 0;
+  // When a streaming session's reactor read it (for
+  // StreamLatencies::style_update_delay); unset for bakes.
+  std::optional<absl::Time> received;
 };
 
 enum class ControlAction { kPause, kResume, kClose };

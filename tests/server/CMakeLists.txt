@@ -20,6 +20,8 @@ target_link_libraries(server_test_protos PUBLIC protobuf::libprotobuf gRPC::grpc
 stylemotion_test(server_conversions_test SOURCES conversions_test.cc
                  LIBS stylemotion_server_lib)
 stylemotion_test(server_outbox_test SOURCES outbox_test.cc LIBS stylemotion_server_lib)
+stylemotion_test(server_latency_histogram_test SOURCES latency_histogram_test.cc
+                 LIBS stylemotion_server_lib)
 stylemotion_test(server_frame_pacer_test SOURCES frame_pacer_test.cc
                  LIBS stylemotion_server_lib)
 stylemotion_test(server_service_test SOURCES service_test.cc
@@ -40,3 +42,11 @@ stylemotion_test(server_scheduler_test SOURCES scheduler_test.cc
 # points is in its binary.
 add_test(NAME server_links_no_training_code
          COMMAND sh -c "nm -C \"$<TARGET_FILE:stylemotion-server>\" | grep -E 'TrainFcrbm|TrainCrbm|LoadTrainingData' && exit 1 || exit 0")
+
+# What the latency histograms cost per observation (docs/PERFORMANCE.md); ctest runs it
+# once, briefly, so it cannot rot.
+add_executable(latency_histogram_benchmark latency_histogram_benchmark.cc)
+target_link_libraries(latency_histogram_benchmark PRIVATE stylemotion_server_lib
+                      benchmark::benchmark)
+add_test(NAME server_latency_histogram_benchmark_smoke
+         COMMAND latency_histogram_benchmark --benchmark_min_time=0.01)

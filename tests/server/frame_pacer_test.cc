@@ -57,7 +57,8 @@ v1::SessionResponse FrameMessage(uint64_t index) {
 }
 
 TEST(FramePacer, ReleasesEachHeldFrameNoEarlierThanItsDueTime) {
-  auto outbox = std::make_shared<Outbox>(Outbox::Options{8, 2}, absl::Now());
+  auto outbox =
+      std::make_shared<Outbox>(Outbox::Options{8, 2, nullptr}, absl::Now());
   TimedWriter writer(outbox);
   outbox->Attach(&writer);
   FramePacer pacer;
@@ -84,8 +85,10 @@ TEST(FramePacer, ReleasesEachHeldFrameNoEarlierThanItsDueTime) {
 }
 
 TEST(FramePacer, AnEarlierReleaseWakesItSooner) {
-  auto late = std::make_shared<Outbox>(Outbox::Options{8, 2}, absl::Now());
-  auto soon = std::make_shared<Outbox>(Outbox::Options{8, 2}, absl::Now());
+  auto late =
+      std::make_shared<Outbox>(Outbox::Options{8, 2, nullptr}, absl::Now());
+  auto soon =
+      std::make_shared<Outbox>(Outbox::Options{8, 2, nullptr}, absl::Now());
   TimedWriter late_writer(late), soon_writer(soon);
   late->Attach(&late_writer);
   soon->Attach(&soon_writer);

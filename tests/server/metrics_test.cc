@@ -4,10 +4,14 @@
 
 #include <httplib.h>
 
+#include <cstring>
+#include <map>
 #include <string>
+#include <vector>
 
 #include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "absl/time/clock.h"
 #include "gmock/gmock.h"
@@ -50,20 +54,71 @@ TEST(ToPrometheusText, HasHelpTypeAndValueForEachMetric) {
   EXPECT_THAT(text, HasSubstr("stylemotion_serving 1\n"));
   EXPECT_THAT(text, HasSubstr("stylemotion_events_dropped_total 5\n"));
   EXPECT_THAT(text, HasSubstr("stylemotion_frames_held_back_total 7\n"));
-  // Every sample line has a HELP and a TYPE line before it.
-  int samples = 0, helps = 0, types = 0;
+  // Every sample belongs to a family whose HELP and TYPE lines came before
+  // it (a histogram's samples are <family>_bucket, _sum and _count).
+  std::map<std::string, std::string> types;  // family -> type
+  int helps = 0, samples = 0;
   for (absl::string_view line : absl::StrSplit(text, '\n')) {
     if (line.empty()) continue;
     if (absl::StartsWith(line, "# HELP ")) {
       ++helps;
-    } else if (absl::StartsWith(line, "# TYPE ")) {
-      ++types;
-    } else {
-      ++samples;
+      continue;
     }
+    if (absl::StartsWith(line, "# TYPE ")) {
+      std::vector<std::string> parts = absl::StrSplit(line, ' ');
+      ASSERT_EQ(parts.size(), 4u) << line;
+      types[parts[2]] = parts[3];
+      continue;
+    }
+    ++samples;
+    std::string name(line.substr(0, line.find_first_of("{ ")));
+    if (types.count(name) == 0) {
+      for (const char* suffix : {"_bucket", "_sum", "_count"}) {
+        if (absl::EndsWith(name, suffix)) {
+          const std::string family =
+              name.substr(0, name.size() - strlen(suffix));
+          if (types.count(family) > 0 && types[family] == "histogram")
+            name = family;
+        }
+      }
+    }
+    EXPECT_EQ(types.count(name), 1u) << "no TYPE before " << line;
   }
-  EXPECT_EQ(samples, helps);
-  EXPECT_EQ(samples, types);
+  EXPECT_EQ(helps, static_cast<int>(types.size()));
+  EXPECT_GT(samples, helps);
+}
+
+// Counters are exact integers however large (a float format would print
+// 1.23457e+06 and lose increments).
+TEST(ToPrometheusText, PrintsLargeCountersExactly) {
+  ServerMetrics m;
+  m.scheduler.frames_generated = 1234567891;
+  EXPECT_THAT(ToPrometheusText(m),
+              HasSubstr("stylemotion_frames_generated_total 1234567891\n"));
+}
+
+TEST(ToPrometheusText, WritesHistogramsAsCumulativeBucketsSumAndCount) {
+  LatencyHistogram lateness({0.001, 0.01});
+  lateness.Observe(absl::Microseconds(200));
+  lateness.Observe(absl::Milliseconds(4));
+  lateness.Observe(absl::Seconds(2));
+  ServerMetrics m;
+  m.frame_lateness = lateness.Read();
+  const std::string text = ToPrometheusText(m);
+  EXPECT_THAT(
+      text,
+      HasSubstr("# TYPE stylemotion_frame_lateness_seconds histogram\n"
+                "stylemotion_frame_lateness_seconds_bucket{le=\"0.001\"} 1\n"
+                "stylemotion_frame_lateness_seconds_bucket{le=\"0.01\"} 2\n"
+                "stylemotion_frame_lateness_seconds_bucket{le=\"+Inf\"} 3\n"
+                "stylemotion_frame_lateness_seconds_sum 2.0042\n"
+                "stylemotion_frame_lateness_seconds_count 3\n"));
+  for (const char* name : {"stylemotion_step_seconds",
+                           "stylemotion_time_to_first_frame_seconds",
+                           "stylemotion_style_update_delay_seconds"}) {
+    EXPECT_THAT(text, HasSubstr(absl::StrCat("# TYPE ", name, " histogram\n")));
+    EXPECT_THAT(text, HasSubstr(absl::StrCat(name, "_count 0\n")));
+  }
 }
 
 std::string Scrape(int port, int* status) {
@@ -137,11 +192,67 @@ TEST(MetricsHttp, AScrapeFollowsTheServersCounters) {
   EXPECT_GE(MetricValue(text, "stylemotion_events_dropped_total"), 0) << text;
   EXPECT_LE(MetricValue(text, "stylemotion_events_dropped_total"), 40) << text;
 
+  // The latency histograms: one first frame per session, a lateness per
+  // real-time frame (these sessions ran as fast as read: none), a step per
+  // pass that generated.
+  EXPECT_EQ(MetricValue(text, "stylemotion_time_to_first_frame_seconds_count"),
+            2)
+      << text;
+  EXPECT_EQ(MetricValue(text, "stylemotion_frame_lateness_seconds_count"), 0)
+      << text;
+  EXPECT_GT(MetricValue(text, "stylemotion_step_seconds_count"), 0) << text;
+  EXPECT_LE(MetricValue(text, "stylemotion_step_seconds_count"), 40) << text;
+  // Each update found a frame after it except the ones that arrived together
+  // (a later one restarts the clock) or after the 30th frame.
+  EXPECT_GE(MetricValue(text, "stylemotion_style_update_delay_seconds_count"),
+            0)
+      << text;
+  EXPECT_LE(MetricValue(text, "stylemotion_style_update_delay_seconds_count"),
+            30)
+      << text;
+
   // Any other path is 404.
   httplib::Client client("127.0.0.1", server->metrics_port());
   httplib::Result other = client.Get("/");
   ASSERT_TRUE(other);
   EXPECT_EQ(other->status, 404);
+}
+
+// A real-time session: every frame's write counts its lateness, and a style
+// update sent mid-stream is counted once, when the first frame made with it
+// leaves (bounds are loose: this asserts what is counted, not how fast).
+TEST(MetricsHttp, RealTimeFramesAndAStyleUpdateAreTimed) {
+  ServerOptions options;
+  options.metrics_address = "127.0.0.1:0";
+  std::unique_ptr<AnimationServer> server = StartServer(options);
+  ASSERT_NE(server, nullptr);
+  constexpr int kFrames = 20;
+  {
+    SessionCall call(Connect(server->port()));
+    ASSERT_TRUE(
+        call.Write(OpenRequest("march", v1::PACING_REAL_TIME, kFrames)));
+    v1::Frame frame;
+    for (int i = 0; i < 5; ++i) ASSERT_TRUE(call.ReadFrame(&frame));
+    ASSERT_TRUE(call.Write(StyleRequest("quickwalk", 0.5)));
+    EXPECT_TRUE(call.Finish().ok());
+  }
+  ASSERT_TRUE(
+      WaitFor([&] { return server->service().active_sessions() == 0; }));
+  int status = 0;
+  const std::string text = Scrape(server->metrics_port(), &status);
+  EXPECT_EQ(MetricValue(text, "stylemotion_frame_lateness_seconds_count"),
+            kFrames)
+      << text;
+  EXPECT_EQ(MetricValue(text, "stylemotion_time_to_first_frame_seconds_count"),
+            1)
+      << text;
+  EXPECT_EQ(MetricValue(text, "stylemotion_style_update_delay_seconds_count"),
+            1)
+      << text;
+  const double delay =
+      MetricValue(text, "stylemotion_style_update_delay_seconds_sum");
+  EXPECT_GT(delay, 0) << text;
+  EXPECT_LT(delay, 5) << text;
 }
 
 TEST(MetricsHttp, ABadAddressIsRefused) {

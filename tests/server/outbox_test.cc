@@ -1,5 +1,6 @@
 #include "server/outbox.h"
 
+#include <memory>
 #include <vector>
 
 #include "absl/time/clock.h"
@@ -41,7 +42,7 @@ v1::SessionResponse EventMessage() {
 
 class OutboxTest : public ::testing::Test {
  protected:
-  OutboxTest() : outbox_(Outbox::Options{3, 2}, absl::Now()) {
+  OutboxTest() : outbox_(Outbox::Options{3, 2, nullptr}, absl::Now()) {
     outbox_.Attach(&writer_);
   }
   // Completes the write in flight, as OnWriteDone would.
@@ -184,7 +185,7 @@ TEST_F(OutboxTest, HeldFramesWaitForTheirDueTimeAndKeepOrder) {
 
 TEST(OutboxHold, SendDueWritesAHeldFrameOnceItIsDue) {
   FakeWriter writer;
-  Outbox outbox(Outbox::Options{3, 2}, absl::Now());
+  Outbox outbox(Outbox::Options{3, 2, nullptr}, absl::Now());
   outbox.Attach(&writer);
   const absl::Time due = absl::Now() + absl::Milliseconds(200);
   EXPECT_TRUE(outbox.PushFrame(FrameMessage(7), due, /*hold=*/true));
@@ -194,6 +195,48 @@ TEST(OutboxHold, SendDueWritesAHeldFrameOnceItIsDue) {
   ASSERT_EQ(writer.written.size(), 1u);
   EXPECT_EQ(writer.written[0].frame().index(), 7u);
   EXPECT_GE(writer.written[0].frame().lateness_seconds(), 0);
+  outbox.Detach();
+}
+
+// Each frame's write counts its lateness, the stream's first frame the time
+// since the stream started, and a frame that carries a style update's read
+// time the delay since then; events count in none of them.
+TEST(Outbox, CountsTheLatenciesOfFrameWrites) {
+  auto latencies = std::make_shared<StreamLatencies>();
+  Outbox::Options options{3, 2, latencies};
+  const absl::Time start = absl::Now() - absl::Milliseconds(300);
+  Outbox outbox(options, start);
+  FakeWriter writer;
+  outbox.Attach(&writer);
+  outbox.PushEvent(EventMessage());
+  outbox.OnWriteDone(true);
+  EXPECT_EQ(latencies->time_to_first_frame.Read().count, 0);
+
+  const absl::Time now = absl::Now();
+  outbox.PushFrame(FrameMessage(0), now - absl::Milliseconds(40));
+  outbox.OnWriteDone(true);
+  outbox.PushFrame(FrameMessage(1),
+                   now - absl::Milliseconds(2),
+                   /*hold=*/false,
+                   /*style_received=*/now - absl::Milliseconds(70));
+  outbox.OnWriteDone(true);
+  outbox.PushFrame(FrameMessage(2), {});  // fast pacing: no due time
+  outbox.OnWriteDone(true);
+  ASSERT_EQ(writer.written.size(), 4u);
+
+  const LatencyHistogram::Snapshot lateness = latencies->frame_lateness.Read();
+  EXPECT_EQ(lateness.count, 2);
+  EXPECT_GE(lateness.sum_seconds, 0.042);
+  EXPECT_LT(lateness.sum_seconds, 5);
+  const LatencyHistogram::Snapshot first =
+      latencies->time_to_first_frame.Read();
+  EXPECT_EQ(first.count, 1);
+  EXPECT_GE(first.sum_seconds, 0.3);
+  EXPECT_LT(first.sum_seconds, 5);
+  const LatencyHistogram::Snapshot style = latencies->style_update_delay.Read();
+  EXPECT_EQ(style.count, 1);
+  EXPECT_GE(style.sum_seconds, 0.07);
+  EXPECT_LT(style.sum_seconds, 5);
   outbox.Detach();
 }
 

@@ -412,7 +412,8 @@ TEST(SessionLookahead, ResumeContinuesAfterTheFramesStillQueued) {
   ASSERT_NE(registry, nullptr);
   constexpr int kLookahead = 3;
   const SessionSpec spec = MixedSpecs(1)[0];
-  auto outbox = std::make_shared<Outbox>(Outbox::Options{8, 8}, absl::Now());
+  auto outbox =
+      std::make_shared<Outbox>(Outbox::Options{8, 8, nullptr}, absl::Now());
   FramePacer pacer;  // not started: nothing is released
   const absl::Time t0 = absl::FromUnixSeconds(1000000);
   absl::StatusOr<std::unique_ptr<Session>> created = Session::Create(
@@ -458,7 +459,8 @@ TEST(SessionLookahead, ResumeContinuesAfterTheFramesStillQueued) {
 class StalledWriter : public StreamWriter {
  public:
   StalledWriter()
-      : outbox_(std::make_shared<Outbox>(Outbox::Options{8, 8}, absl::Now())) {
+      : outbox_(std::make_shared<Outbox>(Outbox::Options{8, 8, nullptr},
+                                         absl::Now())) {
     outbox_->Attach(this);
   }
   ~StalledWriter() override { outbox_->Detach(); }

@@ -127,13 +127,11 @@ constexpr char kUsage[] =
     "each\n"
     "--at T WEIGHTS switches at T (e.g. 5s, 500ms, 1m30s) and --at T+R WEIGHTS "
     "ramps\n"
-    "linearly over R. Keys go in increasing time order. In a stream the times "
-    "are\n"
-    "frame times: an update is sent when the next frame is due at T (in --fast "
-    "the\n"
-    "change lands a few frames later, after the frames already in flight); "
-    "bake\n"
-    "applies them exactly.\n"
+    "linearly over R. Keys go in increasing time order. The times are frame "
+    "times,\n"
+    "applied exactly: a stream sends each key up to 1 s ahead, timed to the "
+    "frame\n"
+    "round(T x fps) (StyleUpdate.at_frame), and a bake schedules them.\n"
     "Exit codes: 0 success, 1 server or file error, 2 bad arguments, 130 a "
     "stream aborted by a second Ctrl-C; --help exits 1, as absl's help does.";
 
@@ -587,6 +585,9 @@ int RunStream(const StyleSchedule& schedule) {
   StreamStats stats;
   StatusLine status_line(absl::GetFlag(FLAGS_status));
   size_t next_key = 1;
+  constexpr absl::Duration kKeyLead = absl::Seconds(1);
+  constexpr size_t kMaxKeysInFlight = 8;
+  std::deque<uint64_t> keys_in_flight;  // at_frame of keys sent, ascending
   int handled_interrupts = 0;
   absl::Status record_error;
   // A server that stops answering (stopped, partitioned) must not hang us.
@@ -607,15 +608,25 @@ int RunStream(const StyleSchedule& schedule) {
       stats.Add(frame, now);
       if (recorder && record_error.ok())
         record_error = recorder->AddFrame(frame);
-      // Send a key once the next frame is due at its time.
+      // Send each key up to kKeyLead ahead, timed to its frame (the server
+      // applies it exactly there, as a bake does), with at most
+      // kMaxKeysInFlight waiting on the server (it refuses more than 16).
+      while (!keys_in_flight.empty() && keys_in_flight.front() <= frame.index())
+        keys_in_flight.pop_front();
       while (next_key < schedule.size() &&
-             frame.time_seconds() + period >=
+             keys_in_flight.size() < kMaxKeysInFlight &&
+             frame.time_seconds() + absl::ToDoubleSeconds(kKeyLead) >=
                  absl::ToDoubleSeconds(schedule[next_key].at) - 1e-9) {
         const StyleKeyframe& key = schedule[next_key++];
-        const absl::Status sent = session.SetStyle(key.weights, key.transition);
+        const uint64_t at_frame = static_cast<uint64_t>(
+            std::llround(absl::ToDoubleSeconds(key.at) / period));
+        const absl::Status sent =
+            session.SetStyle(key.weights, key.transition, at_frame);
+        if (sent.ok()) keys_in_flight.push_back(at_frame);
         status_line.Log(absl::StrFormat(
-            "stylemotion: %6.2fs style -> %s%s%s",
+            "stylemotion: %6.2fs (frame %d) style -> %s%s%s",
             absl::ToDoubleSeconds(key.at),
+            at_frame,
             FormatStyleWeights(key.weights),
             key.transition > absl::ZeroDuration()
                 ? absl::StrCat(" over ", absl::FormatDuration(key.transition))

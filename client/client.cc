@@ -378,7 +378,8 @@ bool LiveSession::NextFrame(v1::Frame* frame, absl::Duration timeout) {
 bool LiveSession::finished() const { return reactor_->finished(); }
 
 absl::Status LiveSession::SetStyle(const StyleWeights& weights,
-                                   absl::Duration transition) {
+                                   absl::Duration transition,
+                                   uint64_t at_frame) {
   absl::Status valid = ValidateStyleWeights(weights);
   if (!valid.ok()) {
     return absl::InvalidArgumentError(
@@ -396,6 +397,7 @@ absl::Status LiveSession::SetStyle(const StyleWeights& weights,
   AddStyleWeights(weights, update->mutable_style());
   update->set_transition_seconds(
       static_cast<float>(absl::ToDoubleSeconds(transition)));
+  update->set_at_frame(at_frame);
   return reactor_->Send(std::move(request), /*closes=*/false);
 }
 

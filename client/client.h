@@ -155,12 +155,17 @@ class LiveSession {
   bool finished() const;
 
   // Sends a style update: from the weights in effect, linearly to `weights`
-  // over `transition` (0: from the next frame). FAILED_PRECONDITION once the
-  // session has ended or was closed; INVALID_ARGUMENT for bad weights. The
-  // server's answer is a KIND_STYLE_UPDATED event naming the first frame it
-  // applies to, or an error that ends the call.
+  // over `transition` (0: from the next frame). With `at_frame` > 0 the
+  // update is timed: it applies from that frame index (the next frame if that
+  // one was already generated), wherever the server is when it arrives, so a
+  // change can land on a frame of the client's own timeline (proto
+  // StyleUpdate.at_frame). FAILED_PRECONDITION once the session has ended or
+  // was closed; INVALID_ARGUMENT for bad weights. The server's answer is a
+  // KIND_STYLE_UPDATED event naming the first frame it applies to, or an error
+  // that ends the call.
   absl::Status SetStyle(const StyleWeights& weights,
-                        absl::Duration transition = absl::ZeroDuration());
+                        absl::Duration transition = absl::ZeroDuration(),
+                        uint64_t at_frame = 0);
   // Stops generating (time keeps running) / continues; pacing restarts from
   // now.
   absl::Status Pause();

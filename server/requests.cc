@@ -359,6 +359,7 @@ absl::StatusOr<StyleChange> StyleChangeFromProto(const v1::StyleUpdate& update,
       !s.ok()) {
     return s;
   }
+  change.at_frame = update.at_frame();
   return change;
 }
 

@@ -322,7 +322,15 @@ void Scheduler::Handle(OpenCommand& command, absl::Time now) {
 
 void Scheduler::Handle(StyleCommand& command, absl::Time now) {
   auto it = sessions_.find(command.id);
-  if (it != sessions_.end()) it->second->ApplyStyle(command.change);
+  if (it == sessions_.end()) return;
+  if (absl::Status status = it->second->ApplyStyle(command.change);
+      !status.ok()) {
+    Release(it,
+            status,
+            /*drain=*/false,
+            absl::StrCat("client error ", status.message()),
+            now);
+  }
 }
 
 void Scheduler::Handle(ControlCommand& command, absl::Time now) {

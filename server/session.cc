@@ -1,6 +1,7 @@
 #include "server/session.h"
 
 #include <algorithm>
+#include <optional>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
@@ -100,11 +101,15 @@ void Session::HoldBack(absl::Time now) {
 
 bool Session::ReadyToStep(absl::Time now) {
   if (state_ != State::kGenerating) return false;
-  if (config_.pacing == Pacing::kAsFastAsRead) return outbox_->FrameRoom() > 0;
-  if (DueTime() - lookahead_ > now) return false;
-  if (outbox_->FrameRoom() > 0) return true;
-  if (DueTime() <= now) HoldBack(now);
-  return false;
+  bool ready = false;
+  if (config_.pacing == Pacing::kAsFastAsRead) {
+    ready = outbox_->FrameRoom() > 0;
+  } else if (DueTime() - lookahead_ <= now) {
+    ready = outbox_->FrameRoom() > 0;
+    if (!ready && DueTime() <= now) HoldBack(now);
+  }
+  if (ready && !timed_styles_.empty()) ApplyTimedStyles();
+  return ready;
 }
 
 void Session::FrameStepped() {
@@ -129,30 +134,90 @@ void Session::FrameStepped() {
   if (frames_sent_ >= frame_limit_) state_ = State::kDone;
 }
 
-bool Session::Notify(SessionNotice::Kind kind, std::string message) {
+bool Session::Notify(SessionNotice::Kind kind,
+                     std::string message,
+                     std::optional<uint64_t> frame_index) {
   SessionNotice notice;
   notice.kind = kind;
   notice.message = std::move(message);
-  notice.frame_index = static_cast<uint64_t>(generator_->frames_generated());
+  notice.frame_index = frame_index.value_or(
+      static_cast<uint64_t>(generator_->frames_generated()));
   notice.frames_held_back = frames_held_back_;
   v1::SessionResponse response;
   FillEvent(notice, response.mutable_event());
   return outbox_->PushEvent(std::move(response));
 }
 
-void Session::ApplyStyle(const StyleChange& change) {
-  if (state_ == State::kDone) return;
+absl::Status Session::ApplyStyle(const StyleChange& change) {
+  if (state_ == State::kDone) return absl::OkStatus();
+  const uint64_t next_frame =
+      static_cast<uint64_t>(generator_->frames_generated());
+  if (change.at_frame <= next_frame) {
+    SetGeneratorStyle(change, /*notify=*/true);
+    return absl::OkStatus();
+  }
+  if (change.at_frame >= frame_limit_) {
+    return absl::OutOfRangeError(absl::StrCat(
+        "style.at_frame: frame ",
+        change.at_frame,
+        " is at or past the session's frame limit of ",
+        frame_limit_,
+        " frames (open.frame_limit, capped by --max_frames_per_session)"));
+  }
+  if (static_cast<int>(timed_styles_.size()) >= kMaxTimedStyleUpdates) {
+    return absl::ResourceExhaustedError(absl::StrCat(
+        "style.at_frame: ",
+        kMaxTimedStyleUpdates,
+        " timed style updates are already waiting (the most a session may "
+        "have); send the next once one has applied"));
+  }
+  // After every waiting change for the same frame or an earlier one: those
+  // for one frame apply in the order sent.
+  const auto position =
+      std::upper_bound(timed_styles_.begin(),
+                       timed_styles_.end(),
+                       change.at_frame,
+                       [](uint64_t frame, const StyleChange& waiting) {
+                         return frame < waiting.at_frame;
+                       });
+  timed_styles_.insert(position, change);
+  Notify(SessionNotice::Kind::kStyleUpdated,
+         absl::StrFormat("style %s over %.3g s from frame %d (timed)",
+                         FormatStyleVector(model(), change.weights),
+                         change.transition_seconds,
+                         change.at_frame),
+         change.at_frame);
+  return absl::OkStatus();
+}
+
+void Session::SetGeneratorStyle(const StyleChange& change, bool notify) {
   // The weights were validated against this model when the request was
   // converted.
   if (!generator_->SetStyle(change.weights, change.transition_seconds).ok())
     return;
-  // A paused session's delay would measure the pause, not the server.
-  if (state_ == State::kGenerating) style_received_ = change.received;
+  // A paused session's delay would measure the pause, not the server; a timed
+  // one's, the wait the client asked for.
+  if (notify && state_ == State::kGenerating) {
+    style_received_ = change.received;
+  }
+  if (!notify) return;
   Notify(SessionNotice::Kind::kStyleUpdated,
          absl::StrFormat("style %s over %.3g s from frame %d",
                          FormatStyleVector(model(), change.weights),
                          change.transition_seconds,
                          generator_->frames_generated()));
+}
+
+void Session::ApplyTimedStyles() {
+  const uint64_t next_frame =
+      static_cast<uint64_t>(generator_->frames_generated());
+  size_t applied = 0;
+  while (applied < timed_styles_.size() &&
+         timed_styles_[applied].at_frame <= next_frame) {
+    SetGeneratorStyle(timed_styles_[applied], /*notify=*/false);
+    ++applied;
+  }
+  timed_styles_.erase(timed_styles_.begin(), timed_styles_.begin() + applied);
 }
 
 void Session::Pause() {

@@ -32,7 +32,9 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
+#include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/time/time.h"
 #include "models/generator.h"
@@ -92,7 +94,14 @@ class Session {
   void FrameStepped();
 
   // Commands from the client.
-  void ApplyStyle(const StyleChange& change);
+  //
+  // A style change applies from the next frame generated, or, timed
+  // (change.at_frame later than that), waits until its frame is next. Errors
+  // end the session (the scheduler releases it): RESOURCE_EXHAUSTED when
+  // kMaxTimedStyleUpdates already wait, OUT_OF_RANGE for a frame at or past
+  // the frame limit.
+  absl::Status ApplyStyle(const StyleChange& change);
+  static constexpr int kMaxTimedStyleUpdates = 16;
   void Pause();
   // Real-time frames continue from `first_due`, or from after the frames
   // still queued from before the pause (lookahead) if that is later.
@@ -113,11 +122,18 @@ class Session {
           absl::Time first_due,
           int lookahead_frames,
           FramePacer* pacer);
-  // False when the outbox had no room for the event.
-  bool Notify(SessionNotice::Kind kind, std::string message);
+  // False when the outbox had no room for the event. `frame_index`: the
+  // frame it names (default: the next frame generated).
+  bool Notify(SessionNotice::Kind kind,
+              std::string message,
+              std::optional<uint64_t> frame_index = std::nullopt);
   absl::Time DueTime() const;
   // Skips every frame period that has come due by `now` (no outbox room).
   void HoldBack(absl::Time now);
+  // Hands `change` to the generator (KIND_STYLE_UPDATED when `notify`).
+  void SetGeneratorStyle(const StyleChange& change, bool notify);
+  // Applies the timed changes whose frame is the next one generated.
+  void ApplyTimedStyles();
 
   const std::string id_;
   const SessionConfig config_;
@@ -140,6 +156,9 @@ class Session {
   bool half_closed_ = false;
   // When the latest style update not yet in a frame was read.
   std::optional<absl::Time> style_received_;
+  // Timed changes waiting for their frame, by at_frame, in the order sent
+  // within a frame.
+  std::vector<StyleChange> timed_styles_;
 };
 
 }  // namespace stylemotion::server

@@ -56,6 +56,8 @@ struct StyleChange {
   // When a streaming session's reactor read it (for
   // StreamLatencies::style_update_delay); unset for bakes.
   std::optional<absl::Time> received;
+  // Streaming: the frame index it applies from; 0: the next frame generated.
+  uint64_t at_frame = 0;
 };
 
 enum class ControlAction { kPause, kResume, kClose };

@@ -120,8 +120,10 @@ TEST_F(CliTest, StreamWithAScheduleChangesStyle) {
                                         "--gibbs=10",
                                         "--record=cli_schedule.bvh"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_THAT(r.err, HasSubstr("style -> march=0.50,quickwalk=0.50"));
-  EXPECT_THAT(r.err, HasSubstr("style -> quickwalk=1.00 over 200ms"));
+  // Each key is timed to its frame (30 fps).
+  EXPECT_THAT(r.err, HasSubstr("(frame 9) style -> march=0.50,quickwalk=0.50"));
+  EXPECT_THAT(r.err,
+              HasSubstr("(frame 18) style -> quickwalk=1.00 over 200ms"));
   EXPECT_THAT(r.out, HasSubstr("lateness p50"));
   absl::StatusOr<mocap::BvhClip> clip = mocap::ReadBvh("cli_schedule.bvh");
   ASSERT_TRUE(clip.ok()) << clip.status();

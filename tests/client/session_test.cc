@@ -184,6 +184,37 @@ TEST_F(SessionTest, SetStyleMidStreamChangesFrameStyleFromSomeIndexOn) {
   EXPECT_TRUE(announced) << "no KIND_STYLE_UPDATED event";
 }
 
+// A timed update lands exactly on its frame (real time, so the server is
+// still well before it when the update arrives).
+TEST_F(SessionTest, ATimedSetStyleAppliesFromItsFrame) {
+  LiveSession::Options options = FastOptions(40);
+  options.pacing = v1::PACING_REAL_TIME;
+  auto session = client_->OpenSession(options);
+  ASSERT_TRUE(session.ok()) << session.status();
+  ASSERT_TRUE((*session)
+                  ->SetStyle({{"quickwalk", 1.0f}},
+                             absl::ZeroDuration(),
+                             /*at_frame=*/25)
+                  .ok());
+  std::vector<v1::Frame> frames;
+  v1::Frame frame;
+  while ((*session)->NextFrame(&frame, absl::Seconds(10)))
+    frames.push_back(frame);
+  ASSERT_TRUE((*session)->Await().ok());
+  ASSERT_EQ(frames.size(), 40u);
+  for (size_t i = 0; i < frames.size(); ++i) {
+    EXPECT_EQ(StyleOf(frames[i]), i < 25 ? "march=1;" : "quickwalk=1;") << i;
+  }
+  int announced = 0;
+  for (const v1::SessionEvent& event : (*session)->TakeEvents()) {
+    if (event.kind() == v1::SessionEvent::KIND_STYLE_UPDATED) {
+      ++announced;
+      EXPECT_EQ(event.frame_index(), 25u);
+    }
+  }
+  EXPECT_EQ(announced, 1);
+}
+
 TEST_F(SessionTest, RampMovesTheWeightsMonotonically) {
   LiveSession::Options options = FastOptions(60);
   options.max_queued_frames = 2;

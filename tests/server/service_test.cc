@@ -21,6 +21,7 @@
 #include "protos/health.grpc.pb.h"
 #include "protos/reflection.pb.h"
 #include "server/outbox.h"
+#include "server/session.h"
 #include "tests/server/test_util.h"
 
 namespace stylemotion::server {
@@ -32,6 +33,7 @@ using testing::OpenRequest;
 using testing::SessionCall;
 using testing::StartServer;
 using testing::StyleRequest;
+using testing::TimedStyleRequest;
 using testing::WaitFor;
 using testing::Weight;
 
@@ -317,6 +319,79 @@ TEST_F(ServiceTest, ARampMovesTheWeightsInEffectMonotonically) {
   EXPECT_TRUE(call.Finish().ok());
 }
 
+// A timed update applies from its frame whenever it was sent: two sessions
+// with one seed, one sending it at once and one after reading 10 frames (in
+// real time, so the server is a few frames ahead of the reader, not done),
+// stream the same frames, which switch style exactly at that frame.
+TEST_F(ServiceTest, ATimedStyleUpdateAppliesAtItsFrameWheneverItWasSent) {
+  constexpr int kFrames = 45, kAt = 30;
+  SessionCall early(channel_), late(channel_);
+  ASSERT_TRUE(early.Write(OpenRequest("march", v1::PACING_REAL_TIME, kFrames)));
+  ASSERT_TRUE(early.Write(TimedStyleRequest("quickwalk", kAt)));
+  ASSERT_TRUE(late.Write(OpenRequest("march", v1::PACING_REAL_TIME, kFrames)));
+  std::vector<v1::SessionEvent> early_events, late_events;
+  std::vector<v1::Frame> b = ReadFrames(&late, 10, &late_events);
+  ASSERT_TRUE(late.Write(TimedStyleRequest("quickwalk", kAt)));
+  std::vector<v1::Frame> rest = ReadFrames(&late, kFrames - 10, &late_events);
+  b.insert(b.end(), rest.begin(), rest.end());
+  std::vector<v1::Frame> a = ReadFrames(&early, kFrames, &early_events);
+  ASSERT_EQ(a.size(), static_cast<size_t>(kFrames));
+  ASSERT_EQ(b.size(), static_cast<size_t>(kFrames));
+  for (int i = 0; i < kFrames; ++i) {
+    EXPECT_TRUE(SameMotion(a[i], b[i])) << "frame " << i;
+    for (const v1::Frame* frame : {&a[i], &b[i]}) {
+      EXPECT_FLOAT_EQ(WeightOf(*frame, i < kAt ? "march" : "quickwalk"), 1.0f)
+          << "frame " << i;
+    }
+  }
+  for (const auto* events : {&early_events, &late_events}) {
+    int updates = 0;
+    for (const v1::SessionEvent& event : *events) {
+      if (event.kind() != v1::SessionEvent::KIND_STYLE_UPDATED) continue;
+      ++updates;
+      EXPECT_EQ(event.frame_index(), static_cast<uint64_t>(kAt));
+      EXPECT_TRUE(absl::StrContains(event.message(), "(timed)"))
+          << event.message();
+    }
+    EXPECT_EQ(updates, 1);
+  }
+  EXPECT_TRUE(early.Finish().ok());
+  EXPECT_TRUE(late.Finish().ok());
+}
+
+// Timed updates for one frame apply in the order sent (the last wins), an
+// untimed one in between applies at once without cancelling them, and a
+// frame already generated means the next one.
+TEST_F(ServiceTest, TimedUpdatesKeepTheirOrderAndAPastFrameMeansTheNext) {
+  constexpr int kFrames = 50;
+  SessionCall call(channel_);
+  ASSERT_TRUE(call.Write(OpenRequest("march", v1::PACING_REAL_TIME, kFrames)));
+  std::vector<v1::SessionEvent> events;
+  std::vector<v1::Frame> frames = ReadFrames(&call, 10, &events);
+  ASSERT_TRUE(call.Write(TimedStyleRequest("sadwalk", 40)));
+  ASSERT_TRUE(call.Write(TimedStyleRequest("quickwalk", 40)));
+  ASSERT_TRUE(call.Write(TimedStyleRequest("shywalk", 5)));  // past: next
+  std::vector<v1::Frame> rest = ReadFrames(&call, kFrames - 10, &events);
+  frames.insert(frames.end(), rest.begin(), rest.end());
+  ASSERT_EQ(frames.size(), static_cast<size_t>(kFrames));
+  uint64_t shy_from = 0;
+  for (const v1::SessionEvent& event : events) {
+    if (event.kind() == v1::SessionEvent::KIND_STYLE_UPDATED &&
+        absl::StrContains(event.message(), "shywalk")) {
+      shy_from = event.frame_index();
+    }
+  }
+  ASSERT_GE(shy_from, 10u);
+  ASSERT_LT(shy_from, 40u);
+  for (int i = 0; i < kFrames; ++i) {
+    const char* expected = i < static_cast<int>(shy_from) ? "march"
+                           : i < 40                       ? "shywalk"
+                                                          : "quickwalk";
+    EXPECT_FLOAT_EQ(WeightOf(frames[i], expected), 1.0f) << "frame " << i;
+  }
+  EXPECT_TRUE(call.Finish().ok());
+}
+
 TEST_F(ServiceTest, HalfCloseKeepsStreamingUntilTheLimit) {
   SessionCall call(channel_);
   ASSERT_TRUE(call.Write(OpenRequest("march", v1::PACING_AS_FAST_AS_READ, 20)));
@@ -531,6 +606,23 @@ TEST_F(ServiceTest, BadRequestsGetTheirStatusCodes) {
                      {OpenRequest(), update},
                      grpc::StatusCode::INVALID_ARGUMENT,
                      "style.transition_seconds"});
+  }
+  cases.push_back({"timed update at the frame limit",
+                   {OpenRequest("march", v1::PACING_REAL_TIME, 60),
+                    TimedStyleRequest("quickwalk", 60)},
+                   grpc::StatusCode::OUT_OF_RANGE,
+                   "style.at_frame: frame 60 is at or past the session's frame "
+                   "limit of 60"});
+  {
+    std::vector<v1::SessionRequest> requests = {
+        OpenRequest("march", v1::PACING_REAL_TIME)};
+    for (int i = 0; i <= Session::kMaxTimedStyleUpdates; ++i)
+      requests.push_back(
+          TimedStyleRequest(i % 2 ? "march" : "quickwalk", 1000 + i));
+    cases.push_back({"too many timed updates waiting",
+                     requests,
+                     grpc::StatusCode::RESOURCE_EXHAUSTED,
+                     "16 timed style updates are already waiting"});
   }
   cases.push_back(
       {"bad control action",

@@ -107,6 +107,15 @@ inline v1::SessionRequest StyleRequest(const std::string& style,
   return request;
 }
 
+// A style update timed to apply from frame `at_frame`.
+inline v1::SessionRequest TimedStyleRequest(const std::string& style,
+                                            uint64_t at_frame,
+                                            float transition = 0) {
+  v1::SessionRequest request = StyleRequest(style, transition);
+  request.mutable_style()->set_at_frame(at_frame);
+  return request;
+}
+
 inline v1::SessionRequest ControlRequest(v1::Control::Action action) {
   v1::SessionRequest request;
   request.mutable_control()->set_action(action);

@@ -78,6 +78,20 @@ ABSL_FLAG(int,
           "most Gibbs iterations per frame a streaming session may ask for "
           "(open.gibbs_iterations; more get OUT_OF_RANGE): all sessions are "
           "stepped together, so long chains would make every session late");
+ABSL_FLAG(double,
+          keepalive_seconds,
+          30,
+          "ping a connection that has been quiet this long (HTTP/2 keepalive)");
+ABSL_FLAG(double,
+          keepalive_timeout_seconds,
+          10,
+          "drop a connection whose keepalive ping is not answered in this "
+          "long, ending its sessions");
+ABSL_FLAG(double,
+          min_client_ping_seconds,
+          10,
+          "shortest interval at which clients may send keepalive pings on a "
+          "quiet connection (more often: GOAWAY too_many_pings)");
 ABSL_FLAG(std::string,
           metrics_address,
           "",
@@ -107,6 +121,11 @@ int Run() {
   options.lookahead_frames = absl::GetFlag(FLAGS_lookahead_frames);
   options.max_session_gibbs_iterations =
       absl::GetFlag(FLAGS_max_session_gibbs_iterations);
+  options.keepalive_seconds = absl::GetFlag(FLAGS_keepalive_seconds);
+  options.keepalive_timeout_seconds =
+      absl::GetFlag(FLAGS_keepalive_timeout_seconds);
+  options.min_client_ping_seconds =
+      absl::GetFlag(FLAGS_min_client_ping_seconds);
   options.metrics_address = absl::GetFlag(FLAGS_metrics_address);
   const double grace = absl::GetFlag(FLAGS_shutdown_grace_seconds);
   if (absl::Status s = Validate(options); !s.ok()) {

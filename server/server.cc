@@ -78,6 +78,18 @@ absl::Status Validate(const ServerOptions& o) {
                      absl::StrCat(o.max_session_gibbs_iterations),
                      absl::StrCat("in [1, ", kMaxGibbsIterations, "]"));
   }
+  struct Interval {
+    const char* name;
+    double seconds;
+  };
+  for (const Interval& i :
+       {Interval{"keepalive_seconds", o.keepalive_seconds},
+        Interval{"keepalive_timeout_seconds", o.keepalive_timeout_seconds},
+        Interval{"min_client_ping_seconds", o.min_client_ping_seconds}}) {
+    if (!(i.seconds >= 0.1 && i.seconds <= 86400)) {
+      return Violation(i.name, absl::StrCat(i.seconds), "in [0.1, 86400]");
+    }
+  }
   // Frames generated ahead wait in the outbox; leave the client room to lag.
   if (o.lookahead_frames < 0 || o.lookahead_frames > 30 ||
       o.lookahead_frames >= o.outbox_frames) {
@@ -126,6 +138,22 @@ absl::StatusOr<std::unique_ptr<AnimationServer>> AnimationServer::Start(
       options.address, grpc::InsecureServerCredentials(), &server->port_);
   builder.SetMaxReceiveMessageSize(static_cast<int>(options.max_message_bytes));
   builder.SetMaxSendMessageSize(static_cast<int>(options.max_message_bytes));
+  const auto milliseconds = [](double seconds) {
+    return static_cast<int>(seconds * 1000);
+  };
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIME_MS,
+                             milliseconds(options.keepalive_seconds));
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIMEOUT_MS,
+                             milliseconds(options.keepalive_timeout_seconds));
+  // Idle channels (no call open) are pinged too: a client between sessions
+  // that vanished holds a connection otherwise.
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
+  // The server's own pings are not limited to two between data frames (a
+  // paused session sends none for minutes).
+  builder.AddChannelArgument(GRPC_ARG_HTTP2_MAX_PINGS_WITHOUT_DATA, 0);
+  builder.AddChannelArgument(
+      GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS,
+      milliseconds(options.min_client_ping_seconds));
   builder.RegisterService(server->service_.get());
   server->server_ = builder.BuildAndStart();
   if (server->server_ == nullptr || server->port_ == 0) {

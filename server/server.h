@@ -46,6 +46,17 @@ struct ServerOptions {
   // every other session late. Bakes run on their own workers and may ask for
   // up to 10000.
   int max_session_gibbs_iterations = 300;
+  // HTTP/2 keepalive. The server pings a connection that has been quiet this
+  // long (a paused session, an idle channel) and drops it when the ping is not
+  // answered within keepalive_timeout_seconds, so a client that vanished
+  // without closing its socket frees its session before the idle timeout.
+  double keepalive_seconds = 30;
+  double keepalive_timeout_seconds = 10;
+  // The shortest interval at which clients may ping a quiet connection.
+  // gRPC's default is 5 minutes, and a client that pings more often (engine
+  // plugins often ping every 10-30 s to keep NAT mappings open) is cut off with
+  // GOAWAY "too_many_pings" after two such pings.
+  double min_client_ping_seconds = 10;
   // host:port of an HTTP listener for GET /metrics (Prometheus text format,
   // metrics.h); empty: none. Port 0 picks a free one (metrics_port()).
   std::string metrics_address;

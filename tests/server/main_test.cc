@@ -162,6 +162,15 @@ TEST(ServerMain, InvalidFlagsAreRefused) {
                        absl::StrCat("--models_dir=", testing::ModelsDir()),
                        "--max_session_gibbs_iterations=0"});
   EXPECT_EQ(gibbs.WaitForExit(absl::Seconds(10)), 2);
+  for (const char* keepalive : {"--keepalive_seconds=0",
+                                "--keepalive_timeout_seconds=nan",
+                                "--min_client_ping_seconds=-1"}) {
+    SCOPED_TRACE(keepalive);
+    ServerProcess bad({"--address=127.0.0.1:0",
+                       absl::StrCat("--models_dir=", testing::ModelsDir()),
+                       keepalive});
+    EXPECT_EQ(bad.WaitForExit(absl::Seconds(10)), 2);
+  }
   // Valid flags, but a metrics address that is not host:port: it cannot start.
   ServerProcess metrics({"--address=127.0.0.1:0",
                          absl::StrCat("--models_dir=", testing::ModelsDir()),

@@ -4,7 +4,12 @@
 
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/impl/client_unary_call.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -1029,6 +1034,167 @@ TEST(ServiceLimits, APausedSessionStaysWhileItsClientSendsPause) {
   EXPECT_EQ(server->service().active_sessions(), 1);
   ASSERT_TRUE(call.Write(ControlRequest(v1::Control::ACTION_CLOSE)));
   EXPECT_TRUE(call.Finish().ok());
+}
+
+// A client channel that pings every `ping` even with nothing to send (as an
+// engine plugin keeping a NAT mapping open does).
+std::shared_ptr<grpc::Channel> PingingChannel(int port, absl::Duration ping) {
+  grpc::ChannelArguments args;
+  args.SetInt(GRPC_ARG_KEEPALIVE_TIME_MS,
+              static_cast<int>(absl::ToInt64Milliseconds(ping)));
+  args.SetInt(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
+  args.SetInt(GRPC_ARG_HTTP2_MAX_PINGS_WITHOUT_DATA, 0);
+  return Connect(port, args);
+}
+
+// Pauses a real-time session and reads what was already on its way, up to the
+// KIND_PAUSED event.
+void OpenAndPause(SessionCall* call) {
+  ASSERT_TRUE(call->Write(OpenRequest("march", v1::PACING_REAL_TIME)));
+  v1::Frame frame;
+  ASSERT_TRUE(call->ReadFrame(&frame));
+  ASSERT_TRUE(call->Write(ControlRequest(v1::Control::ACTION_PAUSE)));
+  v1::SessionResponse response;
+  while (call->Read(&response)) {
+    if (response.has_event() &&
+        response.event().kind() == v1::SessionEvent::KIND_PAUSED) {
+      return;
+    }
+  }
+  FAIL() << "no KIND_PAUSED event";
+}
+
+// Client keepalive pings at an interval the server allows keep a quiet
+// (paused) session's connection: after 8 s of nothing but pings it resumes.
+// (With gRPC's default 5-minute minimum the fourth ping, at about 6 s, ends
+// it.) The server's own pings stay off meanwhile (30 s): a client that
+// receives them has no reason to ping.
+TEST(ServiceKeepalive, ClientPingsAtTheAllowedIntervalKeepAQuietSession) {
+  ServerOptions options;
+  options.min_client_ping_seconds = 1;
+  std::unique_ptr<AnimationServer> server = StartServer(options);
+  ASSERT_NE(server, nullptr);
+  SessionCall call(PingingChannel(server->port(), absl::Milliseconds(1500)),
+                   absl::Seconds(20));
+  OpenAndPause(&call);
+  absl::SleepFor(absl::Seconds(8));
+  EXPECT_EQ(server->service().active_sessions(), 1);
+  ASSERT_TRUE(call.Write(ControlRequest(v1::Control::ACTION_RESUME)));
+  v1::Frame frame;
+  EXPECT_TRUE(call.ReadFrame(&frame));
+  ASSERT_TRUE(call.Write(ControlRequest(v1::Control::ACTION_CLOSE)));
+  EXPECT_TRUE(call.Finish().ok());
+}
+
+// A client that pings a quiet connection more often than
+// --min_client_ping_seconds is cut off (gRPC's GOAWAY too_many_pings), and
+// its session is freed.
+TEST(ServiceKeepalive, AClientPingingTooOftenIsCutOff) {
+  ServerOptions options;
+  options.min_client_ping_seconds = 60;
+  std::unique_ptr<AnimationServer> server = StartServer(options);
+  ASSERT_NE(server, nullptr);
+  SessionCall call(PingingChannel(server->port(), absl::Milliseconds(500)),
+                   absl::Seconds(20));
+  OpenAndPause(&call);
+  const grpc::Status status = call.Finish();
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::UNAVAILABLE)
+      << status.error_message();
+  EXPECT_TRUE(
+      WaitFor([&] { return server->service().active_sessions() == 0; }));
+}
+
+// A loopback TCP proxy to `target_port` for one connection that can freeze:
+// from Freeze() on it forwards nothing either way but keeps both sockets
+// open, as a client that lost power or network does.
+class FreezableProxy {
+ public:
+  explicit FreezableProxy(int target_port) : target_port_(target_port) {
+    listener_ = socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in address = {};
+    address.sin_family = AF_INET;
+    address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    socklen_t length = sizeof(address);
+    if (bind(listener_, reinterpret_cast<sockaddr*>(&address), length) != 0 ||
+        listen(listener_, 1) != 0 ||
+        getsockname(
+            listener_, reinterpret_cast<sockaddr*>(&address), &length) != 0) {
+      return;
+    }
+    port_ = ntohs(address.sin_port);
+    thread_ = std::thread([this] { Run(); });
+  }
+  ~FreezableProxy() {
+    stop_ = true;
+    shutdown(listener_, SHUT_RDWR);
+    if (thread_.joinable()) thread_.join();
+    for (int fd : {listener_, client_, server_}) {
+      if (fd >= 0) close(fd);
+    }
+  }
+  int port() const { return port_; }
+  void Freeze() { frozen_ = true; }
+
+ private:
+  void Run() {
+    client_ = accept(listener_, nullptr, nullptr);
+    if (client_ < 0) return;
+    server_ = socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in target = {};
+    target.sin_family = AF_INET;
+    target.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    target.sin_port = htons(static_cast<uint16_t>(target_port_));
+    if (connect(server_,
+                reinterpret_cast<sockaddr*>(&target),
+                sizeof(target)) != 0) {
+      return;
+    }
+    char buffer[16384];
+    while (!stop_) {
+      if (frozen_) {
+        absl::SleepFor(absl::Milliseconds(20));
+        continue;
+      }
+      pollfd fds[2] = {{client_, POLLIN, 0}, {server_, POLLIN, 0}};
+      if (poll(fds, 2, 20) <= 0) continue;
+      for (int i = 0; i < 2; ++i) {
+        if ((fds[i].revents & (POLLIN | POLLHUP)) == 0) continue;
+        const ssize_t n = read(fds[i].fd, buffer, sizeof(buffer));
+        if (n <= 0) return;
+        const int to = i == 0 ? server_ : client_;
+        for (ssize_t sent = 0; sent < n;) {
+          const ssize_t w = write(to, buffer + sent, n - sent);
+          if (w <= 0) return;
+          sent += w;
+        }
+      }
+    }
+  }
+
+  const int target_port_;
+  int listener_ = -1, client_ = -1, server_ = -1;
+  int port_ = 0;
+  std::atomic<bool> frozen_{false}, stop_{false};
+  std::thread thread_;
+};
+
+// A client that vanishes without closing its socket stops answering the
+// server's keepalive pings; the server then drops the connection and frees
+// the session long before the idle timeout (60 s).
+TEST(ServiceKeepalive, AClientThatStopsAnsweringPingsLosesItsSession) {
+  ServerOptions options;
+  options.keepalive_seconds = 0.5;
+  options.keepalive_timeout_seconds = 1;
+  std::unique_ptr<AnimationServer> server = StartServer(options);
+  ASSERT_NE(server, nullptr);
+  FreezableProxy proxy(server->port());
+  ASSERT_GT(proxy.port(), 0);
+  SessionCall call(Connect(proxy.port()), absl::Seconds(20));
+  OpenAndPause(&call);
+  EXPECT_EQ(server->service().active_sessions(), 1);
+  proxy.Freeze();
+  EXPECT_TRUE(WaitFor([&] { return server->service().active_sessions() == 0; },
+                      absl::Seconds(10)));
 }
 
 TEST(ServiceLimits, FrameLimitIsCappedByTheServerMaximum) {

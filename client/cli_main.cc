@@ -129,9 +129,10 @@ constexpr char kUsage[] =
     "ramps\n"
     "linearly over R. Keys go in increasing time order. The times are frame "
     "times,\n"
-    "applied exactly: a stream sends each key up to 1 s ahead, timed to the "
-    "frame\n"
-    "round(T x fps) (StyleUpdate.at_frame), and a bake schedules them.\n"
+    "applied exactly and alike in both: from the first frame at or after T "
+    "(a stream\n"
+    "sends each key up to 1 s ahead as StyleUpdate.at_frame; a bake schedules "
+    "it).\n"
     "Exit codes: 0 success, 1 server or file error, 2 bad arguments, 130 a "
     "stream aborted by a second Ctrl-C; --help exits 1, as absl's help does.";
 
@@ -460,6 +461,14 @@ int DescribeAndCheck(StyleMotionClient* client,
   return 0;
 }
 
+// The frame a key at `at` applies from: the first frame at or after it, as
+// the server maps bake keys (server/requests.cc), clamped so that a key far
+// beyond any clip does not overflow.
+uint64_t KeyFrame(absl::Duration at, double fps) {
+  return static_cast<uint64_t>(std::max(
+      0.0, std::ceil(std::min(absl::ToDoubleSeconds(at) * fps, 1e15) - 1e-6)));
+}
+
 // A key at or after the end of the motion would never apply: say so rather
 // than drop it.
 std::optional<std::string> KeyBeyondTheEnd(const StyleSchedule& schedule,
@@ -609,8 +618,10 @@ int RunStream(const StyleSchedule& schedule) {
       if (recorder && record_error.ok())
         record_error = recorder->AddFrame(frame);
       // Send each key up to kKeyLead ahead, timed to its frame (the server
-      // applies it exactly there, as a bake does), with at most
-      // kMaxKeysInFlight waiting on the server (it refuses more than 16).
+      // applies it exactly there, on the frame a bake would use), with at
+      // most kMaxKeysInFlight waiting on the server (it refuses more than
+      // 16). A key on or after the session's last frame would never apply
+      // (the server refuses it): it is not sent, as a bake ignores it.
       while (!keys_in_flight.empty() && keys_in_flight.front() <= frame.index())
         keys_in_flight.pop_front();
       while (next_key < schedule.size() &&
@@ -618,10 +629,16 @@ int RunStream(const StyleSchedule& schedule) {
              frame.time_seconds() + absl::ToDoubleSeconds(kKeyLead) >=
                  absl::ToDoubleSeconds(schedule[next_key].at) - 1e-9) {
         const StyleKeyframe& key = schedule[next_key++];
-        const uint64_t at_frame = static_cast<uint64_t>(
-            std::llround(absl::ToDoubleSeconds(key.at) / period));
+        const uint64_t at_frame = KeyFrame(key.at, 1.0 / period);
         const absl::Status sent =
-            session.SetStyle(key.weights, key.transition, at_frame);
+            started->frame_limit() > 0 && at_frame >= started->frame_limit()
+                ? absl::OutOfRangeError(
+                      absl::StrCat("frame ",
+                                   at_frame,
+                                   " is past the session's last frame (",
+                                   started->frame_limit() - 1,
+                                   ")"))
+                : session.SetStyle(key.weights, key.transition, at_frame);
         if (sent.ok()) keys_in_flight.push_back(at_frame);
         status_line.Log(absl::StrFormat(
             "stylemotion: %6.2fs (frame %d) style -> %s%s%s",

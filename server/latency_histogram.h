@@ -1,7 +1,8 @@
 // A Prometheus histogram of durations (seconds): fixed bucket upper bounds,
 // observed from any thread without a lock (a few relaxed atomic adds, cheap
 // enough for every frame). A snapshot's buckets and count always agree (the
-// count is their total); its sum may miss an observation that races the read.
+// count is their total); its sum may be one racing observation ahead of or
+// behind them.
 #ifndef STYLEMOTION_SERVER_LATENCY_HISTOGRAM_H_
 #define STYLEMOTION_SERVER_LATENCY_HISTOGRAM_H_
 
@@ -55,7 +56,10 @@ struct StreamLatencies {
   // From the stream's start (the call) to the first frame's write.
   LatencyHistogram time_to_first_frame;
   // From the server reading a StyleUpdate to the write of the first frame
-  // generated with it (a later update before that frame restarts the clock).
+  // generated with it. Not counted: timed updates (StyleUpdate.at_frame, whose
+  // wait is the client's choice), updates read while paused, and updates
+  // replaced by a later one before any frame was made with them (the later
+  // one's clock runs).
   LatencyHistogram style_update_delay;
 };
 

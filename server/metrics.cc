@@ -9,9 +9,15 @@ namespace stylemotion::server {
 namespace {
 
 // A sample's value: integers exactly (a counter past a million must still
-// move by one), seconds to the nanosecond.
+// move by one), seconds to the nanosecond at any magnitude, without trailing
+// zeros ("1.5", "0.00025").
 std::string Value(int64_t count) { return absl::StrCat(count); }
-std::string Value(double seconds) { return absl::StrFormat("%.9g", seconds); }
+std::string Value(double seconds) {
+  std::string text = absl::StrFormat("%.9f", seconds);
+  text.erase(text.find_last_not_of('0') + 1);
+  if (text.back() == '.') text.pop_back();
+  return text;
+}
 
 void AppendHeader(std::string* out,
                   absl::string_view name,
@@ -154,7 +160,8 @@ std::string ToPrometheusText(const ServerMetrics& m) {
                   "stylemotion_style_update_delay_seconds",
                   "from reading a StyleUpdate to the write of the first frame "
                   "generated with it (lookahead_frames periods and the frames "
-                  "queued for a slow reader included)",
+                  "queued for a slow reader included; timed updates and "
+                  "updates read while paused are not counted)",
                   m.style_update_delay);
   return out;
 }

@@ -139,7 +139,7 @@ absl::StatusOr<std::unique_ptr<AnimationServer>> AnimationServer::Start(
   builder.SetMaxReceiveMessageSize(static_cast<int>(options.max_message_bytes));
   builder.SetMaxSendMessageSize(static_cast<int>(options.max_message_bytes));
   const auto milliseconds = [](double seconds) {
-    return static_cast<int>(seconds * 1000);
+    return static_cast<int>(std::llround(seconds * 1000));
   };
   builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIME_MS,
                              milliseconds(options.keepalive_seconds));

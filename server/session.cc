@@ -153,6 +153,9 @@ absl::Status Session::ApplyStyle(const StyleChange& change) {
   const uint64_t next_frame =
       static_cast<uint64_t>(generator_->frames_generated());
   if (change.at_frame <= next_frame) {
+    // Waiting changes for this frame were sent earlier: they go first, so
+    // this one wins.
+    ApplyTimedStyles();
     SetGeneratorStyle(change, /*notify=*/true);
     return absl::OkStatus();
   }

@@ -130,6 +130,26 @@ TEST_F(CliTest, StreamWithAScheduleChangesStyle) {
   EXPECT_GT(clip->frames.rows(), 20);
 }
 
+// A key inside --duration but on its last frame's far side (0.99 s of a 1 s,
+// 30-frame stream falls on frame 30) would never apply: it is not sent, and
+// the stream still ends well.
+TEST_F(CliTest, AKeyPastTheLastFrameIsNotSent) {
+  const testing::CommandResult r = Cli({"stream",
+                                        Server(),
+                                        "--style",
+                                        "march=1",
+                                        "--at",
+                                        "990ms",
+                                        "quickwalk=1",
+                                        "--duration=1s",
+                                        "--gibbs=10",
+                                        "--fast"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.err,
+              HasSubstr("(frame 30) style -> quickwalk=1.00 (not sent: frame "
+                        "30 is past the session's last frame (29))"));
+}
+
 TEST_F(CliTest, BakeWritesABvhClip) {
   const testing::CommandResult r = Cli({"bake",
                                         Server(),

@@ -364,9 +364,9 @@ TEST_F(ServiceTest, ATimedStyleUpdateAppliesAtItsFrameWheneverItWasSent) {
   EXPECT_TRUE(late.Finish().ok());
 }
 
-// Timed updates for one frame apply in the order sent (the last wins), an
-// untimed one in between applies at once without cancelling them, and a
-// frame already generated means the next one.
+// Timed updates for one frame apply in the order sent (the last wins), and a
+// timed update for a frame already generated applies from the next one
+// without cancelling those still waiting.
 TEST_F(ServiceTest, TimedUpdatesKeepTheirOrderAndAPastFrameMeansTheNext) {
   constexpr int kFrames = 50;
   SessionCall call(channel_);
@@ -393,6 +393,54 @@ TEST_F(ServiceTest, TimedUpdatesKeepTheirOrderAndAPastFrameMeansTheNext) {
                            : i < 40                       ? "shywalk"
                                                           : "quickwalk";
     EXPECT_FLOAT_EQ(WeightOf(frames[i], expected), 1.0f) << "frame " << i;
+  }
+  EXPECT_TRUE(call.Finish().ok());
+}
+
+// An untimed update that arrives while a timed one waits for the very next
+// frame was sent later, so it wins that frame; one that lands earlier applies
+// until the timed one's frame. (Which case happens depends on when the untimed
+// update arrives; it is sent half a period after frame 8 is read, when frame
+// 12 is usually the next to be generated: 3 frames of lookahead.)
+TEST_F(ServiceTest, AnUntimedUpdateAfterATimedOneForTheSameFrameWins) {
+  constexpr int kFrames = 40;
+  constexpr uint64_t kTimed = 12;
+  SessionCall call(channel_);
+  ASSERT_TRUE(call.Write(OpenRequest("march", v1::PACING_REAL_TIME, kFrames)));
+  std::vector<v1::SessionEvent> events;
+  std::vector<v1::Frame> frames = ReadFrames(&call, 6, &events);
+  ASSERT_TRUE(call.Write(TimedStyleRequest("sadwalk", kTimed)));
+  std::vector<v1::Frame> more = ReadFrames(&call, 3, &events);  // frames 6-8
+  frames.insert(frames.end(), more.begin(), more.end());
+  absl::SleepFor(absl::Milliseconds(15));
+  ASSERT_TRUE(call.Write(StyleRequest("quickwalk")));
+  more = ReadFrames(&call, kFrames, &events);
+  frames.insert(frames.end(), more.begin(), more.end());
+  ASSERT_EQ(frames.size(), static_cast<size_t>(kFrames));
+  uint64_t untimed_from = 0;
+  for (const v1::SessionEvent& event : events) {
+    if (event.kind() == v1::SessionEvent::KIND_STYLE_UPDATED &&
+        absl::StrContains(event.message(), "quickwalk")) {
+      untimed_from = event.frame_index();
+    }
+  }
+  ASSERT_GT(untimed_from, 8u);
+  for (uint64_t i = 0; i < static_cast<uint64_t>(kFrames); ++i) {
+    const char* expected = "march";
+    if (untimed_from >= kTimed) {
+      if (i >= untimed_from) {
+        expected = "quickwalk";
+      } else if (i >= kTimed) {
+        expected = "sadwalk";
+      }
+    } else if (i >= kTimed) {
+      expected = "sadwalk";
+    } else if (i >= untimed_from) {
+      expected = "quickwalk";
+    }
+    EXPECT_FLOAT_EQ(WeightOf(frames[i], expected), 1.0f)
+        << "frame " << i << "; the untimed update applied from frame "
+        << untimed_from;
   }
   EXPECT_TRUE(call.Finish().ok());
 }

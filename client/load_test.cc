@@ -67,6 +67,30 @@ struct SessionRun {
   int64_t held_back ABSL_GUARDED_BY(mu) = 0;
   int64_t backpressure_events ABSL_GUARDED_BY(mu) = 0;
   int64_t style_acks ABSL_GUARDED_BY(mu) = 0;
+  // The latest style update not yet seen in a frame: when SetStyle sent it,
+  // and the frame its KIND_STYLE_UPDATED event said it applies from (once
+  // that event came). A newer update replaces it (one measurement is lost).
+  std::optional<absl::Time> style_sent ABSL_GUARDED_BY(mu);
+  std::optional<uint64_t> style_from ABSL_GUARDED_BY(mu);
+  // Acknowledgements come in the order sent; only the latest update's ack
+  // (acks == updates sent) names its frame. (A dropped ack stops the
+  // measurements of that session rather than mismatching them.)
+  int64_t styles_sent ABSL_GUARDED_BY(mu) = 0;
+  // SetStyle to the arrival of that frame, per update.
+  std::vector<double> style_latency ABSL_GUARDED_BY(mu);
+
+  void NoteStyleSent(absl::Time when) ABSL_LOCKS_EXCLUDED(mu) {
+    absl::MutexLock lock(&mu);
+    ++styles_sent;
+    style_sent = when;
+    style_from.reset();
+  }
+  void NoteStyleNotSent() ABSL_LOCKS_EXCLUDED(mu) {
+    absl::MutexLock lock(&mu);
+    --styles_sent;
+    style_sent.reset();
+    style_from.reset();
+  }
 
   // Last, so it is destroyed (cancelled and awaited) before the fields its
   // callbacks touch.
@@ -91,6 +115,12 @@ struct SessionRun {
     offsets.push_back(offset);
     origin = std::min(origin, offset - frame.lateness_seconds());
     server_lateness.push_back(frame.lateness_seconds());
+    if (style_sent.has_value() && style_from.has_value() &&
+        frame.index() >= *style_from) {
+      style_latency.push_back(absl::ToDoubleSeconds(now - *style_sent));
+      style_sent.reset();
+      style_from.reset();
+    }
   }
 
   void OnEvent(const v1::SessionEvent& event) ABSL_LOCKS_EXCLUDED(mu) {
@@ -103,6 +133,9 @@ struct SessionRun {
         break;
       case v1::SessionEvent::KIND_STYLE_UPDATED:
         ++style_acks;
+        if (style_sent.has_value() && style_acks == styles_sent) {
+          style_from = event.frame_index();
+        }
         break;
       default:
         break;
@@ -425,7 +458,11 @@ absl::StatusOr<Report> Run(const Options& options) {
             RandomStyle(styles, options.styles_per_session, rng);
         const absl::Duration transition =
             Uniform(rng, absl::ZeroDuration(), options.max_transition);
+        // Noted before sending: the acknowledgement may come back on a gRPC
+        // thread before SetStyle returns.
+        run.NoteStyleSent(absl::Now());
         const absl::Status sent = run.session->SetStyle(weights, transition);
+        if (!sent.ok()) run.NoteStyleNotSent();
         if (sent.ok()) {
           ++report.style_updates_sent;
         } else if (!run.session->AwaitFor(absl::ZeroDuration()).has_value()) {
@@ -492,6 +529,7 @@ absl::StatusOr<Report> Run(const Options& options) {
   std::vector<double> client_lateness;
   std::vector<double> server_lateness;
   std::vector<double> first_frame;
+  std::vector<double> style_latency;
   for (auto& run_ptr : runs) {
     SessionRun& run = *run_ptr;
     if (!run.opened) continue;
@@ -537,10 +575,14 @@ absl::StatusOr<Report> Run(const Options& options) {
     server_lateness.insert(server_lateness.end(),
                            run.server_lateness.begin(),
                            run.server_lateness.end());
+    style_latency.insert(style_latency.end(),
+                         run.style_latency.begin(),
+                         run.style_latency.end());
   }
   report.client_lateness = Summarize(std::move(client_lateness));
   report.server_lateness = Summarize(std::move(server_lateness));
   report.time_to_first_frame = Summarize(std::move(first_frame));
+  report.style_update_latency = Summarize(std::move(style_latency));
   runs.clear();  // every call has ended; destroys the sessions first
   return report;
 }

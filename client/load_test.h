@@ -177,6 +177,10 @@ struct Report {
   Summary client_lateness;
   Summary server_lateness;
   Summary time_to_first_frame;  // from the call's start to frame 0
+  // From SetStyle to the arrival of the first frame made with that update
+  // (the frame its KIND_STYLE_UPDATED event names); an update replaced before
+  // its frame came is not counted.
+  Summary style_update_latency;
 
   ServerStats server_stats;
   double client_cpu_percent_of_one_core = 0;  // this process

@@ -71,6 +71,7 @@ Json ReportJson(const Report& r) {
   j["client_lateness_seconds"] = SummaryJson(r.client_lateness);
   j["server_lateness_seconds"] = SummaryJson(r.server_lateness);
   j["time_to_first_frame_seconds"] = SummaryJson(r.time_to_first_frame);
+  j["style_update_latency_seconds"] = SummaryJson(r.style_update_latency);
 
   // Null where the server process was not measured (no --server_pid).
   const ServerStats& s = r.server_stats;
@@ -177,6 +178,7 @@ std::string FormatReport(const Report& r) {
   out += SummaryLine("lateness (client)", r.client_lateness);
   out += SummaryLine("lateness (server)", r.server_lateness);
   out += SummaryLine("time to first frame", r.time_to_first_frame);
+  out += SummaryLine("style update to frame", r.style_update_latency);
   if (r.errors.empty()) {
     out += "errors: none\n";
   } else {

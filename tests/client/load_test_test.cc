@@ -281,6 +281,7 @@ TEST(ReportToJson, IsWellFormedAndHasEveryField) {
                           "client_lateness_seconds",
                           "server_lateness_seconds",
                           "time_to_first_frame_seconds",
+                          "style_update_latency_seconds",
                           "server_process",
                           "meets_latency_target"}) {
     EXPECT_TRUE(j.contains(key)) << key;
@@ -389,6 +390,11 @@ TEST_F(LoadTestServerTest, RunDeliversRealTimeFramesAndCountsDisconnects) {
   EXPECT_EQ(r.server_lateness.count, r.frames_delivered);
   EXPECT_EQ(r.time_to_first_frame.count, 4);
   EXPECT_GT(r.time_to_first_frame.max, 0);
+  // Every update is timed to its first frame unless a newer one replaced it
+  // first or the session ended before that frame.
+  EXPECT_GT(r.style_update_latency.count, 0);
+  EXPECT_LE(r.style_update_latency.count, r.style_updates_acknowledged);
+  EXPECT_GT(r.style_update_latency.p50, 0);
   EXPECT_LE(r.client_lateness.p50, r.client_lateness.p99);
   EXPECT_GE(r.server_lateness.p50, 0);
   EXPECT_TRUE(r.server_stats.measured);

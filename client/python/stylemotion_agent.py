@@ -13,10 +13,16 @@ is both a small library (StyleMotionSession) and a runnable example:
     --mood 4:sadwalk=0.6,normalwalk=0.4 --mood 8:march=1 --seconds=12
 
 Each --mood is SECONDS:STYLE=WEIGHT,...: the agent's state from that time on
-(of the stream's clock, frame time). It prints one line a second (weights in
-effect, root position) and exits 0 only when every mood's weights reached the
-frames, 1 when they did not, 2 on a usage error and 3 on a gRPC error.
+(of the stream's clock, frame time). The agent knows its plan --lead seconds
+ahead (as an agent knows when its next line of speech starts) and sends each
+change that early, timed to its frame (StyleUpdate.at_frame), so it lands
+exactly on time whatever the server's lookahead. It prints one line a second
+(weights in effect, root position) and exits 0 only when every mood's weights
+reached the frames, 1 when they did not, 2 on a usage error and 3 on a gRPC
+error.
 """
+
+import math
 
 import argparse
 import queue
@@ -53,10 +59,12 @@ class StyleMotionSession:
                 return
             yield request
 
-    def set_style(self, weights, transition_seconds=0.0):
-        """New style weights ({style: weight}); they apply from the next frame,
-        ramped over transition_seconds."""
-        update = pb.StyleUpdate(transition_seconds=transition_seconds)
+    def set_style(self, weights, transition_seconds=0.0, at_frame=0):
+        """New style weights ({style: weight}), ramped over transition_seconds.
+        They apply from the next frame generated, or, with at_frame > 0, from
+        exactly that frame (the update waits in the session until then)."""
+        update = pb.StyleUpdate(transition_seconds=transition_seconds,
+                                at_frame=at_frame)
         for style, weight in weights.items():
             update.style.add(style=style, weight=weight)
         self._send(pb.SessionRequest(style=update))
@@ -161,12 +169,15 @@ def run(args):
                 p = frame.root_position
                 print(f"t={frame.time_seconds:5.2f}s  {weights:<40} "
                       f"root=({p.x:+.2f}, {p.y:+.2f}, {p.z:+.2f})")
-            # The agent's state changes: send it before the next frame is due.
+            # The agent's next change is within its lead: send it now, timed
+            # to the first frame at or after its time.
             while (next_mood < len(moods) and
-                   frame.time_seconds + 1 / fps >= moods[next_mood][0]):
-                print(f"  mood -> {moods[next_mood][1]} "
-                      f"(ramp {args.transition:g} s)")
-                session.set_style(moods[next_mood][1], args.transition)
+                   frame.time_seconds + args.lead >= moods[next_mood][0]):
+                at_seconds, weights = moods[next_mood]
+                at_frame = max(1, math.ceil(at_seconds * fps - 1e-6))
+                print(f"  mood -> {weights} at {at_seconds:g} s, frame "
+                      f"{at_frame} (ramp {args.transition:g} s)")
+                session.set_style(weights, args.transition, at_frame)
                 next_mood += 1
             if frame.time_seconds + 1 / fps >= args.seconds:
                 session.close()
@@ -196,6 +207,8 @@ def main(argv=None):
                         help="how long to walk (stream time)")
     parser.add_argument("--transition", type=float, default=1.0,
                         help="seconds over which a new mood ramps in")
+    parser.add_argument("--lead", type=float, default=1.0,
+                        help="seconds ahead that the agent sends a change")
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--fast", action="store_true",
                         help="as fast as read instead of real time")

@@ -2,7 +2,7 @@
 # The Python agent example (client/python/stylemotion_agent.py) against the real
 # server: stubs generated with protoc's Python back end and Debian's
 # grpc_python_plugin, a server on a port the OS picks, three moods streamed
-# as fast as read. Also: an unknown style is a gRPC error (exit 3, NOT_FOUND) and a
+# in real time. Also: an unknown style is a gRPC error (exit 3, NOT_FOUND) and a
 # malformed --mood a usage error (exit 2).
 #   python_agent_test.sh SERVER_BINARY MODELS_DIR SOURCE_DIR WORK_DIR
 # ($STYLEMOTION_MODELS_DIR, when set, replaces MODELS_DIR, as for the other tests.)
@@ -43,8 +43,15 @@ check() {  # check NAME EXPECTED_EXIT PATTERN -- ARGS...
     echo "ok   $name"
   fi
 }
-check moods 0 "moods reached: 3 of 3" -- --fast --seconds=6 --transition=0.5 \
-  --mood 0:normalwalk=1 --mood 2:sadwalk=0.6,normalwalk=0.4 --mood 4:march=1
+# In real time (the server then runs only its lookahead ahead of the reader),
+# each mood, sent 1 s early, lands exactly on its frame: 1.5 s and 3 s at 30 fps.
+check moods 0 "moods reached: 3 of 3" -- --seconds=4 --transition=0.5 \
+  --mood 0:normalwalk=1 --mood 1.5:sadwalk=0.6,normalwalk=0.4 --mood 3:march=1
+for frame in 45 90; do
+  if ! grep -q "style update accepted, from frame $frame\$" "$work/moods.out"; then
+    echo "FAIL moods: no update applied from frame $frame"; failures=$((failures + 1))
+  fi
+done
 check unknown_style 3 "NOT_FOUND: open.style" -- --fast --seconds=1 --mood 0:moonwalk=1
 check bad_mood 2 "is not SECONDS:STYLE=WEIGHT" -- --fast --mood march=1
 cat "$work/moods.out"

@@ -179,8 +179,10 @@ void Outbox::Pump() {
       current_ = std::move(front.message);
       if (current_.has_frame()) {
         if (front.due.has_value()) {
-          current_.mutable_frame()->set_lateness_seconds(
+          v1::Frame* frame = current_.mutable_frame();
+          frame->set_lateness_seconds(
               std::max(0.0, absl::ToDoubleSeconds(now - *front.due)));
+          frame->set_due_unix_micros(absl::ToUnixMicros(*front.due));
         }
         CountFrameWrite(front, now);
         --frames_queued_;

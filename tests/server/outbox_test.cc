@@ -145,11 +145,20 @@ TEST_F(OutboxTest, AFailedWriteEndsTheStreamWithCancelled) {
   EXPECT_EQ(writer_.finish_status.code(), absl::StatusCode::kCancelled);
 }
 
-TEST_F(OutboxTest, FillsLatenessWhenTheWriteStarts) {
-  outbox_.PushFrame(FrameMessage(0), absl::Now() - absl::Milliseconds(50));
+TEST_F(OutboxTest, FillsLatenessAndDueTimeWhenTheWriteStarts) {
+  const absl::Time due = absl::Now() - absl::Milliseconds(50);
+  outbox_.PushFrame(FrameMessage(0), due);
   ASSERT_EQ(writer_.written.size(), 1u);
   EXPECT_GE(writer_.written[0].frame().lateness_seconds(), 0.05);
   EXPECT_LT(writer_.written[0].frame().lateness_seconds(), 5.0);
+  EXPECT_EQ(writer_.written[0].frame().due_unix_micros(),
+            absl::ToUnixMicros(due));
+  // Not paced: neither.
+  CompleteWrite();
+  outbox_.PushFrame(FrameMessage(1), {});
+  ASSERT_EQ(writer_.written.size(), 2u);
+  EXPECT_EQ(writer_.written[1].frame().lateness_seconds(), 0);
+  EXPECT_EQ(writer_.written[1].frame().due_unix_micros(), 0);
 }
 
 TEST_F(OutboxTest, CallsOnRoomAfterEachCompletedWrite) {

@@ -154,6 +154,8 @@ bool SameFrames(const std::vector<v1::Frame>& a,
     v1::Frame x = a[i], y = b[i];
     x.clear_lateness_seconds();
     y.clear_lateness_seconds();
+    x.clear_due_unix_micros();  // the schedule's, not the motion's
+    y.clear_due_unix_micros();
     if (x.SerializeAsString() != y.SerializeAsString()) return false;
   }
   return true;

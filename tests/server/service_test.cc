@@ -53,6 +53,8 @@ bool SameMotion(const v1::Frame& a, const v1::Frame& b) {
   v1::Frame x = a, y = b;
   x.clear_lateness_seconds();
   y.clear_lateness_seconds();
+  x.clear_due_unix_micros();
+  y.clear_due_unix_micros();
   x.clear_style();
   y.clear_style();
   return x.SerializeAsString() == y.SerializeAsString();
@@ -203,11 +205,18 @@ TEST_F(ServiceTest, RealTimeStreamingDeliversFramesAtTheModelRate) {
   EXPECT_DOUBLE_EQ(call.started().fps(), 30);
   EXPECT_EQ(call.started().skeleton().joints_size(), 31);
   const absl::Time start = absl::Now();
+  // Frame 0 was due about when it arrived (same clock: loopback), and each
+  // later frame one period after the one before.
+  const int64_t first_due = frame.due_unix_micros();
+  EXPECT_LT(std::abs(absl::ToUnixMicros(start) - first_due), 1000000);
   double max_lateness = 0;
   for (uint64_t i = 1; i <= 60; ++i) {
     ASSERT_TRUE(call.ReadFrame(&frame));
     EXPECT_EQ(frame.index(), i);
     EXPECT_NEAR(frame.time_seconds(), i / 30.0, 1e-9);
+    EXPECT_NEAR(static_cast<double>(frame.due_unix_micros() - first_due),
+                i * 1e6 / 30,
+                1.0);
     max_lateness = std::max(max_lateness, frame.lateness_seconds());
   }
   const double elapsed = absl::ToDoubleSeconds(absl::Now() - start);

@@ -15,11 +15,15 @@ is both a small library (StyleMotionSession) and a runnable example:
 Each --mood is SECONDS:STYLE=WEIGHT,...: the agent's state from that time on
 (of the stream's clock, frame time). The agent knows its plan --lead seconds
 ahead (as an agent knows when its next line of speech starts) and sends each
-change that early, timed to its frame (StyleUpdate.at_frame), so it lands
-exactly on time whatever the server's lookahead. It prints one line a second
-(weights in effect, root position) and exits 0 only when every mood's weights
-reached the frames, 1 when they did not, 2 on a usage error and 3 on a gRPC
-error.
+change that early, timed to its frame (StyleUpdate.at_frame). It lands exactly
+on that frame as long as the server has not generated the frame yet when the
+update arrives: in real time the server runs only its lookahead (3 frames by
+default) ahead of the reader, so a lead of a second is plenty; as fast as read
+(--fast) it may be much further ahead, and the agent says when an update landed
+late. It prints one line a second (weights in effect, root position) and the
+frame on which each mood first showed, and exits 0 only when every mood's
+weights reached the frames, 1 when they did not, 2 on a usage error and 3 on a
+gRPC error.
 """
 
 import math
@@ -122,9 +126,11 @@ def weights_match(frame, weights, tolerance=1e-3):
 
 
 def run(args):
-    moods = sorted(parse_mood(m) for m in args.mood)
+    moods = sorted((parse_mood(m) for m in args.mood), key=lambda m: m[0])
     if not moods or moods[0][0] != 0:
         raise ValueError("the first --mood must start at 0")
+    if not args.lead > 0:
+        raise ValueError(f"--lead must be > 0 (got {args.lead:g})")
     channel = grpc.insecure_channel(args.server)
     stub = pb_grpc.AnimationServiceStub(channel)
     open_request = pb.OpenSession(
@@ -140,6 +146,8 @@ def run(args):
 
     next_mood = 1
     reached = [False] * len(moods)
+    first_shown = [None] * len(moods)  # frame index where each mood first showed
+    requested = []  # at_frame of each timed update sent and not yet acknowledged
     fps = None
     frames = 0
     try:
@@ -153,8 +161,12 @@ def run(args):
                 continue
             if kind == "event":
                 if response.event.kind == pb.SessionEvent.KIND_STYLE_UPDATED:
-                    print(f"  style update accepted, from frame "
-                          f"{response.event.frame_index}")
+                    applied = response.event.frame_index
+                    print(f"  style update accepted, from frame {applied}")
+                    wanted = requested.pop(0) if requested else applied
+                    if applied != wanted:
+                        print(f"  (late: frame {wanted} was already generated; "
+                              f"a longer --lead would have caught it)")
                 continue
             frame = response.frame
             frames += 1
@@ -163,6 +175,10 @@ def run(args):
                           if t <= frame.time_seconds)
             if weights_match(frame, moods[current][1]):
                 reached[current] = True
+            # Where each mood first showed, early or late, whatever is due.
+            for i, (_, weights) in enumerate(moods):
+                if first_shown[i] is None and weights_match(frame, weights):
+                    first_shown[i] = frame.index
             if frame.index % round(fps) == 0:
                 weights = ", ".join(f"{w.style}={w.weight:.2f}"
                                     for w in frame.style)
@@ -177,6 +193,7 @@ def run(args):
                 at_frame = max(1, math.ceil(at_seconds * fps - 1e-6))
                 print(f"  mood -> {weights} at {at_seconds:g} s, frame "
                       f"{at_frame} (ramp {args.transition:g} s)")
+                requested.append(at_frame)
                 session.set_style(weights, args.transition, at_frame)
                 next_mood += 1
             if frame.time_seconds + 1 / fps >= args.seconds:
@@ -191,6 +208,9 @@ def run(args):
         return 3
     finally:
         channel.close()
+    for (at_seconds, weights), shown in zip(moods, first_shown):
+        where = "never" if shown is None else f"first in frame {shown}"
+        print(f"mood at {at_seconds:g} s {weights}: {where}")
     print(f"{frames} frames; moods reached: "
           f"{sum(reached)} of {len(moods)}")
     return 0 if all(reached) else 1

@@ -394,7 +394,10 @@ TEST_F(LoadTestServerTest, RunDeliversRealTimeFramesAndCountsDisconnects) {
   // first or the session ended before that frame.
   EXPECT_GT(r.style_update_latency.count, 0);
   EXPECT_LE(r.style_update_latency.count, r.style_updates_acknowledged);
-  EXPECT_GT(r.style_update_latency.p50, 0);
+  // The server runs 3 frames ahead (its default lookahead), so the first frame
+  // made with an update arrives about 3 periods after it; a frame already
+  // queued when the update was sent would arrive within one.
+  EXPECT_GT(r.style_update_latency.p50, 1.5 / r.fps);
   EXPECT_LE(r.client_lateness.p50, r.client_lateness.p99);
   EXPECT_GE(r.server_lateness.p50, 0);
   EXPECT_TRUE(r.server_stats.measured);

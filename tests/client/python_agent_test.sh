@@ -44,12 +44,14 @@ check() {  # check NAME EXPECTED_EXIT PATTERN -- ARGS...
   fi
 }
 # In real time (the server then runs only its lookahead ahead of the reader),
-# each mood, sent 1 s early, lands exactly on its frame: 1.5 s and 3 s at 30 fps.
-check moods 0 "moods reached: 3 of 3" -- --seconds=4 --transition=0.5 \
+# each mood, sent 1 s early and switched without a ramp, first shows exactly on
+# its frame: 1.5 s and 3 s at 30 fps are frames 45 and 90.
+check moods 0 "moods reached: 3 of 3" -- --seconds=4 --transition=0 \
   --mood 0:normalwalk=1 --mood 1.5:sadwalk=0.6,normalwalk=0.4 --mood 3:march=1
-for frame in 45 90; do
-  if ! grep -q "style update accepted, from frame $frame\$" "$work/moods.out"; then
-    echo "FAIL moods: no update applied from frame $frame"; failures=$((failures + 1))
+for shown in "mood at 1.5 s .*: first in frame 45\$" "mood at 3 s .*: first in frame 90\$"; do
+  if ! grep -q "$shown" "$work/moods.out" || grep -q "(late:" "$work/moods.out"; then
+    echo "FAIL moods: no line '$shown', or an update landed late"
+    failures=$((failures + 1))
   fi
 done
 check unknown_style 3 "NOT_FOUND: open.style" -- --fast --seconds=1 --mood 0:moonwalk=1

@@ -51,10 +51,12 @@ target_link_libraries(latency_histogram_benchmark PRIVATE stylemotion_server_lib
 add_test(NAME server_latency_histogram_benchmark_smoke
          COMMAND latency_histogram_benchmark --benchmark_min_time=0.01)
 
-# /metrics through the reference parser (python3-prometheus-client) after a CLI stream.
+# /metrics through the reference parser (python3-prometheus-client) after a CLI stream
+# and a short load test.
 add_test(NAME server_metrics_exposition
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/metrics_exposition_test.sh
                  $<TARGET_FILE:stylemotion-server> $<TARGET_FILE:stylemotion>
-                 ${PROJECT_SOURCE_DIR}/models/trained ${CMAKE_CURRENT_BINARY_DIR}/metrics_exposition)
+                 $<TARGET_FILE:stylemotion-loadtest> ${PROJECT_SOURCE_DIR}/models/trained
+                 ${CMAKE_CURRENT_BINARY_DIR}/metrics_exposition)
 set_tests_properties(server_metrics_exposition PROPERTIES TIMEOUT 120
                      LABELS "server;integration")

@@ -206,17 +206,21 @@ TEST_F(ServiceTest, RealTimeStreamingDeliversFramesAtTheModelRate) {
   EXPECT_EQ(call.started().skeleton().joints_size(), 31);
   const absl::Time start = absl::Now();
   // Frame 0 was due about when it arrived (same clock: loopback), and each
-  // later frame one period after the one before.
+  // later frame a whole number of periods after it: one a frame, more if a
+  // stalled reader made the server hold generation back.
   const int64_t first_due = frame.due_unix_micros();
   EXPECT_LT(std::abs(absl::ToUnixMicros(start) - first_due), 1000000);
+  int64_t last_due = first_due;
   double max_lateness = 0;
   for (uint64_t i = 1; i <= 60; ++i) {
     ASSERT_TRUE(call.ReadFrame(&frame));
     EXPECT_EQ(frame.index(), i);
     EXPECT_NEAR(frame.time_seconds(), i / 30.0, 1e-9);
-    EXPECT_NEAR(static_cast<double>(frame.due_unix_micros() - first_due),
-                i * 1e6 / 30,
-                1.0);
+    const double periods =
+        static_cast<double>(frame.due_unix_micros() - last_due) * 30 / 1e6;
+    EXPECT_NEAR(periods, std::round(periods), 1e-4) << "frame " << i;
+    EXPECT_GE(std::round(periods), 1) << "frame " << i;
+    last_due = frame.due_unix_micros();
     max_lateness = std::max(max_lateness, frame.lateness_seconds());
   }
   const double elapsed = absl::ToDoubleSeconds(absl::Now() - start);

@@ -60,6 +60,20 @@ bool SameMotion(const v1::Frame& a, const v1::Frame& b) {
   return x.SerializeAsString() == y.SerializeAsString();
 }
 
+// The frame from which the (last) KIND_STYLE_UPDATED event naming `style`
+// says its update applies; 0 when there is none.
+uint64_t UpdateAppliesFrom(const std::vector<v1::SessionEvent>& events,
+                           const std::string& style) {
+  uint64_t from = 0;
+  for (const v1::SessionEvent& event : events) {
+    if (event.kind() == v1::SessionEvent::KIND_STYLE_UPDATED &&
+        absl::StrContains(event.message(), style)) {
+      from = event.frame_index();
+    }
+  }
+  return from;
+}
+
 // Reads `count` frames (and the events between them).
 std::vector<v1::Frame> ReadFrames(
     SessionCall* call,
@@ -392,13 +406,7 @@ TEST_F(ServiceTest, TimedUpdatesKeepTheirOrderAndAPastFrameMeansTheNext) {
   std::vector<v1::Frame> rest = ReadFrames(&call, kFrames - 10, &events);
   frames.insert(frames.end(), rest.begin(), rest.end());
   ASSERT_EQ(frames.size(), static_cast<size_t>(kFrames));
-  uint64_t shy_from = 0;
-  for (const v1::SessionEvent& event : events) {
-    if (event.kind() == v1::SessionEvent::KIND_STYLE_UPDATED &&
-        absl::StrContains(event.message(), "shywalk")) {
-      shy_from = event.frame_index();
-    }
-  }
+  const uint64_t shy_from = UpdateAppliesFrom(events, "shywalk");
   ASSERT_GE(shy_from, 10u);
   ASSERT_LT(shy_from, 40u);
   for (int i = 0; i < kFrames; ++i) {
@@ -430,13 +438,7 @@ TEST_F(ServiceTest, AnUntimedUpdateAfterATimedOneForTheSameFrameWins) {
   more = ReadFrames(&call, kFrames, &events);
   frames.insert(frames.end(), more.begin(), more.end());
   ASSERT_EQ(frames.size(), static_cast<size_t>(kFrames));
-  uint64_t untimed_from = 0;
-  for (const v1::SessionEvent& event : events) {
-    if (event.kind() == v1::SessionEvent::KIND_STYLE_UPDATED &&
-        absl::StrContains(event.message(), "quickwalk")) {
-      untimed_from = event.frame_index();
-    }
-  }
+  const uint64_t untimed_from = UpdateAppliesFrom(events, "quickwalk");
   ASSERT_GT(untimed_from, 8u);
   for (uint64_t i = 0; i < static_cast<uint64_t>(kFrames); ++i) {
     const char* expected = "march";

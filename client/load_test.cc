@@ -462,11 +462,12 @@ absl::StatusOr<Report> Run(const Options& options) {
         // thread before SetStyle returns.
         run.NoteStyleSent(absl::Now());
         const absl::Status sent = run.session->SetStyle(weights, transition);
-        if (!sent.ok()) run.NoteStyleNotSent();
         if (sent.ok()) {
           ++report.style_updates_sent;
-        } else if (!run.session->AwaitFor(absl::ZeroDuration()).has_value()) {
-          ++report.style_update_failures;
+        } else {
+          run.NoteStyleNotSent();
+          if (!run.session->AwaitFor(absl::ZeroDuration()).has_value())
+            ++report.style_update_failures;
         }
         run.next_style = now + next_style_interval();
       }

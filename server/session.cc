@@ -198,12 +198,11 @@ void Session::SetGeneratorStyle(const StyleChange& change, bool notify) {
   // converted.
   if (!generator_->SetStyle(change.weights, change.transition_seconds).ok())
     return;
-  // A paused session's delay would measure the pause, not the server; a timed
-  // one's, the wait the client asked for.
-  if (notify && state_ == State::kGenerating) {
-    style_received_ = change.received;
-  }
+  // Timed changes (notify = false) were acknowledged when they arrived, and
+  // their delay would measure the wait the client asked for; a paused
+  // session's, the pause.
   if (!notify) return;
+  if (state_ == State::kGenerating) style_received_ = change.received;
   Notify(SessionNotice::Kind::kStyleUpdated,
          absl::StrFormat("style %s over %.3g s from frame %d",
                          FormatStyleVector(model(), change.weights),

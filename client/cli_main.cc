@@ -10,10 +10,10 @@
 //       --duration=10s --out=clip.bvh
 //
 // The style schedule (--style W, --at T[+R] W, repeatable) is not an absl flag:
-// it is taken out of argv before absl::ParseCommandLine
-// (client/style_schedule.h has the syntax). Exit codes: 0 success, 1 the server
-// or a file failed, 2 bad arguments, 130 a stream aborted by a second Ctrl-C
-// (--help exits 1: absl's ParseCommandLine does that).
+// it is taken out of argv before the flags are parsed
+// (client/style_schedule.h has the syntax). Exit codes: 0 success (and
+// --help), 1 the server or a file failed, 2 bad arguments, 130 a stream
+// aborted by a second Ctrl-C.
 #include <unistd.h>
 
 #include <algorithm>
@@ -28,7 +28,6 @@
 
 #include "absl/flags/commandlineflag.h"
 #include "absl/flags/flag.h"
-#include "absl/flags/parse.h"
 #include "absl/flags/reflection.h"
 #include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
@@ -133,8 +132,8 @@ constexpr char kUsage[] =
     "(a stream\n"
     "sends each key up to 1 s ahead as StyleUpdate.at_frame; a bake schedules "
     "it).\n"
-    "Exit codes: 0 success, 1 server or file error, 2 bad arguments, 130 a "
-    "stream aborted by a second Ctrl-C; --help exits 1, as absl's help does.";
+    "Exit codes: 0 success (and --help), 1 server or file error, 2 bad "
+    "arguments, 130 a stream aborted by a second Ctrl-C.";
 
 constexpr int kExitServer = 1;
 constexpr int kExitUsage = 2;
@@ -791,7 +790,7 @@ int RunBake(const StyleSchedule& schedule) {
   return 0;
 }
 
-// absl::ParseCommandLine exits with 1 on an unknown flag or a bad value; this
+// abseil's flag parser exits with 1 on an unknown flag or a bad value; this
 // CLI promises 2 for bad arguments, so it checks them first, by absl's rules
 // (--name=value, --name value for non-bool flags, --noname for bools, "--"
 // ends the flags). Command lines that read flags from elsewhere (--flagfile,
@@ -823,7 +822,7 @@ std::optional<std::string> FlagSyntaxError(const std::vector<char*>& args) {
       value = token.substr(eq + 1);
     }
     // absl's usage flags (--help, --helpon=...) are handled by
-    // ParseCommandLine, outside the registry.
+    // stylemotion::ParseCommandLine, outside the registry.
     if (name == "help" || name == "helpfull" || name == "helpshort" ||
         name == "helppackage" || name == "version" ||
         name == "only_check_args" || name == "helpon" || name == "helpmatch") {
@@ -869,7 +868,7 @@ int Main(int argc, char** argv) {
   std::vector<char*> rest = split->rest;
   if (auto error = FlagSyntaxError(rest)) return UsageError(*error);
   const std::vector<char*> positional =
-      absl::ParseCommandLine(static_cast<int>(rest.size()), rest.data());
+      stylemotion::ParseCommandLine(static_cast<int>(rest.size()), rest.data());
   if (positional.size() < 2) {
     return UsageError("missing command: models, stream or bake (see --help)");
   }

@@ -22,7 +22,6 @@
 #include <vector>
 
 #include "absl/flags/flag.h"
-#include "absl/flags/parse.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/time/time.h"
@@ -161,7 +160,7 @@ int Main(int argc, char** argv) {
       "  stylemotion-loadtest --find_capacity --max_sessions_cap=N "
       "--probe_seconds=T",
       __FILE__);
-  absl::ParseCommandLine(argc, argv);
+  stylemotion::ParseCommandLine(argc, argv);
 
   loadtest::Options options;
   options.server = absl::GetFlag(FLAGS_server);

@@ -1,6 +1,9 @@
 # models/base: absl-only helpers every target uses.
 add_library(stylemotion_base INTERFACE)
 target_include_directories(stylemotion_base INTERFACE ${PROJECT_SOURCE_DIR})
+# The version --version prints (models/base/program_usage.h).
+configure_file(base/version.h.in ${PROJECT_BINARY_DIR}/models/base/version.h @ONLY)
+target_include_directories(stylemotion_base INTERFACE ${PROJECT_BINARY_DIR})
 target_link_libraries(stylemotion_base INTERFACE absl::status absl::statusor absl::strings
                       absl::str_format absl::time)
 

@@ -14,7 +14,6 @@
 #include <string>
 
 #include "absl/flags/flag.h"
-#include "absl/flags/parse.h"
 #include "absl/strings/str_cat.h"
 #include "absl/time/time.h"
 #include "models/base/config_error.h"
@@ -203,6 +202,6 @@ int main(int argc, char** argv) {
   stylemotion::SetProgramUsage(
       "Serves StyleMotion models over gRPC (stylemotion.v1.AnimationService).",
       __FILE__);
-  absl::ParseCommandLine(argc, argv);
+  stylemotion::ParseCommandLine(argc, argv);
   return stylemotion::server::Run();
 }

@@ -3,3 +3,14 @@ add_subdirectory(client)
 add_subdirectory(server)
 add_subdirectory(proto)
 add_subdirectory(fuzz)
+
+# --help exits 0 and lists each binary's own flags.
+add_test(NAME tools_help_exits_zero
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools_help_test.sh
+                 server=$<TARGET_FILE:stylemotion-server>:models_dir
+                 cli=$<TARGET_FILE:stylemotion>:server
+                 loadtest=$<TARGET_FILE:stylemotion-loadtest>:sessions
+                 train=$<TARGET_FILE:stylemotion-train>:kind
+                 generate=$<TARGET_FILE:stylemotion-generate>:model
+                 evaluate=$<TARGET_FILE:stylemotion-evaluate>:hfcrbm
+                 render=$<TARGET_FILE:stylemotion-render>:fcrbm)

@@ -25,7 +25,6 @@
 #include <vector>
 
 #include "absl/flags/flag.h"
-#include "absl/flags/parse.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -490,6 +489,6 @@ int main(int argc, char** argv) {
   stylemotion::SetProgramUsage(
       "Runs the paper's interpolation experiment with the automatic judge.",
       __FILE__);
-  absl::ParseCommandLine(argc, argv);
+  stylemotion::ParseCommandLine(argc, argv);
   return stylemotion::evaluation::Main();
 }

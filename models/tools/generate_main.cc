@@ -9,7 +9,6 @@
 #include <string>
 
 #include "absl/flags/flag.h"
-#include "absl/flags/parse.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "models/base/file_util.h"
@@ -173,6 +172,6 @@ int Run() {
 int main(int argc, char** argv) {
   stylemotion::SetProgramUsage(
       "Generates styled walking from a StyleMotion model.", __FILE__);
-  absl::ParseCommandLine(argc, argv);
+  stylemotion::ParseCommandLine(argc, argv);
   return stylemotion::Run();
 }

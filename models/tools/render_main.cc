@@ -14,7 +14,6 @@
 #include <vector>
 
 #include "absl/flags/flag.h"
-#include "absl/flags/parse.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "models/base/program_usage.h"
@@ -270,7 +269,7 @@ int Feet() {
 int main(int argc, char** argv) {
   stylemotion::SetProgramUsage(
       "Draws StyleMotion figures: `curves`, `strip` or `feet`.", __FILE__);
-  std::vector<char*> positional = absl::ParseCommandLine(argc, argv);
+  std::vector<char*> positional = stylemotion::ParseCommandLine(argc, argv);
   if (absl::GetFlag(FLAGS_out).empty())
     return stylemotion::Fail("--out is required");
   const std::string command = positional.size() > 1 ? positional[1] : "";

@@ -16,7 +16,6 @@
 #include <vector>
 
 #include "absl/flags/flag.h"
-#include "absl/flags/parse.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
@@ -353,6 +352,6 @@ int main(int argc, char** argv) {
   stylemotion::SetProgramUsage("Trains an FCRBM or HFCRBM on styled CMU walks.",
                                __FILE__);
   const std::string command = stylemotion::CommandLine(argc, argv);
-  absl::ParseCommandLine(argc, argv);
+  stylemotion::ParseCommandLine(argc, argv);
   return stylemotion::Run(argc, argv, command);
 }

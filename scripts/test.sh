@@ -4,4 +4,5 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 build_dir="${BUILD_DIR:-build}"
-ctest --test-dir "$build_dir" --output-on-failure -j"$(nproc)"
+# --timeout: a hung test without a TIMEOUT of its own fails after 5 minutes.
+ctest --test-dir "$build_dir" --output-on-failure --timeout 300 -j"$(nproc)"

@@ -1,6 +1,7 @@
 #include "server/metrics_http.h"
 
 #include <httplib.h>
+#include <sys/socket.h>
 
 #include <chrono>
 #include <utility>
@@ -25,6 +26,13 @@ absl::StatusOr<std::unique_ptr<MetricsHttpServer>> MetricsHttpServer::Start(
   }
   const std::string host = address.substr(0, colon);
   std::unique_ptr<MetricsHttpServer> server(new MetricsHttpServer());
+  // httplib's default also sets SO_REUSEPORT, with which a second server on
+  // the same port would bind too and answer half the scrapes. SO_REUSEADDR
+  // alone still allows a restart while old connections are in TIME_WAIT.
+  server->http_->set_socket_options([](socket_t sock) {
+    int yes = 1;
+    setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
+  });
   server->http_->Get("/metrics",
                      [body = std::move(body)](const httplib::Request&,
                                               httplib::Response& response) {
@@ -47,6 +55,8 @@ absl::StatusOr<std::unique_ptr<MetricsHttpServer>> MetricsHttpServer::Start(
 }
 
 MetricsHttpServer::~MetricsHttpServer() {
+  // A listener that never bound has no thread to stop (Start failed).
+  if (!thread_.joinable()) return;
   // stop() only acts on a running listener: wait until the thread is in it.
   while (!http_->is_running() && !listen_returned_) {
     std::this_thread::sleep_for(std::chrono::milliseconds(1));

@@ -136,6 +136,10 @@ absl::StatusOr<std::unique_ptr<AnimationServer>> AnimationServer::Start(
   grpc::ServerBuilder builder;
   builder.AddListeningPort(
       options.address, grpc::InsecureServerCredentials(), &server->port_);
+  // gRPC sets SO_REUSEPORT by default, so a second server started on a port
+  // already served would start too and take half the new connections; this
+  // makes it fail with "cannot listen" instead.
+  builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   builder.SetMaxReceiveMessageSize(static_cast<int>(options.max_message_bytes));
   builder.SetMaxSendMessageSize(static_cast<int>(options.max_message_bytes));
   const auto milliseconds = [](double seconds) {

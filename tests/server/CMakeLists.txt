@@ -1,4 +1,4 @@
-# Server tests: unit tests of the conversions (requests.h, conversions.h), the outbox and the threaded scheduler, the
+# Server tests: unit tests of the model directory, the conversions (requests.h, conversions.h), the outbox and the threaded scheduler, the
 # service end to end on loopback (in-process server, real channel), and the
 # stylemotion-server binary.
 # Models come from $STYLEMOTION_MODELS_DIR, else ${STYLEMOTION_SOURCE_DIR}/models/trained.
@@ -34,6 +34,10 @@ target_compile_definitions(server_main_test PRIVATE
                            STYLEMOTION_SERVER_BINARY="$<TARGET_FILE:stylemotion-server>")
 add_dependencies(server_main_test stylemotion-server)
 stylemotion_test(server_foot_contact_test SOURCES foot_contact_service_test.cc
+                 LIBS stylemotion_server_lib)
+stylemotion_test(server_model_registry_test SOURCES model_registry_test.cc
+                 LIBS stylemotion_server_lib)
+stylemotion_test(server_options_test SOURCES server_options_test.cc
                  LIBS stylemotion_server_lib)
 stylemotion_test(server_scheduler_test SOURCES scheduler_test.cc
                  LIBS stylemotion_server_lib)

@@ -267,5 +267,18 @@ TEST(MetricsHttp, ABadAddressIsRefused) {
   EXPECT_EQ(server.status().code(), absl::StatusCode::kInvalidArgument);
 }
 
+// A second listener on a port already scraped fails rather than sharing it.
+TEST(MetricsHttp, APortInUseIsUnavailable) {
+  auto first = MetricsHttpServer::Start("127.0.0.1:0", [] { return "a"; });
+  ASSERT_TRUE(first.ok()) << first.status();
+  const std::string address = absl::StrCat("127.0.0.1:", (*first)->port());
+  auto second = MetricsHttpServer::Start(address, [] { return "b"; });
+  ASSERT_FALSE(second.ok());
+  EXPECT_EQ(second.status().code(), absl::StatusCode::kUnavailable);
+  EXPECT_TRUE(absl::StrContains(second.status().message(),
+                                "cannot listen on --metrics_address"))
+      << second.status();
+}
+
 }  // namespace
 }  // namespace stylemotion::server

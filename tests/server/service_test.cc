@@ -647,6 +647,48 @@ TEST_F(ServiceTest, BadRequestsGetTheirStatusCodes) {
                    })},
                    grpc::StatusCode::INVALID_ARGUMENT,
                    "open.seed.frames"});
+  // Seed frames from an engine: enough of them, but the wrong layout or values.
+  {
+    auto stub = v1::AnimationService::NewStub(channel_);
+    grpc::ClientContext context;
+    v1::DescribeModelRequest describe;
+    describe.set_model_id("default_hfcrbm");
+    v1::ModelInfo info;
+    ASSERT_TRUE(stub->DescribeModel(&context, describe, &info).ok());
+    const int frames = info.seed_frames();
+    const int width = 3 + 3 * info.skeleton().joints_size();
+    auto seed = [=](int channels, const std::function<float(int, int)>& value) {
+      return [=](v1::OpenSession* o) {
+        for (int t = 0; t < frames; ++t) {
+          v1::PoseFrame* pose = o->mutable_seed()->add_frames();
+          for (int c = 0; c < channels; ++c) pose->add_channels(value(t, c));
+        }
+      };
+    };
+    cases.push_back({"seed frames of the wrong width",
+                     {open(seed(width - 3, [](int, int) { return 0.1f; }))},
+                     grpc::StatusCode::INVALID_ARGUMENT,
+                     absl::StrCat("open.seed.frames[0].channels has ",
+                                  width - 3,
+                                  " values; model 'default_hfcrbm' needs ",
+                                  width)});
+    cases.push_back({"NaN in the seed frames",
+                     {open(seed(width,
+                                [nan](int t, int c) {
+                                  return t == 3 && c == 7 ? nan : 0.1f;
+                                }))},
+                     grpc::StatusCode::INVALID_ARGUMENT,
+                     "open.seed.frames[3].channels[7] is not finite"});
+    // Finite, but a root that jumps by 1e38 m a frame: its velocity overflows.
+    cases.push_back({"seed frames whose features overflow",
+                     {open(seed(width,
+                                [](int t, int c) {
+                                  return c == 0 ? (t % 2 ? 3e38f : -3e38f)
+                                                : 0.1f;
+                                }))},
+                     grpc::StatusCode::INVALID_ARGUMENT,
+                     "open.seed.frames give non-finite model features"});
+  }
   cases.push_back({"update before open",
                    {StyleRequest("march")},
                    grpc::StatusCode::FAILED_PRECONDITION,
@@ -936,6 +978,37 @@ TEST_F(ServiceTest, BakeReturnsTheWholeClipWithItsSchedule) {
            {[](v1::BakeRequest* r) { r->mutable_schedule(1)->clear_style(); },
             grpc::StatusCode::INVALID_ARGUMENT,
             "schedule[1].style"},
+           {[](v1::BakeRequest* r) {
+              r->mutable_schedule(1)->set_time_seconds(
+                  std::numeric_limits<double>::quiet_NaN());
+            },
+            grpc::StatusCode::INVALID_ARGUMENT,
+            "schedule[1].time_seconds = nan; must be finite and >= 0"},
+           {[](v1::BakeRequest* r) {
+              r->mutable_schedule(1)->set_time_seconds(0);
+            },
+            grpc::StatusCode::INVALID_ARGUMENT,
+            "schedule[1].time_seconds = 0; keys must be in increasing time "
+            "order (previous 0)"},
+           {[](v1::BakeRequest* r) {
+              r->mutable_schedule(1)->set_transition_seconds(-2);
+            },
+            grpc::StatusCode::INVALID_ARGUMENT,
+            "schedule[1].transition_seconds"},
+           {[](v1::BakeRequest* r) { r->set_gibbs_iterations(-5); },
+            grpc::StatusCode::INVALID_ARGUMENT,
+            "gibbs_iterations"},
+           {[](v1::BakeRequest* r) {
+              r->mutable_seed()->add_frames()->add_channels(0);
+            },
+            grpc::StatusCode::INVALID_ARGUMENT,
+            "seed.frames"},
+           {[](v1::BakeRequest* r) {
+              r->set_raw_motion(true);
+              r->set_hold_planted_feet(true);
+            },
+            grpc::StatusCode::INVALID_ARGUMENT,
+            "hold_planted_feet"},
        }) {
     v1::BakeRequest bad = request;
     edit(&bad);

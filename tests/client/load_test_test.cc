@@ -199,6 +199,67 @@ TEST(LoadTestOptions, BoundsAreEnforced) {
   EXPECT_TRUE(Validate(sweep).ok());
 }
 
+TEST(LoadTestOptions, EveryBoundNamesItsOption) {
+  struct Case {
+    std::string field;
+    std::function<void(Options*)> edit;
+  };
+  const double nan = std::nan("");
+  for (const Case& c : std::vector<Case>{
+           {"model_id", [](Options* o) { o->model_id.clear(); }},
+           {"mode",
+            [](Options* o) { o->mode = v1::INTERPOLATION_MODE_UNSPECIFIED; }},
+           {"sessions", [](Options* o) { o->sessions = 100000; }},
+           {"channels", [](Options* o) { o->channels = 0; }},
+           {"duration", [](Options* o) { o->duration = absl::ZeroDuration(); }},
+           {"ramp", [](Options* o) { o->ramp = absl::Seconds(-1); }},
+           {"gibbs_iterations", [](Options* o) { o->gibbs_iterations = -1; }},
+           {"style_interval",
+            [](Options* o) { o->style_interval = absl::Milliseconds(50); }},
+           {"style_interval",
+            [](Options* o) { o->style_interval = absl::Seconds(-1); }},
+           {"max_transition",
+            [](Options* o) { o->max_transition = absl::Seconds(61); }},
+           {"disconnect_fraction",
+            [nan](Options* o) { o->disconnect_fraction = nan; }},
+           {"server_pid", [](Options* o) { o->server_pid = -1; }},
+           {"end_grace", [](Options* o) { o->end_grace = absl::Seconds(61); }},
+           {"connect_timeout",
+            [](Options* o) { o->connect_timeout = absl::ZeroDuration(); }},
+       }) {
+    SCOPED_TRACE(c.field);
+    Options options;
+    c.edit(&options);
+    const absl::Status status = Validate(options);
+    EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument) << status;
+    EXPECT_THAT(std::string(status.message()),
+                HasSubstr("Options::" + c.field));
+  }
+  struct CapacityCase {
+    std::string field;
+    std::function<void(CapacityOptions*)> edit;
+  };
+  for (const CapacityCase& c : std::vector<CapacityCase>{
+           {"max_sessions_cap",
+            [](CapacityOptions* o) { o->max_sessions_cap = 0; }},
+           {"max_probes", [](CapacityOptions* o) { o->max_probes = 65; }},
+           {"settle",
+            [](CapacityOptions* o) { o->settle = absl::Seconds(-1); }},
+           {"capacity probe",
+            [](CapacityOptions* o) { o->base.model_id.clear(); }},
+       }) {
+    SCOPED_TRACE(c.field);
+    CapacityOptions options;
+    c.edit(&options);
+    EXPECT_THAT(std::string(Validate(options).message()), HasSubstr(c.field));
+  }
+  SweepOptions sweep;
+  sweep.sessions = {1, 2};
+  sweep.settle = absl::Seconds(61);
+  EXPECT_THAT(std::string(Validate(sweep).message()),
+              HasSubstr("SweepOptions::settle"));
+}
+
 // ---------------------------------------------------------------------------
 // Percentiles.
 

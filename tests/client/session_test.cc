@@ -1,8 +1,10 @@
 // The client library against the real stylemotion-server binary on loopback.
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/synchronization/mutex.h"
@@ -342,6 +344,166 @@ TEST_F(SessionTest, OptionsAreValidatedBeforeTheCall) {
   options.gibbs_iterations = -2;
   EXPECT_THAT(std::string(client_->OpenSession(options).status().message()),
               HasSubstr("gibbs_iterations"));
+}
+
+TEST_F(SessionTest, EveryBadOptionIsNamedBeforeTheCall) {
+  struct Case {
+    std::string field;
+    std::function<void(LiveSession::Options*)> edit;
+  };
+  for (const Case& c : std::vector<Case>{
+           {"mode",
+            [](LiveSession::Options* o) {
+              o->mode = static_cast<v1::InterpolationMode>(17);
+            }},
+           {"pacing",
+            [](LiveSession::Options* o) {
+              o->pacing = static_cast<v1::Pacing>(17);
+            }},
+           {"coordinates",
+            [](LiveSession::Options* o) {
+              o->coordinates = static_cast<v1::CoordinateSystem>(17);
+            }},
+           {"seed_offset",
+            [](LiveSession::Options* o) { o->seed_offset = -1; }},
+           {"hold_planted_feet",
+            [](LiveSession::Options* o) {
+              o->raw_motion = true;
+              o->hold_planted_feet = true;
+            }},
+           {"max_queued_frames",
+            [](LiveSession::Options* o) { o->max_queued_frames = 0; }},
+           {"deadline",
+            [](LiveSession::Options* o) {
+              o->deadline = absl::ZeroDuration();
+            }},
+       }) {
+    SCOPED_TRACE(c.field);
+    LiveSession::Options options = FastOptions(10);
+    c.edit(&options);
+    const absl::Status status = client_->OpenSession(options).status();
+    EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument) << status;
+    EXPECT_THAT(std::string(status.message()),
+                HasSubstr("LiveSession::Options::" + c.field));
+  }
+
+  struct BakeCase {
+    std::string field;
+    std::function<void(BakeOptions*)> edit;
+  };
+  for (const BakeCase& c : std::vector<BakeCase>{
+           {"model_id", [](BakeOptions* o) { o->model_id.clear(); }},
+           {"schedule", [](BakeOptions* o) { o->schedule.clear(); }},
+           {"duration",
+            [](BakeOptions* o) { o->duration = absl::ZeroDuration(); }},
+           {"duration",
+            [](BakeOptions* o) { o->duration = absl::InfiniteDuration(); }},
+           {"seed_offset", [](BakeOptions* o) { o->seed_offset = -3; }},
+           {"gibbs_iterations",
+            [](BakeOptions* o) { o->gibbs_iterations = -1; }},
+           {"hold_planted_feet",
+            [](BakeOptions* o) {
+              o->raw_motion = true;
+              o->hold_planted_feet = true;
+            }},
+       }) {
+    SCOPED_TRACE(c.field);
+    BakeOptions options;
+    options.model_id = kModel;
+    options.schedule = {
+        {absl::ZeroDuration(), {{"march", 1.0f}}, absl::ZeroDuration()}};
+    ASSERT_TRUE(Validate(options).ok()) << Validate(options);
+    c.edit(&options);
+    const absl::Status status = client_->Bake(options).status();
+    EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument) << status;
+    EXPECT_THAT(std::string(status.message()),
+                HasSubstr("BakeOptions::" + c.field));
+  }
+}
+
+TEST_F(SessionTest, ABadSetStyleIsRefusedAndTheSessionStreamsOn) {
+  LiveSession::Options options = FastOptions(0);
+  options.pacing = v1::PACING_REAL_TIME;
+  auto session = client_->OpenSession(options);
+  ASSERT_TRUE(session.ok()) << session.status();
+  v1::Frame frame;
+  ASSERT_TRUE((*session)->NextFrame(&frame, absl::Seconds(10)));
+  for (const auto& [weights, transition] :
+       std::vector<std::pair<StyleWeights, absl::Duration>>{
+           {{{"march", -1.0f}}, absl::ZeroDuration()},
+           {{{"march", std::nanf("")}}, absl::ZeroDuration()},
+           {{}, absl::ZeroDuration()},
+           {{{"march", 1.0f}}, absl::Seconds(-1)},
+           {{{"march", 1.0f}}, absl::InfiniteDuration()},
+       }) {
+    const absl::Status status = (*session)->SetStyle(weights, transition);
+    EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument) << status;
+    EXPECT_THAT(std::string(status.message()), HasSubstr("SetStyle"));
+  }
+  // Nothing bad was sent: the session still streams, and closes with OK.
+  const uint64_t before = frame.index();
+  ASSERT_TRUE((*session)->NextFrame(&frame, absl::Seconds(10)));
+  EXPECT_GT(frame.index(), before);
+  ASSERT_TRUE((*session)->Close().ok());
+  const absl::Status late = (*session)->SetStyle({{"quickwalk", 1.0f}});
+  EXPECT_EQ(late.code(), absl::StatusCode::kFailedPrecondition) << late;
+  EXPECT_THAT(std::string(late.message()), HasSubstr("closed"));
+  Drain(**session, absl::Seconds(10));
+  EXPECT_TRUE((*session)->Await().ok());
+}
+
+// An engine seeds a session with its own motion (the channels of exp-map
+// frames it recorded): the session starts from it.
+TEST_F(SessionTest, SeedFramesFromTheCallerStartTheSession) {
+  LiveSession::Options record = FastOptions(24);
+  record.include_exp_map = true;
+  auto source = client_->OpenSession(record);
+  ASSERT_TRUE(source.ok()) << source.status();
+  const std::vector<v1::Frame> recorded = Drain(**source);
+  ASSERT_EQ(recorded.size(), 24u);
+  ASSERT_TRUE((*source)->Await().ok());
+
+  LiveSession::Options seeded = FastOptions(12);
+  seeded.seed_clip = "no_such_clip";  // ignored when frames are given
+  for (const v1::Frame& f : recorded) {
+    v1::PoseFrame pose;
+    *pose.mutable_channels() = f.exp_map();
+    seeded.seed_frames.push_back(pose);
+  }
+  seeded.include_exp_map = true;
+  auto session = client_->OpenSession(seeded);
+  ASSERT_TRUE(session.ok()) << session.status();
+  const std::vector<v1::Frame> frames = Drain(**session);
+  ASSERT_TRUE((*session)->Await().ok()) << (*session)->Await();
+  ASSERT_EQ(frames.size(), 12u);
+  // The pose goes on from the seed's last frame: its first frame is as close
+  // to it as one recorded frame is to the next. (Joint channels only: the
+  // root's ground position and heading restart at the origin.)
+  auto pose_distance = [](const v1::Frame& a, const v1::Frame& b) {
+    double sum = 0;
+    for (int c = 6; c < a.exp_map_size(); ++c) {
+      sum += std::pow(a.exp_map(c) - b.exp_map(c), 2);
+    }
+    return std::sqrt(sum);
+  };
+  std::vector<double> steps;
+  for (size_t t = 1; t < recorded.size(); ++t) {
+    steps.push_back(pose_distance(recorded[t], recorded[t - 1]));
+  }
+  std::sort(steps.begin(), steps.end());
+  const double median_step = steps[steps.size() / 2];
+  EXPECT_LT(pose_distance(frames[0], recorded.back()), 2 * median_step);
+  // And not just any pose of the walk: half a second back is much further.
+  EXPECT_GT(pose_distance(frames[0], recorded[recorded.size() - 15]),
+            4 * median_step);
+
+  // Too few frames: the server's message, through the client.
+  seeded.seed_frames.resize(1);
+  session = client_->OpenSession(seeded);
+  ASSERT_TRUE(session.ok());
+  const absl::Status status = (*session)->Await();
+  EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument) << status;
+  EXPECT_THAT(std::string(status.message()), HasSubstr("seed.frames"));
 }
 
 TEST_F(SessionTest, SameSeedGivesIdenticalFrames) {

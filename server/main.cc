@@ -45,7 +45,11 @@ ABSL_FLAG(
     60,
     "end a session (DEADLINE_EXCEEDED) whose client sent nothing and read "
     "nothing for this long");
-ABSL_FLAG(int, worker_threads, 2, "threads that run Bake requests");
+ABSL_FLAG(int,
+          worker_threads,
+          2,
+          "threads that run Bake requests; twice as many bakes may wait for "
+          "one, and more are refused with RESOURCE_EXHAUSTED");
 ABSL_FLAG(int64_t,
           max_message_bytes,
           4 << 20,

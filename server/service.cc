@@ -359,10 +359,11 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::Bake(
                               : grpc::StatusCode::RESOURCE_EXHAUSTED,
         bake_pool_.stopping()
             ? "server shutting down"
-            : absl::StrCat(
-                  "all ",
-                  options_.bake_workers,
-                  " bake workers are busy (--worker_threads); retry later")));
+            : absl::StrCat("every bake worker (",
+                           options_.bake_workers,
+                           ", --worker_threads) is busy and ",
+                           options_.bake_queue,
+                           " bakes are waiting; retry later")));
   }
   return reactor;
 }

@@ -21,6 +21,7 @@
 #include "absl/strings/escaping.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "absl/synchronization/notification.h"
 #include "absl/time/clock.h"
 #include "gtest/gtest.h"
 #include "protos/health.grpc.pb.h"
@@ -1105,6 +1106,78 @@ std::unique_ptr<AnimationServer> StartServerWithIdleTimeout(double seconds) {
   ServerOptions options;
   options.idle_timeout_seconds = seconds;
   return StartServer(options);
+}
+
+// One bake worker with its queue of two: a fourth concurrent bake is refused at
+// once, and a shutdown ends the running and the queued ones with UNAVAILABLE
+// rather than waiting for them.
+TEST(ServiceLimits, BakesBeyondTheWorkersAndTheQueueAreRefused) {
+  ServerOptions options;
+  options.worker_threads = 1;
+  std::unique_ptr<AnimationServer> server = StartServer(options);
+  ASSERT_NE(server, nullptr);
+  auto stub = v1::AnimationService::NewStub(Connect(server->port()));
+  v1::BakeRequest slow;
+  slow.set_model_id("default_hfcrbm");
+  *slow.add_schedule()->add_style() = Weight("march", 1);
+  slow.set_duration_seconds(20);
+  slow.set_gibbs_iterations(10000);  // minutes of work per bake
+
+  struct Call {
+    grpc::ClientContext context;
+    v1::BakeResponse response;
+    absl::Notification done;
+    grpc::Status status;
+  };
+  std::vector<std::unique_ptr<Call>> calls;
+  auto send = [&] {
+    calls.push_back(std::make_unique<Call>());
+    Call* call = calls.back().get();
+    call->context.set_deadline(
+        absl::ToChronoTime(absl::Now() + absl::Seconds(60)));
+    stub->async()->Bake(
+        &call->context, &slow, &call->response, [call](grpc::Status status) {
+          call->status = std::move(status);
+          call->done.Notify();
+        });
+  };
+  for (int i = 0; i < 4; ++i) {
+    send();
+    absl::SleepFor(absl::Milliseconds(100));
+  }
+  // Exactly one of the four finds no room, whatever order they arrived in.
+  const absl::Time deadline = absl::Now() + absl::Seconds(10);
+  auto finished = [&] {
+    int n = 0;
+    for (const auto& call : calls) n += call->done.HasBeenNotified();
+    return n;
+  };
+  while (finished() == 0 && absl::Now() < deadline) {
+    absl::SleepFor(absl::Milliseconds(10));
+  }
+  absl::SleepFor(absl::Milliseconds(200));  // room for a wrong second one
+  ASSERT_EQ(finished(), 1);
+  std::vector<Call*> running;
+  for (const auto& call : calls) {
+    if (!call->done.HasBeenNotified()) {
+      running.push_back(call.get());
+      continue;
+    }
+    EXPECT_EQ(call->status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+    EXPECT_TRUE(absl::StrContains(call->status.error_message(),
+                                  "every bake worker (1, --worker_threads) is "
+                                  "busy and 2 bakes are waiting"))
+        << call->status.error_message();
+  }
+
+  const absl::Time shutdown = absl::Now();
+  server.reset();
+  for (Call* call : running) {
+    ASSERT_TRUE(call->done.WaitForNotificationWithTimeout(absl::Seconds(10)));
+    EXPECT_EQ(call->status.error_code(), grpc::StatusCode::UNAVAILABLE)
+        << call->status.error_message();
+  }
+  EXPECT_LT(absl::Now() - shutdown, absl::Seconds(10));
 }
 
 TEST(ServiceLimits, IdleSessionsTimeOut) {

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <random>
 #include <string>
@@ -703,6 +704,75 @@ TEST(ModelFileTest, ABoneWhoseParentComesAfterItIsRejected) {
   model.skeleton.bones[1].parent = 1;
   ExpectRejected(
       model, "skeleton", "bone 1 'lfemur' has parent 1; must be in [0, 1)");
+}
+
+// The field checks a file of any origin goes through, one corruption each: the
+// message names the section and what is wrong, on validation and on loading.
+TEST(ModelFileTest, EveryFieldCheckNamesWhatIsWrong) {
+  struct Case {
+    std::function<void(StyleModel*)> edit;
+    std::string section;
+    std::string message;
+  };
+  for (const Case& c : std::vector<Case>{
+           {[](StyleModel* m) { m->fcrbm.binary_visible = true; },
+            "header",
+            "fcrbm.binary_visible is true; an FCRBM model has Gaussian "
+            "visible units"},
+           {[](StyleModel* m) { m->features.mean.conservativeResize(6); },
+            "features",
+            "mean has 6 values; expected one per kept channel, 7"},
+           {[](StyleModel* m) { m->features.stddev.conservativeResize(6); },
+            "features",
+            "stddev has 6 values; expected one per kept channel, 7"},
+           {[](StyleModel* m) { m->features.mean[2] = kNan; },
+            "features",
+            "mean has a non-finite value at index 2"},
+           {[](StyleModel* m) { m->style_names[1] = ""; },
+            "styles",
+            "style_names[1] is empty"},
+           {[](StyleModel* m) { m->seed_clips[1].name = ""; },
+            "seed clips",
+            "seed_clips[1] has an empty name"},
+           {[](StyleModel* m) {
+              m->seed_clips[1].name = m->seed_clips[0].name;
+            },
+            "seed clips",
+            "seed clip name 'march_seed' appears more than once"},
+           {[](StyleModel* m) { m->skeleton.length_to_metres = 0; },
+            "skeleton",
+            "length_to_metres is 0; must be positive and finite"},
+           {[](StyleModel* m) { m->skeleton.root_position.y() = kNan; },
+            "skeleton",
+            "root_position has a non-finite value at index 1"},
+           {[](StyleModel* m) { m->skeleton.bones[1].name = ""; },
+            "skeleton",
+            "bone 1 has an empty name"},
+           {[](StyleModel* m) { m->skeleton.bones[1].name = "root"; },
+            "skeleton",
+            "bone 1 'root' has the same name as bone 0"},
+           {[](StyleModel* m) { m->skeleton.bones[0].parent = 0; },
+            "skeleton",
+            "bone 0 'root' is the root but has parent 0; must be -1"},
+       }) {
+    StyleModel model = MakeModel(ModelKind::kFcrbm);
+    c.edit(&model);
+    SCOPED_TRACE(c.message);
+    ExpectRejected(model, c.section, c.message);
+  }
+}
+
+// Names that are not UTF-8 (an overlong '/' here) fail validation, so such a
+// model is never written; protobuf refuses such a file when it is read.
+TEST(ModelFileTest, NamesThatAreNotUtf8AreRejected) {
+  StyleModel model = MakeModel(ModelKind::kFcrbm);
+  model.style_names[1] = "walk\xc0\xaf";
+  EXPECT_THAT(Message(ValidateModel(model)), HasSubstr("style_names[1]"));
+  EXPECT_FALSE(ParseStatus(SerializeModelFile(model)).ok());
+  model = MakeModel(ModelKind::kFcrbm);
+  model.seed_clips[1].name = "\xff";
+  EXPECT_THAT(Message(ValidateModel(model)), HasSubstr("seed_clips[1].name"));
+  EXPECT_FALSE(ParseStatus(SerializeModelFile(model)).ok());
 }
 
 TEST(ModelFileTest, ASkeletonWithoutBonesIsRejected) {

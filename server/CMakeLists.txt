@@ -4,6 +4,7 @@ add_library(stylemotion_server_lib
   bake.cc
   conversions.cc
   model_registry.cc
+  monotonic_clock.cc
   frame_pacer.cc
   latency_histogram.cc
   metrics.cc

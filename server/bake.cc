@@ -3,7 +3,7 @@
 #include <memory>
 
 #include "absl/strings/str_cat.h"
-#include "absl/time/clock.h"
+#include "server/monotonic_clock.h"
 
 namespace stylemotion::server {
 namespace {
@@ -37,7 +37,7 @@ absl::Status RunBake(
       ++next_key;
     }
     if (t % kCheckEvery == 0) {
-      if (absl::Now() > deadline) {
+      if (MonotonicNow() > deadline) {
         return absl::DeadlineExceededError(absl::StrCat(
             "bake stopped after ",
             t,

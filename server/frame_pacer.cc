@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <utility>
 
-#include "absl/time/clock.h"
-
 namespace stylemotion::server {
 
 FramePacer::~FramePacer() { Stop(); }
@@ -20,13 +18,19 @@ void FramePacer::Stop() {
     absl::MutexLock lock(&mu_);
     stopping_ = true;
   }
+  wake_.Notify();
   if (thread_.joinable()) thread_.join();
 }
 
 void FramePacer::At(absl::Time when, std::shared_ptr<Outbox> outbox) {
-  absl::MutexLock lock(&mu_);
-  heap_.push_back(Release{when, std::move(outbox)});
-  std::push_heap(heap_.begin(), heap_.end(), Later);
+  bool wake = false;
+  {
+    absl::MutexLock lock(&mu_);
+    heap_.push_back(Release{when, std::move(outbox)});
+    std::push_heap(heap_.begin(), heap_.end(), Later);
+    wake = when < sleeping_until_;
+  }
+  if (wake) wake_.Notify();
 }
 
 int FramePacer::pending() const {
@@ -46,16 +50,18 @@ void FramePacer::Loop() {
       // Sleep until the earliest release, or until an earlier one arrives;
       // stop once nothing is pending.
       while (true) {
-        if (!heap_.empty() && heap_.front().when <= absl::Now()) break;
+        if (!heap_.empty() && heap_.front().when <= MonotonicNow()) break;
         if (heap_.empty() && stopping_) return;
         sleeping_until_ =
             heap_.empty() ? absl::InfiniteFuture() : heap_.front().when;
-        mu_.AwaitWithDeadline(absl::Condition(this, &FramePacer::Wakeable),
-                              sleeping_until_);
+        wake_.WaitUntil(mu_, sleeping_until_, [this] {
+          mu_.AssertHeld();
+          return Wakeable();
+        });
       }
       sleeping_until_ = absl::InfiniteFuture();
       // Everything due now, in one go: the sessions of a model share a tick.
-      const absl::Time now = absl::Now();
+      const absl::Time now = MonotonicNow();
       while (!heap_.empty() && heap_.front().when <= now) {
         std::pop_heap(heap_.begin(), heap_.end(), Later);
         due_.push_back(std::move(heap_.back().outbox));

@@ -17,6 +17,7 @@
 #include "absl/base/thread_annotations.h"
 #include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
+#include "server/monotonic_clock.h"
 #include "server/outbox.h"
 
 namespace stylemotion::server {
@@ -34,7 +35,8 @@ class FramePacer {
   // the thread. Idempotent.
   void Stop() ABSL_LOCKS_EXCLUDED(mu_);
 
-  // Calls outbox->SendDue() at `when` (at once if it has passed). Keeps the
+  // Calls outbox->SendDue() at `when` (a MonotonicNow() time; at once if it
+  // has passed). Keeps the
   // outbox alive until then.
   void At(absl::Time when, std::shared_ptr<Outbox> outbox)
       ABSL_LOCKS_EXCLUDED(mu_);
@@ -55,6 +57,7 @@ class FramePacer {
   void Loop();
 
   mutable absl::Mutex mu_;
+  MonotonicCondVar wake_;  // At() of an earlier release, Stop()
   std::vector<Release> heap_ ABSL_GUARDED_BY(mu_);
   // When the loop will next wake; At() of an earlier time wakes it sooner.
   absl::Time sleeping_until_ ABSL_GUARDED_BY(mu_) = absl::InfiniteFuture();

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <utility>
 
-#include "absl/time/clock.h"
+#include "server/monotonic_clock.h"
 
 namespace stylemotion::server {
 
@@ -109,7 +109,7 @@ void Outbox::OnWriteDone(bool ok) {
     // Frames are built afresh each time, so this allocates nothing more.
     current_ = v1::SessionResponse();
     if (ok) {
-      last_activity_ = absl::Now();
+      last_activity_ = MonotonicNow();
       on_room = on_room_;
     } else if (!finish_status_.has_value() || drain_) {
       // The stream is broken (cancelled or disconnected): nothing more can be
@@ -174,7 +174,7 @@ void Outbox::Pump() {
     if (finished_ || writer_ == nullptr || write_in_flight_) return;
     if (!queue_.empty()) {
       Entry& front = queue_.front();
-      const absl::Time now = absl::Now();
+      const absl::Time now = MonotonicNow();
       if (front.hold && *front.due > now) return;  // SendDue() at its time
       current_ = std::move(front.message);
       if (current_.has_frame()) {
@@ -182,7 +182,8 @@ void Outbox::Pump() {
           v1::Frame* frame = current_.mutable_frame();
           frame->set_lateness_seconds(
               std::max(0.0, absl::ToDoubleSeconds(now - *front.due)));
-          frame->set_due_unix_micros(absl::ToUnixMicros(*front.due));
+          frame->set_due_unix_micros(
+              absl::ToUnixMicros(ToWallTime(*front.due)));
         }
         CountFrameWrite(front, now);
         --frames_queued_;

@@ -65,11 +65,12 @@ class Outbox {
   // Free frame slots; 0 once a finish was requested.
   int FrameRoom() const ABSL_LOCKS_EXCLUDED(mu_);
   // Queues a frame. With `due` set, its lateness (send time - due) and due
-  // time are filled in when its write starts. With `hold` too, it is not written before `due`:
-  // whoever queued it early must call SendDue() then (frame_pacer.h), and what
-  // is queued behind it waits with it. `style_received`: when the server read
-  // the style update this frame is the first to show (its write then counts
-  // in StreamLatencies::style_update_delay). False (and nothing queued) without
+  // time are filled in when its write starts. With `hold` too, it is not
+  // written before `due`: whoever queued it early must call SendDue() then
+  // (frame_pacer.h), and what is queued behind it waits with it.
+  // `style_received`: when the server read the style update this frame is the
+  // first to show (its write then counts in
+  // StreamLatencies::style_update_delay). False (and nothing queued) without
   // room.
   bool PushFrame(v1::SessionResponse message,
                  std::optional<absl::Time> due,

@@ -7,7 +7,6 @@
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "absl/time/clock.h"
 #include "models/base/log.h"
 #include "server/conversions.h"
 
@@ -29,7 +28,7 @@ uint64_t RandomU64() {
 }  // namespace
 
 Scheduler::Scheduler(const SchedulerOptions& options)
-    : options_(options), epoch_(absl::Now()), id_salt_(RandomU64()) {
+    : options_(options), epoch_(MonotonicNow()), id_salt_(RandomU64()) {
   const int capacity = std::max(options_.max_sessions, 1);
   const int threads = std::max(options_.generation_threads, 1);
   candidates_.reserve(capacity);
@@ -60,6 +59,7 @@ void Scheduler::Stop() {
     absl::MutexLock lock(&mu_);
     stopping_ = true;
   }
+  work_.Notify();
   if (thread_.joinable()) thread_.join();
   pool_.reset();
   // Sessions that ended draining may still have frames held for a few ticks.
@@ -88,6 +88,7 @@ void Scheduler::AwaitOpen(const std::string& id,
     absl::MutexLock lock(&mu_);
     if (!stopping_) {
       commands_.push_back(AwaitOpenCommand{id, outbox});
+      work_.Notify();
       return;
     }
   }
@@ -102,6 +103,7 @@ std::string Scheduler::NewSessionId() {
 void Scheduler::Post(Command command) {
   absl::MutexLock lock(&mu_);
   commands_.push_back(std::move(command));
+  work_.Notify();
 }
 
 void Scheduler::Open(const std::string& id,
@@ -111,6 +113,7 @@ void Scheduler::Open(const std::string& id,
     absl::MutexLock lock(&mu_);
     if (!stopping_) {
       commands_.push_back(OpenCommand{id, outbox, std::move(config)});
+      work_.Notify();
       return;
     }
   }
@@ -141,11 +144,13 @@ void Scheduler::Cancel(const std::string& id, std::string reason) {
                      }),
       commands_.end());
   commands_.push_front(CancelCommand{id, std::move(reason)});
+  work_.Notify();
 }
 
 void Scheduler::Wake() {
   absl::MutexLock lock(&mu_);
   woken_ = true;
+  work_.Notify();
 }
 
 SchedulerStats Scheduler::stats() const {
@@ -189,10 +194,11 @@ void Scheduler::Loop() {
     {
       absl::MutexLock lock(&mu_);
       if (!run_now && !HasWork()) {
-        const absl::Duration wait = deadline - absl::Now();
-        if (wait > absl::ZeroDuration()) {
-          timed_out = !mu_.AwaitWithTimeout(
-              absl::Condition(this, &Scheduler::HasWork), wait);
+        if (deadline > MonotonicNow()) {
+          timed_out = !work_.WaitUntil(mu_, deadline, [this] {
+            mu_.AssertHeld();
+            return HasWork();
+          });
         } else {
           timed_out = true;
         }
@@ -201,7 +207,7 @@ void Scheduler::Loop() {
       stopping = stopping_;
       woken_ = false;
     }
-    absl::Time now = absl::Now();
+    absl::Time now = MonotonicNow();
     {
       absl::MutexLock lock(&stats_mu_);
       ++stats_.passes;
@@ -234,7 +240,7 @@ void Scheduler::Loop() {
       std::visit([this, now](auto& c) { Handle(c, now); }, command);
     }
     run_now = RunPass(now);
-    now = absl::Now();
+    now = MonotonicNow();
     if (now - last_idle_check_ >= kIdleCheckInterval) {
       CheckIdle(now);
       last_idle_check_ = now;
@@ -404,9 +410,9 @@ bool Scheduler::RunPass(absl::Time now) {
     batches += shards;
   }
   if (used_threads > 0) {
-    const absl::Time step_start = absl::Now();
+    const absl::Time step_start = MonotonicNow();
     pool_->Run(used_threads, [this](int thread) { StepShard(thread); });
-    const absl::Duration step_time = absl::Now() - step_start;
+    const absl::Duration step_time = MonotonicNow() - step_start;
     step_histogram_.Observe(step_time);
     absl::MutexLock lock(&stats_mu_);
     stats_.batches += batches;
@@ -414,7 +420,7 @@ bool Scheduler::RunPass(absl::Time now) {
     stats_.generation_time += step_time;
   }
   bool more = false;
-  const absl::Time after = absl::Now();
+  const absl::Time after = MonotonicNow();
   for (auto it = sessions_.begin(); it != sessions_.end();) {
     auto next = std::next(it);
     Session& session = *it->second;

@@ -6,7 +6,7 @@
 // controls, half-closes, cancels), collect the sessions that are ready
 // (real-time ones whose frame is due, fast ones with outbox room), group them
 // by model and step each group with StepBatch(), then sleep with
-// absl::Mutex::AwaitWithTimeout until the next due time, a command, or a write
+// MonotonicCondVar until the next due time, a command, or a write
 // completion of a fast session. Real-time schedules start on a fixed tick grid
 // (1 / the highest model fps), so the sessions of one model fall due in the
 // same tick and form one batch. A session whose outbox is full is not stepped
@@ -56,6 +56,7 @@
 #include "models/batch_stepper.h"
 #include "server/frame_pacer.h"
 #include "server/latency_histogram.h"
+#include "server/monotonic_clock.h"
 #include "server/outbox.h"
 #include "server/session.h"
 #include "server/shard_split.h"
@@ -205,6 +206,7 @@ class Scheduler {
   std::atomic<uint64_t> next_id_{1};
 
   mutable absl::Mutex mu_;
+  MonotonicCondVar work_;  // notified whenever HasWork() may have turned true
   std::deque<Command> commands_ ABSL_GUARDED_BY(mu_);
   bool stopping_ ABSL_GUARDED_BY(mu_) = false;
   bool stopped_ ABSL_GUARDED_BY(mu_) =

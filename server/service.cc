@@ -11,6 +11,7 @@
 #include "models/base/log.h"
 #include "server/bake.h"
 #include "server/conversions.h"
+#include "server/monotonic_clock.h"
 #include "server/raw_messages.h"
 #include "server/requests.h"
 
@@ -36,7 +37,7 @@ class SessionReactor final
         scheduler_(scheduler),
         max_gibbs_iterations_(max_gibbs_iterations),
         id_(scheduler.NewSessionId()),
-        outbox_(std::make_shared<Outbox>(outbox_options, absl::Now())) {
+        outbox_(std::make_shared<Outbox>(outbox_options, MonotonicNow())) {
     outbox_->Attach(this);
     scheduler_.AwaitOpen(id_, outbox_);
     StartRead(&request_bytes_);
@@ -55,7 +56,7 @@ class SessionReactor final
       }
       return;
     }
-    outbox_->NoteClientMessage(absl::Now());
+    outbox_->NoteClientMessage(MonotonicNow());
     if (close_requested_) {
       // CLOSE promised OK after the queued frames: what follows cannot change
       // the session, so it is read and ignored, valid or not.
@@ -133,7 +134,7 @@ class SessionReactor final
         absl::StatusOr<StyleChange> change =
             StyleChangeFromProto(request_.style(), *model_);
         if (!change.ok()) return change.status();
-        change->received = absl::Now();
+        change->received = MonotonicNow();
         scheduler_.UpdateStyle(id_, *std::move(change));
         return absl::OkStatus();
       }
@@ -291,7 +292,7 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::Bake(
       return;
     }
     const BakeSpec& s = *shared_spec;
-    const absl::Time start = absl::Now();
+    const absl::Time start = MonotonicNow();
     auto response = std::make_unique<v1::BakeResponse>();
     response->set_model_id(s.model_id);
     response->set_fps(s.model->fps);
@@ -347,7 +348,7 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::Bake(
             " frames=",
             response->frames_size(),
             " duration=",
-            absl::FormatDuration(absl::Now() - start),
+            absl::FormatDuration(MonotonicNow() - start),
             " status=",
             BoundedMessage(status.ToString()));
     FinishUnary(reactor, status, *response, response_bytes);

@@ -64,3 +64,12 @@ add_test(NAME server_metrics_exposition
                  ${CMAKE_CURRENT_BINARY_DIR}/metrics_exposition)
 set_tests_properties(server_metrics_exposition PROPERTIES TIMEOUT 120
                      LABELS "server;integration")
+
+# Real-time pacing survives steps of the server's wall clock (libfaketime).
+add_test(NAME server_clock_step
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/clock_step_test.sh
+                 $<TARGET_FILE:stylemotion-server> $<TARGET_FILE:stylemotion>
+                 ${PROJECT_SOURCE_DIR}/models/trained
+                 ${CMAKE_CURRENT_BINARY_DIR}/clock_step)
+set_tests_properties(server_clock_step PROPERTIES TIMEOUT 120
+                     LABELS "server;integration")

@@ -8,6 +8,7 @@
 #include "absl/synchronization/mutex.h"
 #include "absl/time/clock.h"
 #include "gtest/gtest.h"
+#include "server/monotonic_clock.h"
 
 namespace stylemotion::server {
 namespace {
@@ -22,7 +23,7 @@ class TimedWriter : public StreamWriter {
   void StartWriteMessage(const v1::SessionResponse* message) override {
     {
       absl::MutexLock lock(&mu_);
-      writes_.push_back({message->frame().index(), absl::Now()});
+      writes_.push_back({message->frame().index(), MonotonicNow()});
     }
     outbox_->OnWriteDone(true);
   }
@@ -58,12 +59,12 @@ v1::SessionResponse FrameMessage(uint64_t index) {
 
 TEST(FramePacer, ReleasesEachHeldFrameNoEarlierThanItsDueTime) {
   auto outbox =
-      std::make_shared<Outbox>(Outbox::Options{8, 2, nullptr}, absl::Now());
+      std::make_shared<Outbox>(Outbox::Options{8, 2, nullptr}, MonotonicNow());
   TimedWriter writer(outbox);
   outbox->Attach(&writer);
   FramePacer pacer;
   pacer.Start();
-  const absl::Time start = absl::Now();
+  const absl::Time start = MonotonicNow();
   std::vector<absl::Time> due;
   for (int i = 0; i < 4; ++i) {
     // Far enough ahead that a stalled test thread still pushes them early.
@@ -86,24 +87,24 @@ TEST(FramePacer, ReleasesEachHeldFrameNoEarlierThanItsDueTime) {
 
 TEST(FramePacer, AnEarlierReleaseWakesItSooner) {
   auto late =
-      std::make_shared<Outbox>(Outbox::Options{8, 2, nullptr}, absl::Now());
+      std::make_shared<Outbox>(Outbox::Options{8, 2, nullptr}, MonotonicNow());
   auto soon =
-      std::make_shared<Outbox>(Outbox::Options{8, 2, nullptr}, absl::Now());
+      std::make_shared<Outbox>(Outbox::Options{8, 2, nullptr}, MonotonicNow());
   TimedWriter late_writer(late), soon_writer(soon);
   late->Attach(&late_writer);
   soon->Attach(&soon_writer);
   FramePacer pacer;
   pacer.Start();
-  const absl::Time now = absl::Now();
+  const absl::Time now = MonotonicNow();
   const absl::Time late_due = now + absl::Milliseconds(1500);
   ASSERT_TRUE(late->PushFrame(FrameMessage(1), late_due, true));
   pacer.At(late_due, late);
   absl::SleepFor(absl::Milliseconds(10));  // the pacer sleeps until late_due
-  const absl::Time soon_due = absl::Now() + absl::Milliseconds(300);
+  const absl::Time soon_due = MonotonicNow() + absl::Milliseconds(300);
   ASSERT_TRUE(soon->PushFrame(FrameMessage(2), soon_due, true));
   ASSERT_TRUE(soon_writer.writes().empty());  // held, not written by the push
   pacer.At(soon_due, soon);
-  while (soon_writer.writes().empty() && absl::Now() < late_due)
+  while (soon_writer.writes().empty() && MonotonicNow() < late_due)
     absl::SleepFor(absl::Milliseconds(2));
   ASSERT_EQ(soon_writer.writes().size(), 1u);
   EXPECT_GE(soon_writer.writes()[0].at, soon_due);

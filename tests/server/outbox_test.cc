@@ -5,6 +5,7 @@
 
 #include "absl/time/clock.h"
 #include "gtest/gtest.h"
+#include "server/monotonic_clock.h"
 
 namespace stylemotion::server {
 namespace {
@@ -42,7 +43,7 @@ v1::SessionResponse EventMessage() {
 
 class OutboxTest : public ::testing::Test {
  protected:
-  OutboxTest() : outbox_(Outbox::Options{3, 2, nullptr}, absl::Now()) {
+  OutboxTest() : outbox_(Outbox::Options{3, 2, nullptr}, MonotonicNow()) {
     outbox_.Attach(&writer_);
   }
   // Completes the write in flight, as OnWriteDone would.
@@ -146,13 +147,19 @@ TEST_F(OutboxTest, AFailedWriteEndsTheStreamWithCancelled) {
 }
 
 TEST_F(OutboxTest, FillsLatenessAndDueTimeWhenTheWriteStarts) {
-  const absl::Time due = absl::Now() - absl::Milliseconds(50);
+  // Due times are on the server's monotonic clock; the frame says when that
+  // was on the wall clock (to a microsecond or so: two clock reads).
+  const absl::Time due = MonotonicNow() - absl::Milliseconds(50);
   outbox_.PushFrame(FrameMessage(0), due);
   ASSERT_EQ(writer_.written.size(), 1u);
   EXPECT_GE(writer_.written[0].frame().lateness_seconds(), 0.05);
   EXPECT_LT(writer_.written[0].frame().lateness_seconds(), 5.0);
-  EXPECT_EQ(writer_.written[0].frame().due_unix_micros(),
-            absl::ToUnixMicros(due));
+  EXPECT_NEAR(writer_.written[0].frame().due_unix_micros(),
+              absl::ToUnixMicros(ToWallTime(due)),
+              100);
+  EXPECT_NEAR(writer_.written[0].frame().due_unix_micros(),
+              absl::ToUnixMicros(absl::Now() - absl::Milliseconds(50)),
+              50000);
   // Not paced: neither.
   CompleteWrite();
   outbox_.PushFrame(FrameMessage(1), {});
@@ -172,7 +179,7 @@ TEST_F(OutboxTest, CallsOnRoomAfterEachCompletedWrite) {
 // A frame queued ahead of its due time (lookahead) is not written before
 // SendDue() at or after that time, and what is queued behind it waits with it.
 TEST_F(OutboxTest, HeldFramesWaitForTheirDueTimeAndKeepOrder) {
-  const absl::Time now = absl::Now();
+  const absl::Time now = MonotonicNow();
   EXPECT_TRUE(outbox_.PushFrame(FrameMessage(0),
                                 now - absl::Milliseconds(1),
                                 /*hold=*/true));
@@ -194,12 +201,12 @@ TEST_F(OutboxTest, HeldFramesWaitForTheirDueTimeAndKeepOrder) {
 
 TEST(OutboxHold, SendDueWritesAHeldFrameOnceItIsDue) {
   FakeWriter writer;
-  Outbox outbox(Outbox::Options{3, 2, nullptr}, absl::Now());
+  Outbox outbox(Outbox::Options{3, 2, nullptr}, MonotonicNow());
   outbox.Attach(&writer);
-  const absl::Time due = absl::Now() + absl::Milliseconds(200);
+  const absl::Time due = MonotonicNow() + absl::Milliseconds(200);
   EXPECT_TRUE(outbox.PushFrame(FrameMessage(7), due, /*hold=*/true));
   EXPECT_EQ(writer.writes_in_flight, 0);
-  while (absl::Now() < due) absl::SleepFor(absl::Milliseconds(5));
+  while (MonotonicNow() < due) absl::SleepFor(absl::Milliseconds(5));
   outbox.SendDue();
   ASSERT_EQ(writer.written.size(), 1u);
   EXPECT_EQ(writer.written[0].frame().index(), 7u);
@@ -213,7 +220,7 @@ TEST(OutboxHold, SendDueWritesAHeldFrameOnceItIsDue) {
 TEST(Outbox, CountsTheLatenciesOfFrameWrites) {
   auto latencies = std::make_shared<StreamLatencies>();
   Outbox::Options options{3, 2, latencies};
-  const absl::Time start = absl::Now() - absl::Milliseconds(300);
+  const absl::Time start = MonotonicNow() - absl::Milliseconds(300);
   Outbox outbox(options, start);
   FakeWriter writer;
   outbox.Attach(&writer);
@@ -221,7 +228,7 @@ TEST(Outbox, CountsTheLatenciesOfFrameWrites) {
   outbox.OnWriteDone(true);
   EXPECT_EQ(latencies->time_to_first_frame.Read().count, 0);
 
-  const absl::Time now = absl::Now();
+  const absl::Time now = MonotonicNow();
   outbox.PushFrame(FrameMessage(0), now - absl::Milliseconds(40));
   outbox.OnWriteDone(true);
   outbox.PushFrame(FrameMessage(1),
@@ -250,7 +257,7 @@ TEST(Outbox, CountsTheLatenciesOfFrameWrites) {
 }
 
 TEST(Outbox, NothingIsWrittenWithoutAStream) {
-  Outbox outbox(Outbox::Options{}, absl::Now());
+  Outbox outbox(Outbox::Options{}, MonotonicNow());
   EXPECT_TRUE(outbox.PushFrame(FrameMessage(0), {}));
   outbox.RequestFinish(absl::OkStatus(), true);
   FakeWriter writer;

@@ -21,6 +21,7 @@
 #include "absl/time/clock.h"
 #include "gtest/gtest.h"
 #include "server/conversions.h"
+#include "server/monotonic_clock.h"
 #include "server/requests.h"
 #include "server/shard_split.h"
 #include "server/worker_pool.h"
@@ -41,7 +42,7 @@ using testing::Weight;
 class RecordingWriter : public StreamWriter {
  public:
   explicit RecordingWriter(Outbox::Options options = {})
-      : outbox_(std::make_shared<Outbox>(options, absl::Now())) {
+      : outbox_(std::make_shared<Outbox>(options, MonotonicNow())) {
     outbox_->Attach(this);
   }
   ~RecordingWriter() override { outbox_->Detach(); }
@@ -383,13 +384,13 @@ TEST_P(ThreadedSchedulerTest, LookaheadSendsTheSameFramesOnSchedule) {
           MakeConfig(
               *registry_, specs[i], v1::PACING_REAL_TIME, kFrames, true));
     }
-    const absl::Time start = absl::Now();
+    const absl::Time start = MonotonicNow();
     scheduler.Start();
     for (const auto& writer : writers)
       ASSERT_TRUE(WaitFor([&] { return writer->finished(); }));
     // 10 frames at 30 fps take at least 9 periods however early they were
     // generated.
-    EXPECT_GE(absl::Now() - start, absl::Milliseconds(290));
+    EXPECT_GE(MonotonicNow() - start, absl::Milliseconds(290));
     scheduler.Stop();
     for (size_t i = 0; i < specs.size(); ++i) {
       EXPECT_EQ(writers[i]->code(), absl::StatusCode::kOk);
@@ -415,7 +416,7 @@ TEST(SessionLookahead, ResumeContinuesAfterTheFramesStillQueued) {
   constexpr int kLookahead = 3;
   const SessionSpec spec = MixedSpecs(1)[0];
   auto outbox =
-      std::make_shared<Outbox>(Outbox::Options{8, 8, nullptr}, absl::Now());
+      std::make_shared<Outbox>(Outbox::Options{8, 8, nullptr}, MonotonicNow());
   FramePacer pacer;  // not started: nothing is released
   const absl::Time t0 = absl::FromUnixSeconds(1000000);
   absl::StatusOr<std::unique_ptr<Session>> created = Session::Create(
@@ -462,7 +463,7 @@ class StalledWriter : public StreamWriter {
  public:
   StalledWriter()
       : outbox_(std::make_shared<Outbox>(Outbox::Options{8, 8, nullptr},
-                                         absl::Now())) {
+                                         MonotonicNow())) {
     outbox_->Attach(this);
   }
   ~StalledWriter() override { outbox_->Detach(); }

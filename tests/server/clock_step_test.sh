@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# Real-time streams keep their pace when the server's wall clock is stepped
+# (NTP, a VM resume, an operator's `date`): libfaketime moves the server's
+# CLOCK_REALTIME back 20 s and then forward 30 s while a 4 s stream runs, and
+# leaves CLOCK_MONOTONIC alone. The stream must still take about 4 s, with
+# every frame on time. (Paced by the wall clock, it froze for the 20 s.)
+#   clock_step_test.sh SERVER_BINARY CLI_BINARY MODELS_DIR WORK_DIR
+set -euo pipefail
+server_bin="$1" cli_bin="$2" models_dir="${STYLEMOTION_MODELS_DIR:-$3}" work="$4"
+faketime_lib=/usr/lib/x86_64-linux-gnu/faketime/libfaketimeMT.so.1
+[ -f "$faketime_lib" ] || { echo "missing $faketime_lib (Debian package libfaketime)"; exit 1; }
+rm -rf "$work" && mkdir -p "$work"
+offset_file="$work/offset"
+echo "+0" >"$offset_file"
+
+LD_PRELOAD="$faketime_lib" FAKETIME_TIMESTAMP_FILE="$offset_file" FAKETIME_NO_CACHE=1 \
+  FAKETIME_DONT_FAKE_MONOTONIC=1 \
+  "$server_bin" --address=127.0.0.1:0 --models_dir="$models_dir" \
+  >"$work/server.out" 2>"$work/server.log" &
+server_pid=$!
+trap 'kill -TERM "$server_pid" 2>/dev/null || true; wait "$server_pid" 2>/dev/null || true' EXIT
+port=""
+for _ in $(seq 1 200); do  # up to 20 s to load the models
+  port="$(sed -n 's/^listening on port \([0-9]*\)$/\1/p' "$work/server.out")"
+  [ -n "$port" ] && break
+  kill -0 "$server_pid" 2>/dev/null || { cat "$work/server.log"; exit 1; }
+  sleep 0.1
+done
+[ -n "$port" ] || { echo "no port"; cat "$work/server.log"; exit 1; }
+
+start=$(date +%s.%N)
+"$cli_bin" stream --server="127.0.0.1:$port" --model=default_hfcrbm --style march=1 \
+  --duration=4s --gibbs=10 --status=false >"$work/cli.out" 2>"$work/cli.err" &
+cli_pid=$!
+sleep 1
+echo "-20" >"$offset_file"  # the server's wall clock jumps back 20 s
+sleep 1
+echo "+10" >"$offset_file"  # and then 30 s forward
+status=0
+wait "$cli_pid" || status=$?
+elapsed=$(awk -v a="$start" -v b="$(date +%s.%N)" 'BEGIN { printf "%.2f", b - a }')
+cat "$work/cli.out"
+[ "$status" -eq 0 ] || { echo "FAIL: the stream ended with $status"; cat "$work/cli.err"; exit 1; }
+grep -q "^streamed 120 frames" "$work/cli.out" || { echo "FAIL: not 120 frames"; exit 1; }
+# About 4 s: not frozen by the step back, not rushed by the step forward.
+awk -v e="$elapsed" 'BEGIN { exit !(e >= 3.8 && e < 7) }' ||
+  { echo "FAIL: the 4 s stream took ${elapsed} s"; exit 1; }
+# Every frame on time by the server's own account (Frame.lateness_seconds).
+max_ms=$(sed -n 's/.*lateness p50 [0-9.]* ms max \([0-9.]*\) ms.*/\1/p' "$work/cli.out")
+[ -n "$max_ms" ] || { echo "FAIL: no lateness in the summary"; exit 1; }
+awk -v m="$max_ms" 'BEGIN { exit !(m < 500) }' ||
+  { echo "FAIL: a frame was ${max_ms} ms late"; exit 1; }
+echo "4 s stream across clock steps of -20 s and +30 s: ${elapsed} s, max lateness ${max_ms} ms"

@@ -1180,6 +1180,47 @@ TEST(ServiceLimits, BakesBeyondTheWorkersAndTheQueueAreRefused) {
   EXPECT_LT(absl::Now() - shutdown, absl::Seconds(10));
 }
 
+// A client that gives up on a bake frees its worker: with one worker, a short
+// bake right after a cancelled long one is served at once, not after it.
+TEST(ServiceLimits, ACancelledBakeFreesItsWorker) {
+  ServerOptions options;
+  options.worker_threads = 1;
+  std::unique_ptr<AnimationServer> server = StartServer(options);
+  ASSERT_NE(server, nullptr);
+  auto stub = v1::AnimationService::NewStub(Connect(server->port()));
+  v1::BakeRequest slow;
+  slow.set_model_id("default_hfcrbm");
+  *slow.add_schedule()->add_style() = Weight("march", 1);
+  slow.set_duration_seconds(20);
+  slow.set_gibbs_iterations(10000);  // minutes of work
+  grpc::ClientContext slow_context;
+  v1::BakeResponse slow_response;
+  absl::Notification slow_done;
+  grpc::Status slow_status;
+  stub->async()->Bake(
+      &slow_context, &slow, &slow_response, [&](grpc::Status status) {
+        slow_status = std::move(status);
+        slow_done.Notify();
+      });
+  absl::SleepFor(absl::Milliseconds(300));  // it is running
+  slow_context.TryCancel();
+  ASSERT_TRUE(slow_done.WaitForNotificationWithTimeout(absl::Seconds(10)));
+  EXPECT_EQ(slow_status.error_code(), grpc::StatusCode::CANCELLED);
+
+  v1::BakeRequest quick = slow;
+  quick.set_duration_seconds(0.5);
+  quick.set_gibbs_iterations(10);
+  grpc::ClientContext quick_context;
+  quick_context.set_deadline(
+      absl::ToChronoTime(absl::Now() + absl::Seconds(10)));
+  v1::BakeResponse quick_response;
+  const grpc::Status quick_status =
+      stub->Bake(&quick_context, quick, &quick_response);
+  ASSERT_TRUE(quick_status.ok()) << quick_status.error_message();
+  EXPECT_EQ(quick_response.frames_size(), 15);
+  EXPECT_TRUE(WaitFor([&] { return server->service().bakes_failed() == 1; }));
+}
+
 TEST(ServiceLimits, IdleSessionsTimeOut) {
   std::unique_ptr<AnimationServer> server = StartServerWithIdleTimeout(0.5);
   ASSERT_NE(server, nullptr);

@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Real-time streams keep their pace when the server's wall clock is stepped
 # (NTP, a VM resume, an operator's `date`): libfaketime moves the server's
-# CLOCK_REALTIME back 20 s and then forward 30 s while a 4 s stream runs, and
+# CLOCK_REALTIME back 20 s and then forward 90 s while a 4 s stream runs, and
 # leaves CLOCK_MONOTONIC alone. The stream must still take about 4 s, with
-# every frame on time. (Paced by the wall clock, it froze for the 20 s.)
+# every frame on time, and must not be ended as idle (--idle_timeout_seconds,
+# 60 s). (Paced by the wall clock, it froze for the 20 s.)
 #   clock_step_test.sh SERVER_BINARY CLI_BINARY MODELS_DIR WORK_DIR
 set -euo pipefail
 server_bin="$1" cli_bin="$2" models_dir="${STYLEMOTION_MODELS_DIR:-$3}" work="$4"
@@ -35,7 +36,7 @@ cli_pid=$!
 sleep 1
 echo "-20" >"$offset_file"  # the server's wall clock jumps back 20 s
 sleep 1
-echo "+10" >"$offset_file"  # and then 30 s forward
+echo "+70" >"$offset_file"  # and then 90 s forward, past the idle timeout
 status=0
 wait "$cli_pid" || status=$?
 elapsed=$(awk -v a="$start" -v b="$(date +%s.%N)" 'BEGIN { printf "%.2f", b - a }')
@@ -50,4 +51,4 @@ max_ms=$(sed -n 's/.*lateness p50 [0-9.]* ms max \([0-9.]*\) ms.*/\1/p' "$work/c
 [ -n "$max_ms" ] || { echo "FAIL: no lateness in the summary"; exit 1; }
 awk -v m="$max_ms" 'BEGIN { exit !(m < 500) }' ||
   { echo "FAIL: a frame was ${max_ms} ms late"; exit 1; }
-echo "4 s stream across clock steps of -20 s and +30 s: ${elapsed} s, max lateness ${max_ms} ms"
+echo "4 s stream across clock steps of -20 s and +90 s: ${elapsed} s, max lateness ${max_ms} ms"

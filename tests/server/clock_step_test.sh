@@ -5,6 +5,10 @@
 # leaves CLOCK_MONOTONIC alone. The stream must still take about 4 s, with
 # every frame on time, and must not be ended as idle (--idle_timeout_seconds,
 # 60 s). (Paced by the wall clock, it froze for the 20 s.)
+# libfaketime changes only the process's view of the clock, not the kernel's:
+# gRPC's own timers, which wait on the kernel's real clock for deadlines read
+# from the faked one, spin or lag while the offset stands. That is an artefact
+# of the tool, not of a real clock step, and not what this test measures.
 #   clock_step_test.sh SERVER_BINARY CLI_BINARY MODELS_DIR WORK_DIR
 set -euo pipefail
 server_bin="$1" cli_bin="$2" models_dir="${STYLEMOTION_MODELS_DIR:-$3}" work="$4"

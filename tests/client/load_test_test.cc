@@ -1,6 +1,9 @@
 #include "client/load_test.h"
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
 #include <signal.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -513,6 +516,45 @@ TEST_F(LoadTestServerTest, FindCapacityWithALowCapCompletes) {
   Json j;
   ASSERT_TRUE(ParseJson(CapacityReportToJson(*result), &j));
   EXPECT_EQ(j["capacity"].get<double>(), result->capacity);
+}
+
+// An operator's mistakes end the run at once with what to fix: nothing
+// listening on the port, or a model the server does not host.
+TEST_F(LoadTestServerTest, NoServerOrAnUnknownModelEndsTheRunAtOnce) {
+  ASSERT_NE(server_, nullptr);
+  Options options;
+  options.sessions = 1;
+  options.duration = absl::Seconds(2);
+  options.ramp = absl::ZeroDuration();
+  options.connect_timeout = absl::Seconds(1);
+  {
+    // A port that was free a moment ago: nothing listens there.
+    const int sock = socket(AF_INET, SOCK_STREAM, 0);
+    ASSERT_GE(sock, 0);
+    sockaddr_in addr = {};
+    addr.sin_family = AF_INET;
+    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    ASSERT_EQ(bind(sock, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)), 0);
+    socklen_t len = sizeof(addr);
+    ASSERT_EQ(getsockname(sock, reinterpret_cast<sockaddr*>(&addr), &len), 0);
+    close(sock);
+    options.server = absl::StrCat("127.0.0.1:", ntohs(addr.sin_port));
+  }
+  const absl::Time start = absl::Now();
+  absl::StatusOr<Report> report = loadtest::Run(options);
+  EXPECT_EQ(report.status().code(), absl::StatusCode::kUnavailable)
+      << report.status();
+  EXPECT_THAT(std::string(report.status().message()),
+              HasSubstr("is stylemotion-server running there?"));
+  EXPECT_LT(absl::Now() - start, absl::Seconds(10));
+
+  options.server = server_->address();
+  options.model_id = "no_such_model";
+  report = loadtest::Run(options);
+  EXPECT_EQ(report.status().code(), absl::StatusCode::kNotFound)
+      << report.status();
+  EXPECT_THAT(std::string(report.status().message()),
+              HasSubstr("DescribeModel(\"no_such_model\")"));
 }
 
 // A server that dies during a probe is not a capacity limit: the search stops

@@ -14,17 +14,8 @@ protoc -I "$source_dir/proto" --python_out="$work/py" --grpc_python_out="$work/p
   --plugin=protoc-gen-grpc_python="$(command -v grpc_python_plugin)" \
   stylemotion/v1/animation.proto
 
-"$server_bin" --address=127.0.0.1:0 --models_dir="$models_dir" >"$work/server.out" 2>"$work/server.log" &
-server_pid=$!
-trap 'kill -TERM "$server_pid" 2>/dev/null || true; wait "$server_pid" 2>/dev/null || true' EXIT
-port=""
-for _ in $(seq 1 200); do  # up to 20 s to load the models
-  port="$(sed -n 's/^listening on port \([0-9]*\)$/\1/p' "$work/server.out")"
-  [ -n "$port" ] && break
-  kill -0 "$server_pid" 2>/dev/null || { cat "$work/server.log"; exit 1; }
-  sleep 0.1
-done
-[ -n "$port" ] || { echo "the server never said its port"; cat "$work/server.log"; exit 1; }
+source "$(dirname "$0")/../server_process.sh"
+start_server "$work" "$server_bin" --address=127.0.0.1:0 --models_dir="$models_dir"
 
 agent() {
   PYTHONPATH="$work/py" "$python" "$source_dir/client/python/stylemotion_agent.py" \

@@ -18,20 +18,10 @@ rm -rf "$work" && mkdir -p "$work"
 offset_file="$work/offset"
 echo "+0" >"$offset_file"
 
-LD_PRELOAD="$faketime_lib" FAKETIME_TIMESTAMP_FILE="$offset_file" FAKETIME_NO_CACHE=1 \
-  FAKETIME_DONT_FAKE_MONOTONIC=1 \
-  "$server_bin" --address=127.0.0.1:0 --models_dir="$models_dir" \
-  >"$work/server.out" 2>"$work/server.log" &
-server_pid=$!
-trap 'kill -TERM "$server_pid" 2>/dev/null || true; wait "$server_pid" 2>/dev/null || true' EXIT
-port=""
-for _ in $(seq 1 200); do  # up to 20 s to load the models
-  port="$(sed -n 's/^listening on port \([0-9]*\)$/\1/p' "$work/server.out")"
-  [ -n "$port" ] && break
-  kill -0 "$server_pid" 2>/dev/null || { cat "$work/server.log"; exit 1; }
-  sleep 0.1
-done
-[ -n "$port" ] || { echo "no port"; cat "$work/server.log"; exit 1; }
+source "$(dirname "$0")/../server_process.sh"
+start_server "$work" env LD_PRELOAD="$faketime_lib" FAKETIME_TIMESTAMP_FILE="$offset_file" \
+  FAKETIME_NO_CACHE=1 FAKETIME_DONT_FAKE_MONOTONIC=1 \
+  "$server_bin" --address=127.0.0.1:0 --models_dir="$models_dir"
 
 start=$(date +%s.%N)
 "$cli_bin" stream --server="127.0.0.1:$port" --model=default_hfcrbm --style march=1 \

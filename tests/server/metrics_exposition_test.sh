@@ -12,19 +12,9 @@ set -euo pipefail
 server_bin="$1" cli_bin="$2" loadtest_bin="$3" models_dir="${STYLEMOTION_MODELS_DIR:-$4}" work="$5"
 rm -rf "$work" && mkdir -p "$work"
 
-"$server_bin" --address=127.0.0.1:0 --metrics_address=127.0.0.1:0 \
-  --models_dir="$models_dir" >"$work/server.out" 2>"$work/server.log" &
-server_pid=$!
-trap 'kill -TERM "$server_pid" 2>/dev/null || true; wait "$server_pid" 2>/dev/null || true' EXIT
-port="" metrics_port=""
-for _ in $(seq 1 200); do  # up to 20 s to load the models
-  port="$(sed -n 's/^listening on port \([0-9]*\)$/\1/p' "$work/server.out")"
-  metrics_port="$(sed -n 's|.*metrics on http://[^:]*:\([0-9]*\)/metrics.*|\1|p' "$work/server.log")"
-  [ -n "$port" ] && [ -n "$metrics_port" ] && break
-  kill -0 "$server_pid" 2>/dev/null || { cat "$work/server.log"; exit 1; }
-  sleep 0.1
-done
-[ -n "$port" ] && [ -n "$metrics_port" ] || { echo "no ports"; cat "$work/server.log"; exit 1; }
+source "$(dirname "$0")/../server_process.sh"
+start_server "$work" "$server_bin" --address=127.0.0.1:0 --metrics_address=127.0.0.1:0 \
+  --models_dir="$models_dir"
 
 "$cli_bin" stream --server="127.0.0.1:$port" --model=default_hfcrbm --style march=1 \
   --at 0.5s quickwalk=1 --duration=1s --gibbs=10 >"$work/cli.out" 2>"$work/cli.err" ||

@@ -1,5 +1,5 @@
 // Bake: a whole clip from a style schedule, generated off the gRPC reaction
-// threads (on a WorkerPool) and bounded in wall time.
+// threads (on a WorkerPool) and bounded in elapsed (monotonic) time.
 #ifndef STYLEMOTION_SERVER_BAKE_H_
 #define STYLEMOTION_SERVER_BAKE_H_
 

@@ -36,8 +36,7 @@ class FramePacer {
   void Stop() ABSL_LOCKS_EXCLUDED(mu_);
 
   // Calls outbox->SendDue() at `when` (a MonotonicNow() time; at once if it
-  // has passed). Keeps the
-  // outbox alive until then.
+  // has passed). Keeps the outbox alive until then.
   void At(absl::Time when, std::shared_ptr<Outbox> outbox)
       ABSL_LOCKS_EXCLUDED(mu_);
 

@@ -82,13 +82,13 @@ struct SchedulerStats {
   int64_t passes = 0;
   int64_t batches = 0;           // shards stepped (one BatchStepper::Step each)
   int64_t frames_generated = 0;  // over all sessions
-  absl::Duration generation_time;    // wall time of the ticks' steps
+  absl::Duration generation_time;    // elapsed time of the ticks' steps
   absl::Duration max_wake_lateness;  // how late the loop woke for a deadline
   int max_outbox_depth = 0;          // over all sessions so far
   // Of the sessions that have ended (counted at their end):
   int64_t events_dropped = 0;    // events that found the event budget full
   int64_t frames_held_back = 0;  // frame periods held back for slow readers
-  // Wall time of each pass's step (all its shards), one observation a pass
+  // Elapsed time of each pass's step (all its shards), one observation a pass
   // that stepped anything.
   LatencyHistogram::Snapshot step_seconds;
 };

@@ -12,8 +12,8 @@
 #   clock_step_test.sh SERVER_BINARY CLI_BINARY MODELS_DIR WORK_DIR
 set -euo pipefail
 server_bin="$1" cli_bin="$2" models_dir="${STYLEMOTION_MODELS_DIR:-$3}" work="$4"
-faketime_lib=/usr/lib/x86_64-linux-gnu/faketime/libfaketimeMT.so.1
-[ -f "$faketime_lib" ] || { echo "missing $faketime_lib (Debian package libfaketime)"; exit 1; }
+faketime_lib="$(ls /usr/lib/*/faketime/libfaketimeMT.so.1 2>/dev/null | head -n 1)"
+[ -n "$faketime_lib" ] || { echo "missing libfaketimeMT.so.1 (Debian package libfaketime)"; exit 1; }
 rm -rf "$work" && mkdir -p "$work"
 offset_file="$work/offset"
 echo "+0" >"$offset_file"

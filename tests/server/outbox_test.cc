@@ -148,7 +148,8 @@ TEST_F(OutboxTest, AFailedWriteEndsTheStreamWithCancelled) {
 
 TEST_F(OutboxTest, FillsLatenessAndDueTimeWhenTheWriteStarts) {
   // Due times are on the server's monotonic clock; the frame says when that
-  // was on the wall clock (to a microsecond or so: two clock reads).
+  // was on the wall clock (to a microsecond or so: two clock reads, which a
+  // preemption between them moves further; 1 ms of slack).
   const absl::Time due = MonotonicNow() - absl::Milliseconds(50);
   outbox_.PushFrame(FrameMessage(0), due);
   ASSERT_EQ(writer_.written.size(), 1u);
@@ -156,7 +157,7 @@ TEST_F(OutboxTest, FillsLatenessAndDueTimeWhenTheWriteStarts) {
   EXPECT_LT(writer_.written[0].frame().lateness_seconds(), 5.0);
   EXPECT_NEAR(writer_.written[0].frame().due_unix_micros(),
               absl::ToUnixMicros(ToWallTime(due)),
-              100);
+              1000);
   EXPECT_NEAR(writer_.written[0].frame().due_unix_micros(),
               absl::ToUnixMicros(absl::Now() - absl::Milliseconds(50)),
               50000);

@@ -53,6 +53,7 @@ class Outbox {
     std::shared_ptr<StreamLatencies> latencies;
   };
   // `now`: when the stream started (time to first frame counts from it).
+  // Every time an Outbox takes is a MonotonicNow() time (monotonic_clock.h).
   Outbox(const Options& options, absl::Time now);
 
   Outbox(const Outbox&) = delete;

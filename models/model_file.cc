@@ -26,6 +26,7 @@
 #include "absl/strings/string_view.h"
 #include "google/protobuf/io/coded_stream.h"
 #include "google/protobuf/io/zero_copy_stream_impl_lite.h"
+#include "models/base/file_util.h"
 #include "models/base/status_macros.h"
 #include "models/model_file.pb.h"
 
@@ -1243,10 +1244,17 @@ absl::StatusOr<StyleModel> ParseModelFile(std::string_view std_bytes) {
 
 absl::Status WriteModelFile(const StyleModel& model, const std::string& path) {
   RETURN_IF_ERROR(WithPath(path, ValidateModel(model)));
+  // Renaming onto a pipe or device would replace it (as root, even
+  // /dev/null); a model file is a regular file.
+  if (IsSpecialFile(path)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        path, ": not a regular file; a model file is written as one"));
+  }
   const std::string bytes = SerializeModelFile(model);
+  const std::string target = RenameTargetOf(path);  // through a symlink
 
   static std::atomic<uint64_t> counter{0};
-  TempFile temp(absl::StrCat(path, ".tmp.", ::getpid(), ".", counter++));
+  TempFile temp(absl::StrCat(target, ".tmp.", ::getpid(), ".", counter++));
   temp.fd() = ::open(
       temp.path().c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (temp.fd() < 0) {
@@ -1266,7 +1274,7 @@ absl::Status WriteModelFile(const StyleModel& model, const std::string& path) {
     return absl::ErrnoToStatus(
         errno, absl::StrCat(path, ": cannot close '", temp.path(), "'"));
   }
-  if (std::rename(temp.path().c_str(), path.c_str()) != 0) {
+  if (std::rename(temp.path().c_str(), target.c_str()) != 0) {
     return absl::ErrnoToStatus(
         errno,
         absl::StrCat(path, ": cannot rename '", temp.path(), "' onto it"));
@@ -1274,7 +1282,7 @@ absl::Status WriteModelFile(const StyleModel& model, const std::string& path) {
   temp.Commit();
   // Best effort: make the rename itself durable.
   const int dir_fd =
-      ::open(DirectoryOf(path).c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+      ::open(DirectoryOf(target).c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (dir_fd >= 0) {
     ::fsync(dir_fd);
     ::close(dir_fd);

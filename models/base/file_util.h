@@ -2,10 +2,14 @@
 #ifndef STYLEMOTION_MODELS_BASE_FILE_UTIL_H_
 #define STYLEMOTION_MODELS_BASE_FILE_UTIL_H_
 
+#include <sys/stat.h>
+
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <string>
+#include <system_error>
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
@@ -13,30 +17,73 @@
 
 namespace stylemotion {
 
+// Whether `path` exists (following symlinks) and is neither a regular file
+// nor a directory: a pipe, a device, /dev/stdout. Renaming a new file onto it
+// would replace it (as root, even a device node).
+inline bool IsSpecialFile(const std::string& path) {
+  struct stat st;
+  return stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode) &&
+         !S_ISDIR(st.st_mode);
+}
+
+// The file a whole-file write of `path` replaces: `path`, or for a symlink the
+// file it names (so the link stays a link), created if the link dangles.
+inline std::string RenameTargetOf(const std::string& path) {
+  std::error_code error;
+  if (!std::filesystem::is_symlink(path, error)) return path;
+  std::filesystem::path resolved = std::filesystem::canonical(path, error);
+  if (error) {  // a dangling link
+    error.clear();
+    const std::filesystem::path named =
+        std::filesystem::read_symlink(path, error);
+    resolved = named.is_absolute()
+                   ? named
+                   : std::filesystem::path(path).parent_path() / named;
+  }
+  return error ? path : resolved.string();
+}
+
 // Writes `contents` to `path + ".tmp"` and renames it onto `path`, so readers
-// see the old file or the new one, never a partial one. On failure the
-// temporary is removed and the status (UNAVAILABLE) names the file and the
-// system error.
+// see the old file or the new one, never a partial one. A symlink is written
+// through (RenameTargetOf); a special file (IsSpecialFile) is written in
+// place. On failure the temporary is removed and the status (UNAVAILABLE)
+// names the file and the system error; a full disk is one.
 inline absl::Status WriteFileAtomically(const std::string& path,
                                         absl::string_view contents) {
-  const std::string tmp = path + ".tmp";
-  std::FILE* file = std::fopen(tmp.c_str(), "wb");
-  if (file == nullptr) {
-    return absl::UnavailableError(
-        absl::StrCat("cannot create ", tmp, ": ", std::strerror(errno)));
-  }
-  const bool wrote =
-      std::fwrite(contents.data(), 1, contents.size(), file) == contents.size();
-  const bool closed = std::fclose(file) == 0;
-  if (!wrote || !closed) {
+  auto write_all = [&contents](const std::string& name) -> absl::Status {
+    std::FILE* file = std::fopen(name.c_str(), "wb");
+    if (file == nullptr) {
+      return absl::UnavailableError(
+          absl::StrCat("cannot create ", name, ": ", std::strerror(errno)));
+    }
+    // A full disk shows in fwrite, fflush or fclose, depending on buffering.
+    const bool written =
+        std::fwrite(contents.data(), 1, contents.size(), file) ==
+            contents.size() &&
+        std::fflush(file) == 0;
+    const int write_error = errno;
+    const bool closed = std::fclose(file) == 0;
+    if (!written || !closed) {
+      return absl::UnavailableError(
+          absl::StrCat("cannot write ",
+                       name,
+                       ": ",
+                       std::strerror(written ? errno : write_error)));
+    }
+    return absl::OkStatus();
+  };
+  if (IsSpecialFile(path)) return write_all(path);
+  const std::string target = RenameTargetOf(path);
+  const std::string tmp = target + ".tmp";
+  if (absl::Status s = write_all(tmp); !s.ok()) {
     std::remove(tmp.c_str());
-    return absl::UnavailableError(absl::StrCat("cannot write ", tmp));
+    return s;
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+  if (std::rename(tmp.c_str(), target.c_str()) != 0) {
     const int error = errno;
     std::remove(tmp.c_str());
     return absl::UnavailableError(absl::StrCat(
-        "cannot rename ", tmp, " to ", path, ": ", std::strerror(error)));
+        "cannot rename ", tmp, " to ", target, ": ", std::strerror(error)));
   }
   return absl::OkStatus();
 }

@@ -8,6 +8,7 @@ stylemotion_test(models_batch_stepper_test SOURCES batch_stepper_test.cc LIBS st
 stylemotion_test(models_foot_contact_test SOURCES foot_contact_test.cc LIBS stylemotion_training)
 stylemotion_test(models_leg_ik_test SOURCES leg_ik_test.cc LIBS stylemotion_training)
 stylemotion_test(models_rng_test SOURCES rng_test.cc LIBS stylemotion_training)
+stylemotion_test(models_file_util_test SOURCES file_util_test.cc LIBS stylemotion_base)
 stylemotion_test(models_packed_product_test SOURCES packed_product_test.cc LIBS stylemotion_training)
 stylemotion_test(models_model_file_test SOURCES model_file_test.cc LIBS stylemotion_training protobuf::libprotobuf)
 

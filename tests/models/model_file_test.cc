@@ -913,6 +913,37 @@ TEST(ModelFileTest, WritingOntoADirectoryFailsAndLeavesNoTempFiles) {
   EXPECT_THAT(DirEntries(dir), ::testing::ElementsAre("model.smm"));
 }
 
+// A pipe or device is refused, not replaced by a renamed file.
+TEST(ModelFileTest, WritingOntoAPipeIsRefusedAndLeavesItAPipe) {
+  const fs::path dir = FreshDir("onto_pipe");
+  const fs::path fifo = dir / "model.smm";
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  const absl::Status status =
+      WriteModelFile(MakeModel(ModelKind::kFcrbm), fifo.string());
+  EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(Message(status), HasSubstr("not a regular file"));
+  EXPECT_TRUE(fs::is_fifo(fifo));
+  EXPECT_THAT(DirEntries(dir), ::testing::ElementsAre("model.smm"));
+}
+
+// A symlink (models/trained/latest.smm -> run7.smm) stays a link; the file it
+// names gets the model.
+TEST(ModelFileTest, WritingThroughASymlinkReplacesItsTarget) {
+  const fs::path dir = FreshDir("through_link");
+  const StyleModel model = MakeModel(ModelKind::kFcrbm);
+  ASSERT_TRUE(WriteModelFile(model, (dir / "run7.smm").string()).ok());
+  fs::create_symlink("run7.smm", dir / "latest.smm");
+  StyleModel other = MakeModel(ModelKind::kFcrbm);
+  other.provenance.trainer_command = "retrained";
+  ASSERT_TRUE(WriteModelFile(other, (dir / "latest.smm").string()).ok());
+  EXPECT_TRUE(fs::is_symlink(dir / "latest.smm"));
+  absl::StatusOr<StyleModel> read = ReadModelFile((dir / "run7.smm").string());
+  ASSERT_TRUE(read.ok()) << read.status();
+  EXPECT_EQ(read->provenance.trainer_command, "retrained");
+  EXPECT_THAT(DirEntries(dir),
+              ::testing::UnorderedElementsAre("latest.smm", "run7.smm"));
+}
+
 TEST(ModelFileTest, WritingIntoAReadOnlyDirectoryFailsAndCreatesNothing) {
   const fs::path dir = FreshDir("read_only");
   fs::permissions(dir, fs::perms::owner_read | fs::perms::owner_exec);

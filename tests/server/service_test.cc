@@ -1143,7 +1143,9 @@ TEST(ServiceLimits, BakesBeyondTheWorkersAndTheQueueAreRefused) {
   };
   for (int i = 0; i < 4; ++i) {
     send();
-    absl::SleepFor(absl::Milliseconds(100));
+    // The worker takes the first before the others arrive (generous on a
+    // loaded machine: two refusals would mean it had not).
+    absl::SleepFor(absl::Milliseconds(i == 0 ? 1000 : 100));
   }
   // Exactly one of the four finds no room, whatever order they arrived in.
   const absl::Time deadline = absl::Now() + absl::Seconds(10);
@@ -1202,7 +1204,7 @@ TEST(ServiceLimits, ACancelledBakeFreesItsWorker) {
         slow_status = std::move(status);
         slow_done.Notify();
       });
-  absl::SleepFor(absl::Milliseconds(300));  // it is running
+  absl::SleepFor(absl::Seconds(1));  // it is running (even on a loaded machine)
   slow_context.TryCancel();
   ASSERT_TRUE(slow_done.WaitForNotificationWithTimeout(absl::Seconds(10)));
   EXPECT_EQ(slow_status.error_code(), grpc::StatusCode::CANCELLED);

@@ -19,8 +19,10 @@ offset_file="$work/offset"
 echo "+0" >"$offset_file"
 
 source "$(dirname "$0")/../server_process.sh"
+# (verify_asan_link_order=0: in a sanitizer build the preload comes before ASan.)
 start_server "$work" env LD_PRELOAD="$faketime_lib" FAKETIME_TIMESTAMP_FILE="$offset_file" \
   FAKETIME_NO_CACHE=1 FAKETIME_DONT_FAKE_MONOTONIC=1 \
+  ASAN_OPTIONS="${ASAN_OPTIONS:-}:verify_asan_link_order=0" \
   "$server_bin" --address=127.0.0.1:0 --models_dir="$models_dir"
 
 start=$(date +%s.%N)

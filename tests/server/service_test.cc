@@ -50,6 +50,45 @@ float WeightOf(const v1::Frame& frame, const std::string& style) {
   return 0;
 }
 
+// A blocking Bake that gives up after `timeout`.
+grpc::Status BakeWithin(v1::AnimationService::Stub& stub,
+                        const v1::BakeRequest& request,
+                        absl::Duration timeout,
+                        v1::BakeResponse* response) {
+  grpc::ClientContext context;
+  context.set_deadline(absl::ToChronoTime(absl::Now() + timeout));
+  return stub.Bake(&context, request, response);
+}
+
+// A one-style bake that keeps a worker busy for minutes (10000 Gibbs
+// iterations a frame), for the bake-capacity tests.
+v1::BakeRequest SlowBake() {
+  v1::BakeRequest request;
+  request.set_model_id("default_hfcrbm");
+  *request.add_schedule()->add_style() = Weight("march", 1);
+  request.set_duration_seconds(20);
+  request.set_gibbs_iterations(10000);
+  return request;
+}
+
+// A Bake in flight: Start() sends it, `done` is notified with its status.
+struct AsyncBake {
+  void Start(v1::AnimationService::Stub& stub, v1::BakeRequest bake) {
+    request = std::move(bake);
+    context.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(60)));
+    stub.async()->Bake(
+        &context, &request, &response, [this](grpc::Status result) {
+          status = std::move(result);
+          done.Notify();
+        });
+  }
+  v1::BakeRequest request;
+  grpc::ClientContext context;
+  v1::BakeResponse response;
+  absl::Notification done;
+  grpc::Status status;
+};
+
 bool SameMotion(const v1::Frame& a, const v1::Frame& b) {
   v1::Frame x = a, y = b;
   x.clear_lateness_seconds();
@@ -872,10 +911,9 @@ TEST_F(ServiceTest, BakeReturnsTheWholeClipWithItsSchedule) {
   request.set_gibbs_iterations(10);
   request.mutable_rng_seed()->set_value(5);
   request.set_coordinates(v1::COORDINATE_SYSTEM_UNREAL);
-  grpc::ClientContext context;
-  context.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(20)));
   v1::BakeResponse response;
-  const grpc::Status status = stub->Bake(&context, request, &response);
+  const grpc::Status status =
+      BakeWithin(*stub, request, absl::Seconds(20), &response);
   ASSERT_TRUE(status.ok()) << status.error_message();
   ASSERT_EQ(response.frames_size(), 60);
   EXPECT_EQ(response.rng_seed(), 5u);
@@ -888,11 +926,9 @@ TEST_F(ServiceTest, BakeReturnsTheWholeClipWithItsSchedule) {
   {
     v1::BakeRequest late = request;
     late.mutable_schedule(1)->set_time_seconds(1e18);
-    grpc::ClientContext late_context;
-    late_context.set_deadline(
-        absl::ToChronoTime(absl::Now() + absl::Seconds(20)));
     v1::BakeResponse late_response;
-    ASSERT_TRUE(stub->Bake(&late_context, late, &late_response).ok());
+    ASSERT_TRUE(
+        BakeWithin(*stub, late, absl::Seconds(20), &late_response).ok());
     ASSERT_EQ(late_response.frames_size(), 60);
     EXPECT_FLOAT_EQ(WeightOf(late_response.frames(59), "march"), 1.0f);
   }
@@ -917,9 +953,8 @@ TEST_F(ServiceTest, BakeReturnsTheWholeClipWithItsSchedule) {
       *wide.mutable_schedule(1)->add_style() = Weight(style, 1);
     }
     wide.set_duration_seconds(1.0);
-    grpc::ClientContext probe_context;
     v1::BakeResponse probe;
-    ASSERT_TRUE(stub->Bake(&probe_context, wide, &probe).ok());
+    ASSERT_TRUE(BakeWithin(*stub, wide, absl::Seconds(20), &probe).ok());
     const double first = probe.frames(0).ByteSizeLong() + 8;
     const double later = probe.frames(29).ByteSizeLong() + 3;
     v1::BakeResponse header = probe;
@@ -930,11 +965,9 @@ TEST_F(ServiceTest, BakeReturnsTheWholeClipWithItsSchedule) {
     ASSERT_GT(header.ByteSizeLong() + later * frames, limit + 4096)
         << "frames too alike to test";
     wide.set_duration_seconds(frames / 30.0);
-    grpc::ClientContext wide_context;
-    wide_context.set_deadline(
-        absl::ToChronoTime(absl::Now() + absl::Seconds(60)));
     v1::BakeResponse wide_response;
-    const grpc::Status s = stub->Bake(&wide_context, wide, &wide_response);
+    const grpc::Status s =
+        BakeWithin(*stub, wide, absl::Seconds(60), &wide_response);
     EXPECT_EQ(s.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
     EXPECT_TRUE(absl::StrContains(s.error_message(), "the baked clip is"))
         << s.error_message();
@@ -944,12 +977,9 @@ TEST_F(ServiceTest, BakeReturnsTheWholeClipWithItsSchedule) {
     v1::BakeRequest long_chains = request;
     long_chains.set_duration_seconds(0.2);
     long_chains.set_gibbs_iterations(1000);
-    grpc::ClientContext long_context;
-    long_context.set_deadline(
-        absl::ToChronoTime(absl::Now() + absl::Seconds(20)));
     v1::BakeResponse long_response;
     const grpc::Status s =
-        stub->Bake(&long_context, long_chains, &long_response);
+        BakeWithin(*stub, long_chains, absl::Seconds(20), &long_response);
     ASSERT_TRUE(s.ok()) << s.error_message();
     EXPECT_EQ(long_response.frames_size(), 6);
   }
@@ -1013,11 +1043,8 @@ TEST_F(ServiceTest, BakeReturnsTheWholeClipWithItsSchedule) {
        }) {
     v1::BakeRequest bad = request;
     edit(&bad);
-    grpc::ClientContext bad_context;
-    bad_context.set_deadline(
-        absl::ToChronoTime(absl::Now() + absl::Seconds(5)));
     v1::BakeResponse ignored;
-    const grpc::Status s = stub->Bake(&bad_context, bad, &ignored);
+    const grpc::Status s = BakeWithin(*stub, bad, absl::Seconds(5), &ignored);
     EXPECT_EQ(s.error_code(), code) << field << ": " << s.error_message();
     EXPECT_TRUE(absl::StrContains(s.error_message(), field))
         << s.error_message();
@@ -1117,32 +1144,10 @@ TEST(ServiceLimits, BakesBeyondTheWorkersAndTheQueueAreRefused) {
   std::unique_ptr<AnimationServer> server = StartServer(options);
   ASSERT_NE(server, nullptr);
   auto stub = v1::AnimationService::NewStub(Connect(server->port()));
-  v1::BakeRequest slow;
-  slow.set_model_id("default_hfcrbm");
-  *slow.add_schedule()->add_style() = Weight("march", 1);
-  slow.set_duration_seconds(20);
-  slow.set_gibbs_iterations(10000);  // minutes of work per bake
-
-  struct Call {
-    grpc::ClientContext context;
-    v1::BakeResponse response;
-    absl::Notification done;
-    grpc::Status status;
-  };
-  std::vector<std::unique_ptr<Call>> calls;
-  auto send = [&] {
-    calls.push_back(std::make_unique<Call>());
-    Call* call = calls.back().get();
-    call->context.set_deadline(
-        absl::ToChronoTime(absl::Now() + absl::Seconds(60)));
-    stub->async()->Bake(
-        &call->context, &slow, &call->response, [call](grpc::Status status) {
-          call->status = std::move(status);
-          call->done.Notify();
-        });
-  };
+  std::vector<std::unique_ptr<AsyncBake>> calls;
   for (int i = 0; i < 4; ++i) {
-    send();
+    calls.push_back(std::make_unique<AsyncBake>());
+    calls.back()->Start(*stub, SlowBake());
     // The worker takes the first before the others arrive (generous on a
     // loaded machine: two refusals would mean it had not).
     absl::SleepFor(absl::Milliseconds(i == 0 ? 1000 : 100));
@@ -1159,7 +1164,7 @@ TEST(ServiceLimits, BakesBeyondTheWorkersAndTheQueueAreRefused) {
   }
   absl::SleepFor(absl::Milliseconds(200));  // room for a wrong second one
   ASSERT_EQ(finished(), 1);
-  std::vector<Call*> running;
+  std::vector<AsyncBake*> running;
   for (const auto& call : calls) {
     if (!call->done.HasBeenNotified()) {
       running.push_back(call.get());
@@ -1174,7 +1179,7 @@ TEST(ServiceLimits, BakesBeyondTheWorkersAndTheQueueAreRefused) {
 
   const absl::Time shutdown = absl::Now();
   server.reset();
-  for (Call* call : running) {
+  for (AsyncBake* call : running) {
     ASSERT_TRUE(call->done.WaitForNotificationWithTimeout(absl::Seconds(10)));
     EXPECT_EQ(call->status.error_code(), grpc::StatusCode::UNAVAILABLE)
         << call->status.error_message();
@@ -1190,34 +1195,19 @@ TEST(ServiceLimits, ACancelledBakeFreesItsWorker) {
   std::unique_ptr<AnimationServer> server = StartServer(options);
   ASSERT_NE(server, nullptr);
   auto stub = v1::AnimationService::NewStub(Connect(server->port()));
-  v1::BakeRequest slow;
-  slow.set_model_id("default_hfcrbm");
-  *slow.add_schedule()->add_style() = Weight("march", 1);
-  slow.set_duration_seconds(20);
-  slow.set_gibbs_iterations(10000);  // minutes of work
-  grpc::ClientContext slow_context;
-  v1::BakeResponse slow_response;
-  absl::Notification slow_done;
-  grpc::Status slow_status;
-  stub->async()->Bake(
-      &slow_context, &slow, &slow_response, [&](grpc::Status status) {
-        slow_status = std::move(status);
-        slow_done.Notify();
-      });
+  AsyncBake slow;
+  slow.Start(*stub, SlowBake());
   absl::SleepFor(absl::Seconds(1));  // it is running (even on a loaded machine)
-  slow_context.TryCancel();
-  ASSERT_TRUE(slow_done.WaitForNotificationWithTimeout(absl::Seconds(10)));
-  EXPECT_EQ(slow_status.error_code(), grpc::StatusCode::CANCELLED);
+  slow.context.TryCancel();
+  ASSERT_TRUE(slow.done.WaitForNotificationWithTimeout(absl::Seconds(10)));
+  EXPECT_EQ(slow.status.error_code(), grpc::StatusCode::CANCELLED);
 
-  v1::BakeRequest quick = slow;
+  v1::BakeRequest quick = SlowBake();
   quick.set_duration_seconds(0.5);
   quick.set_gibbs_iterations(10);
-  grpc::ClientContext quick_context;
-  quick_context.set_deadline(
-      absl::ToChronoTime(absl::Now() + absl::Seconds(10)));
   v1::BakeResponse quick_response;
   const grpc::Status quick_status =
-      stub->Bake(&quick_context, quick, &quick_response);
+      BakeWithin(*stub, quick, absl::Seconds(10), &quick_response);
   ASSERT_TRUE(quick_status.ok()) << quick_status.error_message();
   EXPECT_EQ(quick_response.frames_size(), 15);
   EXPECT_TRUE(WaitFor([&] { return server->service().bakes_failed() == 1; }));

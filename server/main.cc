@@ -4,8 +4,11 @@
 //
 // SIGTERM or SIGINT: health turns NOT_SERVING, new sessions are refused, open
 // streams end with UNAVAILABLE "server shutting down", and the process exits 0
-// within
-// --shutdown_grace_seconds plus a moment.
+// within --shutdown_grace_seconds plus a moment.
+//
+// SIGHUP: loads --models_dir again (AnimationServer::ReloadModels): new and
+// changed model files are served to new sessions, removed ones are withdrawn,
+// open sessions keep their model; one log line says what changed.
 #include <pthread.h>
 #include <signal.h>
 
@@ -149,6 +152,7 @@ int Run() {
   sigemptyset(&signals);
   sigaddset(&signals, SIGTERM);
   sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGHUP);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
   absl::StatusOr<std::unique_ptr<ModelRegistry>> registry =
@@ -168,7 +172,7 @@ int Run() {
           " (port ",
           (*server)->port(),
           "), ",
-          (*server)->registry().models().size(),
+          (*server)->models()->models().size(),
           " models, max ",
           options.max_sessions,
           " sessions, ",
@@ -189,7 +193,21 @@ int Run() {
   std::fflush(stdout);
 
   int signal_number = 0;
-  sigwait(&signals, &signal_number);
+  while (sigwait(&signals, &signal_number) == 0 && signal_number == SIGHUP) {
+    absl::StatusOr<ModelLoadSummary> reloaded = (*server)->ReloadModels();
+    if (reloaded.ok()) {
+      LogInfo("SIGHUP: reloaded ",
+              options.models_dir,
+              ": ",
+              reloaded->ToString(
+                  static_cast<int>((*server)->models()->models().size())));
+    } else {
+      LogError(
+          "SIGHUP: reload failed, still serving the models loaded "
+          "before: ",
+          reloaded.status().ToString());
+    }
+  }
   LogInfo("received ",
           signal_number == SIGTERM ? "SIGTERM" : "SIGINT",
           "; draining");

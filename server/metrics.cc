@@ -142,6 +142,22 @@ std::string ToPrometheusText(const ServerMetrics& m) {
          "counter",
          "Bake requests answered with an error",
          m.bakes_failed);
+  Append(&out,
+         "stylemotion_models_hosted",
+         "gauge",
+         "models offered to new sessions",
+         int64_t{m.models_hosted});
+  Append(&out,
+         "stylemotion_model_reloads_ok_total",
+         "counter",
+         "model reloads (SIGHUP) that hosted the directory's models",
+         m.reloads_ok);
+  Append(&out,
+         "stylemotion_model_reloads_failed_total",
+         "counter",
+         "model reloads that kept the hosted models: the models_dir was gone "
+         "or held nothing loadable",
+         m.reloads_failed);
   AppendHistogram(&out,
                   "stylemotion_step_seconds",
                   "wall time of each scheduler pass's batched step of every "

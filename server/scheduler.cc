@@ -130,6 +130,8 @@ void Scheduler::Control(const std::string& id, ControlAction action) {
 
 void Scheduler::HalfClose(const std::string& id) { Post(HalfCloseCommand{id}); }
 
+void Scheduler::ModelsChanged() { Post(ModelsChangedCommand{}); }
+
 void Scheduler::Cancel(const std::string& id, std::string reason) {
   absl::MutexLock lock(&mu_);
   // Pending commands of a cancelled session are moot; an open among them must
@@ -442,6 +444,25 @@ bool Scheduler::RunPass(absl::Time now) {
   return more;
 }
 
+void Scheduler::Handle(ModelsChangedCommand& command, absl::Time now) {
+  std::vector<const StyleModel*> held;
+  for (const ShardState& shard : shards_) {
+    for (const auto& [model, stepper] : shard.steppers) {
+      if (std::find(held.begin(), held.end(), model) == held.end())
+        held.push_back(model);
+    }
+  }
+  for (const StyleModel* model : held) DropStepperIfRetired(model);
+}
+
+void Scheduler::DropStepperIfRetired(const StyleModel* model) {
+  if (!options_.model_hosted || options_.model_hosted(model)) return;
+  for (const auto& [id, session] : sessions_) {
+    if (&session->model() == model) return;
+  }
+  for (ShardState& shard : shards_) shard.steppers.erase(model);
+}
+
 void Scheduler::StepShard(int thread) {
   ShardState& shard = shards_[thread];
   for (const auto& [begin, end] : shard.ranges) {
@@ -539,8 +560,11 @@ void Scheduler::Release(SessionMap::iterator it,
           CodeName(status),
           "): ",
           session.Summary(now));
+  const StyleModel* model = &session.model();
   sessions_.erase(it);
   active_sessions_.store(static_cast<int>(sessions_.size()));
+  // The shards' steppers still hold the model, so `model` stays valid.
+  DropStepperIfRetired(model);
 }
 
 }  // namespace stylemotion::server

@@ -41,6 +41,7 @@
 #include <atomic>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -73,6 +74,12 @@ struct SchedulerOptions {
       absl::Seconds(1.0 / 30);  // grid for real-time schedules
   int generation_threads = 1;   // shards per model and tick, >= 1
   int lookahead_frames = 0;  // generate real-time frames up to K periods early
+  // Whether the server still hosts a model (a reload may retire one). Each
+  // shard keeps a BatchStepper per model it has stepped, holding the model;
+  // one for a model that is not hosted and that no session uses any more is
+  // dropped, so a retired model's memory is freed. Called on the scheduler
+  // thread; null: every model stays hosted.
+  std::function<bool(const StyleModel*)> model_hosted;
 };
 
 struct SchedulerStats {
@@ -131,6 +138,9 @@ class Scheduler {
       ABSL_LOCKS_EXCLUDED(mu_);
   // Makes the loop run a pass now (a fast session's outbox got room).
   void Wake() ABSL_LOCKS_EXCLUDED(mu_);
+  // The hosted models changed (SchedulerOptions::model_hosted): drops the
+  // steppers of models that are no longer hosted and have no session.
+  void ModelsChanged() ABSL_LOCKS_EXCLUDED(mu_);
 
   int active_sessions() const { return active_sessions_.load(); }
   SchedulerStats stats() const ABSL_LOCKS_EXCLUDED(stats_mu_);
@@ -160,12 +170,16 @@ class Scheduler {
     std::string id;
     std::string reason;
   };
+  struct ModelsChangedCommand {
+    std::string id;  // empty: no session's, so Cancel never drops it
+  };
   using Command = std::variant<AwaitOpenCommand,
                                OpenCommand,
                                StyleCommand,
                                ControlCommand,
                                HalfCloseCommand,
-                               CancelCommand>;
+                               CancelCommand,
+                               ModelsChangedCommand>;
   using SessionMap = std::map<std::string, std::unique_ptr<Session>>;
 
   void Post(Command command) ABSL_LOCKS_EXCLUDED(mu_);
@@ -180,6 +194,10 @@ class Scheduler {
   void Handle(ControlCommand& command, absl::Time now);
   void Handle(HalfCloseCommand& command, absl::Time now);
   void Handle(CancelCommand& command, absl::Time now);
+  void Handle(ModelsChangedCommand& command, absl::Time now);
+  // Drops every shard's stepper for `model` if it is not hosted and no
+  // session uses it. Between passes only (the shard threads are idle).
+  void DropStepperIfRetired(const StyleModel* model);
   // Steps every ready session; returns whether a fast session can take more at
   // once.
   bool RunPass(absl::Time now);
@@ -217,8 +235,10 @@ class Scheduler {
   // What one generation thread owns. Its steppers (one per model, created
   // by the thread at the model's first shard with room for the largest shard:
   // ceil(max_sessions / threads) sessions of num_styles paths each; they hold
-  // the model) and batch vectors are touched only by that thread; `ranges`
-  // ([begin, end) in ready_) is written by the loop thread before the tick.
+  // the model) and batch vectors are touched only by that thread during a
+  // pass; `ranges` ([begin, end) in ready_) is written by the loop thread
+  // before the tick, and a retired model's steppers are erased by the loop
+  // thread between passes.
   struct ShardState {
     std::map<const StyleModel*, std::unique_ptr<BatchStepper>> steppers;
     std::vector<Generator*> generators;

@@ -127,9 +127,11 @@ absl::StatusOr<std::unique_ptr<AnimationServer>> AnimationServer::Start(
   if (registry == nullptr)
     return absl::InvalidArgumentError("no model registry");
   std::unique_ptr<AnimationServer> server(new AnimationServer());
-  server->registry_ = std::move(registry);
-  server->service_ = std::make_unique<AnimationServiceImpl>(
-      server->registry_.get(), MakeServiceOptions(options, *server->registry_));
+  server->models_dir_ = options.models_dir;
+  server->tick_fps_ = registry->max_fps();
+  const ServiceOptions service_options = MakeServiceOptions(options, *registry);
+  server->service_ = std::make_unique<AnimationServiceImpl>(std::move(registry),
+                                                            service_options);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
@@ -182,6 +184,10 @@ absl::StatusOr<std::unique_ptr<AnimationServer>> AnimationServer::Start(
           m.bakes_ok = self->service_->bakes_ok();
           m.bakes_failed = self->service_->bakes_failed();
           m.serving = !self->shut_down_;
+          m.models_hosted =
+              static_cast<int>(self->service_->models()->models().size());
+          m.reloads_ok = self->reloads_ok_.load();
+          m.reloads_failed = self->reloads_failed_.load();
           const StreamLatencies& latencies = self->service_->stream_latencies();
           m.frame_lateness = latencies.frame_lateness.Read();
           m.time_to_first_frame = latencies.time_to_first_frame.Read();
@@ -195,6 +201,25 @@ absl::StatusOr<std::unique_ptr<AnimationServer>> AnimationServer::Start(
     server->metrics_ = *std::move(metrics);
   }
   return server;
+}
+
+absl::StatusOr<ModelLoadSummary> AnimationServer::ReloadModels() {
+  if (models_dir_.empty()) {
+    return absl::FailedPreconditionError(
+        "the server was started without a models_dir to reload");
+  }
+  absl::MutexLock lock(&reload_mu_);
+  ModelLoadSummary summary;
+  absl::StatusOr<std::unique_ptr<ModelRegistry>> reloaded =
+      ModelRegistry::Reload(
+          *service_->models(), models_dir_, tick_fps_, &summary);
+  if (!reloaded.ok()) {
+    ++reloads_failed_;
+    return reloaded.status();
+  }
+  service_->ReplaceModels(*std::move(reloaded));
+  ++reloads_ok_;
+  return summary;
 }
 
 int AnimationServer::metrics_port() const {

@@ -13,6 +13,7 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
 #include "server/metrics_http.h"
 #include "server/model_registry.h"
@@ -84,7 +85,18 @@ class AnimationServer {
   // The /metrics listener's port; 0 without --metrics_address.
   int metrics_port() const;
   AnimationServiceImpl& service() { return *service_; }
-  const ModelRegistry& registry() const { return *registry_; }
+  // The models hosted now (a reload replaces them).
+  std::shared_ptr<const ModelRegistry> models() const {
+    return service_->models();
+  }
+
+  // Loads --models_dir again (ModelRegistry::Reload; main.cc on SIGHUP) and
+  // hosts the result: new and changed model files are served to new sessions,
+  // removed ones are no longer offered, and open sessions and bakes go on with
+  // the model they started with. On an error (the directory is gone or holds
+  // nothing loadable) the hosted models stay as they were. FAILED_PRECONDITION
+  // for a server started without a models_dir.
+  absl::StatusOr<ModelLoadSummary> ReloadModels();
 
   // Health NOT_SERVING, no new sessions or bakes, open streams end with
   // UNAVAILABLE "server shutting down", then grpc::Server::Shutdown with
@@ -95,7 +107,10 @@ class AnimationServer {
  private:
   AnimationServer() = default;
 
-  std::unique_ptr<ModelRegistry> registry_;
+  std::string models_dir_;
+  double tick_fps_ = 0;  // the scheduler's tick rate: the most a model may run
+  absl::Mutex reload_mu_;  // one reload at a time
+  std::atomic<int64_t> reloads_ok_{0}, reloads_failed_{0};
   std::unique_ptr<AnimationServiceImpl> service_;
   std::unique_ptr<grpc::Server> server_;
   int port_ = 0;

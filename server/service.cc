@@ -29,11 +29,11 @@ class SessionReactor final
     : public grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>,
       public StreamWriter {
  public:
-  SessionReactor(const ModelRegistry& registry,
+  SessionReactor(const AnimationServiceImpl& service,
                  Scheduler& scheduler,
                  const Outbox::Options& outbox_options,
                  int max_gibbs_iterations)
-      : registry_(registry),
+      : service_(service),
         scheduler_(scheduler),
         max_gibbs_iterations_(max_gibbs_iterations),
         id_(scheduler.NewSessionId()),
@@ -116,8 +116,10 @@ class SessionReactor final
               "open: the session is already open; `open` may only be the first "
               "SessionRequest");
         }
+        // The models hosted now; the session keeps its model to its end,
+        // whatever a reload does meanwhile.
         absl::StatusOr<SessionConfig> config = SessionConfigFromProto(
-            request_.open(), registry_, max_gibbs_iterations_);
+            request_.open(), *service_.models(), max_gibbs_iterations_);
         if (!config.ok()) return config.status();
         opened_ = true;
         model_ = config->model;
@@ -166,7 +168,7 @@ class SessionReactor final
     scheduler_.Cancel(id_, absl::StrCat("client error ", message));
   }
 
-  const ModelRegistry& registry_;
+  const AnimationServiceImpl& service_;
   Scheduler& scheduler_;
   const int max_gibbs_iterations_;
   const std::string id_;
@@ -192,11 +194,36 @@ ServiceOptions WithStreamLatencies(ServiceOptions options) {
 
 }  // namespace
 
-AnimationServiceImpl::AnimationServiceImpl(const ModelRegistry* registry,
-                                           const ServiceOptions& options)
-    : registry_(*registry),
+SchedulerOptions AnimationServiceImpl::WithModelHosted(
+    SchedulerOptions options, const AnimationServiceImpl* service) {
+  options.model_hosted = [service](const StyleModel* model) {
+    return service->models()->Hosts(model);
+  };
+  return options;
+}
+
+std::shared_ptr<const ModelRegistry> AnimationServiceImpl::models() const {
+  absl::MutexLock lock(&registry_mu_);
+  return registry_;
+}
+
+void AnimationServiceImpl::ReplaceModels(
+    std::shared_ptr<const ModelRegistry> registry) {
+  {
+    absl::MutexLock lock(&registry_mu_);
+    registry_.swap(registry);
+  }
+  // The old registry (in `registry`) goes when its last reader is done; the
+  // scheduler frees the steppers of models it no longer hosts.
+  scheduler_.ModelsChanged();
+}
+
+AnimationServiceImpl::AnimationServiceImpl(
+    std::shared_ptr<const ModelRegistry> registry,
+    const ServiceOptions& options)
+    : registry_(std::move(registry)),
       options_(WithStreamLatencies(options)),
-      scheduler_(options.scheduler),
+      scheduler_(WithModelHosted(options.scheduler, this)),
       bake_pool_(options.bake_workers, options.bake_queue) {
   scheduler_.Start();
 }
@@ -217,7 +244,7 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::ListModels(
   v1::ListModelsResponse response;
   absl::Status status = ParseMessage(*request_bytes, &request);
   if (status.ok()) {
-    for (const HostedModel& hosted : registry_.models()) {
+    for (const HostedModel& hosted : models()->models()) {
       FillModelInfo(hosted, /*include_skeleton=*/false, response.add_models());
     }
   }
@@ -234,8 +261,9 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::DescribeModel(
   v1::ModelInfo response;
   absl::Status status = ParseMessage(*request_bytes, &request);
   if (status.ok()) {
+    const std::shared_ptr<const ModelRegistry> registry = models();
     absl::StatusOr<const HostedModel*> hosted =
-        registry_.Lookup(request.model_id(), "model_id");
+        registry->Lookup(request.model_id(), "model_id");
     status = hosted.status();
     if (hosted.ok()) {
       FillModelInfo(**hosted, /*include_skeleton=*/true, &response);
@@ -260,7 +288,7 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::Bake(
   const int64_t max_frames =
       static_cast<int64_t>(options_.scheduler.max_frames_per_session);
   absl::StatusOr<BakeSpec> spec =
-      BakeSpecFromProto(request, registry_, max_frames);
+      BakeSpecFromProto(request, *models(), max_frames);
   if (!spec.ok()) {
     ++bakes_failed_;
     reactor->Finish(ToGrpcStatus(spec.status()));
@@ -371,7 +399,7 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::Bake(
 
 grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>*
 AnimationServiceImpl::Session(grpc::CallbackServerContext* context) {
-  return new SessionReactor(registry_,
+  return new SessionReactor(*this,
                             scheduler_,
                             options_.outbox,
                             options_.max_session_gibbs_iterations);

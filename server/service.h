@@ -10,6 +10,8 @@
 #include <cstdint>
 #include <memory>
 
+#include "absl/base/thread_annotations.h"
+#include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
 #include "server/model_registry.h"
 #include "server/outbox.h"
@@ -45,8 +47,8 @@ using AnimationCallbackService =
 
 class AnimationServiceImpl final : public AnimationCallbackService {
  public:
-  // `registry` must outlive the service. Starts the scheduler thread.
-  AnimationServiceImpl(const ModelRegistry* registry,
+  // Serves the models of `registry` (not null). Starts the scheduler thread.
+  AnimationServiceImpl(std::shared_ptr<const ModelRegistry> registry,
                        const ServiceOptions& options);
   ~AnimationServiceImpl() override;
 
@@ -54,6 +56,16 @@ class AnimationServiceImpl final : public AnimationCallbackService {
   // UNAVAILABLE "server shutting down" and joins the scheduler and the bake
   // workers.
   void Shutdown();
+
+  // The models hosted now. Thread-safe; the registry stays valid while held.
+  std::shared_ptr<const ModelRegistry> models() const
+      ABSL_LOCKS_EXCLUDED(registry_mu_);
+  // Hosts `registry` (not null) from now on: new sessions, bakes and
+  // discovery see it; open sessions and running bakes keep the model they
+  // started with. A model no longer hosted is freed when its last session or
+  // bake ends.
+  void ReplaceModels(std::shared_ptr<const ModelRegistry> registry)
+      ABSL_LOCKS_EXCLUDED(registry_mu_);
 
   // Sessions holding a scheduler slot.
   int active_sessions() const { return scheduler_.active_sessions(); }
@@ -82,7 +94,12 @@ class AnimationServiceImpl final : public AnimationCallbackService {
       grpc::CallbackServerContext* context) override;
 
  private:
-  const ModelRegistry& registry_;
+  // `options` with SchedulerOptions::model_hosted asking `service`.
+  static SchedulerOptions WithModelHosted(SchedulerOptions options,
+                                          const AnimationServiceImpl* service);
+
+  mutable absl::Mutex registry_mu_;
+  std::shared_ptr<const ModelRegistry> registry_ ABSL_GUARDED_BY(registry_mu_);
   const ServiceOptions options_;
   Scheduler scheduler_;
   WorkerPool bake_pool_;

@@ -37,6 +37,8 @@ stylemotion_test(server_foot_contact_test SOURCES foot_contact_service_test.cc
                  LIBS stylemotion_server_lib)
 stylemotion_test(server_model_registry_test SOURCES model_registry_test.cc
                  LIBS stylemotion_server_lib)
+stylemotion_test(server_model_reload_test SOURCES model_reload_test.cc
+                 LIBS stylemotion_server_lib PkgConfig::HTTPLIB)
 stylemotion_test(server_options_test SOURCES server_options_test.cc
                  LIBS stylemotion_server_lib)
 stylemotion_test(server_scheduler_test SOURCES scheduler_test.cc

@@ -266,7 +266,7 @@ TEST(SessionConfigFromProto, FootContactCleanupFollowsTheRequestAndTheModel) {
   ASSERT_NE(hosted, nullptr);
   auto footless = std::make_shared<StyleModel>(*hosted->model);
   footless->foot_contact = nullptr;
-  ModelRegistry footless_registry({{open.model_id(), "", footless}});
+  ModelRegistry footless_registry({{open.model_id(), "", footless, {}}});
   open.set_raw_motion(false);
   open.set_hold_planted_feet(true);
   config = SessionConfigFromProto(open, footless_registry);

@@ -1,5 +1,6 @@
 // The stylemotion-server binary: starts on a free port, answers health checks,
-// and on SIGTERM ends open streams with UNAVAILABLE and exits 0 within a bound.
+// on SIGTERM ends open streams with UNAVAILABLE and exits 0 within a bound, and
+// on SIGHUP loads its models directory again.
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -8,6 +9,7 @@
 #include <unistd.h>
 
 #include <cstring>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -176,6 +178,51 @@ TEST(ServerMain, InvalidFlagsAreRefused) {
                          absl::StrCat("--models_dir=", testing::ModelsDir()),
                          "--metrics_address=nonsense"});
   EXPECT_EQ(metrics.WaitForExit(absl::Seconds(10)), 1);
+}
+
+// The ids ListModels returns, or none if the call fails.
+std::vector<std::string> ListedIds(
+    const std::shared_ptr<grpc::Channel>& channel) {
+  auto stub = v1::AnimationService::NewStub(channel);
+  grpc::ClientContext context;
+  context.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(5)));
+  v1::ListModelsResponse response;
+  std::vector<std::string> ids;
+  if (!stub->ListModels(&context, {}, &response).ok()) return ids;
+  for (const v1::ModelInfo& info : response.models()) ids.push_back(info.id());
+  return ids;
+}
+
+TEST(ServerMain, SighupReloadsTheModelsDir) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(::testing::TempDir()) / "sighup_models";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path models = testing::ModelsDir();
+  fs::copy_file(models / "default_fcrbm.smm", dir / "first.smm");
+  ServerProcess process(
+      {"--address=127.0.0.1:0", absl::StrCat("--models_dir=", dir.string())});
+  const int port = process.WaitForPort(absl::Seconds(20));
+  ASSERT_GT(port, 0);
+  auto channel = Connect(port);
+  EXPECT_EQ(ListedIds(channel), std::vector<std::string>{"first"});
+
+  fs::copy_file(models / "default_fcrbm.smm", dir / "second.smm.partial");
+  fs::rename(dir / "second.smm.partial", dir / "second.smm");
+  process.Signal(SIGHUP);
+  const std::vector<std::string> both = {"first", "second"};
+  EXPECT_TRUE(testing::WaitFor([&] { return ListedIds(channel) == both; },
+                               absl::Seconds(10)));
+
+  // A reload that finds nothing loadable keeps serving what it had.
+  fs::remove(dir / "first.smm");
+  fs::remove(dir / "second.smm");
+  process.Signal(SIGHUP);
+  absl::SleepFor(absl::Milliseconds(500));
+  EXPECT_EQ(ListedIds(channel), both);
+  process.Signal(SIGTERM);
+  EXPECT_EQ(process.WaitForExit(absl::Seconds(5)), 0);
+  fs::remove_all(dir);
 }
 
 TEST(ServerMain, AMissingModelsDirIsFatal) {

@@ -32,6 +32,8 @@ absl::StatusOr<ModelFileIdentity> IdentityOf(const fs::path& file) {
   id.size = static_cast<int64_t>(st.st_size);
   id.mtime_ns =
       static_cast<int64_t>(st.st_mtim.tv_sec) * 1000000000 + st.st_mtim.tv_nsec;
+  id.ctime_ns =
+      static_cast<int64_t>(st.st_ctim.tv_sec) * 1000000000 + st.st_ctim.tv_nsec;
   return id;
 }
 
@@ -71,7 +73,7 @@ void LogLoaded(const HostedModel& hosted) {
 
 bool ModelFileIdentity::operator==(const ModelFileIdentity& other) const {
   return device == other.device && inode == other.inode && size == other.size &&
-         mtime_ns == other.mtime_ns;
+         mtime_ns == other.mtime_ns && ctime_ns == other.ctime_ns;
 }
 
 std::string ModelLoadSummary::ToString(int hosted) const {
@@ -115,10 +117,15 @@ absl::StatusOr<std::unique_ptr<ModelRegistry>> ModelRegistry::Load(
     return absl::NotFoundError(
         absl::StrCat("models_dir '", dir, "' is not a directory"));
   }
+  // Error codes, not exceptions: a listing that fails half way (on SIGHUP, in
+  // a running server) is an error status. An entry that cannot be stat'ed (a
+  // dangling *.smm link) is left out, as any other non-file.
   std::vector<fs::path> files;
-  for (const fs::directory_entry& entry : fs::directory_iterator(dir, error)) {
-    if (entry.is_regular_file(error) && entry.path().extension() == ".smm") {
-      files.push_back(entry.path());
+  fs::directory_iterator it(dir, error);
+  for (; !error && it != fs::directory_iterator(); it.increment(error)) {
+    std::error_code entry_error;
+    if (it->is_regular_file(entry_error) && it->path().extension() == ".smm") {
+      files.push_back(it->path());
     }
   }
   if (error) {

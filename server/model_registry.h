@@ -19,12 +19,15 @@
 namespace stylemotion::server {
 
 // What identifies one version of a model file: an atomic replacement (write,
-// then rename) changes the inode, an edit in place the size or mtime.
+// then rename) changes the inode, and any write changes the ctime, which,
+// unlike the mtime, no copy tool can set back (`cp -p` over the old file keeps
+// its inode and may keep its size and mtime).
 struct ModelFileIdentity {
   dev_t device = 0;
   ino_t inode = 0;
   int64_t size = -1;
   int64_t mtime_ns = 0;
+  int64_t ctime_ns = 0;
   bool operator==(const ModelFileIdentity& other) const;
 };
 

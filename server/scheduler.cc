@@ -560,11 +560,12 @@ void Scheduler::Release(SessionMap::iterator it,
           CodeName(status),
           "): ",
           session.Summary(now));
-  const StyleModel* model = &session.model();
+  // Held past the erase: a session that never stepped has no stepper keeping
+  // its model alive.
+  const std::shared_ptr<const StyleModel> model = session.config().model;
   sessions_.erase(it);
   active_sessions_.store(static_cast<int>(sessions_.size()));
-  // The shards' steppers still hold the model, so `model` stays valid.
-  DropStepperIfRetired(model);
+  DropStepperIfRetired(model.get());
 }
 
 }  // namespace stylemotion::server

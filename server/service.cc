@@ -244,7 +244,10 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::ListModels(
   v1::ListModelsResponse response;
   absl::Status status = ParseMessage(*request_bytes, &request);
   if (status.ok()) {
-    for (const HostedModel& hosted : models()->models()) {
+    // Held for the loop: a reload may drop the service's reference meanwhile
+    // (a range-for would keep only the vector, not the registry).
+    const std::shared_ptr<const ModelRegistry> registry = models();
+    for (const HostedModel& hosted : registry->models()) {
       FillModelInfo(hosted, /*include_skeleton=*/false, response.add_models());
     }
   }

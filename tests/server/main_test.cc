@@ -10,6 +10,8 @@
 
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -28,10 +30,12 @@ using testing::Connect;
 using testing::OpenRequest;
 using testing::SessionCall;
 
-// A child process running the server binary, stdout on a pipe.
+// A child process running the server binary, stdout on a pipe and, when
+// `stderr_path` is given, its log in that file.
 class ServerProcess {
  public:
-  explicit ServerProcess(const std::vector<std::string>& flags) {
+  explicit ServerProcess(const std::vector<std::string>& flags,
+                         const std::string& stderr_path = "") {
     int out[2];
     EXPECT_EQ(pipe(out), 0);
     pid_ = fork();
@@ -39,6 +43,11 @@ class ServerProcess {
       dup2(out[1], STDOUT_FILENO);
       close(out[0]);
       close(out[1]);
+      if (!stderr_path.empty()) {
+        const int log =
+            open(stderr_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        if (log >= 0) dup2(log, STDERR_FILENO);
+      }
       std::vector<std::string> args = {STYLEMOTION_SERVER_BINARY};
       args.insert(args.end(), flags.begin(), flags.end());
       std::vector<char*> argv;
@@ -200,8 +209,16 @@ TEST(ServerMain, SighupReloadsTheModelsDir) {
   fs::create_directories(dir);
   const fs::path models = testing::ModelsDir();
   fs::copy_file(models / "default_fcrbm.smm", dir / "first.smm");
+  const std::string log = (dir.parent_path() / "sighup_server.log").string();
   ServerProcess process(
-      {"--address=127.0.0.1:0", absl::StrCat("--models_dir=", dir.string())});
+      {"--address=127.0.0.1:0", absl::StrCat("--models_dir=", dir.string())},
+      log);
+  const auto logged = [&log](const std::string& text) {
+    std::ifstream in(log);
+    const std::string contents((std::istreambuf_iterator<char>(in)),
+                               std::istreambuf_iterator<char>());
+    return absl::StrContains(contents, text);
+  };
   const int port = process.WaitForPort(absl::Seconds(20));
   ASSERT_GT(port, 0);
   auto channel = Connect(port);
@@ -213,16 +230,20 @@ TEST(ServerMain, SighupReloadsTheModelsDir) {
   const std::vector<std::string> both = {"first", "second"};
   EXPECT_TRUE(testing::WaitFor([&] { return ListedIds(channel) == both; },
                                absl::Seconds(10)));
+  EXPECT_TRUE(logged("SIGHUP: reloaded"));
 
   // A reload that finds nothing loadable keeps serving what it had.
   fs::remove(dir / "first.smm");
   fs::remove(dir / "second.smm");
   process.Signal(SIGHUP);
-  absl::SleepFor(absl::Milliseconds(500));
+  EXPECT_TRUE(testing::WaitFor(
+      [&] { return logged("SIGHUP: reload failed, still serving"); },
+      absl::Seconds(10)));
   EXPECT_EQ(ListedIds(channel), both);
   process.Signal(SIGTERM);
   EXPECT_EQ(process.WaitForExit(absl::Seconds(5)), 0);
   fs::remove_all(dir);
+  fs::remove(log);
 }
 
 TEST(ServerMain, AMissingModelsDirIsFatal) {

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "absl/strings/match.h"
+#include "absl/time/clock.h"
 #include "gtest/gtest.h"
 #include "tests/server/test_util.h"
 
@@ -202,6 +203,36 @@ TEST_F(ModelRegistryTest, ABrokenReplacementKeepsServingThePreviousVersion) {
       ModelRegistry::Reload(*before, dir_.string(), 0, &summary);
   ASSERT_TRUE(after.ok()) << after.status();
   EXPECT_EQ(summary.replaced, std::vector<std::string>{"model"});
+}
+
+TEST_F(ModelRegistryTest, AnEditInPlaceThatKeepsSizeAndMtimeIsStillSeen) {
+  Write("model.smm", good_bytes_);
+  std::unique_ptr<ModelRegistry> before = Load();
+  ASSERT_NE(before, nullptr);
+  // As `cp -p` over the file does: same inode, same size, the old mtime.
+  const fs::file_time_type mtime = fs::last_write_time(dir_ / "model.smm");
+  absl::SleepFor(absl::Milliseconds(20));
+  Write("model.smm", good_bytes_);
+  fs::last_write_time(dir_ / "model.smm", mtime);
+  ModelLoadSummary summary;
+  absl::StatusOr<std::unique_ptr<ModelRegistry>> after =
+      ModelRegistry::Reload(*before, dir_.string(), 0, &summary);
+  ASSERT_TRUE(after.ok()) << after.status();
+  EXPECT_EQ(summary.replaced, std::vector<std::string>{"model"})
+      << summary.ToString(1);
+}
+
+TEST_F(ModelRegistryTest, ADanglingLinkIsLeftOutNotAnError) {
+  Write("model.smm", good_bytes_);
+  fs::create_symlink(dir_ / "absent.smm", dir_ / "zz_dangling.smm");
+  std::unique_ptr<ModelRegistry> before = Load();
+  ASSERT_NE(before, nullptr);
+  ModelLoadSummary summary;
+  absl::StatusOr<std::unique_ptr<ModelRegistry>> after =
+      ModelRegistry::Reload(*before, dir_.string(), 0, &summary);
+  ASSERT_TRUE(after.ok()) << after.status();
+  EXPECT_EQ(summary.unchanged, std::vector<std::string>{"model"});
+  EXPECT_TRUE(summary.skipped.empty());
 }
 
 TEST_F(ModelRegistryTest, AModelFasterThanTheSchedulerTickIsNotHosted) {

@@ -8,10 +8,12 @@
 
 #include <httplib.h>
 
+#include <atomic>
 #include <filesystem>
 #include <fstream>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "absl/strings/match.h"
@@ -116,18 +118,18 @@ class ModelReloadTest : public ::testing::Test {
 
 TEST_F(ModelReloadTest, OpenSessionsKeepTheirModelFrameForFrame) {
   ASSERT_NO_FATAL_FAILURE(StartServer());
-  // Real time, so that most of the stream is generated after the reload (a
-  // fast session would be done, its frames in flight, before it).
+  // Real time, so that the stream is still being generated after the reload
+  // (a fast session would be done, its frames in flight, before it), and long
+  // enough that it is whatever the reload takes.
   constexpr int kFrames = 30;
   const v1::SessionRequest open =
-      OpenRequest("march", v1::PACING_REAL_TIME, kFrames);
-  // The stream a session gets with no reload.
+      OpenRequest("march", v1::PACING_REAL_TIME, 30 * 60);
+  // The first frames a session gets with no reload.
   std::vector<std::string> expected;
   {
     SessionCall call(channel_);
     ASSERT_TRUE(call.Write(open));
     expected = ReadFrames(call, kFrames);
-    ASSERT_TRUE(call.Finish().ok());
   }
   ASSERT_EQ(expected.size(), static_cast<size_t>(kFrames));
 
@@ -136,7 +138,8 @@ TEST_F(ModelReloadTest, OpenSessionsKeepTheirModelFrameForFrame) {
   std::vector<std::string> frames = ReadFrames(call, 5);
   const std::weak_ptr<const StyleModel> old_model = Hosted("default_hfcrbm");
 
-  Deploy("default_hfcrbm.smm", "default_hfcrbm.smm");  // a new version
+  // Another model under the same id, and a new one.
+  Deploy("default_fcrbm.smm", "default_hfcrbm.smm");
   Deploy("default_fcrbm.smm", "second.smm");
   absl::StatusOr<ModelLoadSummary> summary = server_->ReloadModels();
   ASSERT_TRUE(summary.ok()) << summary.status();
@@ -149,12 +152,12 @@ TEST_F(ModelReloadTest, OpenSessionsKeepTheirModelFrameForFrame) {
 
   // The open session goes on with the version it opened with, and its frames
   // are those it would have had with no reload.
-  EXPECT_FALSE(old_model.expired());
   for (std::string& frame : ReadFrames(call, kFrames - 5))
     frames.push_back(std::move(frame));
-  EXPECT_TRUE(call.Finish().ok());
   EXPECT_EQ(frames, expected);
-
+  EXPECT_FALSE(old_model.expired());
+  call.Cancel();
+  call.Finish();
   // Its last session gone, nothing holds the old version any more.
   EXPECT_TRUE(WaitFor([&] { return old_model.expired(); }))
       << old_model.use_count() << " owners left";
@@ -162,8 +165,33 @@ TEST_F(ModelReloadTest, OpenSessionsKeepTheirModelFrameForFrame) {
   // New sessions open on the new version.
   SessionCall fresh(channel_);
   ASSERT_TRUE(fresh.Write(open));
-  EXPECT_EQ(ReadFrames(fresh, kFrames), expected);  // the same bytes deployed
-  EXPECT_TRUE(fresh.Finish().ok());
+  const std::vector<std::string> fresh_frames = ReadFrames(fresh, kFrames);
+  EXPECT_EQ(fresh_frames.size(), static_cast<size_t>(kFrames));
+  EXPECT_NE(fresh_frames, expected);
+  EXPECT_EQ(fresh.started().kind(), v1::MODEL_KIND_FCRBM);
+}
+
+TEST_F(ModelReloadTest,
+       AModelWithdrawnAfterItsSessionsEndedIsFreedAtTheReload) {
+  Deploy("default_hfcrbm.smm", "withdrawn.smm");
+  ASSERT_NO_FATAL_FAILURE(StartServer());
+  v1::SessionRequest open =
+      OpenRequest("march", v1::PACING_AS_FAST_AS_READ, /*frame_limit=*/10);
+  open.mutable_open()->set_model_id("withdrawn");
+  {
+    SessionCall call(channel_);
+    ASSERT_TRUE(call.Write(open));
+    EXPECT_EQ(ReadFrames(call, 10).size(), 10u);
+    EXPECT_TRUE(call.Finish().ok());
+  }
+  ASSERT_TRUE(
+      WaitFor([&] { return server_->service().active_sessions() == 0; }));
+  const std::weak_ptr<const StyleModel> withdrawn = Hosted("withdrawn");
+  fs::remove(dir_ / "withdrawn.smm");
+  ASSERT_TRUE(server_->ReloadModels().ok());
+  // The generation threads' steppers for it go with the reload.
+  EXPECT_TRUE(WaitFor([&] { return withdrawn.expired(); }))
+      << withdrawn.use_count() << " owners left";
 }
 
 TEST_F(ModelReloadTest, AWithdrawnModelIsNotFoundAndItsSessionsGoOn) {
@@ -242,6 +270,48 @@ TEST_F(ModelReloadTest, AFailedReloadKeepsTheModelsAndIsCounted) {
                            "stylemotion_model_reloads_failed_total 1\n"}) {
     EXPECT_TRUE(absl::StrContains(result->body, line)) << line;
   }
+}
+
+TEST_F(ModelReloadTest, CallsDuringRepeatedReloadsGetAModelOrNotFound) {
+  ASSERT_NO_FATAL_FAILURE(StartServer());
+  // A client that keeps listing, describing and streaming a model that comes
+  // and goes, while the directory is reloaded twenty times.
+  std::atomic<bool> stop{false};
+  std::vector<std::string> unexpected;
+  int calls = 0;
+  std::thread client([&] {
+    auto stub = v1::AnimationService::NewStub(channel_);
+    v1::SessionRequest open =
+        OpenRequest("march", v1::PACING_AS_FAST_AS_READ, /*frame_limit=*/3);
+    open.mutable_open()->set_model_id("flip");
+    while (!stop.load()) {
+      ListedIds();
+      const grpc::Status described = Describe("flip");
+      SessionCall call(channel_);
+      call.Write(open);
+      const grpc::Status streamed = call.Finish();
+      for (const grpc::Status& status : {described, streamed}) {
+        if (!status.ok() && status.error_code() != grpc::StatusCode::NOT_FOUND)
+          unexpected.push_back(status.error_message());
+      }
+      ++calls;
+    }
+  });
+  for (int i = 0; i < 20; ++i) {
+    if (i % 2 == 0) {
+      Deploy("default_hfcrbm.smm", "flip.smm");
+    } else {
+      fs::remove(dir_ / "flip.smm");
+    }
+    EXPECT_TRUE(server_->ReloadModels().ok());
+    absl::SleepFor(absl::Milliseconds(30));
+  }
+  stop = true;
+  client.join();
+  EXPECT_GT(calls, 0);
+  EXPECT_TRUE(unexpected.empty()) << unexpected.front();
+  EXPECT_TRUE(
+      WaitFor([&] { return server_->service().active_sessions() == 0; }));
 }
 
 TEST(ModelReload, AServerWithoutAModelsDirCannotReload) {

@@ -5,6 +5,7 @@ add_library(stylemotion_client
   bvh_recorder.cc
   client.cc
   style_schedule.cc
+  tls_credentials.cc
   types.cc
 )
 target_include_directories(stylemotion_client PUBLIC ${PROJECT_SOURCE_DIR})
@@ -13,8 +14,12 @@ target_link_libraries(stylemotion_client
          absl::strings absl::str_format absl::synchronization absl::time
 )
 
+# The client tools' TLS flags, defined once.
+add_library(stylemotion_client_tls_flags tls_flags.cc)
+target_link_libraries(stylemotion_client_tls_flags PUBLIC stylemotion_client absl::flags)
+
 add_executable(stylemotion cli_main.cc)
-target_link_libraries(stylemotion PRIVATE stylemotion_client absl::flags absl::flags_config
+target_link_libraries(stylemotion PRIVATE stylemotion_client stylemotion_client_tls_flags absl::flags absl::flags_config
                       absl::flags_parse absl::flags_reflection absl::flags_usage
                       absl::strings)
 
@@ -34,6 +39,7 @@ target_link_libraries(stylemotion_loadtest_lib
   PRIVATE nlohmann_json::nlohmann_json
 )
 add_executable(stylemotion-loadtest load_test_main.cc)
-target_link_libraries(stylemotion-loadtest PRIVATE stylemotion_loadtest_lib absl::flags
+target_link_libraries(stylemotion-loadtest PRIVATE stylemotion_loadtest_lib
+                      stylemotion_client_tls_flags absl::flags
                       absl::flags_parse absl::flags_usage absl::strings
                       stylemotion_render)  # --plot_png

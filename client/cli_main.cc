@@ -39,10 +39,12 @@
 #include "client/bvh_recorder.h"
 #include "client/client.h"
 #include "client/style_schedule.h"
+#include "client/tls_flags.h"
 #include "client/types.h"
 #include "models/base/program_usage.h"
 
 ABSL_FLAG(std::string, server, "127.0.0.1:50051", "server address (host:port)");
+
 ABSL_FLAG(std::string,
           model,
           "default_hfcrbm",
@@ -250,10 +252,16 @@ std::optional<std::string> ParseCommonArgs(CommonArgs* args) {
   return std::nullopt;
 }
 
-ClientOptions MakeClientOptions() {
+// The client options the flags ask for; TLS files that cannot be used are a
+// usage error.
+absl::StatusOr<ClientOptions> MakeClientOptions() {
   ClientOptions options;
   options.rpc_timeout = absl::GetFlag(FLAGS_timeout);
   options.bake_timeout = absl::GetFlag(FLAGS_bake_timeout);
+  absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> credentials =
+      ChannelCredentialsFromFlags();
+  if (!credentials.ok()) return credentials.status();
+  options.credentials = *std::move(credentials);
   return options;
 }
 
@@ -294,7 +302,11 @@ std::optional<std::string> CheckAgainstModel(const v1::ModelInfo& model,
 }
 
 int RunModels() {
-  StyleMotionClient client(absl::GetFlag(FLAGS_server), MakeClientOptions());
+  absl::StatusOr<ClientOptions> client_options = MakeClientOptions();
+  if (!client_options.ok()) {
+    return UsageError(std::string(client_options.status().message()));
+  }
+  StyleMotionClient client(absl::GetFlag(FLAGS_server), *client_options);
   absl::StatusOr<std::vector<v1::ModelInfo>> models = client.ListModels();
   if (!models.ok()) {
     return ServerError(
@@ -516,7 +528,11 @@ int RunStream(const StyleSchedule& schedule) {
     }
   }
 
-  StyleMotionClient client(absl::GetFlag(FLAGS_server), MakeClientOptions());
+  absl::StatusOr<ClientOptions> client_options = MakeClientOptions();
+  if (!client_options.ok()) {
+    return UsageError(std::string(client_options.status().message()));
+  }
+  StyleMotionClient client(absl::GetFlag(FLAGS_server), *client_options);
   std::optional<v1::ModelInfo> model;
   if (int code = DescribeAndCheck(&client, args, schedule, &model); code != 0) {
     return code;
@@ -739,7 +755,11 @@ int RunBake(const StyleSchedule& schedule) {
     return UsageError(
         "--fast is for stream; bake always runs as fast as it can");
   }
-  StyleMotionClient client(absl::GetFlag(FLAGS_server), MakeClientOptions());
+  absl::StatusOr<ClientOptions> client_options = MakeClientOptions();
+  if (!client_options.ok()) {
+    return UsageError(std::string(client_options.status().message()));
+  }
+  StyleMotionClient client(absl::GetFlag(FLAGS_server), *client_options);
   std::optional<v1::ModelInfo> model;
   if (int code = DescribeAndCheck(&client, args, schedule, &model); code != 0) {
     return code;

@@ -36,6 +36,7 @@
 #include "absl/time/time.h"
 #include "client/style_schedule.h"
 #include "grpcpp/channel.h"
+#include "grpcpp/security/credentials.h"
 #include "grpcpp/support/status.h"
 #include "stylemotion/v1/animation.grpc.pb.h"
 #include "stylemotion/v1/animation.pb.h"
@@ -57,6 +58,9 @@ struct ClientOptions {
   // Largest response accepted (a baked clip with world positions is a few
   // MB/min).
   int max_receive_message_bytes = 256 << 20;
+  // For the constructor that takes a target: the channel's credentials (TLS:
+  // tls_credentials.h); null: plaintext.
+  std::shared_ptr<grpc::ChannelCredentials> credentials;
 };
 
 // What Bake sends; see BakeRequest in the proto. The schedule's first key is at

@@ -169,15 +169,17 @@ absl::Duration Uniform(std::mt19937_64& rng,
   return absl::Seconds(u(rng));
 }
 
-std::shared_ptr<grpc::Channel> MakeChannel(const std::string& target,
-                                           int index) {
+std::shared_ptr<grpc::Channel> MakeChannel(const Options& options, int index) {
   grpc::ChannelArguments args;
   args.SetMaxReceiveMessageSize(64 << 20);
   // A channel of its own (its own TCP connection), not a shared subchannel.
   args.SetInt(GRPC_ARG_USE_LOCAL_SUBCHANNEL_POOL, 1);
   args.SetInt("stylemotion.loadtest.channel", index);
-  return grpc::CreateCustomChannel(
-      target, grpc::InsecureChannelCredentials(), args);
+  return grpc::CreateCustomChannel(options.server,
+                                   options.credentials != nullptr
+                                       ? options.credentials
+                                       : grpc::InsecureChannelCredentials(),
+                                   args);
 }
 
 }  // namespace
@@ -252,7 +254,7 @@ absl::StatusOr<Report> Run(const Options& options) {
     ClientOptions client_options;
     client_options.rpc_timeout = options.connect_timeout;
     clients.push_back(std::make_unique<StyleMotionClient>(
-        MakeChannel(options.server, c), client_options));
+        MakeChannel(options, c), client_options));
   }
   for (int c = 0; c < options.channels; ++c) {
     if (!clients[c]->WaitForConnected(options.connect_timeout)) {

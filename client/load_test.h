@@ -31,9 +31,12 @@
 #ifndef STYLEMOTION_CLIENT_LOAD_TEST_H_
 #define STYLEMOTION_CLIENT_LOAD_TEST_H_
 
+#include <grpcpp/security/credentials.h>
+
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -55,6 +58,8 @@ struct Options {
   // host:port of the server; only loopback is accepted
   // (ValidateLoopbackTarget).
   std::string server = "127.0.0.1:50051";
+  // The channels' credentials (TLS: tls_credentials.h); null: plaintext.
+  std::shared_ptr<grpc::ChannelCredentials> credentials;
   std::string model_id = "default_hfcrbm";
   v1::InterpolationMode mode = v1::INTERPOLATION_MODE_MULTI_PATH;
   int sessions = 4;

@@ -26,6 +26,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/time/time.h"
 #include "client/load_test.h"
+#include "client/tls_flags.h"
 #include "client/types.h"
 #include "models/base/program_usage.h"
 #include "models/render/plot.h"
@@ -164,6 +165,15 @@ int Main(int argc, char** argv) {
 
   loadtest::Options options;
   options.server = absl::GetFlag(FLAGS_server);
+  absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> credentials =
+      ChannelCredentialsFromFlags();
+  if (!credentials.ok()) {
+    std::fprintf(stderr,
+                 "stylemotion-loadtest: %s\n",
+                 std::string(credentials.status().message()).c_str());
+    return kExitUsage;
+  }
+  options.credentials = *std::move(credentials);
   options.model_id = absl::GetFlag(FLAGS_model);
   const std::optional<v1::InterpolationMode> mode =
       StringToInterpolationMode(absl::GetFlag(FLAGS_mode));

@@ -16,6 +16,7 @@ add_library(stylemotion_server_lib
   server.cc
   service.cc
   session.cc
+  tls_credentials.cc
   types.cc
   worker_pool.cc
 )

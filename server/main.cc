@@ -103,6 +103,17 @@ ABSL_FLAG(std::string,
           "",
           "host:port for GET /metrics in the Prometheus text format, e.g. "
           "127.0.0.1:9464 (empty: no metrics listener)");
+ABSL_FLAG(std::string,
+          tls_cert_file,
+          "",
+          "PEM certificate chain for TLS on --address (with --tls_key_file; "
+          "empty: plaintext)");
+ABSL_FLAG(std::string, tls_key_file, "", "PEM private key of --tls_cert_file");
+ABSL_FLAG(std::string,
+          tls_client_ca_file,
+          "",
+          "PEM CA certificates: require every client to present a certificate "
+          "they signed (mutual TLS; needs --tls_cert_file)");
 ABSL_FLAG(
     double,
     shutdown_grace_seconds,
@@ -133,6 +144,9 @@ int Run() {
   options.min_client_ping_seconds =
       absl::GetFlag(FLAGS_min_client_ping_seconds);
   options.metrics_address = absl::GetFlag(FLAGS_metrics_address);
+  options.tls.cert_file = absl::GetFlag(FLAGS_tls_cert_file);
+  options.tls.key_file = absl::GetFlag(FLAGS_tls_key_file);
+  options.tls.client_ca_file = absl::GetFlag(FLAGS_tls_client_ca_file);
   const double grace = absl::GetFlag(FLAGS_shutdown_grace_seconds);
   if (absl::Status s = Validate(options); !s.ok()) {
     LogError(s.message());
@@ -179,7 +193,10 @@ int Run() {
           options.generation_threads,
           " generation threads, lookahead ",
           options.lookahead_frames,
-          " frames");
+          " frames, ",
+          options.tls.cert_file.empty()        ? "plaintext"
+          : options.tls.client_ca_file.empty() ? "TLS"
+                                               : "mutual TLS");
   if ((*server)->metrics_port() > 0) {
     LogInfo(
         "metrics on http://",

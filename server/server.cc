@@ -126,6 +126,9 @@ absl::StatusOr<std::unique_ptr<AnimationServer>> AnimationServer::Start(
   if (absl::Status s = Validate(options); !s.ok()) return s;
   if (registry == nullptr)
     return absl::InvalidArgumentError("no model registry");
+  absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> credentials =
+      MakeServerCredentials(options.tls);
+  if (!credentials.ok()) return credentials.status();
   std::unique_ptr<AnimationServer> server(new AnimationServer());
   server->models_dir_ = options.models_dir;
   server->tick_fps_ = registry->max_fps();
@@ -136,8 +139,7 @@ absl::StatusOr<std::unique_ptr<AnimationServer>> AnimationServer::Start(
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
-  builder.AddListeningPort(
-      options.address, grpc::InsecureServerCredentials(), &server->port_);
+  builder.AddListeningPort(options.address, *credentials, &server->port_);
   // gRPC sets SO_REUSEPORT by default, so a second server started on a port
   // already served would start too and take half the new connections; this
   // makes it fail with "cannot listen" instead.
@@ -165,7 +167,13 @@ absl::StatusOr<std::unique_ptr<AnimationServer>> AnimationServer::Start(
   if (server->server_ == nullptr || server->port_ == 0) {
     server->service_->Shutdown();
     return absl::UnavailableError(
-        absl::StrCat("cannot listen on --address = ", options.address));
+        absl::StrCat("cannot listen on --address = ",
+                     options.address,
+                     options.tls.cert_file.empty()
+                         ? ""
+                         : " with TLS (gRPC's log says why; a key that is not "
+                           "--tls_cert_file's or a certificate it cannot "
+                           "parse is refused here)"));
   }
   grpc::HealthCheckServiceInterface* health =
       server->server_->GetHealthCheckService();

@@ -18,6 +18,7 @@
 #include "server/metrics_http.h"
 #include "server/model_registry.h"
 #include "server/service.h"
+#include "server/tls_credentials.h"
 
 namespace stylemotion::server {
 
@@ -61,6 +62,8 @@ struct ServerOptions {
   // host:port of an HTTP listener for GET /metrics (Prometheus text format,
   // metrics.h); empty: none. Port 0 picks a free one (metrics_port()).
   std::string metrics_address;
+  // TLS on the gRPC port (tls_credentials.h); all empty: plaintext.
+  ServerTlsFiles tls;
 };
 
 // INVALID_ARGUMENT naming the option (as its flag), the value and the rule.
@@ -73,7 +76,7 @@ ServiceOptions MakeServiceOptions(const ServerOptions& options,
 class AnimationServer {
  public:
   // Validates `options`, builds and starts the server. UNAVAILABLE when the
-  // address cannot be bound.
+  // address cannot be bound; MakeServerCredentials' errors for bad TLS files.
   static absl::StatusOr<std::unique_ptr<AnimationServer>> Start(
       const ServerOptions& options, std::unique_ptr<ModelRegistry> registry);
   ~AnimationServer();  // Shutdown(5 s) unless done

@@ -125,13 +125,34 @@ def weights_match(frame, weights, tolerance=1e-3):
             all(abs(in_effect[s] - wanted[s]) <= tolerance for s in wanted))
 
 
+def make_channel(args):
+    """Plaintext, or TLS when a --tls_* flag is given (mutual with a cert)."""
+    if not (args.tls or args.tls_ca_file or args.tls_cert_file or args.tls_key_file):
+        return grpc.insecure_channel(args.server)
+    if bool(args.tls_cert_file) != bool(args.tls_key_file):
+        raise ValueError("--tls_cert_file and --tls_key_file go together")
+
+    def read(path, flag):
+        try:
+            with open(path, "rb") as f:
+                return f.read()
+        except OSError as error:
+            raise ValueError(f"{flag}: {error}") from error
+
+    credentials = grpc.ssl_channel_credentials(
+        root_certificates=read(args.tls_ca_file, "--tls_ca_file") if args.tls_ca_file else None,
+        private_key=read(args.tls_key_file, "--tls_key_file") if args.tls_key_file else None,
+        certificate_chain=read(args.tls_cert_file, "--tls_cert_file") if args.tls_cert_file else None)
+    return grpc.secure_channel(args.server, credentials)
+
+
 def run(args):
     moods = sorted((parse_mood(m) for m in args.mood), key=lambda m: m[0])
     if not moods or moods[0][0] != 0:
         raise ValueError("the first --mood must start at 0")
     if not args.lead > 0:
         raise ValueError(f"--lead must be > 0 (got {args.lead:g})")
-    channel = grpc.insecure_channel(args.server)
+    channel = make_channel(args)
     stub = pb_grpc.AnimationServiceStub(channel)
     open_request = pb.OpenSession(
         model_id=args.model,
@@ -232,6 +253,14 @@ def main(argv=None):
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--fast", action="store_true",
                         help="as fast as read instead of real time")
+    parser.add_argument("--tls", action="store_true",
+                        help="connect with TLS, trusting the system's CA roots")
+    parser.add_argument("--tls_ca_file", default="",
+                        help="PEM CA certificates to check the server against")
+    parser.add_argument("--tls_cert_file", default="",
+                        help="PEM client certificate (mutual TLS)")
+    parser.add_argument("--tls_key_file", default="",
+                        help="PEM private key of --tls_cert_file")
     args = parser.parse_args(argv)
     try:
         return run(args)

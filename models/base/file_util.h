@@ -1,10 +1,12 @@
-// Whole-file writes that never leave a half-written file behind.
+// Whole-file writes that never leave a half-written file behind, and reads of
+// small files.
 #ifndef STYLEMOTION_MODELS_BASE_FILE_UTIL_H_
 #define STYLEMOTION_MODELS_BASE_FILE_UTIL_H_
 
 #include <sys/stat.h>
 
 #include <cerrno>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -12,6 +14,7 @@
 #include <system_error>
 
 #include "absl/status/status.h"
+#include "absl/status/statusor.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/string_view.h"
 
@@ -41,6 +44,68 @@ inline std::string RenameTargetOf(const std::string& path) {
                    : std::filesystem::path(path).parent_path() / named;
   }
   return error ? path : resolved.string();
+}
+
+// The whole of a small file (a certificate, a key), at most `max_bytes`:
+// NOT_FOUND when it cannot be opened, INVALID_ARGUMENT when it is not a regular
+// file or is larger; each message names `path`.
+inline absl::StatusOr<std::string> ReadSmallFile(const std::string& path,
+                                                 int64_t max_bytes = 1 << 20) {
+  struct stat st;
+  if (stat(path.c_str(), &st) != 0) {
+    return absl::NotFoundError(
+        absl::StrCat("cannot open ", path, ": ", std::strerror(errno)));
+  }
+  if (!S_ISREG(st.st_mode)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(path, " is not a regular file"));
+  }
+  if (st.st_size > max_bytes) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        path, " has ", st.st_size, " bytes, more than ", max_bytes));
+  }
+  std::FILE* file = std::fopen(path.c_str(), "rb");
+  if (file == nullptr) {
+    return absl::NotFoundError(
+        absl::StrCat("cannot open ", path, ": ", std::strerror(errno)));
+  }
+  std::string contents(static_cast<size_t>(st.st_size), '\0');
+  const size_t read = std::fread(contents.data(), 1, contents.size(), file);
+  const bool failed = std::ferror(file) != 0;
+  std::fclose(file);
+  if (failed) {
+    return absl::NotFoundError(
+        absl::StrCat("cannot read ", path, ": ", std::strerror(errno)));
+  }
+  contents.resize(read);
+  return contents;
+}
+
+// A PEM file (a certificate, a key) that `flag` names, or why it is not one:
+// ReadSmallFile's errors, or INVALID_ARGUMENT when it holds no `marker` line
+// ("-----BEGIN CERTIFICATE-----"); `kind` names what was expected. Messages
+// start with "--flag: ".
+inline absl::StatusOr<std::string> ReadPemFile(const std::string& path,
+                                               absl::string_view flag,
+                                               absl::string_view marker,
+                                               absl::string_view kind) {
+  absl::StatusOr<std::string> pem = ReadSmallFile(path);
+  if (!pem.ok()) {
+    return absl::Status(pem.status().code(),
+                        absl::StrCat("--", flag, ": ", pem.status().message()));
+  }
+  if (pem->find(marker.data(), 0, marker.size()) == std::string::npos) {
+    return absl::InvalidArgumentError(absl::StrCat("--",
+                                                   flag,
+                                                   ": ",
+                                                   path,
+                                                   " holds no PEM ",
+                                                   kind,
+                                                   " (no '",
+                                                   marker,
+                                                   "' line)"));
+  }
+  return pem;
 }
 
 // Writes `contents` to `path + ".tmp"` and renames it onto `path`, so readers

@@ -39,6 +39,8 @@ stylemotion_test(server_model_registry_test SOURCES model_registry_test.cc
                  LIBS stylemotion_server_lib)
 stylemotion_test(server_model_reload_test SOURCES model_reload_test.cc
                  LIBS stylemotion_server_lib PkgConfig::HTTPLIB)
+stylemotion_test(server_tls_test SOURCES tls_test.cc
+                 LIBS stylemotion_server_lib stylemotion_client)
 stylemotion_test(server_options_test SOURCES server_options_test.cc
                  LIBS stylemotion_server_lib)
 stylemotion_test(server_scheduler_test SOURCES scheduler_test.cc
@@ -66,6 +68,14 @@ add_test(NAME server_metrics_exposition
                  ${CMAKE_CURRENT_BINARY_DIR}/metrics_exposition)
 set_tests_properties(server_metrics_exposition PROPERTIES TIMEOUT 120
                      LABELS "server;integration")
+
+# The binaries' TLS flags: mutual TLS between the server, the CLI and the load tester.
+add_test(NAME server_tls_flags
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tls_cli_test.sh
+                 $<TARGET_FILE:stylemotion-server> $<TARGET_FILE:stylemotion>
+                 $<TARGET_FILE:stylemotion-loadtest> ${PROJECT_SOURCE_DIR}/models/trained
+                 ${CMAKE_CURRENT_BINARY_DIR}/tls_flags)
+set_tests_properties(server_tls_flags PROPERTIES TIMEOUT 120 LABELS "server;integration")
 
 # Real-time pacing survives steps of the server's wall clock (libfaketime).
 add_test(NAME server_clock_step

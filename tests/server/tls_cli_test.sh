@@ -1,0 +1,68 @@
+#!/usr/bin/env bash
+# The TLS flags of the binaries, end to end: stylemotion-server with mutual TLS
+# (--tls_cert_file, --tls_key_file, --tls_client_ca_file), and the stylemotion
+# CLI (models, stream), stylemotion-loadtest and the Python agent example
+# connecting with --tls_ca_file, --tls_cert_file and --tls_key_file. Plaintext
+# is refused, and TLS flags that do not fit are a usage error (exit 2) naming
+# the flag.
+#   tls_cli_test.sh SERVER_BINARY CLI_BINARY LOADTEST_BINARY MODELS_DIR WORK_DIR
+set -euo pipefail
+server_bin="$1" cli_bin="$2" loadtest_bin="$3" models_dir="${STYLEMOTION_MODELS_DIR:-$4}" work="$5"
+rm -rf "$work" && mkdir -p "$work"
+certs="$work/certs"
+bash "$(dirname "$0")/../make_test_certs.sh" "$certs"
+
+source "$(dirname "$0")/../server_process.sh"
+start_server "$work" "$server_bin" --address=127.0.0.1:0 --models_dir="$models_dir" \
+  --tls_cert_file="$certs/server.pem" --tls_key_file="$certs/server.key" \
+  --tls_client_ca_file="$certs/ca.pem"
+grep -q "mutual TLS" "$work/server.log" || { echo "the start line does not say mutual TLS"; exit 1; }
+
+server="--server=127.0.0.1:$port"
+tls=(--tls_ca_file="$certs/ca.pem" --tls_cert_file="$certs/client.pem"
+     --tls_key_file="$certs/client.key")
+
+"$cli_bin" models "$server" "${tls[@]}" >"$work/models.out" 2>"$work/models.err" ||
+  { echo "models over mutual TLS failed:"; cat "$work/models.err"; exit 1; }
+grep -q default_hfcrbm "$work/models.out" || { echo "no model listed"; cat "$work/models.out"; exit 1; }
+
+"$cli_bin" stream "$server" "${tls[@]}" --model=default_hfcrbm --style march=1 \
+  --duration=1s --gibbs=10 >"$work/stream.out" 2>"$work/stream.err" ||
+  { echo "stream over mutual TLS failed:"; cat "$work/stream.err"; exit 1; }
+
+"$loadtest_bin" "$server" "${tls[@]}" --sessions=2 --duration_seconds=2 --ramp_seconds=0 \
+  --gibbs=10 >"$work/loadtest.out" 2>"$work/loadtest.err" ||
+  { echo "the load test over mutual TLS failed:"; cat "$work/loadtest.err"; exit 1; }
+
+# The Python agent example with the same flags (stubs from protoc, as its own test).
+source_dir="$(cd "$(dirname "$0")/../.." && pwd)"
+mkdir -p "$work/py"
+protoc -I "$source_dir/proto" --python_out="$work/py" --grpc_python_out="$work/py" \
+  --plugin=protoc-gen-grpc_python="$(command -v grpc_python_plugin)" \
+  stylemotion/v1/animation.proto
+PYTHONPATH="$work/py" /usr/bin/python3 "$source_dir/client/python/stylemotion_agent.py" \
+  "$server" "${tls[@]}" --fast --seconds=1 --mood 0:march=1 >"$work/agent.out" 2>&1 ||
+  { echo "the Python agent over mutual TLS failed:"; cat "$work/agent.out"; exit 1; }
+
+# Plaintext, or TLS without the client certificate: the server does not answer.
+for attempt in plaintext no_client_cert; do
+  flags=()
+  [ "$attempt" = no_client_cert ] && flags=(--tls_ca_file="$certs/ca.pem")
+  code=0
+  "$cli_bin" models "$server" "${flags[@]}" --timeout=3s >/dev/null 2>"$work/$attempt.err" || code=$?
+  [ "$code" = 1 ] || { echo "$attempt: exit $code, not 1"; cat "$work/$attempt.err"; exit 1; }
+  grep -q UNAVAILABLE "$work/$attempt.err" || { echo "$attempt: no UNAVAILABLE"; cat "$work/$attempt.err"; exit 1; }
+done
+
+# TLS flags that do not fit: a usage error before any connection.
+code=0
+"$cli_bin" models "$server" --tls_cert_file="$certs/client.pem" 2>"$work/usage.err" || code=$?
+[ "$code" = 2 ] || { echo "a certificate without its key: exit $code, not 2"; exit 1; }
+grep -q -- "--tls_cert_file and --tls_key_file go together" "$work/usage.err" ||
+  { echo "no message naming the flags:"; cat "$work/usage.err"; exit 1; }
+code=0
+"$loadtest_bin" "$server" --tls_ca_file="$certs/not_pem.txt" 2>"$work/loadtest_usage.err" || code=$?
+[ "$code" = 2 ] || { echo "the load tester with a CA file that is not PEM: exit $code, not 2"; exit 1; }
+grep -q -- "--tls_ca_file" "$work/loadtest_usage.err" ||
+  { echo "no message naming the flag:"; cat "$work/loadtest_usage.err"; exit 1; }
+echo "TLS flags: all checks passed"

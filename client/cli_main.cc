@@ -262,6 +262,7 @@ absl::StatusOr<ClientOptions> MakeClientOptions() {
       ChannelCredentialsFromFlags();
   if (!credentials.ok()) return credentials.status();
   options.credentials = *std::move(credentials);
+  options.tls_server_name = TlsServerNameFromFlags();
   return options;
 }
 

@@ -61,6 +61,9 @@ struct ClientOptions {
   // For the constructor that takes a target: the channel's credentials (TLS:
   // tls_credentials.h); null: plaintext.
   std::shared_ptr<grpc::ChannelCredentials> credentials;
+  // With TLS: the name the server's certificate must carry, when it is not
+  // the target's host (connecting by IP to a certificate for a DNS name).
+  std::string tls_server_name;
 };
 
 // What Bake sends; see BakeRequest in the proto. The schedule's first key is at

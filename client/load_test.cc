@@ -175,6 +175,8 @@ std::shared_ptr<grpc::Channel> MakeChannel(const Options& options, int index) {
   // A channel of its own (its own TCP connection), not a shared subchannel.
   args.SetInt(GRPC_ARG_USE_LOCAL_SUBCHANNEL_POOL, 1);
   args.SetInt("stylemotion.loadtest.channel", index);
+  if (!options.tls_server_name.empty())
+    args.SetSslTargetNameOverride(options.tls_server_name);
   return grpc::CreateCustomChannel(options.server,
                                    options.credentials != nullptr
                                        ? options.credentials
@@ -258,6 +260,9 @@ absl::StatusOr<Report> Run(const Options& options) {
   }
   for (int c = 0; c < options.channels; ++c) {
     if (!clients[c]->WaitForConnected(options.connect_timeout)) {
+      // A call on the failed channel fails at once with gRPC's reason (no
+      // server, a TLS handshake refused, a name not in the certificate).
+      const absl::Status why = clients[c]->ListModels().status();
       return absl::UnavailableError(
           absl::StrCat("cannot connect to ",
                        options.server,
@@ -265,7 +270,8 @@ absl::StatusOr<Report> Run(const Options& options) {
                        c,
                        ") within ",
                        absl::FormatDuration(options.connect_timeout),
-                       "; is stylemotion-server running there?"));
+                       "; is stylemotion-server running there? gRPC says: ",
+                       why.message()));
     }
   }
   absl::StatusOr<v1::ModelInfo> model =

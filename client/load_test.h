@@ -60,6 +60,9 @@ struct Options {
   std::string server = "127.0.0.1:50051";
   // The channels' credentials (TLS: tls_credentials.h); null: plaintext.
   std::shared_ptr<grpc::ChannelCredentials> credentials;
+  // With TLS: the name the server's certificate must carry, when it is not
+  // the host in `server` (a production certificate on a loopback test).
+  std::string tls_server_name;
   std::string model_id = "default_hfcrbm";
   v1::InterpolationMode mode = v1::INTERPOLATION_MODE_MULTI_PATH;
   int sessions = 4;

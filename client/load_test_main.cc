@@ -174,6 +174,7 @@ int Main(int argc, char** argv) {
     return kExitUsage;
   }
   options.credentials = *std::move(credentials);
+  options.tls_server_name = TlsServerNameFromFlags();
   options.model_id = absl::GetFlag(FLAGS_model);
   const std::optional<v1::InterpolationMode> mode =
       StringToInterpolationMode(absl::GetFlag(FLAGS_mode));

@@ -3,8 +3,7 @@
 #include <utility>
 
 #include "absl/status/status.h"
-#include "absl/strings/str_cat.h"
-#include "models/base/file_util.h"
+#include "models/base/pem_files.h"
 
 namespace stylemotion::client {
 
@@ -20,26 +19,17 @@ MakeChannelCredentials(const ClientTlsFiles& files) {
   }
   grpc::SslCredentialsOptions options;
   if (!files.ca_file.empty()) {
-    absl::StatusOr<std::string> ca = ReadPemFile(files.ca_file,
-                                                 "tls_ca_file",
-                                                 "-----BEGIN CERTIFICATE-----",
-                                                 "CA certificate");
+    absl::StatusOr<std::string> ca =
+        ReadCaCertificates(files.ca_file, "tls_ca_file");
     if (!ca.ok()) return ca.status();
     options.pem_root_certs = *std::move(ca);
   }
   if (!files.cert_file.empty()) {
-    absl::StatusOr<std::string> cert =
-        ReadPemFile(files.cert_file,
-                    "tls_cert_file",
-                    "-----BEGIN CERTIFICATE-----",
-                    "certificate");
-    if (!cert.ok()) return cert.status();
-    // "BEGIN PRIVATE KEY", "BEGIN RSA PRIVATE KEY", "BEGIN EC PRIVATE KEY".
-    absl::StatusOr<std::string> key = ReadPemFile(
-        files.key_file, "tls_key_file", "PRIVATE KEY-----", "private key");
-    if (!key.ok()) return key.status();
-    options.pem_cert_chain = *std::move(cert);
-    options.pem_private_key = *std::move(key);
+    absl::StatusOr<PemKeyCertPair> pair = ReadCertificateAndKey(
+        files.cert_file, "tls_cert_file", files.key_file, "tls_key_file");
+    if (!pair.ok()) return pair.status();
+    options.pem_cert_chain = std::move(pair->certificate_chain);
+    options.pem_private_key = std::move(pair->private_key);
   }
   return grpc::SslCredentials(options);
 }

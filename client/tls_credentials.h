@@ -23,9 +23,10 @@ struct ClientTlsFiles {
   std::string key_file;   // its private key
 };
 
-// Plaintext credentials when no TLS is asked for. INVALID_ARGUMENT naming the
-// flag for a certificate without its key (or the reverse) or a file with no
-// PEM block of the kind expected; NOT_FOUND for a file that cannot be read.
+// Plaintext credentials when no TLS is asked for. INVALID_ARGUMENT for a
+// certificate without its key (or the reverse), and ReadCaCertificates' and
+// ReadCertificateAndKey's errors (models/base/pem_files.h), which name the
+// flag and the file.
 absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>>
 MakeChannelCredentials(const ClientTlsFiles& files);
 

@@ -9,7 +9,7 @@ ABSL_FLAG(bool,
           tls,
           false,
           "connect with TLS, checking the server against the system's CA "
-          "roots (implied by --tls_ca_file)");
+          "roots (implied by any other --tls_ flag)");
 ABSL_FLAG(std::string,
           tls_ca_file,
           "",
@@ -19,6 +19,11 @@ ABSL_FLAG(std::string,
           "",
           "PEM client certificate for a server that requires one (mutual TLS)");
 ABSL_FLAG(std::string, tls_key_file, "", "PEM private key of --tls_cert_file");
+ABSL_FLAG(std::string,
+          tls_server_name,
+          "",
+          "the name the server's certificate must carry, when it is not the "
+          "host in --server (empty: that host)");
 
 namespace stylemotion::client {
 
@@ -30,6 +35,10 @@ ChannelCredentialsFromFlags() {
   files.cert_file = absl::GetFlag(FLAGS_tls_cert_file);
   files.key_file = absl::GetFlag(FLAGS_tls_key_file);
   return MakeChannelCredentials(files);
+}
+
+std::string TlsServerNameFromFlags() {
+  return absl::GetFlag(FLAGS_tls_server_name);
 }
 
 }  // namespace stylemotion::client

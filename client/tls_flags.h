@@ -1,11 +1,13 @@
-// The --tls, --tls_ca_file, --tls_cert_file and --tls_key_file flags of the
-// client tools (`stylemotion`, `stylemotion-loadtest`), defined once.
+// The --tls, --tls_ca_file, --tls_cert_file, --tls_key_file and
+// --tls_server_name flags of the client tools (`stylemotion`,
+// `stylemotion-loadtest`), defined once.
 #ifndef STYLEMOTION_CLIENT_TLS_FLAGS_H_
 #define STYLEMOTION_CLIENT_TLS_FLAGS_H_
 
 #include <grpcpp/security/credentials.h>
 
 #include <memory>
+#include <string>
 
 #include "absl/status/statusor.h"
 
@@ -14,6 +16,9 @@ namespace stylemotion::client {
 // MakeChannelCredentials (tls_credentials.h) of the flags' files.
 absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>>
 ChannelCredentialsFromFlags();
+
+// --tls_server_name (ClientOptions::tls_server_name).
+std::string TlsServerNameFromFlags();
 
 }  // namespace stylemotion::client
 

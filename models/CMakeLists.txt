@@ -7,6 +7,12 @@ target_include_directories(stylemotion_base INTERFACE ${PROJECT_BINARY_DIR})
 target_link_libraries(stylemotion_base INTERFACE absl::status absl::statusor absl::strings
                       absl::str_format absl::time)
 
+# models/base/pem_files.h: TLS files checked with OpenSSL (libssl-dev comes with
+# libgrpc-dev), for the server and the client tools; the model library does not link it.
+find_package(OpenSSL REQUIRED)
+add_library(stylemotion_pem base/pem_files.cc)
+target_link_libraries(stylemotion_pem PUBLIC stylemotion_base PRIVATE OpenSSL::Crypto)
+
 # models/mocap: ASF/AMC/BVH I/O and forward kinematics.
 add_subdirectory(mocap)
 

@@ -25,6 +25,7 @@ target_link_libraries(stylemotion_server_lib
   PUBLIC
     stylemotion_models
     stylemotion_proto
+    stylemotion_pem
     gRPC::grpc++
     gRPC::grpc++_reflection
     absl::status

@@ -99,6 +99,7 @@ absl::Status Validate(const ServerOptions& o) {
         absl::StrCat(
             "in [0, 30] and below --outbox_frames (", o.outbox_frames, ")"));
   }
+  if (absl::Status tls = ValidateTlsFlags(o.tls); !tls.ok()) return tls;
   return absl::OkStatus();
 }
 
@@ -166,14 +167,11 @@ absl::StatusOr<std::unique_ptr<AnimationServer>> AnimationServer::Start(
   server->server_ = builder.BuildAndStart();
   if (server->server_ == nullptr || server->port_ == 0) {
     server->service_->Shutdown();
-    return absl::UnavailableError(
-        absl::StrCat("cannot listen on --address = ",
-                     options.address,
-                     options.tls.cert_file.empty()
-                         ? ""
-                         : " with TLS (gRPC's log says why; a key that is not "
-                           "--tls_cert_file's or a certificate it cannot "
-                           "parse is refused here)"));
+    return absl::UnavailableError(absl::StrCat(
+        "cannot listen on --address = ",
+        options.address,
+        options.tls.cert_file.empty() ? ""
+                                      : " with TLS (gRPC's log says why)"));
   }
   grpc::HealthCheckServiceInterface* health =
       server->server_->GetHealthCheckService();

@@ -10,6 +10,7 @@
 #include <memory>
 #include <string>
 
+#include "absl/status/status.h"
 #include "absl/status/statusor.h"
 
 namespace stylemotion::server {
@@ -20,10 +21,13 @@ struct ServerTlsFiles {
   std::string client_ca_file;  // PEM CA certificates; set: mutual TLS
 };
 
-// Insecure credentials when every file is empty. INVALID_ARGUMENT naming the
-// flag when a certificate comes without its key (or the reverse), a client CA
-// without a certificate, or a file holds no PEM block of the kind expected;
-// NOT_FOUND when a file cannot be read.
+// INVALID_ARGUMENT when a certificate comes without its key (or the reverse),
+// or a client CA without a certificate; checks only which files are given.
+absl::Status ValidateTlsFlags(const ServerTlsFiles& files);
+
+// Insecure credentials when every file is empty. ValidateTlsFlags' errors, and
+// ReadCertificateAndKey's and ReadCaCertificates' (models/base/pem_files.h):
+// each names the flag and the file.
 absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> MakeServerCredentials(
     const ServerTlsFiles& files);
 

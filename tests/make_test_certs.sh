@@ -5,6 +5,11 @@
 #   client.pem, client.key    a client certificate, by ca
 #   other_ca.pem              another CA
 #   other_client.pem/.key     a client certificate by other_ca
+#   elsewhere.pem/.key        a server certificate by ca for elsewhere.example only
+#   server_chain.pem          server.pem followed by ca.pem
+#   server_ec.key             server.key in OpenSSL's older "EC PRIVATE KEY" form
+#   server_encrypted.key      server.key encrypted with the passphrase "secret"
+#   corrupt.pem               a CERTIFICATE block that does not parse
 #   not_pem.txt               a file that holds no PEM block
 set -euo pipefail
 dir="$1"
@@ -27,4 +32,11 @@ make_leaf server ca "subjectAltName=IP:127.0.0.1,DNS:localhost
 extendedKeyUsage=serverAuth"
 make_leaf client ca "extendedKeyUsage=clientAuth"
 make_leaf other_client other_ca "extendedKeyUsage=clientAuth"
+make_leaf elsewhere ca "subjectAltName=DNS:elsewhere.example
+extendedKeyUsage=serverAuth"
+cat server.pem ca.pem >server_chain.pem
+openssl ec -in server.key -out server_ec.key 2>/dev/null
+openssl pkey -in server.key -aes256 -passout pass:secret -out server_encrypted.key
+printf '%s\n' "-----BEGIN CERTIFICATE-----" "bm90IGEgY2VydGlmaWNhdGU=" \
+  "-----END CERTIFICATE-----" >corrupt.pem
 echo "no certificate here" >not_pem.txt

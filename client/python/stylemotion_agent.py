@@ -26,16 +26,19 @@ weights reached the frames, 1 when they did not, 2 on a usage error and 3 on a
 gRPC error.
 """
 
-import math
-
 import argparse
+import math
+import os
 import queue
+import stat
 import sys
 import threading
 
 import grpc
 from stylemotion.v1 import animation_pb2 as pb
 from stylemotion.v1 import animation_pb2_grpc as pb_grpc
+
+MAX_PEM_BYTES = 1 << 20  # a certificate or key file; as the C++ tools
 
 
 class StyleMotionSession:
@@ -125,25 +128,45 @@ def weights_match(frame, weights, tolerance=1e-3):
             all(abs(in_effect[s] - wanted[s]) <= tolerance for s in wanted))
 
 
+def read_pem(path, flag, marker, kind):
+    """A small PEM file's bytes, or ValueError naming the flag (exit 2)."""
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK)
+    except OSError as error:
+        raise ValueError(f"{flag}: cannot open {path}: {error.strerror}") from error
+    with os.fdopen(fd, "rb") as f:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            raise ValueError(f"{flag}: {path} is not a regular file")
+        data = f.read(MAX_PEM_BYTES + 1)
+    if len(data) > MAX_PEM_BYTES:
+        raise ValueError(f"{flag}: {path} is larger than {MAX_PEM_BYTES} bytes")
+    if marker.encode() not in data:
+        raise ValueError(f"{flag}: {path} holds no PEM {kind}")
+    if (b"-----BEGIN ENCRYPTED PRIVATE KEY-----" in data or
+            b"Proc-Type: 4,ENCRYPTED" in data):
+        raise ValueError(f"{flag}: {path} is encrypted; give it unencrypted")
+    return data
+
+
 def make_channel(args):
-    """Plaintext, or TLS when a --tls_* flag is given (mutual with a cert)."""
-    if not (args.tls or args.tls_ca_file or args.tls_cert_file or args.tls_key_file):
+    """Plaintext, or TLS when a --tls* flag is given (mutual with a cert)."""
+    if not (args.tls or args.tls_ca_file or args.tls_cert_file or
+            args.tls_key_file or args.tls_server_name):
         return grpc.insecure_channel(args.server)
     if bool(args.tls_cert_file) != bool(args.tls_key_file):
         raise ValueError("--tls_cert_file and --tls_key_file go together")
-
-    def read(path, flag):
-        try:
-            with open(path, "rb") as f:
-                return f.read()
-        except OSError as error:
-            raise ValueError(f"{flag}: {error}") from error
-
+    certificate = "-----BEGIN CERTIFICATE-----"
     credentials = grpc.ssl_channel_credentials(
-        root_certificates=read(args.tls_ca_file, "--tls_ca_file") if args.tls_ca_file else None,
-        private_key=read(args.tls_key_file, "--tls_key_file") if args.tls_key_file else None,
-        certificate_chain=read(args.tls_cert_file, "--tls_cert_file") if args.tls_cert_file else None)
-    return grpc.secure_channel(args.server, credentials)
+        root_certificates=(read_pem(args.tls_ca_file, "--tls_ca_file", certificate,
+                                    "CA certificate") if args.tls_ca_file else None),
+        private_key=(read_pem(args.tls_key_file, "--tls_key_file", "PRIVATE KEY-----",
+                              "private key") if args.tls_key_file else None),
+        certificate_chain=(read_pem(args.tls_cert_file, "--tls_cert_file", certificate,
+                                    "certificate") if args.tls_cert_file else None))
+    options = []
+    if args.tls_server_name:
+        options.append(("grpc.ssl_target_name_override", args.tls_server_name))
+    return grpc.secure_channel(args.server, credentials, options=options)
 
 
 def run(args):
@@ -261,6 +284,9 @@ def main(argv=None):
                         help="PEM client certificate (mutual TLS)")
     parser.add_argument("--tls_key_file", default="",
                         help="PEM private key of --tls_cert_file")
+    parser.add_argument("--tls_server_name", default="",
+                        help="the name the server's certificate must carry, "
+                             "when it is not the host in --server")
     args = parser.parse_args(argv)
     try:
         return run(args)

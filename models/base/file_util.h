@@ -3,7 +3,9 @@
 #ifndef STYLEMOTION_MODELS_BASE_FILE_UTIL_H_
 #define STYLEMOTION_MODELS_BASE_FILE_UTIL_H_
 
+#include <fcntl.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cstdint>
@@ -48,64 +50,44 @@ inline std::string RenameTargetOf(const std::string& path) {
 
 // The whole of a small file (a certificate, a key), at most `max_bytes`:
 // NOT_FOUND when it cannot be opened, INVALID_ARGUMENT when it is not a regular
-// file or is larger; each message names `path`.
+// file or is larger, DATA_LOSS when reading fails; each message names `path`.
+// Opened without blocking and checked on the descriptor it reads, so a pipe
+// swapped in is refused, not waited on; read to its end, so a file that grew
+// since it was looked at is read whole or refused as too large.
 inline absl::StatusOr<std::string> ReadSmallFile(const std::string& path,
                                                  int64_t max_bytes = 1 << 20) {
-  struct stat st;
-  if (stat(path.c_str(), &st) != 0) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) {
     return absl::NotFoundError(
         absl::StrCat("cannot open ", path, ": ", std::strerror(errno)));
   }
-  if (!S_ISREG(st.st_mode)) {
+  struct stat st;
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
     return absl::InvalidArgumentError(
         absl::StrCat(path, " is not a regular file"));
   }
-  if (st.st_size > max_bytes) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        path, " has ", st.st_size, " bytes, more than ", max_bytes));
+  std::string contents;
+  char buffer[8192];
+  while (true) {
+    const ssize_t n = ::read(fd, buffer, sizeof(buffer));
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const int error = errno;
+      ::close(fd);
+      return absl::DataLossError(
+          absl::StrCat("cannot read ", path, ": ", std::strerror(error)));
+    }
+    if (n == 0) break;
+    contents.append(buffer, static_cast<size_t>(n));
+    if (static_cast<int64_t>(contents.size()) > max_bytes) {
+      ::close(fd);
+      return absl::InvalidArgumentError(
+          absl::StrCat(path, " is larger than ", max_bytes, " bytes"));
+    }
   }
-  std::FILE* file = std::fopen(path.c_str(), "rb");
-  if (file == nullptr) {
-    return absl::NotFoundError(
-        absl::StrCat("cannot open ", path, ": ", std::strerror(errno)));
-  }
-  std::string contents(static_cast<size_t>(st.st_size), '\0');
-  const size_t read = std::fread(contents.data(), 1, contents.size(), file);
-  const bool failed = std::ferror(file) != 0;
-  std::fclose(file);
-  if (failed) {
-    return absl::NotFoundError(
-        absl::StrCat("cannot read ", path, ": ", std::strerror(errno)));
-  }
-  contents.resize(read);
+  ::close(fd);
   return contents;
-}
-
-// A PEM file (a certificate, a key) that `flag` names, or why it is not one:
-// ReadSmallFile's errors, or INVALID_ARGUMENT when it holds no `marker` line
-// ("-----BEGIN CERTIFICATE-----"); `kind` names what was expected. Messages
-// start with "--flag: ".
-inline absl::StatusOr<std::string> ReadPemFile(const std::string& path,
-                                               absl::string_view flag,
-                                               absl::string_view marker,
-                                               absl::string_view kind) {
-  absl::StatusOr<std::string> pem = ReadSmallFile(path);
-  if (!pem.ok()) {
-    return absl::Status(pem.status().code(),
-                        absl::StrCat("--", flag, ": ", pem.status().message()));
-  }
-  if (pem->find(marker.data(), 0, marker.size()) == std::string::npos) {
-    return absl::InvalidArgumentError(absl::StrCat("--",
-                                                   flag,
-                                                   ": ",
-                                                   path,
-                                                   " holds no PEM ",
-                                                   kind,
-                                                   " (no '",
-                                                   marker,
-                                                   "' line)"));
-  }
-  return pem;
 }
 
 // Writes `contents` to `path + ".tmp"` and renames it onto `path`, so readers

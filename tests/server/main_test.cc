@@ -182,6 +182,11 @@ TEST(ServerMain, InvalidFlagsAreRefused) {
                        keepalive});
     EXPECT_EQ(bad.WaitForExit(absl::Seconds(10)), 2);
   }
+  // A TLS certificate without its key: refused before the models load.
+  ServerProcess tls({"--address=127.0.0.1:0",
+                     absl::StrCat("--models_dir=", testing::ModelsDir()),
+                     "--tls_cert_file=server.pem"});
+  EXPECT_EQ(tls.WaitForExit(absl::Seconds(10)), 2);
   // Valid flags, but a metrics address that is not host:port: it cannot start.
   ServerProcess metrics({"--address=127.0.0.1:0",
                          absl::StrCat("--models_dir=", testing::ModelsDir()),
@@ -204,12 +209,10 @@ std::vector<std::string> ListedIds(
 
 TEST(ServerMain, SighupReloadsTheModelsDir) {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::path(::testing::TempDir()) / "sighup_models";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = testing::FreshTestDir();
   const fs::path models = testing::ModelsDir();
   fs::copy_file(models / "default_fcrbm.smm", dir / "first.smm");
-  const std::string log = (dir.parent_path() / "sighup_server.log").string();
+  const std::string log = (dir / "server.log").string();
   ServerProcess process(
       {"--address=127.0.0.1:0", absl::StrCat("--models_dir=", dir.string())},
       log);
@@ -243,7 +246,6 @@ TEST(ServerMain, SighupReloadsTheModelsDir) {
   process.Signal(SIGTERM);
   EXPECT_EQ(process.WaitForExit(absl::Seconds(5)), 0);
   fs::remove_all(dir);
-  fs::remove(log);
 }
 
 TEST(ServerMain, AMissingModelsDirIsFatal) {

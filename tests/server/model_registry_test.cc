@@ -23,10 +23,7 @@ namespace fs = std::filesystem;
 class ModelRegistryTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::path(::testing::TempDir()) /
-           ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = testing::FreshTestDir();
     const fs::path good = fs::path(testing::ModelsDir()) / "default_fcrbm.smm";
     std::ifstream in(good, std::ios::binary);
     ASSERT_TRUE(in) << good;

@@ -33,10 +33,7 @@ using testing::WaitFor;
 class ModelReloadTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::path(::testing::TempDir()) /
-           ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = testing::FreshTestDir();
     Deploy("default_hfcrbm.smm", "default_hfcrbm.smm");
   }
   void TearDown() override {

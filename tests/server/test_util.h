@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <filesystem>
 #include <functional>
 #include <memory>
 #include <string>
@@ -36,6 +37,18 @@ inline std::string ModelsDir() {
       << "STYLEMOTION_SOURCE_DIR is not set (run through ctest)";
   return source == nullptr ? std::string()
                            : std::string(source) + "/models/trained";
+}
+
+// An empty directory of the running test's own, under the working directory
+// (ctest runs each test binary in its own folder of the build tree, so two
+// build trees testing at once do not share it, as they would share /tmp).
+inline std::string FreshTestDir() {
+  const std::filesystem::path dir =
+      std::filesystem::current_path() / "scratch" /
+      ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir.string();
 }
 
 inline std::unique_ptr<ModelRegistry> LoadModels() {

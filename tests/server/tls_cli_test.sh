@@ -65,4 +65,18 @@ code=0
 [ "$code" = 2 ] || { echo "the load tester with a CA file that is not PEM: exit $code, not 2"; exit 1; }
 grep -q -- "--tls_ca_file" "$work/loadtest_usage.err" ||
   { echo "no message naming the flag:"; cat "$work/loadtest_usage.err"; exit 1; }
+code=0
+"$cli_bin" models "$server" --tls_ca_file="$certs/ca.pem" --tls_cert_file="$certs/server.pem" \
+  --tls_key_file="$certs/server_encrypted.key" 2>"$work/encrypted.err" || code=$?
+[ "$code" = 2 ] && grep -q "is encrypted" "$work/encrypted.err" ||
+  { echo "an encrypted key: exit $code, not 2, or no message:"; cat "$work/encrypted.err"; exit 1; }
+for bad in "--tls_ca_file=$certs/not_pem.txt" "--tls_key_file=$certs/server_encrypted.key"; do
+  code=0
+  PYTHONPATH="$work/py" /usr/bin/python3 "$source_dir/client/python/stylemotion_agent.py" \
+    "$server" "${tls[@]}" "$bad" --fast --seconds=1 \
+    --mood 0:march=1 >"$work/agent_usage.out" 2>&1 || code=$?
+  flag="${bad%%=*}"
+  [ "$code" = 2 ] && grep -q -- "$flag" "$work/agent_usage.out" ||
+    { echo "the Python agent with $bad: exit $code, not 2, or no $flag:"; cat "$work/agent_usage.out"; exit 1; }
+done
 echo "TLS flags: all checks passed"

@@ -29,7 +29,8 @@ using client::StyleMotionClient;
 class TlsTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    certs_ = new fs::path(fs::path(::testing::TempDir()) / "stylemotion_tls");
+    // In the test's working directory, which is its own in each build tree.
+    certs_ = new fs::path(fs::current_path() / "certs");
     fs::remove_all(*certs_);
     const char* source = std::getenv("STYLEMOTION_SOURCE_DIR");
     ASSERT_NE(source, nullptr) << "run through ctest";
@@ -65,15 +66,25 @@ class TlsTest : public ::testing::Test {
   }
 
   // ListModels through the client library with these client TLS files.
-  static absl::Status List(int port, const ClientTlsFiles& tls) {
+  static absl::Status List(int port,
+                           const ClientTlsFiles& tls,
+                           const std::string& server_name = "") {
     absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> credentials =
         MakeChannelCredentials(tls);
     if (!credentials.ok()) return credentials.status();
     client::ClientOptions options;
     options.rpc_timeout = absl::Seconds(5);
     options.credentials = *credentials;
+    options.tls_server_name = server_name;
     StyleMotionClient client(absl::StrCat("127.0.0.1:", port), options);
     return client.ListModels().status();
+  }
+
+  static void ExpectRefused(const absl::Status& status,
+                            const std::string& why) {
+    EXPECT_EQ(status.code(), absl::StatusCode::kUnavailable) << status;
+    EXPECT_TRUE(absl::StrContains(status.message(), why))
+        << status << "\n(expected: " << why << ")";
   }
 
   static fs::path* certs_;
@@ -100,12 +111,30 @@ TEST_F(TlsTest, ATlsServerAnswersClientsThatTrustItsCa) {
   for (int i = 0; i < 3; ++i) EXPECT_TRUE(call.ReadFrame(&frame));
   EXPECT_TRUE(call.Finish().ok());
 
-  // Plaintext, and a client that trusts another CA, get no answer.
-  for (const ClientTlsFiles& refused :
-       {ClientTlsFiles{}, ClientTlsFiles{true, Cert("other_ca.pem"), "", ""}}) {
-    const absl::Status status = List(server->port(), refused);
-    EXPECT_EQ(status.code(), absl::StatusCode::kUnavailable) << status;
-  }
+  // Plaintext gets no answer (the server closes the socket), and a client
+  // that trusts another CA refuses the server's certificate (gRPC 1.51's
+  // words; the checks are of why, not only that, the connection failed).
+  ExpectRefused(List(server->port(), {}), "Socket closed");
+  ExpectRefused(List(server->port(), {true, Cert("other_ca.pem"), "", ""}),
+                "certificate verify failed");
+}
+
+TEST_F(TlsTest, AChainFileAndAnOlderKeyFormatServeToo) {
+  std::unique_ptr<AnimationServer> server =
+      StartServer({Cert("server_chain.pem"), Cert("server_ec.key"), ""});
+  ASSERT_NE(server, nullptr);
+  EXPECT_TRUE(List(server->port(), {true, Cert("ca.pem"), "", ""}).ok());
+}
+
+TEST_F(TlsTest, TheServerMustCarryTheNameTheClientConnectsTo) {
+  // A certificate for elsewhere.example only, reached at 127.0.0.1.
+  std::unique_ptr<AnimationServer> server =
+      StartServer({Cert("elsewhere.pem"), Cert("elsewhere.key"), ""});
+  ASSERT_NE(server, nullptr);
+  const ClientTlsFiles trusting{true, Cert("ca.pem"), "", ""};
+  ExpectRefused(List(server->port(), trusting),
+                "Peer name 127.0.0.1 is not in peer certificate");
+  EXPECT_TRUE(List(server->port(), trusting, "elsewhere.example").ok());
 }
 
 TEST_F(TlsTest, MutualTlsRefusesClientsWithoutACertificateItsCaSigned) {
@@ -120,8 +149,7 @@ TEST_F(TlsTest, MutualTlsRefusesClientsWithoutACertificateItsCaSigned) {
        {ClientTlsFiles{true, ca, "", ""},
         ClientTlsFiles{
             true, ca, Cert("other_client.pem"), Cert("other_client.key")}}) {
-    const absl::Status status = List(server->port(), refused);
-    EXPECT_EQ(status.code(), absl::StatusCode::kUnavailable) << status;
+    ExpectRefused(List(server->port(), refused), "Socket closed");
   }
 }
 
@@ -157,6 +185,21 @@ TEST_F(TlsTest, BadServerTlsFilesFailTheStartNamingTheFlag) {
       {{Cert("server.pem"), *certs_, ""},
        absl::StatusCode::kInvalidArgument,
        "is not a regular file"},
+      {{Cert("corrupt.pem"), Cert("server.key"), ""},
+       absl::StatusCode::kInvalidArgument,
+       "--tls_cert_file: " + Cert("corrupt.pem") +
+           " holds a PEM certificate that does not parse"},
+      {{Cert("server.pem"), Cert("client.key"), ""},
+       absl::StatusCode::kInvalidArgument,
+       "--tls_key_file: " + Cert("client.key") +
+           " is not the key of the first certificate in --tls_cert_file"},
+      {{Cert("server.pem"), Cert("server_encrypted.key"), ""},
+       absl::StatusCode::kInvalidArgument,
+       "--tls_key_file: " + Cert("server_encrypted.key") + " is encrypted"},
+      {{Cert("server.pem"), Cert("server.key"), Cert("corrupt.pem")},
+       absl::StatusCode::kInvalidArgument,
+       "--tls_client_ca_file: " + Cert("corrupt.pem") +
+           " holds a PEM CA certificate that does not parse"},
   };
   for (const Case& c : cases) {
     const absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> made =
@@ -173,18 +216,6 @@ TEST_F(TlsTest, BadServerTlsFilesFailTheStartNamingTheFlag) {
   }
 }
 
-TEST_F(TlsTest, AKeyThatIsNotTheCertificatesFailsTheStart) {
-  ServerOptions options;
-  options.address = "127.0.0.1:0";
-  options.tls = {Cert("server.pem"), Cert("client.key"), ""};
-  absl::StatusOr<std::unique_ptr<AnimationServer>> server =
-      AnimationServer::Start(options, testing::LoadModels());
-  ASSERT_FALSE(server.ok());
-  EXPECT_EQ(server.status().code(), absl::StatusCode::kUnavailable);
-  EXPECT_TRUE(absl::StrContains(server.status().message(), "with TLS"))
-      << server.status();
-}
-
 TEST_F(TlsTest, BadClientTlsFilesAreRefusedBeforeConnecting) {
   const std::vector<std::pair<ClientTlsFiles, std::string>> cases = {
       {{false, "", Cert("client.pem"), ""},
@@ -195,6 +226,14 @@ TEST_F(TlsTest, BadClientTlsFilesAreRefusedBeforeConnecting) {
            " holds no PEM CA certificate"},
       {{false, Cert("ca.pem"), Cert("client.pem"), Cert("client.pem")},
        "--tls_key_file: " + Cert("client.pem") + " holds no PEM private key"},
+      {{false, Cert("ca.pem"), Cert("client.pem"), Cert("server.key")},
+       "--tls_key_file: " + Cert("server.key") +
+           " is not the key of the first certificate in --tls_cert_file"},
+      {{false,
+        Cert("ca.pem"),
+        Cert("server.pem"),
+        Cert("server_encrypted.key")},
+       "is encrypted"},
   };
   for (const auto& [files, message] : cases) {
     const absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> made =

@@ -1,0 +1,149 @@
+#include "models/base/pem_files.h"
+
+#include <openssl/bio.h>
+#include <openssl/err.h>
+#include <openssl/evp.h>
+#include <openssl/pem.h>
+#include <openssl/x509.h>
+
+#include <memory>
+#include <utility>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+#include "models/base/file_util.h"
+
+namespace stylemotion {
+namespace {
+
+struct BioFree {
+  void operator()(BIO* bio) const { BIO_free(bio); }
+};
+struct X509Free {
+  void operator()(X509* x509) const { X509_free(x509); }
+};
+struct KeyFree {
+  void operator()(EVP_PKEY* key) const { EVP_PKEY_free(key); }
+};
+using Bio = std::unique_ptr<BIO, BioFree>;
+using Certificate = std::unique_ptr<X509, X509Free>;
+using PrivateKey = std::unique_ptr<EVP_PKEY, KeyFree>;
+
+Bio MemoryBio(const std::string& text) {
+  return Bio(BIO_new_mem_buf(text.data(), static_cast<int>(text.size())));
+}
+
+// Never asks for a passphrase: an encrypted key fails to parse.
+int NoPassphrase(char*, int, int, void*) { return 0; }
+
+absl::Status Refused(const std::string& flag, const std::string& message) {
+  ERR_clear_error();  // OpenSSL's queue holds the parse failure
+  return absl::InvalidArgumentError(absl::StrCat("--", flag, ": ", message));
+}
+
+absl::StatusOr<std::string> ReadFlagFile(const std::string& path,
+                                         const std::string& flag) {
+  absl::StatusOr<std::string> text = ReadSmallFile(path);
+  if (!text.ok()) {
+    return absl::Status(
+        text.status().code(),
+        absl::StrCat("--", flag, ": ", text.status().message()));
+  }
+  return text;
+}
+
+// Every certificate of `pem` (at least one), or why not.
+absl::StatusOr<std::vector<Certificate>> ParseCertificates(
+    const std::string& pem,
+    const std::string& path,
+    const std::string& flag,
+    const char* kind) {
+  if (!absl::StrContains(pem, "-----BEGIN CERTIFICATE-----")) {
+    return Refused(flag,
+                   absl::StrCat(path,
+                                " holds no PEM ",
+                                kind,
+                                " (no '-----BEGIN CERTIFICATE-----' line)"));
+  }
+  std::vector<Certificate> certificates;
+  Bio bio = MemoryBio(pem);
+  while (X509* x509 = PEM_read_bio_X509(bio.get(), nullptr, nullptr, nullptr))
+    certificates.emplace_back(x509);
+  // The loop ends at the end of the text (PEM_R_NO_START_LINE) or at a block
+  // that does not parse.
+  const unsigned long error = ERR_peek_last_error();
+  if (certificates.empty() ||
+      (error != 0 && ERR_GET_REASON(error) != PEM_R_NO_START_LINE)) {
+    return Refused(
+        flag,
+        absl::StrCat(path, " holds a PEM ", kind, " that does not parse"));
+  }
+  ERR_clear_error();
+  return certificates;
+}
+
+}  // namespace
+
+absl::StatusOr<PemKeyCertPair> ReadCertificateAndKey(
+    const std::string& cert_path,
+    const std::string& cert_flag,
+    const std::string& key_path,
+    const std::string& key_flag) {
+  absl::StatusOr<std::string> chain = ReadFlagFile(cert_path, cert_flag);
+  if (!chain.ok()) return chain.status();
+  absl::StatusOr<std::vector<Certificate>> certificates =
+      ParseCertificates(*chain, cert_path, cert_flag, "certificate");
+  if (!certificates.ok()) return certificates.status();
+
+  absl::StatusOr<std::string> key_pem = ReadFlagFile(key_path, key_flag);
+  if (!key_pem.ok()) return key_pem.status();
+  if (!absl::StrContains(*key_pem, "PRIVATE KEY-----")) {
+    return Refused(key_flag,
+                   absl::StrCat(key_path,
+                                " holds no PEM private key (no '-----BEGIN "
+                                "... PRIVATE KEY-----' line)"));
+  }
+  // PKCS#8 and the older OpenSSL form, respectively.
+  if (absl::StrContains(*key_pem, "-----BEGIN ENCRYPTED PRIVATE KEY-----") ||
+      absl::StrContains(*key_pem, "Proc-Type: 4,ENCRYPTED")) {
+    return Refused(key_flag,
+                   absl::StrCat(key_path,
+                                " is encrypted; give it unencrypted (no one "
+                                "is there to type a passphrase), e.g. "
+                                "`openssl pkey -in KEY -out KEY.plain`"));
+  }
+  Bio bio = MemoryBio(*key_pem);
+  PrivateKey key(
+      PEM_read_bio_PrivateKey(bio.get(), nullptr, NoPassphrase, nullptr));
+  if (key == nullptr) {
+    return Refused(key_flag,
+                   absl::StrCat(key_path,
+                                " holds a private key that does "
+                                "not parse"));
+  }
+  if (X509_check_private_key(certificates->front().get(), key.get()) != 1) {
+    return Refused(key_flag,
+                   absl::StrCat(key_path,
+                                " is not the key of the first certificate in "
+                                "--",
+                                cert_flag,
+                                " (",
+                                cert_path,
+                                ")"));
+  }
+  return PemKeyCertPair{*std::move(chain), *std::move(key_pem)};
+}
+
+absl::StatusOr<std::string> ReadCaCertificates(const std::string& path,
+                                               const std::string& flag) {
+  absl::StatusOr<std::string> pem = ReadFlagFile(path, flag);
+  if (!pem.ok()) return pem.status();
+  absl::StatusOr<std::vector<Certificate>> certificates =
+      ParseCertificates(*pem, path, flag, "CA certificate");
+  if (!certificates.ok()) return certificates.status();
+  return pem;
+}
+
+}  // namespace stylemotion

@@ -1,0 +1,36 @@
+// TLS material read from PEM files and checked with OpenSSL before gRPC gets
+// it, so that a wrong file is refused at start with a message naming its flag
+// and what is wrong with it (gRPC would only fail the listen, or every
+// connection, with "cannot listen" or "empty address list"). Shared by the
+// server and the client tools; not part of the model library.
+#ifndef STYLEMOTION_MODELS_BASE_PEM_FILES_H_
+#define STYLEMOTION_MODELS_BASE_PEM_FILES_H_
+
+#include <string>
+
+#include "absl/status/statusor.h"
+
+namespace stylemotion {
+
+struct PemKeyCertPair {
+  std::string certificate_chain;  // PEM, the holder's certificate first
+  std::string private_key;        // PEM, unencrypted
+};
+
+// The certificate chain in `cert_path` and its private key in `key_path`:
+// each must parse, the key must not be encrypted (no one is there to type a
+// passphrase) and must be the first certificate's. ReadSmallFile's errors, or
+// INVALID_ARGUMENT; messages start with "--<flag>: " and name the file.
+absl::StatusOr<PemKeyCertPair> ReadCertificateAndKey(
+    const std::string& cert_path,
+    const std::string& cert_flag,
+    const std::string& key_path,
+    const std::string& key_flag);
+
+// PEM CA certificates (one or more) from `path`, each of which must parse.
+absl::StatusOr<std::string> ReadCaCertificates(const std::string& path,
+                                               const std::string& flag);
+
+}  // namespace stylemotion
+
+#endif  // STYLEMOTION_MODELS_BASE_PEM_FILES_H_

@@ -3,6 +3,12 @@
 #
 #   docker build -f docker/Dockerfile -t stylemotion .
 #   docker run --rm -p 50051:50051 -p 9464:9464 stylemotion   (9464: GET /metrics)
+#
+# New models without a restart: mount a models directory over models/trained
+# (-v "$PWD/models:/opt/stylemotion/models/trained"), copy a model into it and
+# `docker kill -s HUP <container>`. TLS: mount the PEM files and give the
+# server command after the image name (it replaces CMD) with
+# --tls_cert_file=... --tls_key_file=... added (README, "TLS").
 FROM debian:12
 RUN apt-get update -qq && apt-get install -y -qq --no-install-recommends ca-certificates \
     && rm -rf /var/lib/apt/lists/*

@@ -41,6 +41,7 @@
 #include "client/style_schedule.h"
 #include "client/tls_flags.h"
 #include "client/types.h"
+#include "models/base/file_util.h"
 #include "models/base/program_usage.h"
 
 ABSL_FLAG(std::string, server, "127.0.0.1:50051", "server address (host:port)");
@@ -520,13 +521,8 @@ int RunStream(const StyleSchedule& schedule) {
   }
   // Checked before streaming, not after a session that may run for hours.
   if (!record_path.empty()) {
-    const size_t slash = record_path.find_last_of('/');
-    const std::string dir =
-        slash == std::string::npos ? "." : record_path.substr(0, slash + 1);
-    if (::access(dir.c_str(), W_OK) != 0) {
-      return UsageError(absl::StrCat(
-          "--record=", record_path, ": cannot write in '", dir, "'"));
-    }
+    if (absl::Status s = CheckCanCreateFile("record", record_path); !s.ok())
+      return UsageError(std::string(s.message()));
   }
 
   absl::StatusOr<ClientOptions> client_options = MakeClientOptions();
@@ -756,6 +752,9 @@ int RunBake(const StyleSchedule& schedule) {
     return UsageError(
         "--fast is for stream; bake always runs as fast as it can");
   }
+  // Checked before the bake, which may take minutes.
+  if (absl::Status s = CheckCanCreateFile("out", out_path); !s.ok())
+    return UsageError(std::string(s.message()));
   absl::StatusOr<ClientOptions> client_options = MakeClientOptions();
   if (!client_options.ok()) {
     return UsageError(std::string(client_options.status().message()));
@@ -883,7 +882,7 @@ std::optional<std::string> FlagSyntaxError(const std::vector<char*>& args) {
 }
 
 int Main(int argc, char** argv) {
-  stylemotion::SetProgramUsage(kUsage, __FILE__);
+  stylemotion::SetProgramUsage(kUsage, __FILE__, {TlsFlagsFile()});
   absl::StatusOr<SplitArgs> split = SplitScheduleArgs(argc, argv);
   if (!split.ok()) return UsageError(std::string(split.status().message()));
   std::vector<char*> rest = split->rest;

@@ -28,6 +28,7 @@
 #include "client/load_test.h"
 #include "client/tls_flags.h"
 #include "client/types.h"
+#include "models/base/file_util.h"
 #include "models/base/program_usage.h"
 #include "models/render/plot.h"
 
@@ -159,8 +160,11 @@ int Main(int argc, char** argv) {
       "  stylemotion-loadtest --sessions=N --duration_seconds=T "
       "[--server_pid=PID] [--json]\n"
       "  stylemotion-loadtest --find_capacity --max_sessions_cap=N "
-      "--probe_seconds=T",
-      __FILE__);
+      "--probe_seconds=T\n"
+      "  stylemotion-loadtest --sweep=4,8,16 --probe_seconds=T "
+      "[--plot_png=FILE]",
+      __FILE__,
+      {TlsFlagsFile()});
   stylemotion::ParseCommandLine(argc, argv);
 
   loadtest::Options options;
@@ -219,6 +223,15 @@ int Main(int argc, char** argv) {
                    "stylemotion-loadtest: --sweep and --find_capacity are "
                    "exclusive\n");
       return kExitUsage;
+    }
+    // Checked before the probes, which take minutes.
+    if (const std::string png = absl::GetFlag(FLAGS_plot_png); !png.empty()) {
+      if (absl::Status s = CheckCanCreateFile("plot_png", png); !s.ok()) {
+        std::fprintf(stderr,
+                     "stylemotion-loadtest: %s\n",
+                     std::string(s.message()).c_str());
+        return kExitUsage;
+      }
     }
     loadtest::SweepOptions sweep;
     sweep.base = options;

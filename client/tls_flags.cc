@@ -37,6 +37,8 @@ ChannelCredentialsFromFlags() {
   return MakeChannelCredentials(files);
 }
 
+const char* TlsFlagsFile() { return __FILE__; }
+
 std::string TlsServerNameFromFlags() {
   return absl::GetFlag(FLAGS_tls_server_name);
 }

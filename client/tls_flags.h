@@ -20,6 +20,9 @@ ChannelCredentialsFromFlags();
 // --tls_server_name (ClientOptions::tls_server_name).
 std::string TlsServerNameFromFlags();
 
+// The file that defines the flags, for SetProgramUsage (so --help lists them).
+const char* TlsFlagsFile();
+
 }  // namespace stylemotion::client
 
 #endif  // STYLEMOTION_CLIENT_TLS_FLAGS_H_

@@ -2,7 +2,9 @@
 # -march=native off so the image runs on any x86-64 host.
 #
 #   docker build -f docker/Dockerfile -t stylemotion .
-#   docker run --rm -p 50051:50051 -p 9464:9464 stylemotion   (9464: GET /metrics)
+#   docker run --rm -p 127.0.0.1:50051:50051 -p 127.0.0.1:9464:9464 stylemotion
+#   (9464: GET /metrics, plain HTTP; the gRPC port is plaintext unless given TLS,
+#   so publish to loopback, as here, unless the network is trusted)
 #
 # New models without a restart: mount a models directory over models/trained
 # (-v "$PWD/models:/opt/stylemotion/models/trained"), copy a model into it and

@@ -130,6 +130,7 @@ Stream yourself:
   $build_dir/client/stylemotion stream --model=$model --style march=1 \\
       --at 5s+1s march=0.5,quickwalk=0.5 --at 10s quickwalk=1 --duration=15s --record=my_walk.bvh
   $build_dir/client/stylemotion bake --model=default_fcrbm --style sadwalk=1 --duration=10s --out=clip.bvh
-  (--fast streams as fast as you read, --mode=label|multipath, --seed=N, --coordinates=unity|unreal;
+  (--fast streams as fast as you read, --mode=label|multipath, --seed=N; BVH files are native,
+   Unity and Unreal coordinates are for engines reading the stream (README, "From an engine");
    $build_dir/client/stylemotion --help lists every flag; stop the server with kill %1)
 MSG

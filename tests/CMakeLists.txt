@@ -10,6 +10,9 @@ add_test(NAME tools_help_exits_zero
                  server=$<TARGET_FILE:stylemotion-server>:models_dir
                  cli=$<TARGET_FILE:stylemotion>:server
                  loadtest=$<TARGET_FILE:stylemotion-loadtest>:sessions
+                 server_tls=$<TARGET_FILE:stylemotion-server>:tls_client_ca_file
+                 cli_tls=$<TARGET_FILE:stylemotion>:tls_ca_file
+                 loadtest_tls=$<TARGET_FILE:stylemotion-loadtest>:tls_server_name
                  train=$<TARGET_FILE:stylemotion-train>:kind
                  generate=$<TARGET_FILE:stylemotion-generate>:model
                  evaluate=$<TARGET_FILE:stylemotion-evaluate>:hfcrbm

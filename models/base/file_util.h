@@ -48,6 +48,28 @@ inline std::string RenameTargetOf(const std::string& path) {
   return error ? path : resolved.string();
 }
 
+// Whether a file can be created at `path` (its folder exists and may be
+// written), for tools to check an output flag before long work rather than
+// after: INVALID_ARGUMENT "--<flag>=<path>: cannot write in '<folder>' (...)".
+inline absl::Status CheckCanCreateFile(absl::string_view flag,
+                                       const std::string& path) {
+  const size_t slash = path.find_last_of('/');
+  const std::string dir =
+      slash == std::string::npos ? "." : path.substr(0, slash + 1);
+  if (::access(dir.c_str(), W_OK) != 0) {
+    return absl::InvalidArgumentError(absl::StrCat("--",
+                                                   flag,
+                                                   "=",
+                                                   path,
+                                                   ": cannot write in '",
+                                                   dir,
+                                                   "' (",
+                                                   std::strerror(errno),
+                                                   ")"));
+  }
+  return absl::OkStatus();
+}
+
 // The whole of a small file (a certificate, a key), at most `max_bytes`:
 // NOT_FOUND when it cannot be opened, INVALID_ARGUMENT when it is not a regular
 // file or is larger, DATA_LOSS when reading fails; each message names `path`.

@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <iostream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/flags/internal/parse.h"
@@ -22,14 +23,22 @@
 
 namespace stylemotion {
 
-// Call once, before ParseCommandLine below, with the main file's __FILE__:
-// --help then lists the flags that file defines.
-inline void SetProgramUsage(absl::string_view message, const char* main_file) {
+// Call once, before ParseCommandLine below, with the main file's __FILE__
+// and those of any shared files of flags the binary links: --help then lists
+// the flags those files define.
+inline void SetProgramUsage(absl::string_view message,
+                            const char* main_file,
+                            std::vector<std::string> flag_files = {}) {
   absl::SetProgramUsageMessage(message);
   absl::FlagsUsageConfig config;
-  config.contains_help_flags = [file = std::string(main_file)](
+  flag_files.push_back(main_file);
+  config.contains_help_flags = [files = std::move(flag_files)](
                                    absl::string_view flag_file) {
-    return absl::EndsWith(flag_file, file) || absl::EndsWith(file, flag_file);
+    for (const std::string& file : files) {
+      if (absl::EndsWith(flag_file, file) || absl::EndsWith(file, flag_file))
+        return true;
+    }
+    return false;
   };
   // abseil's default says only whether NDEBUG was set when abseil was built.
   config.version_string = [] {

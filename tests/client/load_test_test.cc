@@ -26,6 +26,7 @@ namespace stylemotion::client::loadtest {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 using Json = nlohmann::json;
 
@@ -606,6 +607,23 @@ TEST_F(LoadTestServerTest, BinarySweepsAndPlots) {
   char magic[4] = {};
   png.read(magic, 4);
   EXPECT_EQ(std::string(magic + 1, 3), "PNG");
+}
+
+// A plot that cannot be written is a usage error before the probes run.
+TEST_F(LoadTestServerTest, BinaryChecksThePlotPathFirst) {
+  ASSERT_NE(server_, nullptr);
+  testing::CommandResult run =
+      testing::RunCommand({STYLEMOTION_LOADTEST_PATH,
+                           absl::StrCat("--server=", server_->address()),
+                           "--sweep=1,2",
+                           "--probe_seconds=5",
+                           "--plot_png=/nonexistent/dir/sweep.png"},
+                          absl::Seconds(60));
+  EXPECT_EQ(run.exit_code, 2) << run.err;
+  EXPECT_THAT(run.err,
+              HasSubstr("--plot_png=/nonexistent/dir/sweep.png: "
+                        "cannot write in '/nonexistent/dir/'"));
+  EXPECT_THAT(run.out, Not(HasSubstr("N=1")));  // no probe ran
 }
 
 TEST_F(LoadTestServerTest, BinaryRefusesRemoteServersAndPrintsJson) {

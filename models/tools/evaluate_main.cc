@@ -126,6 +126,11 @@ ABSL_FLAG(std::string,
           posterior_plot_dir,
           "",
           "folder for posteriors_<a>_<b>_<approach>.png (--posterior_pairs)");
+ABSL_FLAG(double,
+          classifier_window_seconds,
+          1.0,
+          "the style classifier's window (C4), for measuring how much C4 "
+          "depends on it; the judge of docs/EVALUATION.md uses 1 s");
 ABSL_FLAG(std::string,
           markdown_image_dir,
           "img",
@@ -393,6 +398,15 @@ int Main() {
       absl::GetFlag(FLAGS_served_hold_planted_feet);
   if (absl::Status s = Validate(options); !s.ok())
     return Fail(std::string(s.message()));
+  // The classifier needs at least one window in the judged motion.
+  const double window_seconds = absl::GetFlag(FLAGS_classifier_window_seconds);
+  if (!(window_seconds > 0 && window_seconds <= options.seconds)) {
+    return Fail(absl::StrCat("--classifier_window_seconds = ",
+                             window_seconds,
+                             "; must be in (0, --seconds = ",
+                             options.seconds,
+                             "]"));
+  }
 
   auto hfcrbm = ReadSharedModelFile(absl::GetFlag(FLAGS_hfcrbm));
   if (!hfcrbm.ok()) return Fail(std::string(hfcrbm.status().message()));
@@ -418,7 +432,9 @@ int Main() {
                data_dir.c_str());
   auto real = LoadRealClips(data_dir, *clips);
   if (!real.ok()) return Fail(std::string(real.status().message()));
-  auto judge = Judge::Create(*std::move(real));
+  StyleClassifierOptions classifier_options;
+  classifier_options.window_seconds = window_seconds;
+  auto judge = Judge::Create(*std::move(real), classifier_options);
   if (!judge.ok()) return Fail(std::string(judge.status().message()));
   std::fprintf(stderr,
                "style classifier: %.1f%% of %d held-out windows right\n",

@@ -31,6 +31,11 @@ add_test(NAME models_evaluation_tool_rejects_bad_seed_position
                  --seed_position=2)
 set_tests_properties(models_evaluation_tool_rejects_bad_seed_position PROPERTIES
                      WILL_FAIL TRUE)
+add_test(NAME models_evaluation_tool_names_a_bad_classifier_window
+         COMMAND stylemotion-evaluate --data_dir=${STYLEMOTION_DATA_DIR}
+                 --classifier_window_seconds=0)
+set_tests_properties(models_evaluation_tool_names_a_bad_classifier_window PROPERTIES
+                     PASS_REGULAR_EXPRESSION "--classifier_window_seconds = 0; must be in \\(0, --seconds = 10\\]")
 # Outputs that cannot be written fail before the run, not after it.
 add_test(NAME models_evaluation_tool_checks_outputs_first
          COMMAND stylemotion-evaluate --data_dir=${STYLEMOTION_DATA_DIR}

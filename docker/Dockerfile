@@ -10,7 +10,8 @@
 # (-v "$PWD/models:/opt/stylemotion/models/trained"), copy a model into it and
 # `docker kill -s HUP <container>`. TLS: mount the PEM files and give the
 # server command after the image name (it replaces CMD) with
-# --tls_cert_file=... --tls_key_file=... added (README, "TLS").
+# --tls_cert_file=... --tls_key_file=... added (README, "TLS"); renewed files in
+# the mount are taken on the same `docker kill -s HUP`.
 FROM debian:12
 RUN apt-get update -qq && apt-get install -y -qq --no-install-recommends ca-certificates \
     && rm -rf /var/lib/apt/lists/*

@@ -8,7 +8,10 @@
 //
 // SIGHUP: loads --models_dir again (AnimationServer::ReloadModels): new and
 // changed model files are served to new sessions, removed ones are withdrawn,
-// open sessions keep their model; one log line says what changed.
+// open sessions keep their model; one log line says what changed. With TLS it
+// also reads the certificate, key and client CA files again: renewed files
+// that pass the start's checks serve new connections within a second, open
+// ones go on, and files that fail keep the certificate in use.
 #include <pthread.h>
 #include <signal.h>
 
@@ -181,22 +184,26 @@ int Run() {
     LogError("cannot start: ", server.status().ToString());
     return 1;
   }
-  LogInfo("stylemotion-server listening on ",
-          options.address,
-          " (port ",
-          (*server)->port(),
-          "), ",
-          (*server)->models()->models().size(),
-          " models, max ",
-          options.max_sessions,
-          " sessions, ",
-          options.generation_threads,
-          " generation threads, lookahead ",
-          options.lookahead_frames,
-          " frames, ",
-          options.tls.cert_file.empty()        ? "plaintext"
-          : options.tls.client_ca_file.empty() ? "TLS"
-                                               : "mutual TLS");
+  LogInfo(
+      "stylemotion-server listening on ",
+      options.address,
+      " (port ",
+      (*server)->port(),
+      "), ",
+      (*server)->models()->models().size(),
+      " models, max ",
+      options.max_sessions,
+      " sessions, ",
+      options.generation_threads,
+      " generation threads, lookahead ",
+      options.lookahead_frames,
+      " frames, ",
+      options.tls.cert_file.empty()
+          ? "plaintext"
+          : absl::StrCat(
+                options.tls.client_ca_file.empty() ? "TLS (" : "mutual TLS (",
+                (*server)->tls_certificate(),
+                ")"));
   if ((*server)->metrics_port() > 0) {
     LogInfo(
         "metrics on http://",
@@ -223,6 +230,18 @@ int Run() {
           "SIGHUP: reload failed, still serving the models loaded "
           "before: ",
           reloaded.status().ToString());
+    }
+    if ((*server)->tls()) {
+      absl::StatusOr<std::string> certificate = (*server)->ReloadTls();
+      if (certificate.ok()) {
+        LogInfo("SIGHUP: TLS files read again; new connections get ",
+                *certificate);
+      } else {
+        LogError(
+            "SIGHUP: TLS reload failed, still serving the certificate "
+            "loaded before: ",
+            certificate.status().ToString());
+      }
     }
   }
   LogInfo("received ",

@@ -158,6 +158,18 @@ std::string ToPrometheusText(const ServerMetrics& m) {
          "model reloads that kept the hosted models: the models_dir was gone "
          "or held nothing loadable",
          m.reloads_failed);
+  Append(&out,
+         "stylemotion_tls_reloads_ok_total",
+         "counter",
+         "TLS reloads (SIGHUP) whose files passed the checks and serve new "
+         "handshakes",
+         m.tls_reloads_ok);
+  Append(&out,
+         "stylemotion_tls_reloads_failed_total",
+         "counter",
+         "TLS reloads that kept the certificate in use: a file was missing or "
+         "failed its checks",
+         m.tls_reloads_failed);
   AppendHistogram(&out,
                   "stylemotion_step_seconds",
                   "wall time of each scheduler pass's batched step of every "

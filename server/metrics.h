@@ -22,6 +22,10 @@ struct ServerMetrics {
   int models_hosted = 0;
   int64_t reloads_ok = 0;      // model reloads (SIGHUP) that replaced the set
   int64_t reloads_failed = 0;  // that kept it (the directory was unusable)
+  // TLS reloads (SIGHUP) that took the files, and that kept the ones in use
+  // (a file failed its checks); both 0 for a plaintext server.
+  int64_t tls_reloads_ok = 0;
+  int64_t tls_reloads_failed = 0;
   // StreamLatencies (latency_histogram.h), read at the scrape.
   LatencyHistogram::Snapshot frame_lateness;
   LatencyHistogram::Snapshot time_to_first_frame;

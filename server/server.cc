@@ -127,10 +127,11 @@ absl::StatusOr<std::unique_ptr<AnimationServer>> AnimationServer::Start(
   if (absl::Status s = Validate(options); !s.ok()) return s;
   if (registry == nullptr)
     return absl::InvalidArgumentError("no model registry");
-  absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> credentials =
-      MakeServerCredentials(options.tls);
-  if (!credentials.ok()) return credentials.status();
+  absl::StatusOr<std::unique_ptr<ServerCredentialsSource>> tls =
+      ServerCredentialsSource::Create(options.tls);
+  if (!tls.ok()) return tls.status();
   std::unique_ptr<AnimationServer> server(new AnimationServer());
+  server->tls_ = *std::move(tls);
   server->models_dir_ = options.models_dir;
   server->tick_fps_ = registry->max_fps();
   const ServiceOptions service_options = MakeServiceOptions(options, *registry);
@@ -140,7 +141,8 @@ absl::StatusOr<std::unique_ptr<AnimationServer>> AnimationServer::Start(
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
-  builder.AddListeningPort(options.address, *credentials, &server->port_);
+  builder.AddListeningPort(
+      options.address, server->tls_->credentials(), &server->port_);
   // gRPC sets SO_REUSEPORT by default, so a second server started on a port
   // already served would start too and take half the new connections; this
   // makes it fail with "cannot listen" instead.
@@ -194,6 +196,8 @@ absl::StatusOr<std::unique_ptr<AnimationServer>> AnimationServer::Start(
               static_cast<int>(self->service_->models()->models().size());
           m.reloads_ok = self->reloads_ok_.load();
           m.reloads_failed = self->reloads_failed_.load();
+          m.tls_reloads_ok = self->tls_reloads_ok_.load();
+          m.tls_reloads_failed = self->tls_reloads_failed_.load();
           const StreamLatencies& latencies = self->service_->stream_latencies();
           m.frame_lateness = latencies.frame_lateness.Read();
           m.time_to_first_frame = latencies.time_to_first_frame.Read();
@@ -226,6 +230,13 @@ absl::StatusOr<ModelLoadSummary> AnimationServer::ReloadModels() {
   service_->ReplaceModels(*std::move(reloaded));
   ++reloads_ok_;
   return summary;
+}
+
+absl::StatusOr<std::string> AnimationServer::ReloadTls() {
+  if (!tls_->tls()) return tls_->Reload();  // its FAILED_PRECONDITION
+  absl::StatusOr<std::string> reloaded = tls_->Reload();
+  ++(reloaded.ok() ? tls_reloads_ok_ : tls_reloads_failed_);
+  return reloaded;
 }
 
 int AnimationServer::metrics_port() const {

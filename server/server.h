@@ -76,7 +76,8 @@ ServiceOptions MakeServiceOptions(const ServerOptions& options,
 class AnimationServer {
  public:
   // Validates `options`, builds and starts the server. UNAVAILABLE when the
-  // address cannot be bound; MakeServerCredentials' errors for bad TLS files.
+  // address cannot be bound; ServerCredentialsSource::Create's errors for bad
+  // TLS files.
   static absl::StatusOr<std::unique_ptr<AnimationServer>> Start(
       const ServerOptions& options, std::unique_ptr<ModelRegistry> registry);
   ~AnimationServer();  // Shutdown(5 s) unless done
@@ -101,6 +102,16 @@ class AnimationServer {
   // for a server started without a models_dir.
   absl::StatusOr<ModelLoadSummary> ReloadModels();
 
+  // Reads the TLS files again (ServerCredentialsSource::Reload; main.cc on
+  // SIGHUP): when they pass the start's checks, handshakes from within a
+  // second on use them and open streams go on; otherwise the certificate in
+  // use stays. Returns the certificate's summary ("CN=..., valid until ...").
+  // FAILED_PRECONDITION for a plaintext server.
+  absl::StatusOr<std::string> ReloadTls();
+  bool tls() const { return tls_->tls(); }
+  // "CN=..., valid until ..."; empty for plaintext.
+  std::string tls_certificate() const { return tls_->certificate_summary(); }
+
   // Health NOT_SERVING, no new sessions or bakes, open streams end with
   // UNAVAILABLE "server shutting down", then grpc::Server::Shutdown with
   // `grace` as deadline (calls still running then are cancelled) and Wait.
@@ -114,6 +125,9 @@ class AnimationServer {
   double tick_fps_ = 0;  // the scheduler's tick rate: the most a model may run
   absl::Mutex reload_mu_;  // one reload at a time
   std::atomic<int64_t> reloads_ok_{0}, reloads_failed_{0};
+  std::atomic<int64_t> tls_reloads_ok_{0}, tls_reloads_failed_{0};
+  // Before server_, so it outlives the gRPC server that handshakes with it.
+  std::unique_ptr<ServerCredentialsSource> tls_;
   std::unique_ptr<AnimationServiceImpl> service_;
   std::unique_ptr<grpc::Server> server_;
   int port_ = 0;

@@ -6,6 +6,8 @@
 #   other_ca.pem              another CA
 #   other_client.pem/.key     a client certificate by other_ca
 #   elsewhere.pem/.key        a server certificate by ca for elsewhere.example only
+#   renewed.pem/.key          a server certificate for 127.0.0.1 and localhost, by
+#                             other_ca (a renewal a client can tell apart)
 #   server_chain.pem          server.pem followed by ca.pem
 #   server_ec.key             server.key in OpenSSL's older "EC PRIVATE KEY" form
 #   server_encrypted.key      server.key encrypted with the passphrase "secret"
@@ -33,6 +35,8 @@ extendedKeyUsage=serverAuth"
 make_leaf client ca "extendedKeyUsage=clientAuth"
 make_leaf other_client other_ca "extendedKeyUsage=clientAuth"
 make_leaf elsewhere ca "subjectAltName=DNS:elsewhere.example
+extendedKeyUsage=serverAuth"
+make_leaf renewed other_ca "subjectAltName=IP:127.0.0.1,DNS:localhost
 extendedKeyUsage=serverAuth"
 cat server.pem ca.pem >server_chain.pem
 openssl ec -in server.key -out server_ec.key 2>/dev/null

@@ -84,6 +84,28 @@ absl::StatusOr<std::vector<Certificate>> ParseCertificates(
   return certificates;
 }
 
+std::string Summary(X509* certificate) {
+  std::string subject = "(no subject)";
+  if (char* line =
+          X509_NAME_oneline(X509_get_subject_name(certificate), nullptr, 0)) {
+    subject = line;
+    OPENSSL_free(line);
+  }
+  // X509_NAME_oneline writes "/CN=server/O=..."; logs read better without
+  // the leading slash.
+  if (!subject.empty() && subject[0] == '/') subject.erase(0, 1);
+  std::string expiry = "(unknown)";
+  Bio out(BIO_new(BIO_s_mem()));
+  if (out != nullptr &&
+      ASN1_TIME_print(out.get(), X509_get0_notAfter(certificate)) == 1) {
+    char* data = nullptr;
+    const long size = BIO_get_mem_data(out.get(), &data);
+    if (size > 0) expiry.assign(data, static_cast<size_t>(size));
+  }
+  ERR_clear_error();
+  return absl::StrCat(subject, ", valid until ", expiry);
+}
+
 }  // namespace
 
 absl::StatusOr<PemKeyCertPair> ReadCertificateAndKey(
@@ -133,7 +155,9 @@ absl::StatusOr<PemKeyCertPair> ReadCertificateAndKey(
                                 cert_path,
                                 ")"));
   }
-  return PemKeyCertPair{*std::move(chain), *std::move(key_pem)};
+  return PemKeyCertPair{*std::move(chain),
+                        *std::move(key_pem),
+                        Summary(certificates->front().get())};
 }
 
 absl::StatusOr<std::string> ReadCaCertificates(const std::string& path,

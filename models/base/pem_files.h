@@ -15,6 +15,9 @@ namespace stylemotion {
 struct PemKeyCertPair {
   std::string certificate_chain;  // PEM, the holder's certificate first
   std::string private_key;        // PEM, unencrypted
+  // The first certificate's subject and expiry, for logs: "CN=server, valid
+  // until Dec 19 23:50:30 2026 GMT".
+  std::string summary;
 };
 
 // The certificate chain in `cert_path` and its private key in `key_path`:

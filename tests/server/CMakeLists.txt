@@ -40,7 +40,7 @@ stylemotion_test(server_model_registry_test SOURCES model_registry_test.cc
 stylemotion_test(server_model_reload_test SOURCES model_reload_test.cc
                  LIBS stylemotion_server_lib PkgConfig::HTTPLIB)
 stylemotion_test(server_tls_test SOURCES tls_test.cc
-                 LIBS stylemotion_server_lib stylemotion_client)
+                 LIBS stylemotion_server_lib stylemotion_client PkgConfig::HTTPLIB)
 stylemotion_test(server_options_test SOURCES server_options_test.cc
                  LIBS stylemotion_server_lib)
 stylemotion_test(server_scheduler_test SOURCES scheduler_test.cc

@@ -4,7 +4,8 @@
 # CLI (models, stream), stylemotion-loadtest and the Python agent example
 # connecting with --tls_ca_file, --tls_cert_file and --tls_key_file. Plaintext
 # is refused, and TLS flags that do not fit are a usage error (exit 2) naming
-# the flag.
+# the flag. Then the server's certificate is renewed in place and SIGHUP makes
+# new connections get it; a broken renewal is refused and logged.
 #   tls_cli_test.sh SERVER_BINARY CLI_BINARY LOADTEST_BINARY MODELS_DIR WORK_DIR
 set -euo pipefail
 server_bin="$1" cli_bin="$2" loadtest_bin="$3" models_dir="${STYLEMOTION_MODELS_DIR:-$4}" work="$5"
@@ -12,11 +13,17 @@ rm -rf "$work" && mkdir -p "$work"
 certs="$work/certs"
 bash "$(dirname "$0")/../make_test_certs.sh" "$certs"
 
+# The operator's copies, renewed in place at the end.
+live="$work/live"
+mkdir -p "$live"
+cp "$certs/server.pem" "$certs/server.key" "$live/"
+
 source "$(dirname "$0")/../server_process.sh"
 start_server "$work" "$server_bin" --address=127.0.0.1:0 --models_dir="$models_dir" \
-  --tls_cert_file="$certs/server.pem" --tls_key_file="$certs/server.key" \
+  --tls_cert_file="$live/server.pem" --tls_key_file="$live/server.key" \
   --tls_client_ca_file="$certs/ca.pem"
-grep -q "mutual TLS" "$work/server.log" || { echo "the start line does not say mutual TLS"; exit 1; }
+grep -q "mutual TLS (CN=server, valid until" "$work/server.log" ||
+  { echo "the start line does not say mutual TLS and the certificate"; cat "$work/server.log"; exit 1; }
 
 server="--server=127.0.0.1:$port"
 tls=(--tls_ca_file="$certs/ca.pem" --tls_cert_file="$certs/client.pem"
@@ -79,4 +86,35 @@ for bad in "--tls_ca_file=$certs/not_pem.txt" "--tls_key_file=$certs/server_encr
   [ "$code" = 2 ] && grep -q -- "$flag" "$work/agent_usage.out" ||
     { echo "the Python agent with $bad: exit $code, not 2, or no $flag:"; cat "$work/agent_usage.out"; exit 1; }
 done
+# A renewal: the certificate and key replaced, then SIGHUP. The renewal is
+# signed by another CA, so the CLI can tell which certificate it gets.
+wait_for_log() {  # PATTERN
+  for _ in $(seq 1 100); do
+    grep -q -- "$1" "$work/server.log" && return 0
+    sleep 0.1
+  done
+  echo "the server never logged '$1':"; cat "$work/server.log"; exit 1
+}
+renewed_tls=(--tls_ca_file="$certs/other_ca.pem" --tls_cert_file="$certs/client.pem"
+             --tls_key_file="$certs/client.key")
+cp "$certs/not_pem.txt" "$live/server.pem"
+kill -HUP "$server_pid"
+wait_for_log "SIGHUP: TLS reload failed, still serving the certificate loaded before: .*holds no PEM certificate"
+"$cli_bin" models "$server" "${tls[@]}" >/dev/null 2>"$work/after_bad.err" ||
+  { echo "a refused renewal changed what the server serves:"; cat "$work/after_bad.err"; exit 1; }
+cp "$certs/renewed.pem" "$live/server.pem"
+cp "$certs/renewed.key" "$live/server.key"
+kill -HUP "$server_pid"
+wait_for_log "SIGHUP: TLS files read again; new connections get CN=renewed, valid until"
+renewed=0
+for _ in $(seq 1 50); do  # the server's watcher looks every second
+  if "$cli_bin" models "$server" "${renewed_tls[@]}" --timeout=3s >/dev/null 2>"$work/renewed.err"; then
+    renewed=1; break
+  fi
+  sleep 0.1
+done
+[ "$renewed" = 1 ] || { echo "no connection got the renewed certificate:"; cat "$work/renewed.err"; exit 1; }
+code=0
+"$cli_bin" models "$server" "${tls[@]}" --timeout=3s >/dev/null 2>"$work/old_ca.err" || code=$?
+[ "$code" = 1 ] || { echo "a client trusting only the old CA still connects: exit $code"; exit 1; }
 echo "TLS flags: all checks passed"

@@ -2,10 +2,13 @@
 // answers clients that trust its CA and refuses plaintext and clients that
 // trust another CA; with a client CA it also refuses clients without a
 // certificate it signed. Bad TLS files fail the start (or the client's set-up)
-// with a message naming the flag and the file. Certificates are made for the
-// run by tests/make_test_certs.sh (openssl).
+// with a message naming the flag and the file. Renewed files are taken on
+// ReloadTls (SIGHUP) without dropping open streams; files that fail the checks
+// then keep the certificate in use. Certificates are made for the run by
+// tests/make_test_certs.sh (openssl).
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
@@ -17,6 +20,8 @@
 #include "gtest/gtest.h"
 #include "server/tls_credentials.h"
 #include "tests/server/test_util.h"
+// After the headers that use Eigen: resolv.h, which it includes, defines _res.
+#include "httplib.h"
 
 namespace stylemotion::server {
 namespace {
@@ -78,6 +83,34 @@ class TlsTest : public ::testing::Test {
     options.tls_server_name = server_name;
     StyleMotionClient client(absl::StrCat("127.0.0.1:", port), options);
     return client.ListModels().status();
+  }
+
+  // The operator's copies of TLS files, which a test renews in place.
+  static fs::path LiveDir() {
+    const fs::path dir = fs::current_path() / "live";
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    return dir;
+  }
+  static void Install(const std::string& cert_name, const fs::path& to) {
+    fs::copy_file(
+        *certs_ / cert_name, to, fs::copy_options::overwrite_existing);
+  }
+
+  // A stream over TLS that trusts `ca`, which has read a few frames.
+  static std::unique_ptr<testing::SessionCall> OpenStream(
+      int port, const std::string& ca) {
+    absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> credentials =
+        MakeChannelCredentials({true, ca, "", ""});
+    EXPECT_TRUE(credentials.ok()) << credentials.status();
+    if (!credentials.ok()) return nullptr;
+    auto call = std::make_unique<testing::SessionCall>(
+        grpc::CreateChannel(absl::StrCat("127.0.0.1:", port), *credentials));
+    EXPECT_TRUE(
+        call->Write(testing::OpenRequest("march", v1::PACING_AS_FAST_AS_READ)));
+    v1::Frame frame;
+    for (int i = 0; i < 3; ++i) EXPECT_TRUE(call->ReadFrame(&frame));
+    return call;
   }
 
   static void ExpectRefused(const absl::Status& status,
@@ -202,8 +235,8 @@ TEST_F(TlsTest, BadServerTlsFilesFailTheStartNamingTheFlag) {
            " holds a PEM CA certificate that does not parse"},
   };
   for (const Case& c : cases) {
-    const absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> made =
-        MakeServerCredentials(c.files);
+    const absl::StatusOr<std::unique_ptr<ServerCredentialsSource>> made =
+        ServerCredentialsSource::Create(c.files);
     ASSERT_FALSE(made.ok()) << c.message;
     EXPECT_EQ(made.status().code(), c.code) << made.status();
     EXPECT_TRUE(absl::StrContains(made.status().message(), c.message))
@@ -214,6 +247,129 @@ TEST_F(TlsTest, BadServerTlsFilesFailTheStartNamingTheFlag) {
     options.tls = c.files;
     EXPECT_FALSE(AnimationServer::Start(options, testing::LoadModels()).ok());
   }
+}
+
+TEST_F(TlsTest, RenewedFilesServeNewConnectionsWhileOpenStreamsGoOn) {
+  const fs::path live = LiveDir();
+  Install("server.pem", live / "server.pem");
+  Install("server.key", live / "server.key");
+  std::unique_ptr<AnimationServer> server = StartServer(
+      {(live / "server.pem").string(), (live / "server.key").string(), ""});
+  ASSERT_NE(server, nullptr);
+  EXPECT_TRUE(absl::StrContains(server->tls_certificate(), "CN=server"))
+      << server->tls_certificate();
+  std::unique_ptr<testing::SessionCall> open =
+      OpenStream(server->port(), Cert("ca.pem"));
+  ASSERT_NE(open, nullptr);
+
+  // The renewal is signed by another CA, so a client can tell which
+  // certificate it got.
+  Install("renewed.pem", live / "server.pem");
+  Install("renewed.key", live / "server.key");
+  absl::StatusOr<std::string> reloaded = server->ReloadTls();
+  ASSERT_TRUE(reloaded.ok()) << reloaded.status();
+  EXPECT_TRUE(absl::StrContains(*reloaded, "CN=renewed")) << *reloaded;
+  EXPECT_TRUE(absl::StrContains(*reloaded, "valid until")) << *reloaded;
+  EXPECT_EQ(server->tls_certificate(), *reloaded);
+  const ClientTlsFiles trusting_renewal{true, Cert("other_ca.pem"), "", ""};
+  EXPECT_TRUE(testing::WaitFor(
+      [&] { return List(server->port(), trusting_renewal).ok(); },
+      absl::Seconds(10 * kTlsRefreshSeconds)));
+  ExpectRefused(List(server->port(), {true, Cert("ca.pem"), "", ""}),
+                "certificate verify failed");
+
+  // The stream opened before the renewal goes on, on its connection.
+  v1::Frame frame;
+  for (int i = 0; i < 30; ++i) ASSERT_TRUE(open->ReadFrame(&frame)) << i;
+  open->Cancel();
+  open->Finish();
+}
+
+TEST_F(TlsTest, FilesThatFailTheChecksKeepTheCertificateInUse) {
+  const fs::path live = LiveDir();
+  Install("server.pem", live / "server.pem");
+  Install("server.key", live / "server.key");
+  ServerOptions options;
+  options.address = "127.0.0.1:0";
+  options.metrics_address = "127.0.0.1:0";
+  options.tls = {
+      (live / "server.pem").string(), (live / "server.key").string(), ""};
+  absl::StatusOr<std::unique_ptr<AnimationServer>> started =
+      AnimationServer::Start(options, testing::LoadModels());
+  ASSERT_TRUE(started.ok()) << started.status();
+  AnimationServer& server = **started;
+  const std::string in_use = server.tls_certificate();
+
+  // Half a renewal (the certificate copied, not yet its key), a certificate
+  // that does not parse, and no certificate at all: each is refused with the
+  // start's message and changes nothing.
+  Install("renewed.pem", live / "server.pem");
+  absl::StatusOr<std::string> reloaded = server.ReloadTls();
+  ASSERT_FALSE(reloaded.ok());
+  EXPECT_TRUE(absl::StrContains(
+      reloaded.status().message(),
+      "is not the key of the first certificate in --tls_cert_file"))
+      << reloaded.status();
+  Install("corrupt.pem", live / "server.pem");
+  reloaded = server.ReloadTls();
+  ASSERT_FALSE(reloaded.ok());
+  EXPECT_TRUE(absl::StrContains(reloaded.status().message(),
+                                "holds a PEM certificate that does not parse"))
+      << reloaded.status();
+  fs::remove(live / "server.pem");
+  reloaded = server.ReloadTls();
+  ASSERT_FALSE(reloaded.ok());
+  EXPECT_EQ(reloaded.status().code(), absl::StatusCode::kNotFound)
+      << reloaded.status();
+  EXPECT_EQ(server.tls_certificate(), in_use);
+
+  // Past the watcher's next look, the first certificate still serves.
+  absl::SleepFor(absl::Seconds(kTlsRefreshSeconds) + absl::Milliseconds(500));
+  EXPECT_TRUE(List(server.port(), {true, Cert("ca.pem"), "", ""}).ok());
+
+  // The whole renewal then goes through; the metrics count both outcomes.
+  Install("renewed.pem", live / "server.pem");
+  Install("renewed.key", live / "server.key");
+  ASSERT_TRUE(server.ReloadTls().ok());
+  httplib::Client metrics("127.0.0.1", server.metrics_port());
+  httplib::Result scrape = metrics.Get("/metrics");
+  ASSERT_TRUE(scrape) << httplib::to_string(scrape.error());
+  for (const char* line : {"stylemotion_tls_reloads_ok_total 1\n",
+                           "stylemotion_tls_reloads_failed_total 3\n"}) {
+    EXPECT_TRUE(absl::StrContains(scrape->body, line)) << line;
+  }
+}
+
+TEST_F(TlsTest, AMutualTlsServerTakesARenewedClientCa) {
+  const fs::path live = LiveDir();
+  Install("ca.pem", live / "client_ca.pem");
+  std::unique_ptr<AnimationServer> server =
+      StartServer({Cert("server.pem"),
+                   Cert("server.key"),
+                   (live / "client_ca.pem").string()});
+  ASSERT_NE(server, nullptr);
+  const std::string ca = Cert("ca.pem");
+  const ClientTlsFiles first_client{
+      true, ca, Cert("client.pem"), Cert("client.key")};
+  const ClientTlsFiles other_client{
+      true, ca, Cert("other_client.pem"), Cert("other_client.key")};
+  EXPECT_TRUE(List(server->port(), first_client).ok());
+  ExpectRefused(List(server->port(), other_client), "Socket closed");
+
+  Install("other_ca.pem", live / "client_ca.pem");
+  ASSERT_TRUE(server->ReloadTls().ok());
+  EXPECT_TRUE(
+      testing::WaitFor([&] { return List(server->port(), other_client).ok(); },
+                       absl::Seconds(10 * kTlsRefreshSeconds)));
+  ExpectRefused(List(server->port(), first_client), "Socket closed");
+}
+
+TEST_F(TlsTest, APlaintextServerHasNoTlsToReload) {
+  std::unique_ptr<AnimationServer> server = StartServer({});
+  ASSERT_NE(server, nullptr);
+  EXPECT_FALSE(server->tls());
+  EXPECT_EQ(server->ReloadTls().status().code(),
+            absl::StatusCode::kFailedPrecondition);
 }
 
 TEST_F(TlsTest, BadClientTlsFilesAreRefusedBeforeConnecting) {

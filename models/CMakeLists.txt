@@ -11,7 +11,7 @@ target_link_libraries(stylemotion_base INTERFACE absl::status absl::statusor abs
 # libgrpc-dev), for the server and the client tools; the model library does not link it.
 find_package(OpenSSL REQUIRED)
 add_library(stylemotion_pem base/pem_files.cc)
-target_link_libraries(stylemotion_pem PUBLIC stylemotion_base PRIVATE OpenSSL::Crypto)
+target_link_libraries(stylemotion_pem PUBLIC stylemotion_base PRIVATE OpenSSL::SSL OpenSSL::Crypto)
 
 # models/mocap: ASF/AMC/BVH I/O and forward kinematics.
 add_subdirectory(mocap)

@@ -234,7 +234,7 @@ absl::StatusOr<ModelLoadSummary> AnimationServer::ReloadModels() {
 
 absl::StatusOr<std::string> AnimationServer::ReloadTls() {
   if (!tls_->tls()) return tls_->Reload();  // its FAILED_PRECONDITION
-  absl::StatusOr<std::string> reloaded = tls_->Reload();
+  absl::StatusOr<std::string> reloaded = tls_->Reload();  // serialised
   ++(reloaded.ok() ? tls_reloads_ok_ : tls_reloads_failed_);
   return reloaded;
 }

@@ -16,13 +16,14 @@
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#include "models/base/file_util.h"
 #include "models/base/pem_files.h"
 
 namespace stylemotion::server {
 namespace {
 
 // The TLS files as gRPC gets them: the key and chain in one text (so one
-// Publish swaps both), and the client CAs.
+// swap replaces both), and the client CAs.
 struct CheckedTls {
   std::string identity;
   std::string client_ca;
@@ -49,11 +50,32 @@ absl::StatusOr<CheckedTls> ReadAndCheck(const ServerTlsFiles& files) {
   return checked;
 }
 
+// The path through which gRPC opens the in-memory file behind `fd`.
 std::string FdPath(int fd) { return absl::StrCat("/proc/self/fd/", fd); }
 
-absl::Status Errno(const char* what) {
+absl::Status ErrnoError(int error, const std::string& what) {
   return absl::InternalError(
-      absl::StrCat("TLS: ", what, " failed: ", std::strerror(errno)));
+      absl::StrCat("TLS: ", what, " failed: ", std::strerror(error)));
+}
+
+// Closes `fd` and returns the error `what` left in errno.
+absl::Status CloseAfter(int fd, const std::string& what) {
+  const int error = errno;
+  close(fd);
+  return ErrnoError(error, what);
+}
+
+// gRPC reads the files by path: make sure that path reaches them here.
+absl::Status CheckReachable(int fd, const std::string& contents) {
+  absl::StatusOr<std::string> read = ReadSmallFile(FdPath(fd));
+  if (!read.ok() || *read != contents) {
+    return absl::FailedPreconditionError(absl::StrCat(
+        "TLS needs /proc/self/fd to hand gRPC the checked files, and ",
+        FdPath(fd),
+        read.ok() ? " reads back something else" : " cannot be read: ",
+        read.ok() ? "" : read.status().message()));
+  }
+  return absl::OkStatus();
 }
 
 }  // namespace
@@ -88,19 +110,20 @@ ServerCredentialsSource::Create(const ServerTlsFiles& files) {
   std::string identity_path, client_ca_path;
   {
     absl::MutexLock lock(&source->mu_);
-    if (absl::Status s =
-            source->Publish(checked->identity, &source->identity_fd_);
+    // The destructor closes what is made here, on errors too.
+    absl::StatusOr<int> identity = source->MakeFile(checked->identity);
+    if (!identity.ok()) return identity.status();
+    source->identity_fd_ = *identity;
+    if (absl::Status s = CheckReachable(*identity, checked->identity);
         !s.ok()) {
       return s;
     }
-    identity_path = FdPath(source->identity_fd_);
+    identity_path = FdPath(*identity);
     if (source->mutual_tls()) {
-      if (absl::Status s =
-              source->Publish(checked->client_ca, &source->client_ca_fd_);
-          !s.ok()) {
-        return s;
-      }
-      client_ca_path = FdPath(source->client_ca_fd_);
+      absl::StatusOr<int> client_ca = source->MakeFile(checked->client_ca);
+      if (!client_ca.ok()) return client_ca.status();
+      source->client_ca_fd_ = *client_ca;
+      client_ca_path = FdPath(*client_ca);
     }
     source->identity_ = std::move(checked->identity);
     source->client_ca_ = std::move(checked->client_ca);
@@ -127,7 +150,6 @@ ServerCredentialsSource::Create(const ServerTlsFiles& files) {
 }
 
 ServerCredentialsSource::~ServerCredentialsSource() {
-  // The watcher's thread reads the files until the provider goes.
   credentials_.reset();
   provider_.reset();
   absl::MutexLock lock(&mu_);
@@ -145,58 +167,67 @@ absl::StatusOr<std::string> ServerCredentialsSource::Reload() {
     return absl::FailedPreconditionError(
         "the server listens in plaintext: no TLS files to reload");
   }
+  absl::MutexLock lock(&mu_);
   absl::StatusOr<CheckedTls> checked = ReadAndCheck(files_);
   if (!checked.ok()) return checked.status();
-  absl::MutexLock lock(&mu_);
-  if (checked->identity != identity_) {
-    if (absl::Status s = Publish(checked->identity, &identity_fd_); !s.ok())
-      return s;
-    identity_ = std::move(checked->identity);
+
+  // Every new file is made before any is swapped in, so a failure changes
+  // nothing.
+  const bool new_identity = checked->identity != identity_;
+  const bool new_client_ca = mutual_tls() && checked->client_ca != client_ca_;
+  int identity = -1, client_ca = -1;
+  if (new_identity) {
+    absl::StatusOr<int> made = MakeFile(checked->identity);
+    if (!made.ok()) return made.status();
+    identity = *made;
   }
-  if (mutual_tls() && checked->client_ca != client_ca_) {
-    if (absl::Status s = Publish(checked->client_ca, &client_ca_fd_); !s.ok())
-      return s;
-    client_ca_ = std::move(checked->client_ca);
+  if (new_client_ca) {
+    absl::StatusOr<int> made = MakeFile(checked->client_ca);
+    if (!made.ok()) {
+      if (identity >= 0) close(identity);
+      return made.status();
+    }
+    client_ca = *made;
   }
+  // dup3 onto a descriptor of ours fails only for bad arguments. It is atomic:
+  // an open of the path gets the old file or the new one.
+  for (auto [fresh, target] : {std::pair{identity, identity_fd_},
+                               std::pair{client_ca, client_ca_fd_}}) {
+    if (fresh < 0) continue;
+    const int swapped = dup3(fresh, target, O_CLOEXEC);
+    const int error = errno;
+    close(fresh);
+    if (swapped < 0) return ErrnoError(error, "dup3");
+  }
+  if (new_identity) identity_ = std::move(checked->identity);
+  if (new_client_ca) client_ca_ = std::move(checked->client_ca);
   summary_ = std::move(checked->summary);
   return summary_;
 }
 
-absl::Status ServerCredentialsSource::Publish(const std::string& contents,
-                                              int* fd) {
-  const int fresh = memfd_create("stylemotion-tls", MFD_CLOEXEC);
-  if (fresh < 0) return Errno("memfd_create");
+absl::StatusOr<int> ServerCredentialsSource::MakeFile(
+    const std::string& contents) {
+  const int fd = memfd_create("stylemotion-tls", MFD_CLOEXEC);
+  if (fd < 0) return ErrnoError(errno, "memfd_create");
   size_t written = 0;
   while (written < contents.size()) {
     const ssize_t n =
-        write(fresh, contents.data() + written, contents.size() - written);
+        write(fd, contents.data() + written, contents.size() - written);
     if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      close(fresh);
-      return Errno("writing the in-memory TLS file");
+    if (n < 0) return CloseAfter(fd, "writing the in-memory TLS file");
+    if (n == 0) {
+      close(fd);
+      return absl::InternalError("TLS: the in-memory file took no bytes");
     }
     written += static_cast<size_t>(n);
   }
   // gRPC compares modification times in whole seconds.
-  last_published_seconds_ = std::max<int64_t>(
-      static_cast<int64_t>(std::time(nullptr)), last_published_seconds_ + 1);
-  const timespec times[2] = {{static_cast<time_t>(last_published_seconds_), 0},
-                             {static_cast<time_t>(last_published_seconds_), 0}};
-  if (futimens(fresh, times) != 0) {
-    close(fresh);
-    return Errno("futimens");
-  }
-  if (*fd < 0) {
-    *fd = fresh;
-    return absl::OkStatus();
-  }
-  // Atomic: an open of *fd's path gets the old file or the new one.
-  if (dup3(fresh, *fd, O_CLOEXEC) < 0) {
-    close(fresh);
-    return Errno("dup3");
-  }
-  close(fresh);
-  return absl::OkStatus();
+  last_file_seconds_ = std::max<int64_t>(
+      static_cast<int64_t>(std::time(nullptr)), last_file_seconds_ + 1);
+  const timespec times[2] = {{static_cast<time_t>(last_file_seconds_), 0},
+                             {static_cast<time_t>(last_file_seconds_), 0}};
+  if (futimens(fd, times) != 0) return CloseAfter(fd, "futimens");
+  return fd;
 }
 
 }  // namespace stylemotion::server

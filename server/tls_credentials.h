@@ -52,8 +52,9 @@ class ServerCredentialsSource {
   ServerCredentialsSource(const ServerCredentialsSource&) = delete;
   ServerCredentialsSource& operator=(const ServerCredentialsSource&) = delete;
 
-  // For grpc::ServerBuilder::AddListeningPort; this object must outlive the
-  // server built with them.
+  // For grpc::ServerBuilder::AddListeningPort. Neither they nor a server built
+  // with them may outlive this object: gRPC's core holds its own reference to
+  // the file watcher, which would go on reading the closed files' paths.
   const std::shared_ptr<grpc::ServerCredentials>& credentials() const {
     return credentials_;
   }
@@ -66,19 +67,20 @@ class ServerCredentialsSource {
   // Reads the files given at Create again and runs the same checks: when they
   // pass, handshakes from within kTlsRefreshSeconds on use them (unchanged
   // files change nothing) and the new certificate's summary is returned;
-  // otherwise the checks' error, and the credentials in use stay.
-  // FAILED_PRECONDITION for a plaintext server.
+  // otherwise the checks' error, and the credentials in use stay. Connections
+  // made before keep the certificate and the client CA they were made with.
+  // FAILED_PRECONDITION for a plaintext server. Calls are serialised.
   absl::StatusOr<std::string> Reload();
 
  private:
   ServerCredentialsSource() = default;
 
-  // Puts `contents` behind *fd's path in one step (a new in-memory file
-  // dup2'ed over *fd), with a modification time a whole second after the
-  // last: gRPC reads the key and the certificate chain through two opens and
-  // retries when a file's time moved between them, which is how it never
-  // pairs an old key with a new certificate.
-  absl::Status Publish(const std::string& contents, int* fd)
+  // A new in-memory file holding `contents`, with a modification time a whole
+  // second after the last one made: gRPC reads the key and the certificate
+  // chain through two opens of one path and retries when the path's time
+  // moved between them, so with distinct times it never pairs an old key
+  // with a new certificate. The caller owns the descriptor.
+  absl::StatusOr<int> MakeFile(const std::string& contents)
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
 
   ServerTlsFiles files_;
@@ -88,7 +90,7 @@ class ServerCredentialsSource {
   mutable absl::Mutex mu_;
   int identity_fd_ ABSL_GUARDED_BY(mu_) = -1;   // key, then chain
   int client_ca_fd_ ABSL_GUARDED_BY(mu_) = -1;  // mutual TLS only
-  int64_t last_published_seconds_ ABSL_GUARDED_BY(mu_) = 0;
+  int64_t last_file_seconds_ ABSL_GUARDED_BY(mu_) = 0;
   std::string identity_ ABSL_GUARDED_BY(mu_), client_ca_ ABSL_GUARDED_BY(mu_);
   std::string summary_ ABSL_GUARDED_BY(mu_);
 };

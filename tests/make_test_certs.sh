@@ -8,6 +8,8 @@
 #   elsewhere.pem/.key        a server certificate by ca for elsewhere.example only
 #   renewed.pem/.key          a server certificate for 127.0.0.1 and localhost, by
 #                             other_ca (a renewal a client can tell apart)
+#   weak.pem/.key             a server certificate by ca with a 768-bit RSA key: it
+#                             parses, but OpenSSL's TLS refuses it (security level)
 #   server_chain.pem          server.pem followed by ca.pem
 #   server_ec.key             server.key in OpenSSL's older "EC PRIVATE KEY" form
 #   server_encrypted.key      server.key encrypted with the passphrase "secret"
@@ -38,6 +40,10 @@ make_leaf elsewhere ca "subjectAltName=DNS:elsewhere.example
 extendedKeyUsage=serverAuth"
 make_leaf renewed other_ca "subjectAltName=IP:127.0.0.1,DNS:localhost
 extendedKeyUsage=serverAuth"
+openssl req -newkey rsa:768 -nodes -keyout weak.key -out weak.csr -subj "/CN=weak" 2>/dev/null
+printf '%s\n' "subjectAltName=IP:127.0.0.1" >weak.ext
+openssl x509 -req -in weak.csr -CA ca.pem -CAkey ca.key -CAcreateserial -out weak.pem -days 2 \
+  -extfile weak.ext 2>/dev/null
 cat server.pem ca.pem >server_chain.pem
 openssl ec -in server.key -out server_ec.key 2>/dev/null
 openssl pkey -in server.key -aes256 -passout pass:secret -out server_encrypted.key

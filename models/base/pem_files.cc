@@ -4,6 +4,7 @@
 #include <openssl/err.h>
 #include <openssl/evp.h>
 #include <openssl/pem.h>
+#include <openssl/ssl.h>
 #include <openssl/x509.h>
 
 #include <memory>
@@ -26,6 +27,9 @@ struct X509Free {
 };
 struct KeyFree {
   void operator()(EVP_PKEY* key) const { EVP_PKEY_free(key); }
+};
+struct SslContextFree {
+  void operator()(SSL_CTX* context) const { SSL_CTX_free(context); }
 };
 using Bio = std::unique_ptr<BIO, BioFree>;
 using Certificate = std::unique_ptr<X509, X509Free>;
@@ -84,26 +88,64 @@ absl::StatusOr<std::vector<Certificate>> ParseCertificates(
   return certificates;
 }
 
-std::string Summary(X509* certificate) {
-  std::string subject = "(no subject)";
-  if (char* line =
-          X509_NAME_oneline(X509_get_subject_name(certificate), nullptr, 0)) {
-    subject = line;
-    OPENSSL_free(line);
-  }
-  // X509_NAME_oneline writes "/CN=server/O=..."; logs read better without
-  // the leading slash.
-  if (!subject.empty() && subject[0] == '/') subject.erase(0, 1);
-  std::string expiry = "(unknown)";
+// What a memory BIO holds after `print` wrote to it; `fallback` when it wrote
+// nothing.
+template <typename Print>
+std::string Printed(Print print, const char* fallback) {
   Bio out(BIO_new(BIO_s_mem()));
-  if (out != nullptr &&
-      ASN1_TIME_print(out.get(), X509_get0_notAfter(certificate)) == 1) {
+  std::string text;
+  if (out != nullptr && print(out.get())) {
     char* data = nullptr;
     const long size = BIO_get_mem_data(out.get(), &data);
-    if (size > 0) expiry.assign(data, static_cast<size_t>(size));
+    if (size > 0) text.assign(data, static_cast<size_t>(size));
   }
   ERR_clear_error();
+  return text.empty() ? fallback : text;
+}
+
+std::string Summary(X509* certificate) {
+  const std::string subject = Printed(
+      [&](BIO* out) {
+        return X509_NAME_print_ex(out,
+                                  X509_get_subject_name(certificate),
+                                  0,
+                                  XN_FLAG_RFC2253) >= 0;
+      },
+      "(no subject)");
+  const std::string expiry = Printed(
+      [&](BIO* out) {
+        return ASN1_TIME_print(out, X509_get0_notAfter(certificate)) == 1;
+      },
+      "(unknown)");
   return absl::StrCat(subject, ", valid until ", expiry);
+}
+
+// Why OpenSSL's TLS layer refuses the pair, which it checks for more than
+// parsing (its security level refuses e.g. a 768-bit RSA key or an MD5
+// signature), or empty; gRPC would otherwise fail every handshake with it.
+std::string TlsLayerRefusal(const std::vector<Certificate>& chain,
+                            EVP_PKEY* key) {
+  std::unique_ptr<SSL_CTX, SslContextFree> context(SSL_CTX_new(TLS_method()));
+  if (context == nullptr) return "no TLS context could be made";
+  const auto reason = [] {
+    const char* text = ERR_reason_error_string(ERR_peek_last_error());
+    std::string reason = text != nullptr ? text : "refused";
+    ERR_clear_error();
+    return reason;
+  };
+  if (SSL_CTX_use_certificate(context.get(), chain.front().get()) != 1) {
+    return absl::StrCat("its certificate: ", reason());
+  }
+  for (size_t i = 1; i < chain.size(); ++i) {
+    if (SSL_CTX_add1_chain_cert(context.get(), chain[i].get()) != 1) {
+      return absl::StrCat("certificate ", i + 1, " of its chain: ", reason());
+    }
+  }
+  if (SSL_CTX_use_PrivateKey(context.get(), key) != 1 ||
+      SSL_CTX_check_private_key(context.get()) != 1) {
+    return absl::StrCat("its key: ", reason());
+  }
+  return "";
 }
 
 }  // namespace
@@ -154,6 +196,15 @@ absl::StatusOr<PemKeyCertPair> ReadCertificateAndKey(
                                 " (",
                                 cert_path,
                                 ")"));
+  }
+  if (const std::string refusal = TlsLayerRefusal(*certificates, key.get());
+      !refusal.empty()) {
+    return Refused(cert_flag,
+                   absl::StrCat(cert_path,
+                                " (with --",
+                                key_flag,
+                                "): OpenSSL's TLS refuses ",
+                                refusal));
   }
   return PemKeyCertPair{*std::move(chain),
                         *std::move(key_pem),

@@ -22,7 +22,8 @@ struct PemKeyCertPair {
 
 // The certificate chain in `cert_path` and its private key in `key_path`:
 // each must parse, the key must not be encrypted (no one is there to type a
-// passphrase) and must be the first certificate's. ReadSmallFile's errors, or
+// passphrase) and must be the first certificate's, and OpenSSL's TLS layer
+// must accept the pair (its security level refuses weak keys and digests). ReadSmallFile's errors, or
 // INVALID_ARGUMENT; messages start with "--<flag>: " and name the file.
 absl::StatusOr<PemKeyCertPair> ReadCertificateAndKey(
     const std::string& cert_path,

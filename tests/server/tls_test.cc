@@ -233,6 +233,13 @@ TEST_F(TlsTest, BadServerTlsFilesFailTheStartNamingTheFlag) {
        absl::StatusCode::kInvalidArgument,
        "--tls_client_ca_file: " + Cert("corrupt.pem") +
            " holds a PEM CA certificate that does not parse"},
+      // It parses and its key matches, but gRPC's TLS would fail every
+      // handshake with it.
+      {{Cert("weak.pem"), Cert("weak.key"), ""},
+       absl::StatusCode::kInvalidArgument,
+       "--tls_cert_file: " + Cert("weak.pem") +
+           " (with --tls_key_file): OpenSSL's TLS refuses its certificate: ee "
+           "key too small"},
   };
   for (const Case& c : cases) {
     const absl::StatusOr<std::unique_ptr<ServerCredentialsSource>> made =
@@ -321,6 +328,14 @@ TEST_F(TlsTest, FilesThatFailTheChecksKeepTheCertificateInUse) {
   ASSERT_FALSE(reloaded.ok());
   EXPECT_EQ(reloaded.status().code(), absl::StatusCode::kNotFound)
       << reloaded.status();
+  // A certificate that parses and matches its key but that TLS refuses.
+  Install("weak.pem", live / "server.pem");
+  Install("weak.key", live / "server.key");
+  reloaded = server.ReloadTls();
+  ASSERT_FALSE(reloaded.ok());
+  EXPECT_TRUE(absl::StrContains(reloaded.status().message(),
+                                "OpenSSL's TLS refuses its certificate"))
+      << reloaded.status();
   EXPECT_EQ(server.tls_certificate(), in_use);
 
   // Past the watcher's next look, the first certificate still serves.
@@ -335,7 +350,7 @@ TEST_F(TlsTest, FilesThatFailTheChecksKeepTheCertificateInUse) {
   httplib::Result scrape = metrics.Get("/metrics");
   ASSERT_TRUE(scrape) << httplib::to_string(scrape.error());
   for (const char* line : {"stylemotion_tls_reloads_ok_total 1\n",
-                           "stylemotion_tls_reloads_failed_total 3\n"}) {
+                           "stylemotion_tls_reloads_failed_total 4\n"}) {
     EXPECT_TRUE(absl::StrContains(scrape->body, line)) << line;
   }
 }
@@ -355,6 +370,15 @@ TEST_F(TlsTest, AMutualTlsServerTakesARenewedClientCa) {
       true, ca, Cert("other_client.pem"), Cert("other_client.key")};
   EXPECT_TRUE(List(server->port(), first_client).ok());
   ExpectRefused(List(server->port(), other_client), "Socket closed");
+  // A client connected before the renewal, on one channel.
+  absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> credentials =
+      MakeChannelCredentials(first_client);
+  ASSERT_TRUE(credentials.ok()) << credentials.status();
+  client::ClientOptions connected_options;
+  connected_options.credentials = *credentials;
+  StyleMotionClient connected(absl::StrCat("127.0.0.1:", server->port()),
+                              connected_options);
+  ASSERT_TRUE(connected.ListModels().ok());
 
   Install("other_ca.pem", live / "client_ca.pem");
   ASSERT_TRUE(server->ReloadTls().ok());
@@ -362,6 +386,9 @@ TEST_F(TlsTest, AMutualTlsServerTakesARenewedClientCa) {
       testing::WaitFor([&] { return List(server->port(), other_client).ok(); },
                        absl::Seconds(10 * kTlsRefreshSeconds)));
   ExpectRefused(List(server->port(), first_client), "Socket closed");
+  // Its connection was authenticated before, and stays (README: revoking a
+  // client's access takes a restart).
+  EXPECT_TRUE(connected.ListModels().ok());
 }
 
 TEST_F(TlsTest, APlaintextServerHasNoTlsToReload) {
@@ -390,6 +417,8 @@ TEST_F(TlsTest, BadClientTlsFilesAreRefusedBeforeConnecting) {
         Cert("server.pem"),
         Cert("server_encrypted.key")},
        "is encrypted"},
+      {{false, Cert("ca.pem"), Cert("weak.pem"), Cert("weak.key")},
+       "OpenSSL's TLS refuses its certificate: ee key too small"},
   };
   for (const auto& [files, message] : cases) {
     const absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> made =

@@ -170,6 +170,14 @@ std::string ToPrometheusText(const ServerMetrics& m) {
          "TLS reloads that kept the certificate in use: a file was missing or "
          "failed its checks",
          m.tls_reloads_failed);
+  if (m.tls_certificate_expiry_unix_seconds > 0) {
+    Append(&out,
+           "stylemotion_tls_certificate_expiry_timestamp_seconds",
+           "gauge",
+           "when the certificate served to new connections expires (Unix "
+           "time; alert on it minus time())",
+           m.tls_certificate_expiry_unix_seconds);
+  }
   AppendHistogram(&out,
                   "stylemotion_step_seconds",
                   "wall time of each scheduler pass's batched step of every "

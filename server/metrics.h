@@ -26,6 +26,9 @@ struct ServerMetrics {
   // (a file failed its checks); both 0 for a plaintext server.
   int64_t tls_reloads_ok = 0;
   int64_t tls_reloads_failed = 0;
+  // When the certificate served to new connections expires (Unix seconds);
+  // 0: plaintext, and the gauge is left out (an expiry alert must not fire).
+  int64_t tls_certificate_expiry_unix_seconds = 0;
   // StreamLatencies (latency_histogram.h), read at the scrape.
   LatencyHistogram::Snapshot frame_lateness;
   LatencyHistogram::Snapshot time_to_first_frame;

@@ -198,6 +198,8 @@ absl::StatusOr<std::unique_ptr<AnimationServer>> AnimationServer::Start(
           m.reloads_failed = self->reloads_failed_.load();
           m.tls_reloads_ok = self->tls_reloads_ok_.load();
           m.tls_reloads_failed = self->tls_reloads_failed_.load();
+          m.tls_certificate_expiry_unix_seconds =
+              self->tls_->certificate_expiry_unix_seconds();
           const StreamLatencies& latencies = self->service_->stream_latencies();
           m.frame_lateness = latencies.frame_lateness.Read();
           m.time_to_first_frame = latencies.time_to_first_frame.Read();

@@ -28,6 +28,7 @@ struct CheckedTls {
   std::string identity;
   std::string client_ca;
   std::string summary;
+  int64_t expiry_unix_seconds = 0;
 };
 
 absl::StatusOr<CheckedTls> ReadAndCheck(const ServerTlsFiles& files) {
@@ -41,6 +42,7 @@ absl::StatusOr<CheckedTls> ReadAndCheck(const ServerTlsFiles& files) {
                                   pair->private_key.back() == '\n' ? "" : "\n",
                                   pair->certificate_chain);
   checked.summary = std::move(pair->summary);
+  checked.expiry_unix_seconds = pair->not_after_unix_seconds;
   if (!files.client_ca_file.empty()) {
     absl::StatusOr<std::string> ca =
         ReadCaCertificates(files.client_ca_file, "tls_client_ca_file");
@@ -128,6 +130,7 @@ ServerCredentialsSource::Create(const ServerTlsFiles& files) {
     source->identity_ = std::move(checked->identity);
     source->client_ca_ = std::move(checked->client_ca);
     source->summary_ = std::move(checked->summary);
+    source->expiry_unix_seconds_ = checked->expiry_unix_seconds;
   }
   // Reads the files once here, then every kTlsRefreshSeconds on its thread.
   source->provider_ =
@@ -160,6 +163,11 @@ ServerCredentialsSource::~ServerCredentialsSource() {
 std::string ServerCredentialsSource::certificate_summary() const {
   absl::MutexLock lock(&mu_);
   return summary_;
+}
+
+int64_t ServerCredentialsSource::certificate_expiry_unix_seconds() const {
+  absl::MutexLock lock(&mu_);
+  return expiry_unix_seconds_;
 }
 
 absl::StatusOr<std::string> ServerCredentialsSource::Reload() {
@@ -202,6 +210,7 @@ absl::StatusOr<std::string> ServerCredentialsSource::Reload() {
   if (new_identity) identity_ = std::move(checked->identity);
   if (new_client_ca) client_ca_ = std::move(checked->client_ca);
   summary_ = std::move(checked->summary);
+  expiry_unix_seconds_ = checked->expiry_unix_seconds;
   return summary_;
 }
 

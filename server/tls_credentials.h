@@ -61,8 +61,10 @@ class ServerCredentialsSource {
   bool tls() const { return !files_.cert_file.empty(); }
   bool mutual_tls() const { return !files_.client_ca_file.empty(); }
 
-  // The certificate in use: "CN=..., valid until ...".
+  // The certificate in use: "CN=..., valid until ...", and its expiry in Unix
+  // seconds (0 for plaintext).
   std::string certificate_summary() const;
+  int64_t certificate_expiry_unix_seconds() const;
 
   // Reads the files given at Create again and runs the same checks: when they
   // pass, handshakes from within kTlsRefreshSeconds on use them (unchanged
@@ -93,6 +95,7 @@ class ServerCredentialsSource {
   int64_t last_file_seconds_ ABSL_GUARDED_BY(mu_) = 0;
   std::string identity_ ABSL_GUARDED_BY(mu_), client_ca_ ABSL_GUARDED_BY(mu_);
   std::string summary_ ABSL_GUARDED_BY(mu_);
+  int64_t expiry_unix_seconds_ ABSL_GUARDED_BY(mu_) = 0;
 };
 
 }  // namespace stylemotion::server

@@ -7,6 +7,7 @@
 #include <openssl/ssl.h>
 #include <openssl/x509.h>
 
+#include <ctime>
 #include <memory>
 #include <utility>
 #include <vector>
@@ -120,6 +121,15 @@ std::string Summary(X509* certificate) {
   return absl::StrCat(subject, ", valid until ", expiry);
 }
 
+int64_t NotAfterUnixSeconds(X509* certificate) {
+  std::tm time = {};
+  if (ASN1_TIME_to_tm(X509_get0_notAfter(certificate), &time) != 1) {
+    ERR_clear_error();
+    return 0;
+  }
+  return static_cast<int64_t>(timegm(&time));  // the fields are UTC
+}
+
 // Why OpenSSL's TLS layer refuses the pair, which it checks for more than
 // parsing (its security level refuses e.g. a 768-bit RSA key or an MD5
 // signature), or empty; gRPC would otherwise fail every handshake with it.
@@ -208,7 +218,8 @@ absl::StatusOr<PemKeyCertPair> ReadCertificateAndKey(
   }
   return PemKeyCertPair{*std::move(chain),
                         *std::move(key_pem),
-                        Summary(certificates->front().get())};
+                        Summary(certificates->front().get()),
+                        NotAfterUnixSeconds(certificates->front().get())};
 }
 
 absl::StatusOr<std::string> ReadCaCertificates(const std::string& path,

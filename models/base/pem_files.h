@@ -6,6 +6,7 @@
 #ifndef STYLEMOTION_MODELS_BASE_PEM_FILES_H_
 #define STYLEMOTION_MODELS_BASE_PEM_FILES_H_
 
+#include <cstdint>
 #include <string>
 
 #include "absl/status/statusor.h"
@@ -18,13 +19,16 @@ struct PemKeyCertPair {
   // The first certificate's subject and expiry, for logs: "CN=server, valid
   // until Dec 19 23:50:30 2026 GMT".
   std::string summary;
+  // Its expiry (notAfter) in Unix seconds, for alerting; 0 if unreadable.
+  int64_t not_after_unix_seconds = 0;
 };
 
 // The certificate chain in `cert_path` and its private key in `key_path`:
 // each must parse, the key must not be encrypted (no one is there to type a
 // passphrase) and must be the first certificate's, and OpenSSL's TLS layer
-// must accept the pair (its security level refuses weak keys and digests). ReadSmallFile's errors, or
-// INVALID_ARGUMENT; messages start with "--<flag>: " and name the file.
+// must accept the pair (its security level refuses weak keys and digests).
+// ReadSmallFile's errors, or INVALID_ARGUMENT; messages start with "--<flag>: "
+// and name the file.
 absl::StatusOr<PemKeyCertPair> ReadCertificateAndKey(
     const std::string& cert_path,
     const std::string& cert_flag,

@@ -97,6 +97,18 @@ TEST(ToPrometheusText, PrintsLargeCountersExactly) {
               HasSubstr("stylemotion_frames_generated_total 1234567891\n"));
 }
 
+// The certificate's expiry is a gauge with TLS, and absent in plaintext, where
+// an alert on "expires within 14 days" must not fire.
+TEST(ToPrometheusText, GivesTheCertificateExpiryOnlyWithTls) {
+  ServerMetrics m;
+  const char* kName = "stylemotion_tls_certificate_expiry_timestamp_seconds";
+  EXPECT_THAT(ToPrometheusText(m), ::testing::Not(HasSubstr(kName)));
+  m.tls_certificate_expiry_unix_seconds = 1797638400;
+  EXPECT_THAT(ToPrometheusText(m),
+              HasSubstr(absl::StrCat(
+                  "# TYPE ", kName, " gauge\n", kName, " 1797638400\n")));
+}
+
 TEST(ToPrometheusText, WritesHistogramsAsCumulativeBucketsSumAndCount) {
   LatencyHistogram lateness({0.001, 0.01});
   lateness.Observe(absl::Microseconds(200));

@@ -6,6 +6,7 @@
 // ReloadTls (SIGHUP) without dropping open streams; files that fail the checks
 // then keep the certificate in use. Certificates are made for the run by
 // tests/make_test_certs.sh (openssl).
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -13,7 +14,9 @@
 #include <string>
 #include <vector>
 
+#include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "client/client.h"
 #include "client/tls_credentials.h"
@@ -95,6 +98,25 @@ class TlsTest : public ::testing::Test {
   static void Install(const std::string& cert_name, const fs::path& to) {
     fs::copy_file(
         *certs_ / cert_name, to, fs::copy_options::overwrite_existing);
+  }
+
+  // The certificate's notAfter in Unix seconds, from the openssl command.
+  static int64_t OpensslNotAfter(const std::string& pem) {
+    const std::string command =
+        absl::StrCat("date -u -d \"$(openssl x509 -noout -enddate -in ",
+                     pem,
+                     " | cut -d= -f2)\" +%s");
+    FILE* pipe = popen(command.c_str(), "r");
+    if (pipe == nullptr) return -1;
+    char buffer[64] = {};
+    const bool read = std::fgets(buffer, sizeof(buffer), pipe) != nullptr;
+    pclose(pipe);
+    int64_t seconds = -1;
+    if (!read ||
+        !absl::SimpleAtoi(absl::StripAsciiWhitespace(buffer), &seconds)) {
+      return -1;
+    }
+    return seconds;
   }
 
   // A stream over TLS that trusts `ca`, which has read a few frames.
@@ -353,6 +375,13 @@ TEST_F(TlsTest, FilesThatFailTheChecksKeepTheCertificateInUse) {
                            "stylemotion_tls_reloads_failed_total 4\n"}) {
     EXPECT_TRUE(absl::StrContains(scrape->body, line)) << line;
   }
+  // The expiry gauge is the renewed certificate's notAfter, as openssl's
+  // command line reads it.
+  const std::string expiry_line =
+      absl::StrCat("stylemotion_tls_certificate_expiry_timestamp_seconds ",
+                   OpensslNotAfter(Cert("renewed.pem")),
+                   "\n");
+  EXPECT_TRUE(absl::StrContains(scrape->body, expiry_line)) << expiry_line;
 }
 
 TEST_F(TlsTest, AMutualTlsServerTakesARenewedClientCa) {

@@ -40,7 +40,28 @@ absl::Time MonotonicNow() {
 }
 
 absl::Time ToWallTime(absl::Time monotonic) {
-  return monotonic + (absl::Now() - MonotonicNow());
+  // The wall clock minus the monotonic one, from a wall-clock read bracketed
+  // by two monotonic reads: a thread preempted between two reads would shift
+  // the result by the preemption (up to a scheduler slice, milliseconds), so
+  // the tightest of a few brackets counts. Both clocks are the kernel's
+  // (absl::Now() interpolates on its own, a few microseconds apart).
+  using std::chrono::steady_clock;
+  using std::chrono::system_clock;
+  constexpr auto kTightEnough = std::chrono::microseconds(1);
+  steady_clock::duration best_gap = steady_clock::duration::max();
+  absl::Duration offset;
+  for (int attempt = 0; attempt < 4 && best_gap > kTightEnough; ++attempt) {
+    const steady_clock::time_point before = steady_clock::now();
+    const system_clock::time_point wall = system_clock::now();
+    const steady_clock::time_point after = steady_clock::now();
+    if (after - before >= best_gap) continue;
+    best_gap = after - before;
+    const absl::Time monotonic_mid =
+        TheAnchor().wall +
+        absl::FromChrono(before + (after - before) / 2 - TheAnchor().steady);
+    offset = absl::FromChrono(wall) - monotonic_mid;
+  }
+  return monotonic + offset;
 }
 
 bool MonotonicCondVar::WaitUntil(absl::Mutex& mu,

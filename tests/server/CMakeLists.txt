@@ -43,6 +43,8 @@ stylemotion_test(server_tls_test SOURCES tls_test.cc
                  LIBS stylemotion_server_lib stylemotion_client PkgConfig::HTTPLIB)
 stylemotion_test(server_options_test SOURCES server_options_test.cc
                  LIBS stylemotion_server_lib)
+stylemotion_test(server_monotonic_clock_test SOURCES monotonic_clock_test.cc
+                 LIBS stylemotion_server_lib)
 stylemotion_test(server_scheduler_test SOURCES scheduler_test.cc
                  LIBS stylemotion_server_lib)
 

@@ -233,7 +233,9 @@ TEST(ServerMain, SighupReloadsTheModelsDir) {
   const std::vector<std::string> both = {"first", "second"};
   EXPECT_TRUE(testing::WaitFor([&] { return ListedIds(channel) == both; },
                                absl::Seconds(10)));
-  EXPECT_TRUE(logged("SIGHUP: reloaded"));
+  // The log line comes just after the swap that ListModels sees.
+  EXPECT_TRUE(testing::WaitFor([&] { return logged("SIGHUP: reloaded"); },
+                               absl::Seconds(10)));
 
   // A reload that finds nothing loadable keeps serving what it had.
   fs::remove(dir / "first.smm");

@@ -60,6 +60,11 @@ target_link_libraries(latency_histogram_benchmark PRIVATE stylemotion_server_lib
                       benchmark::benchmark)
 add_test(NAME server_latency_histogram_benchmark_smoke
          COMMAND latency_histogram_benchmark --benchmark_min_time=0.01)
+add_executable(monotonic_clock_benchmark monotonic_clock_benchmark.cc)
+target_link_libraries(monotonic_clock_benchmark PRIVATE stylemotion_server_lib
+                      benchmark::benchmark)
+add_test(NAME server_monotonic_clock_benchmark_smoke
+         COMMAND monotonic_clock_benchmark --benchmark_min_time=0.01)
 
 # /metrics through the reference parser (python3-prometheus-client) after a CLI stream
 # and a short load test.

@@ -9,7 +9,8 @@ namespace stylemotion::server {
 namespace {
 
 struct Anchor {
-  absl::Time wall = absl::Now();
+  // The kernel's wall clock, as ToWallTime reads it.
+  absl::Time wall = absl::FromChrono(std::chrono::system_clock::now());
   std::chrono::steady_clock::time_point steady =
       std::chrono::steady_clock::now();
 };

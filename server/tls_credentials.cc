@@ -125,6 +125,10 @@ ServerCredentialsSource::Create(const ServerTlsFiles& files) {
       absl::StatusOr<int> client_ca = source->MakeFile(checked->client_ca);
       if (!client_ca.ok()) return client_ca.status();
       source->client_ca_fd_ = *client_ca;
+      if (absl::Status s = CheckReachable(*client_ca, checked->client_ca);
+          !s.ok()) {
+        return s;
+      }
       client_ca_path = FdPath(*client_ca);
     }
     source->identity_ = std::move(checked->identity);
@@ -175,21 +179,22 @@ absl::StatusOr<std::string> ServerCredentialsSource::Reload() {
     return absl::FailedPreconditionError(
         "the server listens in plaintext: no TLS files to reload");
   }
-  absl::MutexLock lock(&mu_);
+  // One reload at a time. The files are read and checked outside mu_, which
+  // /metrics scrapes take for the expiry: a slow mount must not stall them.
+  absl::MutexLock reload_lock(&reload_mu_);
   absl::StatusOr<CheckedTls> checked = ReadAndCheck(files_);
   if (!checked.ok()) return checked.status();
+  absl::MutexLock lock(&mu_);
 
-  // Every new file is made before any is swapped in, so a failure changes
-  // nothing.
-  const bool new_identity = checked->identity != identity_;
-  const bool new_client_ca = mutual_tls() && checked->client_ca != client_ca_;
+  // Every new file is made before any is swapped in, so a failure to make
+  // one changes nothing.
   int identity = -1, client_ca = -1;
-  if (new_identity) {
+  if (checked->identity != identity_) {
     absl::StatusOr<int> made = MakeFile(checked->identity);
     if (!made.ok()) return made.status();
     identity = *made;
   }
-  if (new_client_ca) {
+  if (mutual_tls() && checked->client_ca != client_ca_) {
     absl::StatusOr<int> made = MakeFile(checked->client_ca);
     if (!made.ok()) {
       if (identity >= 0) close(identity);
@@ -198,19 +203,27 @@ absl::StatusOr<std::string> ServerCredentialsSource::Reload() {
     client_ca = *made;
   }
   // dup3 onto a descriptor of ours fails only for bad arguments. It is atomic:
-  // an open of the path gets the old file or the new one.
-  for (auto [fresh, target] : {std::pair{identity, identity_fd_},
-                               std::pair{client_ca, client_ca_fd_}}) {
-    if (fresh < 0) continue;
-    const int swapped = dup3(fresh, target, O_CLOEXEC);
+  // an open of the path gets the old file or the new one. What is swapped in
+  // is recorded at once, so the state says what gRPC reads whatever fails.
+  if (identity >= 0) {
+    const int swapped = dup3(identity, identity_fd_, O_CLOEXEC);
     const int error = errno;
-    close(fresh);
-    if (swapped < 0) return ErrnoError(error, "dup3");
+    close(identity);
+    if (swapped < 0) {
+      if (client_ca >= 0) close(client_ca);
+      return ErrnoError(error, "dup3");
+    }
+    identity_ = std::move(checked->identity);
+    summary_ = std::move(checked->summary);
+    expiry_unix_seconds_ = checked->expiry_unix_seconds;
   }
-  if (new_identity) identity_ = std::move(checked->identity);
-  if (new_client_ca) client_ca_ = std::move(checked->client_ca);
-  summary_ = std::move(checked->summary);
-  expiry_unix_seconds_ = checked->expiry_unix_seconds;
+  if (client_ca >= 0) {
+    const int swapped = dup3(client_ca, client_ca_fd_, O_CLOEXEC);
+    const int error = errno;
+    close(client_ca);
+    if (swapped < 0) return ErrnoError(error, "dup3");
+    client_ca_ = std::move(checked->client_ca);
+  }
   return summary_;
 }
 

@@ -89,6 +89,7 @@ class ServerCredentialsSource {
   std::shared_ptr<grpc::ServerCredentials> credentials_;
   // Re-reads the in-memory files; null for plaintext.
   std::shared_ptr<grpc::experimental::FileWatcherCertificateProvider> provider_;
+  absl::Mutex reload_mu_ ABSL_ACQUIRED_BEFORE(mu_);  // one Reload at a time
   mutable absl::Mutex mu_;
   int identity_fd_ ABSL_GUARDED_BY(mu_) = -1;   // key, then chain
   int client_ca_fd_ ABSL_GUARDED_BY(mu_) = -1;  // mutual TLS only

@@ -45,6 +45,8 @@ stylemotion_test(server_options_test SOURCES server_options_test.cc
                  LIBS stylemotion_server_lib)
 stylemotion_test(server_monotonic_clock_test SOURCES monotonic_clock_test.cc
                  LIBS stylemotion_server_lib)
+# It loads every core for a second; alone, so no timing test runs beside it.
+set_tests_properties(server_monotonic_clock_test PROPERTIES RUN_SERIAL TRUE)
 stylemotion_test(server_scheduler_test SOURCES scheduler_test.cc
                  LIBS stylemotion_server_lib)
 

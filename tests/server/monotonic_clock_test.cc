@@ -31,7 +31,10 @@ TEST(MonotonicClock, AdvancesAndReadsAsTheWallClock) {
 TEST(MonotonicClock, OneMomentMapsToOneWallTimeUnderPreemption) {
   std::atomic<bool> stop{false};
   std::vector<std::thread> spinners;
-  const unsigned cores = std::max(2u, std::thread::hardware_concurrency());
+  // Two per core, at most 8 (hardware_concurrency counts a container's host
+  // cores); ctest runs this test alone (RUN_SERIAL), so it slows no other.
+  const unsigned cores =
+      std::clamp(std::thread::hardware_concurrency(), 1u, 4u);
   for (unsigned i = 0; i < 2 * cores; ++i) {
     spinners.emplace_back([&] {
       volatile uint64_t n = 0;
@@ -52,7 +55,9 @@ TEST(MonotonicClock, OneMomentMapsToOneWallTimeUnderPreemption) {
   stop = true;
   for (std::thread& spinner : spinners) spinner.join();
   // A frame period at 30 fps is 33,333 us; clients need its microseconds.
-  EXPECT_LT(highest - lowest, absl::Microseconds(2)) << calls << " calls";
+  // Idle, the spread is under 1 us; 5 us leaves room for slow clock reads
+  // (a clocksource without vDSO), and a preempted pair would add milliseconds.
+  EXPECT_LT(highest - lowest, absl::Microseconds(5)) << calls << " calls";
 }
 
 }  // namespace

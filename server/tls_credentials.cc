@@ -112,24 +112,26 @@ ServerCredentialsSource::Create(const ServerTlsFiles& files) {
   std::string identity_path, client_ca_path;
   {
     absl::MutexLock lock(&source->mu_);
-    // The destructor closes what is made here, on errors too.
-    absl::StatusOr<int> identity = source->MakeFile(checked->identity);
+    // Makes the in-memory file of `contents` into *fd (the destructor closes
+    // it, on errors too) and returns the path gRPC opens it by.
+    const auto make_reachable = [&source](
+                                    const std::string& contents,
+                                    int* fd) -> absl::StatusOr<std::string> {
+      absl::StatusOr<int> made = source->MakeFile(contents);
+      if (!made.ok()) return made.status();
+      *fd = *made;
+      if (absl::Status s = CheckReachable(*fd, contents); !s.ok()) return s;
+      return FdPath(*fd);
+    };
+    absl::StatusOr<std::string> identity =
+        make_reachable(checked->identity, &source->identity_fd_);
     if (!identity.ok()) return identity.status();
-    source->identity_fd_ = *identity;
-    if (absl::Status s = CheckReachable(*identity, checked->identity);
-        !s.ok()) {
-      return s;
-    }
-    identity_path = FdPath(*identity);
+    identity_path = *std::move(identity);
     if (source->mutual_tls()) {
-      absl::StatusOr<int> client_ca = source->MakeFile(checked->client_ca);
+      absl::StatusOr<std::string> client_ca =
+          make_reachable(checked->client_ca, &source->client_ca_fd_);
       if (!client_ca.ok()) return client_ca.status();
-      source->client_ca_fd_ = *client_ca;
-      if (absl::Status s = CheckReachable(*client_ca, checked->client_ca);
-          !s.ok()) {
-        return s;
-      }
-      client_ca_path = FdPath(*client_ca);
+      client_ca_path = *std::move(client_ca);
     }
     source->identity_ = std::move(checked->identity);
     source->client_ca_ = std::move(checked->client_ca);

@@ -33,6 +33,7 @@ files="
 105_30.amc d81b370e36c9b550d2e6eee18eae2a9636f51f64
 105_32.amc 142f4cedc30695706776dccbad351ddef9619748
 105_33.amc 17f7282b1244776d0c2c9cec99933fd3a8b358d2
+105_34.amc a242cb822d368943c4bd2d2e5781c2b32847561e
 105_35.amc c4f3809c8aad2f37f214b6ac8c93453a192fa08d
 "
 command -v curl >/dev/null || { echo "fetch_cmu_data: curl is needed (apt-get install curl)"; exit 1; }

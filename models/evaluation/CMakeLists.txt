@@ -4,6 +4,7 @@ add_library(stylemotion_evaluation
   animation_blend.cc
   experiment.cc
   judge.cc
+  style_cues.cc
   motion_measures.cc
   pair_separation.cc
   real_clips.cc

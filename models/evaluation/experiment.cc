@@ -15,6 +15,7 @@
 #include "models/base/config_error.h"
 #include "models/evaluation/animation_blend.h"
 #include "models/evaluation/motion_measures.h"
+#include "models/evaluation/style_cues.h"
 #include "models/foot_contact.h"
 #include "models/generator.h"
 #include "nlohmann/json.hpp"
@@ -34,6 +35,12 @@ double JsonNumber(double x) {
 // Compact, with any invalid UTF-8 replaced rather than thrown on.
 std::string Dump(const Json& j) {
   return j.dump(-1, ' ', false, Json::error_handler_t::replace);
+}
+
+Json CuesJson(const CueValues& cues) {
+  Json out = Json::object();
+  for (int k = 0; k < kNumCues; ++k) out[CueName(k)] = JsonNumber(cues[k]);
+  return out;
 }
 
 std::string Percent(double fraction) {
@@ -470,8 +477,9 @@ absl::StatusOr<ExperimentResult> RunExperiment(
     std::vector<int> seed_runs(options.seeds, 0),
         seed_successes(options.seeds, 0);
     std::map<std::string, int> check_passes, check_counts;
-    int c1 = 0, c2 = 0, c3 = 0, c4 = 0;
-    std::vector<double> drift, skating;
+    int c1 = 0, c2 = 0, c3 = 0, c4 = 0, c5 = 0, c4_v1 = 0;
+    std::vector<double> drift, skating, skating_ratio, speed_ratio,
+        jitter_ratio;
     for (const ExperimentRun& run : result.runs) {
       if (run.approach != approach) continue;
       const Verdict& v = run.verdict;
@@ -492,6 +500,8 @@ absl::StatusOr<ExperimentResult> RunExperiment(
       c2 += v.c2;
       c3 += v.c3;
       c4 += v.c4;
+      c5 += v.c5;
+      c4_v1 += v.c4_v1;
       int failed_checks = 0;
       const Check* failed = nullptr;
       for (const Check& c : v.checks) {
@@ -505,6 +515,9 @@ absl::StatusOr<ExperimentResult> RunExperiment(
       if (failed_checks == 1) ++s.sole_failures[failed->name];
       drift.push_back(v.measurement.motion.heading_drift);
       skating.push_back(v.measurement.motion.foot_skating);
+      skating_ratio.push_back(v.skating_ratio);
+      speed_ratio.push_back(v.net_speed_ratio);
+      jitter_ratio.push_back(v.jitter_ratio);
     }
     const double runs = std::max(1, s.blend_runs);
     s.success_rate = s.blend_successes / runs;
@@ -512,6 +525,8 @@ absl::StatusOr<ExperimentResult> RunExperiment(
     s.c2_rate = c2 / runs;
     s.c3_rate = c3 / runs;
     s.c4_rate = c4 / runs;
+    s.c5_rate = c5 / runs;
+    s.c4_v1_rate = c4_v1 / runs;
     for (int k = 0; k < options.seeds; ++k) {
       s.seed_success_rates.push_back(
           seed_runs[k] > 0
@@ -522,17 +537,34 @@ absl::StatusOr<ExperimentResult> RunExperiment(
       s.check_pass_rates[name] =
           static_cast<double>(check_passes[name]) / count;
     }
+    auto max_of = [](const std::vector<double>& x) {
+      return x.empty() ? 0.0 : *std::max_element(x.begin(), x.end());
+    };
     s.median_heading_drift = Median(drift);
+    s.max_heading_drift = max_of(drift);
     s.median_foot_skating = Median(skating);
+    s.median_skating_ratio = Median(skating_ratio);
+    s.median_net_speed_ratio = Median(speed_ratio);
+    s.min_net_speed_ratio =
+        speed_ratio.empty()
+            ? 0.0
+            : *std::min_element(speed_ratio.begin(), speed_ratio.end());
+    s.median_jitter_ratio = Median(jitter_ratio);
+    s.max_jitter_ratio = max_of(jitter_ratio);
     result.summaries.push_back(std::move(s));
   }
-  std::vector<double> real_skating, real_drift;
+  std::vector<double> real_skating, real_drift, real_skating_ratio;
   for (int s = 0; s < clips.num_styles(); ++s) {
-    real_skating.push_back(judge.reference(s).foot_skating);
+    const StyleReference& ref = judge.reference(s);
+    real_skating.push_back(ref.foot_skating);
+    real_skating_ratio.push_back(ref.foot_skating / ref.mean_speed);
     real_drift.push_back(SteadyHeadingDrift(clips.clips[s], clips.fps));
   }
   result.real_median_foot_skating = Median(real_skating);
   result.real_median_heading_drift = Median(real_drift);
+  result.real_max_heading_drift =
+      *std::max_element(real_drift.begin(), real_drift.end());
+  result.real_median_skating_ratio = Median(real_skating_ratio);
   return result;
 }
 
@@ -553,6 +585,15 @@ std::string ExperimentToJson(const ExperimentResult& r, const Judge& judge) {
       {"held_out_accuracy", JsonNumber(h.accuracy)},
       {"held_out_windows", h.windows},
       {"shrinkage", JsonNumber(judge.classifier().shrinkage())}};
+  const HeldOutEvaluation& hs = judge.style_space().held_out();
+  out["style_space"] = {
+      {"held_out_accuracy", JsonNumber(hs.accuracy)},
+      {"held_out_windows", hs.windows},
+      {"shrinkage", JsonNumber(judge.style_space().shrinkage())}};
+  Json& tolerances = out["cue_tolerances"] = Json::object();
+  for (int k = 0; k < kNumCues; ++k) {
+    tolerances[CueName(k)] = JsonNumber(judge.cue_tolerances()[k]);
+  }
   Json& references = out["references"] = Json::object();
   for (int s = 0; s < clips.num_styles(); ++s) {
     const StyleReference& ref = judge.reference(s);
@@ -567,6 +608,9 @@ std::string ExperimentToJson(const ExperimentResult& r, const Judge& judge) {
         {"mean_speed", JsonNumber(ref.mean_speed)},
         {"leg_std", JsonNumber(ref.leg_std)},
         {"joint_jerk", JsonNumber(ref.joint_jerk)},
+        {"net_speed", JsonNumber(ref.net_speed)},
+        {"jitter", JsonNumber(ref.jitter)},
+        {"cues", CuesJson(ref.cues)},
         {"steady_heading_drift",
          JsonNumber(SteadyHeadingDrift(clips.clips[s], clips.fps))}};
   }
@@ -603,12 +647,20 @@ std::string ExperimentToJson(const ExperimentResult& r, const Judge& judge) {
          {"c2", JsonNumber(s.c2_rate)},
          {"c3", JsonNumber(s.c3_rate)},
          {"c4", JsonNumber(s.c4_rate)},
+         {"c5", JsonNumber(s.c5_rate)},
+         {"c4_v1", JsonNumber(s.c4_v1_rate)},
          {"checks", std::move(checks)},
          {"sole_failures", std::move(sole)},
          {"one_hot_runs", s.one_hot_runs},
          {"one_hot_successes", s.one_hot_successes},
          {"median_heading_drift", JsonNumber(s.median_heading_drift)},
+         {"max_heading_drift", JsonNumber(s.max_heading_drift)},
          {"median_foot_skating", JsonNumber(s.median_foot_skating)},
+         {"median_skating_ratio", JsonNumber(s.median_skating_ratio)},
+         {"median_net_speed_ratio", JsonNumber(s.median_net_speed_ratio)},
+         {"min_net_speed_ratio", JsonNumber(s.min_net_speed_ratio)},
+         {"median_jitter_ratio", JsonNumber(s.median_jitter_ratio)},
+         {"max_jitter_ratio", JsonNumber(s.max_jitter_ratio)},
          {"grid", std::move(grid)}});
   }
 
@@ -630,6 +682,8 @@ std::string ExperimentToJson(const ExperimentResult& r, const Judge& judge) {
          {"c2", v.c2},
          {"c3", v.c3},
          {"c4", v.c4},
+         {"c5", v.c5},
+         {"c4_v1", v.c4_v1},
          {"failures", v.FailureSummary()},
          {"range_violation_fraction",
           JsonNumber(v.measurement.range_violation_fraction)},
@@ -645,6 +699,13 @@ std::string ExperimentToJson(const ExperimentResult& r, const Judge& judge) {
          {"leg_std", JsonNumber(m.leg_std)},
          {"joint_jerk", JsonNumber(m.joint_jerk)},
          {"heading_drift", JsonNumber(m.heading_drift)},
+         {"net_speed", JsonNumber(m.net_speed.speed)},
+         {"net_speed_ratio", JsonNumber(v.net_speed_ratio)},
+         {"jitter_ratio", JsonNumber(v.jitter_ratio)},
+         {"skating_ratio", JsonNumber(v.skating_ratio)},
+         {"style_position",
+          run.one_hot() ? Json() : Json(JsonNumber(v.position.t))},
+         {"cues", CuesJson(v.measurement.cues)},
          {"style_probabilities", std::move(probabilities)}});
   }
   // One run (summary, reference) per line keeps the committed file readable
@@ -708,8 +769,8 @@ std::string ExperimentToMarkdown(const ExperimentResult& r,
   }
   absl::StrAppend(
       &out,
-      "| Approach | Paper | Success (blends) | Per seed | C1 | C2 | C3 | "
-      "C4 | One-hot | Heading drift (deg/s) | Foot skating (m/s) |\n"
+      "| Approach | Paper | Success (blends) | Per seed | C1 | C2 | C3 | C4 | "
+      "C5 | One-hot | Issue-4 C4 (diagnostic) |\n"
       "|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|\n");
   for (const ApproachSummary& s : r.summaries) {
     std::vector<std::string> seeds;
@@ -717,8 +778,8 @@ std::string ExperimentToMarkdown(const ExperimentResult& r,
     const double paper = PaperSuccessPercent(s.approach);
     absl::StrAppendFormat(
         &out,
-        "| %s | %s | **%s** (%d/%d) | %s | %s | %s | %s | %s | %s | %.1f | "
-        "%.3f |\n",
+        "| %s | %s | **%s** (%d/%d) | %s | %s | %s | %s | %s | %s | %s | %s "
+        "|\n",
         ApproachTitle(s.approach),
         paper >= 0             ? absl::StrFormat("%.1f%%", paper)
         : IsServed(s.approach) ? std::string("-")
@@ -731,18 +792,44 @@ std::string ExperimentToMarkdown(const ExperimentResult& r,
         Percent(s.c2_rate),
         Percent(s.c3_rate),
         Percent(s.c4_rate),
+        Percent(s.c5_rate),
         s.one_hot_runs > 0
             ? absl::StrFormat("%d/%d", s.one_hot_successes, s.one_hot_runs)
             : std::string("-"),
+        Percent(s.c4_v1_rate));
+  }
+  absl::StrAppend(&out, "\n");
+
+  // Measures (not criteria).
+  absl::StrAppend(
+      &out,
+      "Measures over the blends (medians, worst in brackets; not criteria):\n\n"
+      "| Approach | Net speed / real blend's | Heading drift (deg/s) | Jitter "
+      "/ "
+      "the styles' real | Foot skating (m/s) | Skating / root speed |\n"
+      "|---|---:|---:|---:|---:|---:|\n");
+  for (const ApproachSummary& s : r.summaries) {
+    absl::StrAppendFormat(
+        &out,
+        "| %s | %.2f (%.2f) | %.1f (%.1f) | %.2f (%.2f) | %.3f | %.3f |\n",
+        ApproachTitle(s.approach),
+        s.median_net_speed_ratio,
+        s.min_net_speed_ratio,
         s.median_heading_drift,
-        s.median_foot_skating);
+        s.max_heading_drift,
+        s.median_jitter_ratio,
+        s.max_jitter_ratio,
+        s.median_foot_skating,
+        s.median_skating_ratio);
   }
   absl::StrAppendFormat(
       &out,
-      "| Real clips (steady walking; skating over 10 s windows) | "
-      "| | | | | | | | %.1f | %.3f |\n\n",
+      "| Real clips (drift over steady walking, skating over 10 s windows) | "
+      "1 | %.1f (%.1f) | 1 | %.3f | %.3f |\n\n",
       r.real_median_heading_drift,
-      r.real_median_foot_skating);
+      r.real_max_heading_drift,
+      r.real_median_foot_skating,
+      r.real_median_skating_ratio);
 
   // Per-check pass rates.
   std::vector<std::string> names;

@@ -119,8 +119,9 @@ struct ApproachSummary {
   int blend_successes = 0;
   double success_rate = 0;                 // over all blend runs
   std::vector<double> seed_success_rates;  // per seed, over the blends
-  double c1_rate = 0, c2_rate = 0, c3_rate = 0,
-         c4_rate = 0;                              // blend pass rates
+  double c1_rate = 0, c2_rate = 0, c3_rate = 0, c4_rate = 0,
+         c5_rate = 0;     // blend pass rates
+  double c4_v1_rate = 0;  // diagnostic: the issue-4 C4's pass rate
   std::map<std::string, double> check_pass_rates;  // per Check name
   // Diagnostic, not a success rate: blend runs whose only failed check is this
   // one.
@@ -130,8 +131,15 @@ struct ApproachSummary {
   // [a][b] successes out of `seeds` over the experiment's styles; the diagonal
   // holds the one-hot runs (-1 when not run).
   Eigen::MatrixXi grid;
-  double median_heading_drift = 0;  // deg/s, blend runs
-  double median_foot_skating = 0;   // m/s, blend runs
+  // Measures over the blend runs (Verdict's reported measures).
+  double median_heading_drift = 0;  // deg/s
+  double max_heading_drift = 0;     // deg/s
+  double median_foot_skating = 0;   // m/s
+  double median_skating_ratio = 0;  // of root ground speed
+  double median_net_speed_ratio = 0;
+  double min_net_speed_ratio = 0;
+  double median_jitter_ratio = 0;
+  double max_jitter_ratio = 0;
 };
 
 struct ExperimentResult {
@@ -145,7 +153,9 @@ struct ExperimentResult {
   std::vector<ApproachSummary> summaries;
   double real_median_foot_skating = 0;  // medians over the styles' references
   double real_median_heading_drift =
-      0;  // deg/s over steady (turn-free) walking
+      0;                              // deg/s over steady (turn-free) walking
+  double real_max_heading_drift = 0;  // deg/s, the style that drifts most
+  double real_median_skating_ratio = 0;  // skating / root speed, references
   double wall_seconds = 0;
 };
 

@@ -6,11 +6,26 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "models/evaluation/animation_blend.h"
 
 namespace stylemotion::evaluation {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+
+double Percentile(std::vector<double> x, double q) {
+  if (x.empty()) return 0;
+  const size_t k = static_cast<size_t>(std::lround(q * (x.size() - 1)));
+  std::nth_element(x.begin(), x.begin() + k, x.end());
+  return x[k];
+}
+
+// Start frames of a clip's 10 s walking windows, every kReferenceHopSeconds.
+std::vector<int> ReferenceWindows(const MatrixD& poses, double fps) {
+  const int length = static_cast<int>(std::lround(kWindowSeconds * fps));
+  const int hop = static_cast<int>(std::lround(kReferenceHopSeconds * fps));
+  return WalkingWindows(poses, fps, length, hop, kWalkingSpeedFraction);
+}
 
 }  // namespace
 
@@ -25,19 +40,44 @@ std::string Verdict::FailureSummary() const {
   return out;
 }
 
-absl::StatusOr<std::unique_ptr<Judge>> Judge::Create(
-    RealClips clips, const StyleClassifierOptions& classifier_options) {
-  if (absl::Status s = CheckSkeleton(clips.skeleton); !s.ok()) return s;
-  absl::StatusOr<StyleClassifier> classifier =
-      StyleClassifier::Train(clips, classifier_options);
-  if (!classifier.ok()) return classifier.status();
-  std::unique_ptr<Judge> judge(
-      new Judge(std::move(clips), *std::move(classifier)));
-  const RealClips& real = judge->clips_;
+Eigen::VectorXd MeanStylePosition(const StyleClassifier& space,
+                                  const MatrixD& poses,
+                                  int* windows) {
+  Eigen::VectorXd sum;
+  *windows = 0;
+  for (const ClassifiedWindow& w : space.ClassifiedWindows(poses)) {
+    if (!w.moving) continue;
+    sum = *windows == 0 ? w.position : Eigen::VectorXd(sum + w.position);
+    ++*windows;
+  }
+  return *windows > 0 ? Eigen::VectorXd(sum / *windows) : Eigen::VectorXd();
+}
 
+absl::StatusOr<std::unique_ptr<Judge>> Judge::Create(
+    RealClips clips,
+    TakePair takes,
+    const StyleClassifierOptions& diagnostic_classifier) {
+  if (absl::Status s = CheckSkeleton(clips.skeleton); !s.ok()) return s;
+  if (absl::Status s = CheckCueBones(clips.skeleton); !s.ok()) return s;
+  absl::StatusOr<StyleClassifier> classifier =
+      StyleClassifier::Train(clips, diagnostic_classifier);
+  if (!classifier.ok()) return classifier.status();
+  absl::StatusOr<StyleClassifier> space =
+      StyleClassifier::Train(clips, StyleClassifierOptions::StyleSpace());
+  if (!space.ok()) return space.status();
+  std::unique_ptr<Judge> judge(new Judge(std::move(clips),
+                                         std::move(takes),
+                                         *std::move(classifier),
+                                         *std::move(space)));
+  if (absl::Status s = judge->MeasureReferences(); !s.ok()) return s;
+  return judge;
+}
+
+absl::Status Judge::MeasureReferences() {
+  const RealClips& real = clips_;
   // C1 dof ranges and the root-height range over every frame of every clip.
-  judge->dof_names_ = JointDofNames(real.skeleton);
-  const int dofs = static_cast<int>(judge->dof_names_.size());
+  dof_names_ = JointDofNames(real.skeleton);
+  const int dofs = static_cast<int>(dof_names_.size());
   Eigen::VectorXd lo = Eigen::VectorXd::Constant(dofs, kInf);
   Eigen::VectorXd hi = Eigen::VectorXd::Constant(dofs, -kInf);
   double height_lo = kInf, height_hi = -kInf;
@@ -50,13 +90,13 @@ absl::StatusOr<std::unique_ptr<Judge>> Judge::Create(
       height_hi = std::max(height_hi, poses.col(1).maxCoeff());
     }
   }
-  judge->dof_limits_.resize(dofs, 2);
+  dof_limits_.resize(dofs, 2);
   const Eigen::VectorXd margin =
       (kRangeMargin * (hi - lo)).array() + kRangeToleranceDegrees;
-  judge->dof_limits_.col(0) = lo - margin;
-  judge->dof_limits_.col(1) = hi + margin;
-  judge->root_height_lo_ = height_lo - kRootHeightMarginMetres;
-  judge->root_height_hi_ = height_hi + kRootHeightMarginMetres;
+  dof_limits_.col(0) = lo - margin;
+  dof_limits_.col(1) = hi + margin;
+  root_height_lo_ = height_lo - kRootHeightMarginMetres;
+  root_height_hi_ = height_hi + kRootHeightMarginMetres;
 
   std::vector<MatrixD> phase0;
   std::vector<std::vector<int>> standing;
@@ -64,15 +104,12 @@ absl::StatusOr<std::unique_ptr<Judge>> Judge::Create(
     phase0.push_back(clip.poses());
     standing.push_back(StandingFrames(clip, real.fps));
   }
-  judge->settings_ = CalibrateMeasureSettings(real.skeleton, phase0, standing);
+  settings_ = CalibrateMeasureSettings(real.skeleton, phase0, standing);
 
   // References: medians over each clip's walking windows.
   const int length = static_cast<int>(std::lround(kWindowSeconds * real.fps));
-  const int hop =
-      static_cast<int>(std::lround(kReferenceHopSeconds * real.fps));
   for (const RealClip& clip : real.clips) {
-    const std::vector<int> starts = WalkingWindows(
-        clip.poses(), real.fps, length, hop, kWalkingSpeedFraction);
+    const std::vector<int> starts = ReferenceWindows(clip.poses(), real.fps);
     if (starts.empty()) {
       return absl::InvalidArgumentError(absl::StrCat("clip ",
                                                      clip.trial,
@@ -83,13 +120,12 @@ absl::StatusOr<std::unique_ptr<Judge>> Judge::Create(
                                                      " s window of walking"));
     }
     std::vector<double> contact, flight, skating, peak, period, speed, leg,
-        jerk, drift;
+        jerk, jitter, drift;
+    std::array<std::vector<double>, kNumCues> cues;
     for (int start : starts) {
+      const MatrixD window = clip.poses().middleRows(start, length);
       const MotionMeasures m =
-          MeasureMotion(real.skeleton,
-                        clip.poses().middleRows(start, length),
-                        real.fps,
-                        judge->settings_);
+          MeasureMotion(real.skeleton, window, real.fps, settings_);
       contact.push_back(m.contact_fraction);
       flight.push_back(m.longest_flight_seconds);
       skating.push_back(m.foot_skating);
@@ -98,7 +134,11 @@ absl::StatusOr<std::unique_ptr<Judge>> Judge::Create(
       speed.push_back(m.mean_speed);
       leg.push_back(m.leg_std);
       jerk.push_back(m.joint_jerk);
+      jitter.push_back(m.jitter);
       drift.push_back(m.heading_drift);
+      const CueValues c = MeasureCues(
+          real.skeleton, window, real.fps, settings_, m.gait_period);
+      for (int k = 0; k < kNumCues; ++k) cues[k].push_back(c[k]);
     }
     StyleReference ref;
     ref.windows = static_cast<int>(starts.size());
@@ -110,10 +150,50 @@ absl::StatusOr<std::unique_ptr<Judge>> Judge::Create(
     ref.mean_speed = Median(speed);
     ref.leg_std = Median(leg);
     ref.joint_jerk = Median(jerk);
+    ref.jitter = Median(jitter);
     ref.heading_drift = Median(drift);
-    judge->references_.push_back(ref);
+    for (int k = 0; k < kNumCues; ++k) {
+      ref.cues[k] = Median(cues[k]);
+      ref.cues_lo[k] = *std::min_element(cues[k].begin(), cues[k].end());
+      ref.cues_hi[k] = *std::max_element(cues[k].begin(), cues[k].end());
+    }
+    references_.push_back(ref);
   }
-  return judge;
+
+  // Straight walking: the style's own cycles, time-warped onto themselves.
+  for (int s = 0; s < real.num_styles(); ++s) {
+    references_[s].net_speed = Expectation(s, s, 1.0).net_speed;
+  }
+
+  // C5 tolerances: how much the two takes' 10 s windows differ.
+  std::array<std::vector<CueValues>, 2> take_cues;
+  const RealClip* take[2] = {&takes_.first, &takes_.second};
+  for (int i = 0; i < 2; ++i) {
+    for (int start : ReferenceWindows(take[i]->poses(), real.fps)) {
+      const MatrixD window = take[i]->poses().middleRows(start, length);
+      const MotionMeasures m =
+          MeasureMotion(real.skeleton, window, real.fps, settings_);
+      take_cues[i].push_back(MeasureCues(
+          real.skeleton, window, real.fps, settings_, m.gait_period));
+    }
+    if (take_cues[i].empty()) {
+      return absl::InvalidArgumentError(absl::StrCat("take ",
+                                                     take[i]->trial,
+                                                     " has no ",
+                                                     kWindowSeconds,
+                                                     " s window of walking"));
+    }
+  }
+  for (int k = 0; k < kNumCues; ++k) {
+    std::vector<double> differences;
+    for (const CueValues& x : take_cues[0]) {
+      for (const CueValues& y : take_cues[1]) {
+        differences.push_back(std::abs(x[k] - y[k]));
+      }
+    }
+    cue_tolerances_[k] = Percentile(differences, kTakeTolerancePercentile);
+  }
+  return absl::OkStatus();
 }
 
 ClipMeasurement Judge::Measure(const MatrixD& poses) const {
@@ -137,15 +217,69 @@ ClipMeasurement Judge::Measure(const MatrixD& poses) const {
   }
   out.range_violation_fraction = static_cast<double>(violating) / angles.rows();
   out.style_probabilities = classifier_.MeanPosterior(poses);
+  out.style_position =
+      MeanStylePosition(style_space_, poses, &out.moving_windows);
+  out.cues = MeasureCues(
+      clips_.skeleton, poses, clips_.fps, settings_, out.motion.gait_period);
   return out;
 }
 
-Verdict Judge::Decide(const ClipMeasurement& measurement, int a, int b) const {
+BlendExpectation Judge::Expectation(int a, int b, double weight_a) const {
+  const auto key =
+      std::make_tuple(a, b, static_cast<long>(std::lround(weight_a * 1e6)));
+  std::lock_guard<std::mutex> lock(expectations_mutex_);
+  if (auto it = expectations_.find(key); it != expectations_.end()) {
+    return it->second;
+  }
+  BlendExpectation e;
+  AnimationBlendOptions options;
+  options.weight_a = weight_a;
+  options.frames =
+      static_cast<int>(std::lround(kExpectationSeconds * clips_.fps));
+  absl::StatusOr<MatrixD> blend = TimeWarpedBlend(
+      clips_.skeleton, clips_.clips[a], clips_.clips[b], clips_.fps, options);
+  if (blend.ok()) {
+    const ClipMeasurement m = Measure(*blend);
+    if (m.moving_windows > 0 && a != b) {
+      e.position = PositionOnAxis(m.style_position, a, b).t;
+    }
+    e.net_speed = m.motion.net_speed.speed;
+    e.jitter = m.motion.jitter;
+    e.cues = m.cues;
+  }
+  expectations_[key] = e;
+  return e;
+}
+
+AxisPosition Judge::PositionOnAxis(const Eigen::VectorXd& position,
+                                   int a,
+                                   int b) const {
+  const Eigen::MatrixXd& centroids = style_space_.centroids();
+  const Eigen::VectorXd axis = centroids.col(b) - centroids.col(a);
+  AxisPosition out;
+  out.t = (position - centroids.col(a)).dot(axis) / axis.squaredNorm();
+  const double clamped = std::clamp(out.t, 0.0, 1.0);
+  out.segment_distance = (position - centroids.col(a) - clamped * axis).norm();
+  out.nearest_third_distance = kInf;
+  for (int s = 0; s < centroids.cols(); ++s) {
+    if (s == a || s == b) continue;
+    out.nearest_third_distance = std::min(out.nearest_third_distance,
+                                          (position - centroids.col(s)).norm());
+  }
+  return out;
+}
+
+Verdict Judge::Decide(const ClipMeasurement& measurement,
+                      int a,
+                      int b,
+                      double weight_a) const {
   Verdict v;
   v.measurement = measurement;
   const MotionMeasures& m = measurement.motion;
   const StyleReference& ra = references_[a];
   const StyleReference& rb = references_[b];
+  const bool blend = a != b;
+  const BlendExpectation expected = Expectation(a, b, blend ? weight_a : 1.0);
   auto add = [&v](const std::string& name, double value, double lo, double hi) {
     // A non-finite value (a NaN from a broken clip) never passes.
     const bool pass = std::isfinite(value) && value >= lo && value <= hi;
@@ -182,6 +316,7 @@ Verdict Judge::Decide(const ClipMeasurement& measurement, int a, int b) const {
             kMaxSkatingRatio * std::max(ra.foot_skating, rb.foot_skating));
   v.c2 = c2;
 
+  const double speed = expected.net_speed;
   bool c3 = finite;
   c3 &= add("C3.gait_peak",
             m.gait_period > 0 ? m.gait_peak : 0,
@@ -191,10 +326,10 @@ Verdict Judge::Decide(const ClipMeasurement& measurement, int a, int b) const {
             m.gait_period,
             kMinPeriodRatio * std::min(ra.gait_period, rb.gait_period),
             kMaxPeriodRatio * std::max(ra.gait_period, rb.gait_period));
-  c3 &= add("C3.speed",
-            m.mean_speed,
-            kMinSpeedRatio * std::min(ra.mean_speed, rb.mean_speed),
-            kMaxSpeedRatio * std::max(ra.mean_speed, rb.mean_speed));
+  c3 &= add("C3.net_speed",
+            m.net_speed.speed,
+            kMinNetSpeedRatio * speed,
+            kMaxNetSpeedRatio * speed);
   const double leg = 0.5 * (ra.leg_std + rb.leg_std);
   c3 &= add(
       "C3.leg_std", m.leg_std, kMinLegStdRatio * leg, kMaxLegStdRatio * leg);
@@ -204,17 +339,98 @@ Verdict Judge::Decide(const ClipMeasurement& measurement, int a, int b) const {
             kMaxJerkRatio * std::max(ra.joint_jerk, rb.joint_jerk));
   v.c3 = c3;
 
-  const std::vector<double>& p = measurement.style_probabilities;
-  bool c4 = finite;
-  if (a == b) {
-    c4 &= add("C4.p_style", p[a], kMinOneHotProbability, 1);
-  } else {
-    c4 &= add("C4.p_a", p[a], kMinBlendStyleProbability, 1);
-    c4 &= add("C4.p_b", p[b], kMinBlendStyleProbability, 1);
-    c4 &= add("C4.p_a_plus_b", p[a] + p[b], kMinBlendPairProbability, kInf);
-  }
-  v.c4 = c4;
+  DecideStyle(measurement, a, b, expected, &v);
+  v.c4 = v.c4 && finite;
+  v.c5 = v.c5 && finite;
+
+  v.net_speed_ratio = speed > 0 ? m.net_speed.speed / speed : 0;
+  const double jitter = 0.5 * (ra.jitter + rb.jitter);
+  v.jitter_ratio = jitter > 0 ? m.jitter / jitter : 0;
+  v.skating_ratio = m.mean_speed > 0 ? m.foot_skating / m.mean_speed : 0;
   return v;
+}
+
+// C4 v2, C5 and the diagnostic issue-4 C4.
+void Judge::DecideStyle(const ClipMeasurement& m,
+                        int a,
+                        int b,
+                        const BlendExpectation& expected,
+                        Verdict* v) const {
+  auto add = [v](const std::string& name, double value, double lo, double hi) {
+    const bool pass = std::isfinite(value) && value >= lo && value <= hi;
+    v->checks.push_back({name, value, lo, hi, pass});
+    return pass;
+  };
+  const bool blend = a != b;
+
+  // C4 v2. Every ratio below is a distance over the distance it must beat.
+  bool c4 = add("C4.moving_windows", m.moving_windows, 1, kInf);
+  if (c4 && !blend) {
+    const Eigen::MatrixXd& centroids = style_space_.centroids();
+    double own = 0, other = kInf;
+    for (int s = 0; s < centroids.cols(); ++s) {
+      const double d = (m.style_position - centroids.col(s)).norm();
+      if (s == a) {
+        own = d;
+      } else {
+        other = std::min(other, d);
+      }
+    }
+    c4 &= add("C4.own_over_nearest_other", own / other, 0, 1);
+  } else if (c4) {
+    v->position = PositionOnAxis(m.style_position, a, b);
+    // Nearer the real blends' position than either style's own (t = 0, 1).
+    const double t = std::clamp(expected.position, 0.0, 1.0);
+    c4 &= add("C4.position", v->position.t, 0.5 * t, 0.5 * (1 + t));
+    c4 &= add("C4.segment_over_third",
+              v->position.segment_distance / v->position.nearest_third_distance,
+              0,
+              1);
+  }
+  v->c4 = c4;
+
+  // C5: cues between the styles where two takes of one style differ less.
+  bool c5 = true;
+  const CueValues& ca = references_[a].cues;
+  const CueValues& cb = references_[b].cues;
+  for (int k = 0; k < kNumCues; ++k) {
+    const double tolerance = cue_tolerances_[k];
+    const std::string name = absl::StrCat("C5.", CueName(k));
+    const double lo = std::min(ca[k], cb[k]), hi = std::max(ca[k], cb[k]);
+    if (!blend) {
+      // As any real window of the style, give or take a second take.
+      c5 &= add(name,
+                m.cues[k],
+                references_[a].cues_lo[k] - tolerance,
+                references_[a].cues_hi[k] + tolerance);
+    } else if (hi - lo > tolerance) {
+      // Nearer the real blend's value than either style's own.
+      const double centre = std::clamp(expected.cues[k], lo, hi);
+      c5 &= add(name, m.cues[k], 0.5 * (lo + centre), 0.5 * (centre + hi));
+    } else {
+      c5 &= add(name, m.cues[k], hi - tolerance, lo + tolerance);
+    }
+  }
+  v->c5 = c5;
+
+  // The issue-4 C4, diagnostic only.
+  const std::vector<double>& p = m.style_probabilities;
+  auto diagnose =
+      [v](const std::string& name, double value, double lo, double hi) {
+        const bool pass = std::isfinite(value) && value >= lo && value <= hi;
+        v->diagnostics.push_back({name, value, lo, hi, pass});
+        return pass;
+      };
+  bool c4_v1 = true;
+  if (!blend) {
+    c4_v1 &= diagnose("C4v1.p_style", p[a], kMinOneHotProbability, 1);
+  } else {
+    c4_v1 &= diagnose("C4v1.p_a", p[a], kMinBlendStyleProbability, 1);
+    c4_v1 &= diagnose("C4v1.p_b", p[b], kMinBlendStyleProbability, 1);
+    c4_v1 &= diagnose(
+        "C4v1.p_a_plus_b", p[a] + p[b], kMinBlendPairProbability, kInf);
+  }
+  v->c4_v1 = c4_v1 && m.motion.finite;
 }
 
 }  // namespace stylemotion::evaluation

@@ -274,6 +274,93 @@ double HeadingDrift(const MatrixD& poses, double fps) {
   return std::abs(last - first) / n * 180.0 / kPi / seconds;
 }
 
+std::vector<std::vector<Vec3>> BodyFrameOffsets(const mocap::Skeleton& skeleton,
+                                                const MatrixD& poses) {
+  std::vector<std::vector<Vec3>> out(poses.rows());
+  for (int t = 0; t < poses.rows(); ++t) {
+    const double* row = poses.row(t).data();
+    const Mat3 root = mocap::ExpMapToRotation(Vec3(row[3], row[4], row[5]));
+    Vec3 hips = root.col(0);
+    hips.y() = 0;
+    hips = hips.norm() > 1e-9 ? Vec3(hips.normalized()) : Vec3::UnitX();
+    const Vec3 forward = hips.cross(Vec3::UnitY());
+    const std::vector<Vec3> joints = mocap::JointWorldPositions(skeleton, row);
+    out[t].resize(joints.size());
+    for (size_t b = 0; b < joints.size(); ++b) {
+      const Vec3 offset = joints[b] - joints[0];
+      out[t][b] = Vec3(offset.dot(hips), offset.y(), offset.dot(forward));
+    }
+  }
+  return out;
+}
+
+NetSpeed NetWalkingSpeed(const MatrixD& poses, double fps) {
+  NetSpeed out;
+  const int frames = static_cast<int>(poses.rows());
+  const int length =
+      static_cast<int>(std::lround(kNetSpeedWindowSeconds * fps));
+  const int hop =
+      std::max(1, static_cast<int>(std::lround(kNetSpeedHopSeconds * fps)));
+  const int second = std::max(1, static_cast<int>(std::lround(fps)));
+  if (frames <= length || length < 2 * second) return out;
+  std::vector<double> heading(frames), path(frames, 0.0);
+  for (int t = 0; t < frames; ++t) {
+    heading[t] = RootHeading(
+        mocap::ExpMapToRotation(Vec3(poses(t, 3), poses(t, 4), poses(t, 5))));
+    if (t > 0) {
+      path[t] = path[t - 1] + std::hypot(poses(t, 0) - poses(t - 1, 0),
+                                         poses(t, 2) - poses(t - 1, 2));
+    }
+  }
+  heading = Unwrap(std::move(heading));
+  const double seconds = length / fps;
+  std::vector<double> speeds;
+  for (int s = 0; s + length < frames; s += hop) {
+    const int e = s + length;
+    if ((path[e] - path[s]) / seconds < 0.2) continue;  // kMovingSpeed
+    double first = 0, last = 0;
+    for (int k = 0; k < second; ++k) {
+      first += heading[s + k];
+      last += heading[e - second + 1 + k];
+    }
+    const double turn = std::abs(last - first) / second * 180.0 / kPi;
+    if (turn > kMaxNetSpeedTurnDegrees) continue;
+    speeds.push_back(
+        std::hypot(poses(e, 0) - poses(s, 0), poses(e, 2) - poses(s, 2)) /
+        seconds);
+  }
+  out.windows = static_cast<int>(speeds.size());
+  if (!speeds.empty()) {
+    const size_t k = static_cast<size_t>(
+        std::lround(kNetSpeedPercentile * (speeds.size() - 1)));
+    std::nth_element(speeds.begin(), speeds.begin() + k, speeds.end());
+    out.speed = speeds[k];
+  }
+  return out;
+}
+
+double Jitter(const mocap::Skeleton& skeleton,
+              const MatrixD& poses,
+              double fps) {
+  const int frames = static_cast<int>(poses.rows());
+  if (frames < 4) return 0;
+  std::vector<std::vector<Vec3>> joints(frames);
+  for (int t = 0; t < frames; ++t) {
+    joints[t] = mocap::JointWorldPositions(skeleton, poses.row(t).data());
+  }
+  double sum = 0;
+  int count = 0;
+  for (int t = 0; t + 3 < frames; ++t) {
+    for (size_t b = 0; b < joints[t].size(); ++b) {
+      const Vec3 third = joints[t + 3][b] - 3 * joints[t + 2][b] +
+                         3 * joints[t + 1][b] - joints[t][b];
+      sum += third.norm();
+      ++count;
+    }
+  }
+  return sum / count * fps * fps * fps;
+}
+
 MotionMeasures MeasureMotion(const mocap::Skeleton& skeleton,
                              const MatrixD& poses,
                              double fps,
@@ -329,6 +416,8 @@ MotionMeasures MeasureMotion(const mocap::Skeleton& skeleton,
   m.joint_jerk =
       MeanSquaredJointJerk(skeleton, poses, fps, settings.jerk_bones);
   m.heading_drift = HeadingDrift(poses, fps);
+  m.net_speed = NetWalkingSpeed(poses, fps);
+  m.jitter = Jitter(skeleton, poses, fps);
   return m;
 }
 

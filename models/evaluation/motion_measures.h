@@ -97,6 +97,41 @@ double Median(std::vector<double> x);
 // kHeadingAverageSeconds minus that over the first, over the time between them.
 double HeadingDrift(const MatrixD& poses, double fps);
 
+// Every non-root bone's end point relative to the root, per frame, in the
+// body's heading frame: x along the hip line on the ground, y up, z forward
+// (perpendicular to the hip line). [frame][bone], bone 0 (the root) is zero.
+std::vector<std::vector<Vec3>> BodyFrameOffsets(const mocap::Skeleton& skeleton,
+                                                const MatrixD& poses);
+
+// C3.speed v2, net walking speed. Windows of kNetSpeedWindowSeconds every
+// kNetSpeedHopSeconds; the upper quartile over the windows that count: the
+// speed the clip cruises at, which a turn-around's slowing down and speeding
+// up (up to half the windows of a real 10 s window) does not decide, while
+// walking on the spot keeps every window slow. A window counts when the root
+// moves (mean ground speed
+// >= 0.2 m/s along its path) and does not turn sharply (mean heading over its
+// last second within kMaxNetSpeedTurnDegrees of that over its first second:
+// a turn-around, never the few degrees a second of unasked drift). Its speed
+// is the distance between the root's ground positions at its two ends over
+// its duration, so swaying back and forth on the spot reads near zero where
+// path length would not.
+inline constexpr double kNetSpeedWindowSeconds = 2.0;
+inline constexpr double kNetSpeedHopSeconds = 0.25;
+inline constexpr double kMaxNetSpeedTurnDegrees = 30.0;
+inline constexpr double kNetSpeedPercentile = 0.75;
+struct NetSpeed {
+  double speed = 0;  // m/s, upper quartile over the counted windows; 0: none
+  int windows = 0;   // counted windows
+};
+NetSpeed NetWalkingSpeed(const MatrixD& poses, double fps);
+
+// Jitter: mean magnitude of the third difference of every joint's world
+// position, in m/s^3 (the difference times fps^3). Shaking raises it; smooth
+// walking of any pace keeps it low.
+double Jitter(const mocap::Skeleton& skeleton,
+              const MatrixD& poses,
+              double fps);
+
 // Everything the judge measures on a clip except the joint-range check and the
 // style classifier, which need the training data.
 struct MotionMeasures {
@@ -118,6 +153,8 @@ struct MotionMeasures {
   double leg_std = 0;        // LegJointStd over the last 5 s, radians
   double joint_jerk = 0;     // MeanSquaredJointJerk
   double heading_drift = 0;  // deg/s, see HeadingDrift
+  NetSpeed net_speed;        // C3.speed v2
+  double jitter = 0;         // m/s^3, see Jitter
 };
 
 // Measures `poses` (pose rows at `fps`). A clip with a non-finite value gets

@@ -63,6 +63,16 @@ absl::StatusOr<RealClips> LoadRealClips(const std::string& data_dir,
   return real;
 }
 
+absl::StatusOr<TakePair> LoadTakePair(const std::string& data_dir,
+                                      int drop_rate) {
+  absl::StatusOr<RealClips> takes = LoadRealClips(
+      data_dir,
+      {{kFirstTakeTrial, kTakeStyle}, {kSecondTakeTrial, kTakeStyle}},
+      drop_rate);
+  if (!takes.ok()) return takes.status();
+  return TakePair{std::move(takes->clips[0]), std::move(takes->clips[1])};
+}
+
 absl::StatusOr<std::vector<StyleClip>> StyleClipsOfModel(
     const StyleModel& model) {
   std::vector<StyleClip> clips;
@@ -102,9 +112,6 @@ std::vector<double> RootGroundSpeed(const MatrixD& poses, double fps) {
   return speed;
 }
 
-namespace {
-
-// Centred 0.5 s moving average of the root's ground speed.
 std::vector<double> SmoothSpeed(const MatrixD& poses, double fps) {
   const std::vector<double> speed = RootGroundSpeed(poses, fps);
   const int n = static_cast<int>(speed.size());
@@ -118,8 +125,6 @@ std::vector<double> SmoothSpeed(const MatrixD& poses, double fps) {
   }
   return smooth;
 }
-
-}  // namespace
 
 std::vector<int> StandingFrames(const RealClip& clip, double fps) {
   const std::vector<double> smooth = SmoothSpeed(clip.poses(), fps);

@@ -46,6 +46,18 @@ absl::StatusOr<RealClips> LoadRealClips(const std::string& data_dir,
                                         const std::vector<StyleClip>& clips,
                                         int drop_rate = 4);
 
+// Two takes of one style by the same subject (CMU 105's NormalWalk trials):
+// how much two takes of one style differ sets C5's tolerances.
+inline constexpr char kFirstTakeTrial[] = "105_29";
+inline constexpr char kSecondTakeTrial[] = "105_34";
+inline constexpr char kTakeStyle[] = "normalwalk";
+struct TakePair {
+  RealClip first;   // kFirstTakeTrial
+  RealClip second;  // kSecondTakeTrial
+};
+absl::StatusOr<TakePair> LoadTakePair(const std::string& data_dir,
+                                      int drop_rate = 4);
+
 // The trial of every style of `model`, from its provenance lines
 // ("105_19.amc ... style=march ..."), in the model's style order.
 absl::StatusOr<std::vector<StyleClip>> StyleClipsOfModel(
@@ -54,6 +66,9 @@ absl::StatusOr<std::vector<StyleClip>> StyleClipsOfModel(
 // Ground speed of the root per frame (m/s, forward difference; the last frame
 // repeats the one before).
 std::vector<double> RootGroundSpeed(const MatrixD& poses, double fps);
+
+// Centred 0.5 s moving average of the root's ground speed (m/s) per frame.
+std::vector<double> SmoothSpeed(const MatrixD& poses, double fps);
 
 // The clip's median walking speed: median of the 0.5 s moving average of the
 // ground speed over frames faster than 0.2 m/s (as SteadyWalkingRanges).

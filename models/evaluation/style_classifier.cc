@@ -1,13 +1,23 @@
 #include "models/evaluation/style_classifier.h"
 
 #include <Eigen/Cholesky>
+#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
+#include "models/evaluation/motion_measures.h"
 
 namespace stylemotion::evaluation {
 namespace {
+
+bool IsHandBone(const std::string& name) {
+  for (const char* hand :
+       {"lhand", "lfingers", "lthumb", "rhand", "rfingers", "rthumb"}) {
+    if (name == hand) return true;
+  }
+  return false;
+}
 
 // Window starts of `length` frames every `hop` frames inside [begin, end).
 std::vector<int> Starts(int begin, int end, int length, int hop) {
@@ -39,6 +49,13 @@ absl::StatusOr<StyleClassifier> StyleClassifier::Train(
       2, static_cast<int>(std::lround(options.window_seconds * clips.fps)));
   c.hop_frames_ = std::max(
       1, static_cast<int>(std::lround(options.hop_seconds * clips.fps)));
+  c.features_ = options.features;
+  c.moving_throughout_ = options.moving_throughout;
+  for (int b = 1; b < clips.skeleton.num_bones(); ++b) {
+    if (options.include_hands || !IsHandBone(clips.skeleton.bones[b].name)) {
+      c.bones_.push_back(b);
+    }
+  }
   const int styles = clips.num_styles();
   if (styles < 2) return absl::InvalidArgumentError("need at least 2 styles");
 
@@ -137,6 +154,17 @@ absl::StatusOr<StyleClassifier> StyleClassifier::Train(
     c.offsets_[s] = -0.5 * means.col(s).dot(c.weights_.col(s));
   }
 
+  // Discriminant space: whiten (L^-1 x for covariance L L^T), then project on
+  // an orthonormal basis Q of the span of the centred class means; as one
+  // matrix P = Q^T L^-1 = (L^-T Q)^T.
+  const Eigen::MatrixXd whitened_means = llt.matrixL().solve(means);
+  const Eigen::MatrixXd centred =
+      whitened_means.colwise() - whitened_means.rowwise().mean();
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(centred, Eigen::ComputeThinU);
+  const Eigen::MatrixXd basis = svd.matrixU().leftCols(styles - 1);
+  c.projection_ = llt.matrixU().solve(basis).transpose();
+  c.centroids_ = c.projection_ * means;
+
   // Held-out accuracy.
   HeldOutEvaluation& h = c.held_out_;
   h.windows = static_cast<int>(test.size());
@@ -161,21 +189,12 @@ absl::StatusOr<StyleClassifier> StyleClassifier::Train(
 }
 
 MatrixD StyleClassifier::FrameFeatures(const MatrixD& poses) const {
-  const int bones = skeleton_.num_bones();
-  MatrixD features(poses.rows(), 3 * (bones - 1));
+  const std::vector<std::vector<Vec3>> body =
+      BodyFrameOffsets(skeleton_, poses);
+  MatrixD features(poses.rows(), 3 * bones_.size());
   for (int t = 0; t < poses.rows(); ++t) {
-    const double* row = poses.row(t).data();
-    const Mat3 root = mocap::ExpMapToRotation(Vec3(row[3], row[4], row[5]));
-    Vec3 hips = root.col(0);
-    hips.y() = 0;
-    hips = hips.norm() > 1e-9 ? Vec3(hips.normalized()) : Vec3::UnitX();
-    const Vec3 forward = hips.cross(Vec3::UnitY());
-    const std::vector<Vec3> joints = mocap::JointWorldPositions(skeleton_, row);
-    for (int b = 1; b < bones; ++b) {
-      const Vec3 offset = joints[b] - joints[0];
-      features(t, 3 * (b - 1)) = offset.dot(hips);
-      features(t, 3 * (b - 1) + 1) = offset.y();
-      features(t, 3 * (b - 1) + 2) = offset.dot(forward);
+    for (size_t k = 0; k < bones_.size(); ++k) {
+      features.block<1, 3>(t, 3 * k) = body[t][bones_[k]].transpose();
     }
   }
   return features;
@@ -185,21 +204,39 @@ Eigen::VectorXd StyleClassifier::WindowFeatures(const MatrixD& frame_features,
                                                 int begin) const {
   const int d = static_cast<int>(frame_features.cols());
   const auto block = frame_features.middleRows(begin, window_frames_);
-  Eigen::VectorXd out(2 * d);
   const Eigen::RowVectorXd mean = block.colwise().mean();
+  const Eigen::VectorXd swing =
+      ((block.rowwise() - mean).array().square().colwise().sum() /
+       window_frames_)
+          .sqrt()
+          .transpose();
+  if (features_ == WindowFeatureKind::kJointSpread) {
+    // RMS distance of each joint from its mean position over the window.
+    Eigen::VectorXd spread(d / 3);
+    for (int k = 0; k < d / 3; ++k) spread[k] = swing.segment<3>(3 * k).norm();
+    return spread;
+  }
+  Eigen::VectorXd out(2 * d);
   out.head(d) = mean.transpose();
-  out.tail(d) = ((block.rowwise() - mean).array().square().colwise().sum() /
-                 window_frames_)
-                    .sqrt()
-                    .transpose();
+  out.tail(d) = swing;
   return out;
+}
+
+Eigen::VectorXd StyleClassifier::Standardised(const MatrixD& frame_features,
+                                              int begin) const {
+  return (WindowFeatures(frame_features, begin) - feature_mean_)
+      .cwiseProduct(feature_scale_);
+}
+
+int StyleClassifier::NearestStyle(const Eigen::VectorXd& position) const {
+  int nearest = 0;
+  (centroids_.colwise() - position).colwise().squaredNorm().minCoeff(&nearest);
+  return nearest;
 }
 
 Eigen::VectorXd StyleClassifier::WindowPosterior(const MatrixD& frame_features,
                                                  int begin) const {
-  const Eigen::VectorXd x =
-      (WindowFeatures(frame_features, begin) - feature_mean_)
-          .cwiseProduct(feature_scale_);
+  const Eigen::VectorXd x = Standardised(frame_features, begin);
   Eigen::VectorXd scores = weights_.transpose() * x + offsets_;
   scores.array() -= scores.maxCoeff();
   scores = scores.array().exp();
@@ -212,14 +249,21 @@ std::vector<ClassifiedWindow> StyleClassifier::ClassifiedWindows(
   if (poses.rows() < window_frames_ || !poses.allFinite()) return windows;
   const MatrixD features = FrameFeatures(poses);
   const std::vector<double> speed = RootGroundSpeed(poses, fps_);
+  const std::vector<double> smooth = SmoothSpeed(poses, fps_);
   for (int start :
        Starts(0, static_cast<int>(poses.rows()), window_frames_, hop_frames_)) {
-    double mean_speed = 0;
-    for (int t = start; t < start + window_frames_ - 1; ++t)
+    double mean_speed = 0, slowest = speed[start];
+    for (int t = start; t < start + window_frames_ - 1; ++t) {
       mean_speed += speed[t];
+      slowest = std::min(slowest, smooth[t]);
+    }
+    const bool moving = moving_throughout_
+                            ? slowest >= kMovingSpeed
+                            : mean_speed / (window_frames_ - 1) >= kMovingSpeed;
     windows.push_back({start,
-                       mean_speed / (window_frames_ - 1) >= kMovingSpeed,
-                       WindowPosterior(features, start)});
+                       moving,
+                       WindowPosterior(features, start),
+                       projection_ * Standardised(features, start)});
   }
   return windows;
 }

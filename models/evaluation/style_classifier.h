@@ -1,13 +1,23 @@
-// A style classifier for criterion C4: linear discriminant analysis over short
-// windows of real walking.
+// A style classifier over windows of real walking: linear discriminant
+// analysis, used two ways. C4 v2 (StyleClassifierOptions::StyleSpace()) places
+// a clip in the discriminant space; the issue-4 C4, kept as a diagnostic,
+// averages posteriors (StyleClassifierOptions{}).
 //
 // Features of a frame: the end point of every non-root bone relative to the
-// root, in the body's heading frame (x along the hip line on the ground, y up,
-// z forward = perpendicular to the hip line), 3 x 30 values. Features of a
-// window: the mean and the standard deviation of each of those over the window
-// (posture and how it swings). They are standardised, and the classes share one
-// covariance, shrunk towards a multiple of the identity by the Ledoit-Wolf
-// estimate (no tuned constant). Styles have equal priors.
+// root, in the body's heading frame (BodyFrameOffsets), 3 values a bone; the
+// hands (hand, fingers, thumb) can be left out. Features of a window, by
+// WindowFeatureKind: kPostureAndSwing, the mean and the standard deviation of
+// each of those values (posture and swing); kJointSpread, one number a joint,
+// its RMS distance from its mean position over the window (how far it swings,
+// in any direction). They are standardised,
+// and the classes share one covariance, shrunk towards a multiple of the
+// identity by the Ledoit-Wolf estimate (no tuned constant). Styles have equal
+// priors.
+//
+// The discriminant space: the standardised features whitened by that
+// covariance and projected on the span of the class means (styles - 1
+// dimensions). Euclidean distance there is the Mahalanobis distance the
+// classifier decides by, so the nearest centroid is the classifier's answer.
 //
 // Training data: the walking part of each clip (first to last frame of its
 // steady walking, so the standing at both ends is left out; turn-arounds stay
@@ -29,10 +39,31 @@ namespace stylemotion::evaluation {
 // m/s: slower than this the body stands (as SteadyWalkingRanges).
 inline constexpr double kMovingSpeed = 0.2;
 
+enum class WindowFeatureKind { kPostureAndSwing, kJointSpread };
+
 struct StyleClassifierOptions {
   double window_seconds = 1.0;
   double hop_seconds = 0.1;        // between windows, in training and in use
   double held_out_fraction = 0.2;  // the end of each clip's walking
+  WindowFeatureKind features = WindowFeatureKind::kPostureAndSwing;
+  bool include_hands = true;
+  // A window moves when its mean root ground speed is at least kMovingSpeed;
+  // with this, when its 0.5 s mean speed is at every frame (it holds no
+  // standing, no start from or stop to it).
+  bool moving_throughout = false;
+
+  // C4 v2's space: joint spread over 3 s windows of walking (two to three
+  // gait cycles, so a window holds whole cycles of any style), hands left out
+  // (CMU's hand markers are the noisiest and carry no gait). Posture is left
+  // out too: it tells takes apart more than styles (docs/EVALUATION.md).
+  static StyleClassifierOptions StyleSpace() {
+    StyleClassifierOptions o;
+    o.window_seconds = 3.0;
+    o.include_hands = false;
+    o.features = WindowFeatureKind::kJointSpread;
+    o.moving_throughout = true;
+    return o;
+  }
 };
 
 struct HeldOutEvaluation {
@@ -45,8 +76,9 @@ struct HeldOutEvaluation {
 // One window of a clip as the classifier sees it.
 struct ClassifiedWindow {
   int start = 0;        // first frame
-  bool moving = false;  // mean root ground speed >= kMovingSpeed
+  bool moving = false;  // see StyleClassifierOptions::moving_throughout
   Eigen::VectorXd posterior;
+  Eigen::VectorXd position;  // in the discriminant space
 };
 
 class StyleClassifier {
@@ -61,7 +93,12 @@ class StyleClassifier {
   double shrinkage() const { return shrinkage_; }
   const HeldOutEvaluation& held_out() const { return held_out_; }
 
-  // Per-frame features (frames x 90).
+  // Class means in the discriminant space, one column per style.
+  const Eigen::MatrixXd& centroids() const { return centroids_; }
+  // The style whose centroid is nearest `position`.
+  int NearestStyle(const Eigen::VectorXd& position) const;
+
+  // Per-frame features (frames x 3 per bone used).
   MatrixD FrameFeatures(const MatrixD& poses) const;
   // Style posterior of the window of frame features starting at `begin`.
   Eigen::VectorXd WindowPosterior(const MatrixD& frame_features,
@@ -79,15 +116,21 @@ class StyleClassifier {
   StyleClassifier() = default;
   Eigen::VectorXd WindowFeatures(const MatrixD& frame_features,
                                  int begin) const;
+  Eigen::VectorXd Standardised(const MatrixD& frame_features, int begin) const;
 
   mocap::Skeleton skeleton_;
   double fps_ = 30;
   std::vector<std::string> style_names_;
   int window_frames_ = 30;
   int hop_frames_ = 3;
+  WindowFeatureKind features_ = WindowFeatureKind::kPostureAndSwing;
+  bool moving_throughout_ = false;
+  std::vector<int> bones_;  // the bones whose end points are features
   Eigen::VectorXd feature_mean_, feature_scale_;  // standardisation
   Eigen::MatrixXd weights_;                       // features x styles
   Eigen::VectorXd offsets_;                       // per style
+  Eigen::MatrixXd projection_;  // discriminant dims x features
+  Eigen::MatrixXd centroids_;   // discriminant dims x styles
   double shrinkage_ = 0;
   HeldOutEvaluation held_out_;
 };

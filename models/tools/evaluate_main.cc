@@ -129,8 +129,8 @@ ABSL_FLAG(std::string,
 ABSL_FLAG(double,
           classifier_window_seconds,
           1.0,
-          "the style classifier's window (C4), for measuring how much C4 "
-          "depends on it; the judge of docs/EVALUATION.md uses 1 s");
+          "the issue-4 classifier's window (the diagnostic C4 v1 column), for "
+          "measuring how much it depends on it; the judge uses 1 s");
 ABSL_FLAG(std::string,
           markdown_image_dir,
           "img",
@@ -432,12 +432,18 @@ int Main() {
                data_dir.c_str());
   auto real = LoadRealClips(data_dir, *clips);
   if (!real.ok()) return Fail(std::string(real.status().message()));
+  auto takes = LoadTakePair(data_dir);
+  if (!takes.ok()) return Fail(std::string(takes.status().message()));
   StyleClassifierOptions classifier_options;
   classifier_options.window_seconds = window_seconds;
-  auto judge = Judge::Create(*std::move(real), classifier_options);
+  auto judge =
+      Judge::Create(*std::move(real), *std::move(takes), classifier_options);
   if (!judge.ok()) return Fail(std::string(judge.status().message()));
   std::fprintf(stderr,
-               "style classifier: %.1f%% of %d held-out windows right\n",
+               "style space (C4): %.1f%% of %d held-out windows right; "
+               "issue-4 classifier (diagnostic): %.1f%% of %d\n",
+               100 * (*judge)->style_space().held_out().accuracy,
+               (*judge)->style_space().held_out().windows,
                100 * (*judge)->classifier().held_out().accuracy,
                (*judge)->classifier().held_out().windows);
 

@@ -107,3 +107,8 @@ add_test(NAME models_evaluation_tool_bottom_reconstruction_needs_an_hfcrbm
                  --data_dir=${STYLEMOTION_DATA_DIR} --bottom_reconstruction)
 set_tests_properties(models_evaluation_tool_bottom_reconstruction_needs_an_hfcrbm PROPERTIES
                      PASS_REGULAR_EXPRESSION "--hfcrbm is a fcrbm and --fcrbm a fcrbm model; pass one of each")
+
+# Judge v2's gates (issue 21): real motion passes, motion lacking what a
+# criterion checks fails it. Their figures are in docs/EVALUATION.md.
+stylemotion_test(models_evaluation_judge_gates_test SOURCES judge_gates_test.cc
+                 LIBS stylemotion_evaluation)

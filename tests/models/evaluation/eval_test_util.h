@@ -28,9 +28,19 @@ inline const RealClips& DefaultClips() {
   return *clips;
 }
 
+// The two NormalWalk takes (105_29, 105_34).
+inline const TakePair& Takes() {
+  static const TakePair* takes = [] {
+    auto loaded = LoadTakePair(stylemotion::testing::DataDir());
+    EXPECT_TRUE(loaded.ok()) << loaded.status();
+    return new TakePair(loaded.ok() ? *std::move(loaded) : TakePair{});
+  }();
+  return *takes;
+}
+
 inline const Judge& DefaultJudge() {
   static const Judge* judge = [] {
-    auto created = Judge::Create(DefaultClips());
+    auto created = Judge::Create(DefaultClips(), Takes());
     EXPECT_TRUE(created.ok()) << created.status();
     return created.ok() ? created->release() : nullptr;
   }();

@@ -1,5 +1,5 @@
 # models/evaluation: the automatic judge of the paper's experiment and the tool that
-# runs it (issue 4, docs/EVALUATION.md). Not used by the server.
+# runs it (docs/EVALUATION.md). Not used by the server.
 add_library(stylemotion_evaluation
   animation_blend.cc
   experiment.cc

@@ -227,10 +227,14 @@ ClipMeasurement Judge::Measure(const MatrixD& poses) const {
 BlendExpectation Judge::Expectation(int a, int b, double weight_a) const {
   const auto key =
       std::make_tuple(a, b, static_cast<long>(std::lround(weight_a * 1e6)));
-  std::lock_guard<std::mutex> lock(expectations_mutex_);
-  if (auto it = expectations_.find(key); it != expectations_.end()) {
-    return it->second;
+  {
+    std::lock_guard<std::mutex> lock(expectations_mutex_);
+    if (auto it = expectations_.find(key); it != expectations_.end()) {
+      return it->second;
+    }
   }
+  // Measured outside the lock (two threads may both measure it; the results
+  // are equal).
   BlendExpectation e;
   AnimationBlendOptions options;
   options.weight_a = weight_a;
@@ -247,7 +251,8 @@ BlendExpectation Judge::Expectation(int a, int b, double weight_a) const {
     e.jitter = m.motion.jitter;
     e.cues = m.cues;
   }
-  expectations_[key] = e;
+  std::lock_guard<std::mutex> lock(expectations_mutex_);
+  expectations_.emplace(key, e);
   return e;
 }
 
@@ -379,9 +384,11 @@ void Judge::DecideStyle(const ClipMeasurement& m,
     c4 &= add("C4.own_over_nearest_other", own / other, 0, 1);
   } else if (c4) {
     v->position = PositionOnAxis(m.style_position, a, b);
-    // Nearer the real blends' position than either style's own (t = 0, 1).
-    const double t = std::clamp(expected.position, 0.0, 1.0);
-    c4 &= add("C4.position", v->position.t, 0.5 * t, 0.5 * (1 + t));
+    // Where real blends at this weight sit, +- a quarter of the a-b axis.
+    c4 &= add("C4.position",
+              v->position.t,
+              expected.position - kBlendBandHalfWidth,
+              expected.position + kBlendBandHalfWidth);
     c4 &= add("C4.segment_over_third",
               v->position.segment_distance / v->position.nearest_third_distance,
               0,
@@ -404,9 +411,10 @@ void Judge::DecideStyle(const ClipMeasurement& m,
                 references_[a].cues_lo[k] - tolerance,
                 references_[a].cues_hi[k] + tolerance);
     } else if (hi - lo > tolerance) {
-      // Nearer the real blend's value than either style's own.
-      const double centre = std::clamp(expected.cues[k], lo, hi);
-      c5 &= add(name, m.cues[k], 0.5 * (lo + centre), 0.5 * (centre + hi));
+      // Where the real blend at this weight is, +- a quarter of the gap.
+      const double half = kBlendBandHalfWidth * (hi - lo);
+      c5 &= add(
+          name, m.cues[k], expected.cues[k] - half, expected.cues[k] + half);
     } else {
       c5 &= add(name, m.cues[k], hi - tolerance, lo + tolerance);
     }

@@ -10,11 +10,13 @@
 //   C3 a walk           a gait period close to the styles'; their net speed
 //                       (no walking on the spot); legs that neither freeze nor
 //                       explode; no shaking
-//   C4 style position   in the style space (StyleClassifier, joint swing):
-//                       a blend sits between its two styles where real linear
-//                       blends at that weight sit, nearer that segment than
-//                       any third style; a one-hot clip nearest its own style
-//   C5 style cues       each cue (style_cues.h) between the two styles where
+//   C4 style position   in the style space (StyleClassifier, joint spread):
+//                       a blend within a quarter of the a-b axis of where real
+//                       linear blends at that weight sit, and nearer that
+//                       segment than any third style; a one-hot clip nearest
+//                       its own style
+//   C5 style cues       each cue (style_cues.h) within a quarter of the gap
+//                       between the styles of the real blend's value where
 //                       they differ, within take-to-take tolerance where not;
 //                       one-hot: within that tolerance of the style's own
 //                       10 s windows' range
@@ -75,6 +77,10 @@ inline constexpr double kMaxJerkRatio = 2.0;  // x max(jerk_a, jerk_b)
 inline constexpr double kMinBlendStyleProbability = 0.15;  // each of P(a), P(b)
 inline constexpr double kMinBlendPairProbability = 0.7;    // P(a) + P(b)
 inline constexpr double kMinOneHotProbability = 0.7;       // P(a)
+// C4 and C5 bands for blends: the real linear blend's value at the blend's
+// weight, +- this fraction of the distance between the two styles' values
+// (at 50/50: from half way to a to half way to b).
+inline constexpr double kBlendBandHalfWidth = 0.25;
 // C5: a take-to-take tolerance is this percentile of the cue's difference over
 // every pair of 10 s windows, one of each take.
 inline constexpr double kTakeTolerancePercentile = 0.95;

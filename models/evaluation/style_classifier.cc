@@ -222,6 +222,21 @@ Eigen::VectorXd StyleClassifier::WindowFeatures(const MatrixD& frame_features,
   return out;
 }
 
+StyleClassifier::WindowSpeeds StyleClassifier::Speeds(
+    const MatrixD& poses) const {
+  return {RootGroundSpeed(poses, fps_), SmoothSpeed(poses, fps_)};
+}
+
+bool StyleClassifier::Moving(const WindowSpeeds& speeds, int start) const {
+  double mean = 0, slowest = speeds.smooth[start];
+  for (int t = start; t < start + window_frames_ - 1; ++t) {
+    mean += speeds.frame[t];
+    slowest = std::min(slowest, speeds.smooth[t]);
+  }
+  return moving_throughout_ ? slowest >= kMovingSpeed
+                            : mean / (window_frames_ - 1) >= kMovingSpeed;
+}
+
 Eigen::VectorXd StyleClassifier::Standardised(const MatrixD& frame_features,
                                               int begin) const {
   return (WindowFeatures(frame_features, begin) - feature_mean_)
@@ -248,20 +263,11 @@ std::vector<ClassifiedWindow> StyleClassifier::ClassifiedWindows(
   std::vector<ClassifiedWindow> windows;
   if (poses.rows() < window_frames_ || !poses.allFinite()) return windows;
   const MatrixD features = FrameFeatures(poses);
-  const std::vector<double> speed = RootGroundSpeed(poses, fps_);
-  const std::vector<double> smooth = SmoothSpeed(poses, fps_);
+  const WindowSpeeds speeds = Speeds(poses);
   for (int start :
        Starts(0, static_cast<int>(poses.rows()), window_frames_, hop_frames_)) {
-    double mean_speed = 0, slowest = speed[start];
-    for (int t = start; t < start + window_frames_ - 1; ++t) {
-      mean_speed += speed[t];
-      slowest = std::min(slowest, smooth[t]);
-    }
-    const bool moving = moving_throughout_
-                            ? slowest >= kMovingSpeed
-                            : mean_speed / (window_frames_ - 1) >= kMovingSpeed;
     windows.push_back({start,
-                       moving,
+                       Moving(speeds, start),
                        WindowPosterior(features, start),
                        projection_ * Standardised(features, start)});
   }

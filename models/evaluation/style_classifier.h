@@ -22,7 +22,9 @@
 // Training data: the walking part of each clip (first to last frame of its
 // steady walking, so the standing at both ends is left out; turn-arounds stay
 // in), every downsampling phase, windows in the first 80% of it. The last 20%
-// (phase 0) is held out and its accuracy reported.
+// (phase 0) is held out and its accuracy reported. (Training only on windows
+// that move throughout was tried for the style space and read every gate
+// worse: docs/EVALUATION.md.)
 #ifndef STYLEMOTION_MODELS_EVALUATION_STYLE_CLASSIFIER_H_
 #define STYLEMOTION_MODELS_EVALUATION_STYLE_CLASSIFIER_H_
 
@@ -117,6 +119,13 @@ class StyleClassifier {
   Eigen::VectorXd WindowFeatures(const MatrixD& frame_features,
                                  int begin) const;
   Eigen::VectorXd Standardised(const MatrixD& frame_features, int begin) const;
+  struct WindowSpeeds {
+    std::vector<double> frame;   // RootGroundSpeed
+    std::vector<double> smooth;  // SmoothSpeed
+  };
+  WindowSpeeds Speeds(const MatrixD& poses) const;
+  // Whether the window starting at `start` moves (ClassifiedWindow::moving).
+  bool Moving(const WindowSpeeds& speeds, int start) const;
 
   mocap::Skeleton skeleton_;
   double fps_ = 30;

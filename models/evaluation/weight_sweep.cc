@@ -125,8 +125,10 @@ absl::StatusOr<std::vector<WeightSweepPoint>> RunWeightSweep(
                                                       options.seed,
                                                       frames,
                                                       options.generation);
-      std::vector<double> p;
-      if (poses.ok()) p = judge.classifier().MeanPosterior(*poses);
+      Verdict verdict;
+      if (poses.ok())
+        verdict = judge.Evaluate(*poses, job.a, job.b, point.weight_a);
+      const std::vector<double>& p = verdict.measurement.style_probabilities;
       std::lock_guard<std::mutex> lock(mutex);
       if (!poses.ok()) {
         if (error.ok()) error = poses.status();
@@ -145,9 +147,11 @@ absl::StatusOr<std::vector<WeightSweepPoint>> RunWeightSweep(
       out.top_a += top == job.a;
       out.top_b += top == job.b;
       out.top_other += top != job.a && top != job.b;
-      out.c4_blend_rate += pa >= kMinBlendStyleProbability &&
-                           pb >= kMinBlendStyleProbability &&
-                           pa + pb >= kMinBlendPairProbability;
+      out.c4_blend_rate += verdict.c4_v1;
+      out.mean_position += verdict.position.t;
+      out.c4_rate += verdict.c4;
+      out.c5_rate += verdict.c5;
+      out.success_rate += verdict.success();
       ++done;
       if (options.progress) {
         options.progress(done, static_cast<int>(jobs.size()));
@@ -167,30 +171,34 @@ absl::StatusOr<std::vector<WeightSweepPoint>> RunWeightSweep(
     point.top_b /= n;
     point.top_other /= n;
     point.c4_blend_rate /= n;
+    point.mean_position /= n;
+    point.c4_rate /= n;
+    point.c5_rate /= n;
+    point.success_rate /= n;
   }
   return points;
 }
 
 std::string WeightSweepToMarkdown(const std::vector<WeightSweepPoint>& points) {
   std::string out =
-      "| Approach | weight of a | clips | mean P(a) | mean P(b) | mean "
-      "P(other) "
-      "| top style a | top b | top other | C4 blend test |\n"
-      "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+      "| Approach | weight of a | clips | position t | C4 | C5 | success | "
+      "issue-4: mean P(a) | P(b) | P(other) | its C4 |\n"
+      "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   for (const WeightSweepPoint& p : points) {
     absl::StrAppendFormat(
         &out,
-        "| %s | %.2f | %d | %.2f | %.2f | %.2f | %.0f%% | %.0f%% | %.0f%% | "
-        "%.0f%% |\n",
+        "| %s | %.2f | %d | %.2f | %.0f%% | %.0f%% | %.0f%% | %.2f | %.2f | "
+        "%.2f | %.0f%% |\n",
         ApproachTitle(p.approach),
         p.weight_a,
         p.clips,
+        p.mean_position,
+        100 * p.c4_rate,
+        100 * p.c5_rate,
+        100 * p.success_rate,
         p.mean_p_a,
         p.mean_p_b,
         p.mean_p_other,
-        100 * p.top_a,
-        100 * p.top_b,
-        100 * p.top_other,
         100 * p.c4_blend_rate);
   }
   return out;

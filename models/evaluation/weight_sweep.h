@@ -1,10 +1,10 @@
-// A diagnostic beside the experiment: how the style classifier (C4) sees a
-// blend as its weight moves from one style to the other. For each approach,
-// every ordered pair of styles (seeded by the first) and each weight of the
-// first style, one clip is generated (or animation-blended) and its mean
-// window posterior recorded. It shows whether a blend moves gradually from a
-// to b or switches, and how often its windows go to a third style, which is
-// what limits C4 for a blend that really is in between.
+// Beside the experiment: how the judge sees a blend as its weight moves from
+// one style to the other. For each approach, every ordered pair of styles
+// (seeded by the first) and each weight of the first style, one clip is
+// generated (or animation-blended) and judged at that weight: its position on
+// the a-b axis of the style space (C4), C4, C5 and success, and the issue-4
+// classifier's mean posteriors (a diagnostic). It shows whether a blend moves
+// gradually from a to b, as a style controller should.
 #ifndef STYLEMOTION_MODELS_EVALUATION_WEIGHT_SWEEP_H_
 #define STYLEMOTION_MODELS_EVALUATION_WEIGHT_SWEEP_H_
 
@@ -42,9 +42,13 @@ struct WeightSweepPoint {
   double mean_p_a = 0, mean_p_b = 0, mean_p_other = 0;  // mean posteriors
   // Fraction of clips whose most probable style is a, b, or another one.
   double top_a = 0, top_b = 0, top_other = 0;
-  // Fraction of clips that pass C4's blend test (P(a), P(b) >= 0.15, sum >=
-  // 0.7).
+  // Fraction of clips that pass the issue-4 C4's blend test (P(a), P(b) >=
+  // 0.15, sum >= 0.7).
   double c4_blend_rate = 0;
+  // Judge v2 at this weight: mean position t (0 = a, 1 = b), and the fraction
+  // of clips passing C4, C5 and all criteria.
+  double mean_position = 0;
+  double c4_rate = 0, c5_rate = 0, success_rate = 0;
 };
 
 absl::StatusOr<std::vector<WeightSweepPoint>> RunWeightSweep(

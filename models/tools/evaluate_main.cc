@@ -1,12 +1,12 @@
-// stylemotion-evaluate: the paper's experiment with the automatic judge (issue
-// 4).
+// stylemotion-evaluate: the paper's experiment with the automatic judge
+// (judge v2, docs/EVALUATION.md).
 //
 //   stylemotion-evaluate --hfcrbm=models/trained/default_hfcrbm.smm
 //       --fcrbm=models/trained/default_fcrbm.smm
 //       --data_dir=../shared/data/cmu-subject105
 //       --json_out=docs/evaluation_results.json
 //       --markdown_out=docs/evaluation_results.md
-//       --heatmap_dir=docs/img
+//       --heatmap_dir=docs/img --position_plot=docs/img/style_position_5050.png
 //
 // Runs every approach on every ordered pair of the models' styles (50/50,
 // seeded by the first style) for --seeds RNG seeds, plus the one-hot
@@ -19,6 +19,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <memory>
 #include <string>
 #include <utility>
@@ -101,6 +102,11 @@ ABSL_FLAG(std::string,
           "",
           "markdown file to write (the report's tables)");
 ABSL_FLAG(std::string, heatmap_dir, "", "folder for heatmap_<approach>.png");
+ABSL_FLAG(std::string,
+          position_plot,
+          "",
+          "PNG of every 50/50 pair's style-space position (C4), seed 1: the "
+          "real linear blend, HFCRBM multi-path and the band that passes");
 ABSL_FLAG(bool,
           bottom_reconstruction,
           false,
@@ -186,6 +192,57 @@ absl::Status WriteHeatMaps(const ExperimentResult& result,
     }
   }
   return absl::OkStatus();
+}
+
+// --position_plot: C4's position t of every pair's seed-1 blend, pairs sorted
+// by the real linear blend's, with the band that passes. (Served positions
+// equal raw ones: the cleanup moves only the root, the style space reads
+// root-relative joints.)
+absl::Status WritePositionPlot(const ExperimentResult& result,
+                               const std::string& path) {
+  struct Pair {
+    double real = 0, model = 0, lo = 0, hi = 0;
+  };
+  std::map<std::pair<int, int>, Pair> pairs;
+  for (const ExperimentRun& run : result.runs) {
+    if (run.one_hot() || run.seed != 1) continue;
+    Pair& p = pairs[{run.a, run.b}];
+    const double t = run.verdict.position.t;
+    if (run.approach == Approach::kAnimationBlend) {
+      p.real = t;
+      for (const Check& c : run.verdict.checks) {
+        if (c.name == "C4.position") p.lo = c.lo, p.hi = c.hi;
+      }
+    } else if (run.approach == Approach::kHfcrbmMultiPath) {
+      p.model = t;
+    }
+  }
+  std::vector<Pair> sorted;
+  for (const auto& [key, p] : pairs) sorted.push_back(p);
+  std::sort(sorted.begin(), sorted.end(), [](const Pair& x, const Pair& y) {
+    return x.real < y.real;
+  });
+  std::vector<render::Series> series = {{"real linear blend", {}},
+                                        {"HFCRBM multi-path", {}},
+                                        {"band, low", {}},
+                                        {"band, high", {}}};
+  for (const Pair& p : sorted) {
+    for (auto [k, v] : {std::pair{0, p.real},
+                        std::pair{1, p.model},
+                        std::pair{2, p.lo},
+                        std::pair{3, p.hi}}) {
+      series[k].values.push_back(v);
+    }
+  }
+  render::LinePlotOptions options;
+  options.title = "50/50 blends on their a-b style axis (0 = a, 1 = b), seed 1";
+  options.x_label = "pair, sorted by the real blend's position";
+  options.y_label = "position t";
+  options.y_min = -0.25;
+  options.y_max = 1.75;
+  options.width = 720;
+  options.height = 320;
+  return render::WriteLinePlot(path, series, options);
 }
 
 // --sweep_weights: the weight sweep (weight_sweep.h) with the experiment's
@@ -352,6 +409,7 @@ absl::Status CheckOutputs() {
        std::vector<std::pair<std::string, std::string>>{
            {"json_out", dir_of(absl::GetFlag(FLAGS_json_out))},
            {"markdown_out", dir_of(absl::GetFlag(FLAGS_markdown_out))},
+           {"position_plot", dir_of(absl::GetFlag(FLAGS_position_plot))},
            {"heatmap_dir", absl::GetFlag(FLAGS_heatmap_dir)},
            {"posterior_plot_dir", absl::GetFlag(FLAGS_posterior_plot_dir)}}) {
     if (absl::Status s = check_dir(flag, dir); !s.ok()) return s;
@@ -497,6 +555,13 @@ int Main() {
   if (!absl::GetFlag(FLAGS_heatmap_dir).empty()) {
     if (absl::Status s =
             WriteHeatMaps(*result, absl::GetFlag(FLAGS_heatmap_dir));
+        !s.ok()) {
+      return Fail(std::string(s.message()));
+    }
+  }
+  if (!absl::GetFlag(FLAGS_position_plot).empty()) {
+    if (absl::Status s =
+            WritePositionPlot(*result, absl::GetFlag(FLAGS_position_plot));
         !s.ok()) {
       return Fail(std::string(s.message()));
     }

@@ -23,6 +23,7 @@ add_test(NAME models_evaluation_tool_reduced
                  --data_dir=${STYLEMOTION_DATA_DIR}
                  --styles=march,quickwalk --seeds=1
                  --json_out=reduced.json --markdown_out=reduced.md --heatmap_dir=.
+                 --position_plot=positions.png
          WORKING_DIRECTORY "${eval_work_dir}")
 
 # A bad generation setting is one clear line and a non-zero exit.

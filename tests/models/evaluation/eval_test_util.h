@@ -47,6 +47,17 @@ inline const Judge& DefaultJudge() {
   return *judge;
 }
 
+// Every bone's exp-map channels swing `factor` as far about their mean (root
+// channels untouched).
+inline MatrixD ScaleJointSwing(const MatrixD& poses, double factor) {
+  MatrixD out = poses;
+  for (int c = 6; c < poses.cols(); ++c) {
+    const double mean = poses.col(c).mean();
+    out.col(c) = (poses.col(c).array() - mean) * factor + mean;
+  }
+  return out;
+}
+
 }  // namespace stylemotion::evaluation::testing
 
 #endif  // STYLEMOTION_TESTS_MODELS_EVALUATION_EVAL_TEST_UTIL_H_

@@ -83,14 +83,15 @@ MatrixD ScaleTravel(const MatrixD& poses, double factor) {
   return out;
 }
 
-// Every joint's rotation channels swing `factor` as far about their mean.
-MatrixD DampJoints(const MatrixD& poses, double factor) {
-  MatrixD out = poses;
-  for (int c = 6; c < poses.cols(); ++c) {
-    const double mean = poses.col(c).mean();
-    out.col(c) = (poses.col(c).array() - mean) * factor + mean;
-  }
-  return out;
+// Style s alone, straight: its steady cycles time-warped onto themselves.
+MatrixD StyleAlone(int s) {
+  const RealClips& clips = testing::DefaultClips();
+  AnimationBlendOptions options;
+  options.frames = JudgedFrames();
+  auto alone = TimeWarpedBlend(
+      clips.skeleton, clips.clips[s], clips.clips[s], clips.fps, options);
+  EXPECT_TRUE(alone.ok()) << alone.status();
+  return alone.ok() ? *std::move(alone) : MatrixD();
 }
 
 TEST(JudgeGates, RealLinearBlendsPass) {
@@ -186,12 +187,7 @@ TEST(JudgeGates, OneStyleAloneIsNotABlend) {
   const RealClips& clips = judge.clips();
   int fails = 0, cases = 0;
   for (int a = 0; a < clips.num_styles(); ++a) {
-    AnimationBlendOptions options;
-    options.frames = JudgedFrames();
-    auto alone = TimeWarpedBlend(
-        clips.skeleton, clips.clips[a], clips.clips[a], clips.fps, options);
-    ASSERT_TRUE(alone.ok()) << alone.status();
-    const ClipMeasurement m = judge.Measure(*alone);
+    const ClipMeasurement m = judge.Measure(StyleAlone(a));
     for (int b = 0; b < clips.num_styles(); ++b) {
       if (b == a) continue;
       ++cases;
@@ -218,12 +214,7 @@ std::vector<Clip> StraightRealClips() {
   const RealClips& clips = testing::DefaultClips();
   std::vector<Clip> out = RealBlends();
   for (int s = 0; s < clips.num_styles(); ++s) {
-    AnimationBlendOptions options;
-    options.frames = JudgedFrames();
-    auto alone = TimeWarpedBlend(
-        clips.skeleton, clips.clips[s], clips.clips[s], clips.fps, options);
-    EXPECT_TRUE(alone.ok()) << alone.status();
-    if (alone.ok()) out.push_back({s, s, *std::move(alone)});
+    out.push_back({s, s, StyleAlone(s)});
   }
   return out;
 }
@@ -281,7 +272,9 @@ TEST(JudgeGates, ARootThatDoesNotTravelAsTheLegsWalkFailsNetSpeed) {
 
 TEST(JudgeGates, DampedCuesFailC5) {
   const double rate = BrokenFailRate(
-      RealBlends(), [](const MatrixD& p) { return DampJoints(p, 0.7); }, "C5");
+      RealBlends(),
+      [](const MatrixD& p) { return testing::ScaleJointSwing(p, 0.7); },
+      "C5");
   std::printf("GATE cues damped to 0.7: %.1f%% of the real blends fail C5\n",
               100 * rate);
   EXPECT_GE(rate, 0.75);

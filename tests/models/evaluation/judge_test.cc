@@ -95,19 +95,12 @@ TEST(Judge, FailsAFrozenPoseOnC3) {
       3);
 }
 
-// Every bone's exp-map channels swing 3x as far about their mean.
-MatrixD Amplify(const MatrixD& poses, double factor) {
-  MatrixD out = poses;
-  for (int c = 6; c < poses.cols(); ++c) {
-    const double mean = poses.col(c).mean();
-    out.col(c) = (poses.col(c).array() - mean) * factor + mean;
-  }
-  return out;
-}
-
 TEST(Judge, FailsAmplitudeTimesThreeOnC1) {
   ExpectBrokenWindowsFail(
-      [](const MatrixD& poses, int) { return Amplify(poses, 3); }, 1);
+      [](const MatrixD& poses, int) {
+        return testing::ScaleJointSwing(poses, 3);
+      },
+      1);
 }
 
 TEST(Judge, FailsWhiteNoiseJitterOnC3) {

@@ -67,7 +67,7 @@ absl::StatusOr<MatrixD> TimeWarpedBlend(const mocap::Skeleton& skeleton,
                                         double fps,
                                         const AnimationBlendOptions& options) {
   if (!(options.weight_a >= 0 && options.weight_a <= 1) || options.frames < 1 ||
-      options.first_cycle < 0) {
+      options.first_cycle < 0 || options.b_cycle_offset < 0) {
     return absl::InvalidArgumentError(absl::StrCat(
         "AnimationBlendOptions: weight_a = ",
         options.weight_a,
@@ -75,7 +75,10 @@ absl::StatusOr<MatrixD> TimeWarpedBlend(const mocap::Skeleton& skeleton,
         options.frames,
         ", first_cycle = ",
         options.first_cycle,
-        "; need weight_a in [0, 1], frames >= 1, first_cycle >= 0"));
+        ", b_cycle_offset = ",
+        options.b_cycle_offset,
+        "; need weight_a in [0, 1], frames >= 1, first_cycle >= 0, "
+        "b_cycle_offset >= 0"));
   }
   const std::vector<GaitCycle> cycles_a = GaitCycles(skeleton, a, fps);
   const std::vector<GaitCycle> cycles_b = GaitCycles(skeleton, b, fps);
@@ -92,7 +95,8 @@ absl::StatusOr<MatrixD> TimeWarpedBlend(const mocap::Skeleton& skeleton,
   double phase = 0;
   for (int t = 0; t < options.frames; ++t) {
     const GaitCycle& ca = cycles_a[k % cycles_a.size()];
-    const GaitCycle& cb = cycles_b[k % cycles_b.size()];
+    const GaitCycle& cb =
+        cycles_b[(k + options.b_cycle_offset) % cycles_b.size()];
     const double length_a = ca.end - ca.begin, length_b = cb.end - cb.begin;
     const double length = wa * length_a + wb * length_b;
     double* row = blended.row(t).data();

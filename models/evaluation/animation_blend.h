@@ -31,6 +31,9 @@ struct AnimationBlendOptions {
   double weight_a = 0.5;  // weight of clip a; b gets 1 - weight_a
   int frames = 300;
   int first_cycle = 0;  // cycle index both clips start at (varies the seed)
+  // Cycle k of a is blended with cycle k + b_cycle_offset of b: another
+  // pairing of the same clips (the judge's expectations use 1 and 2).
+  int b_cycle_offset = 0;
 };
 
 // Time-warped linear blend of the steady walking of `a` and `b`. Output cycle k

@@ -704,7 +704,9 @@ std::string ExperimentToJson(const ExperimentResult& r, const Judge& judge) {
          {"jitter_ratio", JsonNumber(v.jitter_ratio)},
          {"skating_ratio", JsonNumber(v.skating_ratio)},
          {"style_position",
-          run.one_hot() ? Json() : Json(JsonNumber(v.position.t))},
+          run.one_hot() || v.measurement.moving_windows == 0
+              ? Json()
+              : Json(JsonNumber(v.position.t))},
          {"cues", CuesJson(v.measurement.cues)},
          {"style_probabilities", std::move(probabilities)}});
   }

@@ -163,6 +163,12 @@ absl::Status Judge::MeasureReferences() {
   // Straight walking: the style's own cycles, time-warped onto themselves.
   for (int s = 0; s < real.num_styles(); ++s) {
     references_[s].net_speed = Expectation(s, s, 1.0).net_speed;
+    if (!(references_[s].net_speed > 0)) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("clip ",
+                       real.clips[s].trial,
+                       " has no straight walking to take a net speed from"));
+    }
   }
 
   // C5 tolerances: how much the two takes' 10 s windows differ.
@@ -234,22 +240,32 @@ BlendExpectation Judge::Expectation(int a, int b, double weight_a) const {
     }
   }
   // Measured outside the lock (two threads may both measure it; the results
-  // are equal).
+  // are equal). The mean over the pairings kExpectationPairings of the two
+  // clips' cycles, none of which a judged real blend (pairing 0) uses; a
+  // measure that fails on any pairing is NaN, so that no check passes on it.
+  const double nan = std::numeric_limits<double>::quiet_NaN();
   BlendExpectation e;
-  AnimationBlendOptions options;
-  options.weight_a = weight_a;
-  options.frames =
-      static_cast<int>(std::lround(kExpectationSeconds * clips_.fps));
-  absl::StatusOr<MatrixD> blend = TimeWarpedBlend(
-      clips_.skeleton, clips_.clips[a], clips_.clips[b], clips_.fps, options);
-  if (blend.ok()) {
-    const ClipMeasurement m = Measure(*blend);
-    if (m.moving_windows > 0 && a != b) {
-      e.position = PositionOnAxis(m.style_position, a, b).t;
+  e.cues.fill(0);
+  const int pairings = static_cast<int>(std::size(kExpectationPairings));
+  for (int offset : kExpectationPairings) {
+    AnimationBlendOptions options;
+    options.weight_a = weight_a;
+    options.b_cycle_offset = offset;
+    options.frames =
+        static_cast<int>(std::lround(kExpectationSeconds * clips_.fps));
+    const absl::StatusOr<MatrixD> blend = TimeWarpedBlend(
+        clips_.skeleton, clips_.clips[a], clips_.clips[b], clips_.fps, options);
+    const ClipMeasurement m = blend.ok() ? Measure(*blend) : ClipMeasurement{};
+    const bool moving = blend.ok() && m.moving_windows > 0;
+    e.position += moving && a != b
+                      ? PositionOnAxis(m.style_position, a, b).t / pairings
+                      : (a != b ? nan : 0);
+    e.net_speed += m.motion.net_speed.windows > 0
+                       ? m.motion.net_speed.speed / pairings
+                       : nan;
+    for (int k = 0; k < kNumCues; ++k) {
+      e.cues[k] += blend.ok() ? m.cues[k] / pairings : nan;
     }
-    e.net_speed = m.motion.net_speed.speed;
-    e.jitter = m.motion.jitter;
-    e.cues = m.cues;
   }
   std::lock_guard<std::mutex> lock(expectations_mutex_);
   expectations_.emplace(key, e);
@@ -260,6 +276,10 @@ AxisPosition Judge::PositionOnAxis(const Eigen::VectorXd& position,
                                    int a,
                                    int b) const {
   const Eigen::MatrixXd& centroids = style_space_.centroids();
+  if (position.size() != centroids.rows()) {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    return {nan, nan, nan};
+  }
   const Eigen::VectorXd axis = centroids.col(b) - centroids.col(a);
   AxisPosition out;
   out.t = (position - centroids.col(a)).dot(axis) / axis.squaredNorm();
@@ -344,7 +364,7 @@ Verdict Judge::Decide(const ClipMeasurement& measurement,
             kMaxJerkRatio * std::max(ra.joint_jerk, rb.joint_jerk));
   v.c3 = c3;
 
-  DecideStyle(measurement, a, b, expected, &v);
+  DecideStyle(measurement, a, b, weight_a, expected, &v);
   v.c4 = v.c4 && finite;
   v.c5 = v.c5 && finite;
 
@@ -359,6 +379,7 @@ Verdict Judge::Decide(const ClipMeasurement& measurement,
 void Judge::DecideStyle(const ClipMeasurement& m,
                         int a,
                         int b,
+                        double weight_a,
                         const BlendExpectation& expected,
                         Verdict* v) const {
   auto add = [v](const std::string& name, double value, double lo, double hi) {
@@ -411,7 +432,7 @@ void Judge::DecideStyle(const ClipMeasurement& m,
                 references_[a].cues_lo[k] - tolerance,
                 references_[a].cues_hi[k] + tolerance);
     } else if (hi - lo > tolerance) {
-      // Where the real blend at this weight is, +- a quarter of the gap.
+      // Where real blends at this weight are, +- a quarter of the gap.
       const double half = kBlendBandHalfWidth * (hi - lo);
       c5 &= add(
           name, m.cues[k], expected.cues[k] - half, expected.cues[k] + half);

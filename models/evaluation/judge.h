@@ -65,9 +65,10 @@ inline constexpr double kMaxSkatingRatio = 1.5;  // <= 1.5 max(skate_a, skate_b)
 inline constexpr double kMinGaitPeakRatio = 0.5;  // >= 0.5 min(peak_a, peak_b)
 inline constexpr double kMinPeriodRatio = 0.85;   // x min(P_a, P_b)
 inline constexpr double kMaxPeriodRatio = 1.15;   // x max(P_a, P_b)
-// Net speed v2: within this band of the real blend's (one-hot: the style's
-// straight walking). Real linear blends and real takes sit within 0.93-1.06
-// of it (docs/EVALUATION.md); a root travelling 0.8x or 1.25x falls outside.
+// Net speed v2: within this band of the real blends' (one-hot: the style's
+// straight walking). Real walking windows sit within 0.86-1.10 of their
+// style's straight walking (docs/EVALUATION.md gives the real blends' spread);
+// a straight walk whose root travels 0.8x or 1.25x falls outside.
 inline constexpr double kMinNetSpeedRatio = 0.85;
 inline constexpr double kMaxNetSpeedRatio = 1.15;
 inline constexpr double kMinLegStdRatio = 0.5;  // x mean(leg_a, leg_b)
@@ -88,7 +89,10 @@ inline constexpr double kTakeTolerancePercentile = 0.95;
 inline constexpr double kWindowSeconds = 10.0;
 inline constexpr double kReferenceHopSeconds = 0.5;
 inline constexpr double kWalkingSpeedFraction = 0.5;  // of median speed
-// Length of the real linear blend a blend expectation is measured on.
+// A blend expectation is the mean over these pairings of the two clips'
+// cycles (AnimationBlendOptions::b_cycle_offset) of kExpectationSeconds of
+// their real linear blend. The judged real blends pair cycle k with cycle k.
+inline constexpr int kExpectationPairings[] = {1, 2};
 inline constexpr double kExpectationSeconds = 30.0;
 
 // A style's reference values: medians over its training clip's walking
@@ -111,13 +115,13 @@ struct StyleReference {
   CueValues cues_lo{}, cues_hi{};
 };
 
-// Where a real time-warped linear blend of a and b at weight_a sits:
-// measured on kExpectationSeconds of it. With a == b: the style's straight
-// walking, its own steady cycles one after another.
+// Where real time-warped linear blends of a and b at weight_a sit
+// (kExpectationPairings). With a == b and weight 1: the style's straight
+// walking, its own steady cycles one after another. NaN where a measure
+// failed (no check passes on it).
 struct BlendExpectation {
   double position = 0;   // C4 v2 position t on the a-b axis
   double net_speed = 0;  // m/s
-  double jitter = 0;     // m/s^3
   CueValues cues{};
 };
 
@@ -223,6 +227,7 @@ class Judge {
   void DecideStyle(const ClipMeasurement& m,
                    int a,
                    int b,
+                   double weight_a,
                    const BlendExpectation& expected,
                    Verdict* v) const;
 

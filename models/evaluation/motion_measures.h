@@ -104,11 +104,11 @@ std::vector<std::vector<Vec3>> BodyFrameOffsets(const mocap::Skeleton& skeleton,
                                                 const MatrixD& poses);
 
 // C3.speed v2, net walking speed. Windows of kNetSpeedWindowSeconds every
-// kNetSpeedHopSeconds; the upper quartile over the windows that count: the
-// speed the clip cruises at, which a turn-around's slowing down and speeding
-// up (up to half the windows of a real 10 s window) does not decide, while
-// walking on the spot keeps every window slow. A window counts when the root
-// moves (mean ground speed
+// kNetSpeedHopSeconds (rounded to whole frames: 8 at 30 fps); the upper
+// quartile over the windows that count: the speed the clip cruises at, which a
+// turn-around's slowing down and speeding up (up to half the windows of a real
+// 10 s window) does not decide, while walking on the spot keeps every window
+// slow. A window counts when the root moves (mean ground speed
 // >= 0.2 m/s along its path) and does not turn sharply (mean heading over its
 // last second within kMaxNetSpeedTurnDegrees of that over its first second:
 // a turn-around, never the few degrees a second of unasked drift). Its speed

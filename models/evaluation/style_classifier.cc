@@ -86,6 +86,9 @@ absl::StatusOr<StyleClassifier> StyleClassifier::Train(
       }
     }
   }
+  if (train.empty()) {
+    return absl::InvalidArgumentError("no training window in any clip");
+  }
   const int n = static_cast<int>(train.size());
   const int d = static_cast<int>(train[0].size());
   if (n <= d) {
@@ -244,6 +247,7 @@ Eigen::VectorXd StyleClassifier::Standardised(const MatrixD& frame_features,
 }
 
 int StyleClassifier::NearestStyle(const Eigen::VectorXd& position) const {
+  if (position.size() != centroids_.rows()) return -1;
   int nearest = 0;
   (centroids_.colwise() - position).colwise().squaredNorm().minCoeff(&nearest);
   return nearest;

@@ -16,8 +16,9 @@
 //
 // The discriminant space: the standardised features whitened by that
 // covariance and projected on the span of the class means (styles - 1
-// dimensions). Euclidean distance there is the Mahalanobis distance the
-// classifier decides by, so the nearest centroid is the classifier's answer.
+// dimensions). Distances to the centroids there differ from the Mahalanobis
+// distances the classifier decides by only in a term common to every style,
+// so the nearest centroid is the classifier's answer.
 //
 // Training data: the walking part of each clip (first to last frame of its
 // steady walking, so the standing at both ends is left out; turn-arounds stay
@@ -97,7 +98,8 @@ class StyleClassifier {
 
   // Class means in the discriminant space, one column per style.
   const Eigen::MatrixXd& centroids() const { return centroids_; }
-  // The style whose centroid is nearest `position`.
+  // The style whose centroid is nearest `position`; -1 for a vector of
+  // another size (an empty position: no moving window).
   int NearestStyle(const Eigen::VectorXd& position) const;
 
   // Per-frame features (frames x 3 per bone used).

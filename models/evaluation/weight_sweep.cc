@@ -148,7 +148,10 @@ absl::StatusOr<std::vector<WeightSweepPoint>> RunWeightSweep(
       out.top_b += top == job.b;
       out.top_other += top != job.a && top != job.b;
       out.c4_blend_rate += verdict.c4_v1;
-      out.mean_position += verdict.position.t;
+      if (verdict.measurement.moving_windows > 0) {
+        out.mean_position += verdict.position.t;
+        ++out.positioned_clips;
+      }
       out.c4_rate += verdict.c4;
       out.c5_rate += verdict.c5;
       out.success_rate += verdict.success();
@@ -171,7 +174,7 @@ absl::StatusOr<std::vector<WeightSweepPoint>> RunWeightSweep(
     point.top_b /= n;
     point.top_other /= n;
     point.c4_blend_rate /= n;
-    point.mean_position /= n;
+    point.mean_position /= std::max(1, point.positioned_clips);
     point.c4_rate /= n;
     point.c5_rate /= n;
     point.success_rate /= n;

@@ -45,9 +45,11 @@ struct WeightSweepPoint {
   // Fraction of clips that pass the issue-4 C4's blend test (P(a), P(b) >=
   // 0.15, sum >= 0.7).
   double c4_blend_rate = 0;
-  // Judge v2 at this weight: mean position t (0 = a, 1 = b), and the fraction
-  // of clips passing C4, C5 and all criteria.
+  // Judge v2 at this weight: mean position t (0 = a, 1 = b) over the clips
+  // with a moving window, and the fraction of clips passing C4, C5 and all
+  // criteria.
   double mean_position = 0;
+  int positioned_clips = 0;
   double c4_rate = 0, c5_rate = 0, success_rate = 0;
 };
 

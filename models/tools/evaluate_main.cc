@@ -196,8 +196,8 @@ absl::Status WriteHeatMaps(const ExperimentResult& result,
 
 // --position_plot: C4's position t of every pair's seed-1 blend, pairs sorted
 // by the real linear blend's, with the band that passes. (Served positions
-// equal raw ones: the cleanup moves only the root, the style space reads
-// root-relative joints.)
+// are the raw ones wherever the same windows move: the cleanup moves only the
+// root, the style space reads root-relative joints.)
 absl::Status WritePositionPlot(const ExperimentResult& result,
                                const std::string& path) {
   struct Pair {

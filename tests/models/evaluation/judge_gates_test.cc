@@ -182,30 +182,48 @@ TEST(JudgeGates, ASecondTakeIsReadAsItsStyle) {
   EXPECT_GE(blend_fails, 0.95 * blend_cases);
 }
 
-TEST(JudgeGates, OneStyleAloneIsNotABlend) {
+// Style a's motion judged as a blend of a and each other style: the fraction
+// of cases failing C4 or C5.
+double AloneFailRate(const std::vector<std::pair<int, MatrixD>>& clips,
+                     const char* what) {
   const Judge& judge = testing::DefaultJudge();
-  const RealClips& clips = judge.clips();
+  const int styles = judge.clips().num_styles();
   int fails = 0, cases = 0;
-  for (int a = 0; a < clips.num_styles(); ++a) {
-    const ClipMeasurement m = judge.Measure(StyleAlone(a));
-    for (int b = 0; b < clips.num_styles(); ++b) {
+  for (const auto& [a, poses] : clips) {
+    const ClipMeasurement m = judge.Measure(poses);
+    for (int b = 0; b < styles; ++b) {
       if (b == a) continue;
       ++cases;
       const Verdict v = judge.Decide(m, a, b);
       fails += !v.c4 || !v.c5;
       if (v.c4 && v.c5) {
-        std::printf("%s alone passes as a blend with %s\n",
-                    clips.clips[a].style.c_str(),
-                    clips.clips[b].style.c_str());
+        std::printf("%s of %s passes as a blend with %s\n",
+                    what,
+                    judge.clips().clips[a].style.c_str(),
+                    judge.clips().clips[b].style.c_str());
       }
     }
   }
   std::printf(
-      "GATE one style alone judged as a blend: %.1f%% of %d fail C4 v2 "
+      "GATE one style alone (%s) judged as a blend: %.1f%% of %d fail C4 v2 "
       "or C5\n",
+      what,
       Percent(fails, cases),
       cases);
-  EXPECT_GE(fails, 0.95 * cases);
+  return static_cast<double>(fails) / cases;
+}
+
+TEST(JudgeGates, OneStyleAloneIsNotABlend) {
+  const RealClips& clips = testing::DefaultClips();
+  std::vector<std::pair<int, MatrixD>> straight, recorded;
+  for (int s = 0; s < clips.num_styles(); ++s) {
+    straight.push_back({s, StyleAlone(s)});
+    for (MatrixD& w : WalkingWindowsOf(clips.clips[s], clips.fps)) {
+      recorded.push_back({s, std::move(w)});
+    }
+  }
+  EXPECT_GE(AloneFailRate(straight, "its cycles, straight"), 0.95);
+  EXPECT_GE(AloneFailRate(recorded, "its recorded 10 s windows"), 0.95);
 }
 
 // The straight walks of real motion: the 56 real blends and each style's

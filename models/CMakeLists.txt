@@ -24,6 +24,7 @@ add_library(stylemotion_models
   crbm_math.cc
   fcrbm_math.cc
   foot_contact.cc
+  heading_hold.cc
   generator.cc
   interaction_cache.cc
   leg_ik.cc

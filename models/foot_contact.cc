@@ -20,6 +20,9 @@ double ContactWeight(double height_above_ground, double full, double none) {
 
 // Weiszfeld iterations for the geometric median and the distance (m) below
 // which a point counts as agreeing exactly.
+// The floor of keep_model_speed applies while the legs step at least this
+// fraction of the model's pace.
+constexpr double kSteppingFraction = 0.5;
 constexpr int kMedianIterations = 20;
 constexpr double kMedianEpsilon = 1e-5;
 
@@ -69,6 +72,23 @@ absl::Status Validate(const FootContactOptions& options) {
         absl::StrCat("foot contact max_lock_slip_metres ",
                      options.max_lock_slip_metres,
                      " must be finite and > 0"));
+  }
+  if (!(options.heading_average_seconds > 0 &&
+        options.heading_average_seconds <= 10) ||
+      !(options.speed_average_seconds > 0 &&
+        options.speed_average_seconds <= 10)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("foot contact heading_average_seconds ",
+                     options.heading_average_seconds,
+                     " and speed_average_seconds ",
+                     options.speed_average_seconds,
+                     " must be in (0, 10]"));
+  }
+  if (!(options.min_speed_fraction >= 0 && options.min_speed_fraction <= 1)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("foot contact min_speed_fraction ",
+                     options.min_speed_fraction,
+                     " is not in [0, 1]"));
   }
   if (!(options.lock_delay_seconds >= 0 && options.lock_delay_seconds <= 10)) {
     return absl::InvalidArgumentError(
@@ -140,7 +160,13 @@ FootContactCleanup::FootContactCleanup(
     const mocap::Skeleton& skeleton,
     const FootContactCalibration& calibration,
     const FootContactOptions& options)
-    : skeleton_(skeleton), calibration_(calibration), options_(options) {
+    : skeleton_(skeleton),
+      calibration_(calibration),
+      options_(options),
+      heading_(calibration.fps > 0 ? calibration.fps : 30,
+               options.heading_average_seconds > 0
+                   ? options.heading_average_seconds
+                   : 1.0) {
   const std::set<int> needed = FootChain(skeleton_, calibration_.bones);
   // A calibration not made by CalibrateFootContact for this skeleton may name
   // a chain too long for ChainPose, and options may be invalid: then Apply
@@ -152,6 +178,8 @@ FootContactCleanup::FootContactCleanup(
       std::lround(options_.release_seconds * calibration_.fps));
   lock_delay_frames_ = static_cast<int>(
       std::lround(options_.lock_delay_seconds * calibration_.fps));
+  speed_rate_ =
+      std::min(1.0, 1.0 / (options_.speed_average_seconds * calibration_.fps));
   // Bones are stored parents first, so ascending bone order is a valid FK
   // order.
   std::vector<int> link_of(skeleton_.num_bones(), -1);
@@ -212,6 +240,7 @@ void FootContactCleanup::Apply(double* pose_row) {
       return;
     }
   }
+  if (options_.hold_heading) heading_.Apply(pose_row);
   ChainPose pose;
   Kinematics(pose_row, &pose);
   std::array<double, kFootPoints> weights;
@@ -273,6 +302,35 @@ void FootContactCleanup::MoveRoot(
       const double a = std::min(1.0, sum);
       dx = a * foot_dx + (1 - a) * dx;
       dz = a * foot_dz + (1 - a) * dz;
+    }
+    if (options_.keep_model_speed) {
+      // Add what the feet's mean velocity lacks of the model's.
+      const Vec3 model(raw_x - previous_raw_x_, 0, raw_z - previous_raw_z_);
+      model_velocity_ += speed_rate_ * (model - model_velocity_);
+      feet_velocity_ += speed_rate_ * (Vec3(dx, 0, dz) - feet_velocity_);
+      // Only what the feet's mean velocity lacks, along the model's, of
+      // `min_speed_fraction` of it: where the feet roughly agree with the
+      // model they stay still.
+      // How fast the contact points move relative to the root: the legs
+      // stepping. A pose that stands while its root slides keeps its feet.
+      double step = 0;
+      if (sum > 0) {
+        for (int i = 0; i < kFootPoints; ++i) {
+          step += c[i] * std::hypot(want_x[i], want_z[i]);
+        }
+        step /= sum;
+      }
+      leg_speed_ += speed_rate_ * (step - leg_speed_);
+      const double speed = model_velocity_.norm();
+      if (speed > 0 && leg_speed_ >= kSteppingFraction * speed) {
+        const Vec3 along = model_velocity_ / speed;
+        const double deficit =
+            options_.min_speed_fraction * speed - feet_velocity_.dot(along);
+        if (deficit > 0) {
+          dx += deficit * along.x();
+          dz += deficit * along.z();
+        }
+      }
     }
     pose_row[0] = previous_x_ + dx;
     pose_row[2] = previous_z_ + dz;

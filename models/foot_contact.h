@@ -1,22 +1,32 @@
-// Foot-contact cleanup: a causal post-processing step for generated walks that
-// keeps planted feet from sliding (issue 4, "served" output), in two stages.
+// Foot-contact cleanup: a causal post-processing step for generated walks,
+// the server's "served" output, in three stages.
+//
+// 0. The heading (`hold_heading`, on by default; heading_hold.h). Unasked
+// turning is removed by turning the whole body about the vertical; every
+// root-relative joint position stays as generated.
 //
 // 1. The root. A generated frame carries the root's ground velocity as model
 // channels, and the model reproduces gait, pace and style but not the coupling
 // between those channels and the legs (docs/EVALUATION.md measured planted
-// feet sliding at 0.4-0.7 m/s). The legs are the more reliable half, so while
-// a foot point is in contact the root moves by what keeps that point still; in
-// the air the model's root velocity is kept. Per frame t, with o_i(t) the
-// ground-plane offset of foot point i from the root (forward kinematics of the
-// generated pose) and c_i = min(w_i(t-1), w_i(t)) its contact weight over the
-// step, each point asks for the root displacement -(o_i(t) - o_i(t-1)); the
-// root takes d_foot, the c-weighted geometric median of those requests (it
-// keeps the agreeing majority still), blended with the generated displacement
-// d_model as d = a d_foot + (1 - a) d_model, a = min(1, sum_i c_i). w_i falls
-// linearly from 1 at `full_contact_metres` above the point's ground height to
-// 0 at `no_contact_metres`. Ground heights are calibrated on the model's own
+// feet sliding at 0.4-0.7 m/s). While a foot point is in contact the root
+// moves by what keeps that point still; in the air the model's root velocity
+// is kept. Per frame t, with o_i(t) the ground-plane offset of foot point i
+// from the root (forward kinematics of the generated pose) and
+// c_i = min(w_i(t-1), w_i(t)) its contact weight over the step, each point
+// asks for the root displacement -(o_i(t) - o_i(t-1)); the root takes d_foot,
+// the c-weighted geometric median of those requests (it keeps the agreeing
+// majority still), blended with the generated displacement d_model as
+// d = a d_foot + (1 - a) d_model, a = min(1, sum_i c_i). w_i falls linearly
+// from 1 at `full_contact_metres` above the point's ground height to 0 at
+// `no_contact_metres`. Ground heights are calibrated on the model's own
 // training clips (its seed clips): a low quantile of each point's height.
-// This stage changes only the root's ground position.
+// Where both feet are down and the legs move them against each other, the
+// median keeps the root nearly still and the walk walks on the spot, so with
+// `keep_model_speed` (on by default) the root's mean velocity over about a
+// second never falls below `min_speed_fraction` of the model's while the legs
+// step (their contact points move against the root at half the model's pace
+// or more; a pose that stands while its root slides keeps its feet). This
+// stage changes only the root's ground position.
 //
 // 2. The legs (`hold_planted_feet`, off by default). Where the legs disagree
 // (both feet down,
@@ -47,6 +57,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "models/eigen_types.h"
+#include "models/heading_hold.h"
 #include "models/leg_ik.h"
 #include "models/mocap/skeleton.h"
 #include "models/model.h"
@@ -82,6 +93,16 @@ struct FootContactOptions {
   double max_lock_slip_metres = 0.15;
   // Time over which a lifted foot lets go of its hold (4 frames at 30 fps).
   double release_seconds = 0.13;
+  // Stage 0: hold the heading (heading_hold.h), before the root stage.
+  bool hold_heading = true;
+  double heading_average_seconds = 1.0;
+  // Root stage: keep the model's pace. The feet shape the root's motion
+  // within a step; the root's mean ground velocity over about
+  // `speed_average_seconds` is the model's (exponential means of both), so
+  // legs that disagree can no longer make the walk walk on the spot.
+  bool keep_model_speed = true;
+  double speed_average_seconds = 1.0;
+  double min_speed_fraction = 0.9;
 };
 
 absl::Status Validate(const FootContactOptions& options);
@@ -115,6 +136,9 @@ class FootContactCleanup {
   // Forgets the stream (the next frame passes through).
   void Reset() {
     has_previous_ = false;
+    heading_.Reset();
+    model_velocity_ = feet_velocity_ = Vec3::Zero();
+    leg_speed_ = 0;
     locked_.fill(false);
     down_frames_.fill(0);
     release_frames_left_.fill(0);
@@ -156,6 +180,12 @@ class FootContactCleanup {
   std::array<int, 2> hip_links_ = {-1, -1};
   std::array<bool, 2> has_leg_ = {false, false};
   const FootContactOptions options_;
+  HeadingHold heading_;
+  // keep_model_speed: exponential means of the model's and the feet's root
+  // displacement per frame, and their weight per frame.
+  Vec3 model_velocity_ = Vec3::Zero(), feet_velocity_ = Vec3::Zero();
+  double speed_rate_ = 0;
+  double leg_speed_ = 0;  // mean speed of the contact points against the root
   bool has_previous_ = false;
   std::array<Vec3, kFootPoints> previous_offsets_;
   std::array<double, kFootPoints> previous_weights_ = {};

@@ -93,6 +93,21 @@ ABSL_FLAG(bool,
           "the served rows' cleanup also holds planted feet with leg IK, as "
           "the server does for sessions that ask for hold_planted_feet "
           "(default: its root stage only, the server's default)");
+ABSL_FLAG(bool,
+          served_hold_heading,
+          true,
+          "the served rows' cleanup holds the heading (heading_hold.h), as the "
+          "server does by default");
+ABSL_FLAG(bool,
+          served_keep_model_speed,
+          true,
+          "the served rows' root stage keeps the model's mean pace, as the "
+          "server does by default");
+ABSL_FLAG(double,
+          served_min_speed_fraction,
+          0.9,
+          "with --served_keep_model_speed: the fraction of the model's mean "
+          "pace the served root keeps at least (the server's default 0.9)");
 ABSL_FLAG(std::string,
           json_out,
           "",
@@ -454,6 +469,12 @@ int Main() {
   options.served = absl::GetFlag(FLAGS_served);
   options.served_cleanup.hold_planted_feet =
       absl::GetFlag(FLAGS_served_hold_planted_feet);
+  options.served_cleanup.hold_heading =
+      absl::GetFlag(FLAGS_served_hold_heading);
+  options.served_cleanup.keep_model_speed =
+      absl::GetFlag(FLAGS_served_keep_model_speed);
+  options.served_cleanup.min_speed_fraction =
+      absl::GetFlag(FLAGS_served_min_speed_fraction);
   if (absl::Status s = Validate(options); !s.ok())
     return Fail(std::string(s.message()));
   // The classifier needs at least one window in the judged motion.

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <memory>
 #include <set>
+#include <vector>
 
 #include "gtest/gtest.h"
 #include "models/generator.h"
@@ -85,9 +86,17 @@ MatrixD FirstSeedPose(const StyleModel& model) {
   return SeedPose(model, "march", 0);
 }
 
-// The cleanup with its opt-in leg stage; the default is the root stage alone.
-FootContactOptions Holding() {
+// The root stage alone: no heading hold, no pace floor.
+FootContactOptions RootStageOnly() {
   FootContactOptions options;
+  options.hold_heading = false;
+  options.keep_model_speed = false;
+  return options;
+}
+
+// The root stage with the opt-in leg stage.
+FootContactOptions Holding() {
+  FootContactOptions options = RootStageOnly();
   options.hold_planted_feet = true;
   return options;
 }
@@ -241,9 +250,31 @@ TEST(FootContactTest, ANonFiniteFrameDoesNotPoisonTheFramesAfterIt) {
   }
 }
 
-// On generated blends: moving the root alone removes most of the skating and
-// changes only the root's ground position; holding planted feet with leg IK
-// removes more and also changes only the thighs and shins.
+// 150 frames of a 50/50 multi-path blend of the default HFCRBM, raw.
+MatrixD GeneratedBlend(const char* a, const char* b) {
+  const StyleModel& model = DefaultHfcrbm();
+  GeneratorOptions options;
+  options.mode = InterpolationMode::kMultiPath;
+  options.style.assign(model.num_styles(), 0.0f);
+  options.style[model.FindStyle(a)] = 0.5f;
+  options.style[model.FindStyle(b)] = 0.5f;
+  options.seed_clip = a;
+  options.gibbs_iterations = 30;
+  auto generator = Generator::Create(SharedDefaultHfcrbm(), options);
+  EXPECT_TRUE(generator.ok()) << generator.status();
+  MatrixD poses(150, model.skeleton.pose_size());
+  GeneratedFrame frame;
+  for (int t = 0; t < poses.rows(); ++t) {
+    (*generator)->Step(&frame);
+    for (int c = 0; c < poses.cols(); ++c) poses(t, c) = frame.pose[c];
+  }
+  return poses;
+}
+
+// On generated blends: moving the root alone (no heading hold, no pace floor)
+// removes most of the skating and changes only the root's ground position;
+// holding planted feet with leg IK removes more and also changes only the
+// thighs and shins.
 TEST(FootContactTest, RemovesMostSkatingOfGeneratedWalks) {
   const StyleModel& model = DefaultHfcrbm();
   auto calibration = CalibrateFootContact(model);
@@ -256,23 +287,9 @@ TEST(FootContactTest, RemovesMostSkatingOfGeneratedWalks) {
   for (const auto& [a, b] :
        {std::pair<const char*, const char*>{"march", "quickwalk"},
         {"sadwalk", "sexywalk"}}) {
-    GeneratorOptions options;
-    options.mode = InterpolationMode::kMultiPath;
-    options.style.assign(model.num_styles(), 0.0f);
-    options.style[model.FindStyle(a)] = 0.5f;
-    options.style[model.FindStyle(b)] = 0.5f;
-    options.seed_clip = a;
-    options.gibbs_iterations = 30;
-    auto generator = Generator::Create(SharedDefaultHfcrbm(), options);
-    ASSERT_TRUE(generator.ok()) << generator.status();
-    MatrixD poses(150, model.skeleton.pose_size());
-    GeneratedFrame frame;
-    for (int t = 0; t < poses.rows(); ++t) {
-      (*generator)->Step(&frame);
-      for (int c = 0; c < poses.cols(); ++c) poses(t, c) = frame.pose[c];
-    }
+    const MatrixD poses = GeneratedBlend(a, b);
     const MatrixD rooted =
-        CleanFootContact(model.skeleton, *calibration, poses);
+        CleanFootContact(model.skeleton, *calibration, poses, RootStageOnly());
     const MatrixD held =
         CleanFootContact(model.skeleton, *calibration, poses, Holding());
     const double raw = Skating(model, *calibration, poses);
@@ -335,9 +352,12 @@ TEST(FootContactTest, GeneratorOptionEqualsCleaningTheRawOutput) {
   }
   EXPECT_EQ(clean_poses,
             CleanFootContact(model.skeleton, *model.foot_contact, raw_poses));
-  EXPECT_EQ(held_poses,
-            CleanFootContact(
-                model.skeleton, *model.foot_contact, raw_poses, Holding()));
+  FootContactOptions served_holding;  // the server's defaults, plus the hold
+  served_holding.hold_planted_feet = true;
+  EXPECT_EQ(
+      held_poses,
+      CleanFootContact(
+          model.skeleton, *model.foot_contact, raw_poses, served_holding));
   EXPECT_NE(clean_poses, raw_poses);
   EXPECT_NE(held_poses, clean_poses);
 }
@@ -408,6 +428,104 @@ TEST(FootContactTest, ValidatesOptions) {
   options = {};
   options.lock_delay_seconds = -0.1;
   EXPECT_FALSE(Validate(options).ok());
+  options = {};
+  options.heading_average_seconds = 0;
+  EXPECT_FALSE(Validate(options).ok());
+  options = {};
+  options.speed_average_seconds = NAN;
+  EXPECT_FALSE(Validate(options).ok());
+  options = {};
+  options.min_speed_fraction = 1.5;
+  EXPECT_FALSE(Validate(options).ok());
+}
+
+// Ground distance (m) the root covers from frame `from` to the last.
+double NetTravel(const MatrixD& poses, int from) {
+  const int last = static_cast<int>(poses.rows()) - 1;
+  return std::hypot(poses(last, 0) - poses(from, 0),
+                    poses(last, 2) - poses(from, 2));
+}
+
+// Where both feet are down and the legs move them against each other (march x
+// quickwalk), the root stage alone all but stops the walk; the served default
+// keeps at least min_speed_fraction of the model's pace.
+TEST(FootContactTest, TheServedRootKeepsTheModelsPace) {
+  const StyleModel& model = DefaultHfcrbm();
+  auto calibration = CalibrateFootContact(model);
+  ASSERT_TRUE(calibration.ok());
+  const MatrixD raw = GeneratedBlend("march", "quickwalk");
+  const MatrixD alone =
+      CleanFootContact(model.skeleton, *calibration, raw, RootStageOnly());
+  const MatrixD served = CleanFootContact(model.skeleton, *calibration, raw);
+  // After the first second, over which the pace is averaged.
+  const int from = static_cast<int>(std::lround(calibration->fps));
+  std::printf(
+      "march x quickwalk: net travel raw %.2f m, root stage %.2f m, "
+      "served %.2f m\n",
+      NetTravel(raw, from),
+      NetTravel(alone, from),
+      NetTravel(served, from));
+  EXPECT_LT(NetTravel(alone, from), 0.6 * NetTravel(raw, from));
+  EXPECT_GT(
+      NetTravel(served, from),
+      0.85 * FootContactOptions{}.min_speed_fraction * NetTravel(raw, from));
+}
+
+// The heading hold turns the whole body about the vertical: the heading
+// averaged over a second stays put, the root's height, tilt and every joint
+// stay as generated.
+TEST(FootContactTest, HeadingHoldRemovesUnaskedTurning) {
+  const StyleModel& model = DefaultHfcrbm();
+  // A pose walking forward 1.2 m/s while turning 10 degrees a second.
+  const MatrixD pose = FirstSeedPose(model);
+  const double fps = 30, turn = 10 * M_PI / 180 / fps;
+  MatrixD poses = pose.replicate(300, 1);
+  const Mat3 root =
+      mocap::ExpMapToRotation(Vec3(pose(0, 3), pose(0, 4), pose(0, 5)));
+  Vec3 position(pose(0, 0), pose(0, 1), pose(0, 2));
+  for (int t = 0; t < poses.rows(); ++t) {
+    const Mat3 r = HeadingRotation(turn * t) * root;
+    const Vec3 e = mocap::RotationToExpMap(r);
+    const Vec3 forward = r.col(0).cross(Vec3::UnitY()).normalized();
+    position += 1.2 / fps * forward;
+    for (int k = 0; k < 3; ++k) poses(t, 3 + k) = e[k];
+    poses(t, 0) = position.x();
+    poses(t, 2) = position.z();
+    EXPECT_NEAR(RootHeading(r) - RootHeading(root),
+                std::remainder(turn * t, 2 * M_PI),
+                1e-9);
+  }
+  HeadingHold hold(fps);
+  MatrixD held = poses;
+  std::vector<double> corrections;
+  for (int t = 0; t < held.rows(); ++t) {
+    hold.Apply(held.row(t).data());
+    corrections.push_back(hold.correction());
+  }
+  auto heading = [](const MatrixD& p, int t) {
+    return RootHeading(
+        mocap::ExpMapToRotation(Vec3(p(t, 3), p(t, 4), p(t, 5))));
+  };
+  // After the first second the heading no longer moves.
+  for (int t = 31; t < held.rows(); ++t) {
+    EXPECT_NEAR(
+        std::remainder(heading(held, t) - heading(held, 30), 2 * M_PI), 0, 1e-6)
+        << t;
+  }
+  for (int t = 0; t < held.rows(); ++t) {
+    EXPECT_EQ(held(t, 1), poses(t, 1));
+    for (int c = 6; c < held.cols(); ++c) EXPECT_EQ(held(t, c), poses(t, c));
+    // Only a turn about the vertical: the root's up axis is unchanged.
+    const Mat3 a =
+        mocap::ExpMapToRotation(Vec3(held(t, 3), held(t, 4), held(t, 5)));
+    const Mat3 b =
+        mocap::ExpMapToRotation(Vec3(poses(t, 3), poses(t, 4), poses(t, 5)));
+    EXPECT_LT((a - HeadingRotation(corrections[t]) * b).norm(), 1e-9) << t;
+  }
+  // The walk goes straight: its last 5 s travel 6 m along one line.
+  const Vec3 d1(held(150, 0) - held(30, 0), 0, held(150, 2) - held(30, 2));
+  const Vec3 d2(held(299, 0) - held(150, 0), 0, held(299, 2) - held(150, 2));
+  EXPECT_GT(d1.normalized().dot(d2.normalized()), std::cos(M_PI / 180));
 }
 
 }  // namespace

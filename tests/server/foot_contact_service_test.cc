@@ -134,6 +134,9 @@ TEST_F(FootContactServiceTest, SessionsAreCleanedUnlessTheyAskForRawMotion) {
             std::abs(cleaned[t].exp_map(c) - raw[t].exp_map(c));
         if (c == 0 || c == 2) {
           max_ground_change = std::max(max_ground_change, change);
+        } else if (c >= 3 && c < 6) {
+          // The root's rotation: turned about the vertical by the heading
+          // hold, checked below.
         } else if (may_change[c]) {
           max_leg_change = std::max(max_leg_change, change);
         } else {
@@ -141,6 +144,14 @@ TEST_F(FootContactServiceTest, SessionsAreCleanedUnlessTheyAskForRawMotion) {
         }
       }
       EXPECT_EQ(cleaned[t].root_position().y(), raw[t].root_position().y());
+      // The heading hold turns the body about the vertical only: the root's
+      // up axis stays as generated (float channels).
+      auto up = [](const v1::Frame& f) {
+        return mocap::ExpMapToRotation(
+                   Vec3(f.exp_map(3), f.exp_map(4), f.exp_map(5)))
+            .col(1);
+      };
+      EXPECT_NEAR(up(cleaned[t]).y(), up(raw[t]).y(), 1e-5) << t;
     }
     EXPECT_GT(max_ground_change, 0.01);
     if (hold) {

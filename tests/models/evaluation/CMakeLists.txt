@@ -113,3 +113,7 @@ set_tests_properties(models_evaluation_tool_bottom_reconstruction_needs_an_hfcrb
 # criterion checks fails it. Their figures are in docs/EVALUATION.md.
 stylemotion_test(models_evaluation_judge_gates_test SOURCES judge_gates_test.cc
                  LIBS stylemotion_evaluation)
+
+# The served march+quickwalk blend walks and goes straight (issue 22).
+stylemotion_test(models_evaluation_served_blend_test SOURCES served_blend_test.cc
+                 LIBS stylemotion_evaluation)

@@ -53,14 +53,21 @@ TEST(RunExperiment, RunsEveryApproachOnTwoStylesOfTheDefaultModels) {
   // The reference row blends real walking: it must pass.
   EXPECT_EQ(result->summaries[4].approach, Approach::kAnimationBlend);
   EXPECT_EQ(result->summaries[4].blend_successes, 2);
-  // Served rows follow, in the order of their raw rows, and slide less.
+  // Served rows follow, in the order of their raw rows: they slide less and
+  // go straighter, and the HFCRBM's keep walking (march x quickwalk is the
+  // pair whose legs disagree).
   for (int k = 0; k < 4; ++k) {
     const ApproachSummary& raw = result->summaries[k];
     const ApproachSummary& served = result->summaries[5 + k];
     EXPECT_EQ(served.approach, ServedOf(raw.approach));
     EXPECT_TRUE(IsServed(served.approach));
-    EXPECT_LT(served.median_foot_skating, 0.6 * raw.median_foot_skating)
+    EXPECT_LT(served.median_foot_skating, raw.median_foot_skating)
         << ApproachTitle(raw.approach);
+    EXPECT_LE(served.median_heading_drift, raw.median_heading_drift)
+        << ApproachTitle(raw.approach);
+    if (UsesHfcrbm(raw.approach)) {
+      EXPECT_GE(served.min_net_speed_ratio, 0.8) << ApproachTitle(raw.approach);
+    }
   }
 
   // The JSON parses and holds every summary and every run.

@@ -1,10 +1,14 @@
 #include "models/evaluation/weight_sweep.h"
 
+#include <array>
 #include <atomic>
 #include <cmath>
+#include <limits>
+#include <map>
 #include <mutex>
 #include <set>
 #include <thread>
+#include <tuple>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -51,7 +55,8 @@ absl::StatusOr<std::vector<WeightSweepPoint>> RunWeightSweep(
     std::shared_ptr<const StyleModel> fcrbm,
     std::shared_ptr<const StyleModel> hfcrbm,
     const Judge& judge,
-    const WeightSweepOptions& options) {
+    const WeightSweepOptions& options,
+    std::vector<WeightSweepClip>* clips_out) {
   if (absl::Status s = Validate(options); !s.ok()) return s;
   const RealClips& clips = judge.clips();
   std::vector<int> styles;
@@ -91,7 +96,7 @@ absl::StatusOr<std::vector<WeightSweepPoint>> RunWeightSweep(
   for (Approach approach : options.approaches) {
     for (double weight : options.weights) {
       WeightSweepPoint point;
-      point.approach = approach;
+      point.approach = options.served ? ServedOf(approach) : approach;
       point.weight_a = weight;
       points.push_back(point);
       for (int a : styles) {
@@ -104,6 +109,16 @@ absl::StatusOr<std::vector<WeightSweepPoint>> RunWeightSweep(
     }
   }
 
+  std::map<const StyleModel*, FootContactCalibration> calibrations;
+  if (options.served) {
+    for (const auto& model : {fcrbm, hfcrbm}) {
+      if (model == nullptr) continue;
+      auto calibration = CalibrateFootContact(*model, options.served_cleanup);
+      if (!calibration.ok()) return calibration.status();
+      calibrations[model.get()] = *calibration;
+    }
+  }
+  if (clips_out != nullptr) clips_out->clear();
   const int frames = static_cast<int>(std::lround(options.seconds * clips.fps));
   std::atomic<int> next{0};
   std::mutex mutex;
@@ -126,8 +141,21 @@ absl::StatusOr<std::vector<WeightSweepPoint>> RunWeightSweep(
                                                       frames,
                                                       options.generation);
       Verdict verdict;
-      if (poses.ok())
-        verdict = judge.Evaluate(*poses, job.a, job.b, point.weight_a);
+      if (poses.ok()) {
+        if (options.served && point.approach != Approach::kAnimationBlend) {
+          const StyleModel& model =
+              UsesHfcrbm(point.approach) ? *hfcrbm : *fcrbm;
+          verdict = judge.Evaluate(CleanFootContact(model.skeleton,
+                                                    calibrations.at(&model),
+                                                    *poses,
+                                                    options.served_cleanup),
+                                   job.a,
+                                   job.b,
+                                   point.weight_a);
+        } else {
+          verdict = judge.Evaluate(*poses, job.a, job.b, point.weight_a);
+        }
+      }
       const std::vector<double>& p = verdict.measurement.style_probabilities;
       std::lock_guard<std::mutex> lock(mutex);
       if (!poses.ok()) {
@@ -135,6 +163,17 @@ absl::StatusOr<std::vector<WeightSweepPoint>> RunWeightSweep(
         continue;
       }
       WeightSweepPoint& out = points[job.point];
+      if (clips_out != nullptr) {
+        const bool moving = verdict.measurement.moving_windows > 0;
+        clips_out->push_back({point.approach,
+                              point.weight_a,
+                              job.a,
+                              job.b,
+                              moving ? verdict.position.t
+                                     : std::numeric_limits<double>::quiet_NaN(),
+                              verdict.measurement.motion.net_speed.speed,
+                              verdict.measurement.cues});
+      }
       const double pa = p[job.a], pb = p[job.b];
       int top = 0;
       for (int s = 1; s < static_cast<int>(p.size()); ++s) {
@@ -203,6 +242,70 @@ std::string WeightSweepToMarkdown(const std::vector<WeightSweepPoint>& points) {
         p.mean_p_b,
         p.mean_p_other,
         100 * p.c4_blend_rate);
+  }
+  return out;
+}
+
+namespace {
+
+// Whether x, y, z move one way (both steps of the same sign, or none).
+bool Monotone(double x, double y, double z) {
+  return ((y - x) * (z - y) >= 0) && std::isfinite(x + y + z);
+}
+
+}  // namespace
+
+std::string StyleControllerToMarkdown(const std::vector<WeightSweepClip>& clips,
+                                      double low,
+                                      double mid,
+                                      double high) {
+  // [approach][a][b] -> clip index per weight.
+  std::map<std::tuple<Approach, int, int>,
+           std::array<const WeightSweepClip*, 3>>
+      pairs;
+  for (const WeightSweepClip& c : clips) {
+    if (c.a >= c.b) continue;
+    const int k = std::abs(c.weight_a - low) < 1e-9    ? 0
+                  : std::abs(c.weight_a - mid) < 1e-9  ? 1
+                  : std::abs(c.weight_a - high) < 1e-9 ? 2
+                                                       : -1;
+    if (k < 0) continue;
+    auto [it, inserted] = pairs.try_emplace({c.approach, c.a, c.b});
+    if (inserted) it->second.fill(nullptr);
+    it->second[k] = &c;
+  }
+  std::map<Approach, std::array<int, 3 + kNumCues>> counts;
+  for (const auto& [key, at] : pairs) {
+    if (!at[0] || !at[1] || !at[2]) continue;
+    std::array<int, 3 + kNumCues>& n = counts[std::get<0>(key)];
+    ++n[0];
+    // t falls as a's weight rises: t(low) > t(mid) > t(high).
+    n[1] +=
+        at[0]->position > at[1]->position && at[1]->position > at[2]->position;
+    n[2] += Monotone(at[0]->net_speed, at[1]->net_speed, at[2]->net_speed);
+    for (int k = 0; k < kNumCues; ++k) {
+      n[3 + k] += Monotone(at[0]->cues[k], at[1]->cues[k], at[2]->cues[k]);
+    }
+  }
+  if (counts.empty()) return "";
+  std::string out = absl::StrFormat(
+      "Style controller: pairs a < b at weights %.1f / %.1f / %.1f of a.\n\n"
+      "| Approach | pairs | positions in order | net speed monotone |",
+      low,
+      mid,
+      high);
+  for (int k = 0; k < kNumCues; ++k) {
+    absl::StrAppend(&out, " ", CueName(k), " monotone |");
+  }
+  absl::StrAppend(&out, "\n|---|---:|---:|---:|");
+  for (int k = 0; k < kNumCues; ++k) absl::StrAppend(&out, "---:|");
+  absl::StrAppend(&out, "\n");
+  for (const auto& [approach, n] : counts) {
+    absl::StrAppendFormat(&out, "| %s | %d |", ApproachTitle(approach), n[0]);
+    for (int k = 1; k < 3 + kNumCues; ++k) {
+      absl::StrAppendFormat(&out, " %.0f%% |", 100.0 * n[k] / n[0]);
+    }
+    absl::StrAppend(&out, "\n");
   }
   return out;
 }

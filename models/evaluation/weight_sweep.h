@@ -16,6 +16,7 @@
 #include "absl/status/statusor.h"
 #include "models/evaluation/experiment.h"
 #include "models/evaluation/judge.h"
+#include "models/foot_contact.h"
 #include "models/model.h"
 
 namespace stylemotion::evaluation {
@@ -28,6 +29,10 @@ struct WeightSweepOptions {
   uint64_t seed = 1;
   double seconds = kWindowSeconds;
   GenerationSettings generation;
+  // Judge the model approaches' clips after this cleanup, as the server
+  // streams them (the animation blend is never cleaned).
+  bool served = false;
+  FootContactOptions served_cleanup;
   int threads = 2;
   std::function<void(int done, int total)> progress;  // serialised
 };
@@ -53,13 +58,35 @@ struct WeightSweepPoint {
   double c4_rate = 0, c5_rate = 0, success_rate = 0;
 };
 
+// One clip of the sweep, as the judge measured it.
+struct WeightSweepClip {
+  Approach approach = Approach::kHfcrbmMultiPath;
+  double weight_a = 0.5;
+  int a = 0, b = 0;
+  double position = 0;  // C4 position t; NaN without a moving window
+  double net_speed = 0;
+  CueValues cues{};
+};
+
+// The sweep; with `clips` also every clip's measures.
 absl::StatusOr<std::vector<WeightSweepPoint>> RunWeightSweep(
     std::shared_ptr<const StyleModel> fcrbm,
     std::shared_ptr<const StyleModel> hfcrbm,
     const Judge& judge,
-    const WeightSweepOptions& options);
+    const WeightSweepOptions& options,
+    std::vector<WeightSweepClip>* clips = nullptr);
 
 std::string WeightSweepToMarkdown(const std::vector<WeightSweepPoint>& points);
+
+// A style controller (issue 22): for every pair a < b (seeded by a) at the
+// weights `low` < `mid` < `high` of a, the fraction of pairs whose positions
+// sit in that order along the a-b axis (t falls as a's weight rises), whose
+// net speed moves monotonically with the weight, and whose cues each do.
+// Empty when the sweep lacks any of the three weights.
+std::string StyleControllerToMarkdown(const std::vector<WeightSweepClip>& clips,
+                                      double low = 0.3,
+                                      double mid = 0.5,
+                                      double high = 0.7);
 
 }  // namespace stylemotion::evaluation
 

@@ -22,6 +22,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -38,6 +39,7 @@
 #include "models/evaluation/real_clips.h"
 #include "models/evaluation/reconstruction.h"
 #include "models/evaluation/weight_sweep.h"
+#include "models/foot_contact.h"
 #include "models/model_file.h"
 #include "models/render/heatmap.h"
 #include "models/render/plot.h"
@@ -117,6 +119,21 @@ ABSL_FLAG(std::string,
           "",
           "markdown file to write (the report's tables)");
 ABSL_FLAG(std::string, heatmap_dir, "", "folder for heatmap_<approach>.png");
+ABSL_FLAG(bool,
+          sweep_served,
+          false,
+          "--sweep_weights judges the model clips served (after the cleanup "
+          "the served rows use)");
+ABSL_FLAG(std::string,
+          weight_plot,
+          "",
+          "prefix P: P_net_speed.png and P_ankle_lift.png, the net speed and "
+          "ankle lift of --weight_plot_pair blended at weights 0, 0.1, ... 1: "
+          "the real linear blend and HFCRBM multi-path, raw and served");
+ABSL_FLAG(std::string,
+          weight_plot_pair,
+          "march:quickwalk",
+          "a:b for --weight_plot (the weight is b's)");
 ABSL_FLAG(std::string,
           position_plot,
           "",
@@ -260,6 +277,99 @@ absl::Status WritePositionPlot(const ExperimentResult& result,
   return render::WriteLinePlot(path, series, options);
 }
 
+// "a:b", two different styles of `clips`, as indices; `flag` names the flag
+// in the error.
+absl::StatusOr<std::pair<int, int>> ParseStylePair(const RealClips& clips,
+                                                   const std::string& flag,
+                                                   const std::string& pair) {
+  const std::vector<std::string> names = absl::StrSplit(pair, ':');
+  const int a = names.size() == 2 ? clips.Find(names[0]) : -1;
+  const int b = names.size() == 2 ? clips.Find(names[1]) : -1;
+  if (a < 0 || b < 0 || a == b) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--", flag, ": '", pair, "' is not two different known styles a:b"));
+  }
+  return std::make_pair(a, b);
+}
+
+// --weight_plot: net speed and ankle lift of one pair against the weight of
+// b, for the real linear blend and HFCRBM multi-path (raw and served).
+int RunWeightPlot(std::shared_ptr<const StyleModel> fcrbm,
+                  std::shared_ptr<const StyleModel> hfcrbm,
+                  const Judge& judge,
+                  const ExperimentOptions& experiment) {
+  const RealClips& clips = judge.clips();
+  const std::string pair = absl::GetFlag(FLAGS_weight_plot_pair);
+  const std::vector<std::string> names = absl::StrSplit(pair, ':');
+  const auto styles = ParseStylePair(clips, "weight_plot_pair", pair);
+  if (!styles.ok()) return Fail(std::string(styles.status().message()));
+  const auto [a, b] = *styles;
+  auto calibration = CalibrateFootContact(*hfcrbm, experiment.served_cleanup);
+  if (!calibration.ok())
+    return Fail(std::string(calibration.status().message()));
+  const int frames =
+      static_cast<int>(std::lround(experiment.seconds * clips.fps));
+  std::vector<render::Series> speed = {{"real linear blend", {}},
+                                       {"HFCRBM multi-path, served", {}},
+                                       {"HFCRBM multi-path, raw", {}}};
+  std::vector<render::Series> lift = speed;
+  for (int k = 0; k <= 10; ++k) {
+    const double weight_b = 0.1 * k;
+    std::vector<MatrixD> clips_at(3);
+    for (Approach approach :
+         {Approach::kAnimationBlend, Approach::kHfcrbmMultiPath}) {
+      auto poses = BlendClip(approach,
+                             clips,
+                             fcrbm,
+                             hfcrbm,
+                             a,
+                             b,
+                             1 - weight_b,
+                             /*seed=*/1,
+                             frames,
+                             experiment.generation);
+      if (!poses.ok()) return Fail(std::string(poses.status().message()));
+      if (approach == Approach::kAnimationBlend) {
+        clips_at[0] = *std::move(poses);
+      } else {
+        clips_at[1] = CleanFootContact(
+            hfcrbm->skeleton, *calibration, *poses, experiment.served_cleanup);
+        clips_at[2] = *std::move(poses);
+      }
+    }
+    for (int s = 0; s < 3; ++s) {
+      const ClipMeasurement m = judge.Measure(clips_at[s]);
+      speed[s].values.push_back(m.motion.net_speed.speed);
+      lift[s].values.push_back(m.cues[kAnkleLift]);
+    }
+  }
+  const std::string prefix = absl::GetFlag(FLAGS_weight_plot);
+  for (const auto& [series, what, unit] :
+       {std::make_tuple(&speed, "net_speed", "net speed (m/s)"),
+        std::make_tuple(&lift, "ankle_lift", "ankle lift (m)")}) {
+    render::LinePlotOptions options;
+    options.title = absl::StrFormat("%s x %s: %s against the weight of %s",
+                                    names[0],
+                                    names[1],
+                                    unit,
+                                    names[1]);
+    options.x_label = absl::StrCat("weight of ", names[1]);
+    options.x_start = 0;
+    options.x_step = 0.1;
+    options.y_label = unit;
+    options.y_min = 0;
+    options.width = 560;
+    options.height = 300;
+    const std::string path = absl::StrCat(prefix, "_", what, ".png");
+    if (absl::Status s = render::WriteLinePlot(path, *series, options);
+        !s.ok()) {
+      return Fail(std::string(s.message()));
+    }
+    std::fprintf(stderr, "wrote %s\n", path.c_str());
+  }
+  return 0;
+}
+
 // --sweep_weights: the weight sweep (weight_sweep.h) with the experiment's
 // styles, approaches (default: HFCRBM multi-path and animation blending),
 // Gibbs iterations and threads.
@@ -289,13 +399,9 @@ int RunPosteriorPairs(std::shared_ptr<const StyleModel> fcrbm,
   std::vector<PairSeparationRow> rows;
   for (const std::string& pair : pairs) {
     const std::vector<std::string> names = absl::StrSplit(pair, ':');
-    const int a = names.size() == 2 ? clips.Find(names[0]) : -1;
-    const int b = names.size() == 2 ? clips.Find(names[1]) : -1;
-    if (a < 0 || b < 0 || a == b) {
-      return Fail(absl::StrCat("--posterior_pairs: '",
-                               pair,
-                               "' is not two different known styles a:b"));
-    }
+    const auto styles = ParseStylePair(clips, "posterior_pairs", pair);
+    if (!styles.ok()) return Fail(std::string(styles.status().message()));
+    const auto [a, b] = *styles;
     for (Approach approach :
          {Approach::kHfcrbmMultiPath, Approach::kAnimationBlend}) {
       const absl::StatusOr<MatrixD> poses = BlendClip(approach,
@@ -395,14 +501,20 @@ int RunSweep(std::shared_ptr<const StyleModel> fcrbm,
   options.generation = experiment.generation;
   options.threads = experiment.threads;
   options.seconds = experiment.seconds;
+  options.served = absl::GetFlag(FLAGS_sweep_served);
+  options.served_cleanup = experiment.served_cleanup;
   options.progress = [](int done, int total) {
     if (done % 20 == 0 || done == total) {
       std::fprintf(stderr, "[%4d/%d] sweep clips\n", done, total);
     }
   };
-  auto points = RunWeightSweep(fcrbm, hfcrbm, judge, options);
+  std::vector<WeightSweepClip> clips;
+  auto points = RunWeightSweep(fcrbm, hfcrbm, judge, options, &clips);
   if (!points.ok()) return Fail(std::string(points.status().message()));
-  return PrintAndWriteMarkdown(WeightSweepToMarkdown(*points));
+  std::string markdown = WeightSweepToMarkdown(*points);
+  const std::string controller = StyleControllerToMarkdown(clips);
+  if (!controller.empty()) absl::StrAppend(&markdown, "\n", controller);
+  return PrintAndWriteMarkdown(markdown);
 }
 
 // The folders the outputs go to exist and are writable, checked before a
@@ -425,6 +537,7 @@ absl::Status CheckOutputs() {
            {"json_out", dir_of(absl::GetFlag(FLAGS_json_out))},
            {"markdown_out", dir_of(absl::GetFlag(FLAGS_markdown_out))},
            {"position_plot", dir_of(absl::GetFlag(FLAGS_position_plot))},
+           {"weight_plot", dir_of(absl::GetFlag(FLAGS_weight_plot))},
            {"heatmap_dir", absl::GetFlag(FLAGS_heatmap_dir)},
            {"posterior_plot_dir", absl::GetFlag(FLAGS_posterior_plot_dir)}}) {
     if (absl::Status s = check_dir(flag, dir); !s.ok()) return s;
@@ -528,6 +641,9 @@ int Main() {
 
   if (!absl::GetFlag(FLAGS_sweep_weights).empty()) {
     return RunSweep(*fcrbm, *hfcrbm, **judge, options);
+  }
+  if (!absl::GetFlag(FLAGS_weight_plot).empty()) {
+    return RunWeightPlot(*fcrbm, *hfcrbm, **judge, options);
   }
   if (!absl::GetFlag(FLAGS_posterior_pairs).empty()) {
     return RunPosteriorPairs(*fcrbm, *hfcrbm, **judge, options);

@@ -117,3 +117,24 @@ stylemotion_test(models_evaluation_judge_gates_test SOURCES judge_gates_test.cc
 # The served march+quickwalk blend walks and goes straight (issue 22).
 stylemotion_test(models_evaluation_served_blend_test SOURCES served_blend_test.cc
                  LIBS stylemotion_evaluation)
+
+# --weight_plot end to end: both plots written; a bad pair is named.
+set(weight_plot_dir "${CMAKE_BINARY_DIR}/test_work/models_evaluation_tool_weight_plot")
+file(MAKE_DIRECTORY "${weight_plot_dir}")
+add_test(NAME models_evaluation_tool_weight_plot
+         COMMAND stylemotion-evaluate
+                 --hfcrbm=${PROJECT_SOURCE_DIR}/models/trained/default_hfcrbm.smm
+                 --fcrbm=${PROJECT_SOURCE_DIR}/models/trained/default_fcrbm.smm
+                 --data_dir=${STYLEMOTION_DATA_DIR} --gibbs_iterations=10
+                 --weight_plot=w
+         WORKING_DIRECTORY "${weight_plot_dir}")
+set_tests_properties(models_evaluation_tool_weight_plot PROPERTIES
+                     PASS_REGULAR_EXPRESSION "wrote w_net_speed.png.*wrote w_ankle_lift.png")
+add_test(NAME models_evaluation_tool_names_a_bad_weight_plot_pair
+         COMMAND stylemotion-evaluate
+                 --hfcrbm=${PROJECT_SOURCE_DIR}/models/trained/default_hfcrbm.smm
+                 --fcrbm=${PROJECT_SOURCE_DIR}/models/trained/default_fcrbm.smm
+                 --data_dir=${STYLEMOTION_DATA_DIR} --weight_plot=w --weight_plot_pair=march:march
+         WORKING_DIRECTORY "${weight_plot_dir}")
+set_tests_properties(models_evaluation_tool_names_a_bad_weight_plot_pair PROPERTIES
+                     PASS_REGULAR_EXPRESSION "'march:march' is not two different known styles")

@@ -3,6 +3,8 @@
 #include "models/evaluation/weight_sweep.h"
 
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "gtest/gtest.h"
 #include "models/model_file.h"
@@ -40,6 +42,57 @@ TEST(WeightSweep, BlendsLeanTowardsTheHeavierStyle) {
   EXPECT_GT((*points)[2].mean_p_b, (*points)[2].mean_p_a);
   const std::string markdown = WeightSweepToMarkdown(*points);
   EXPECT_NE(markdown.find("| Animation blending"), std::string::npos);
+}
+
+// The served sweep judges cleaned clips and records every clip's measures.
+TEST(WeightSweep, ServedSweepRecordsEveryClip) {
+  auto hfcrbm = ReadSharedModelFile(stylemotion::testing::SourceDir() +
+                                    "/models/trained/default_hfcrbm.smm");
+  ASSERT_TRUE(hfcrbm.ok()) << hfcrbm.status();
+  WeightSweepOptions options;
+  options.weights = {0.3, 0.5, 0.7};
+  options.styles = {"march", "sadwalk"};
+  options.seconds = 4;
+  options.generation.gibbs_iterations = 10;
+  options.served = true;
+  std::vector<WeightSweepClip> clips;
+  auto points = RunWeightSweep(
+      nullptr, *hfcrbm, testing::DefaultJudge(), options, &clips);
+  ASSERT_TRUE(points.ok()) << points.status();
+  // 2 approaches x 3 weights x 2 ordered pairs.
+  ASSERT_EQ(clips.size(), 12u);
+  for (const WeightSweepClip& c : clips) EXPECT_GT(c.net_speed, 0);
+  const std::string table = StyleControllerToMarkdown(clips);
+  EXPECT_NE(table.find("| Animation blending (time-warped linear) | 1 |"),
+            std::string::npos)
+      << table;
+}
+
+// The controller summary counts a pair whose positions fall as a's weight
+// rises as in order, and a cue that goes up then down as not monotone.
+TEST(StyleController, CountsOrderAndMonotoneFigures) {
+  std::vector<WeightSweepClip> clips;
+  const double weights[] = {0.3, 0.5, 0.7};
+  for (int k = 0; k < 3; ++k) {
+    WeightSweepClip in_order{Approach::kHfcrbmMultiPath,
+                             weights[k],
+                             0,
+                             1,
+                             0.8 - 0.3 * k,
+                             1.0 + 0.1 * k};
+    in_order.cues[kAnkleLift] = k == 1 ? 0.1 : 0.3;  // dips: not monotone
+    clips.push_back(in_order);
+    WeightSweepClip reversed{
+        Approach::kHfcrbmMultiPath, weights[k], 0, 2, 0.2 + 0.3 * k, 1.0};
+    clips.push_back(reversed);
+  }
+  const std::string table = StyleControllerToMarkdown(clips);
+  // 2 pairs: 1 in order; net speed monotone in both (one constant); ankle
+  // lift monotone in 1.
+  EXPECT_NE(table.find("| HFCRBM multi-path (hidden layer) | 2 | 50% | 100% |"),
+            std::string::npos)
+      << table;
+  EXPECT_EQ(StyleControllerToMarkdown({}), "");
 }
 
 TEST(WeightSweep, RejectsBadOptions) {

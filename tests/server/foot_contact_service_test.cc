@@ -122,7 +122,8 @@ TEST_F(FootContactServiceTest, SessionsAreCleanedUnlessTheyAskForRawMotion) {
     EXPECT_TRUE(started.foot_contact_cleanup());
     EXPECT_EQ(started.hold_planted_feet(), hold);
     ASSERT_EQ(cleaned.size(), static_cast<size_t>(kFrames));
-    // The root moves on the ground (and with the leg stage the legs bend);
+    // The root moves on the ground and turns about the vertical (and with the
+    // leg stage the legs bend);
     // everything else is as generated.
     const std::vector<bool> may_change =
         MayChange(*model, raw[0].exp_map_size(), hold);

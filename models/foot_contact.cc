@@ -18,11 +18,16 @@ double ContactWeight(double height_above_ground, double full, double none) {
   return (none - height_above_ground) / (none - full);
 }
 
-// Weiszfeld iterations for the geometric median and the distance (m) below
-// which a point counts as agreeing exactly.
 // The floor of keep_model_speed applies while the legs step at least this
 // fraction of the model's pace.
 constexpr double kSteppingFraction = 0.5;
+
+// x within [lo, hi]; lo when x is not a number.
+double Within(double x, double lo, double hi) {
+  return std::isfinite(x) ? std::clamp(x, lo, hi) : lo;
+}
+// Weiszfeld iterations for the geometric median and the distance (m) below
+// which a point counts as agreeing exactly.
 constexpr int kMedianIterations = 20;
 constexpr double kMedianEpsilon = 1e-5;
 
@@ -73,16 +78,16 @@ absl::Status Validate(const FootContactOptions& options) {
                      options.max_lock_slip_metres,
                      " must be finite and > 0"));
   }
-  if (!(options.heading_average_seconds > 0 &&
+  if (!(options.heading_average_seconds >= 0.1 &&
         options.heading_average_seconds <= 10) ||
       !(options.speed_average_seconds > 0 &&
         options.speed_average_seconds <= 10)) {
     return absl::InvalidArgumentError(
         absl::StrCat("foot contact heading_average_seconds ",
                      options.heading_average_seconds,
-                     " and speed_average_seconds ",
+                     " must be in [0.1, 10] and speed_average_seconds ",
                      options.speed_average_seconds,
-                     " must be in (0, 10]"));
+                     " in (0, 10]"));
   }
   if (!(options.min_speed_fraction >= 0 && options.min_speed_fraction <= 1)) {
     return absl::InvalidArgumentError(
@@ -163,10 +168,10 @@ FootContactCleanup::FootContactCleanup(
     : skeleton_(skeleton),
       calibration_(calibration),
       options_(options),
-      heading_(calibration.fps > 0 ? calibration.fps : 30,
-               options.heading_average_seconds > 0
-                   ? options.heading_average_seconds
-                   : 1.0) {
+      // Bounded, so that invalid options or calibrations (with which frames
+      // pass through) cannot size the heading window.
+      heading_(Within(calibration.fps, 1, 1000),
+               Within(options.heading_average_seconds, 0.1, 10)) {
   const std::set<int> needed = FootChain(skeleton_, calibration_.bones);
   // A calibration not made by CalibrateFootContact for this skeleton may name
   // a chain too long for ChainPose, and options may be invalid: then Apply

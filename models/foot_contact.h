@@ -23,10 +23,10 @@
 // Where both feet are down and the legs move them against each other, the
 // median keeps the root nearly still and the walk walks on the spot, so with
 // `keep_model_speed` (on by default) the root's mean velocity over about a
-// second never falls below `min_speed_fraction` of the model's while the legs
-// step (their contact points move against the root at half the model's pace
-// or more; a pose that stands while its root slides keeps its feet). This
-// stage changes only the root's ground position.
+// second, along the model's, does not fall below `min_speed_fraction` of the
+// model's while the legs step (their contact points move against the root at
+// half the model's pace or more; a pose that stands while its root slides keeps
+// its feet). This stage changes only the root's ground position.
 //
 // 2. The legs (`hold_planted_feet`, off by default). Where the legs disagree
 // (both feet down,
@@ -97,9 +97,10 @@ struct FootContactOptions {
   bool hold_heading = true;
   double heading_average_seconds = 1.0;
   // Root stage: keep the model's pace. The feet shape the root's motion
-  // within a step; the root's mean ground velocity over about
-  // `speed_average_seconds` is the model's (exponential means of both), so
-  // legs that disagree can no longer make the walk walk on the spot.
+  // within a step; while the legs step, the root's mean ground velocity over
+  // about `speed_average_seconds` (exponential means), along the model's, is
+  // at least `min_speed_fraction` of the model's, so legs that disagree can no
+  // longer make the walk walk on the spot.
   bool keep_model_speed = true;
   double speed_average_seconds = 1.0;
   double min_speed_fraction = 0.9;
@@ -127,7 +128,8 @@ class FootContactCleanup {
                      const FootContactOptions& options = {});
 
   // Rewrites the next frame of the stream in place: the root ground position
-  // (pose_row[0] and [2]) and, with hold_planted_feet, the thigh and knee
+  // (pose_row[0] and [2]), with hold_heading the root rotation (pose_row[3..5],
+  // turned about the vertical) and, with hold_planted_feet, the thigh and knee
   // rotations of a leg whose planted points have left their locks. The first
   // frame passes through unchanged, and so does a frame with a non-finite
   // value, after which the stream starts afresh.
@@ -136,7 +138,7 @@ class FootContactCleanup {
   // Forgets the stream (the next frame passes through).
   void Reset() {
     has_previous_ = false;
-    heading_.Reset();
+    heading_.Restart();
     model_velocity_ = feet_velocity_ = Vec3::Zero();
     leg_speed_ = 0;
     locked_.fill(false);

@@ -42,9 +42,10 @@ struct GeneratorOptions {
   bool mean_field = false;   // use probabilities instead of sampled hiddens
   float init_noise = -1;     // < 0: the model's default
   uint64_t rng_seed = 1;
-  // Re-derives the root's ground motion from the planted feet
-  // (foot_contact.h) in the emitted poses; features and the model's history
-  // are not affected. Needs StyleModel::foot_contact.
+  // The served cleanup (foot_contact.h) of the emitted poses: heading held,
+  // the root's ground motion re-derived from the planted feet, on average no
+  // slower than 0.9 of the model's pace; features and the model's history are
+  // not affected. Needs StyleModel::foot_contact.
   bool foot_contact_cleanup = false;
   // With the cleanup, also bends planted legs to hold their feet
   // (FootContactOptions::hold_planted_feet); changes the legs' pose.

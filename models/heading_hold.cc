@@ -24,10 +24,15 @@ HeadingHold::HeadingHold(double fps, double average_seconds)
               0.0) {}
 
 void HeadingHold::Reset() {
+  Restart();
+  base_ = correction_ = 0;
+}
+
+void HeadingHold::Restart() {
+  base_ = correction_;
   filled_ = next_ = 0;
   sum_ = 0;
   has_previous_ = has_target_ = false;
-  correction_ = 0;
 }
 
 void HeadingHold::Apply(double* pose_row) {
@@ -50,7 +55,7 @@ void HeadingHold::Apply(double* pose_row) {
     target_ = mean;
     has_target_ = true;
   }
-  correction_ = has_target_ ? target_ - mean : 0;
+  correction_ = base_ + (has_target_ ? target_ - mean : 0);
 
   const double raw_x = pose_row[0], raw_z = pose_row[2];
   const Mat3 turn = HeadingRotation(correction_);

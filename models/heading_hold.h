@@ -32,6 +32,10 @@ class HeadingHold {
   void Apply(double* pose_row);
   // Forgets the stream.
   void Reset();
+  // Starts the stream's averaging afresh but keeps turning the body by the
+  // correction in effect, so that the heading does not snap back after a
+  // frame the caller could not use.
+  void Restart();
 
   // The correction applied to the last frame (radians).
   double correction() const { return correction_; }
@@ -44,6 +48,7 @@ class HeadingHold {
   double previous_heading_ = 0;  // unwrapped, as generated
   double target_ = 0;            // the mean heading to hold
   double correction_ = 0;
+  double base_ = 0;  // correction carried over a Restart
   double previous_raw_x_ = 0, previous_raw_z_ = 0;
   double previous_x_ = 0, previous_z_ = 0;
 };

@@ -227,7 +227,7 @@ int Feet() {
     MatrixD poses;
   } versions[] = {
       {"raw model output", *raw},
-      {"root stage (served)",
+      {"served (heading hold, root stage)",
        CleanFootContact(h.skeleton, *h.foot_contact, *raw)},
       {"root and leg stages (opt-in)",
        CleanFootContact(h.skeleton, *h.foot_contact, *raw, holding)}};

@@ -522,6 +522,20 @@ TEST(FootContactTest, HeadingHoldRemovesUnaskedTurning) {
         mocap::ExpMapToRotation(Vec3(poses(t, 3), poses(t, 4), poses(t, 5)));
     EXPECT_LT((a - HeadingRotation(corrections[t]) * b).norm(), 1e-9) << t;
   }
+  // A restart (after a frame the cleanup could not use) keeps the correction:
+  // the heading does not snap back to the model's.
+  HeadingHold restarted(fps);
+  MatrixD again = poses;
+  for (int t = 0; t < again.rows(); ++t) {
+    if (t == 200) restarted.Restart();
+    restarted.Apply(again.row(t).data());
+  }
+  for (int t = 200; t < 230; ++t) {
+    EXPECT_LT(std::abs(std::remainder(heading(again, t) - heading(again, 199),
+                                      2 * M_PI)),
+              (t - 199) * turn + 1e-9)
+        << t;
+  }
   // The walk goes straight: its last 5 s travel 6 m along one line.
   const Vec3 d1(held(150, 0) - held(30, 0), 0, held(150, 2) - held(30, 2));
   const Vec3 d2(held(299, 0) - held(150, 0), 0, held(299, 2) - held(150, 2));

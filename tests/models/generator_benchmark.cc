@@ -86,7 +86,8 @@ BENCHMARK_CAPTURE(BM_GenerateFrame,
 
 // Time per frame of the served foot-contact cleanup on a generated 50/50
 // march + quickwalk clip (150 frames, replayed): range(0) = 0 moves the root
-// only, 1 also holds planted feet with leg IK (the server's default).
+// only (with the heading hold and the pace floor: the server's default), 1
+// also holds planted feet with leg IK (opt-in).
 void BM_FootContactCleanup(benchmark::State& state) {
   static auto model = LoadDefaultModel(ModelKind::kHfcrbm);
   GeneratorOptions options;

@@ -3,6 +3,7 @@
 add_library(stylemotion_evaluation
   animation_blend.cc
   experiment.cc
+  experiment_report.cc
   judge.cc
   style_cues.cc
   motion_measures.cc
@@ -20,7 +21,8 @@ add_library(stylemotion_render_heatmap ${PROJECT_SOURCE_DIR}/models/render/heatm
 target_link_libraries(stylemotion_render_heatmap PUBLIC stylemotion_base Eigen3::Eigen
                       PRIVATE PkgConfig::CAIRO)
 
-add_executable(stylemotion-evaluate ${PROJECT_SOURCE_DIR}/models/tools/evaluate_main.cc)
+add_executable(stylemotion-evaluate ${PROJECT_SOURCE_DIR}/models/tools/evaluate_main.cc
+               ${PROJECT_SOURCE_DIR}/models/tools/evaluate_plots.cc)
 target_link_libraries(stylemotion-evaluate PRIVATE stylemotion_evaluation
                       stylemotion_render_heatmap stylemotion_render absl::flags absl::flags_parse absl::flags_usage)
 # Next to the other tools: build/models/stylemotion-evaluate.

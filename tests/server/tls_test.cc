@@ -415,7 +415,7 @@ TEST_F(TlsTest, AMutualTlsServerTakesARenewedClientCa) {
       testing::WaitFor([&] { return List(server->port(), other_client).ok(); },
                        absl::Seconds(10 * kTlsRefreshSeconds)));
   ExpectRefused(List(server->port(), first_client), "Socket closed");
-  // Its connection was authenticated before, and stays (README: revoking a
+  // Its connection was authenticated before, and stays (docs/OPERATIONS.md: revoking a
   // client's access takes a restart).
   EXPECT_TRUE(connected.ListModels().ok());
 }

@@ -25,6 +25,7 @@ add_library(stylemotion_models
   fcrbm_math.cc
   foot_contact.cc
   heading_hold.cc
+  pose_smoothing.cc
   generator.cc
   interaction_cache.cc
   leg_ik.cc

@@ -168,6 +168,7 @@ FootContactCleanup::FootContactCleanup(
     : skeleton_(skeleton),
       calibration_(calibration),
       options_(options),
+      smoother_(skeleton.pose_size()),
       // Bounded, so that invalid options or calibrations (with which frames
       // pass through) cannot size the heading window.
       heading_(Within(calibration.fps, 1, 1000),
@@ -252,11 +253,13 @@ void FootContactCleanup::Apply(double* pose_row) {
   ContactWeights(pose, &weights);
   const double raw_x = pose_row[0], raw_z = pose_row[2];
   MoveRoot(pose, weights, pose_row);
-  if (!options_.hold_planted_feet) return;
-  // The root stage only translated the body on the ground.
-  const Vec3 moved(pose_row[0] - raw_x, 0, pose_row[2] - raw_z);
-  for (size_t k = 0; k < chain_.size(); ++k) pose.positions[k] += moved;
-  HoldPlantedFeet(pose, weights, pose_row);
+  if (options_.hold_planted_feet) {
+    // The root stage only translated the body on the ground.
+    const Vec3 moved(pose_row[0] - raw_x, 0, pose_row[2] - raw_z);
+    for (size_t k = 0; k < chain_.size(); ++k) pose.positions[k] += moved;
+    HoldPlantedFeet(pose, weights, pose_row);
+  }
+  if (options_.smooth_pose) smoother_.Apply(pose_row);
 }
 
 void FootContactCleanup::MoveRoot(

@@ -44,8 +44,9 @@ struct GeneratorOptions {
   uint64_t rng_seed = 1;
   // The served cleanup (foot_contact.h) of the emitted poses: heading held,
   // the root's ground motion re-derived from the planted feet, on average no
-  // slower than 0.9 of the model's pace; features and the model's history are
-  // not affected. Needs StyleModel::foot_contact.
+  // slower than 0.9 of the model's pace, the pose smoothed over 7 frames;
+  // features and the model's history are not affected. Needs
+  // StyleModel::foot_contact.
   bool foot_contact_cleanup = false;
   // With the cleanup, also bends planted legs to hold their feet
   // (FootContactOptions::hold_planted_feet); changes the legs' pose.

@@ -103,6 +103,11 @@ ABSL_FLAG(bool,
           true,
           "the served rows' root stage keeps the model's mean pace, as the "
           "server does by default");
+ABSL_FLAG(bool,
+          served_smooth_pose,
+          true,
+          "the served rows' pose is smoothed (pose_smoothing.h), as the server "
+          "does by default");
 ABSL_FLAG(double,
           served_min_speed_fraction,
           0.9,
@@ -464,6 +469,7 @@ int Main() {
       absl::GetFlag(FLAGS_served_keep_model_speed);
   options.served_cleanup.min_speed_fraction =
       absl::GetFlag(FLAGS_served_min_speed_fraction);
+  options.served_cleanup.smooth_pose = absl::GetFlag(FLAGS_served_smooth_pose);
   if (absl::Status s = Validate(options); !s.ok())
     return Fail(std::string(s.message()));
   // The classifier needs at least one window in the judged motion.

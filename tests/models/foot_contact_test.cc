@@ -86,11 +86,19 @@ MatrixD FirstSeedPose(const StyleModel& model) {
   return SeedPose(model, "march", 0);
 }
 
-// The root stage alone: no heading hold, no pace floor.
+// The root stage alone: no heading hold, no pace floor, no smoothing.
 FootContactOptions RootStageOnly() {
   FootContactOptions options;
   options.hold_heading = false;
   options.keep_model_speed = false;
+  options.smooth_pose = false;
+  return options;
+}
+
+// The server's stages but the smoothing, which changes every channel.
+FootContactOptions Unsmoothed() {
+  FootContactOptions options;
+  options.smooth_pose = false;
   return options;
 }
 
@@ -139,7 +147,8 @@ TEST(FootContactTest, FeetInTheAirKeepTheGeneratedRootMotion) {
     poses(t, 0) += 0.03 * t;
     poses(t, 2) -= 0.01 * t;
   }
-  const MatrixD cleaned = CleanFootContact(model.skeleton, *calibration, poses);
+  const MatrixD cleaned =
+      CleanFootContact(model.skeleton, *calibration, poses, Unsmoothed());
   EXPECT_LT((cleaned - poses).cwiseAbs().maxCoeff(), 1e-12);
 }
 
@@ -193,7 +202,8 @@ TEST(FootContactTest, HoldsPlantedFeetTheLegsDisagreeAboutAndLetsGoInTheAir) {
     for (int k = 0; k < 3; ++k) poses(t, 3 + 3 * thigh + k) = swung[k];
     if (t >= kDrag) poses(t, 1) += 0.5;  // lifted clear of the ground
   }
-  const MatrixD rooted = CleanFootContact(model.skeleton, *calibration, poses);
+  const MatrixD rooted =
+      CleanFootContact(model.skeleton, *calibration, poses, Unsmoothed());
   const MatrixD held =
       CleanFootContact(model.skeleton, *calibration, poses, Holding());
   double rooted_slide = 0, held_slide = 0;

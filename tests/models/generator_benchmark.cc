@@ -86,8 +86,9 @@ BENCHMARK_CAPTURE(BM_GenerateFrame,
 
 // Time per frame of the served foot-contact cleanup on a generated 50/50
 // march + quickwalk clip (150 frames, replayed): range(0) = 0 moves the root
-// only (with the heading hold and the pace floor: the server's default), 1
-// also holds planted feet with leg IK (opt-in).
+// only (with the heading hold and the pace floor), 1 also holds planted feet
+// with leg IK (opt-in); range(1) = 1 smooths the pose last (with range(0) = 0:
+// the server's default).
 void BM_FootContactCleanup(benchmark::State& state) {
   static auto model = LoadDefaultModel(ModelKind::kHfcrbm);
   GeneratorOptions options;
@@ -110,6 +111,7 @@ void BM_FootContactCleanup(benchmark::State& state) {
   }
   FootContactOptions cleanup_options;
   cleanup_options.hold_planted_feet = state.range(0) != 0;
+  cleanup_options.smooth_pose = state.range(1) != 0;
   FootContactCleanup cleanup(
       model->skeleton, *model->foot_contact, cleanup_options);
   std::vector<double> row;
@@ -127,9 +129,10 @@ void BM_FootContactCleanup(benchmark::State& state) {
       static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_FootContactCleanup)
-    ->Arg(0)
-    ->Arg(1)
-    ->ArgName("hold_feet")
+    ->Args({0, 0})
+    ->Args({0, 1})
+    ->Args({1, 1})
+    ->ArgNames({"hold_feet", "smooth"})
     ->Unit(benchmark::kMicrosecond);
 
 }  // namespace

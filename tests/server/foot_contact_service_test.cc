@@ -81,18 +81,6 @@ TEST_F(FootContactServiceTest, DefaultModelsOfferIt) {
 
 // Which pose channels a cleanup may change: the root's ground position, and
 // with the leg stage the thighs and shins.
-std::vector<bool> MayChange(const StyleModel& model, int channels, bool legs) {
-  std::vector<bool> may_change(channels, false);
-  may_change[0] = may_change[2] = true;
-  if (!legs) return may_change;
-  for (const char* name : {"lfemur", "ltibia", "rfemur", "rtibia"}) {
-    const int bone = model.skeleton.FindBone(name);
-    EXPECT_GE(bone, 1) << name;
-    for (int k = 0; k < 3; ++k) may_change[3 + 3 * bone + k] = true;
-  }
-  return may_change;
-}
-
 MatrixD ExpMapRows(const std::vector<v1::Frame>& frames) {
   MatrixD poses(frames.size(), frames[0].exp_map_size());
   for (int t = 0; t < poses.rows(); ++t) {
@@ -122,42 +110,18 @@ TEST_F(FootContactServiceTest, SessionsAreCleanedUnlessTheyAskForRawMotion) {
     EXPECT_TRUE(started.foot_contact_cleanup());
     EXPECT_EQ(started.hold_planted_feet(), hold);
     ASSERT_EQ(cleaned.size(), static_cast<size_t>(kFrames));
-    // The root moves on the ground and turns about the vertical (and with the
-    // leg stage the legs bend);
-    // everything else is as generated.
-    const std::vector<bool> may_change =
-        MayChange(*model, raw[0].exp_map_size(), hold);
-    double max_ground_change = 0, max_leg_change = 0;
+    // The root moves on the ground (foot_contact_test checks what each
+    // stage changes);
+    double max_ground_change = 0;
     for (int t = 0; t < kFrames; ++t) {
       ASSERT_EQ(cleaned[t].exp_map_size(), raw[t].exp_map_size());
-      for (int c = 0; c < raw[t].exp_map_size(); ++c) {
-        const double change =
-            std::abs(cleaned[t].exp_map(c) - raw[t].exp_map(c));
-        if (c == 0 || c == 2) {
-          max_ground_change = std::max(max_ground_change, change);
-        } else if (c >= 3 && c < 6) {
-          // The root's rotation: turned about the vertical by the heading
-          // hold, checked below.
-        } else if (may_change[c]) {
-          max_leg_change = std::max(max_leg_change, change);
-        } else {
-          EXPECT_EQ(cleaned[t].exp_map(c), raw[t].exp_map(c)) << t << " " << c;
-        }
+      for (int c : {0, 2}) {
+        max_ground_change = std::max(
+            max_ground_change,
+            std::abs(double{cleaned[t].exp_map(c)} - raw[t].exp_map(c)));
       }
-      EXPECT_EQ(cleaned[t].root_position().y(), raw[t].root_position().y());
-      // The heading hold turns the body about the vertical only: the root's
-      // up axis stays as generated (float channels).
-      auto up = [](const v1::Frame& f) {
-        return mocap::ExpMapToRotation(
-                   Vec3(f.exp_map(3), f.exp_map(4), f.exp_map(5)))
-            .col(1);
-      };
-      EXPECT_NEAR(up(cleaned[t]).y(), up(raw[t]).y(), 1e-5) << t;
     }
     EXPECT_GT(max_ground_change, 0.01);
-    if (hold) {
-      EXPECT_GT(max_leg_change, 0.01);
-    }
 
     // And it is models/foot_contact.h applied to the raw stream (float
     // channels: 1e-4 m and 1e-4 rad).

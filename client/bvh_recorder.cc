@@ -43,9 +43,7 @@ std::string SafeName(const std::string& name) {
 
 }  // namespace
 
-std::array<double, 3> QuaternionToEulerZxyDegrees(double w,
-                                                  double x,
-                                                  double y,
+std::array<double, 3> QuaternionToEulerZxyDegrees(double w, double x, double y,
                                                   double z) {
   const double r00 = 1 - 2 * (y * y + z * z);
   const double r01 = 2 * (x * y - w * z);
@@ -87,12 +85,9 @@ absl::StatusOr<BvhRecorder> BvhRecorder::Create(const v1::Skeleton& skeleton,
         "BVH recorder: the skeleton has no joints");
   }
   if (skeleton.end_offsets_size() != 0 && skeleton.end_offsets_size() != n) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("BVH recorder: skeleton has ",
-                     skeleton.end_offsets_size(),
-                     " end_offsets for ",
-                     n,
-                     " joints; expected one per joint"));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "BVH recorder: skeleton has ", skeleton.end_offsets_size(),
+        " end_offsets for ", n, " joints; expected one per joint"));
   }
   BvhRecorder recorder;
   recorder.fps_ = fps;
@@ -111,21 +106,15 @@ absl::StatusOr<BvhRecorder> BvhRecorder::Create(const v1::Skeleton& skeleton,
     }
     if (j == 0 && joint.parent() != -1) {
       return absl::InvalidArgumentError(
-          absl::StrCat("BVH recorder: joint 0 ('",
-                       name,
+          absl::StrCat("BVH recorder: joint 0 ('", name,
                        "') must be the root (parent -1), "
                        "has parent ",
                        joint.parent()));
     }
     if (j > 0 && (joint.parent() < 0 || joint.parent() >= j)) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("BVH recorder: joint ",
-                       j,
-                       " ('",
-                       name,
-                       "') has parent ",
-                       joint.parent(),
-                       "; parents must come before their children"));
+      return absl::InvalidArgumentError(absl::StrCat(
+          "BVH recorder: joint ", j, " ('", name, "') has parent ",
+          joint.parent(), "; parents must come before their children"));
     }
     recorder.names_.push_back(name);
     recorder.parents_.push_back(joint.parent());
@@ -151,13 +140,9 @@ absl::Status BvhRecorder::AddFrame(const v1::Frame& frame) {
   const int n = num_joints();
   if (frame.joint_rotations_size() != n) {
     return absl::InvalidArgumentError(
-        absl::StrCat("BVH recorder: frame ",
-                     frame.index(),
-                     " has ",
+        absl::StrCat("BVH recorder: frame ", frame.index(), " has ",
                      frame.joint_rotations_size(),
-                     " joint_rotations, the skeleton has ",
-                     n,
-                     " joints"));
+                     " joint_rotations, the skeleton has ", n, " joints"));
   }
   std::vector<double> row;
   row.reserve(3 + 3 * n);
@@ -170,11 +155,8 @@ absl::Status BvhRecorder::AddFrame(const v1::Frame& frame) {
                                   q.y() * q.y() + q.z() * q.z());
     if (!(norm > 1e-9) || !std::isfinite(norm)) {
       return absl::InvalidArgumentError(
-          absl::StrCat("BVH recorder: frame ",
-                       frame.index(),
-                       " joint '",
-                       names_[j],
-                       "' has a zero or non-finite quaternion"));
+          absl::StrCat("BVH recorder: frame ", frame.index(), " joint '",
+                       names_[j], "' has a zero or non-finite quaternion"));
     }
     const std::array<double, 3> zxy = QuaternionToEulerZxyDegrees(
         q.w() / norm, q.x() / norm, q.y() / norm, q.z() / norm);
@@ -186,25 +168,15 @@ absl::Status BvhRecorder::AddFrame(const v1::Frame& frame) {
 
 void BvhRecorder::AppendJoint(int j, int depth, std::string* out) const {
   const std::string indent(depth, '\t');
-  absl::StrAppend(out,
-                  indent,
-                  j == 0 ? "ROOT " : "JOINT ",
-                  names_[j],
-                  "\n",
-                  indent,
-                  "{\n",
-                  indent,
-                  "\tOFFSET");
+  absl::StrAppend(out, indent, j == 0 ? "ROOT " : "JOINT ", names_[j], "\n",
+                  indent, "{\n", indent, "\tOFFSET");
   for (double v : rest_offsets_[j]) AppendNumber(out, v);
-  absl::StrAppend(out,
-                  "\n",
-                  indent,
-                  "\tCHANNELS ",
+  absl::StrAppend(out, "\n", indent, "\tCHANNELS ",
                   j == 0 ? "6 Xposition Yposition Zposition " : "3 ",
                   "Zrotation Xrotation Yrotation\n");
   if (children_[j].empty()) {
-    absl::StrAppend(
-        out, indent, "\tEnd Site\n", indent, "\t{\n", indent, "\t\tOFFSET");
+    absl::StrAppend(out, indent, "\tEnd Site\n", indent, "\t{\n", indent,
+                    "\t\tOFFSET");
     for (double v : end_offsets_[j]) AppendNumber(out, v);
     absl::StrAppend(out, "\n", indent, "\t}\n");
   }
@@ -217,10 +189,8 @@ std::string BvhRecorder::Format() const {
   out.reserve(4096 + rows_.size() * (3 + 3 * names_.size()) * 11);
   out += "HIERARCHY\n";
   AppendJoint(0, 0, &out);
-  absl::StrAppendFormat(&out,
-                        "MOTION\nFrames: %d\nFrame Time: %.10g\n",
-                        rows_.size(),
-                        1.0 / fps_);
+  absl::StrAppendFormat(&out, "MOTION\nFrames: %d\nFrame Time: %.10g\n",
+                        rows_.size(), 1.0 / fps_);
   for (const std::vector<double>& row : rows_) {
     for (size_t i = 0; i < row.size(); ++i) AppendNumber(&out, row[i], i == 0);
     out += '\n';

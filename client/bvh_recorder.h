@@ -67,9 +67,7 @@ class BvhRecorder {
 
 // Intrinsic Z-X-Y Euler angles (degrees, returned as {z, x, y}) of the unit
 // quaternion (w, x, y, z): R = Rz(z) * Rx(x) * Ry(y). Exposed for tests.
-std::array<double, 3> QuaternionToEulerZxyDegrees(double w,
-                                                  double x,
-                                                  double y,
+std::array<double, 3> QuaternionToEulerZxyDegrees(double w, double x, double y,
                                                   double z);
 
 }  // namespace stylemotion::client

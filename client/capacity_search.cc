@@ -19,14 +19,11 @@ namespace {
 // One probe of the capacity search or the sweep: `sessions` sessions for
 // `duration` (after `settle` when probes ran before; seeded by its position),
 // judged against the latency target, appended to *probes and reported.
-absl::Status RunProbe(
-    const Options& base,
-    absl::Duration duration,
-    absl::Duration settle,
-    int sessions,
-    const std::function<void(int, const Report&, bool, const std::string&)>&
-        on_probe,
-    std::vector<CapacityProbe>* probes) {
+absl::Status RunProbe(const Options& base, absl::Duration duration,
+                      absl::Duration settle, int sessions,
+                      const std::function<void(int, const Report&, bool,
+                                               const std::string&)>& on_probe,
+                      std::vector<CapacityProbe>* probes) {
   if (!probes->empty()) absl::SleepFor(settle);
   Options o = base;
   o.sessions = sessions;
@@ -40,9 +37,7 @@ absl::Status RunProbe(
   probes->push_back(std::move(p));
   const CapacityProbe& last = probes->back();
   if (on_probe) {
-    on_probe(static_cast<int>(probes->size()),
-             last.report,
-             last.passed,
+    on_probe(static_cast<int>(probes->size()), last.report, last.passed,
              last.reason);
   }
   return absl::OkStatus();
@@ -68,34 +63,25 @@ absl::StatusOr<CapacityReport> FindCapacity(const CapacityOptions& options) {
   };
   auto probe = [&](int sessions) -> absl::StatusOr<bool> {
     const size_t before = result.probes.size();
-    if (absl::Status s = RunProbe(options.base,
-                                  options.probe_duration,
-                                  options.settle,
-                                  sessions,
-                                  options.on_probe,
-                                  &result.probes);
+    if (absl::Status s =
+            RunProbe(options.base, options.probe_duration, options.settle,
+                     sessions, options.on_probe, &result.probes);
         !s.ok()) {
-      return absl::Status(s.code(),
-                          absl::StrCat("capacity search stopped at N=",
-                                       sessions,
-                                       ": ",
-                                       s.message(),
-                                       " (probes so far: ",
-                                       probes_so_far(),
-                                       ")"));
+      return absl::Status(
+          s.code(),
+          absl::StrCat("capacity search stopped at N=", sessions, ": ",
+                       s.message(), " (probes so far: ", probes_so_far(), ")"));
     }
     const CapacityProbe& last = result.probes.back();
     if (result.probes.size() > before &&
         last.report.errors.count("UNAVAILABLE") > 0) {
       return absl::UnavailableError(
-          absl::StrCat("capacity search stopped at N=",
-                       sessions,
+          absl::StrCat("capacity search stopped at N=", sessions,
                        ": the server became unavailable during the probe (",
                        last.report.errors.at("UNAVAILABLE"),
                        " sessions), which is not a "
                        "capacity limit (probes so far: ",
-                       probes_so_far(),
-                       ")"));
+                       probes_so_far(), ")"));
     }
     if (result.target_seconds == 0 && last.report.fps > 0) {
       result.target_seconds = 1.0 / last.report.fps;
@@ -103,10 +89,8 @@ absl::StatusOr<CapacityReport> FindCapacity(const CapacityOptions& options) {
     return last.passed;
   };
   ASSIGN_OR_RETURN(CapacitySearchResult search,
-                   SearchCapacity(options.max_sessions_cap,
-                                  options.max_probes,
-                                  options.confirm_failures,
-                                  probe));
+                   SearchCapacity(options.max_sessions_cap, options.max_probes,
+                                  options.confirm_failures, probe));
   result.capacity = search.capacity;
   result.smallest_failing = search.smallest_failing;
   result.reached_cap = search.reached_cap;
@@ -115,9 +99,7 @@ absl::StatusOr<CapacityReport> FindCapacity(const CapacityOptions& options) {
 }
 
 absl::StatusOr<CapacitySearchResult> SearchCapacity(
-    int max_sessions_cap,
-    int max_probes,
-    int confirm_failures,
+    int max_sessions_cap, int max_probes, int confirm_failures,
     const std::function<absl::StatusOr<bool>(int sessions)>& probe) {
   CapacitySearchResult result;
   auto budget_left = [&]() { return result.probes < max_probes; };
@@ -167,12 +149,8 @@ absl::StatusOr<std::vector<CapacityProbe>> Sweep(const SweepOptions& options) {
   RETURN_IF_ERROR(Validate(options));
   std::vector<CapacityProbe> probes;
   for (int n : options.sessions) {
-    RETURN_IF_ERROR(RunProbe(options.base,
-                             options.probe_duration,
-                             options.settle,
-                             n,
-                             options.on_probe,
-                             &probes));
+    RETURN_IF_ERROR(RunProbe(options.base, options.probe_duration,
+                             options.settle, n, options.on_probe, &probes));
   }
   return probes;
 }

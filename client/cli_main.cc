@@ -46,65 +46,39 @@
 
 ABSL_FLAG(std::string, server, "127.0.0.1:50051", "server address (host:port)");
 
-ABSL_FLAG(std::string,
-          model,
-          "default_hfcrbm",
+ABSL_FLAG(std::string, model, "default_hfcrbm",
           "model id (see `stylemotion models`)");
-ABSL_FLAG(absl::Duration,
-          duration,
-          absl::ZeroDuration(),
+ABSL_FLAG(absl::Duration, duration, absl::ZeroDuration(),
           "length of the motion, e.g. 15s; stream: 0 runs until Ctrl-C or the "
           "server's frame limit; bake: 0 means 10s");
-ABSL_FLAG(bool,
-          fast,
-          false,
+ABSL_FLAG(bool, fast, false,
           "stream: as fast as the client reads instead of real time");
 ABSL_FLAG(
-    std::string,
-    mode,
-    "",
+    std::string, mode, "",
     "interpolation mode: multipath or label (empty: the server's default)");
-ABSL_FLAG(std::string,
-          record,
-          "",
+ABSL_FLAG(std::string, record, "",
           "stream: write the received motion to this BVH file");
 ABSL_FLAG(std::string, out, "", "bake: the BVH file to write (required)");
-ABSL_FLAG(std::string,
-          seed,
-          "",
+ABSL_FLAG(std::string, seed, "",
           "RNG seed (unsigned integer; empty: the server picks one)");
-ABSL_FLAG(std::string,
-          seed_clip,
-          "",
+ABSL_FLAG(std::string, seed_clip, "",
           "seed clip name (empty: the server's default)");
-ABSL_FLAG(int,
-          seed_offset,
-          0,
+ABSL_FLAG(int, seed_offset, 0,
           "first frame of the seed window in the seed clip");
 ABSL_FLAG(int, gibbs, 0, "Gibbs iterations per frame (0: the model's default)");
-ABSL_FLAG(bool,
-          raw_motion,
-          false,
+ABSL_FLAG(bool, raw_motion, false,
           "stream the model's output unchanged (no foot-contact cleanup)");
-ABSL_FLAG(bool,
-          hold_planted_feet,
-          false,
+ABSL_FLAG(bool, hold_planted_feet, false,
           "the foot-contact cleanup also bends planted legs to hold each foot "
           "where it touched down (feet slide less; the legs are no longer the "
           "model's pose)");
 ABSL_FLAG(
-    std::string,
-    coordinates,
-    "native",
+    std::string, coordinates, "native",
     "output coordinates: native, unity or unreal (BVH output needs native)");
-ABSL_FLAG(absl::Duration,
-          timeout,
-          absl::Seconds(10),
+ABSL_FLAG(absl::Duration, timeout, absl::Seconds(10),
           "deadline of discovery calls and of the session start; a stream "
           "that gets no frame for this long gives up");
-ABSL_FLAG(absl::Duration,
-          bake_timeout,
-          absl::Minutes(5),
+ABSL_FLAG(absl::Duration, bake_timeout, absl::Minutes(5),
           "bake: deadline of the bake call (a long clip with many Gibbs "
           "iterations takes a while)");
 ABSL_FLAG(bool, status, true, "stream: show the live status line on stderr");
@@ -151,9 +125,7 @@ int UsageError(const std::string& message) {
 }
 
 int ServerError(const std::string& what, const absl::Status& status) {
-  std::fprintf(stderr,
-               "stylemotion: %s: %s\n",
-               what.c_str(),
+  std::fprintf(stderr, "stylemotion: %s: %s\n", what.c_str(),
                StatusToString(status).c_str());
   return kExitServer;
 }
@@ -193,8 +165,8 @@ std::optional<std::string> ParseCommonArgs(CommonArgs* args) {
   if (!mode.empty()) {
     const auto parsed = StringToInterpolationMode(mode);
     if (!parsed) {
-      return absl::StrCat(
-          "--mode=", mode, " is not a mode; use multipath or label");
+      return absl::StrCat("--mode=", mode,
+                          " is not a mode; use multipath or label");
     }
     args->mode = *parsed;
   }
@@ -202,8 +174,7 @@ std::optional<std::string> ParseCommonArgs(CommonArgs* args) {
   const auto parsed_coordinates = StringToCoordinateSystem(coordinates);
   if (!parsed_coordinates) {
     return absl::StrCat(
-        "--coordinates=",
-        coordinates,
+        "--coordinates=", coordinates,
         " is not a coordinate system; use native, unity or unreal");
   }
   args->coordinates = *parsed_coordinates;
@@ -224,8 +195,8 @@ std::optional<std::string> ParseCommonArgs(CommonArgs* args) {
         "--raw_motion turns off; give one of them");
   }
   if (args->gibbs < 0) {
-    return absl::StrCat(
-        "--gibbs=", args->gibbs, " must be >= 0 (0: the model's default)");
+    return absl::StrCat("--gibbs=", args->gibbs,
+                        " must be >= 0 (0: the model's default)");
   }
   args->seed_clip = absl::GetFlag(FLAGS_seed_clip);
   args->seed_offset = absl::GetFlag(FLAGS_seed_offset);
@@ -237,8 +208,7 @@ std::optional<std::string> ParseCommonArgs(CommonArgs* args) {
   // exact integer.
   if (args->duration < absl::ZeroDuration() ||
       args->duration > absl::Hours(100)) {
-    return absl::StrCat("--duration=",
-                        absl::FormatDuration(args->duration),
+    return absl::StrCat("--duration=", absl::FormatDuration(args->duration),
                         " must be in [0, 100h] (0: until stopped)");
   }
   if (absl::GetFlag(FLAGS_server).empty()) {
@@ -276,10 +246,7 @@ std::optional<std::string> CheckAgainstModel(const v1::ModelInfo& model,
     for (const auto& [name, weight] : key.weights) {
       if (std::find(model.styles().begin(), model.styles().end(), name) ==
           model.styles().end()) {
-        return absl::StrCat("model ",
-                            model.id(),
-                            " has no style '",
-                            name,
+        return absl::StrCat("model ", model.id(), " has no style '", name,
                             "'; its styles are ",
                             absl::StrJoin(model.styles(), ", "));
       }
@@ -293,11 +260,8 @@ std::optional<std::string> CheckAgainstModel(const v1::ModelInfo& model,
       names.push_back(
           InterpolationModeToString(static_cast<v1::InterpolationMode>(m)));
     }
-    return absl::StrCat("model ",
-                        model.id(),
-                        " does not support --mode=",
-                        InterpolationModeToString(mode),
-                        "; it supports ",
+    return absl::StrCat("model ", model.id(), " does not support --mode=",
+                        InterpolationModeToString(mode), "; it supports ",
                         absl::StrJoin(names, ", "));
   }
   return std::nullopt;
@@ -327,8 +291,8 @@ int RunModels() {
     }
     std::vector<std::string> clips;
     for (const v1::SeedClipInfo& clip : model.seed_clips()) {
-      clips.push_back(absl::StrCat(
-          clip.name(), " (", clip.style(), ", ", clip.frames(), " frames)"));
+      clips.push_back(absl::StrCat(clip.name(), " (", clip.style(), ", ",
+                                   clip.frames(), " frames)"));
     }
     std::printf("%s\n", model.id().c_str());
     std::printf("  kind:        %s\n", ModelKindToString(model.kind()));
@@ -338,8 +302,7 @@ int RunModels() {
     std::printf("  modes:       %s\n", absl::StrJoin(modes, ", ").c_str());
     std::printf("  seed clips:  %s\n", absl::StrJoin(clips, ", ").c_str());
     std::printf("  seed frames: %d, default Gibbs iterations: %d\n",
-                model.seed_frames(),
-                model.default_gibbs_iterations());
+                model.seed_frames(), model.default_gibbs_iterations());
     absl::StatusOr<v1::ModelInfo> full = client.DescribeModel(model.id());
     if (full.ok()) {
       std::printf("  skeleton:    %d joints, Euler order %s\n",
@@ -396,10 +359,8 @@ class StreamStats {
     if (fast) {
       absl::StrAppend(&line, "  late -");
     } else {
-      absl::StrAppendFormat(&line,
-                            "  late p50 %.1fms max %.1fms",
-                            1e3 * LatenessP50(),
-                            1e3 * max_lateness_);
+      absl::StrAppendFormat(&line, "  late p50 %.1fms max %.1fms",
+                            1e3 * LatenessP50(), 1e3 * max_lateness_);
     }
     if (held_back > 0) absl::StrAppend(&line, "  held back ", held_back);
     absl::StrAppend(&line, "  style ", style_);
@@ -455,8 +416,7 @@ class StatusLine {
 
 // Fetches the model from the server and checks the schedule and mode against
 // it. Returns 0 with *model set, or the exit code after printing the error.
-int DescribeAndCheck(StyleMotionClient* client,
-                     const CommonArgs& args,
+int DescribeAndCheck(StyleMotionClient* client, const CommonArgs& args,
                      const StyleSchedule& schedule,
                      std::optional<v1::ModelInfo>* model) {
   const std::string server = absl::GetFlag(FLAGS_server);
@@ -488,11 +448,9 @@ std::optional<std::string> KeyBeyondTheEnd(const StyleSchedule& schedule,
                                            absl::Duration duration) {
   for (const StyleKeyframe& key : schedule) {
     if (key.at >= duration) {
-      return absl::StrCat("--at ",
-                          absl::FormatDuration(key.at),
+      return absl::StrCat("--at ", absl::FormatDuration(key.at),
                           " is not before the end of the motion (--duration=",
-                          absl::FormatDuration(duration),
-                          ")");
+                          absl::FormatDuration(duration), ")");
     }
   }
   return std::nullopt;
@@ -512,8 +470,7 @@ int RunStream(const StyleSchedule& schedule) {
       args.coordinates != v1::COORDINATE_SYSTEM_NATIVE) {
     return UsageError(absl::StrCat(
         "--record writes BVH, which needs --coordinates=native (got ",
-        CoordinateSystemToString(args.coordinates),
-        ")"));
+        CoordinateSystemToString(args.coordinates), ")"));
   }
   if (!absl::GetFlag(FLAGS_out).empty()) {
     return UsageError(
@@ -547,9 +504,8 @@ int RunStream(const StyleSchedule& schedule) {
   options.frame_limit =
       args.duration > absl::ZeroDuration()
           ? std::max<uint64_t>(
-                1,
-                static_cast<uint64_t>(std::ceil(
-                    absl::ToDoubleSeconds(args.duration) * fps - 1e-6)))
+                1, static_cast<uint64_t>(std::ceil(
+                       absl::ToDoubleSeconds(args.duration) * fps - 1e-6)))
           : 0;
   options.rng_seed = args.rng_seed;
   options.coordinates = args.coordinates;
@@ -571,18 +527,14 @@ int RunStream(const StyleSchedule& schedule) {
   std::fprintf(
       stderr,
       "stylemotion: session %s: %s (%s, %g fps, %s, %s), rng seed %llu, %s\n",
-      started->session_id().c_str(),
-      started->model_id().c_str(),
-      ModelKindToString(started->kind()),
-      started->fps(),
-      InterpolationModeToString(started->mode()),
-      fast ? "fast" : "real time",
+      started->session_id().c_str(), started->model_id().c_str(),
+      ModelKindToString(started->kind()), started->fps(),
+      InterpolationModeToString(started->mode()), fast ? "fast" : "real time",
       static_cast<unsigned long long>(started->rng_seed()),
       started->frame_limit() > 0
           ? absl::StrCat(started->frame_limit(), " frames").c_str()
           : "until Ctrl-C");
-  std::fprintf(stderr,
-               "stylemotion: schedule %s\n",
+  std::fprintf(stderr, "stylemotion: schedule %s\n",
                FormatStyleSchedule(schedule).c_str());
 
   std::optional<BvhRecorder> recorder;
@@ -644,18 +596,14 @@ int RunStream(const StyleSchedule& schedule) {
         const uint64_t at_frame = KeyFrame(key.at, 1.0 / period);
         const absl::Status sent =
             started->frame_limit() > 0 && at_frame >= started->frame_limit()
-                ? absl::OutOfRangeError(
-                      absl::StrCat("frame ",
-                                   at_frame,
-                                   " is past the session's last frame (",
-                                   started->frame_limit() - 1,
-                                   ")"))
+                ? absl::OutOfRangeError(absl::StrCat(
+                      "frame ", at_frame, " is past the session's last frame (",
+                      started->frame_limit() - 1, ")"))
                 : session.SetStyle(key.weights, key.transition, at_frame);
         if (sent.ok()) keys_in_flight.push_back(at_frame);
         status_line.Log(absl::StrFormat(
             "stylemotion: %6.2fs (frame %d) style -> %s%s%s",
-            absl::ToDoubleSeconds(key.at),
-            at_frame,
+            absl::ToDoubleSeconds(key.at), at_frame,
             FormatStyleWeights(key.weights),
             key.transition > absl::ZeroDuration()
                 ? absl::StrCat(" over ", absl::FormatDuration(key.transition))
@@ -699,13 +647,10 @@ int RunStream(const StyleSchedule& schedule) {
   }
   std::printf("streamed %llu frames of %s in %.2f s (%.1f fps measured, %s)",
               static_cast<unsigned long long>(stats.frames()),
-              args.model_id.c_str(),
-              stats.wall_seconds(),
-              stats.OverallFps(),
+              args.model_id.c_str(), stats.wall_seconds(), stats.OverallFps(),
               fast ? "fast" : "real time");
   if (!fast) {
-    std::printf(", lateness p50 %.1f ms max %.1f ms",
-                1e3 * stats.LatenessP50(),
+    std::printf(", lateness p50 %.1f ms max %.1f ms", 1e3 * stats.LatenessP50(),
                 1e3 * stats.MaxLateness());
   }
   std::printf("\n");
@@ -714,16 +659,14 @@ int RunStream(const StyleSchedule& schedule) {
       return ServerError("cannot record the stream", record_error);
     }
     if (recorder->num_frames() == 0) {
-      std::fprintf(stderr,
-                   "stylemotion: no frames received; %s not written\n",
+      std::fprintf(stderr, "stylemotion: no frames received; %s not written\n",
                    record_path.c_str());
       return exit_code ? exit_code : kExitServer;
     }
     const absl::Status written = recorder->Write(record_path);
     if (!written.ok())
       return ServerError("cannot write the recording", written);
-    std::printf("recorded %d frames to %s\n",
-                recorder->num_frames(),
+    std::printf("recorded %d frames to %s\n", recorder->num_frames(),
                 record_path.c_str());
   }
   return exit_code;
@@ -742,8 +685,7 @@ int RunBake(const StyleSchedule& schedule) {
   if (args.coordinates != v1::COORDINATE_SYSTEM_NATIVE) {
     return UsageError(
         absl::StrCat("bake writes BVH, which needs --coordinates=native (got ",
-                     CoordinateSystemToString(args.coordinates),
-                     ")"));
+                     CoordinateSystemToString(args.coordinates), ")"));
   }
   if (!absl::GetFlag(FLAGS_record).empty()) {
     return UsageError("--record is for stream; bake writes --out=FILE.bvh");
@@ -800,12 +742,9 @@ int RunBake(const StyleSchedule& schedule) {
   std::printf(
       "baked %d frames of %s (%.2f s at %g fps, rng seed %llu) in %.2f s to "
       "%s\n",
-      baked->frames_size(),
-      baked->model_id().c_str(),
+      baked->frames_size(), baked->model_id().c_str(),
       baked->frames_size() / (baked->fps() > 0 ? baked->fps() : 1.0),
-      baked->fps(),
-      static_cast<unsigned long long>(baked->rng_seed()),
-      seconds,
+      baked->fps(), static_cast<unsigned long long>(baked->rng_seed()), seconds,
       out_path.c_str());
   return 0;
 }
@@ -854,12 +793,8 @@ std::optional<std::string> FlagSyntaxError(const std::vector<char*>& args) {
           absl::FindCommandLineFlag(name.substr(2));
       if (negated != nullptr && negated->IsOfType<bool>()) {
         if (!value) continue;
-        return absl::StrCat("--",
-                            name,
-                            "=",
-                            *value,
-                            ": the negative form of --",
-                            name.substr(2),
+        return absl::StrCat("--", name, "=", *value,
+                            ": the negative form of --", name.substr(2),
                             " takes no value");
       }
     }
@@ -894,8 +829,7 @@ int Main(int argc, char** argv) {
   }
   if (positional.size() > 2) {
     return UsageError(
-        absl::StrCat("unexpected argument '",
-                     positional[2],
+        absl::StrCat("unexpected argument '", positional[2],
                      "' (weights go after --style or --at TIME)"));
   }
   const std::string command = positional[1];
@@ -912,8 +846,8 @@ int Main(int argc, char** argv) {
       return UsageError(std::string(schedule.status().message()));
     return command == "stream" ? RunStream(*schedule) : RunBake(*schedule);
   }
-  return UsageError(absl::StrCat(
-      "unknown command '", command, "'; use models, stream or bake"));
+  return UsageError(absl::StrCat("unknown command '", command,
+                                 "'; use models, stream or bake"));
 }
 
 }  // namespace

@@ -40,8 +40,7 @@ void AddStyleWeights(const StyleWeights& weights,
   }
 }
 
-absl::Status OptionError(absl::string_view field,
-                         absl::string_view value,
+absl::Status OptionError(absl::string_view field, absl::string_view value,
                          absl::string_view rule) {
   return absl::InvalidArgumentError(
       absl::StrCat(field, " = ", value, "; ", rule));
@@ -57,8 +56,8 @@ absl::Status FromGrpcStatus(const grpc::Status& status) {
 
 std::string StatusToString(const absl::Status& status) {
   if (status.ok()) return "OK";
-  return absl::StrCat(
-      absl::StatusCodeToString(status.code()), ": ", status.message());
+  return absl::StrCat(absl::StatusCodeToString(status.code()), ": ",
+                      status.message());
 }
 
 namespace internal {
@@ -388,8 +387,7 @@ absl::Status LiveSession::SetStyle(const StyleWeights& weights,
   if (transition < absl::ZeroDuration() ||
       transition == absl::InfiniteDuration()) {
     return absl::InvalidArgumentError(
-        absl::StrCat("SetStyle: transition ",
-                     absl::FormatDuration(transition),
+        absl::StrCat("SetStyle: transition ", absl::FormatDuration(transition),
                      " must be finite and >= 0"));
   }
   v1::SessionRequest request;
@@ -467,12 +465,10 @@ absl::Status Validate(const LiveSession::Options& options) {
   }
   if (options.seed_offset < 0) {
     return OptionError("LiveSession::Options::seed_offset",
-                       absl::StrCat(options.seed_offset),
-                       "must be >= 0");
+                       absl::StrCat(options.seed_offset), "must be >= 0");
   }
   if (options.raw_motion && options.hold_planted_feet) {
-    return OptionError("LiveSession::Options::hold_planted_feet",
-                       "true",
+    return OptionError("LiveSession::Options::hold_planted_feet", "true",
                        "a stage of the foot-contact cleanup, which raw_motion "
                        "turns off");
   }
@@ -483,13 +479,11 @@ absl::Status Validate(const LiveSession::Options& options) {
   }
   if (options.max_queued_frames < 1) {
     return OptionError("LiveSession::Options::max_queued_frames",
-                       absl::StrCat(options.max_queued_frames),
-                       "must be >= 1");
+                       absl::StrCat(options.max_queued_frames), "must be >= 1");
   }
   if (options.deadline <= absl::ZeroDuration()) {
     return OptionError("LiveSession::Options::deadline",
-                       absl::FormatDuration(options.deadline),
-                       "must be > 0");
+                       absl::FormatDuration(options.deadline), "must be > 0");
   }
   return absl::OkStatus();
 }
@@ -537,8 +531,7 @@ absl::Status Validate(const BakeOptions& options) {
   }
   if (options.seed_offset < 0) {
     return OptionError("BakeOptions::seed_offset",
-                       absl::StrCat(options.seed_offset),
-                       "must be >= 0");
+                       absl::StrCat(options.seed_offset), "must be >= 0");
   }
   if (options.gibbs_iterations < 0) {
     return OptionError("BakeOptions::gibbs_iterations",
@@ -546,8 +539,7 @@ absl::Status Validate(const BakeOptions& options) {
                        "must be >= 0 (0: the model's default)");
   }
   if (options.raw_motion && options.hold_planted_feet) {
-    return OptionError("BakeOptions::hold_planted_feet",
-                       "true",
+    return OptionError("BakeOptions::hold_planted_feet", "true",
                        "a stage of the foot-contact cleanup, which raw_motion "
                        "turns off");
   }

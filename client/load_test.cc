@@ -144,8 +144,7 @@ struct SessionRun {
 };
 
 StyleWeights RandomStyle(const std::vector<std::string>& styles,
-                         int styles_per_session,
-                         std::mt19937_64& rng) {
+                         int styles_per_session, std::mt19937_64& rng) {
   std::vector<int> order(styles.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
   std::shuffle(order.begin(), order.end(), rng);
@@ -161,8 +160,7 @@ StyleWeights RandomStyle(const std::vector<std::string>& styles,
   return weights;
 }
 
-absl::Duration Uniform(std::mt19937_64& rng,
-                       absl::Duration lo,
+absl::Duration Uniform(std::mt19937_64& rng, absl::Duration lo,
                        absl::Duration hi) {
   std::uniform_real_distribution<double> u(absl::ToDoubleSeconds(lo),
                                            absl::ToDoubleSeconds(hi));
@@ -233,15 +231,13 @@ bool MeetsLatencyTarget(const Report& report, std::string* reason) {
     // delivers few frames, none of them late.
     why = absl::StrFormat(
         "only %d of %d expected frames arrived (%.1f%%; at least 95%% needed)",
-        report.frames_delivered,
-        report.frames_expected,
+        report.frames_delivered, report.frames_expected,
         100.0 * report.frames_delivered / report.frames_expected);
   } else if (!(report.client_lateness.p99 < period)) {
     why = absl::StrFormat(
         "p99 client lateness %.1f ms >= one frame period "
         "%.1f ms",
-        report.client_lateness.p99 * 1e3,
-        period * 1e3);
+        report.client_lateness.p99 * 1e3, period * 1e3);
   }
   if (reason != nullptr) *reason = why;
   return why.empty();
@@ -263,32 +259,24 @@ absl::StatusOr<Report> Run(const Options& options) {
       // A call on the failed channel fails at once with gRPC's reason (no
       // server, a TLS handshake refused, a name not in the certificate).
       const absl::Status why = clients[c]->ListModels().status();
-      return absl::UnavailableError(
-          absl::StrCat("cannot connect to ",
-                       options.server,
-                       " (channel ",
-                       c,
-                       ") within ",
-                       absl::FormatDuration(options.connect_timeout),
-                       "; is stylemotion-server running there? gRPC says: ",
-                       why.message()));
+      return absl::UnavailableError(absl::StrCat(
+          "cannot connect to ", options.server, " (channel ", c, ") within ",
+          absl::FormatDuration(options.connect_timeout),
+          "; is stylemotion-server running there? gRPC says: ", why.message()));
     }
   }
   absl::StatusOr<v1::ModelInfo> model =
       clients[0]->DescribeModel(options.model_id);
   if (!model.ok()) {
-    return absl::Status(model.status().code(),
-                        absl::StrCat("DescribeModel(\"",
-                                     options.model_id,
-                                     "\"): ",
-                                     std::string(model.status().message())));
+    return absl::Status(
+        model.status().code(),
+        absl::StrCat("DescribeModel(\"", options.model_id,
+                     "\"): ", std::string(model.status().message())));
   }
   if (std::find(model->modes().begin(), model->modes().end(), options.mode) ==
       model->modes().end()) {
     return absl::InvalidArgumentError(
-        absl::StrCat("model ",
-                     options.model_id,
-                     " does not support mode ",
+        absl::StrCat("model ", options.model_id, " does not support mode ",
                      InterpolationModeToString(options.mode)));
   }
   const std::vector<std::string> styles(model->styles().begin(),
@@ -298,13 +286,9 @@ absl::StatusOr<Report> Run(const Options& options) {
         absl::StrCat("model ", options.model_id, " lists no styles"));
   }
   if (static_cast<int>(styles.size()) < options.styles_per_session) {
-    return absl::InvalidArgumentError(absl::StrCat("styles_per_session = ",
-                                                   options.styles_per_session,
-                                                   " but model ",
-                                                   options.model_id,
-                                                   " has ",
-                                                   styles.size(),
-                                                   " style(s)"));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "styles_per_session = ", options.styles_per_session, " but model ",
+        options.model_id, " has ", styles.size(), " style(s)"));
   }
   const double fps = model->fps();
   if (!(fps > 0)) {
@@ -335,12 +319,9 @@ absl::StatusOr<Report> Run(const Options& options) {
   if (options.server_pid > 0) {
     cpu_start = ReadProcStat(options.server_pid);
     if (!cpu_start.has_value()) {
-      return absl::NotFoundError(
-          absl::StrCat("Options::server_pid = ",
-                       options.server_pid,
-                       ": cannot read /proc/",
-                       options.server_pid,
-                       "/stat (no such process on this machine?)"));
+      return absl::NotFoundError(absl::StrCat(
+          "Options::server_pid = ", options.server_pid, ": cannot read /proc/",
+          options.server_pid, "/stat (no such process on this machine?)"));
     }
     server.pid = options.server_pid;
     server.cores = static_cast<int>(sysconf(_SC_NPROCESSORS_ONLN));
@@ -380,8 +361,8 @@ absl::StatusOr<Report> Run(const Options& options) {
     }
   }
   auto next_style_interval = [&]() {
-    return Uniform(
-        rng, options.style_interval * 0.5, options.style_interval * 1.5);
+    return Uniform(rng, options.style_interval * 0.5,
+                   options.style_interval * 1.5);
   };
   const bool style_updates =
       !options.pause_sessions && options.style_interval > absl::ZeroDuration();
@@ -581,11 +562,9 @@ absl::StatusOr<Report> Run(const Options& options) {
     for (const double offset : run.offsets) {
       client_lateness.push_back(offset - run.origin);
     }
-    server_lateness.insert(server_lateness.end(),
-                           run.server_lateness.begin(),
+    server_lateness.insert(server_lateness.end(), run.server_lateness.begin(),
                            run.server_lateness.end());
-    style_latency.insert(style_latency.end(),
-                         run.style_latency.begin(),
+    style_latency.insert(style_latency.end(), run.style_latency.begin(),
                          run.style_latency.end());
   }
   report.client_lateness = Summarize(std::move(client_lateness));

@@ -229,8 +229,8 @@ struct CapacityOptions {
   // Pause between probes so the server has released the previous sessions.
   absl::Duration settle = absl::Seconds(1);
   // Called after each probe (e.g. to print progress).
-  std::function<void(
-      int probe, const Report& report, bool passed, const std::string& reason)>
+  std::function<void(int probe, const Report& report, bool passed,
+                     const std::string& reason)>
       on_probe;
 };
 
@@ -267,15 +267,11 @@ struct CapacitySearchResult {
   int probes = 0;  // probes run, retries included
 };
 absl::StatusOr<CapacitySearchResult> SearchCapacity(
-    int max_sessions_cap,
-    int max_probes,
-    int confirm_failures,
+    int max_sessions_cap, int max_probes, int confirm_failures,
     const std::function<absl::StatusOr<bool>(int sessions)>& probe);
 
 // One line per probe: "probe 3: N=4 PASS p99 client 12.3 ms ...".
-std::string FormatProbe(int probe,
-                        const Report& report,
-                        bool passed,
+std::string FormatProbe(int probe, const Report& report, bool passed,
                         const std::string& reason);
 // The probes (one line each, unless with_probes is false), then the answer.
 std::string FormatCapacityReport(const CapacityReport& report,
@@ -291,8 +287,8 @@ struct SweepOptions {
   std::vector<int> sessions;
   absl::Duration probe_duration = absl::Seconds(10);
   absl::Duration settle = absl::Seconds(1);
-  std::function<void(
-      int probe, const Report& report, bool passed, const std::string& reason)>
+  std::function<void(int probe, const Report& report, bool passed,
+                     const std::string& reason)>
       on_probe;
 };
 
@@ -302,8 +298,7 @@ absl::StatusOr<std::vector<CapacityProbe>> Sweep(const SweepOptions& options);
 // {"target_seconds":..., "probe_seconds":..., "probes":[...]} as in
 // CapacityReportToJson.
 std::string SweepToJson(const std::vector<CapacityProbe>& probes,
-                        double target_seconds,
-                        double probe_seconds);
+                        double target_seconds, double probe_seconds);
 
 }  // namespace stylemotion::client::loadtest
 

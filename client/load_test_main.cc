@@ -32,87 +32,53 @@
 #include "models/base/program_usage.h"
 #include "models/render/plot.h"
 
-ABSL_FLAG(std::string,
-          server,
-          "127.0.0.1:50051",
+ABSL_FLAG(std::string, server, "127.0.0.1:50051",
           "server address; loopback only (127.0.0.0/8, localhost, [::1])");
 ABSL_FLAG(std::string, model, "default_hfcrbm", "model id");
-ABSL_FLAG(std::string,
-          mode,
-          "multipath",
+ABSL_FLAG(std::string, mode, "multipath",
           "interpolation mode: multipath or label");
 ABSL_FLAG(int, sessions, 4, "concurrent sessions");
 ABSL_FLAG(int, channels, 1, "gRPC channels (TCP connections), round-robin");
-ABSL_FLAG(double,
-          duration_seconds,
-          10,
+ABSL_FLAG(double, duration_seconds, 10,
           "length of the run, ramp included (at most 600)");
-ABSL_FLAG(double,
-          ramp_seconds,
-          1,
+ABSL_FLAG(double, ramp_seconds, 1,
           "the sessions open evenly spread over this many seconds");
-ABSL_FLAG(int,
-          styles_per_session,
-          2,
+ABSL_FLAG(int, styles_per_session, 2,
           "styles with weight > 0 in each random style vector (1 or 2)");
 ABSL_FLAG(int, gibbs, 0, "Gibbs iterations per frame (0: the model's default)");
-ABSL_FLAG(double,
-          style_interval_seconds,
-          3,
+ABSL_FLAG(double, style_interval_seconds, 3,
           "mean seconds between random style updates of a session (uniform in "
           "[0.5, 1.5] x this; 0: none)");
-ABSL_FLAG(double,
-          max_transition_seconds,
-          1,
+ABSL_FLAG(double, max_transition_seconds, 1,
           "each style update's transition is uniform in [0, this]");
-ABSL_FLAG(double,
-          disconnect_fraction,
-          0,
+ABSL_FLAG(double, disconnect_fraction, 0,
           "fraction of the sessions that cancel at a random time");
 ABSL_FLAG(uint64_t, seed, 1, "seed of every random choice of the run");
 ABSL_FLAG(
-    int,
-    server_pid,
-    0,
+    int, server_pid, 0,
     "the server's pid on this machine, for CPU and RSS (0: not measured)");
 ABSL_FLAG(
-    bool,
-    pause_sessions,
-    false,
+    bool, pause_sessions, false,
     "PAUSE every session after its first frame and keep it open idle (for "
     "per-session memory with --server_pid)");
 ABSL_FLAG(bool, json, false, "print one JSON object instead of text");
-ABSL_FLAG(bool,
-          find_capacity,
-          false,
+ABSL_FLAG(bool, find_capacity, false,
           "search for the largest N with p99 client lateness < one frame "
           "period and no errors");
 ABSL_FLAG(int, max_sessions_cap, 64, "--find_capacity: largest N probed");
-ABSL_FLAG(double,
-          probe_seconds,
-          10,
+ABSL_FLAG(double, probe_seconds, 10,
           "--find_capacity: length of each probe run (at most 600)");
-ABSL_FLAG(int,
-          max_probes,
-          16,
+ABSL_FLAG(int, max_probes, 16,
           "--find_capacity: most probes to run (retries included)");
-ABSL_FLAG(int,
-          confirm_failures,
-          1,
+ABSL_FLAG(int, confirm_failures, 1,
           "--find_capacity: probe a failing N again up to this many times; "
           "it fails only if every try fails (0..5)");
-ABSL_FLAG(std::vector<std::string>,
-          sweep,
-          {},
+ABSL_FLAG(std::vector<std::string>, sweep, {},
           "comma-separated N values: one probe of --probe_seconds per N (for "
           "a plot of lateness against N)");
-ABSL_FLAG(std::string,
-          plot_png,
-          "",
+ABSL_FLAG(std::string, plot_png, "",
           "--sweep: also write client lateness p50/p95/p99 against N as a PNG");
-ABSL_FLAG(std::string,
-          plot_title,
-          "",
+ABSL_FLAG(std::string, plot_title, "",
           "--sweep: the plot's title (default: model, mode and styles)");
 
 namespace stylemotion::client {
@@ -125,10 +91,8 @@ constexpr int kExitUsage = 2;
 // frame period target. WriteLinePlot puts value i at x = i + 1 and joins
 // finite points, so N values not probed are NaN.
 absl::Status WriteLatenessPlot(
-    const std::string& path,
-    const std::vector<loadtest::CapacityProbe>& probes,
-    double target_seconds,
-    const std::string& title) {
+    const std::string& path, const std::vector<loadtest::CapacityProbe>& probes,
+    double target_seconds, const std::string& title) {
   int max_n = 0;
   for (const loadtest::CapacityProbe& p : probes)
     max_n = std::max(max_n, p.sessions);
@@ -163,8 +127,7 @@ int Main(int argc, char** argv) {
       "--probe_seconds=T\n"
       "  stylemotion-loadtest --sweep=4,8,16 --probe_seconds=T "
       "[--plot_png=FILE]",
-      __FILE__,
-      {TlsFlagsFile()});
+      __FILE__, {TlsFlagsFile()});
   stylemotion::ParseCommandLine(argc, argv);
 
   loadtest::Options options;
@@ -172,8 +135,7 @@ int Main(int argc, char** argv) {
   absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> credentials =
       ChannelCredentialsFromFlags();
   if (!credentials.ok()) {
-    std::fprintf(stderr,
-                 "stylemotion-loadtest: %s\n",
+    std::fprintf(stderr, "stylemotion-loadtest: %s\n",
                  std::string(credentials.status().message()).c_str());
     return kExitUsage;
   }
@@ -205,14 +167,11 @@ int Main(int argc, char** argv) {
   options.pause_sessions = absl::GetFlag(FLAGS_pause_sessions);
   const bool json = absl::GetFlag(FLAGS_json);
 
-  auto print_probe = [json](int probe,
-                            const loadtest::Report& report,
-                            bool passed,
-                            const std::string& reason) {
+  auto print_probe = [json](int probe, const loadtest::Report& report,
+                            bool passed, const std::string& reason) {
     // Progress goes to stderr under --json so stdout stays one JSON object.
     FILE* progress = json ? stderr : stdout;
-    std::fprintf(progress,
-                 "%s\n",
+    std::fprintf(progress, "%s\n",
                  loadtest::FormatProbe(probe, report, passed, reason).c_str());
     std::fflush(progress);
   };
@@ -227,8 +186,7 @@ int Main(int argc, char** argv) {
     // Checked before the probes, which take minutes.
     if (const std::string png = absl::GetFlag(FLAGS_plot_png); !png.empty()) {
       if (absl::Status s = CheckCanCreateFile("plot_png", png); !s.ok()) {
-        std::fprintf(stderr,
-                     "stylemotion-loadtest: %s\n",
+        std::fprintf(stderr, "stylemotion-loadtest: %s\n",
                      std::string(s.message()).c_str());
         return kExitUsage;
       }
@@ -255,8 +213,7 @@ int Main(int argc, char** argv) {
     absl::StatusOr<std::vector<loadtest::CapacityProbe>> probes =
         loadtest::Sweep(sweep);
     if (!probes.ok()) {
-      std::fprintf(stderr,
-                   "stylemotion-loadtest: %s\n",
+      std::fprintf(stderr, "stylemotion-loadtest: %s\n",
                    probes.status().ToString().c_str());
       return kExitFailed;
     }
@@ -264,8 +221,8 @@ int Main(int argc, char** argv) {
     const double target = fps > 0 ? 1.0 / fps : 0;
     if (json) {
       std::fputs(
-          (loadtest::SweepToJson(
-               *probes, target, absl::ToDoubleSeconds(sweep.probe_duration)) +
+          (loadtest::SweepToJson(*probes, target,
+                                 absl::ToDoubleSeconds(sweep.probe_duration)) +
            "\n")
               .c_str(),
           stdout);
@@ -274,18 +231,14 @@ int Main(int argc, char** argv) {
     if (!png.empty()) {
       std::string title = absl::GetFlag(FLAGS_plot_title);
       if (title.empty()) {
-        title = absl::StrCat("client lateness, ",
-                             options.model_id,
-                             " ",
-                             absl::GetFlag(FLAGS_mode),
-                             ", ",
-                             options.styles_per_session,
-                             " style(s)/session");
+        title = absl::StrCat("client lateness, ", options.model_id, " ",
+                             absl::GetFlag(FLAGS_mode), ", ",
+                             options.styles_per_session, " style(s)/session");
       }
       if (absl::Status s = WriteLatenessPlot(png, *probes, target, title);
           !s.ok()) {
-        std::fprintf(
-            stderr, "stylemotion-loadtest: %s\n", s.ToString().c_str());
+        std::fprintf(stderr, "stylemotion-loadtest: %s\n",
+                     s.ToString().c_str());
         return kExitFailed;
       }
     }
@@ -299,8 +252,7 @@ int Main(int argc, char** argv) {
     }
     absl::StatusOr<loadtest::Report> report = loadtest::Run(options);
     if (!report.ok()) {
-      std::fprintf(stderr,
-                   "stylemotion-loadtest: %s\n",
+      std::fprintf(stderr, "stylemotion-loadtest: %s\n",
                    report.status().ToString().c_str());
       return kExitFailed;
     }
@@ -324,8 +276,7 @@ int Main(int argc, char** argv) {
   absl::StatusOr<loadtest::CapacityReport> result =
       loadtest::FindCapacity(capacity);
   if (!result.ok()) {
-    std::fprintf(stderr,
-                 "stylemotion-loadtest: %s\n",
+    std::fprintf(stderr, "stylemotion-loadtest: %s\n",
                  result.status().ToString().c_str());
     return kExitFailed;
   }

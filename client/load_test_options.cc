@@ -24,12 +24,9 @@ constexpr char kLoopbackRule[] =
     "127.0.0.0/8, localhost or [::1]";
 
 absl::Status TargetError(std::string_view target, std::string_view why) {
-  return absl::InvalidArgumentError(absl::StrCat("Options::server = \"",
-                                                 std::string(target),
-                                                 "\": ",
-                                                 std::string(why),
-                                                 "; ",
-                                                 kLoopbackRule));
+  return absl::InvalidArgumentError(
+      absl::StrCat("Options::server = \"", std::string(target),
+                   "\": ", std::string(why), "; ", kLoopbackRule));
 }
 
 std::string Seconds(absl::Duration d) {
@@ -111,31 +108,26 @@ absl::Status Validate(const Options& o) {
                               "multipath or label");
   }
   if (o.sessions < 1 || o.sessions > kMaxSessions) {
-    return ConfigurationError("Options::sessions",
-                              absl::StrCat(o.sessions),
+    return ConfigurationError("Options::sessions", absl::StrCat(o.sessions),
                               absl::StrCat("in [1, ", kMaxSessions, "]"));
   }
   if (o.channels < 1 || o.channels > kMaxChannels) {
-    return ConfigurationError("Options::channels",
-                              absl::StrCat(o.channels),
+    return ConfigurationError("Options::channels", absl::StrCat(o.channels),
                               absl::StrCat("in [1, ", kMaxChannels, "]"));
   }
   if (o.duration <= absl::ZeroDuration() || o.duration > kMaxDuration) {
     return ConfigurationError(
-        "Options::duration",
-        Seconds(o.duration),
+        "Options::duration", Seconds(o.duration),
         absl::StrCat("in (0, ", Seconds(kMaxDuration), "]"));
   }
   if (o.ramp < absl::ZeroDuration() || o.ramp >= o.duration) {
     return ConfigurationError(
-        "Options::ramp",
-        Seconds(o.ramp),
+        "Options::ramp", Seconds(o.ramp),
         absl::StrCat("in [0, duration = ", Seconds(o.duration), ")"));
   }
   if (o.styles_per_session != 1 && o.styles_per_session != 2) {
     return ConfigurationError("Options::styles_per_session",
-                              absl::StrCat(o.styles_per_session),
-                              "1 or 2");
+                              absl::StrCat(o.styles_per_session), "1 or 2");
   }
   if (o.gibbs_iterations < 0 || o.gibbs_iterations > 100000) {
     return ConfigurationError("Options::gibbs_iterations",
@@ -152,28 +144,25 @@ absl::Status Validate(const Options& o) {
   }
   if (o.max_transition < absl::ZeroDuration() ||
       o.max_transition > absl::Seconds(60)) {
-    return ConfigurationError(
-        "Options::max_transition", Seconds(o.max_transition), "in [0, 60 s]");
+    return ConfigurationError("Options::max_transition",
+                              Seconds(o.max_transition), "in [0, 60 s]");
   }
   if (!(o.disconnect_fraction >= 0 && o.disconnect_fraction <= 1)) {
     return ConfigurationError("Options::disconnect_fraction",
-                              absl::StrCat(o.disconnect_fraction),
-                              "in [0, 1]");
+                              absl::StrCat(o.disconnect_fraction), "in [0, 1]");
   }
   if (o.server_pid < 0) {
-    return ConfigurationError("Options::server_pid",
-                              absl::StrCat(o.server_pid),
+    return ConfigurationError("Options::server_pid", absl::StrCat(o.server_pid),
                               ">= 0 (0: do not measure the server)");
   }
   if (o.end_grace < absl::ZeroDuration() || o.end_grace > absl::Seconds(60)) {
-    return ConfigurationError(
-        "Options::end_grace", Seconds(o.end_grace), "in [0, 60 s]");
+    return ConfigurationError("Options::end_grace", Seconds(o.end_grace),
+                              "in [0, 60 s]");
   }
   if (o.connect_timeout <= absl::ZeroDuration() ||
       o.connect_timeout > absl::Seconds(120)) {
     return ConfigurationError("Options::connect_timeout",
-                              Seconds(o.connect_timeout),
-                              "in (0, 120 s]");
+                              Seconds(o.connect_timeout), "in (0, 120 s]");
   }
   return absl::OkStatus();
 }
@@ -186,8 +175,7 @@ absl::Status Validate(const CapacityOptions& options) {
   }
   if (options.max_probes < 1 || options.max_probes > 64) {
     return ConfigurationError("CapacityOptions::max_probes",
-                              absl::StrCat(options.max_probes),
-                              "in [1, 64]");
+                              absl::StrCat(options.max_probes), "in [1, 64]");
   }
   if (options.confirm_failures < 0 || options.confirm_failures > 5) {
     return ConfigurationError("CapacityOptions::confirm_failures",
@@ -196,8 +184,8 @@ absl::Status Validate(const CapacityOptions& options) {
   }
   if (options.settle < absl::ZeroDuration() ||
       options.settle > absl::Seconds(60)) {
-    return ConfigurationError(
-        "CapacityOptions::settle", Seconds(options.settle), "in [0, 60 s]");
+    return ConfigurationError("CapacityOptions::settle",
+                              Seconds(options.settle), "in [0, 60 s]");
   }
   Options probe = options.base;
   probe.sessions = options.max_sessions_cap;
@@ -221,8 +209,8 @@ absl::Status Validate(const SweepOptions& options) {
   }
   if (options.settle < absl::ZeroDuration() ||
       options.settle > absl::Seconds(60)) {
-    return ConfigurationError(
-        "SweepOptions::settle", Seconds(options.settle), "in [0, 60 s]");
+    return ConfigurationError("SweepOptions::settle", Seconds(options.settle),
+                              "in [0, 60 s]");
   }
   for (int n : options.sessions) {
     Options probe = options.base;
@@ -231,10 +219,8 @@ absl::Status Validate(const SweepOptions& options) {
     absl::Status status = Validate(probe);
     if (!status.ok()) {
       return absl::Status(status.code(),
-                          absl::StrCat("sweep probe (sessions = ",
-                                       n,
-                                       "): ",
-                                       std::string(status.message())));
+                          absl::StrCat("sweep probe (sessions = ", n,
+                                       "): ", std::string(status.message())));
     }
   }
   return absl::OkStatus();

@@ -22,12 +22,8 @@ std::string Dump(const Json& j) {
 }
 
 Json SummaryJson(const Summary& s) {
-  return {{"count", s.count},
-          {"mean", s.mean},
-          {"p50", s.p50},
-          {"p95", s.p95},
-          {"p99", s.p99},
-          {"max", s.max}};
+  return {{"count", s.count}, {"mean", s.mean}, {"p50", s.p50},
+          {"p95", s.p95},     {"p99", s.p99},   {"max", s.max}};
 }
 
 Json ReportJson(const Report& r) {
@@ -101,14 +97,8 @@ std::string Ms(double seconds) {
 }
 
 std::string SummaryLine(const char* name, const Summary& s) {
-  return absl::StrFormat("  %-20s %8s %8s %8s %8s %8s %9d\n",
-                         name,
-                         Ms(s.mean),
-                         Ms(s.p50),
-                         Ms(s.p95),
-                         Ms(s.p99),
-                         Ms(s.max),
-                         s.count);
+  return absl::StrFormat("  %-20s %8s %8s %8s %8s %8s %9d\n", name, Ms(s.mean),
+                         Ms(s.p50), Ms(s.p95), Ms(s.p99), Ms(s.max), s.count);
 }
 
 }  // namespace
@@ -119,62 +109,40 @@ std::string FormatReport(const Report& r) {
       &out,
       "stylemotion-loadtest: %d session(s) on %d channel(s) to %s, %.1f s "
       "(ramp %.1f s)%s\n",
-      r.sessions,
-      r.channels,
-      r.server,
-      r.duration_seconds,
-      r.ramp_seconds,
+      r.sessions, r.channels, r.server, r.duration_seconds, r.ramp_seconds,
       r.paused ? ", paused after the first frame" : "");
   absl::StrAppendFormat(
       &out,
       "model: %s (%s), mode %s, %d style(s)/session, gibbs "
       "%s, %.0f fps (period %.1f ms), seed %d\n",
-      r.model_id,
-      r.model_kind,
-      r.mode,
-      r.styles_per_session,
+      r.model_id, r.model_kind, r.mode, r.styles_per_session,
       r.gibbs_iterations == 0
           ? absl::StrCat("default (", r.default_gibbs_iterations, ")")
           : absl::StrCat(r.gibbs_iterations),
-      r.fps,
-      r.fps > 0 ? 1e3 / r.fps : 0.0,
-      r.seed);
+      r.fps, r.fps > 0 ? 1e3 / r.fps : 0.0, r.seed);
   absl::StrAppendFormat(&out,
                         "sessions: %d opened, %d started, %d closed OK, %d "
                         "client disconnects (%.0f%% planned), %d cancelled at "
                         "end\n",
-                        r.sessions_opened,
-                        r.sessions_started,
-                        r.sessions_closed_ok,
-                        r.client_disconnects,
+                        r.sessions_opened, r.sessions_started,
+                        r.sessions_closed_ok, r.client_disconnects,
                         r.disconnect_fraction * 100,
                         r.sessions_cancelled_at_end);
   absl::StrAppendFormat(
       &out,
       "frames: %d delivered of %d scheduled (%.1f%%), %d missing, %d held "
       "back (%d backpressure events)\n",
-      r.frames_delivered,
-      r.frames_expected,
+      r.frames_delivered, r.frames_expected,
       r.frames_expected > 0 ? 100.0 * static_cast<double>(r.frames_delivered) /
                                   static_cast<double>(r.frames_expected)
                             : 0.0,
-      r.frames_missing,
-      r.frames_held_back,
-      r.backpressure_events);
+      r.frames_missing, r.frames_held_back, r.backpressure_events);
   absl::StrAppendFormat(&out,
                         "style updates: %d sent, %d acknowledged, %d refused\n",
-                        r.style_updates_sent,
-                        r.style_updates_acknowledged,
+                        r.style_updates_sent, r.style_updates_acknowledged,
                         r.style_update_failures);
-  absl::StrAppendFormat(&out,
-                        "  %-20s %8s %8s %8s %8s %8s %9s\n",
-                        "(ms)",
-                        "mean",
-                        "p50",
-                        "p95",
-                        "p99",
-                        "max",
-                        "count");
+  absl::StrAppendFormat(&out, "  %-20s %8s %8s %8s %8s %8s %9s\n", "(ms)",
+                        "mean", "p50", "p95", "p99", "max", "count");
   out += SummaryLine("lateness (client)", r.client_lateness);
   out += SummaryLine("lateness (server)", r.server_lateness);
   out += SummaryLine("time to first frame", r.time_to_first_frame);
@@ -186,9 +154,7 @@ std::string FormatReport(const Report& r) {
     for (const auto& [code, count] : r.errors) {
       auto example = r.error_examples.find(code);
       parts.push_back(absl::StrCat(
-          code,
-          " x",
-          count,
+          code, " x", count,
           example != r.error_examples.end() && !example->second.empty()
               ? absl::StrCat(" (\"", example->second, "\")")
               : ""));
@@ -201,13 +167,8 @@ std::string FormatReport(const Report& r) {
         &out,
         "server pid %d: CPU %.1f%% of one core (%.1f%% of %d cores) over %.1f "
         "s; RSS %.1f MiB at start, %.1f MiB at end, %.1f MiB peak\n",
-        s.pid,
-        s.cpu_percent_of_one_core,
-        s.cpu_percent_of_all_cores,
-        s.cores,
-        s.window_seconds,
-        s.rss_start_kib / 1024.0,
-        s.rss_end_kib / 1024.0,
+        s.pid, s.cpu_percent_of_one_core, s.cpu_percent_of_all_cores, s.cores,
+        s.window_seconds, s.rss_start_kib / 1024.0, s.rss_end_kib / 1024.0,
         s.rss_peak_kib / 1024.0);
   } else {
     out += "server CPU/RSS: not measured (pass --server_pid)\n";
@@ -215,10 +176,8 @@ std::string FormatReport(const Report& r) {
   absl::StrAppendFormat(&out,
                         "load tester CPU: %.1f%% of one core; wall %.1f s; "
                         "machine load average %.2f -> %.2f\n",
-                        r.client_cpu_percent_of_one_core,
-                        r.wall_seconds,
-                        r.load_average_start,
-                        r.load_average_end);
+                        r.client_cpu_percent_of_one_core, r.wall_seconds,
+                        r.load_average_start, r.load_average_end);
   std::string reason;
   if (MeetsLatencyTarget(r, &reason)) {
     out += "latency target (p99 client < one frame period, no errors): met\n";
@@ -232,25 +191,15 @@ std::string ReportToJson(const Report& report) {
   return Dump(ReportJson(report));
 }
 
-std::string FormatProbe(int probe,
-                        const Report& r,
-                        bool passed,
+std::string FormatProbe(int probe, const Report& r, bool passed,
                         const std::string& reason) {
   std::string line = absl::StrFormat(
       "probe %d: N=%d %s  lateness p50/p95/p99/max client %s/%s/%s/%s ms, "
       "server p99 %s ms; frames %d/%d, held back %d, errors %d",
-      probe,
-      r.sessions,
-      passed ? "PASS" : "FAIL",
-      Ms(r.client_lateness.p50),
-      Ms(r.client_lateness.p95),
-      Ms(r.client_lateness.p99),
-      Ms(r.client_lateness.max),
-      Ms(r.server_lateness.p99),
-      r.frames_delivered,
-      r.frames_expected,
-      r.frames_held_back,
-      r.error_count());
+      probe, r.sessions, passed ? "PASS" : "FAIL", Ms(r.client_lateness.p50),
+      Ms(r.client_lateness.p95), Ms(r.client_lateness.p99),
+      Ms(r.client_lateness.max), Ms(r.server_lateness.p99), r.frames_delivered,
+      r.frames_expected, r.frames_held_back, r.error_count());
   if (r.server_stats.measured) {
     absl::StrAppendFormat(&line,
                           "; server CPU %.0f%% of one core, RSS %.1f MiB",
@@ -259,10 +208,8 @@ std::string FormatProbe(int probe,
   }
   // The load test shares the machine with a loopback server: its own CPU is
   // what the server could not use.
-  absl::StrAppendFormat(&line,
-                        "; client CPU %.0f%%; load avg %.1f",
-                        r.client_cpu_percent_of_one_core,
-                        r.load_average_end);
+  absl::StrAppendFormat(&line, "; client CPU %.0f%%; load avg %.1f",
+                        r.client_cpu_percent_of_one_core, r.load_average_end);
   if (!passed) absl::StrAppend(&line, " (", reason, ")");
   return line;
 }
@@ -271,18 +218,14 @@ std::string FormatCapacityReport(const CapacityReport& c, bool with_probes) {
   std::string out;
   for (size_t i = 0; with_probes && i < c.probes.size(); ++i) {
     absl::StrAppend(&out,
-                    FormatProbe(static_cast<int>(i + 1),
-                                c.probes[i].report,
-                                c.probes[i].passed,
-                                c.probes[i].reason),
+                    FormatProbe(static_cast<int>(i + 1), c.probes[i].report,
+                                c.probes[i].passed, c.probes[i].reason),
                     "\n");
   }
   absl::StrAppendFormat(&out,
                         "capacity: %d session(s) with p99 client lateness < "
                         "%.1f ms and no errors (probes of %.0f s, cap %d)",
-                        c.capacity,
-                        c.target_seconds * 1e3,
-                        c.probe_seconds,
+                        c.capacity, c.target_seconds * 1e3, c.probe_seconds,
                         c.max_sessions_cap);
   if (c.reached_cap)
     out += "; reached the cap, the real capacity may be higher";
@@ -311,8 +254,7 @@ Json ProbesJson(const std::vector<CapacityProbe>& probes) {
 }  // namespace
 
 std::string SweepToJson(const std::vector<CapacityProbe>& probes,
-                        double target_seconds,
-                        double probe_seconds) {
+                        double target_seconds, double probe_seconds) {
   return Dump({{"target_seconds", target_seconds},
                {"probe_seconds", probe_seconds},
                {"probes", ProbesJson(probes)}});

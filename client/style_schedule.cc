@@ -32,10 +32,8 @@ bool IsStyleNameChar(char c) {
 std::string FormatSeconds(absl::Duration d) { return absl::FormatDuration(d); }
 
 // True when `token` is `flag` itself or starts with "flag=".
-bool MatchesFlag(absl::string_view token,
-                 absl::string_view flag,
-                 absl::string_view* inline_value,
-                 bool* has_inline) {
+bool MatchesFlag(absl::string_view token, absl::string_view flag,
+                 absl::string_view* inline_value, bool* has_inline) {
   if (token == flag) {
     *has_inline = false;
     return true;
@@ -73,35 +71,25 @@ absl::StatusOr<StyleWeights> ParseStyleWeights(std::string_view spec_in) {
           absl::StripAsciiWhitespace(item.substr(eq + 1));
       if (!absl::SimpleAtof(value, &weight)) {
         return absl::InvalidArgumentError(
-            absl::StrCat("style weight '",
-                         item,
-                         "': '",
-                         value,
+            absl::StrCat("style weight '", item, "': '", value,
                          "' is not a number (expected NAME=WEIGHT)"));
       }
     }
     if (name.empty()) {
       return absl::InvalidArgumentError(
-          absl::StrCat("style weight '",
-                       item,
+          absl::StrCat("style weight '", item,
                        "' has no style name (expected NAME=WEIGHT)"));
     }
     for (char c : name) {
       if (!IsStyleNameChar(c)) {
-        return absl::InvalidArgumentError(
-            absl::StrCat("style name '",
-                         name,
-                         "' has the character '",
-                         std::string(1, c),
-                         "'; names use letters, digits, '_', '-' and '.'"));
+        return absl::InvalidArgumentError(absl::StrCat(
+            "style name '", name, "' has the character '", std::string(1, c),
+            "'; names use letters, digits, '_', '-' and '.'"));
       }
     }
     if (!std::isfinite(weight) || weight < 0.0f) {
       return absl::InvalidArgumentError(
-          absl::StrCat("style weight ",
-                       name,
-                       "=",
-                       item.substr(eq + 1),
+          absl::StrCat("style weight ", name, "=", item.substr(eq + 1),
                        " must be finite and >= 0"));
     }
     if (!weights.emplace(std::string(name), weight).second) {
@@ -130,8 +118,7 @@ absl::Status ValidateStyleWeights(const StyleWeights& weights) {
   }
   if (!(sum > 0.0)) {
     return absl::InvalidArgumentError(
-        absl::StrCat("style weights ",
-                     FormatStyleWeights(weights),
+        absl::StrCat("style weights ", FormatStyleWeights(weights),
                      " are all zero; give at least one weight > 0"));
   }
   return absl::OkStatus();
@@ -196,10 +183,9 @@ absl::StatusOr<StyleSchedule> ParseStyleSchedule(
         return absl::InvalidArgumentError(
             "both --style and --at 0s set the starting weights; keep one");
       }
-      schedule.insert(
-          schedule.begin(),
-          StyleKeyframe{
-              absl::ZeroDuration(), *std::move(weights), absl::ZeroDuration()});
+      schedule.insert(schedule.begin(),
+                      StyleKeyframe{absl::ZeroDuration(), *std::move(weights),
+                                    absl::ZeroDuration()});
       continue;
     }
     if (MatchesFlag(token, "--at", &inline_value, &has_inline)) {
@@ -215,12 +201,9 @@ absl::StatusOr<StyleSchedule> ParseStyleSchedule(
         time_text = tokens[next++];
       }
       if (next >= tokens.size() || absl::StartsWith(tokens[next], "--")) {
-        return absl::InvalidArgumentError(
-            absl::StrCat("--at ",
-                         time_text,
-                         " needs weights after the time, e.g. --at ",
-                         time_text,
-                         " quickwalk=1"));
+        return absl::InvalidArgumentError(absl::StrCat(
+            "--at ", time_text, " needs weights after the time, e.g. --at ",
+            time_text, " quickwalk=1"));
       }
       const std::string& spec = tokens[next];
       i = next + 1;
@@ -261,19 +244,16 @@ absl::StatusOr<StyleSchedule> ParseStyleSchedule(
             "both --style and --at 0s set the starting weights; keep one");
       }
       if (!schedule.empty() && key.at <= schedule.back().at) {
-        return absl::InvalidArgumentError(
-            absl::StrCat("--at ",
-                         time_text,
-                         " is not after the previous key at ",
-                         FormatSeconds(schedule.back().at),
-                         "; list --at keys in increasing time order"));
+        return absl::InvalidArgumentError(absl::StrCat(
+            "--at ", time_text, " is not after the previous key at ",
+            FormatSeconds(schedule.back().at),
+            "; list --at keys in increasing time order"));
       }
       schedule.push_back(std::move(key));
       continue;
     }
     return absl::InvalidArgumentError(
-        absl::StrCat("unexpected '",
-                     token,
+        absl::StrCat("unexpected '", token,
                      "' in the style schedule; expected --style or --at"));
   }
   if (schedule.empty()) {
@@ -284,8 +264,7 @@ absl::StatusOr<StyleSchedule> ParseStyleSchedule(
   if (schedule.front().at != absl::ZeroDuration()) {
     return absl::InvalidArgumentError(absl::StrCat(
         "the schedule has no starting weights (the first --at is at ",
-        FormatSeconds(schedule.front().at),
-        "); add --style NAME=WEIGHT"));
+        FormatSeconds(schedule.front().at), "); add --style NAME=WEIGHT"));
   }
   if (schedule.front().transition != absl::ZeroDuration()) {
     return absl::InvalidArgumentError(
@@ -300,34 +279,25 @@ absl::Status ValidateStyleSchedule(const StyleSchedule& schedule) {
     return absl::InvalidArgumentError("style schedule is empty");
   }
   if (schedule.front().at != absl::ZeroDuration()) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("style schedule starts at ",
-                     FormatSeconds(schedule.front().at),
-                     "; the first key must be at 0"));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "style schedule starts at ", FormatSeconds(schedule.front().at),
+        "; the first key must be at 0"));
   }
   for (size_t k = 0; k < schedule.size(); ++k) {
     const StyleKeyframe& key = schedule[k];
     if (k > 0 && key.at <= schedule[k - 1].at) {
       return absl::InvalidArgumentError(
-          absl::StrCat("style schedule key ",
-                       k,
-                       " at ",
-                       FormatSeconds(key.at),
-                       " is not after key ",
-                       k - 1,
-                       " at ",
+          absl::StrCat("style schedule key ", k, " at ", FormatSeconds(key.at),
+                       " is not after key ", k - 1, " at ",
                        FormatSeconds(schedule[k - 1].at)));
     }
     // The server's limit (StyleUpdate.transition_seconds), checked here so
     // that a stream does not fail when it reaches the key.
     if (key.transition < absl::ZeroDuration() ||
         key.transition > absl::Seconds(3600)) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("style schedule key ",
-                       k,
-                       ": transition ",
-                       FormatSeconds(key.transition),
-                       " must be in [0, 3600 s]"));
+      return absl::InvalidArgumentError(absl::StrCat(
+          "style schedule key ", k, ": transition ",
+          FormatSeconds(key.transition), " must be in [0, 3600 s]"));
     }
     absl::Status status = ValidateStyleWeights(key.weights);
     if (!status.ok()) {

@@ -10,8 +10,7 @@
 namespace stylemotion {
 
 BatchStepper::BatchStepper(std::shared_ptr<const StyleModel> model,
-                           int max_sessions,
-                           int max_rows)
+                           int max_sessions, int max_rows)
     : model_(std::move(model)), top_(model_->fcrbm) {
   // Models built in code rather than loaded (tests) may lack the packed
   // weights, or have had their interaction cache replaced: pack our own.
@@ -92,8 +91,7 @@ void BatchStepper::Step(absl::Span<Generator* const> generators,
 
 void BatchStepper::StepGroup(absl::Span<Generator* const> generators,
                              absl::Span<GeneratedFrame* const> frames,
-                             int begin,
-                             int end) {
+                             int begin, int end) {
   const int sessions = end - begin;
   const int v = top_.num_visible();
 
@@ -122,11 +120,9 @@ void BatchStepper::StepGroup(absl::Span<Generator* const> generators,
     generators[order_[begin + j]]->WritePast(past_.row(j).data());
 
   // 2. Past projections per session, gated per path row; dynamic biases.
-  MultiplyPacked(past_.topRows(sessions),
-                 packed_->past_factors_a,
+  MultiplyPacked(past_.topRows(sessions), packed_->past_factors_a,
                  alpha_.topRows(sessions));
-  MultiplyPacked(past_.topRows(sessions),
-                 packed_->past_factors_b,
+  MultiplyPacked(past_.topRows(sessions), packed_->past_factors_b,
                  beta_.topRows(sessions));
   style_weight_.leftCols(rows).setZero();
   for (int j = 0; j < sessions; ++j) {
@@ -140,12 +136,10 @@ void BatchStepper::StepGroup(absl::Span<Generator* const> generators,
         style_weight_(style, r) = weight;
     }
   }
-  MultiplyPacked(gated_alpha_.topRows(rows),
-                 packed_->visible_factors_a_t,
+  MultiplyPacked(gated_alpha_.topRows(rows), packed_->visible_factors_a_t,
                  visible_bias_.topRows(rows));
   visible_bias_.topRows(rows).rowwise() += top_.visible_bias.transpose();
-  MultiplyPacked(gated_beta_.topRows(rows),
-                 packed_->hidden_factors_b_t,
+  MultiplyPacked(gated_beta_.topRows(rows), packed_->hidden_factors_b_t,
                  hidden_bias_.topRows(rows));
   hidden_bias_.topRows(rows).rowwise() += top_.hidden_bias.transpose();
 
@@ -198,35 +192,21 @@ bool BatchStepper::Collapsible(int terms) const {
 }
 
 void BatchStepper::HiddenProbabilities(int rows, const Matrix& visible) {
-  HalfStep(rows,
-           visible,
-           packed_->visible_factors,
-           packed_->hidden_factors_t,
-           packed_->collapsed,
-           hidden_bias_,
-           /*sigmoid=*/true,
-           &probs_);
+  HalfStep(rows, visible, packed_->visible_factors, packed_->hidden_factors_t,
+           packed_->collapsed, hidden_bias_,
+           /*sigmoid=*/true, &probs_);
 }
 
 void BatchStepper::VisibleMean(int rows, const Matrix& hidden) {
-  HalfStep(rows,
-           hidden,
-           packed_->hidden_factors,
-           packed_->visible_factors_t,
-           packed_->collapsed_t,
-           visible_bias_,
-           top_.binary_visible,
-           &visible_);
+  HalfStep(rows, hidden, packed_->hidden_factors, packed_->visible_factors_t,
+           packed_->collapsed_t, visible_bias_, top_.binary_visible, &visible_);
 }
 
-void BatchStepper::HalfStep(int rows,
-                            const Matrix& in,
+void BatchStepper::HalfStep(int rows, const Matrix& in,
                             const PackedMatrix& in_to_factors,
                             const PackedMatrix& factors_to_out,
                             const std::vector<PackedMatrix>& collapsed,
-                            const Matrix& bias,
-                            bool sigmoid,
-                            Matrix* out) {
+                            const Matrix& bias, bool sigmoid, Matrix* out) {
   const int nf = factored_rows_;
   if (nf > 0) {
     auto factor = factor_.topRows(nf);
@@ -242,8 +222,7 @@ void BatchStepper::HalfStep(int rows,
   }
 }
 
-void BatchStepper::CollapsedProduct(int first_row,
-                                    int end_row,
+void BatchStepper::CollapsedProduct(int first_row, int end_row,
                                     const Matrix& in,
                                     const std::vector<PackedMatrix>& per_style,
                                     Matrix* out) {
@@ -251,23 +230,20 @@ void BatchStepper::CollapsedProduct(int first_row,
   // interaction, and add the weighted result to those rows: every row does
   // only its own terms, in style order, whatever else is in the batch.
   const int styles = static_cast<int>(per_style.size());
-  std::fill(
-      row_started_.begin() + first_row, row_started_.begin() + end_row, 0);
+  std::fill(row_started_.begin() + first_row, row_started_.begin() + end_row,
+            0);
   for (int s = 0; s < styles; ++s) {
     const PackedMatrix& m = per_style[s];
     int count = 0;
     for (int r = first_row; r < end_row; ++r) {
       if (style_weight_(s, r) == 0) continue;
-      std::copy_n(
-          in.row(r).data(), m.inner_size(), gather_in_.row(count).data());
+      std::copy_n(in.row(r).data(), m.inner_size(),
+                  gather_in_.row(count).data());
       gather_rows_[count++] = r;
     }
     if (count == 0) continue;
-    MultiplyPacked(count,
-                   gather_in_.data(),
-                   static_cast<int>(gather_in_.cols()),
-                   m,
-                   gather_out_.data(),
+    MultiplyPacked(count, gather_in_.data(),
+                   static_cast<int>(gather_in_.cols()), m, gather_out_.data(),
                    static_cast<int>(gather_out_.cols()));
     const int cols = m.cols();
     for (int i = 0; i < count; ++i) {

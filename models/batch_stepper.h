@@ -50,8 +50,7 @@ namespace stylemotion {
 
 class BatchStepper {
  public:
-  BatchStepper(std::shared_ptr<const StyleModel> model,
-               int max_sessions,
+  BatchStepper(std::shared_ptr<const StyleModel> model, int max_sessions,
                int max_rows);
 
   BatchStepper(const BatchStepper&) = delete;
@@ -71,9 +70,7 @@ class BatchStepper {
   void Reserve(int sessions, int rows);
   // Steps the sessions order_[begin, end), which share a Gibbs count.
   void StepGroup(absl::Span<Generator* const> generators,
-                 absl::Span<GeneratedFrame* const> frames,
-                 int begin,
-                 int end);
+                 absl::Span<GeneratedFrame* const> frames, int begin, int end);
   // True when a path of `terms` style terms is cheaper collapsed.
   bool Collapsible(int terms) const;
   // hidden probabilities / visible means of the first `rows` rows (the first
@@ -82,19 +79,13 @@ class BatchStepper {
   void VisibleMean(int rows, const Matrix& hidden);
   // Either half: out = in -> factors (gated) -> out, or collapsed, + bias,
   // then the sigmoid when asked.
-  void HalfStep(int rows,
-                const Matrix& in,
-                const PackedMatrix& in_to_factors,
+  void HalfStep(int rows, const Matrix& in, const PackedMatrix& in_to_factors,
                 const PackedMatrix& factors_to_out,
-                const std::vector<PackedMatrix>& collapsed,
-                const Matrix& bias,
-                bool sigmoid,
-                Matrix* out);
+                const std::vector<PackedMatrix>& collapsed, const Matrix& bias,
+                bool sigmoid, Matrix* out);
   // out.row(r) = sum over styles s of w_s(r) * (in.row(r) * M_s) for r in
   // [first_row, end_row), with per_style[s] the packed M_s or M_s^T.
-  void CollapsedProduct(int first_row,
-                        int end_row,
-                        const Matrix& in,
+  void CollapsedProduct(int first_row, int end_row, const Matrix& in,
                         const std::vector<PackedMatrix>& per_style,
                         Matrix* out);
 

@@ -7,16 +7,14 @@
 
 namespace stylemotion {
 
-void CrbmHiddenBiasFromPast(const CrbmWeights& w,
-                            const Matrix& past,
+void CrbmHiddenBiasFromPast(const CrbmWeights& w, const Matrix& past,
                             Matrix* hidden_bias) {
   hidden_bias->resize(past.rows(), w.num_hidden());
   hidden_bias->noalias() = past * w.past_to_hidden.transpose();
   hidden_bias->rowwise() += w.hidden_bias.transpose();
 }
 
-void CrbmVisibleBiasFromPast(const CrbmWeights& w,
-                             const Matrix& past,
+void CrbmVisibleBiasFromPast(const CrbmWeights& w, const Matrix& past,
                              Matrix* visible_bias) {
   visible_bias->resize(past.rows(), w.num_visible());
   if (w.reduced()) {
@@ -27,29 +25,23 @@ void CrbmVisibleBiasFromPast(const CrbmWeights& w,
   visible_bias->rowwise() += w.visible_bias.transpose();
 }
 
-void CrbmHiddenProbabilities(const CrbmWeights& w,
-                             const Matrix& visible,
-                             const Matrix& hidden_bias,
-                             Matrix* probabilities) {
+void CrbmHiddenProbabilities(const CrbmWeights& w, const Matrix& visible,
+                             const Matrix& hidden_bias, Matrix* probabilities) {
   probabilities->resize(visible.rows(), w.num_hidden());
   probabilities->noalias() = visible * w.visible_hidden.transpose();
   *probabilities += hidden_bias;
   SigmoidInPlace(*probabilities);
 }
 
-void CrbmVisibleMean(const CrbmWeights& w,
-                     const Matrix& hidden,
-                     const Matrix& visible_bias,
-                     Matrix* visible) {
+void CrbmVisibleMean(const CrbmWeights& w, const Matrix& hidden,
+                     const Matrix& visible_bias, Matrix* visible) {
   visible->resize(hidden.rows(), w.num_visible());
   visible->noalias() = hidden * w.visible_hidden;
   *visible += visible_bias;
 }
 
-double CrbmEnergy(const CrbmWeights& w,
-                  const RowVector& visible,
-                  const RowVector& hidden,
-                  const RowVector& past) {
+double CrbmEnergy(const CrbmWeights& w, const RowVector& visible,
+                  const RowVector& hidden, const RowVector& past) {
   RowVector a_hat = w.visible_bias.transpose();
   if (!w.reduced()) a_hat += past * w.past_to_visible.transpose();
   const RowVector b_hat =
@@ -79,8 +71,8 @@ Matrix CrbmFilteringDistribution(const CrbmWeights& w, const Matrix& sequence) {
   Matrix hidden_bias;
   CrbmHiddenBiasFromPast(w, past, &hidden_bias);
   Matrix probabilities;
-  CrbmHiddenProbabilities(
-      w, sequence.bottomRows(frames), hidden_bias, &probabilities);
+  CrbmHiddenProbabilities(w, sequence.bottomRows(frames), hidden_bias,
+                          &probabilities);
   return probabilities;
 }
 

@@ -10,28 +10,20 @@
 namespace stylemotion {
 
 // b_hat = b + past * B^T (N x H).
-void CrbmHiddenBiasFromPast(const CrbmWeights& w,
-                            const Matrix& past,
+void CrbmHiddenBiasFromPast(const CrbmWeights& w, const Matrix& past,
                             Matrix* hidden_bias);
 // a_hat = a + past * A^T (N x D); just a when the model is reduced.
-void CrbmVisibleBiasFromPast(const CrbmWeights& w,
-                             const Matrix& past,
+void CrbmVisibleBiasFromPast(const CrbmWeights& w, const Matrix& past,
                              Matrix* visible_bias);
 // p(h = 1 | v, past) = sigmoid(v * W^T + b_hat).
-void CrbmHiddenProbabilities(const CrbmWeights& w,
-                             const Matrix& visible,
-                             const Matrix& hidden_bias,
-                             Matrix* probabilities);
+void CrbmHiddenProbabilities(const CrbmWeights& w, const Matrix& visible,
+                             const Matrix& hidden_bias, Matrix* probabilities);
 // E[v | h, past] = h * W + a_hat.
-void CrbmVisibleMean(const CrbmWeights& w,
-                     const Matrix& hidden,
-                     const Matrix& visible_bias,
-                     Matrix* visible);
+void CrbmVisibleMean(const CrbmWeights& w, const Matrix& hidden,
+                     const Matrix& visible_bias, Matrix* visible);
 // Energy of one configuration (row vectors), for tests and diagnostics.
-double CrbmEnergy(const CrbmWeights& w,
-                  const RowVector& visible,
-                  const RowVector& hidden,
-                  const RowVector& past);
+double CrbmEnergy(const CrbmWeights& w, const RowVector& visible,
+                  const RowVector& hidden, const RowVector& past);
 
 // The filtering distribution p(h_t | v_t, v_<t) at every frame t >= order of a
 // sequence (T x D): (T - order) x H. The HFCRBM top layer trains on it.

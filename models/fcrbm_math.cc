@@ -5,30 +5,24 @@
 
 namespace stylemotion {
 
-void FcrbmStyleGates(const FcrbmWeights& w,
-                     const Matrix& labels,
+void FcrbmStyleGates(const FcrbmWeights& w, const Matrix& labels,
                      Matrix* gates) {
   const Matrix features = labels * w.label_features;
   gates->resize(labels.rows(), w.num_factors());
   gates->noalias() = features * w.feature_factors;
 }
 
-void FcrbmPastProjections(const FcrbmWeights& w,
-                          const Matrix& past,
-                          Matrix* alpha,
-                          Matrix* beta) {
+void FcrbmPastProjections(const FcrbmWeights& w, const Matrix& past,
+                          Matrix* alpha, Matrix* beta) {
   alpha->resize(past.rows(), w.num_factors());
   beta->resize(past.rows(), w.num_factors());
   alpha->noalias() = past * w.past_factors_a;
   beta->noalias() = past * w.past_factors_b;
 }
 
-void FcrbmDynamicBiases(const FcrbmWeights& w,
-                        const Matrix& alpha,
-                        const Matrix& beta,
-                        const Matrix& gates,
-                        Matrix* visible_bias,
-                        Matrix* hidden_bias) {
+void FcrbmDynamicBiases(const FcrbmWeights& w, const Matrix& alpha,
+                        const Matrix& beta, const Matrix& gates,
+                        Matrix* visible_bias, Matrix* hidden_bias) {
   visible_bias->resize(alpha.rows(), w.num_visible());
   hidden_bias->resize(beta.rows(), w.num_hidden());
   visible_bias->noalias() =
@@ -39,12 +33,9 @@ void FcrbmDynamicBiases(const FcrbmWeights& w,
   hidden_bias->rowwise() += w.hidden_bias.transpose();
 }
 
-void FcrbmHiddenProbabilities(const FcrbmWeights& w,
-                              const Matrix& visible,
-                              const Matrix& gates,
-                              const Matrix& hidden_bias,
-                              Matrix* factor_scratch,
-                              Matrix* probabilities) {
+void FcrbmHiddenProbabilities(const FcrbmWeights& w, const Matrix& visible,
+                              const Matrix& gates, const Matrix& hidden_bias,
+                              Matrix* factor_scratch, Matrix* probabilities) {
   MultiplyInto(visible, w.visible_factors, factor_scratch);
   factor_scratch->array() *= gates.array();
   MultiplyInto(*factor_scratch, w.hidden_factors.transpose(), probabilities);
@@ -52,12 +43,9 @@ void FcrbmHiddenProbabilities(const FcrbmWeights& w,
   SigmoidInPlace(*probabilities);
 }
 
-void FcrbmVisibleMean(const FcrbmWeights& w,
-                      const Matrix& hidden,
-                      const Matrix& gates,
-                      const Matrix& visible_bias,
-                      Matrix* factor_scratch,
-                      Matrix* visible) {
+void FcrbmVisibleMean(const FcrbmWeights& w, const Matrix& hidden,
+                      const Matrix& gates, const Matrix& visible_bias,
+                      Matrix* factor_scratch, Matrix* visible) {
   MultiplyInto(hidden, w.hidden_factors, factor_scratch);
   factor_scratch->array() *= gates.array();
   MultiplyInto(*factor_scratch, w.visible_factors.transpose(), visible);
@@ -65,10 +53,8 @@ void FcrbmVisibleMean(const FcrbmWeights& w,
   if (w.binary_visible) SigmoidInPlace(*visible);
 }
 
-double FcrbmEnergy(const FcrbmWeights& w,
-                   const RowVector& visible,
-                   const RowVector& hidden,
-                   const RowVector& past,
+double FcrbmEnergy(const FcrbmWeights& w, const RowVector& visible,
+                   const RowVector& hidden, const RowVector& past,
                    const RowVector& label) {
   const RowVector gates = (label * w.label_features) * w.feature_factors;
   const RowVector alpha = past * w.past_factors_a;

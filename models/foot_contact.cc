@@ -56,15 +56,12 @@ absl::Status Validate(const FootContactOptions& options) {
       !std::isfinite(options.no_contact_metres)) {
     return absl::InvalidArgumentError(
         absl::StrCat("foot contact heights must satisfy 0 <= full (",
-                     options.full_contact_metres,
-                     ") < none (",
-                     options.no_contact_metres,
-                     ")"));
+                     options.full_contact_metres, ") < none (",
+                     options.no_contact_metres, ")"));
   }
   if (!(options.ground_quantile >= 0 && options.ground_quantile <= 0.5)) {
     return absl::InvalidArgumentError(
-        absl::StrCat("foot contact ground_quantile ",
-                     options.ground_quantile,
+        absl::StrCat("foot contact ground_quantile ", options.ground_quantile,
                      " is not in [0, 0.5]"));
   }
   if (!(options.lock_weight > 0 && options.lock_weight <= 1)) {
@@ -75,8 +72,7 @@ absl::Status Validate(const FootContactOptions& options) {
       !std::isfinite(options.max_lock_slip_metres)) {
     return absl::InvalidArgumentError(
         absl::StrCat("foot contact max_lock_slip_metres ",
-                     options.max_lock_slip_metres,
-                     " must be finite and > 0"));
+                     options.max_lock_slip_metres, " must be finite and > 0"));
   }
   if (!(options.heading_average_seconds >= 0.1 &&
         options.heading_average_seconds <= 10) ||
@@ -86,25 +82,21 @@ absl::Status Validate(const FootContactOptions& options) {
         absl::StrCat("foot contact heading_average_seconds ",
                      options.heading_average_seconds,
                      " must be in [0.1, 10] and speed_average_seconds ",
-                     options.speed_average_seconds,
-                     " in (0, 10]"));
+                     options.speed_average_seconds, " in (0, 10]"));
   }
   if (!(options.min_speed_fraction >= 0 && options.min_speed_fraction <= 1)) {
     return absl::InvalidArgumentError(
         absl::StrCat("foot contact min_speed_fraction ",
-                     options.min_speed_fraction,
-                     " is not in [0, 1]"));
+                     options.min_speed_fraction, " is not in [0, 1]"));
   }
   if (!(options.lock_delay_seconds >= 0 && options.lock_delay_seconds <= 10)) {
     return absl::InvalidArgumentError(
         absl::StrCat("foot contact lock_delay_seconds ",
-                     options.lock_delay_seconds,
-                     " is not in [0, 10]"));
+                     options.lock_delay_seconds, " is not in [0, 10]"));
   }
   if (!(options.release_seconds >= 0 && options.release_seconds <= 10)) {
     return absl::InvalidArgumentError(
-        absl::StrCat("foot contact release_seconds ",
-                     options.release_seconds,
+        absl::StrCat("foot contact release_seconds ", options.release_seconds,
                      " is not in [0, 10]"));
   }
   return absl::OkStatus();
@@ -117,20 +109,15 @@ absl::StatusOr<FootContactCalibration> CalibrateFootContact(
   for (int i = 0; i < kFootPoints; ++i) {
     calibration.bones[i] = model.skeleton.FindBone(FootPointBoneNames()[i]);
     if (calibration.bones[i] < 1) {
-      return absl::FailedPreconditionError(absl::StrCat("skeleton '",
-                                                        model.skeleton.name,
-                                                        "' has no bone '",
-                                                        FootPointBoneNames()[i],
-                                                        "' for foot contact"));
+      return absl::FailedPreconditionError(
+          absl::StrCat("skeleton '", model.skeleton.name, "' has no bone '",
+                       FootPointBoneNames()[i], "' for foot contact"));
     }
   }
   const std::set<int> chain = FootChain(model.skeleton, calibration.bones);
   if (static_cast<int>(chain.size()) > kMaxFootChainBones) {
     return absl::FailedPreconditionError(absl::StrCat(
-        "skeleton '",
-        model.skeleton.name,
-        "' has ",
-        chain.size(),
+        "skeleton '", model.skeleton.name, "' has ", chain.size(),
         " bones between the root and the feet; foot contact handles at most ",
         kMaxFootChainBones));
   }
@@ -162,8 +149,7 @@ absl::StatusOr<FootContactCalibration> CalibrateFootContact(
 }
 
 FootContactCleanup::FootContactCleanup(
-    const mocap::Skeleton& skeleton,
-    const FootContactCalibration& calibration,
+    const mocap::Skeleton& skeleton, const FootContactCalibration& calibration,
     const FootContactOptions& options)
     : skeleton_(skeleton),
       calibration_(calibration),
@@ -230,8 +216,7 @@ void FootContactCleanup::ContactWeights(
   for (int i = 0; i < kFootPoints; ++i) {
     (*weights)[i] = ContactWeight(
         pose.positions[foot_links_[i]].y() - calibration_.ground_heights[i],
-        options_.full_contact_metres,
-        options_.no_contact_metres);
+        options_.full_contact_metres, options_.no_contact_metres);
   }
 }
 
@@ -263,8 +248,7 @@ void FootContactCleanup::Apply(double* pose_row) {
 }
 
 void FootContactCleanup::MoveRoot(
-    const ChainPose& pose,
-    const std::array<double, kFootPoints>& weights,
+    const ChainPose& pose, const std::array<double, kFootPoints>& weights,
     double* pose_row) {
   std::array<Vec3, kFootPoints> offsets;
   for (int i = 0; i < kFootPoints; ++i) {
@@ -353,8 +337,7 @@ void FootContactCleanup::MoveRoot(
 }
 
 void FootContactCleanup::HoldPlantedFeet(
-    const ChainPose& pose,
-    const std::array<double, kFootPoints>& weights,
+    const ChainPose& pose, const std::array<double, kFootPoints>& weights,
     double* pose_row) {
   for (int side = 0; side < 2; ++side) {
     const int first = kPointsPerFoot * side;
@@ -412,12 +395,9 @@ void FootContactCleanup::HoldPlantedFeet(
     hold_shift_[side] = shift;
     if (!has_leg_[side] || shift.squaredNorm() < 1e-12) continue;
     const int ankle = foot_links_[first];
-    ReachWithLeg(skeleton_,
-                 legs_[side],
-                 pose.rotations[hip_links_[side]],
+    ReachWithLeg(skeleton_, legs_[side], pose.rotations[hip_links_[side]],
                  pose.positions[hip_links_[side]],
-                 pose.positions[ankle] + shift,
-                 pose_row);
+                 pose.positions[ankle] + shift, pose_row);
   }
 }
 

@@ -43,11 +43,9 @@ std::shared_ptr<const Matrix> SharedStyleGates(const FcrbmWeights& top) {
 absl::Status Validate(const StyleModel& model, const GeneratorOptions& o) {
   if (absl::Status s = ValidateStyleVector(model, o.style); !s.ok()) return s;
   if (o.gibbs_iterations < 0 || o.gibbs_iterations > kMaxGibbsIterations) {
-    return absl::InvalidArgumentError(absl::StrCat("gibbs_iterations = ",
-                                                   o.gibbs_iterations,
-                                                   "; must be in [0, ",
-                                                   kMaxGibbsIterations,
-                                                   "] (0 = model default)"));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "gibbs_iterations = ", o.gibbs_iterations, "; must be in [0, ",
+        kMaxGibbsIterations, "] (0 = model default)"));
   }
   if (!std::isfinite(o.init_noise) || o.init_noise > 10) {
     return absl::InvalidArgumentError(absl::StrCat(
@@ -63,32 +61,23 @@ absl::Status Validate(const StyleModel& model, const GeneratorOptions& o) {
     return absl::FailedPreconditionError(absl::StrCat(
         "foot-contact cleanup needs a calibration this model could not make: "
         "it needs CMU foot bones (",
-        FootPointBoneNames()[0],
-        ", ",
-        FootPointBoneNames()[1],
-        ", ",
-        FootPointBoneNames()[2],
-        " and the right-side ones) in the skeleton ('",
+        FootPointBoneNames()[0], ", ", FootPointBoneNames()[1], ", ",
+        FootPointBoneNames()[2], " and the right-side ones) in the skeleton ('",
         model.skeleton.name,
         "') and seed clips to calibrate on (the model has ",
-        model.seed_clips.size(),
-        ")"));
+        model.seed_clips.size(), ")"));
   }
   const int needed = model.seed_frames();
   if (o.seed_frames.size() > 0) {
     if (o.seed_frames.cols() != model.features.num_features()) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("seed frames have ",
-                       o.seed_frames.cols(),
-                       " features; the model uses ",
-                       model.features.num_features()));
+      return absl::InvalidArgumentError(absl::StrCat(
+          "seed frames have ", o.seed_frames.cols(),
+          " features; the model uses ", model.features.num_features()));
     }
     if (o.seed_frames.rows() < needed) {
       return absl::InvalidArgumentError(
-          absl::StrCat("seed has ",
-                       o.seed_frames.rows(),
-                       " frames; this model needs ",
-                       needed));
+          absl::StrCat("seed has ", o.seed_frames.rows(),
+                       " frames; this model needs ", needed));
     }
     if (!o.seed_frames.allFinite()) {
       return absl::InvalidArgumentError(
@@ -102,20 +91,14 @@ absl::Status Validate(const StyleModel& model, const GeneratorOptions& o) {
     for (const SeedClip& c : model.seed_clips)
       absl::StrAppend(&names, names.empty() ? "" : ", ", c.name);
     return absl::NotFoundError(
-        absl::StrCat("unknown seed clip '",
-                     o.seed_clip,
-                     "'; ",
+        absl::StrCat("unknown seed clip '", o.seed_clip, "'; ",
                      names.empty() ? "this model has no seed clips"
                                    : absl::StrCat("this model has: ", names)));
   }
   if (o.seed_offset < 0 || o.seed_offset > clip->frames.rows() - needed) {
-    return absl::OutOfRangeError(absl::StrCat("seed offset ",
-                                              o.seed_offset,
-                                              " of clip '",
-                                              clip->name,
-                                              "' must be in [0, ",
-                                              clip->frames.rows() - needed,
-                                              "]"));
+    return absl::OutOfRangeError(
+        absl::StrCat("seed offset ", o.seed_offset, " of clip '", clip->name,
+                     "' must be in [0, ", clip->frames.rows() - needed, "]"));
   }
   return absl::OkStatus();
 }
@@ -287,8 +270,7 @@ void Generator::FinishStep(const ConstMatrixRef& visible,
   frame->features = features->row(0).transpose();
   DenormalizeFeatures(m.features, features->data(), body_centred_.data());
   frame->pose.resize(body_centred_.size());
-  root_.Next(body_centred_.data(),
-             static_cast<int>(body_centred_.size()),
+  root_.Next(body_centred_.data(), static_cast<int>(body_centred_.size()),
              frame->pose.data());
   if (foot_cleanup_.has_value()) foot_cleanup_->Apply(frame->pose.data());
 

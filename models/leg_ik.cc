@@ -12,8 +12,8 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kRadToDeg = 180.0 / kPi;
 
 Vec3 ExpMapAt(const double* pose_row, int bone) {
-  return Vec3(
-      pose_row[3 + 3 * bone], pose_row[4 + 3 * bone], pose_row[5 + 3 * bone]);
+  return Vec3(pose_row[3 + 3 * bone], pose_row[4 + 3 * bone],
+              pose_row[5 + 3 * bone]);
 }
 
 void SetExpMap(int bone, const Mat3& rotation, double* pose_row) {
@@ -55,11 +55,8 @@ absl::StatusOr<LegChain> FindLegChain(const mocap::Skeleton& skeleton,
   return LegChain{bone.parent, shin};
 }
 
-Vec3 ReachWithLeg(const mocap::Skeleton& skeleton,
-                  const LegChain& leg,
-                  const Mat3& parent_world,
-                  const Vec3& hip,
-                  const Vec3& target,
+Vec3 ReachWithLeg(const mocap::Skeleton& skeleton, const LegChain& leg,
+                  const Mat3& parent_world, const Vec3& hip, const Vec3& target,
                   double* pose_row) {
   const mocap::Bone& thigh = skeleton.bones[leg.thigh];
   const mocap::Bone& shin = skeleton.bones[leg.shin];
@@ -126,8 +123,7 @@ Vec3 ReachWithLeg(const mocap::Skeleton& skeleton,
   const Mat3 turn = Quat::FromTwoVectors(reach, to_target).toRotationMatrix();
   const Mat3 new_thigh_world = turn * thigh_world;
   const Mat3 new_thigh_local = parent_world.transpose() * new_thigh_world;
-  SetExpMap(leg.thigh,
-            thigh.axis.transpose() * new_thigh_local * thigh.axis,
+  SetExpMap(leg.thigh, thigh.axis.transpose() * new_thigh_local * thigh.axis,
             pose_row);
   return hip + turn * reach;
 }

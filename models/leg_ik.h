@@ -34,11 +34,8 @@ absl::StatusOr<LegChain> FindLegChain(const mocap::Skeleton& skeleton,
 // thigh's parent and `hip` the thigh's start point, both from forward
 // kinematics of the same pose row. Returns where the ankle ends up. A chain
 // whose shin is not a one-dof hinge (not from FindLegChain) changes nothing.
-Vec3 ReachWithLeg(const mocap::Skeleton& skeleton,
-                  const LegChain& leg,
-                  const Mat3& parent_world,
-                  const Vec3& hip,
-                  const Vec3& target,
+Vec3 ReachWithLeg(const mocap::Skeleton& skeleton, const LegChain& leg,
+                  const Mat3& parent_world, const Vec3& hip, const Vec3& target,
                   double* pose_row);
 
 }  // namespace stylemotion

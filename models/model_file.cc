@@ -47,13 +47,11 @@ constexpr char kValidating[] = "invalid";
 // ---------------------------------------------------------------------------------
 // Small helpers.
 
-absl::Status InSection(absl::string_view verb,
-                       absl::string_view section,
+absl::Status InSection(absl::string_view verb, absl::string_view section,
                        const absl::Status& status) {
   if (status.ok()) return status;
-  return absl::Status(
-      status.code(),
-      absl::StrCat(verb, " model ", section, ": ", status.message()));
+  return absl::Status(status.code(), absl::StrCat(verb, " model ", section,
+                                                  ": ", status.message()));
 }
 
 absl::Status WithPath(const std::string& path, const absl::Status& status) {
@@ -73,8 +71,7 @@ void ResizeTo(const Shape& shape, Matrix* m) { m->resize(shape[0], shape[1]); }
 void ResizeTo(const Shape& shape, Vector* v) { v->resize(shape[0]); }
 
 template <typename T>
-absl::Status CheckFinite(absl::string_view what,
-                         const T* values,
+absl::Status CheckFinite(absl::string_view what, const T* values,
                          int64_t size) {
   for (int64_t i = 0; i < size; ++i) {
     if (!std::isfinite(values[i])) {
@@ -235,9 +232,7 @@ absl::Status CheckSizes(const Sizes& s) {
   RETURN_IF_ERROR(CheckPositive("bottom.order", s.bottom_order));
   if (s.visible != s.bottom_hidden) {
     return absl::InvalidArgumentError(absl::StrCat(
-        "top fcrbm.num_visible is ",
-        s.visible,
-        " but bottom.num_hidden is ",
+        "top fcrbm.num_visible is ", s.visible, " but bottom.num_hidden is ",
         s.bottom_hidden,
         "; the HFCRBM top layer must see exactly the bottom's hidden units"));
   }
@@ -263,8 +258,8 @@ absl::Status ForEachTensor(const Sizes& s, M& model, Fn&& fn) {
       fn("feature_factors", Shape{s.features, s.factors}, w.feature_factors));
   RETURN_IF_ERROR(
       fn("past_factors_a", Shape{past, s.factors}, w.past_factors_a));
-  RETURN_IF_ERROR(fn(
-      "visible_factors_a", Shape{s.visible, s.factors}, w.visible_factors_a));
+  RETURN_IF_ERROR(fn("visible_factors_a", Shape{s.visible, s.factors},
+                     w.visible_factors_a));
   RETURN_IF_ERROR(
       fn("past_factors_b", Shape{past, s.factors}, w.past_factors_b));
   RETURN_IF_ERROR(
@@ -280,8 +275,7 @@ absl::Status ForEachTensor(const Sizes& s, M& model, Fn&& fn) {
                      Shape{s.bottom_hidden, s.bottom_visible},
                      b.visible_hidden));
   RETURN_IF_ERROR(fn("bottom.past_to_hidden",
-                     Shape{s.bottom_hidden, bottom_past},
-                     b.past_to_hidden));
+                     Shape{s.bottom_hidden, bottom_past}, b.past_to_hidden));
   if (!s.bottom_reduced) {
     RETURN_IF_ERROR(fn("bottom.past_to_visible",
                        Shape{s.bottom_visible, bottom_past},
@@ -294,15 +288,11 @@ absl::Status ForEachTensor(const Sizes& s, M& model, Fn&& fn) {
   return absl::OkStatus();
 }
 
-absl::Status WrongShape(absl::string_view name,
-                        const Shape& expected,
+absl::Status WrongShape(absl::string_view name, const Shape& expected,
                         const Shape& got) {
-  return absl::InvalidArgumentError(absl::StrCat("tensor '",
-                                                 name,
-                                                 "' has wrong shape; expected ",
-                                                 FormatShape(expected),
-                                                 ", got ",
-                                                 FormatShape(got)));
+  return absl::InvalidArgumentError(
+      absl::StrCat("tensor '", name, "' has wrong shape; expected ",
+                   FormatShape(expected), ", got ", FormatShape(got)));
 }
 
 // ---------------------------------------------------------------------------------
@@ -321,9 +311,7 @@ absl::Status CheckHeader(const StyleModel& model, const Sizes& s) {
     if (b.order != 0 || bottom_values != 0) {
       return absl::InvalidArgumentError(absl::StrCat(
           "kind is fcrbm but the bottom layer is not empty (bottom.order ",
-          b.order,
-          ", ",
-          bottom_values,
+          b.order, ", ", bottom_values,
           " bottom weights); only an HFCRBM has a bottom layer"));
     }
   }
@@ -333,21 +321,19 @@ absl::Status CheckHeader(const StyleModel& model, const Sizes& s) {
 absl::Status CheckTensors(const StyleModel& model, const Sizes& s) {
   int64_t total = 0;
   RETURN_IF_ERROR(ForEachTensor(
-      s,
-      model,
+      s, model,
       [&](const char* name, const Shape& expected, const auto& tensor) {
         if (ShapeOf(tensor) != expected) {
           return WrongShape(name, expected, ShapeOf(tensor));
         }
         total += tensor.size();
-        return CheckFinite(
-            absl::StrCat("tensor '", name, "'"), tensor.data(), tensor.size());
+        return CheckFinite(absl::StrCat("tensor '", name, "'"), tensor.data(),
+                           tensor.size());
       }));
   for (const SeedClip& clip : model.seed_clips) total += clip.frames.size();
   if (total > kMaxFileValues) {
     return absl::InvalidArgumentError(
-        absl::StrCat("model has ",
-                     total,
+        absl::StrCat("model has ", total,
                      " weights and seed-frame values; a "
                      "model file holds at most ",
                      kMaxFileValues));
@@ -359,55 +345,36 @@ absl::Status CheckFeatures(const FeatureSpec& spec, const Sizes& s) {
   RETURN_IF_ERROR(CheckPositive("channel_count", spec.channel_count));
   const int64_t kept = spec.num_features();
   if (kept != s.model_visible()) {
-    return absl::InvalidArgumentError(absl::StrCat("kept_channels has ",
-                                                   kept,
-                                                   " channels but ",
-                                                   s.kind == ModelKind::kHfcrbm
-                                                       ? "bottom.num_visible"
-                                                       : "fcrbm.num_visible",
-                                                   " is ",
-                                                   s.model_visible(),
-                                                   "; they must be equal"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("kept_channels has ", kept, " channels but ",
+                     s.kind == ModelKind::kHfcrbm ? "bottom.num_visible"
+                                                  : "fcrbm.num_visible",
+                     " is ", s.model_visible(), "; they must be equal"));
   }
   for (int64_t i = 0; i < kept; ++i) {
     const int channel = spec.kept_channels[i];
     if (channel < 0 || channel >= spec.channel_count) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("kept_channels[",
-                       i,
-                       "] is ",
-                       channel,
-                       "; must be in [0, channel_count ",
-                       spec.channel_count,
-                       ")"));
+      return absl::InvalidArgumentError(absl::StrCat(
+          "kept_channels[", i, "] is ", channel,
+          "; must be in [0, channel_count ", spec.channel_count, ")"));
     }
     if (i > 0 && channel <= spec.kept_channels[i - 1]) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("kept_channels[",
-                       i,
-                       "] is ",
-                       channel,
-                       " after kept_channels[",
-                       i - 1,
-                       "] ",
-                       spec.kept_channels[i - 1],
-                       "; kept_channels must be strictly ascending"));
+      return absl::InvalidArgumentError(absl::StrCat(
+          "kept_channels[", i, "] is ", channel, " after kept_channels[", i - 1,
+          "] ", spec.kept_channels[i - 1],
+          "; kept_channels must be strictly ascending"));
     }
   }
   if (spec.mean.size() != kept) {
     return absl::InvalidArgumentError(
-        absl::StrCat("mean has ",
-                     spec.mean.size(),
-                     " values; expected one per kept channel, ",
-                     kept));
+        absl::StrCat("mean has ", spec.mean.size(),
+                     " values; expected one per kept channel, ", kept));
   }
   RETURN_IF_ERROR(CheckFinite("mean", spec.mean.data(), spec.mean.size()));
   if (spec.stddev.size() != kept) {
     return absl::InvalidArgumentError(
-        absl::StrCat("stddev has ",
-                     spec.stddev.size(),
-                     " values; expected one per kept channel, ",
-                     kept));
+        absl::StrCat("stddev has ", spec.stddev.size(),
+                     " values; expected one per kept channel, ", kept));
   }
   for (int64_t i = 0; i < kept; ++i) {
     const float sd = spec.stddev[i];
@@ -418,13 +385,12 @@ absl::Status CheckFeatures(const FeatureSpec& spec, const Sizes& s) {
   }
   if (static_cast<int64_t>(spec.fill_values.size()) != spec.channel_count) {
     return absl::InvalidArgumentError(
-        absl::StrCat("fill_values has ",
-                     spec.fill_values.size(),
+        absl::StrCat("fill_values has ", spec.fill_values.size(),
                      " values; expected one per channel, channel_count ",
                      spec.channel_count));
   }
-  return CheckFinite(
-      "fill_values", spec.fill_values.data(), spec.fill_values.size());
+  return CheckFinite("fill_values", spec.fill_values.data(),
+                     spec.fill_values.size());
 }
 
 absl::Status CheckStyles(const StyleModel& model, const Sizes& s) {
@@ -434,12 +400,9 @@ absl::Status CheckStyles(const StyleModel& model, const Sizes& s) {
         "style_names is empty; a model needs at least one style");
   }
   if (static_cast<int64_t>(names.size()) != s.labels) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("there are ",
-                     names.size(),
-                     " style_names but fcrbm.num_labels is ",
-                     s.labels,
-                     "; they must be equal"));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "there are ", names.size(), " style_names but fcrbm.num_labels is ",
+        s.labels, "; they must be equal"));
   }
   // Loading builds one visible x hidden matrix per style (the interaction
   // cache, interaction_cache.h): bound it as the file's own values are.
@@ -448,13 +411,8 @@ absl::Status CheckStyles(const StyleModel& model, const Sizes& s) {
       (s.labels > kMaxFileValues / (s.visible * s.hidden) ||
        cache > kMaxFileValues)) {
     return absl::InvalidArgumentError(
-        absl::StrCat(s.labels,
-                     " styles of ",
-                     s.visible,
-                     " x ",
-                     s.hidden,
-                     " interactions would take more than ",
-                     kMaxFileValues,
+        absl::StrCat(s.labels, " styles of ", s.visible, " x ", s.hidden,
+                     " interactions would take more than ", kMaxFileValues,
                      " values to load"));
   }
   std::map<std::string, size_t> seen;
@@ -468,9 +426,7 @@ absl::Status CheckStyles(const StyleModel& model, const Sizes& s) {
     if (names[i].find_first_of(",=") != std::string::npos ||
         absl::StripAsciiWhitespace(names[i]) != names[i]) {
       return absl::InvalidArgumentError(
-          absl::StrCat(field,
-                       " '",
-                       names[i],
+          absl::StrCat(field, " '", names[i],
                        "' has ',', '=' or surrounding whitespace; no style "
                        "list could select it"));
     }
@@ -499,32 +455,24 @@ absl::Status CheckSeedClips(const StyleModel& model) {
     }
     const std::string what = absl::StrCat("seed clip '", clip.name, "'");
     if (clip.style < 0 || clip.style >= model.num_styles()) {
-      return absl::InvalidArgumentError(absl::StrCat(what,
-                                                     " has style ",
-                                                     clip.style,
-                                                     "; must be in [0, ",
-                                                     model.num_styles(),
-                                                     ")"));
+      return absl::InvalidArgumentError(
+          absl::StrCat(what, " has style ", clip.style, "; must be in [0, ",
+                       model.num_styles(), ")"));
     }
     if (clip.frames.cols() != model.features.num_features()) {
-      return absl::InvalidArgumentError(
-          absl::StrCat(what,
-                       " frames have ",
-                       clip.frames.cols(),
-                       " columns; expected num_features ",
-                       model.features.num_features()));
+      return absl::InvalidArgumentError(absl::StrCat(
+          what, " frames have ", clip.frames.cols(),
+          " columns; expected num_features ", model.features.num_features()));
     }
     if (clip.frames.rows() < model.seed_frames()) {
       return absl::InvalidArgumentError(
-          absl::StrCat(what,
-                       " has ",
-                       clip.frames.rows(),
+          absl::StrCat(what, " has ", clip.frames.rows(),
                        " frames; the model needs at least "
                        "seed_frames() ",
                        model.seed_frames()));
     }
-    RETURN_IF_ERROR(CheckFinite(
-        absl::StrCat(what, " frames"), clip.frames.data(), clip.frames.size()));
+    RETURN_IF_ERROR(CheckFinite(absl::StrCat(what, " frames"),
+                                clip.frames.data(), clip.frames.size()));
   }
   return absl::OkStatus();
 }
@@ -539,14 +487,13 @@ absl::Status CheckSkeleton(const mocap::Skeleton& skeleton,
   if (!(skeleton.length_to_metres > 0) ||
       !std::isfinite(skeleton.length_to_metres)) {
     return absl::InvalidArgumentError(
-        absl::StrCat("length_to_metres is ",
-                     skeleton.length_to_metres,
+        absl::StrCat("length_to_metres is ", skeleton.length_to_metres,
                      "; must be positive and finite"));
   }
   RETURN_IF_ERROR(
       CheckFinite("root_position", skeleton.root_position.data(), 3));
-  RETURN_IF_ERROR(CheckFinite(
-      "root_orientation_deg", skeleton.root_orientation_deg.data(), 3));
+  RETURN_IF_ERROR(CheckFinite("root_orientation_deg",
+                              skeleton.root_orientation_deg.data(), 3));
   std::map<std::string, int> seen;
   for (int b = 0; b < skeleton.num_bones(); ++b) {
     const mocap::Bone& bone = skeleton.bones[b];
@@ -567,15 +514,11 @@ absl::Status CheckSkeleton(const mocap::Skeleton& skeleton,
     }
     if (b > 0 && (bone.parent < 0 || bone.parent >= b)) {
       return absl::InvalidArgumentError(
-          absl::StrCat(what,
-                       " has parent ",
-                       bone.parent,
-                       "; must be in [0, ",
-                       b,
-                       ") since bones are stored parents before children"));
+          absl::StrCat(what, " has parent ", bone.parent, "; must be in [0, ",
+                       b, ") since bones are stored parents before children"));
     }
-    RETURN_IF_ERROR(CheckFinite(
-        absl::StrCat(what, " bone_vector"), bone.bone_vector.data(), 3));
+    RETURN_IF_ERROR(CheckFinite(absl::StrCat(what, " bone_vector"),
+                                bone.bone_vector.data(), 3));
     RETURN_IF_ERROR(
         CheckFinite(absl::StrCat(what, " axis"), bone.axis.data(), 9));
     // What the ASF parser guarantees for the bones it reads.
@@ -597,34 +540,22 @@ absl::Status CheckSkeleton(const mocap::Skeleton& skeleton,
     }
     if (!bone.limits.empty() && bone.limits.size() != rotations) {
       return absl::InvalidArgumentError(
-          absl::StrCat(what,
-                       " has ",
-                       bone.limits.size(),
-                       " limits for ",
-                       rotations,
-                       " rotational degrees of freedom"));
+          absl::StrCat(what, " has ", bone.limits.size(), " limits for ",
+                       rotations, " rotational degrees of freedom"));
     }
     for (const auto& [low, high] : bone.limits) {
       if (!std::isfinite(low) || !std::isfinite(high) || low > high) {
         return absl::InvalidArgumentError(
-            absl::StrCat(what,
-                         " has a limit (",
-                         low,
-                         ", ",
-                         high,
+            absl::StrCat(what, " has a limit (", low, ", ", high,
                          "); need finite min <= max"));
       }
     }
   }
   if (skeleton.pose_size() != features.channel_count) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("pose_size() is ",
-                     skeleton.pose_size(),
-                     " (3 + 3 * ",
-                     skeleton.num_bones(),
-                     " bones) but features.channel_count is ",
-                     features.channel_count,
-                     "; they must be equal"));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "pose_size() is ", skeleton.pose_size(), " (3 + 3 * ",
+        skeleton.num_bones(), " bones) but features.channel_count is ",
+        features.channel_count, "; they must be equal"));
   }
   return absl::OkStatus();
 }
@@ -639,11 +570,8 @@ absl::Status CheckGeneration(const StyleModel& model) {
   const int gibbs = model.defaults.gibbs_iterations;
   if (gibbs < 1 || gibbs > kMaxGibbsIterations) {
     return absl::InvalidArgumentError(
-        absl::StrCat("defaults.gibbs_iterations is ",
-                     gibbs,
-                     "; must be in [1, ",
-                     kMaxGibbsIterations,
-                     "]"));
+        absl::StrCat("defaults.gibbs_iterations is ", gibbs,
+                     "; must be in [1, ", kMaxGibbsIterations, "]"));
   }
   const float noise = model.defaults.init_noise;
   if (!(noise >= 0 && noise <= 10)) {
@@ -678,8 +606,8 @@ absl::Status ValidateModelImpl(const StyleModel& model,
       InSection(verb, "features", CheckFeatures(model.features, s)));
   RETURN_IF_ERROR(InSection(verb, "styles", CheckStyles(model, s)));
   RETURN_IF_ERROR(InSection(verb, "seed clips", CheckSeedClips(model)));
-  RETURN_IF_ERROR(InSection(
-      verb, "skeleton", CheckSkeleton(model.skeleton, model.features)));
+  RETURN_IF_ERROR(InSection(verb, "skeleton",
+                            CheckSkeleton(model.skeleton, model.features)));
   RETURN_IF_ERROR(
       InSection(verb, "generation settings", CheckGeneration(model)));
   RETURN_IF_ERROR(
@@ -690,11 +618,8 @@ absl::Status ValidateModelImpl(const StyleModel& model,
 // ---------------------------------------------------------------------------------
 // StyleModel -> proto.
 
-void FillTensor(absl::string_view name,
-                const Shape& shape,
-                const float* data,
-                int64_t size,
-                pb::Tensor* tensor) {
+void FillTensor(absl::string_view name, const Shape& shape, const float* data,
+                int64_t size, pb::Tensor* tensor) {
   tensor->set_name(std::string(name));
   for (const int64_t dim : shape) tensor->add_shape(dim);
   google::protobuf::RepeatedField<float>* values = tensor->mutable_values();
@@ -744,14 +669,10 @@ pb::ModelFile ToProto(const StyleModel& model) {
   }
   // Tensors keep their actual shapes, so a model that breaks ValidateModel
   // fails to load.
-  ForEachTensor(s,
-                model,
+  ForEachTensor(s, model,
                 [&](const char* name, const Shape&, const auto& tensor) {
-                  FillTensor(name,
-                             ShapeOf(tensor),
-                             tensor.data(),
-                             tensor.size(),
-                             file.add_tensors());
+                  FillTensor(name, ShapeOf(tensor), tensor.data(),
+                             tensor.size(), file.add_tensors());
                   return absl::OkStatus();
                 })
       .IgnoreError();
@@ -798,11 +719,8 @@ pb::ModelFile ToProto(const StyleModel& model) {
     pb::SeedClip* seed = file.add_seed_clips();
     seed->set_name(clip.name);
     seed->set_style(clip.style);
-    FillTensor("frames",
-               ShapeOf(clip.frames),
-               clip.frames.data(),
-               clip.frames.size(),
-               seed->mutable_frames());
+    FillTensor("frames", ShapeOf(clip.frames), clip.frames.data(),
+               clip.frames.size(), seed->mutable_frames());
   }
   file.set_fps(model.fps);
   file.mutable_defaults()->set_gibbs_iterations(
@@ -831,19 +749,15 @@ pb::ModelFile ToProto(const StyleModel& model) {
 absl::Status CheckContainer(const pb::ModelFile& file,
                             absl::string_view bytes) {
   if (file.magic() != kModelFileMagic) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("magic is \"",
-                     absl::CHexEscape(file.magic().substr(0, 40)),
-                     "\", expected \"",
-                     kModelFileMagic,
-                     "\"; not a StyleMotion model file"));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "magic is \"", absl::CHexEscape(file.magic().substr(0, 40)),
+        "\", expected \"", kModelFileMagic,
+        "\"; not a StyleMotion model file"));
   }
   if (file.format_version() > static_cast<uint32_t>(kModelFileFormatVersion)) {
     return absl::InvalidArgumentError(
-        absl::StrCat("model file is version ",
-                     file.format_version(),
-                     " but this build reads up to ",
-                     kModelFileFormatVersion));
+        absl::StrCat("model file is version ", file.format_version(),
+                     " but this build reads up to ", kModelFileFormatVersion));
   }
   if (file.format_version() < 1) {
     return absl::InvalidArgumentError(absl::StrCat(
@@ -864,12 +778,10 @@ absl::Status CheckContainer(const pb::ModelFile& file,
         "corrupted");
   }
   if (trailer != expected) {
-    return absl::DataLossError(
-        absl::StrCat("checksum is ",
-                     absl::Hex(file.checksum(), absl::kZeroPad8),
-                     " but the contents hash to ",
-                     absl::Hex(Crc32(payload), absl::kZeroPad8),
-                     "; the file is corrupted"));
+    return absl::DataLossError(absl::StrCat(
+        "checksum is ", absl::Hex(file.checksum(), absl::kZeroPad8),
+        " but the contents hash to ",
+        absl::Hex(Crc32(payload), absl::kZeroPad8), "; the file is corrupted"));
   }
   return absl::OkStatus();
 }
@@ -895,8 +807,7 @@ absl::StatusOr<Sizes> HeaderFromProto(const pb::ModelFile& file) {
       break;
     default:
       return absl::InvalidArgumentError(absl::StrCat(
-          "kind is ",
-          static_cast<int>(file.kind()),
+          "kind is ", static_cast<int>(file.kind()),
           "; must be MODEL_KIND_FCRBM (1) or MODEL_KIND_HFCRBM (2)"));
   }
   if (!file.has_fcrbm())
@@ -920,17 +831,13 @@ absl::StatusOr<Sizes> HeaderFromProto(const pb::ModelFile& file) {
 }
 
 // Checks a tensor's shape and values before anything is allocated for it.
-absl::Status CheckTensorProto(absl::string_view what,
-                              const pb::Tensor& tensor,
+absl::Status CheckTensorProto(absl::string_view what, const pb::Tensor& tensor,
                               const Shape& expected) {
   const Shape shape(tensor.shape().begin(), tensor.shape().end());
   if (shape != expected) {
     return absl::InvalidArgumentError(
-        absl::StrCat(what,
-                     " has wrong shape; expected ",
-                     FormatShape(expected),
-                     ", got ",
-                     FormatShape(shape)));
+        absl::StrCat(what, " has wrong shape; expected ", FormatShape(expected),
+                     ", got ", FormatShape(shape)));
   }
   // Element count, saturated so that absurd shapes cannot overflow.
   int64_t count = 1;
@@ -944,27 +851,18 @@ absl::Status CheckTensorProto(absl::string_view what,
   }
   if (count > kMaxFileValues) {
     return absl::InvalidArgumentError(
-        absl::StrCat(what,
-                     " has shape ",
-                     FormatShape(shape),
-                     "; more than ",
-                     kMaxFileValues,
-                     " values is too large for a model file"));
+        absl::StrCat(what, " has shape ", FormatShape(shape), "; more than ",
+                     kMaxFileValues, " values is too large for a model file"));
   }
   if (tensor.values_size() != count) {
-    return absl::InvalidArgumentError(absl::StrCat(what,
-                                                   " has ",
-                                                   tensor.values_size(),
-                                                   " values but its shape ",
-                                                   FormatShape(shape),
-                                                   " needs ",
-                                                   count));
+    return absl::InvalidArgumentError(absl::StrCat(
+        what, " has ", tensor.values_size(), " values but its shape ",
+        FormatShape(shape), " needs ", count));
   }
   return CheckFinite(what, tensor.values().data(), tensor.values_size());
 }
 
-absl::Status TensorsFromProto(const pb::ModelFile& file,
-                              const Sizes& s,
+absl::Status TensorsFromProto(const pb::ModelFile& file, const Sizes& s,
                               StyleModel* model) {
   std::map<std::string, const pb::Tensor*> by_name;
   for (const pb::Tensor& tensor : file.tensors()) {
@@ -982,12 +880,11 @@ absl::Status TensorsFromProto(const pb::ModelFile& file,
               absl::StrCat("tensor '", name, "' is missing"));
         }
         const pb::Tensor& tensor = *it->second;
-        RETURN_IF_ERROR(CheckTensorProto(
-            absl::StrCat("tensor '", name, "'"), tensor, expected));
+        RETURN_IF_ERROR(CheckTensorProto(absl::StrCat("tensor '", name, "'"),
+                                         tensor, expected));
         ResizeTo(expected, &target);
         if (target.size() > 0) {
-          std::memcpy(target.data(),
-                      tensor.values().data(),
+          std::memcpy(target.data(), tensor.values().data(),
                       target.size() * sizeof(float));
         }
         ++used;
@@ -1002,10 +899,8 @@ absl::Status TensorsFromProto(const pb::ModelFile& file,
     for (const auto& [name, tensor] : by_name) {
       if (expected_names.count(name) == 0) {
         return absl::InvalidArgumentError(
-            absl::StrCat("unknown tensor '",
-                         absl::CHexEscape(name),
-                         "' for kind ",
-                         ModelKindToString(s.kind)));
+            absl::StrCat("unknown tensor '", absl::CHexEscape(name),
+                         "' for kind ", ModelKindToString(s.kind)));
       }
     }
   }
@@ -1014,8 +909,7 @@ absl::Status TensorsFromProto(const pb::ModelFile& file,
 
 absl::Status Vec3FromProto(
     absl::string_view field,
-    const google::protobuf::RepeatedField<double>& values,
-    Vec3* out) {
+    const google::protobuf::RepeatedField<double>& values, Vec3* out) {
   if (values.size() != 3) {
     return absl::InvalidArgumentError(
         absl::StrCat(field, " has ", values.size(), " values; expected 3"));
@@ -1028,8 +922,8 @@ absl::Status SkeletonFromProto(const pb::Skeleton& proto,
                                mocap::Skeleton* skeleton) {
   skeleton->name = proto.name();
   skeleton->length_to_metres = proto.length_to_metres();
-  RETURN_IF_ERROR(Vec3FromProto(
-      "root_position", proto.root_position(), &skeleton->root_position));
+  RETURN_IF_ERROR(Vec3FromProto("root_position", proto.root_position(),
+                                &skeleton->root_position));
   RETURN_IF_ERROR(Vec3FromProto("root_orientation_deg",
                                 proto.root_orientation_deg(),
                                 &skeleton->root_orientation_deg));
@@ -1041,13 +935,10 @@ absl::Status SkeletonFromProto(const pb::Skeleton& proto,
     bone.name = p.name();
     bone.parent = p.parent();
     RETURN_IF_ERROR(Vec3FromProto(absl::StrCat(what, " bone_vector"),
-                                  p.bone_vector(),
-                                  &bone.bone_vector));
+                                  p.bone_vector(), &bone.bone_vector));
     if (p.axis_size() != 9) {
       return absl::InvalidArgumentError(
-          absl::StrCat(what,
-                       " axis has ",
-                       p.axis_size(),
+          absl::StrCat(what, " axis has ", p.axis_size(),
                        " values; expected 9 (3x3 row-major)"));
     }
     for (int r = 0; r < 3; ++r) {
@@ -1057,11 +948,7 @@ absl::Status SkeletonFromProto(const pb::Skeleton& proto,
       const int dof = p.dofs(d);
       if (dof < pb::DOF_KIND_TX || dof > pb::DOF_KIND_RZ) {
         return absl::InvalidArgumentError(
-            absl::StrCat(what,
-                         " dofs[",
-                         d,
-                         "] is ",
-                         dof,
+            absl::StrCat(what, " dofs[", d, "] is ", dof,
                          "; must be DOF_KIND_TX (1) to DOF_KIND_RZ (6)"));
       }
       static_assert(pb::DOF_KIND_RZ - pb::DOF_KIND_TX ==
@@ -1090,8 +977,7 @@ absl::Status SeedClipsFromProto(const pb::ModelFile& file, StyleModel* model) {
     if (frames.shape_size() != 2 || frames.shape(0) < 0 ||
         frames.shape(1) < 0) {
       return absl::InvalidArgumentError(absl::StrCat(
-          what,
-          " have shape ",
+          what, " have shape ",
           FormatShape(Shape(frames.shape().begin(), frames.shape().end())),
           "; expected [frames, num_features]"));
     }
@@ -1099,8 +985,7 @@ absl::Status SeedClipsFromProto(const pb::ModelFile& file, StyleModel* model) {
     RETURN_IF_ERROR(CheckTensorProto(what, frames, shape));
     ResizeTo(shape, &clip.frames);
     if (clip.frames.size() > 0) {
-      std::memcpy(clip.frames.data(),
-                  frames.values().data(),
+      std::memcpy(clip.frames.data(), frames.values().data(),
                   clip.frames.size() * sizeof(float));
     }
     model->seed_clips.push_back(std::move(clip));
@@ -1155,8 +1040,7 @@ class TempFile {
   bool committed_ = false;
 };
 
-absl::Status WriteAll(int fd,
-                      absl::string_view bytes,
+absl::Status WriteAll(int fd, absl::string_view bytes,
                       const std::string& path) {
   size_t done = 0;
   while (done < bytes.size()) {
@@ -1204,8 +1088,7 @@ absl::StatusOr<StyleModel> ParseModelFile(std::string_view std_bytes) {
   if (bytes.size() > static_cast<size_t>(INT_MAX) ||
       !file.ParseFromArray(bytes.data(), static_cast<int>(bytes.size()))) {
     return absl::DataLossError(absl::StrCat(
-        kLoading,
-        " model file: not a StyleMotion model file or truncated (",
+        kLoading, " model file: not a StyleMotion model file or truncated (",
         bytes.size(),
         " bytes do not parse as a stylemotion.model.v1.ModelFile)"));
   }
@@ -1225,8 +1108,7 @@ absl::StatusOr<StyleModel> ParseModelFile(std::string_view std_bytes) {
 
   FeaturesFromProto(file.features(), &model.features);
   RETURN_IF_ERROR(
-      InSection(kLoading,
-                "skeleton",
+      InSection(kLoading, "skeleton",
                 SkeletonFromProto(file.skeleton(), &model.skeleton)));
   model.style_names.assign(file.style_names().begin(),
                            file.style_names().end());
@@ -1255,13 +1137,12 @@ absl::Status WriteModelFile(const StyleModel& model, const std::string& path) {
 
   static std::atomic<uint64_t> counter{0};
   TempFile temp(absl::StrCat(target, ".tmp.", ::getpid(), ".", counter++));
-  temp.fd() = ::open(
-      temp.path().c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  temp.fd() = ::open(temp.path().c_str(),
+                     O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (temp.fd() < 0) {
     return absl::ErrnoToStatus(
-        errno,
-        absl::StrCat(
-            path, ": cannot create temporary file '", temp.path(), "'"));
+        errno, absl::StrCat(path, ": cannot create temporary file '",
+                            temp.path(), "'"));
   }
   RETURN_IF_ERROR(WithPath(path, WriteAll(temp.fd(), bytes, temp.path())));
   if (::fsync(temp.fd()) != 0) {
@@ -1275,9 +1156,8 @@ absl::Status WriteModelFile(const StyleModel& model, const std::string& path) {
         errno, absl::StrCat(path, ": cannot close '", temp.path(), "'"));
   }
   if (std::rename(temp.path().c_str(), target.c_str()) != 0) {
-    return absl::ErrnoToStatus(
-        errno,
-        absl::StrCat(path, ": cannot rename '", temp.path(), "' onto it"));
+    return absl::ErrnoToStatus(errno, absl::StrCat(path, ": cannot rename '",
+                                                   temp.path(), "' onto it"));
   }
   temp.Commit();
   // Best effort: make the rename itself durable.

@@ -23,10 +23,8 @@ std::vector<double> GaitSignal(const mocap::Skeleton& skeleton,
   return signal;
 }
 
-GaitPeriod DominantGaitPeriod(const std::vector<double>& signal,
-                              double fps,
-                              double min_seconds,
-                              double max_seconds) {
+GaitPeriod DominantGaitPeriod(const std::vector<double>& signal, double fps,
+                              double min_seconds, double max_seconds) {
   const int n = static_cast<int>(signal.size());
   double mean = 0;
   for (double x : signal) mean += x;
@@ -61,8 +59,8 @@ GaitPeriod DominantGaitPeriod(const std::vector<double>& signal,
 }
 
 const std::vector<std::string>& LegBoneNames() {
-  static const std::vector<std::string> names = {
-      "lfemur", "ltibia", "lfoot", "rfemur", "rtibia", "rfoot"};
+  static const std::vector<std::string> names = {"lfemur", "ltibia", "lfoot",
+                                                 "rfemur", "rtibia", "rfoot"};
   return names;
 }
 

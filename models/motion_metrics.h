@@ -25,8 +25,7 @@ struct GaitPeriod {
 // The highest local maximum of the normalised (biased) autocorrelation at a lag
 // in [min_seconds, max_seconds]; the bias makes the fundamental period win over
 // its multiples.
-GaitPeriod DominantGaitPeriod(const std::vector<double>& signal,
-                              double fps,
+GaitPeriod DominantGaitPeriod(const std::vector<double>& signal, double fps,
                               double min_seconds = 0.5,
                               double max_seconds = 2.5);
 

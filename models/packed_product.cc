@@ -31,13 +31,8 @@ typedef float UnalignedLanes
 
 // Computes columns [panel * kLanes, ...) of kRows rows for kPanels panels.
 template <int kRows, int kPanels>
-inline void PanelKernel(const float* x,
-                        int x_stride,
-                        const float* panels,
-                        int k,
-                        int valid_in_last,
-                        float* out,
-                        int out_stride) {
+inline void PanelKernel(const float* x, int x_stride, const float* panels,
+                        int k, int valid_in_last, float* out, int out_stride) {
   Lanes acc[kRows][kPanels];
   for (int i = 0; i < kRows; ++i)
     for (int j = 0; j < kPanels; ++j) acc[i][j] = Lanes{};
@@ -72,28 +67,19 @@ struct Shape {
 
 // All columns of kRows rows, two panels at a time.
 template <int kRows>
-void RowBlock(
-    const float* x, int x_stride, const Shape& b, float* out, int out_stride) {
+void RowBlock(const float* x, int x_stride, const Shape& b, float* out,
+              int out_stride) {
   const size_t panel_size = static_cast<size_t>(b.k) * kLanes;
   const int valid_in_last = b.n - (b.panels - 1) * kLanes;
   int p = 0;
   for (; p + 2 <= b.panels; p += 2) {
-    PanelKernel<kRows, 2>(x,
-                          x_stride,
-                          b.data + p * panel_size,
-                          b.k,
+    PanelKernel<kRows, 2>(x, x_stride, b.data + p * panel_size, b.k,
                           p + 2 == b.panels ? valid_in_last : kLanes,
-                          out + p * kLanes,
-                          out_stride);
+                          out + p * kLanes, out_stride);
   }
   if (p < b.panels) {
-    PanelKernel<kRows, 1>(x,
-                          x_stride,
-                          b.data + p * panel_size,
-                          b.k,
-                          valid_in_last,
-                          out + p * kLanes,
-                          out_stride);
+    PanelKernel<kRows, 1>(x, x_stride, b.data + p * panel_size, b.k,
+                          valid_in_last, out + p * kLanes, out_stride);
   }
 }
 
@@ -131,12 +117,8 @@ PackedMatrix::PackedMatrix(const Matrix& b)
   }
 }
 
-void MultiplyPacked(int rows,
-                    const float* x,
-                    int x_stride,
-                    const PackedMatrix& b,
-                    float* out,
-                    int out_stride) {
+void MultiplyPacked(int rows, const float* x, int x_stride,
+                    const PackedMatrix& b, float* out, int out_stride) {
   if (rows <= 0 || b.n_ == 0) return;
   if (b.k_ == 0) {
     for (int r = 0; r < rows; ++r)
@@ -151,10 +133,8 @@ void MultiplyPacked(int rows,
   int r = 0;
   for (int block = 0; block < blocks; ++block) {
     const int count = base + (block < larger ? 1 : 0);
-    kRowBlocks[count - 1](x + static_cast<size_t>(r) * x_stride,
-                          x_stride,
-                          shape,
-                          out + static_cast<size_t>(r) * out_stride,
+    kRowBlocks[count - 1](x + static_cast<size_t>(r) * x_stride, x_stride,
+                          shape, out + static_cast<size_t>(r) * out_stride,
                           out_stride);
     r += count;
   }

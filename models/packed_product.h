@@ -40,12 +40,8 @@ class PackedMatrix {
   struct Free {
     void operator()(float* p) const { std::free(p); }
   };
-  friend void MultiplyPacked(int rows,
-                             const float* x,
-                             int x_stride,
-                             const PackedMatrix& b,
-                             float* out,
-                             int out_stride);
+  friend void MultiplyPacked(int rows, const float* x, int x_stride,
+                             const PackedMatrix& b, float* out, int out_stride);
 
   int k_ = 0, n_ = 0, panels_ = 0;
   size_t size_ = 0;
@@ -55,12 +51,8 @@ class PackedMatrix {
 // out.row(r) = x.row(r) * b for r < rows; x has b.inner_size() columns and
 // rows x_stride floats apart, out has b.cols() columns and rows out_stride
 // floats apart. out must not overlap x.
-void MultiplyPacked(int rows,
-                    const float* x,
-                    int x_stride,
-                    const PackedMatrix& b,
-                    float* out,
-                    int out_stride);
+void MultiplyPacked(int rows, const float* x, int x_stride,
+                    const PackedMatrix& b, float* out, int out_stride);
 
 // The same for row-major Eigen blocks (a Matrix, its topRows, a row).
 template <typename X, typename Out>
@@ -73,11 +65,8 @@ void MultiplyPacked(const X& x, const PackedMatrix& b, Out&& out) {
   assert(x.cols() == b.inner_size());
   assert(out.rows() == x.rows() && out.cols() == b.cols());
   assert(x.innerStride() == 1 && out.innerStride() == 1);
-  MultiplyPacked(static_cast<int>(x.rows()),
-                 x.data(),
-                 static_cast<int>(x.outerStride()),
-                 b,
-                 out.data(),
+  MultiplyPacked(static_cast<int>(x.rows()), x.data(),
+                 static_cast<int>(x.outerStride()), b, out.data(),
                  static_cast<int>(out.outerStride()));
 }
 

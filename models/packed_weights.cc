@@ -4,14 +4,10 @@ namespace stylemotion {
 
 size_t PackedFcrbmWeights::bytes() const {
   size_t total = 0;
-  for (const PackedMatrix* m : {&visible_factors,
-                                &hidden_factors_t,
-                                &hidden_factors,
-                                &visible_factors_t,
-                                &past_factors_a,
-                                &past_factors_b,
-                                &visible_factors_a_t,
-                                &hidden_factors_b_t}) {
+  for (const PackedMatrix* m :
+       {&visible_factors, &hidden_factors_t, &hidden_factors,
+        &visible_factors_t, &past_factors_a, &past_factors_b,
+        &visible_factors_a_t, &hidden_factors_b_t}) {
     total += m->bytes();
   }
   for (const auto* set : {&collapsed, &collapsed_t}) {

@@ -24,12 +24,10 @@ Mat3 RootRotation(const double* pose_row) {
 // is fixed by tilt_right and the heading, and the forward axis f is the unit
 // vector perpendicular to r with the right tilt that points ahead (r x up
 // side).
-Mat3 RotationFromTiltsAndHeading(double tilt_forward,
-                                 double tilt_right,
+Mat3 RotationFromTiltsAndHeading(double tilt_forward, double tilt_right,
                                  double heading) {
   const Vec3 up(0, 1, 0);
-  const Vec3 r(std::sin(tilt_right) * std::cos(heading),
-               -std::cos(tilt_right),
+  const Vec3 r(std::sin(tilt_right) * std::cos(heading), -std::cos(tilt_right),
                std::sin(tilt_right) * std::sin(heading));
   Vec3 e1 = up - up.dot(r) * r;
   const double e1_norm = e1.norm();
@@ -103,15 +101,14 @@ RootState InitialRootState(const MatrixD& poses) {
   return state;
 }
 
-void RootIntegrator::Next(const double* body_centred,
-                          int size,
+void RootIntegrator::Next(const double* body_centred, int size,
                           double* pose_out) {
   std::copy_n(body_centred, size, pose_out);
   pose_out[0] = state_.x;
   pose_out[1] = body_centred[5];
   pose_out[2] = state_.z;
-  const Mat3 R = RotationFromTiltsAndHeading(
-      body_centred[0], body_centred[1], state_.heading);
+  const Mat3 R = RotationFromTiltsAndHeading(body_centred[0], body_centred[1],
+                                             state_.heading);
   const Vec3 r = mocap::RotationToExpMap(R);
   pose_out[3] = r.x();
   pose_out[4] = r.y();
@@ -131,8 +128,7 @@ MatrixD BodyCentredToPoses(const MatrixD& body_centred,
   RootIntegrator integrator(start);
   for (int t = 0; t < body_centred.rows(); ++t) {
     integrator.Next(body_centred.row(t).data(),
-                    static_cast<int>(body_centred.cols()),
-                    poses.row(t).data());
+                    static_cast<int>(body_centred.cols()), poses.row(t).data());
   }
   return poses;
 }
@@ -197,8 +193,7 @@ Matrix NormalizeFeatures(const FeatureSpec& spec, const MatrixD& body_centred) {
   return out;
 }
 
-void DenormalizeFeatures(const FeatureSpec& spec,
-                         const float* features,
+void DenormalizeFeatures(const FeatureSpec& spec, const float* features,
                          double* body_centred) {
   std::copy(spec.fill_values.begin(), spec.fill_values.end(), body_centred);
   for (int i = 0; i < spec.num_features(); ++i) {

@@ -77,8 +77,7 @@ absl::StatusOr<FeatureSpec> FitFeatureSpec(
 
 // Body-centred rows -> normalised features (float), and back.
 Matrix NormalizeFeatures(const FeatureSpec& spec, const MatrixD& body_centred);
-void DenormalizeFeatures(const FeatureSpec& spec,
-                         const float* features,
+void DenormalizeFeatures(const FeatureSpec& spec, const float* features,
                          double* body_centred);
 MatrixD DenormalizeFeatures(const FeatureSpec& spec, const Matrix& features);
 

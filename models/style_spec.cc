@@ -23,11 +23,9 @@ absl::StatusOr<std::vector<float>> StyleVectorFromNamedWeights(
   for (const auto& [name, weight] : named) {
     const int index = model.FindStyle(name);
     if (index < 0) {
-      return absl::NotFoundError(
-          absl::StrCat("unknown style '",
-                       name,
-                       "'; this model has: ",
-                       absl::StrJoin(model.style_names, ", ")));
+      return absl::NotFoundError(absl::StrCat(
+          "unknown style '", name,
+          "'; this model has: ", absl::StrJoin(model.style_names, ", ")));
     }
     if (!seen.insert(name).second) {
       return absl::InvalidArgumentError(
@@ -65,10 +63,7 @@ absl::StatusOr<std::vector<float>> ParseStyleSpec(const StyleModel& model,
     if (parts.size() == 2 &&
         !absl::SimpleAtof(absl::StripAsciiWhitespace(parts[1]), &weight)) {
       return absl::InvalidArgumentError(
-          absl::StrCat("style '",
-                       name,
-                       "' has weight '",
-                       parts[1],
+          absl::StrCat("style '", name, "' has weight '", parts[1],
                        "', which is not a number"));
     }
     if (name.empty()) {
@@ -87,21 +82,16 @@ absl::StatusOr<std::vector<float>> ParseStyleSpec(const StyleModel& model,
 absl::Status ValidateStyleVector(const StyleModel& model,
                                  const std::vector<float>& weights) {
   if (static_cast<int>(weights.size()) != model.num_styles()) {
-    return absl::InvalidArgumentError(absl::StrCat("style vector has ",
-                                                   weights.size(),
-                                                   " weights; the model has ",
-                                                   model.num_styles(),
-                                                   " styles"));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "style vector has ", weights.size(), " weights; the model has ",
+        model.num_styles(), " styles"));
   }
   double sum = 0;
   for (int i = 0; i < model.num_styles(); ++i) {
     if (!std::isfinite(weights[i]) || weights[i] < 0) {
       return absl::InvalidArgumentError(
-          absl::StrCat("weight of style '",
-                       model.style_names[i],
-                       "' is ",
-                       weights[i],
-                       "; weights must be finite and >= 0"));
+          absl::StrCat("weight of style '", model.style_names[i], "' is ",
+                       weights[i], "; weights must be finite and >= 0"));
     }
     sum += weights[i];
   }

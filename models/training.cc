@@ -22,14 +22,11 @@ struct Case {
   int frame;
 };
 
-#define SM_OPTION_CHECK(cond, name, value)              \
-  if (!(cond)) {                                        \
-    return absl::InvalidArgumentError(                  \
-        absl::StrCat("Invalid training options: ",      \
-                     name,                              \
-                     " = ",                             \
-                     value,                             \
-                     ". Violated constraint: " #cond)); \
+#define SM_OPTION_CHECK(cond, name, value)                             \
+  if (!(cond)) {                                                       \
+    return absl::InvalidArgumentError(                                 \
+        absl::StrCat("Invalid training options: ", name, " = ", value, \
+                     ". Violated constraint: " #cond));                \
   }
 
 // Every valid frame of every sequence, stylistically balanced if asked,
@@ -69,12 +66,8 @@ struct Batch {
   Matrix labels;   // N x L (one-hot)
 };
 
-void GatherBatch(const SequenceSet& data,
-                 const std::vector<Case>& cases,
-                 size_t begin,
-                 size_t end,
-                 int order,
-                 Batch* batch) {
+void GatherBatch(const SequenceSet& data, const std::vector<Case>& cases,
+                 size_t begin, size_t end, int order, Batch* batch) {
   const int n = static_cast<int>(end - begin);
   const int dims = static_cast<int>(data.sequences[0].cols());
   batch->visible.resize(n, dims);
@@ -91,23 +84,14 @@ void GatherBatch(const SequenceSet& data,
 
 // delta <- momentum * delta + rate * (gradient / N - decay * theta); theta +=
 // delta.
-void ApplyUpdate(float momentum,
-                 float rate,
-                 float decay,
-                 float inverse_batch,
-                 const Matrix& gradient,
-                 Matrix* delta,
-                 Matrix* theta) {
+void ApplyUpdate(float momentum, float rate, float decay, float inverse_batch,
+                 const Matrix& gradient, Matrix* delta, Matrix* theta) {
   *delta =
       momentum * *delta + rate * (inverse_batch * gradient - decay * *theta);
   *theta += *delta;
 }
-void ApplyUpdate(float momentum,
-                 float rate,
-                 float inverse_batch,
-                 const Vector& gradient,
-                 Vector* delta,
-                 Vector* theta) {
+void ApplyUpdate(float momentum, float rate, float inverse_batch,
+                 const Vector& gradient, Vector* delta, Vector* theta) {
   *delta = momentum * *delta + (rate * inverse_batch) * gradient;
   *theta += *delta;
 }
@@ -154,46 +138,40 @@ void MixPasts(float max_mix, Rng* rng, Matrix* past, Matrix* unmixed) {
 // Upper bounds keep a typo (--hidden=2000000000) from reaching the allocator.
 absl::Status Validate(const CrbmTrainingOptions& o) {
   SM_OPTION_CHECK(o.order >= 1 && o.order <= 1000, "order", o.order);
-  SM_OPTION_CHECK(
-      o.num_hidden >= 1 && o.num_hidden <= 100000, "num_hidden", o.num_hidden);
+  SM_OPTION_CHECK(o.num_hidden >= 1 && o.num_hidden <= 100000, "num_hidden",
+                  o.num_hidden);
   SM_OPTION_CHECK(o.epochs >= 1 && o.epochs <= 1000000, "epochs", o.epochs);
-  SM_OPTION_CHECK(
-      o.batch_size >= 1 && o.batch_size <= 100000, "batch_size", o.batch_size);
-  SM_OPTION_CHECK(
-      o.cd_steps >= 1 && o.cd_steps <= 1000, "cd_steps", o.cd_steps);
+  SM_OPTION_CHECK(o.batch_size >= 1 && o.batch_size <= 100000, "batch_size",
+                  o.batch_size);
+  SM_OPTION_CHECK(o.cd_steps >= 1 && o.cd_steps <= 1000, "cd_steps",
+                  o.cd_steps);
   SM_OPTION_CHECK(std::isfinite(o.learning_rate) && o.learning_rate > 0,
-                  "learning_rate",
-                  o.learning_rate);
+                  "learning_rate", o.learning_rate);
   SM_OPTION_CHECK(std::isfinite(o.weight_decay) && o.weight_decay >= 0,
-                  "weight_decay",
-                  o.weight_decay);
+                  "weight_decay", o.weight_decay);
   SM_OPTION_CHECK(o.momentum >= 0 && o.momentum < 1, "momentum", o.momentum);
   SM_OPTION_CHECK(std::isfinite(o.past_noise) && o.past_noise >= 0,
-                  "past_noise",
-                  o.past_noise);
+                  "past_noise", o.past_noise);
   SM_OPTION_CHECK(o.threads >= 1 && o.threads <= 256, "threads", o.threads);
   return absl::OkStatus();
 }
 
 absl::Status Validate(const FcrbmTrainingOptions& o) {
   SM_OPTION_CHECK(o.order >= 1 && o.order <= 1000, "order", o.order);
-  SM_OPTION_CHECK(
-      o.num_hidden >= 1 && o.num_hidden <= 100000, "num_hidden", o.num_hidden);
-  SM_OPTION_CHECK(o.num_factors >= 1 && o.num_factors <= 100000,
-                  "num_factors",
+  SM_OPTION_CHECK(o.num_hidden >= 1 && o.num_hidden <= 100000, "num_hidden",
+                  o.num_hidden);
+  SM_OPTION_CHECK(o.num_factors >= 1 && o.num_factors <= 100000, "num_factors",
                   o.num_factors);
   SM_OPTION_CHECK(o.num_features >= 1 && o.num_features <= 100000,
-                  "num_features",
-                  o.num_features);
+                  "num_features", o.num_features);
   SM_OPTION_CHECK(o.epochs >= 1 && o.epochs <= 1000000, "epochs", o.epochs);
-  SM_OPTION_CHECK(
-      o.batch_size >= 1 && o.batch_size <= 100000, "batch_size", o.batch_size);
-  SM_OPTION_CHECK(
-      o.cd_steps >= 1 && o.cd_steps <= 1000, "cd_steps", o.cd_steps);
+  SM_OPTION_CHECK(o.batch_size >= 1 && o.batch_size <= 100000, "batch_size",
+                  o.batch_size);
+  SM_OPTION_CHECK(o.cd_steps >= 1 && o.cd_steps <= 1000, "cd_steps",
+                  o.cd_steps);
   SM_OPTION_CHECK(std::isfinite(o.gate_init_scale) && o.gate_init_scale > 0 &&
                       o.gate_init_scale <= 10,
-                  "gate_init_scale",
-                  o.gate_init_scale);
+                  "gate_init_scale", o.gate_init_scale);
   for (const auto& [name, rate] :
        {std::pair<const char*, float>{"learning_rate_factors",
                                       o.learning_rate_factors},
@@ -204,12 +182,10 @@ absl::Status Validate(const FcrbmTrainingOptions& o) {
     SM_OPTION_CHECK(std::isfinite(rate) && rate >= 0, name, rate);
   }
   SM_OPTION_CHECK(std::isfinite(o.weight_decay) && o.weight_decay >= 0,
-                  "weight_decay",
-                  o.weight_decay);
+                  "weight_decay", o.weight_decay);
   SM_OPTION_CHECK(o.momentum >= 0 && o.momentum < 1, "momentum", o.momentum);
   SM_OPTION_CHECK(std::isfinite(o.past_noise) && o.past_noise >= 0,
-                  "past_noise",
-                  o.past_noise);
+                  "past_noise", o.past_noise);
   SM_OPTION_CHECK(o.past_mix >= 0 && o.past_mix <= 1, "past_mix", o.past_mix);
   SM_OPTION_CHECK(o.threads >= 1 && o.threads <= 256, "threads", o.threads);
   return absl::OkStatus();
@@ -219,13 +195,9 @@ namespace {
 
 absl::Status CheckModelSize(absl::string_view layer, int64_t weights) {
   if (weights > kMaxModelValues) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("Invalid training options: the ",
-                     layer,
-                     " would have ",
-                     weights,
-                     " weights; a model holds at most ",
-                     kMaxModelValues));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "Invalid training options: the ", layer, " would have ", weights,
+        " weights; a model holds at most ", kMaxModelValues));
   }
   return absl::OkStatus();
 }
@@ -236,11 +208,9 @@ absl::Status Validate(const SequenceSet& data, int order) {
   if (data.sequences.empty())
     return absl::InvalidArgumentError("training data has no sequences");
   if (data.labels.size() != data.sequences.size()) {
-    return absl::InvalidArgumentError(absl::StrCat("training data has ",
-                                                   data.sequences.size(),
-                                                   " sequences but ",
-                                                   data.labels.size(),
-                                                   " labels"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("training data has ", data.sequences.size(),
+                     " sequences but ", data.labels.size(), " labels"));
   }
   const Eigen::Index dims = data.sequences[0].cols();
   bool any_case = false;
@@ -255,13 +225,9 @@ absl::Status Validate(const SequenceSet& data, int order) {
           absl::StrCat("sequence ", s, " has non-finite values"));
     }
     if (data.labels[s] < 0 || data.labels[s] >= std::max(1, data.num_labels)) {
-      return absl::InvalidArgumentError(absl::StrCat("sequence ",
-                                                     s,
-                                                     " has label ",
-                                                     data.labels[s],
-                                                     " outside [0, ",
-                                                     data.num_labels,
-                                                     ")"));
+      return absl::InvalidArgumentError(
+          absl::StrCat("sequence ", s, " has label ", data.labels[s],
+                       " outside [0, ", data.num_labels, ")"));
     }
     any_case |= sequence.rows() > order;
   }
@@ -284,11 +250,8 @@ struct CrbmGradients {
 
 // One CD-k pass over a batch; fills gradients (pos - neg, summed over cases)
 // and returns sum (v - v1)^2.
-double CrbmContrastiveDivergence(const CrbmWeights& w,
-                                 const Batch& batch,
-                                 int cd_steps,
-                                 Rng* rng,
-                                 CrbmGradients* g) {
+double CrbmContrastiveDivergence(const CrbmWeights& w, const Batch& batch,
+                                 int cd_steps, Rng* rng, CrbmGradients* g) {
   Matrix hidden_bias, visible_bias;
   CrbmHiddenBiasFromPast(w, batch.past, &hidden_bias);
   CrbmVisibleBiasFromPast(w, batch.past, &visible_bias);
@@ -379,56 +342,33 @@ absl::StatusOr<CrbmWeights> TrainCrbm(const SequenceSet& data,
       error += CrbmContrastiveDivergence(w, batch, options.cd_steps, &rng, &g);
       const float inverse = 1.0f / static_cast<float>(end - begin);
       const float rate = options.learning_rate;
-      ApplyUpdate(momentum,
-                  rate,
-                  options.weight_decay,
-                  inverse,
-                  g.visible_hidden,
-                  &delta.visible_hidden,
-                  &w.visible_hidden);
-      ApplyUpdate(momentum,
-                  rate,
-                  options.weight_decay,
-                  inverse,
-                  g.past_to_hidden,
-                  &delta.past_to_hidden,
-                  &w.past_to_hidden);
+      ApplyUpdate(momentum, rate, options.weight_decay, inverse,
+                  g.visible_hidden, &delta.visible_hidden, &w.visible_hidden);
+      ApplyUpdate(momentum, rate, options.weight_decay, inverse,
+                  g.past_to_hidden, &delta.past_to_hidden, &w.past_to_hidden);
       if (!w.reduced()) {
-        ApplyUpdate(momentum,
-                    rate,
-                    options.weight_decay,
-                    inverse,
-                    g.past_to_visible,
-                    &delta.past_to_visible,
+        ApplyUpdate(momentum, rate, options.weight_decay, inverse,
+                    g.past_to_visible, &delta.past_to_visible,
                     &w.past_to_visible);
       }
-      ApplyUpdate(momentum,
-                  rate,
-                  inverse,
-                  g.visible_bias,
-                  &delta.visible_bias,
+      ApplyUpdate(momentum, rate, inverse, g.visible_bias, &delta.visible_bias,
                   &w.visible_bias);
-      ApplyUpdate(momentum,
-                  rate,
-                  inverse,
-                  g.hidden_bias,
-                  &delta.hidden_bias,
+      ApplyUpdate(momentum, rate, inverse, g.hidden_bias, &delta.hidden_bias,
                   &w.hidden_bias);
     }
     if (!w.visible_hidden.allFinite() || !w.past_to_hidden.allFinite()) {
       return absl::InternalError(absl::StrCat(
           "CRBM training diverged at epoch ", epoch, "; lower learning_rate"));
     }
-    const EpochReport report{
-        epoch, options.epochs, error / cases.size(), SecondsSince(start)};
+    const EpochReport report{epoch, options.epochs, error / cases.size(),
+                             SecondsSince(start)};
     if (on_epoch && !on_epoch(report))
       return absl::CancelledError("training cancelled");
   }
   return w;
 }
 
-double CrbmReconstructionError(const CrbmWeights& w,
-                               const SequenceSet& data,
+double CrbmReconstructionError(const CrbmWeights& w, const SequenceSet& data,
                                uint64_t seed) {
   Rng rng(seed);
   SequenceSet unbalanced = data;
@@ -450,8 +390,8 @@ double CrbmReconstructionError(const CrbmWeights& w,
 
 namespace {
 
-FcrbmWeights FcrbmZeros(
-    int dims, int hidden, int factors, int features, int labels, int n) {
+FcrbmWeights FcrbmZeros(int dims, int hidden, int factors, int features,
+                        int labels, int n) {
   FcrbmWeights z;
   z.order = n;
   z.visible_factors.setZero(dims, factors);
@@ -475,38 +415,23 @@ struct FcrbmPass {
   FcrbmWeights gradient;  // pos - neg, summed over cases
 };
 
-double FcrbmContrastiveDivergence(const FcrbmWeights& w,
-                                  const Batch& batch,
-                                  int cd_steps,
-                                  Rng* rng,
-                                  FcrbmPass* p) {
+double FcrbmContrastiveDivergence(const FcrbmWeights& w, const Batch& batch,
+                                  int cd_steps, Rng* rng, FcrbmPass* p) {
   p->features.noalias() = batch.labels * w.label_features;
   p->gates.noalias() = p->features * w.feature_factors;
   FcrbmPastProjections(w, batch.past, &p->alpha, &p->beta);
-  FcrbmDynamicBiases(
-      w, p->alpha, p->beta, p->gates, &p->visible_bias, &p->hidden_bias);
-  FcrbmHiddenProbabilities(w,
-                           batch.visible,
-                           p->gates,
-                           p->hidden_bias,
-                           &p->scratch,
-                           &p->positive_probs);
+  FcrbmDynamicBiases(w, p->alpha, p->beta, p->gates, &p->visible_bias,
+                     &p->hidden_bias);
+  FcrbmHiddenProbabilities(w, batch.visible, p->gates, p->hidden_bias,
+                           &p->scratch, &p->positive_probs);
   p->hidden = p->positive_probs;
   rng->SampleBernoulliInPlace(p->hidden);
   double reconstruction_error = 0;
   for (int k = 1; k <= cd_steps; ++k) {
-    FcrbmVisibleMean(w,
-                     p->hidden,
-                     p->gates,
-                     p->visible_bias,
-                     &p->scratch,
+    FcrbmVisibleMean(w, p->hidden, p->gates, p->visible_bias, &p->scratch,
                      &p->negative_visible);
-    FcrbmHiddenProbabilities(w,
-                             p->negative_visible,
-                             p->gates,
-                             p->hidden_bias,
-                             &p->scratch,
-                             &p->negative_probs);
+    FcrbmHiddenProbabilities(w, p->negative_visible, p->gates, p->hidden_bias,
+                             &p->scratch, &p->negative_probs);
     if (k == 1)
       reconstruction_error =
           (batch.visible - p->negative_visible).squaredNorm();
@@ -614,84 +539,39 @@ absl::StatusOr<FcrbmWeights> TrainFcrbm(const SequenceSet& data,
           FcrbmContrastiveDivergence(w, batch, options.cd_steps, &rng, &pass);
       const float inv = 1.0f / static_cast<float>(end - begin);
       const FcrbmWeights& g = pass.gradient;
-      ApplyUpdate(mu,
-                  options.learning_rate_factors,
-                  decay,
-                  inv,
-                  g.visible_factors,
-                  &delta.visible_factors,
+      ApplyUpdate(mu, options.learning_rate_factors, decay, inv,
+                  g.visible_factors, &delta.visible_factors,
                   &w.visible_factors);
-      ApplyUpdate(mu,
-                  options.learning_rate_factors,
-                  decay,
-                  inv,
-                  g.hidden_factors,
-                  &delta.hidden_factors,
-                  &w.hidden_factors);
-      ApplyUpdate(mu,
-                  options.learning_rate_factors,
-                  decay,
-                  inv,
-                  g.feature_factors,
-                  &delta.feature_factors,
+      ApplyUpdate(mu, options.learning_rate_factors, decay, inv,
+                  g.hidden_factors, &delta.hidden_factors, &w.hidden_factors);
+      ApplyUpdate(mu, options.learning_rate_factors, decay, inv,
+                  g.feature_factors, &delta.feature_factors,
                   &w.feature_factors);
-      ApplyUpdate(mu,
-                  options.learning_rate_past_a,
-                  decay,
-                  inv,
-                  g.past_factors_a,
-                  &delta.past_factors_a,
-                  &w.past_factors_a);
-      ApplyUpdate(mu,
-                  options.learning_rate_past_a,
-                  decay,
-                  inv,
-                  g.visible_factors_a,
-                  &delta.visible_factors_a,
+      ApplyUpdate(mu, options.learning_rate_past_a, decay, inv,
+                  g.past_factors_a, &delta.past_factors_a, &w.past_factors_a);
+      ApplyUpdate(mu, options.learning_rate_past_a, decay, inv,
+                  g.visible_factors_a, &delta.visible_factors_a,
                   &w.visible_factors_a);
-      ApplyUpdate(mu,
-                  options.learning_rate_past_b,
-                  decay,
-                  inv,
-                  g.past_factors_b,
-                  &delta.past_factors_b,
-                  &w.past_factors_b);
-      ApplyUpdate(mu,
-                  options.learning_rate_past_b,
-                  decay,
-                  inv,
-                  g.hidden_factors_b,
-                  &delta.hidden_factors_b,
+      ApplyUpdate(mu, options.learning_rate_past_b, decay, inv,
+                  g.past_factors_b, &delta.past_factors_b, &w.past_factors_b);
+      ApplyUpdate(mu, options.learning_rate_past_b, decay, inv,
+                  g.hidden_factors_b, &delta.hidden_factors_b,
                   &w.hidden_factors_b);
-      ApplyUpdate(mu,
-                  options.learning_rate_labels,
-                  decay,
-                  inv,
-                  g.label_features,
-                  &delta.label_features,
-                  &w.label_features);
-      ApplyUpdate(mu,
-                  options.learning_rate_biases,
-                  inv,
-                  g.visible_bias,
-                  &delta.visible_bias,
-                  &w.visible_bias);
-      ApplyUpdate(mu,
-                  options.learning_rate_biases,
-                  inv,
-                  g.hidden_bias,
-                  &delta.hidden_bias,
-                  &w.hidden_bias);
+      ApplyUpdate(mu, options.learning_rate_labels, decay, inv,
+                  g.label_features, &delta.label_features, &w.label_features);
+      ApplyUpdate(mu, options.learning_rate_biases, inv, g.visible_bias,
+                  &delta.visible_bias, &w.visible_bias);
+      ApplyUpdate(mu, options.learning_rate_biases, inv, g.hidden_bias,
+                  &delta.hidden_bias, &w.hidden_bias);
     }
     if (!w.visible_factors.allFinite() || !w.hidden_factors.allFinite() ||
         !w.past_factors_b.allFinite()) {
       return absl::InternalError(
-          absl::StrCat("FCRBM training diverged at epoch ",
-                       epoch,
+          absl::StrCat("FCRBM training diverged at epoch ", epoch,
                        "; lower the learning rates"));
     }
-    const EpochReport report{
-        epoch, options.epochs, error / cases.size(), SecondsSince(start)};
+    const EpochReport report{epoch, options.epochs, error / cases.size(),
+                             SecondsSince(start)};
     if (on_epoch && !on_epoch(report))
       return absl::CancelledError("training cancelled");
   }

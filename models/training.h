@@ -104,14 +104,12 @@ absl::StatusOr<CrbmWeights> TrainCrbm(const SequenceSet& data,
                                       const CrbmTrainingOptions& options,
                                       const EpochCallback& on_epoch = nullptr);
 absl::StatusOr<FcrbmWeights> TrainFcrbm(
-    const SequenceSet& data,
-    const FcrbmTrainingOptions& options,
+    const SequenceSet& data, const FcrbmTrainingOptions& options,
     const EpochCallback& on_epoch = nullptr);
 
 // Mean reconstruction error sum (v - v1)^2 per case of one CD step without
 // updates, for monitoring and tests.
-double CrbmReconstructionError(const CrbmWeights& w,
-                               const SequenceSet& data,
+double CrbmReconstructionError(const CrbmWeights& w, const SequenceSet& data,
                                uint64_t seed);
 
 }  // namespace stylemotion

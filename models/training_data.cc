@@ -68,10 +68,8 @@ absl::StatusOr<std::string> FindAsfFile(const std::string& data_dir) {
       found.push_back(entry.path().string());
   }
   if (found.size() != 1) {
-    return absl::InvalidArgumentError(absl::StrCat("data folder '",
-                                                   data_dir,
-                                                   "' has ",
-                                                   found.size(),
+    return absl::InvalidArgumentError(absl::StrCat("data folder '", data_dir,
+                                                   "' has ", found.size(),
                                                    " .asf files; expected 1"));
   }
   return found[0];
@@ -105,8 +103,7 @@ absl::StatusOr<std::vector<StyleClip>> ParseStyleClips(
 }
 
 std::vector<FrameRange> SteadyWalkingRanges(
-    const MatrixD& body_centred,
-    double fps,
+    const MatrixD& body_centred, double fps,
     const TrainingDataOptions& options) {
   const int frames = static_cast<int>(body_centred.rows());
   std::vector<double> speed(frames), turn(frames);
@@ -123,8 +120,8 @@ std::vector<FrameRange> SteadyWalkingRanges(
     if (s > 0.2) moving.push_back(s);  // m/s: anything slower is standing
   }
   if (moving.empty()) return {};
-  std::nth_element(
-      moving.begin(), moving.begin() + moving.size() / 2, moving.end());
+  std::nth_element(moving.begin(), moving.begin() + moving.size() / 2,
+                   moving.end());
   const double median = moving[moving.size() / 2];
   const int min_length =
       static_cast<int>(std::ceil(options.min_segment_seconds * fps));
@@ -144,17 +141,13 @@ std::vector<FrameRange> SteadyWalkingRanges(
 }
 
 absl::StatusOr<TrainingData> LoadTrainingData(
-    const std::string& data_dir,
-    const std::vector<StyleClip>& clips,
+    const std::string& data_dir, const std::vector<StyleClip>& clips,
     const TrainingDataOptions& options) {
   if (options.source_fps < 1 || options.source_fps > 1000 ||
       options.drop_rate < 1 || options.drop_rate > options.source_fps) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("drop_rate = ",
-                     options.drop_rate,
-                     " and source_fps = ",
-                     options.source_fps,
-                     "; need 1 <= drop_rate <= source_fps <= 1000"));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "drop_rate = ", options.drop_rate, " and source_fps = ",
+        options.source_fps, "; need 1 <= drop_rate <= source_fps <= 1000"));
   }
   if (!(options.root_velocity_weight > 0 &&
         options.root_velocity_weight <= 100)) {
@@ -205,23 +198,15 @@ absl::StatusOr<TrainingData> LoadTrainingData(
       }
     }
     if (seed_run[c] < 0) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("clip ",
-                       clips[c].trial,
-                       " has no steady walking of at least ",
-                       options.min_segment_seconds,
-                       " s"));
+      return absl::InvalidArgumentError(absl::StrCat(
+          "clip ", clips[c].trial, " has no steady walking of at least ",
+          options.min_segment_seconds, " s"));
     }
     data.data_files.push_back(
         absl::StrFormat("%s.amc bytes=%d fnv1a64=%s style=%s frames=%d "
                         "steady_frames_at_%gfps=%d",
-                        clips[c].trial,
-                        size,
-                        *digest,
-                        clips[c].style,
-                        motion->values.rows(),
-                        data.fps,
-                        kept_frames));
+                        clips[c].trial, size, *digest, clips[c].style,
+                        motion->values.rows(), data.fps, kept_frames));
   }
 
   absl::StatusOr<FeatureSpec> spec = FitFeatureSpec(runs);
@@ -242,8 +227,7 @@ absl::StatusOr<TrainingData> LoadTrainingData(
     data.sequences.labels.push_back(run_labels[r]);
   }
   for (size_t c = 0; c < clips.size(); ++c) {
-    data.seed_clips.push_back({clips[c].style,
-                               static_cast<int>(c),
+    data.seed_clips.push_back({clips[c].style, static_cast<int>(c),
                                data.sequences.sequences[seed_run[c]]});
   }
   data.treatment = absl::StrFormat(
@@ -254,12 +238,8 @@ absl::StatusOr<TrainingData> LoadTrainingData(
       "is < %.0f deg/s; each run of >= %.1f s is its own sequence, so no "
       "training window "
       "spans a turn. %d downsampling phase(s) of %d fps -> %.0f fps are used.",
-      options.min_speed_fraction,
-      options.max_turn_degrees_per_second,
-      options.min_segment_seconds,
-      phases,
-      options.source_fps,
-      data.fps);
+      options.min_speed_fraction, options.max_turn_degrees_per_second,
+      options.min_segment_seconds, phases, options.source_fps, data.fps);
   return data;
 }
 

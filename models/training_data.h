@@ -73,8 +73,7 @@ struct TrainingData {
 // Reads `<data_dir>/105.asf`-style skeleton (the only .asf in the folder) and
 // each clip's `<trial>.amc`.
 absl::StatusOr<TrainingData> LoadTrainingData(
-    const std::string& data_dir,
-    const std::vector<StyleClip>& clips,
+    const std::string& data_dir, const std::vector<StyleClip>& clips,
     const TrainingDataOptions& options = {});
 
 }  // namespace stylemotion

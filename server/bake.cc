@@ -13,8 +13,7 @@ constexpr int kCheckEvery = 8;  // frames between deadline / stop checks
 }  // namespace
 
 absl::Status RunBake(
-    const BakeSpec& spec,
-    absl::Time deadline,
+    const BakeSpec& spec, absl::Time deadline,
     const std::function<absl::Status()>& stop,
     const std::function<absl::Status(const GeneratedFrame&)>& on_frame) {
   absl::StatusOr<std::unique_ptr<Generator>> created =
@@ -29,20 +28,15 @@ absl::Status RunBake(
       if (absl::Status s =
               generator.SetStyle(change.weights, change.transition_seconds);
           !s.ok()) {
-        return absl::Status(
-            s.code(),
-            absl::StrCat(
-                "schedule[", next_key, "]: ", std::string(s.message())));
+        return absl::Status(s.code(), absl::StrCat("schedule[", next_key, "]: ",
+                                                   std::string(s.message())));
       }
       ++next_key;
     }
     if (t % kCheckEvery == 0) {
       if (MonotonicNow() > deadline) {
         return absl::DeadlineExceededError(absl::StrCat(
-            "bake stopped after ",
-            t,
-            " of ",
-            spec.frames,
+            "bake stopped after ", t, " of ", spec.frames,
             " frames: it ran longer than --max_bake_seconds; ask for a "
             "shorter duration_seconds or fewer gibbs_iterations"));
       }

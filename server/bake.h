@@ -17,8 +17,7 @@ namespace stylemotion::server {
 // DEADLINE_EXCEEDED past `deadline`; `stop()` returning a non-OK status stops
 // it with that status.
 absl::Status RunBake(
-    const BakeSpec& spec,
-    absl::Time deadline,
+    const BakeSpec& spec, absl::Time deadline,
     const std::function<absl::Status()>& stop,
     const std::function<absl::Status(const GeneratedFrame&)>& on_frame);
 

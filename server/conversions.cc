@@ -54,10 +54,8 @@ v1::InterpolationMode ModeToProto(InterpolationMode mode) {
 std::string BoundedMessage(absl::string_view message) {
   constexpr size_t kMaxBytes = 1024;
   if (message.size() <= kMaxBytes) return std::string(message);
-  return absl::StrCat(message.substr(0, kMaxBytes),
-                      "... (",
-                      message.size() - kMaxBytes,
-                      " more bytes)");
+  return absl::StrCat(message.substr(0, kMaxBytes), "... (",
+                      message.size() - kMaxBytes, " more bytes)");
 }
 
 grpc::Status ToGrpcStatus(const absl::Status& status) {
@@ -106,8 +104,7 @@ std::vector<InterpolationMode> SupportedModes(const StyleModel& model) {
   return {InterpolationMode::kStyleLabel, InterpolationMode::kMultiPath};
 }
 
-void FillSkeleton(const mocap::Skeleton& skeleton,
-                  CoordinateSystem coordinates,
+void FillSkeleton(const mocap::Skeleton& skeleton, CoordinateSystem coordinates,
                   v1::Skeleton* out) {
   const CoordinateTransform t = TransformFor(coordinates);
   const int n = skeleton.num_bones();
@@ -132,8 +129,7 @@ void FillSkeleton(const mocap::Skeleton& skeleton,
   out->set_coordinates(CoordinatesToProto(coordinates));
 }
 
-void FillModelInfo(const HostedModel& hosted,
-                   bool include_skeleton,
+void FillModelInfo(const HostedModel& hosted, bool include_skeleton,
                    v1::ModelInfo* out) {
   const StyleModel& m = *hosted.model;
   out->set_id(hosted.id);
@@ -152,29 +148,24 @@ void FillModelInfo(const HostedModel& hosted,
   }
   out->set_seed_frames(m.seed_frames());
   if (include_skeleton) {
-    FillSkeleton(
-        m.skeleton, CoordinateSystem::kNative, out->mutable_skeleton());
+    FillSkeleton(m.skeleton, CoordinateSystem::kNative,
+                 out->mutable_skeleton());
   }
   out->set_default_gibbs_iterations(m.defaults.gibbs_iterations);
   out->set_foot_contact_cleanup(m.foot_contact != nullptr);
   const Provenance& p = m.provenance;
   std::string line =
-      absl::StrCat(ModelKindToString(m.kind),
-                   " trained ",
+      absl::StrCat(ModelKindToString(m.kind), " trained ",
                    p.created_utc.empty() ? "(unknown date)" : p.created_utc,
-                   " in ",
-                   static_cast<int64_t>(p.training_seconds),
-                   " s on ",
-                   p.data_files.size(),
-                   " clips");
+                   " in ", static_cast<int64_t>(p.training_seconds), " s on ",
+                   p.data_files.size(), " clips");
   if (!p.trainer_command.empty())
     absl::StrAppend(&line, " by `", p.trainer_command, "`");
   out->set_provenance(absl::StrReplaceAll(line, {{"\n", " "}, {"\r", " "}}));
 }
 
 void FillStyleWeights(
-    const StyleModel& model,
-    const std::vector<float>& weights,
+    const StyleModel& model, const std::vector<float>& weights,
     google::protobuf::RepeatedPtrField<v1::StyleWeight>* out) {
   out->Clear();
   for (size_t s = 0; s < weights.size() && s < model.style_names.size(); ++s) {
@@ -185,10 +176,8 @@ void FillStyleWeights(
   }
 }
 
-void FillFrame(const StyleModel& model,
-               const GeneratedFrame& frame,
-               const FrameOptions& options,
-               v1::Frame* out) {
+void FillFrame(const StyleModel& model, const GeneratedFrame& frame,
+               const FrameOptions& options, v1::Frame* out) {
   const mocap::Skeleton& skeleton = model.skeleton;
   const CoordinateTransform t = TransformFor(options.coordinates);
   const double* pose = frame.pose.data();
@@ -218,10 +207,8 @@ void FillFrame(const StyleModel& model,
   out->set_lateness_seconds(0);
 }
 
-void FillStarted(const std::string& session_id,
-                 const SessionConfig& config,
-                 uint64_t frame_limit,
-                 uint64_t rng_seed,
+void FillStarted(const std::string& session_id, const SessionConfig& config,
+                 uint64_t frame_limit, uint64_t rng_seed,
                  v1::SessionStarted* out) {
   const StyleModel& m = *config.model;
   out->set_session_id(session_id);

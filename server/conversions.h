@@ -63,11 +63,9 @@ Quat RotationToQuat(const Mat3& r);
 v1::InterpolationMode ModeToProto(InterpolationMode mode);
 // The interpolation modes the generator runs for this model's kind.
 std::vector<InterpolationMode> SupportedModes(const StyleModel& model);
-void FillSkeleton(const mocap::Skeleton& skeleton,
-                  CoordinateSystem coordinates,
+void FillSkeleton(const mocap::Skeleton& skeleton, CoordinateSystem coordinates,
                   v1::Skeleton* out);
-void FillModelInfo(const HostedModel& hosted,
-                   bool include_skeleton,
+void FillModelInfo(const HostedModel& hosted, bool include_skeleton,
                    v1::ModelInfo* out);
 
 // ---- Responses -------------------------------------------------------------
@@ -76,14 +74,10 @@ void FillStyleWeights(const StyleModel& model,
                       const std::vector<float>& weights,
                       google::protobuf::RepeatedPtrField<v1::StyleWeight>* out);
 // One generated frame in the session's coordinates. Lateness is left at 0.
-void FillFrame(const StyleModel& model,
-               const GeneratedFrame& frame,
-               const FrameOptions& options,
-               v1::Frame* out);
-void FillStarted(const std::string& session_id,
-                 const SessionConfig& config,
-                 uint64_t frame_limit,
-                 uint64_t rng_seed,
+void FillFrame(const StyleModel& model, const GeneratedFrame& frame,
+               const FrameOptions& options, v1::Frame* out);
+void FillStarted(const std::string& session_id, const SessionConfig& config,
+                 uint64_t frame_limit, uint64_t rng_seed,
                  v1::SessionStarted* out);
 void FillEvent(const SessionNotice& notice, v1::SessionEvent* out);
 

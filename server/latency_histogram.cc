@@ -6,21 +6,8 @@
 namespace stylemotion::server {
 
 std::vector<double> LatencyHistogram::DefaultUpperBounds() {
-  return {0.0001,
-          0.00025,
-          0.0005,
-          0.001,
-          0.0025,
-          0.005,
-          0.01,
-          0.025,
-          0.05,
-          0.1,
-          0.25,
-          0.5,
-          1,
-          2.5,
-          5};
+  return {0.0001, 0.00025, 0.0005, 0.001, 0.0025, 0.005, 0.01, 0.025,
+          0.05,   0.1,     0.25,   0.5,   1,      2.5,   5};
 }
 
 LatencyHistogram::LatencyHistogram(std::vector<double> upper_bounds)

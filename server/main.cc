@@ -28,99 +28,64 @@
 #include "server/model_registry.h"
 #include "server/server.h"
 
-ABSL_FLAG(std::string,
-          address,
-          "127.0.0.1:50051",
+ABSL_FLAG(std::string, address, "127.0.0.1:50051",
           "host:port to listen on (port 0 picks a free port, logged at start)");
-ABSL_FLAG(std::string,
-          models_dir,
-          "models/trained",
+ABSL_FLAG(std::string, models_dir, "models/trained",
           "directory whose *.smm model files are hosted");
-ABSL_FLAG(int,
-          max_sessions,
-          64,
+ABSL_FLAG(int, max_sessions, 64,
           "live sessions at once; more get RESOURCE_EXHAUSTED");
 ABSL_FLAG(
-    int64_t,
-    max_frames_per_session,
-    30 * 3600,
+    int64_t, max_frames_per_session, 30 * 3600,
     "frames a session or bake may generate (open.frame_limit is capped to it)");
 ABSL_FLAG(
-    double,
-    idle_timeout_seconds,
-    60,
+    double, idle_timeout_seconds, 60,
     "end a session (DEADLINE_EXCEEDED) whose client sent nothing and read "
     "nothing for this long");
-ABSL_FLAG(int,
-          worker_threads,
-          2,
+ABSL_FLAG(int, worker_threads, 2,
           "threads that run Bake requests; twice as many bakes may wait for "
           "one, and more are refused with RESOURCE_EXHAUSTED");
-ABSL_FLAG(int64_t,
-          max_message_bytes,
-          4 << 20,
+ABSL_FLAG(int64_t, max_message_bytes, 4 << 20,
           "largest gRPC message received or sent, in bytes");
 ABSL_FLAG(double, max_bake_seconds, 30, "wall-time limit of one Bake");
 ABSL_FLAG(
-    int,
-    outbox_frames,
-    8,
+    int, outbox_frames, 8,
     "frames a session may queue for its client before generation is held back");
-ABSL_FLAG(int,
-          generation_threads,
+ABSL_FLAG(int, generation_threads,
           stylemotion::server::DefaultGenerationThreads(),
           "threads that generate frames: each tick's due sessions of a model "
           "are split into this many batches, one per thread (default: one per "
           "core)");
 ABSL_FLAG(
-    int,
-    lookahead_frames,
-    3,
+    int, lookahead_frames, 3,
     "generate real-time frames up to this many frame periods before they "
     "are due and send each at its due time, so lateness excludes the step "
     "time and a slow tick uses up buffered frames; style updates, pauses "
     "and closes then take effect this many frames later (0: generate "
     "each frame when due)");
-ABSL_FLAG(int,
-          max_session_gibbs_iterations,
-          300,
+ABSL_FLAG(int, max_session_gibbs_iterations, 300,
           "most Gibbs iterations per frame a streaming session may ask for "
           "(open.gibbs_iterations; more get OUT_OF_RANGE): all sessions are "
           "stepped together, so long chains would make every session late");
-ABSL_FLAG(double,
-          keepalive_seconds,
-          30,
+ABSL_FLAG(double, keepalive_seconds, 30,
           "ping a connection that has been quiet this long (HTTP/2 keepalive)");
-ABSL_FLAG(double,
-          keepalive_timeout_seconds,
-          10,
+ABSL_FLAG(double, keepalive_timeout_seconds, 10,
           "drop a connection whose keepalive ping is not answered in this "
           "long, ending its sessions");
-ABSL_FLAG(double,
-          min_client_ping_seconds,
-          10,
+ABSL_FLAG(double, min_client_ping_seconds, 10,
           "shortest interval at which clients may send keepalive pings on a "
           "quiet connection (more often: GOAWAY too_many_pings)");
-ABSL_FLAG(std::string,
-          metrics_address,
-          "",
+ABSL_FLAG(std::string, metrics_address, "",
           "host:port for GET /metrics in the Prometheus text format, e.g. "
           "127.0.0.1:9464 (empty: no metrics listener)");
-ABSL_FLAG(std::string,
-          tls_cert_file,
-          "",
+ABSL_FLAG(std::string, tls_cert_file, "",
           "PEM certificate chain for TLS on --address (with --tls_key_file; "
           "empty: plaintext)");
 ABSL_FLAG(std::string, tls_key_file, "", "PEM private key of --tls_cert_file");
-ABSL_FLAG(std::string,
-          tls_client_ca_file,
-          "",
+ABSL_FLAG(std::string, tls_client_ca_file, "",
           "PEM CA certificates: require every client to present a certificate "
           "they signed (mutual TLS; needs --tls_cert_file)");
 ABSL_FLAG(
-    double,
-    shutdown_grace_seconds,
-    5,
+    double, shutdown_grace_seconds, 5,
     "on SIGTERM/SIGINT, how long calls get to end before they are cancelled");
 
 namespace stylemotion::server {
@@ -156,8 +121,7 @@ int Run() {
     return 2;
   }
   if (!(grace >= 0) || grace > 600) {
-    LogError(ConfigurationError("--shutdown_grace_seconds",
-                                absl::StrCat(grace),
+    LogError(ConfigurationError("--shutdown_grace_seconds", absl::StrCat(grace),
                                 "--shutdown_grace_seconds in [0, 600]")
                  .message());
     return 2;
@@ -185,32 +149,21 @@ int Run() {
     return 1;
   }
   LogInfo(
-      "stylemotion-server listening on ",
-      options.address,
-      " (port ",
-      (*server)->port(),
-      "), ",
-      (*server)->models()->models().size(),
-      " models, max ",
-      options.max_sessions,
-      " sessions, ",
-      options.generation_threads,
-      " generation threads, lookahead ",
-      options.lookahead_frames,
-      " frames, ",
+      "stylemotion-server listening on ", options.address, " (port ",
+      (*server)->port(), "), ", (*server)->models()->models().size(),
+      " models, max ", options.max_sessions, " sessions, ",
+      options.generation_threads, " generation threads, lookahead ",
+      options.lookahead_frames, " frames, ",
       options.tls.cert_file.empty()
           ? "plaintext"
           : absl::StrCat(
                 options.tls.client_ca_file.empty() ? "TLS (" : "mutual TLS (",
-                (*server)->tls_certificate(),
-                ")"));
+                (*server)->tls_certificate(), ")"));
   if ((*server)->metrics_port() > 0) {
     LogInfo(
         "metrics on http://",
         options.metrics_address.substr(0, options.metrics_address.rfind(':')),
-        ":",
-        (*server)->metrics_port(),
-        "/metrics");
+        ":", (*server)->metrics_port(), "/metrics");
   }
   // Tests and scripts read this line to find a port picked by the OS.
   std::printf("listening on port %d\n", (*server)->port());
@@ -220,9 +173,7 @@ int Run() {
   while (sigwait(&signals, &signal_number) == 0 && signal_number == SIGHUP) {
     absl::StatusOr<ModelLoadSummary> reloaded = (*server)->ReloadModels();
     if (reloaded.ok()) {
-      LogInfo("SIGHUP: reloaded ",
-              options.models_dir,
-              ": ",
+      LogInfo("SIGHUP: reloaded ", options.models_dir, ": ",
               reloaded->ToString(
                   static_cast<int>((*server)->models()->models().size())));
     } else {
@@ -244,8 +195,7 @@ int Run() {
       }
     }
   }
-  LogInfo("received ",
-          signal_number == SIGTERM ? "SIGTERM" : "SIGINT",
+  LogInfo("received ", signal_number == SIGTERM ? "SIGTERM" : "SIGINT",
           "; draining");
   (*server)->Shutdown(absl::Seconds(grace));
   server->reset();

@@ -33,12 +33,11 @@ absl::StatusOr<std::unique_ptr<MetricsHttpServer>> MetricsHttpServer::Start(
     int yes = 1;
     setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
   });
-  server->http_->Get("/metrics",
-                     [body = std::move(body)](const httplib::Request&,
-                                              httplib::Response& response) {
-                       response.set_content(
-                           body(), "text/plain; version=0.0.4; charset=utf-8");
-                     });
+  server->http_->Get("/metrics", [body = std::move(body)](
+                                     const httplib::Request&,
+                                     httplib::Response& response) {
+    response.set_content(body(), "text/plain; version=0.0.4; charset=utf-8");
+  });
   server->port_ = port == 0
                       ? server->http_->bind_to_any_port(host)
                       : (server->http_->bind_to_port(host, port) ? port : -1);

@@ -23,8 +23,8 @@ namespace fs = std::filesystem;
 absl::StatusOr<ModelFileIdentity> IdentityOf(const fs::path& file) {
   struct stat st;
   if (::stat(file.c_str(), &st) != 0) {
-    return absl::NotFoundError(absl::StrCat(
-        "cannot stat ", file.string(), ": ", std::strerror(errno)));
+    return absl::NotFoundError(absl::StrCat("cannot stat ", file.string(), ": ",
+                                            std::strerror(errno)));
   }
   ModelFileIdentity id;
   id.device = st.st_dev;
@@ -44,10 +44,7 @@ absl::StatusOr<std::shared_ptr<const StyleModel>> LoadModel(
   if (!loaded.ok()) return loaded.status();
   if (max_fps > 0 && loaded->fps > max_fps * (1 + 1e-9)) {
     return absl::FailedPreconditionError(absl::StrCat(
-        "its ",
-        loaded->fps,
-        " fps is above the ",
-        max_fps,
+        "its ", loaded->fps, " fps is above the ", max_fps,
         " fps the running scheduler ticks at; restart the server to host it"));
   }
   return std::make_shared<const StyleModel>(*std::move(loaded));
@@ -55,18 +52,10 @@ absl::StatusOr<std::shared_ptr<const StyleModel>> LoadModel(
 
 void LogLoaded(const HostedModel& hosted) {
   const StyleModel& m = *hosted.model;
-  LogInfo("loaded model ",
-          hosted.id,
-          " (",
-          ModelKindToString(m.kind),
-          ", ",
-          m.fps,
-          " fps, ",
-          m.skeleton.num_bones(),
-          " joints, ",
+  LogInfo("loaded model ", hosted.id, " (", ModelKindToString(m.kind), ", ",
+          m.fps, " fps, ", m.skeleton.num_bones(), " joints, ",
           m.seed_clips.size(),
-          " seed clips) styles: ",
-          absl::StrJoin(m.style_names, ", "));
+          " seed clips) styles: ", absl::StrJoin(m.style_names, ", "));
 }
 
 }  // namespace
@@ -99,18 +88,14 @@ absl::StatusOr<std::unique_ptr<ModelRegistry>> ModelRegistry::LoadDirectory(
 }
 
 absl::StatusOr<std::unique_ptr<ModelRegistry>> ModelRegistry::Reload(
-    const ModelRegistry& previous,
-    const std::string& dir,
-    double max_fps,
+    const ModelRegistry& previous, const std::string& dir, double max_fps,
     ModelLoadSummary* summary) {
   *summary = ModelLoadSummary();
   return Load(dir, &previous, max_fps, summary);
 }
 
 absl::StatusOr<std::unique_ptr<ModelRegistry>> ModelRegistry::Load(
-    const std::string& dir,
-    const ModelRegistry* previous,
-    double max_fps,
+    const std::string& dir, const ModelRegistry* previous, double max_fps,
     ModelLoadSummary* summary) {
   std::error_code error;
   if (!fs::is_directory(dir, error)) {
@@ -152,17 +137,13 @@ absl::StatusOr<std::unique_ptr<ModelRegistry>> ModelRegistry::Load(
                             identity.status());
     if (!model.ok()) {
       if (before != nullptr) {
-        LogWarning("cannot reload model file ",
-                   file.string(),
-                   ": ",
+        LogWarning("cannot reload model file ", file.string(), ": ",
                    model.status().ToString(),
                    "; still serving the version loaded before");
         models.push_back(*before);
         summary->kept_after_error.push_back(id);
       } else {
-        LogWarning("skipping model file ",
-                   file.string(),
-                   ": ",
+        LogWarning("skipping model file ", file.string(), ": ",
                    model.status().ToString());
         summary->skipped.push_back(id);
       }
@@ -184,9 +165,8 @@ absl::StatusOr<std::unique_ptr<ModelRegistry>> ModelRegistry::Load(
   if (previous != nullptr) {
     for (const HostedModel& hosted : previous->models()) {
       const bool still_there =
-          std::any_of(models.begin(), models.end(), [&](const HostedModel& m) {
-            return m.id == hosted.id;
-          });
+          std::any_of(models.begin(), models.end(),
+                      [&](const HostedModel& m) { return m.id == hosted.id; });
       if (!still_there) summary->removed.push_back(hosted.id);
     }
   }
@@ -196,8 +176,7 @@ absl::StatusOr<std::unique_ptr<ModelRegistry>> ModelRegistry::Load(
 ModelRegistry::ModelRegistry(std::vector<HostedModel> models)
     : models_(std::move(models)) {
   std::sort(
-      models_.begin(),
-      models_.end(),
+      models_.begin(), models_.end(),
       [](const HostedModel& a, const HostedModel& b) { return a.id < b.id; });
 }
 
@@ -218,21 +197,18 @@ absl::StatusOr<const HostedModel*> ModelRegistry::Lookup(
   if (hosted == nullptr) {
     std::vector<std::string> ids;
     for (const HostedModel& m : models_) ids.push_back(m.id);
-    return absl::NotFoundError(
-        absl::StrCat(field,
-                     " = '",
-                     id,
-                     "' is not a model of this server; it has: ",
-                     absl::StrJoin(ids, ", ")));
+    return absl::NotFoundError(absl::StrCat(
+        field, " = '", id,
+        "' is not a model of this server; it has: ", absl::StrJoin(ids, ", ")));
   }
   return hosted;
 }
 
 bool ModelRegistry::Hosts(const StyleModel* model) const {
-  return std::any_of(
-      models_.begin(), models_.end(), [model](const HostedModel& hosted) {
-        return hosted.model.get() == model;
-      });
+  return std::any_of(models_.begin(), models_.end(),
+                     [model](const HostedModel& hosted) {
+                       return hosted.model.get() == model;
+                     });
 }
 
 double ModelRegistry::max_fps() const {

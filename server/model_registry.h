@@ -62,9 +62,7 @@ class ModelRegistry {
   // whose fps exceeds `max_fps` (the scheduler's tick rate; 0: no limit) is
   // skipped. The same errors as LoadDirectory; `previous` is left as it was.
   static absl::StatusOr<std::unique_ptr<ModelRegistry>> Reload(
-      const ModelRegistry& previous,
-      const std::string& dir,
-      double max_fps,
+      const ModelRegistry& previous, const std::string& dir, double max_fps,
       ModelLoadSummary* summary);
 
   // A registry of models already in memory (tests). Ids must be unique.
@@ -84,9 +82,7 @@ class ModelRegistry {
 
  private:
   static absl::StatusOr<std::unique_ptr<ModelRegistry>> Load(
-      const std::string& dir,
-      const ModelRegistry* previous,
-      double max_fps,
+      const std::string& dir, const ModelRegistry* previous, double max_fps,
       ModelLoadSummary* summary);
 
   std::vector<HostedModel> models_;  // sorted by id

@@ -65,8 +65,7 @@ absl::Time ToWallTime(absl::Time monotonic) {
   return monotonic + offset;
 }
 
-bool MonotonicCondVar::WaitUntil(absl::Mutex& mu,
-                                 absl::Time deadline,
+bool MonotonicCondVar::WaitUntil(absl::Mutex& mu, absl::Time deadline,
                                  const std::function<bool()>& ready) {
   MutexAdapter lock(mu);
   if (deadline == absl::InfiniteFuture()) {

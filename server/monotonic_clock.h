@@ -35,8 +35,7 @@ class MonotonicCondVar {
  public:
   // With `mu` held: waits until ready() or MonotonicNow() >= deadline
   // (absl::InfiniteFuture(): no deadline). Returns ready().
-  bool WaitUntil(absl::Mutex& mu,
-                 absl::Time deadline,
+  bool WaitUntil(absl::Mutex& mu, absl::Time deadline,
                  const std::function<bool()>& ready);
   void Notify() { cv_.notify_all(); }
 

@@ -32,14 +32,12 @@ int Outbox::FrameRoom() const {
 }
 
 void Outbox::NoteDepth() {
-  high_water_ =
-      std::max(high_water_,
-               static_cast<int>(queue_.size()) + (write_in_flight_ ? 1 : 0));
+  high_water_ = std::max(high_water_, static_cast<int>(queue_.size()) +
+                                          (write_in_flight_ ? 1 : 0));
 }
 
 bool Outbox::PushFrame(v1::SessionResponse message,
-                       std::optional<absl::Time> due,
-                       bool hold,
+                       std::optional<absl::Time> due, bool hold,
                        std::optional<absl::Time> style_received) {
   {
     absl::MutexLock lock(&mu_);
@@ -47,8 +45,8 @@ bool Outbox::PushFrame(v1::SessionResponse message,
         frames_queued_ >= options_.frame_capacity) {
       return false;
     }
-    queue_.push_back(Entry{
-        std::move(message), due, hold && due.has_value(), style_received});
+    queue_.push_back(Entry{std::move(message), due, hold && due.has_value(),
+                           style_received});
     ++frames_queued_;
     NoteDepth();
   }

@@ -73,8 +73,7 @@ class Outbox {
   // first to show (its write then counts in
   // StreamLatencies::style_update_delay). False (and nothing queued) without
   // room.
-  bool PushFrame(v1::SessionResponse message,
-                 std::optional<absl::Time> due,
+  bool PushFrame(v1::SessionResponse message, std::optional<absl::Time> due,
                  bool hold = false,
                  std::optional<absl::Time> style_received = std::nullopt)
       ABSL_LOCKS_EXCLUDED(mu_);

@@ -18,8 +18,7 @@ absl::Status ParseMessage(const grpc::ByteBuffer& bytes,
     message->Clear();
     return absl::InvalidArgumentError(
         absl::StrCat("request: the message does not parse as a ",
-                     message->GetTypeName(),
-                     " (corrupt or truncated bytes)"));
+                     message->GetTypeName(), " (corrupt or truncated bytes)"));
   }
   return absl::OkStatus();
 }
@@ -31,15 +30,13 @@ absl::Status SerializeMessage(const google::protobuf::Message& message,
   const grpc::Status status = Traits::Serialize(message, bytes, &own_buffer);
   if (!status.ok()) {
     return absl::InternalError(absl::StrCat("the server could not serialize a ",
-                                            message.GetTypeName(),
-                                            ": ",
+                                            message.GetTypeName(), ": ",
                                             status.error_message()));
   }
   return absl::OkStatus();
 }
 
-void FinishUnary(grpc::ServerUnaryReactor* reactor,
-                 const absl::Status& status,
+void FinishUnary(grpc::ServerUnaryReactor* reactor, const absl::Status& status,
                  const google::protobuf::Message& response,
                  grpc::ByteBuffer* response_bytes) {
   if (!status.ok()) {

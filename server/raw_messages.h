@@ -26,8 +26,7 @@ absl::Status SerializeMessage(const google::protobuf::Message& message,
 
 // Ends a raw unary call: with `response` in `response_bytes` when `status` is
 // OK, else with `status` (ToGrpcStatus).
-void FinishUnary(grpc::ServerUnaryReactor* reactor,
-                 const absl::Status& status,
+void FinishUnary(grpc::ServerUnaryReactor* reactor, const absl::Status& status,
                  const google::protobuf::Message& response,
                  grpc::ByteBuffer* response_bytes);
 

@@ -32,14 +32,11 @@ std::string ModeNames(const StyleModel& model) {
 
 absl::StatusOr<std::vector<float>> StyleFromProto(
     const google::protobuf::RepeatedPtrField<v1::StyleWeight>& style,
-    const StyleModel& model,
-    const std::string& field) {
+    const StyleModel& model, const std::string& field) {
   if (style.empty()) {
     return absl::InvalidArgumentError(absl::StrCat(
-        field,
-        " is empty; name at least one style with a weight > 0 (styles: ",
-        absl::StrJoin(model.style_names, ", "),
-        ")"));
+        field, " is empty; name at least one style with a weight > 0 (styles: ",
+        absl::StrJoin(model.style_names, ", "), ")"));
   }
   std::vector<std::pair<std::string, float>> named;
   named.reserve(style.size());
@@ -65,27 +62,18 @@ absl::StatusOr<InterpolationMode> ModeFromProto(v1::InterpolationMode mode,
       break;
     default:
       return absl::InvalidArgumentError(
-          absl::StrCat(field,
-                       " = ",
-                       static_cast<int>(mode),
-                       " is not an interpolation mode model '",
-                       hosted.id,
-                       "' supports; it supports: ",
-                       ModeNames(*hosted.model)));
+          absl::StrCat(field, " = ", static_cast<int>(mode),
+                       " is not an interpolation mode model '", hosted.id,
+                       "' supports; it supports: ", ModeNames(*hosted.model)));
   }
   for (InterpolationMode supported : SupportedModes(*hosted.model)) {
     if (supported == domain) return domain;
   }
   return absl::InvalidArgumentError(
-      absl::StrCat(field,
-                   " = ",
-                   v1::InterpolationMode_Name(mode),
-                   " is not supported by model '",
-                   hosted.id,
-                   "' (",
+      absl::StrCat(field, " = ", v1::InterpolationMode_Name(mode),
+                   " is not supported by model '", hosted.id, "' (",
                    ModelKindToString(hosted.model->kind),
-                   "); it supports: ",
-                   ModeNames(*hosted.model)));
+                   "); it supports: ", ModeNames(*hosted.model)));
 }
 
 absl::StatusOr<CoordinateSystem> CoordinatesFromProto(
@@ -100,9 +88,7 @@ absl::StatusOr<CoordinateSystem> CoordinatesFromProto(
       return CoordinateSystem::kUnreal;
     default:
       return absl::InvalidArgumentError(absl::StrCat(
-          field,
-          " = ",
-          static_cast<int>(coordinates),
+          field, " = ", static_cast<int>(coordinates),
           " is not a coordinate system; use NATIVE, UNITY or UNREAL"));
   }
 }
@@ -110,31 +96,22 @@ absl::StatusOr<CoordinateSystem> CoordinatesFromProto(
 absl::Status GibbsFromProto(int32_t gibbs, const std::string& field, int* out) {
   if (gibbs < 0 || gibbs > kMaxGibbsIterations) {
     return absl::InvalidArgumentError(
-        absl::StrCat(field,
-                     " = ",
-                     gibbs,
-                     "; must be in [0, ",
-                     kMaxGibbsIterations,
-                     "] (0: the model's default)"));
+        absl::StrCat(field, " = ", gibbs, "; must be in [0, ",
+                     kMaxGibbsIterations, "] (0: the model's default)"));
   }
   *out = gibbs;
   return absl::OkStatus();
 }
 
 // A streaming session's chains run in every tick beside all other sessions'.
-absl::Status SessionGibbsFromProto(int32_t gibbs,
-                                   int max_gibbs,
-                                   const std::string& field,
-                                   int* out) {
+absl::Status SessionGibbsFromProto(int32_t gibbs, int max_gibbs,
+                                   const std::string& field, int* out) {
   // The session limit first: above it, even a value Bake would take is out of
   // range here, and the message should quote the limit that applies.
   if (gibbs > max_gibbs) {
     return absl::OutOfRangeError(absl::StrCat(
-        field,
-        " = ",
-        gibbs,
-        " exceeds this server's limit for streaming sessions, ",
-        max_gibbs,
+        field, " = ", gibbs,
+        " exceeds this server's limit for streaming sessions, ", max_gibbs,
         " (--max_session_gibbs_iterations: every session is stepped in the "
         "same tick); use Bake for longer chains"));
   }
@@ -143,8 +120,7 @@ absl::Status SessionGibbsFromProto(int32_t gibbs,
 
 // The cleanup is on unless the request asks for raw motion or the model has no
 // feet; its leg stage only on request. `prefix` names the request's fields.
-absl::Status FootContactFromProto(bool raw_motion,
-                                  bool hold_planted_feet,
+absl::Status FootContactFromProto(bool raw_motion, bool hold_planted_feet,
                                   const StyleModel& model,
                                   const std::string& prefix,
                                   GeneratorOptions* options) {
@@ -152,8 +128,7 @@ absl::Status FootContactFromProto(bool raw_motion,
     return absl::InvalidArgumentError(absl::StrCat(
         prefix,
         "hold_planted_feet is a stage of the foot-contact cleanup, which ",
-        prefix,
-        "raw_motion turns off; ask for one of them"));
+        prefix, "raw_motion turns off; ask for one of them"));
   }
   options->foot_contact_cleanup = !raw_motion && model.foot_contact != nullptr;
   options->hold_planted_feet =
@@ -163,8 +138,7 @@ absl::Status FootContactFromProto(bool raw_motion,
 
 // Fills options->seed_clip/seed_offset or options->seed_frames. options->style
 // picks the default clip.
-absl::Status SeedFromProto(const v1::Seed& seed,
-                           const HostedModel& hosted,
+absl::Status SeedFromProto(const v1::Seed& seed, const HostedModel& hosted,
                            const std::string& field,
                            GeneratorOptions* options) {
   const StyleModel& model = *hosted.model;
@@ -173,31 +147,18 @@ absl::Status SeedFromProto(const v1::Seed& seed,
     const int rows = seed.frames_size();
     const int width = model.skeleton.pose_size();
     if (rows < needed) {
-      return absl::InvalidArgumentError(
-          absl::StrCat(field,
-                       ".frames has ",
-                       rows,
-                       " frames; model '",
-                       hosted.id,
-                       "' needs at least ",
-                       needed,
-                       " (ModelInfo.seed_frames)"));
+      return absl::InvalidArgumentError(absl::StrCat(
+          field, ".frames has ", rows, " frames; model '", hosted.id,
+          "' needs at least ", needed, " (ModelInfo.seed_frames)"));
     }
     MatrixD poses(rows, width);
     for (int t = 0; t < rows; ++t) {
       const auto& channels = seed.frames(t).channels();
       if (channels.size() != width) {
-        return absl::InvalidArgumentError(
-            absl::StrCat(field,
-                         ".frames[",
-                         t,
-                         "].channels has ",
-                         channels.size(),
-                         " values; model '",
-                         hosted.id,
-                         "' needs ",
-                         width,
-                         " (3 root position + 3 exp-map per joint)"));
+        return absl::InvalidArgumentError(absl::StrCat(
+            field, ".frames[", t, "].channels has ", channels.size(),
+            " values; model '", hosted.id, "' needs ", width,
+            " (3 root position + 3 exp-map per joint)"));
       }
       for (int c = 0; c < width; ++c) {
         if (!std::isfinite(channels[c])) {
@@ -219,11 +180,9 @@ absl::Status SeedFromProto(const v1::Seed& seed,
   const SeedClip* clip = nullptr;
   if (seed.clip().empty()) {
     if (model.seed_clips.empty()) {
-      return absl::NotFoundError(absl::StrCat("model '",
-                                              hosted.id,
+      return absl::NotFoundError(absl::StrCat("model '", hosted.id,
                                               "' has no seed clips; send ",
-                                              field,
-                                              ".frames"));
+                                              field, ".frames"));
     }
     clip = model.DefaultSeedClip(options->style);
   } else {
@@ -231,43 +190,29 @@ absl::Status SeedFromProto(const v1::Seed& seed,
     if (clip == nullptr) {
       std::vector<std::string> names;
       for (const SeedClip& c : model.seed_clips) names.push_back(c.name);
-      return absl::NotFoundError(absl::StrCat(field,
-                                              ".clip = '",
-                                              seed.clip(),
-                                              "' is not a seed clip of model '",
-                                              hosted.id,
-                                              "'; it has: ",
-                                              absl::StrJoin(names, ", ")));
+      return absl::NotFoundError(absl::StrCat(
+          field, ".clip = '", seed.clip(), "' is not a seed clip of model '",
+          hosted.id, "'; it has: ", absl::StrJoin(names, ", ")));
     }
   }
   const int64_t last = static_cast<int64_t>(clip->frames.rows()) - needed;
   if (seed.offset() < 0 || seed.offset() > last) {
-    return absl::OutOfRangeError(absl::StrCat(field,
-                                              ".offset = ",
-                                              seed.offset(),
-                                              " is out of range for clip '",
-                                              clip->name,
-                                              "'; must be in [0, ",
-                                              last,
-                                              "]"));
+    return absl::OutOfRangeError(absl::StrCat(
+        field, ".offset = ", seed.offset(), " is out of range for clip '",
+        clip->name, "'; must be in [0, ", last, "]"));
   }
   options->seed_clip = clip->name;
   options->seed_offset = seed.offset();
   return absl::OkStatus();
 }
 
-absl::Status TransitionFromProto(float seconds,
-                                 const std::string& field,
+absl::Status TransitionFromProto(float seconds, const std::string& field,
                                  double* out) {
   if (!std::isfinite(seconds) || seconds < 0 ||
       seconds > kMaxTransitionSeconds) {
     return absl::InvalidArgumentError(
-        absl::StrCat(field,
-                     " = ",
-                     seconds,
-                     "; must be finite and in [0, ",
-                     kMaxTransitionSeconds,
-                     "]"));
+        absl::StrCat(field, " = ", seconds, "; must be finite and in [0, ",
+                     kMaxTransitionSeconds, "]"));
   }
   *out = seconds;
   return absl::OkStatus();
@@ -276,8 +221,7 @@ absl::Status TransitionFromProto(float seconds,
 }  // namespace
 
 absl::StatusOr<SessionConfig> SessionConfigFromProto(
-    const v1::OpenSession& open,
-    const ModelRegistry& registry,
+    const v1::OpenSession& open, const ModelRegistry& registry,
     int max_gibbs_iterations) {
   absl::StatusOr<const HostedModel*> found =
       registry.Lookup(open.model_id(), "open.model_id");
@@ -305,8 +249,7 @@ absl::StatusOr<SessionConfig> SessionConfigFromProto(
       break;
     default:
       return absl::InvalidArgumentError(
-          absl::StrCat("open.pacing = ",
-                       static_cast<int>(open.pacing()),
+          absl::StrCat("open.pacing = ", static_cast<int>(open.pacing()),
                        " is not a pacing; use REAL_TIME or AS_FAST_AS_READ"));
   }
   absl::StatusOr<CoordinateSystem> coordinates =
@@ -315,11 +258,9 @@ absl::StatusOr<SessionConfig> SessionConfigFromProto(
   config.frame.coordinates = *coordinates;
   config.frame.include_exp_map = open.include_exp_map();
   config.frame.include_world_positions = open.include_world_positions();
-  if (absl::Status s =
-          SessionGibbsFromProto(open.gibbs_iterations(),
-                                max_gibbs_iterations,
-                                "open.gibbs_iterations",
-                                &config.generator.gibbs_iterations);
+  if (absl::Status s = SessionGibbsFromProto(
+          open.gibbs_iterations(), max_gibbs_iterations,
+          "open.gibbs_iterations", &config.generator.gibbs_iterations);
       !s.ok()) {
     return s;
   }
@@ -328,11 +269,9 @@ absl::StatusOr<SessionConfig> SessionConfigFromProto(
       !s.ok()) {
     return s;
   }
-  if (absl::Status s = FootContactFromProto(open.raw_motion(),
-                                            open.hold_planted_feet(),
-                                            model,
-                                            "open.",
-                                            &config.generator);
+  if (absl::Status s =
+          FootContactFromProto(open.raw_motion(), open.hold_planted_feet(),
+                               model, "open.", &config.generator);
       !s.ok()) {
     return s;
   }
@@ -374,8 +313,7 @@ absl::StatusOr<ControlAction> ControlActionFromProto(
       return ControlAction::kClose;
     default:
       return absl::InvalidArgumentError(
-          absl::StrCat("control.action = ",
-                       static_cast<int>(control.action()),
+          absl::StrCat("control.action = ", static_cast<int>(control.action()),
                        "; use ACTION_PAUSE, ACTION_RESUME or ACTION_CLOSE"));
   }
 }
@@ -414,12 +352,9 @@ absl::StatusOr<BakeSpec> BakeSpecFromProto(const v1::BakeRequest& request,
     }
     if (k > 0 && !(time > previous_time)) {
       return absl::InvalidArgumentError(
-          absl::StrCat(field,
-                       ".time_seconds = ",
-                       time,
+          absl::StrCat(field, ".time_seconds = ", time,
                        "; keys must be in increasing time order (previous ",
-                       previous_time,
-                       ")"));
+                       previous_time, ")"));
     }
     previous_time = time;
     BakeKey bake_key;
@@ -447,12 +382,9 @@ absl::StatusOr<BakeSpec> BakeSpecFromProto(const v1::BakeRequest& request,
         "duration_seconds = ", duration, "; must be finite and > 0"));
   }
   if (duration > max_seconds) {
-    return absl::OutOfRangeError(
-        absl::StrCat("duration_seconds = ",
-                     duration,
-                     " exceeds the server's maximum of ",
-                     max_seconds,
-                     " s (--max_frames_per_session)"));
+    return absl::OutOfRangeError(absl::StrCat(
+        "duration_seconds = ", duration, " exceeds the server's maximum of ",
+        max_seconds, " s (--max_frames_per_session)"));
   }
   spec.frames = std::max<int64_t>(1, std::llround(duration * model.fps));
   absl::StatusOr<CoordinateSystem> coordinates =
@@ -461,9 +393,9 @@ absl::StatusOr<BakeSpec> BakeSpecFromProto(const v1::BakeRequest& request,
   spec.frame.coordinates = *coordinates;
   spec.frame.include_exp_map = request.include_exp_map();
   spec.frame.include_world_positions = request.include_world_positions();
-  if (absl::Status s = GibbsFromProto(request.gibbs_iterations(),
-                                      "gibbs_iterations",
-                                      &spec.generator.gibbs_iterations);
+  if (absl::Status s =
+          GibbsFromProto(request.gibbs_iterations(), "gibbs_iterations",
+                         &spec.generator.gibbs_iterations);
       !s.ok()) {
     return s;
   }
@@ -473,10 +405,8 @@ absl::StatusOr<BakeSpec> BakeSpecFromProto(const v1::BakeRequest& request,
     return s;
   }
   if (absl::Status s = FootContactFromProto(request.raw_motion(),
-                                            request.hold_planted_feet(),
-                                            model,
-                                            "",
-                                            &spec.generator);
+                                            request.hold_planted_feet(), model,
+                                            "", &spec.generator);
       !s.ok()) {
     return s;
   }

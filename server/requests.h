@@ -20,8 +20,7 @@ namespace v1 = ::stylemotion::v1;
 // open.gibbs_iterations above max_gibbs_iterations is OUT_OF_RANGE; bakes may
 // ask for up to kMaxGibbsIterations (model.h).
 absl::StatusOr<SessionConfig> SessionConfigFromProto(
-    const v1::OpenSession& open,
-    const ModelRegistry& registry,
+    const v1::OpenSession& open, const ModelRegistry& registry,
     int max_gibbs_iterations = kMaxGibbsIterations);
 absl::StatusOr<StyleChange> StyleChangeFromProto(const v1::StyleUpdate& update,
                                                  const StyleModel& model);

@@ -96,8 +96,8 @@ void Scheduler::AwaitOpen(const std::string& id,
 }
 
 std::string Scheduler::NewSessionId() {
-  return absl::StrFormat(
-      "%08x-%d", static_cast<uint32_t>(id_salt_), next_id_.fetch_add(1));
+  return absl::StrFormat("%08x-%d", static_cast<uint32_t>(id_salt_),
+                         next_id_.fetch_add(1));
 }
 
 void Scheduler::Post(Command command) {
@@ -106,8 +106,7 @@ void Scheduler::Post(Command command) {
   work_.Notify();
 }
 
-void Scheduler::Open(const std::string& id,
-                     std::shared_ptr<Outbox> outbox,
+void Scheduler::Open(const std::string& id, std::shared_ptr<Outbox> outbox,
                      SessionConfig config) {
   {
     absl::MutexLock lock(&mu_);
@@ -137,8 +136,7 @@ void Scheduler::Cancel(const std::string& id, std::string reason) {
   // Pending commands of a cancelled session are moot; an open among them must
   // not admit it after the cancel.
   commands_.erase(
-      std::remove_if(commands_.begin(),
-                     commands_.end(),
+      std::remove_if(commands_.begin(), commands_.end(),
                      [&id](const Command& command) {
                        return std::visit(
                            [&id](const auto& c) { return c.id == id; },
@@ -230,11 +228,8 @@ void Scheduler::Loop() {
       }
       EndAwaitingOpen(absl::UnavailableError(kShuttingDown));
       while (!sessions_.empty()) {
-        Release(sessions_.begin(),
-                absl::UnavailableError(kShuttingDown),
-                /*drain=*/false,
-                "server shutdown",
-                now);
+        Release(sessions_.begin(), absl::UnavailableError(kShuttingDown),
+                /*drain=*/false, "server shutdown", now);
       }
       return;
     }
@@ -268,20 +263,17 @@ void Scheduler::Handle(OpenCommand& command, absl::Time now) {
   if (outbox.finish_requested()) return;  // the client left before admission
   if (sessions_.count(command.id) > 0) return;
   if (static_cast<int>(sessions_.size()) >= options_.max_sessions) {
-    outbox.RequestFinish(absl::ResourceExhaustedError(absl::StrCat(
-                             "the server is at its limit of ",
-                             options_.max_sessions,
-                             " sessions (--max_sessions); retry later")),
-                         false);
+    outbox.RequestFinish(
+        absl::ResourceExhaustedError(absl::StrCat(
+            "the server is at its limit of ", options_.max_sessions,
+            " sessions (--max_sessions); retry later")),
+        false);
     {
       absl::MutexLock lock(&stats_mu_);
       ++stats_.sessions_refused;
     }
-    LogWarning("session ",
-               command.id,
-               " refused: at the limit of ",
-               options_.max_sessions,
-               " sessions");
+    LogWarning("session ", command.id, " refused: at the limit of ",
+               options_.max_sessions, " sessions");
     return;
   }
   SessionConfig& config = command.config;
@@ -290,38 +282,24 @@ void Scheduler::Handle(OpenCommand& command, absl::Time now) {
                                    ? max_frames
                                    : std::min(config.frame_limit, max_frames);
   if (!config.rng_seed_given) config.generator.rng_seed = RandomU64();
-  absl::StatusOr<std::unique_ptr<Session>> session =
-      Session::Create(command.id,
-                      std::move(config),
-                      command.outbox,
-                      frame_limit,
-                      now,
-                      NextGridTime(now),
-                      options_.lookahead_frames,
-                      &pacer_);
+  absl::StatusOr<std::unique_ptr<Session>> session = Session::Create(
+      command.id, std::move(config), command.outbox, frame_limit, now,
+      NextGridTime(now), options_.lookahead_frames, &pacer_);
   if (!session.ok()) {
     outbox.RequestFinish(session.status(), false);
-    LogWarning(
-        "session ", command.id, " rejected: ", session.status().ToString());
+    LogWarning("session ", command.id,
+               " rejected: ", session.status().ToString());
     return;
   }
   Session& s = **session;
   if (s.pacing() == Pacing::kAsFastAsRead) outbox.SetOnRoom([this] { Wake(); });
   s.SendStarted();
-  LogInfo("session ",
-          command.id,
-          " opened: model=",
-          s.config().model_id,
-          " mode=",
-          InterpolationModeToString(s.config().generator.mode),
-          " pacing=",
-          PacingToString(s.pacing()),
-          " coordinates=",
+  LogInfo("session ", command.id, " opened: model=", s.config().model_id,
+          " mode=", InterpolationModeToString(s.config().generator.mode),
+          " pacing=", PacingToString(s.pacing()), " coordinates=",
           CoordinateSystemToString(s.config().frame.coordinates),
-          " frame_limit=",
-          frame_limit,
-          " rng_seed=",
-          s.config().generator.rng_seed);
+          " frame_limit=", frame_limit,
+          " rng_seed=", s.config().generator.rng_seed);
   sessions_.emplace(command.id, *std::move(session));
   active_sessions_.store(static_cast<int>(sessions_.size()));
   absl::MutexLock lock(&stats_mu_);
@@ -333,10 +311,8 @@ void Scheduler::Handle(StyleCommand& command, absl::Time now) {
   if (it == sessions_.end()) return;
   if (absl::Status status = it->second->ApplyStyle(command.change);
       !status.ok()) {
-    Release(it,
-            status,
-            /*drain=*/false,
-            absl::StrCat("client error ", status.message()),
+    Release(it, status,
+            /*drain=*/false, absl::StrCat("client error ", status.message()),
             now);
   }
 }
@@ -368,11 +344,8 @@ void Scheduler::Handle(CancelCommand& command, absl::Time now) {
   awaiting_open_.erase(command.id);
   auto it = sessions_.find(command.id);
   if (it == sessions_.end()) return;
-  Release(it,
-          absl::CancelledError(command.reason),
-          /*drain=*/false,
-          command.reason,
-          now);
+  Release(it, absl::CancelledError(command.reason),
+          /*drain=*/false, command.reason, now);
 }
 
 bool Scheduler::RunPass(absl::Time now) {
@@ -429,11 +402,8 @@ bool Scheduler::RunPass(absl::Time now) {
     if (session.state() == Session::State::kDone) {
       Release(it, absl::OkStatus(), /*drain=*/true, "frame limit", after);
     } else if (session.outbox().finish_requested()) {
-      Release(it,
-              absl::CancelledError("stream ended"),
-              /*drain=*/false,
-              "stream ended",
-              after);
+      Release(it, absl::CancelledError("stream ended"),
+              /*drain=*/false, "stream ended", after);
     } else if (session.pacing() == Pacing::kAsFastAsRead &&
                session.state() == Session::State::kGenerating &&
                session.outbox().FrameRoom() > 0) {
@@ -476,8 +446,7 @@ void Scheduler::StepShard(int thread) {
       const int sessions = std::max(options_.max_sessions, 1);
       const int styles = std::max(first.model().num_styles(), 1);
       stepper = std::make_unique<BatchStepper>(
-          first.config().model,
-          sessions,
+          first.config().model, sessions,
           (sessions + threads - 1) / threads * styles + styles);
     }
     shard.generators.clear();
@@ -497,13 +466,13 @@ void Scheduler::CheckIdle(absl::Time now) {
     if (outbox.finish_requested()) {
       it = awaiting_open_.erase(it);
     } else if (now - outbox.last_activity() > options_.idle_timeout) {
-      outbox.RequestFinish(absl::DeadlineExceededError(absl::StrCat(
-                               "no `open` within ",
-                               absl::FormatDuration(options_.idle_timeout),
-                               " (--idle_timeout_seconds) of the stream's "
-                               "start; the first SessionRequest must be "
-                               "`open`")),
-                           false);
+      outbox.RequestFinish(
+          absl::DeadlineExceededError(absl::StrCat(
+              "no `open` within ", absl::FormatDuration(options_.idle_timeout),
+              " (--idle_timeout_seconds) of the stream's "
+              "start; the first SessionRequest must be "
+              "`open`")),
+          false);
       it = awaiting_open_.erase(it);
     } else {
       ++it;
@@ -529,19 +498,14 @@ void Scheduler::CheckIdle(absl::Time now) {
                          : absl::StrCat("session idle: the client sent nothing "
                                         "and read nothing for ",
                                         timeout)),
-              /*drain=*/false,
-              "idle timeout",
-              now);
+              /*drain=*/false, "idle timeout", now);
     }
     it = next;
   }
 }
 
-void Scheduler::Release(SessionMap::iterator it,
-                        const absl::Status& status,
-                        bool drain,
-                        const std::string& how,
-                        absl::Time now) {
+void Scheduler::Release(SessionMap::iterator it, const absl::Status& status,
+                        bool drain, const std::string& how, absl::Time now) {
   Session& session = *it->second;
   Outbox& outbox = session.outbox();
   outbox.SetOnRoom(nullptr);
@@ -552,14 +516,8 @@ void Scheduler::Release(SessionMap::iterator it,
     stats_.events_dropped += outbox.events_dropped();
     stats_.frames_held_back += static_cast<int64_t>(session.frames_held_back());
   }
-  LogInfo("session ",
-          session.id(),
-          " ended (",
-          how,
-          ", ",
-          CodeName(status),
-          "): ",
-          session.Summary(now));
+  LogInfo("session ", session.id(), " ended (", how, ", ", CodeName(status),
+          "): ", session.Summary(now));
   // Held past the erase: a session that never stepped has no stepper keeping
   // its model alive.
   const std::shared_ptr<const StyleModel> model = session.config().model;

@@ -124,8 +124,7 @@ class Scheduler {
   // with UNAVAILABLE at shutdown. Open or Cancel for `id` forgets it.
   void AwaitOpen(const std::string& id, std::shared_ptr<Outbox> outbox)
       ABSL_LOCKS_EXCLUDED(mu_);
-  void Open(const std::string& id,
-            std::shared_ptr<Outbox> outbox,
+  void Open(const std::string& id, std::shared_ptr<Outbox> outbox,
             SessionConfig config) ABSL_LOCKS_EXCLUDED(mu_);
   void UpdateStyle(const std::string& id, StyleChange change)
       ABSL_LOCKS_EXCLUDED(mu_);
@@ -173,13 +172,9 @@ class Scheduler {
   struct ModelsChangedCommand {
     std::string id;  // empty: no session's, so Cancel never drops it
   };
-  using Command = std::variant<AwaitOpenCommand,
-                               OpenCommand,
-                               StyleCommand,
-                               ControlCommand,
-                               HalfCloseCommand,
-                               CancelCommand,
-                               ModelsChangedCommand>;
+  using Command =
+      std::variant<AwaitOpenCommand, OpenCommand, StyleCommand, ControlCommand,
+                   HalfCloseCommand, CancelCommand, ModelsChangedCommand>;
   using SessionMap = std::map<std::string, std::unique_ptr<Session>>;
 
   void Post(Command command) ABSL_LOCKS_EXCLUDED(mu_);
@@ -209,11 +204,8 @@ class Scheduler {
   // Ends every stream still waiting for `open` with `status`.
   void EndAwaitingOpen(const absl::Status& status);
   // Removes the session, asks its outbox to finish and logs the end line.
-  void Release(SessionMap::iterator it,
-               const absl::Status& status,
-               bool drain,
-               const std::string& how,
-               absl::Time now);
+  void Release(SessionMap::iterator it, const absl::Status& status, bool drain,
+               const std::string& how, absl::Time now);
   absl::Time NextGridTime(absl::Time now) const;
   absl::Time NextDeadline(absl::Time now) const;
   void NoteOutboxDepth(int depth) ABSL_LOCKS_EXCLUDED(stats_mu_);

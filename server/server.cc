@@ -21,11 +21,10 @@ namespace {
 
 constexpr char kServiceName[] = "stylemotion.v1.AnimationService";
 
-absl::Status Violation(const std::string& flag,
-                       const std::string& value,
+absl::Status Violation(const std::string& flag, const std::string& value,
                        const std::string& rule) {
-  return ConfigurationError(
-      absl::StrCat("--", flag), value, absl::StrCat("--", flag, " ", rule));
+  return ConfigurationError(absl::StrCat("--", flag), value,
+                            absl::StrCat("--", flag, " ", rule));
 }
 
 }  // namespace
@@ -37,39 +36,35 @@ int DefaultGenerationThreads() {
 absl::Status Validate(const ServerOptions& o) {
   if (o.address.empty()) return Violation("address", "''", "is host:port");
   if (o.max_sessions < 1 || o.max_sessions > 100000) {
-    return Violation(
-        "max_sessions", absl::StrCat(o.max_sessions), "in [1, 100000]");
+    return Violation("max_sessions", absl::StrCat(o.max_sessions),
+                     "in [1, 100000]");
   }
   if (o.max_frames_per_session < 1) {
     return Violation("max_frames_per_session",
-                     absl::StrCat(o.max_frames_per_session),
-                     ">= 1");
+                     absl::StrCat(o.max_frames_per_session), ">= 1");
   }
   if (!std::isfinite(o.idle_timeout_seconds) || o.idle_timeout_seconds <= 0) {
     return Violation("idle_timeout_seconds",
-                     absl::StrCat(o.idle_timeout_seconds),
-                     "> 0 and finite");
+                     absl::StrCat(o.idle_timeout_seconds), "> 0 and finite");
   }
   if (o.worker_threads < 1 || o.worker_threads > 256) {
-    return Violation(
-        "worker_threads", absl::StrCat(o.worker_threads), "in [1, 256]");
+    return Violation("worker_threads", absl::StrCat(o.worker_threads),
+                     "in [1, 256]");
   }
   if (o.max_message_bytes < 4096 || o.max_message_bytes > (int64_t{1} << 30)) {
-    return Violation("max_message_bytes",
-                     absl::StrCat(o.max_message_bytes),
+    return Violation("max_message_bytes", absl::StrCat(o.max_message_bytes),
                      "in [4096, 2^30]");
   }
   if (!std::isfinite(o.max_bake_seconds) || o.max_bake_seconds <= 0) {
-    return Violation(
-        "max_bake_seconds", absl::StrCat(o.max_bake_seconds), "> 0 and finite");
+    return Violation("max_bake_seconds", absl::StrCat(o.max_bake_seconds),
+                     "> 0 and finite");
   }
   if (o.outbox_frames < 1 || o.outbox_frames > 1024) {
-    return Violation(
-        "outbox_frames", absl::StrCat(o.outbox_frames), "in [1, 1024]");
+    return Violation("outbox_frames", absl::StrCat(o.outbox_frames),
+                     "in [1, 1024]");
   }
   if (o.generation_threads < 1 || o.generation_threads > 256) {
-    return Violation("generation_threads",
-                     absl::StrCat(o.generation_threads),
+    return Violation("generation_threads", absl::StrCat(o.generation_threads),
                      "in [1, 256]");
   }
   if (o.max_session_gibbs_iterations < 1 ||
@@ -93,11 +88,9 @@ absl::Status Validate(const ServerOptions& o) {
   // Frames generated ahead wait in the outbox; leave the client room to lag.
   if (o.lookahead_frames < 0 || o.lookahead_frames > 30 ||
       o.lookahead_frames >= o.outbox_frames) {
-    return Violation(
-        "lookahead_frames",
-        absl::StrCat(o.lookahead_frames),
-        absl::StrCat(
-            "in [0, 30] and below --outbox_frames (", o.outbox_frames, ")"));
+    return Violation("lookahead_frames", absl::StrCat(o.lookahead_frames),
+                     absl::StrCat("in [0, 30] and below --outbox_frames (",
+                                  o.outbox_frames, ")"));
   }
   if (absl::Status tls = ValidateTlsFlags(o.tls); !tls.ok()) return tls;
   return absl::OkStatus();
@@ -141,8 +134,8 @@ absl::StatusOr<std::unique_ptr<AnimationServer>> AnimationServer::Start(
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
-  builder.AddListeningPort(
-      options.address, server->tls_->credentials(), &server->port_);
+  builder.AddListeningPort(options.address, server->tls_->credentials(),
+                           &server->port_);
   // gRPC sets SO_REUSEPORT by default, so a second server started on a port
   // already served would start too and take half the new connections; this
   // makes it fail with "cannot listen" instead.
@@ -170,8 +163,7 @@ absl::StatusOr<std::unique_ptr<AnimationServer>> AnimationServer::Start(
   if (server->server_ == nullptr || server->port_ == 0) {
     server->service_->Shutdown();
     return absl::UnavailableError(absl::StrCat(
-        "cannot listen on --address = ",
-        options.address,
+        "cannot listen on --address = ", options.address,
         options.tls.cert_file.empty() ? ""
                                       : " with TLS (gRPC's log says why)"));
   }
@@ -223,8 +215,8 @@ absl::StatusOr<ModelLoadSummary> AnimationServer::ReloadModels() {
   absl::MutexLock lock(&reload_mu_);
   ModelLoadSummary summary;
   absl::StatusOr<std::unique_ptr<ModelRegistry>> reloaded =
-      ModelRegistry::Reload(
-          *service_->models(), models_dir_, tick_fps_, &summary);
+      ModelRegistry::Reload(*service_->models(), models_dir_, tick_fps_,
+                            &summary);
   if (!reloaded.ok()) {
     ++reloads_failed_;
     return reloaded.status();

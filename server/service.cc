@@ -29,8 +29,7 @@ class SessionReactor final
     : public grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>,
       public StreamWriter {
  public:
-  SessionReactor(const AnimationServiceImpl& service,
-                 Scheduler& scheduler,
+  SessionReactor(const AnimationServiceImpl& service, Scheduler& scheduler,
                  const Outbox::Options& outbox_options,
                  int max_gibbs_iterations)
       : service_(service),
@@ -236,8 +235,7 @@ void AnimationServiceImpl::Shutdown() {
 }
 
 grpc::ServerUnaryReactor* AnimationServiceImpl::ListModels(
-    grpc::CallbackServerContext* context,
-    const grpc::ByteBuffer* request_bytes,
+    grpc::CallbackServerContext* context, const grpc::ByteBuffer* request_bytes,
     grpc::ByteBuffer* response_bytes) {
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
   v1::ListModelsRequest request;
@@ -256,8 +254,7 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::ListModels(
 }
 
 grpc::ServerUnaryReactor* AnimationServiceImpl::DescribeModel(
-    grpc::CallbackServerContext* context,
-    const grpc::ByteBuffer* request_bytes,
+    grpc::CallbackServerContext* context, const grpc::ByteBuffer* request_bytes,
     grpc::ByteBuffer* response_bytes) {
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
   v1::DescribeModelRequest request;
@@ -277,8 +274,7 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::DescribeModel(
 }
 
 grpc::ServerUnaryReactor* AnimationServiceImpl::Bake(
-    grpc::CallbackServerContext* context,
-    const grpc::ByteBuffer* request_bytes,
+    grpc::CallbackServerContext* context, const grpc::ByteBuffer* request_bytes,
     grpc::ByteBuffer* response_bytes) {
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
   v1::BakeRequest request;
@@ -307,15 +303,8 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::Bake(
   WorkerPool* pool = &bake_pool_;
   std::atomic<int64_t>* bakes_ok = &bakes_ok_;
   std::atomic<int64_t>* bakes_failed = &bakes_failed_;
-  auto job = [context,
-              bakes_ok,
-              bakes_failed,
-              response_bytes,
-              reactor,
-              shared_spec,
-              max_bake,
-              max_bytes,
-              pool](bool stopping) {
+  auto job = [context, bakes_ok, bakes_failed, response_bytes, reactor,
+              shared_spec, max_bake, max_bytes, pool](bool stopping) {
     if (stopping) {
       ++*bakes_failed;
       reactor->Finish(
@@ -330,8 +319,8 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::Bake(
     response->set_rng_seed(s.generator.rng_seed);
     response->set_foot_contact_cleanup(s.generator.foot_contact_cleanup);
     response->set_hold_planted_feet(s.generator.hold_planted_feet);
-    FillSkeleton(
-        s.model->skeleton, s.frame.coordinates, response->mutable_skeleton());
+    FillSkeleton(s.model->skeleton, s.frame.coordinates,
+                 response->mutable_skeleton());
     response->mutable_frames()->Reserve(static_cast<int>(s.frames));
     auto stop = [context, pool]() -> absl::Status {
       if (pool->stopping())
@@ -349,10 +338,8 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::Bake(
                 (s.frames - 1);
         if (estimate > max_bytes) {
           return absl::ResourceExhaustedError(absl::StrCat(
-              "duration_seconds: the baked clip would be about ",
-              estimate,
-              " bytes, over the server's message limit of ",
-              max_bytes,
+              "duration_seconds: the baked clip would be about ", estimate,
+              " bytes, over the server's message limit of ", max_bytes,
               " (--max_message_bytes); bake a shorter clip or fewer extras"));
         }
       }
@@ -364,24 +351,17 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::Bake(
     if (status.ok() &&
         static_cast<int64_t>(response->ByteSizeLong()) > max_bytes) {
       status = absl::ResourceExhaustedError(absl::StrCat(
-          "duration_seconds: the baked clip is ",
-          response->ByteSizeLong(),
-          " bytes, over the server's message limit of ",
-          max_bytes,
+          "duration_seconds: the baked clip is ", response->ByteSizeLong(),
+          " bytes, over the server's message limit of ", max_bytes,
           " (--max_message_bytes); bake a shorter clip or fewer extras"));
     }
     if (!status.ok()) response->Clear();
     ++*(status.ok() ? bakes_ok : bakes_failed);
-    LogInfo("bake ended: model=",
-            s.model_id,
-            " mode=",
-            InterpolationModeToString(s.generator.mode),
-            " frames=",
-            response->frames_size(),
-            " duration=",
-            absl::FormatDuration(MonotonicNow() - start),
-            " status=",
-            BoundedMessage(status.ToString()));
+    LogInfo("bake ended: model=", s.model_id,
+            " mode=", InterpolationModeToString(s.generator.mode),
+            " frames=", response->frames_size(),
+            " duration=", absl::FormatDuration(MonotonicNow() - start),
+            " status=", BoundedMessage(status.ToString()));
     FinishUnary(reactor, status, *response, response_bytes);
   };
   if (!bake_pool_.TrySubmit(std::move(job))) {
@@ -391,8 +371,7 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::Bake(
                               : grpc::StatusCode::RESOURCE_EXHAUSTED,
         bake_pool_.stopping()
             ? "server shutting down"
-            : absl::StrCat("every bake worker (",
-                           options_.bake_workers,
+            : absl::StrCat("every bake worker (", options_.bake_workers,
                            ", --worker_threads) is busy and ",
                            options_.bake_queue,
                            " bakes are waiting; retry later")));
@@ -402,9 +381,7 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::Bake(
 
 grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>*
 AnimationServiceImpl::Session(grpc::CallbackServerContext* context) {
-  return new SessionReactor(*this,
-                            scheduler_,
-                            options_.outbox,
+  return new SessionReactor(*this, scheduler_, options_.outbox,
                             options_.max_session_gibbs_iterations);
 }
 

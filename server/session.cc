@@ -12,14 +12,9 @@
 namespace stylemotion::server {
 
 absl::StatusOr<std::unique_ptr<Session>> Session::Create(
-    std::string id,
-    SessionConfig config,
-    std::shared_ptr<Outbox> outbox,
-    uint64_t frame_limit,
-    absl::Time now,
-    absl::Time first_due,
-    int lookahead_frames,
-    FramePacer* pacer) {
+    std::string id, SessionConfig config, std::shared_ptr<Outbox> outbox,
+    uint64_t frame_limit, absl::Time now, absl::Time first_due,
+    int lookahead_frames, FramePacer* pacer) {
   if (lookahead_frames < 0 || (lookahead_frames > 0 && pacer == nullptr)) {
     return absl::InternalError(absl::StrCat("open: lookahead of ",
                                             lookahead_frames,
@@ -32,25 +27,16 @@ absl::StatusOr<std::unique_ptr<Session>> Session::Create(
         generator.status().code(),
         absl::StrCat("open: ", std::string(generator.status().message())));
   }
-  std::unique_ptr<Session> session(new Session(std::move(id),
-                                               std::move(config),
-                                               std::move(outbox),
-                                               frame_limit,
-                                               now,
-                                               first_due,
-                                               lookahead_frames,
-                                               pacer));
+  std::unique_ptr<Session> session(
+      new Session(std::move(id), std::move(config), std::move(outbox),
+                  frame_limit, now, first_due, lookahead_frames, pacer));
   session->generator_ = *std::move(generator);
   return session;
 }
 
-Session::Session(std::string id,
-                 SessionConfig config,
-                 std::shared_ptr<Outbox> outbox,
-                 uint64_t frame_limit,
-                 absl::Time now,
-                 absl::Time first_due,
-                 int lookahead_frames,
+Session::Session(std::string id, SessionConfig config,
+                 std::shared_ptr<Outbox> outbox, uint64_t frame_limit,
+                 absl::Time now, absl::Time first_due, int lookahead_frames,
                  FramePacer* pacer)
     : id_(std::move(id)),
       config_(std::move(config)),
@@ -66,10 +52,7 @@ Session::Session(std::string id,
 
 void Session::SendStarted() {
   v1::SessionResponse response;
-  FillStarted(id_,
-              config_,
-              frame_limit_,
-              config_.generator.rng_seed,
+  FillStarted(id_, config_, frame_limit_, config_.generator.rng_seed,
               response.mutable_started());
   outbox_->PushEvent(std::move(response));
 }
@@ -134,8 +117,7 @@ void Session::FrameStepped() {
   if (frames_sent_ >= frame_limit_) state_ = State::kDone;
 }
 
-bool Session::Notify(SessionNotice::Kind kind,
-                     std::string message,
+bool Session::Notify(SessionNotice::Kind kind, std::string message,
                      std::optional<uint64_t> frame_index) {
   SessionNotice notice;
   notice.kind = kind;
@@ -161,34 +143,28 @@ absl::Status Session::ApplyStyle(const StyleChange& change) {
   }
   if (change.at_frame >= frame_limit_) {
     return absl::OutOfRangeError(absl::StrCat(
-        "style.at_frame: frame ",
-        change.at_frame,
-        " is at or past the session's frame limit of ",
-        frame_limit_,
+        "style.at_frame: frame ", change.at_frame,
+        " is at or past the session's frame limit of ", frame_limit_,
         " frames (open.frame_limit, capped by --max_frames_per_session)"));
   }
   if (static_cast<int>(timed_styles_.size()) >= kMaxTimedStyleUpdates) {
     return absl::ResourceExhaustedError(absl::StrCat(
-        "style.at_frame: ",
-        kMaxTimedStyleUpdates,
+        "style.at_frame: ", kMaxTimedStyleUpdates,
         " timed style updates are already waiting (the most a session may "
         "have); send the next once one has applied"));
   }
   // After every waiting change for the same frame or an earlier one: those
   // for one frame apply in the order sent.
-  const auto position =
-      std::upper_bound(timed_styles_.begin(),
-                       timed_styles_.end(),
-                       change.at_frame,
-                       [](uint64_t frame, const StyleChange& waiting) {
-                         return frame < waiting.at_frame;
-                       });
+  const auto position = std::upper_bound(
+      timed_styles_.begin(), timed_styles_.end(), change.at_frame,
+      [](uint64_t frame, const StyleChange& waiting) {
+        return frame < waiting.at_frame;
+      });
   timed_styles_.insert(position, change);
   Notify(SessionNotice::Kind::kStyleUpdated,
          absl::StrFormat("style %s over %.3g s from frame %d (timed)",
                          FormatStyleVector(model(), change.weights),
-                         change.transition_seconds,
-                         change.at_frame),
+                         change.transition_seconds, change.at_frame),
          change.at_frame);
   return absl::OkStatus();
 }
@@ -247,14 +223,10 @@ std::string Session::Summary(absl::Time now) const {
   return absl::StrFormat(
       "model=%s mode=%s pacing=%s frames=%d duration=%.2fs held_back=%d "
       "events_dropped=%d half_closed=%s",
-      config_.model_id,
-      InterpolationModeToString(config_.generator.mode),
-      PacingToString(config_.pacing),
-      frames_sent_,
-      absl::ToDoubleSeconds(now - started_),
-      frames_held_back_,
-      outbox_->events_dropped(),
-      half_closed_ ? "yes" : "no");
+      config_.model_id, InterpolationModeToString(config_.generator.mode),
+      PacingToString(config_.pacing), frames_sent_,
+      absl::ToDoubleSeconds(now - started_), frames_held_back_,
+      outbox_->events_dropped(), half_closed_ ? "yes" : "no");
 }
 
 }  // namespace stylemotion::server

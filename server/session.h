@@ -54,14 +54,9 @@ class Session {
   // when lookahead_frames > 0). Errors come from the generator (e.g. a bad
   // seed).
   static absl::StatusOr<std::unique_ptr<Session>> Create(
-      std::string id,
-      SessionConfig config,
-      std::shared_ptr<Outbox> outbox,
-      uint64_t frame_limit,
-      absl::Time now,
-      absl::Time first_due,
-      int lookahead_frames = 0,
-      FramePacer* pacer = nullptr);
+      std::string id, SessionConfig config, std::shared_ptr<Outbox> outbox,
+      uint64_t frame_limit, absl::Time now, absl::Time first_due,
+      int lookahead_frames = 0, FramePacer* pacer = nullptr);
 
   const std::string& id() const { return id_; }
   const SessionConfig& config() const { return config_; }
@@ -114,18 +109,12 @@ class Session {
   std::string Summary(absl::Time now) const;
 
  private:
-  Session(std::string id,
-          SessionConfig config,
-          std::shared_ptr<Outbox> outbox,
-          uint64_t frame_limit,
-          absl::Time now,
-          absl::Time first_due,
-          int lookahead_frames,
-          FramePacer* pacer);
+  Session(std::string id, SessionConfig config, std::shared_ptr<Outbox> outbox,
+          uint64_t frame_limit, absl::Time now, absl::Time first_due,
+          int lookahead_frames, FramePacer* pacer);
   // False when the outbox had no room for the event. `frame_index`: the
   // frame it names (default: the next frame generated).
-  bool Notify(SessionNotice::Kind kind,
-              std::string message,
+  bool Notify(SessionNotice::Kind kind, std::string message,
               std::optional<uint64_t> frame_index = std::nullopt);
   absl::Time DueTime() const;
   // Skips every frame period that has come due by `now` (no outbox room).

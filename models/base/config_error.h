@@ -13,12 +13,9 @@ namespace stylemotion {
 inline absl::Status ConfigurationError(absl::string_view field,
                                        absl::string_view value,
                                        absl::string_view rule) {
-  return absl::InvalidArgumentError(absl::StrCat("Invalid configuration. ",
-                                                 field,
-                                                 " = ",
-                                                 value,
-                                                 ". Violated constraint: ",
-                                                 rule));
+  return absl::InvalidArgumentError(
+      absl::StrCat("Invalid configuration. ", field, " = ", value,
+                   ". Violated constraint: ", rule));
 }
 
 }  // namespace stylemotion

@@ -57,15 +57,9 @@ inline absl::Status CheckCanCreateFile(absl::string_view flag,
   const std::string dir =
       slash == std::string::npos ? "." : path.substr(0, slash + 1);
   if (::access(dir.c_str(), W_OK) != 0) {
-    return absl::InvalidArgumentError(absl::StrCat("--",
-                                                   flag,
-                                                   "=",
-                                                   path,
-                                                   ": cannot write in '",
-                                                   dir,
-                                                   "' (",
-                                                   std::strerror(errno),
-                                                   ")"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("--", flag, "=", path, ": cannot write in '", dir, "' (",
+                     std::strerror(errno), ")"));
   }
   return absl::OkStatus();
 }
@@ -126,17 +120,14 @@ inline absl::Status WriteFileAtomically(const std::string& path,
           absl::StrCat("cannot create ", name, ": ", std::strerror(errno)));
     }
     // A full disk shows in fwrite, fflush or fclose, depending on buffering.
-    const bool written =
-        std::fwrite(contents.data(), 1, contents.size(), file) ==
-            contents.size() &&
-        std::fflush(file) == 0;
+    const bool written = std::fwrite(contents.data(), 1, contents.size(),
+                                     file) == contents.size() &&
+                         std::fflush(file) == 0;
     const int write_error = errno;
     const bool closed = std::fclose(file) == 0;
     if (!written || !closed) {
       return absl::UnavailableError(
-          absl::StrCat("cannot write ",
-                       name,
-                       ": ",
+          absl::StrCat("cannot write ", name, ": ",
                        std::strerror(written ? errno : write_error)));
     }
     return absl::OkStatus();

@@ -14,8 +14,8 @@
 namespace stylemotion {
 
 inline void LogLine(char severity, const std::string& message) {
-  const std::string stamp = absl::FormatTime(
-      "%Y-%m-%dT%H:%M:%E3SZ", absl::Now(), absl::UTCTimeZone());
+  const std::string stamp = absl::FormatTime("%Y-%m-%dT%H:%M:%E3SZ",
+                                             absl::Now(), absl::UTCTimeZone());
   std::fprintf(stderr, "%c %s %s\n", severity, stamp.c_str(), message.c_str());
 }
 

@@ -61,15 +61,11 @@ absl::StatusOr<std::string> ReadFlagFile(const std::string& path,
 
 // Every certificate of `pem` (at least one), or why not.
 absl::StatusOr<std::vector<Certificate>> ParseCertificates(
-    const std::string& pem,
-    const std::string& path,
-    const std::string& flag,
+    const std::string& pem, const std::string& path, const std::string& flag,
     const char* kind) {
   if (!absl::StrContains(pem, "-----BEGIN CERTIFICATE-----")) {
     return Refused(flag,
-                   absl::StrCat(path,
-                                " holds no PEM ",
-                                kind,
+                   absl::StrCat(path, " holds no PEM ", kind,
                                 " (no '-----BEGIN CERTIFICATE-----' line)"));
   }
   std::vector<Certificate> certificates;
@@ -81,9 +77,8 @@ absl::StatusOr<std::vector<Certificate>> ParseCertificates(
   const unsigned long error = ERR_peek_last_error();
   if (certificates.empty() ||
       (error != 0 && ERR_GET_REASON(error) != PEM_R_NO_START_LINE)) {
-    return Refused(
-        flag,
-        absl::StrCat(path, " holds a PEM ", kind, " that does not parse"));
+    return Refused(flag, absl::StrCat(path, " holds a PEM ", kind,
+                                      " that does not parse"));
   }
   ERR_clear_error();
   return certificates;
@@ -107,9 +102,7 @@ std::string Printed(Print print, const char* fallback) {
 std::string Summary(X509* certificate) {
   const std::string subject = Printed(
       [&](BIO* out) {
-        return X509_NAME_print_ex(out,
-                                  X509_get_subject_name(certificate),
-                                  0,
+        return X509_NAME_print_ex(out, X509_get_subject_name(certificate), 0,
                                   XN_FLAG_RFC2253) >= 0;
       },
       "(no subject)");
@@ -161,10 +154,8 @@ std::string TlsLayerRefusal(const std::vector<Certificate>& chain,
 }  // namespace
 
 absl::StatusOr<PemKeyCertPair> ReadCertificateAndKey(
-    const std::string& cert_path,
-    const std::string& cert_flag,
-    const std::string& key_path,
-    const std::string& key_flag) {
+    const std::string& cert_path, const std::string& cert_flag,
+    const std::string& key_path, const std::string& key_flag) {
   absl::StatusOr<std::string> chain = ReadFlagFile(cert_path, cert_flag);
   if (!chain.ok()) return chain.status();
   absl::StatusOr<std::vector<Certificate>> certificates =
@@ -192,32 +183,24 @@ absl::StatusOr<PemKeyCertPair> ReadCertificateAndKey(
   PrivateKey key(
       PEM_read_bio_PrivateKey(bio.get(), nullptr, NoPassphrase, nullptr));
   if (key == nullptr) {
-    return Refused(key_flag,
-                   absl::StrCat(key_path,
-                                " holds a private key that does "
-                                "not parse"));
+    return Refused(key_flag, absl::StrCat(key_path,
+                                          " holds a private key that does "
+                                          "not parse"));
   }
   if (X509_check_private_key(certificates->front().get(), key.get()) != 1) {
     return Refused(key_flag,
                    absl::StrCat(key_path,
                                 " is not the key of the first certificate in "
                                 "--",
-                                cert_flag,
-                                " (",
-                                cert_path,
-                                ")"));
+                                cert_flag, " (", cert_path, ")"));
   }
   if (const std::string refusal = TlsLayerRefusal(*certificates, key.get());
       !refusal.empty()) {
     return Refused(cert_flag,
-                   absl::StrCat(cert_path,
-                                " (with --",
-                                key_flag,
-                                "): OpenSSL's TLS refuses ",
-                                refusal));
+                   absl::StrCat(cert_path, " (with --", key_flag,
+                                "): OpenSSL's TLS refuses ", refusal));
   }
-  return PemKeyCertPair{*std::move(chain),
-                        *std::move(key_pem),
+  return PemKeyCertPair{*std::move(chain), *std::move(key_pem),
                         Summary(certificates->front().get()),
                         NotAfterUnixSeconds(certificates->front().get())};
 }

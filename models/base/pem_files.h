@@ -30,10 +30,8 @@ struct PemKeyCertPair {
 // ReadSmallFile's errors, or INVALID_ARGUMENT; messages start with "--<flag>: "
 // and name the file.
 absl::StatusOr<PemKeyCertPair> ReadCertificateAndKey(
-    const std::string& cert_path,
-    const std::string& cert_flag,
-    const std::string& key_path,
-    const std::string& key_flag);
+    const std::string& cert_path, const std::string& cert_flag,
+    const std::string& key_path, const std::string& key_flag);
 
 // PEM CA certificates (one or more) from `path`, each of which must parse.
 absl::StatusOr<std::string> ReadCaCertificates(const std::string& path,

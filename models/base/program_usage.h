@@ -26,8 +26,7 @@ namespace stylemotion {
 // Call once, before ParseCommandLine below, with the main file's __FILE__
 // and those of any shared files of flags the binary links: --help then lists
 // the flags those files define.
-inline void SetProgramUsage(absl::string_view message,
-                            const char* main_file,
+inline void SetProgramUsage(absl::string_view message, const char* main_file,
                             std::vector<std::string> flag_files = {}) {
   absl::SetProgramUsageMessage(message);
   absl::FlagsUsageConfig config;
@@ -52,12 +51,10 @@ inline void SetProgramUsage(absl::string_view message,
 // (abseil's own exit code for help is 1). Bad flags still exit with 1.
 inline std::vector<char*> ParseCommandLine(int argc, char* argv[]) {
   namespace fi = absl::flags_internal;
-  std::vector<char*> positional =
-      fi::ParseCommandLineImpl(argc,
-                               argv,
-                               fi::ArgvListAction::kRemoveParsedArgs,
-                               fi::UsageFlagsAction::kIgnoreUsage,
-                               fi::OnUndefinedFlag::kAbortIfUndefined);
+  std::vector<char*> positional = fi::ParseCommandLineImpl(
+      argc, argv, fi::ArgvListAction::kRemoveParsedArgs,
+      fi::UsageFlagsAction::kIgnoreUsage,
+      fi::OnUndefinedFlag::kAbortIfUndefined);
   if (fi::HandleUsageFlags(std::cout, absl::ProgramUsageMessage()) != -1) {
     std::exit(0);
   }

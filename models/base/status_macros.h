@@ -17,9 +17,9 @@
 
 // `ASSIGN_OR_RETURN(auto x, F());` declares x from an OK StatusOr, else returns
 // its status.
-#define ASSIGN_OR_RETURN(lhs, expr) \
-  SM_ASSIGN_OR_RETURN_IMPL_(        \
-      SM_STATUS_CONCAT_(sm_statusor_, __LINE__), lhs, expr)
+#define ASSIGN_OR_RETURN(lhs, expr)                                         \
+  SM_ASSIGN_OR_RETURN_IMPL_(SM_STATUS_CONCAT_(sm_statusor_, __LINE__), lhs, \
+                            expr)
 #define SM_ASSIGN_OR_RETURN_IMPL_(tmp, lhs, expr) \
   auto tmp = (expr);                              \
   if (!tmp.ok()) return tmp.status();             \

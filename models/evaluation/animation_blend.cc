@@ -14,10 +14,7 @@ namespace {
 // Body-centred row at fractional frame `f` (linear interpolation), with the
 // velocity channels (heading change, forward and lateral speed) scaled by
 // `velocity_scale`.
-void Sample(const MatrixD& body,
-            double f,
-            double velocity_scale,
-            double weight,
+void Sample(const MatrixD& body, double f, double velocity_scale, double weight,
             double* out) {
   const int last = static_cast<int>(body.rows()) - 1;
   f = std::clamp(f, 0.0, static_cast<double>(last));
@@ -34,8 +31,7 @@ void Sample(const MatrixD& body,
 }  // namespace
 
 std::vector<GaitCycle> GaitCycles(const mocap::Skeleton& skeleton,
-                                  const RealClip& clip,
-                                  double fps) {
+                                  const RealClip& clip, double fps) {
   std::vector<GaitCycle> cycles;
   for (const FrameRange& range : clip.steady) {
     const MatrixD run =
@@ -62,21 +58,15 @@ std::vector<GaitCycle> GaitCycles(const mocap::Skeleton& skeleton,
 }
 
 absl::StatusOr<MatrixD> TimeWarpedBlend(const mocap::Skeleton& skeleton,
-                                        const RealClip& a,
-                                        const RealClip& b,
+                                        const RealClip& a, const RealClip& b,
                                         double fps,
                                         const AnimationBlendOptions& options) {
   if (!(options.weight_a >= 0 && options.weight_a <= 1) || options.frames < 1 ||
       options.first_cycle < 0 || options.b_cycle_offset < 0) {
     return absl::InvalidArgumentError(absl::StrCat(
-        "AnimationBlendOptions: weight_a = ",
-        options.weight_a,
-        ", frames = ",
-        options.frames,
-        ", first_cycle = ",
-        options.first_cycle,
-        ", b_cycle_offset = ",
-        options.b_cycle_offset,
+        "AnimationBlendOptions: weight_a = ", options.weight_a,
+        ", frames = ", options.frames, ", first_cycle = ", options.first_cycle,
+        ", b_cycle_offset = ", options.b_cycle_offset,
         "; need weight_a in [0, 1], frames >= 1, first_cycle >= 0, "
         "b_cycle_offset >= 0"));
   }

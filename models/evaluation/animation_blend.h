@@ -24,8 +24,7 @@ struct GaitCycle {
 // crossings of the gait signal (mean removed per steady range) inside one
 // range, kept when the cycle lasts 0.5-2.5 s. In clip order.
 std::vector<GaitCycle> GaitCycles(const mocap::Skeleton& skeleton,
-                                  const RealClip& clip,
-                                  double fps);
+                                  const RealClip& clip, double fps);
 
 struct AnimationBlendOptions {
   double weight_a = 0.5;  // weight of clip a; b gets 1 - weight_a
@@ -41,8 +40,7 @@ struct AnimationBlendOptions {
 // lasts the weighted mean of their durations; velocities are rescaled to the
 // output's frames.
 absl::StatusOr<MatrixD> TimeWarpedBlend(const mocap::Skeleton& skeleton,
-                                        const RealClip& a,
-                                        const RealClip& b,
+                                        const RealClip& a, const RealClip& b,
                                         double fps,
                                         const AnimationBlendOptions& options);
 

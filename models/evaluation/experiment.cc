@@ -25,8 +25,7 @@ namespace {
 absl::StatusOr<MatrixD> GenerateClip(std::shared_ptr<const StyleModel> model,
                                      InterpolationMode mode,
                                      const std::vector<float>& style,
-                                     const std::string& seed_clip,
-                                     int frames,
+                                     const std::string& seed_clip, int frames,
                                      const GenerationSettings& generation,
                                      uint64_t seed) {
   GeneratorOptions options;
@@ -74,23 +73,18 @@ InterpolationMode ModeOf(Approach a) {
 }
 
 absl::StatusOr<MatrixD> BlendClip(
-    Approach approach,
-    const RealClips& clips,
+    Approach approach, const RealClips& clips,
     const std::shared_ptr<const StyleModel>& fcrbm,
-    const std::shared_ptr<const StyleModel>& hfcrbm,
-    int a,
-    int b,
-    double weight_a,
-    uint64_t seed,
-    int frames,
+    const std::shared_ptr<const StyleModel>& hfcrbm, int a, int b,
+    double weight_a, uint64_t seed, int frames,
     const GenerationSettings& generation) {
   if (approach == Approach::kAnimationBlend) {
     AnimationBlendOptions blend;
     blend.weight_a = weight_a;
     blend.frames = frames;
     blend.first_cycle = static_cast<int>(seed) - 1;
-    return TimeWarpedBlend(
-        clips.skeleton, clips.clips[a], clips.clips[b], clips.fps, blend);
+    return TimeWarpedBlend(clips.skeleton, clips.clips[a], clips.clips[b],
+                           clips.fps, blend);
   }
   const std::shared_ptr<const StyleModel>& model =
       UsesHfcrbm(approach) ? hfcrbm : fcrbm;
@@ -99,8 +93,8 @@ absl::StatusOr<MatrixD> BlendClip(
   style[model->FindStyle(name_a)] += static_cast<float>(weight_a);
   style[model->FindStyle(clips.clips[b].style)] +=
       static_cast<float>(1 - weight_a);
-  return GenerateClip(
-      model, ModeOf(approach), style, name_a, frames, generation, seed);
+  return GenerateClip(model, ModeOf(approach), style, name_a, frames,
+                      generation, seed);
 }
 
 const char* ApproachToString(Approach approach) {
@@ -203,8 +197,7 @@ Approach ServedOf(Approach approach) {
 absl::Status Validate(const GenerationSettings& g) {
   if (g.gibbs_iterations < 0) {
     return absl::InvalidArgumentError(
-        absl::StrCat("gibbs_iterations = ",
-                     g.gibbs_iterations,
+        absl::StrCat("gibbs_iterations = ", g.gibbs_iterations,
                      "; must be >= 0 (0: the model's default)"));
   }
   if (!(g.seed_position >= 0 && g.seed_position <= 1)) {
@@ -215,11 +208,10 @@ absl::Status Validate(const GenerationSettings& g) {
 }
 
 absl::Status Validate(const ExperimentOptions& o) {
-  auto invalid = [](const std::string& field,
-                    const std::string& value,
+  auto invalid = [](const std::string& field, const std::string& value,
                     const std::string& rule) {
-    return ConfigurationError(
-        absl::StrCat("ExperimentOptions::", field), value, rule);
+    return ConfigurationError(absl::StrCat("ExperimentOptions::", field), value,
+                              rule);
   };
   if (o.seeds < 1) return invalid("seeds", absl::StrCat(o.seeds), "seeds >= 1");
   if (!(o.seconds >= 2 && o.seconds <= 600)) {
@@ -233,16 +225,14 @@ absl::Status Validate(const ExperimentOptions& o) {
   if (o.approaches.empty()) return invalid("approaches", "{}", "not empty");
   for (Approach a : o.approaches) {
     if (IsServed(a)) {
-      return invalid("approaches",
-                     ApproachToString(a),
+      return invalid("approaches", ApproachToString(a),
                      "no served rows (they follow from `served`)");
     }
   }
   const std::set<std::string> distinct(o.styles.begin(), o.styles.end());
   if ((!o.styles.empty() && o.styles.size() < 2) ||
       distinct.size() != o.styles.size()) {
-    return invalid("styles",
-                   absl::StrJoin(o.styles, ","),
+    return invalid("styles", absl::StrJoin(o.styles, ","),
                    "empty (all) or at least 2 different styles");
   }
   return absl::OkStatus();
@@ -261,8 +251,7 @@ double SteadyHeadingDrift(const RealClip& clip, double fps) {
 
 absl::StatusOr<ExperimentResult> RunExperiment(
     std::shared_ptr<const StyleModel> fcrbm,
-    std::shared_ptr<const StyleModel> hfcrbm,
-    const Judge& judge,
+    std::shared_ptr<const StyleModel> hfcrbm, const Judge& judge,
     const ExperimentOptions& options) {
   if (absl::Status s = Validate(options); !s.ok()) return s;
   const RealClips& clips = judge.clips();
@@ -299,12 +288,9 @@ absl::StatusOr<ExperimentResult> RunExperiment(
       }
     }
     if (std::abs(model->fps - clips.fps) > 1e-9) {
-      return absl::InvalidArgumentError(absl::StrCat("the ",
-                                                     name,
-                                                     " model runs at ",
-                                                     model->fps,
-                                                     " fps; the judge at ",
-                                                     clips.fps));
+      return absl::InvalidArgumentError(
+          absl::StrCat("the ", name, " model runs at ", model->fps,
+                       " fps; the judge at ", clips.fps));
     }
   }
   result.generation = options.generation;
@@ -338,8 +324,7 @@ absl::StatusOr<ExperimentResult> RunExperiment(
       }
     }
   }
-  std::stable_partition(result.runs.begin(),
-                        result.runs.end(),
+  std::stable_partition(result.runs.begin(), result.runs.end(),
                         [](const ExperimentRun& r) { return !r.one_hot(); });
 
   // Served rows: a copy of every model run, judged after foot-contact cleanup
@@ -378,16 +363,9 @@ absl::StatusOr<ExperimentResult> RunExperiment(
       ExperimentRun& run = result.runs[index];
       const std::string& name_a = clips.clips[run.a].style;
       const std::string& name_b = clips.clips[run.b].style;
-      const absl::StatusOr<MatrixD> poses = BlendClip(run.approach,
-                                                      clips,
-                                                      fcrbm,
-                                                      hfcrbm,
-                                                      run.a,
-                                                      run.b,
-                                                      /*weight_a=*/0.5,
-                                                      run.seed,
-                                                      frames,
-                                                      options.generation);
+      const absl::StatusOr<MatrixD> poses =
+          BlendClip(run.approach, clips, fcrbm, hfcrbm, run.a, run.b,
+                    /*weight_a=*/0.5, run.seed, frames, options.generation);
       if (!poses.ok()) {
         std::lock_guard<std::mutex> lock(mutex);
         if (error.ok()) error = poses.status();
@@ -397,26 +375,19 @@ absl::StatusOr<ExperimentResult> RunExperiment(
       run.verdict = judge.Evaluate(*poses, run.a, run.b);
       if (served_index[index] >= 0) {
         const StyleModel& model = UsesHfcrbm(run.approach) ? *hfcrbm : *fcrbm;
-        result.runs[served_index[index]].verdict =
-            judge.Evaluate(CleanFootContact(model.skeleton,
-                                            calibrations.at(&model),
-                                            *poses,
-                                            options.served_cleanup),
-                           run.a,
-                           run.b);
+        result.runs[served_index[index]].verdict = judge.Evaluate(
+            CleanFootContact(model.skeleton, calibrations.at(&model), *poses,
+                             options.served_cleanup),
+            run.a, run.b);
       }
       std::lock_guard<std::mutex> lock(mutex);
       ++done;
       if (options.progress) {
         options.progress(
-            done,
-            total,
+            done, total,
             absl::StrFormat(
-                "%s %s%s seed %d: %s",
-                ApproachTitle(run.approach),
-                name_a,
-                run.one_hot() ? "" : " x " + name_b,
-                run.seed,
+                "%s %s%s seed %d: %s", ApproachTitle(run.approach), name_a,
+                run.one_hot() ? "" : " x " + name_b, run.seed,
                 run.verdict.success() ? "pass" : run.verdict.FailureSummary()));
       }
     }

@@ -34,11 +34,9 @@ enum class Approach {
   kHfcrbmLabelServed,
   kHfcrbmMultiPathServed,
 };
-inline constexpr Approach kAllApproaches[] = {Approach::kFcrbmLabel,
-                                              Approach::kFcrbmMultiPath,
-                                              Approach::kHfcrbmLabel,
-                                              Approach::kHfcrbmMultiPath,
-                                              Approach::kAnimationBlend};
+inline constexpr Approach kAllApproaches[] = {
+    Approach::kFcrbmLabel, Approach::kFcrbmMultiPath, Approach::kHfcrbmLabel,
+    Approach::kHfcrbmMultiPath, Approach::kAnimationBlend};
 // The approaches a caller can ask for (served rows follow from `served`).
 const char* ApproachToString(Approach approach);  // "fcrbm_label", ...
 std::optional<Approach> StringToApproach(std::string_view name);
@@ -88,15 +86,10 @@ absl::Status Validate(const ExperimentOptions& options);
 // as `generation` says; the animation blend time-warps the
 // two real clips, starting at gait cycle seed - 1.
 absl::StatusOr<MatrixD> BlendClip(
-    Approach approach,
-    const RealClips& clips,
+    Approach approach, const RealClips& clips,
     const std::shared_ptr<const StyleModel>& fcrbm,
-    const std::shared_ptr<const StyleModel>& hfcrbm,
-    int a,
-    int b,
-    double weight_a,
-    uint64_t seed,
-    int frames,
+    const std::shared_ptr<const StyleModel>& hfcrbm, int a, int b,
+    double weight_a, uint64_t seed, int frames,
     const GenerationSettings& generation);
 
 bool UsesHfcrbm(Approach approach);
@@ -162,8 +155,7 @@ struct ExperimentResult {
 // Runs the experiment. Both models must have the judge's styles (by name).
 absl::StatusOr<ExperimentResult> RunExperiment(
     std::shared_ptr<const StyleModel> fcrbm,
-    std::shared_ptr<const StyleModel> hfcrbm,
-    const Judge& judge,
+    std::shared_ptr<const StyleModel> hfcrbm, const Judge& judge,
     const ExperimentOptions& options);
 
 // Heading drift (deg/s) of a real clip's steady walking: each steady range of

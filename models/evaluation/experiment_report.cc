@@ -176,10 +176,9 @@ std::string ExperimentToJson(const ExperimentResult& r, const Judge& judge) {
          {"net_speed_ratio", JsonNumber(v.net_speed_ratio)},
          {"jitter_ratio", JsonNumber(v.jitter_ratio)},
          {"skating_ratio", JsonNumber(v.skating_ratio)},
-         {"style_position",
-          run.one_hot() || v.measurement.moving_windows == 0
-              ? Json()
-              : Json(JsonNumber(v.position.t))},
+         {"style_position", run.one_hot() || v.measurement.moving_windows == 0
+                                ? Json()
+                                : Json(JsonNumber(v.position.t))},
          {"cues", CuesJson(v.measurement.cues)},
          {"style_probabilities", std::move(probabilities)}});
   }
@@ -192,17 +191,14 @@ std::string ExperimentToJson(const ExperimentResult& r, const Judge& judge) {
     if (it.key() == "runs" || it.key() == "approaches") {
       text += "[\n";
       for (size_t k = 0; k < value.size(); ++k) {
-        absl::StrAppend(
-            &text, "    ", Dump(value[k]), k + 1 < value.size() ? ",\n" : "\n");
+        absl::StrAppend(&text, "    ", Dump(value[k]),
+                        k + 1 < value.size() ? ",\n" : "\n");
       }
       text += "  ]";
     } else if (it.key() == "references") {
       text += "{\n";
       for (auto ref = value.begin(); ref != value.end(); ++ref) {
-        absl::StrAppend(&text,
-                        "    ",
-                        Dump(Json(ref.key())),
-                        ": ",
+        absl::StrAppend(&text, "    ", Dump(Json(ref.key())), ": ",
                         Dump(ref.value()),
                         std::next(ref) != value.end() ? ",\n" : "\n");
       }
@@ -215,8 +211,7 @@ std::string ExperimentToJson(const ExperimentResult& r, const Judge& judge) {
   return text + "}\n";
 }
 
-std::string ExperimentToMarkdown(const ExperimentResult& r,
-                                 const Judge& judge,
+std::string ExperimentToMarkdown(const ExperimentResult& r, const Judge& judge,
                                  const std::string& image_dir) {
   std::string out;
   const int n = static_cast<int>(r.styles.size());
@@ -226,15 +221,8 @@ std::string ExperimentToMarkdown(const ExperimentResult& r,
       "judged "
       "after the seed at %.0f fps; Gibbs iterations: FCRBM %d, HFCRBM %d. "
       "Wall time %.0f s.\n\n",
-      n,
-      absl::StrJoin(r.styles, ", "),
-      n * (n - 1),
-      r.seeds,
-      r.seconds,
-      judge.clips().fps,
-      r.fcrbm_gibbs,
-      r.hfcrbm_gibbs,
-      r.wall_seconds);
+      n, absl::StrJoin(r.styles, ", "), n * (n - 1), r.seeds, r.seconds,
+      judge.clips().fps, r.fcrbm_gibbs, r.hfcrbm_gibbs, r.wall_seconds);
   if (r.generation.mean_field || r.generation.seed_position != 0) {
     absl::StrAppendFormat(&out,
                           "Generation: %s chains, seed window at position %g "
@@ -259,15 +247,9 @@ std::string ExperimentToMarkdown(const ExperimentResult& r,
         paper >= 0             ? absl::StrFormat("%.1f%%", paper)
         : IsServed(s.approach) ? std::string("-")
                                : std::string("not run"),
-        Percent(s.success_rate),
-        s.blend_successes,
-        s.blend_runs,
-        absl::StrJoin(seeds, " / "),
-        Percent(s.c1_rate),
-        Percent(s.c2_rate),
-        Percent(s.c3_rate),
-        Percent(s.c4_rate),
-        Percent(s.c5_rate),
+        Percent(s.success_rate), s.blend_successes, s.blend_runs,
+        absl::StrJoin(seeds, " / "), Percent(s.c1_rate), Percent(s.c2_rate),
+        Percent(s.c3_rate), Percent(s.c4_rate), Percent(s.c5_rate),
         s.one_hot_runs > 0
             ? absl::StrFormat("%d/%d", s.one_hot_successes, s.one_hot_runs)
             : std::string("-"),
@@ -287,24 +269,17 @@ std::string ExperimentToMarkdown(const ExperimentResult& r,
     absl::StrAppendFormat(
         &out,
         "| %s | %.2f (%.2f) | %.1f (%.1f) | %.2f (%.2f) | %.3f | %.3f |\n",
-        ApproachTitle(s.approach),
-        s.median_net_speed_ratio,
-        s.min_net_speed_ratio,
-        s.median_heading_drift,
-        s.max_heading_drift,
-        s.median_jitter_ratio,
-        s.max_jitter_ratio,
-        s.median_foot_skating,
+        ApproachTitle(s.approach), s.median_net_speed_ratio,
+        s.min_net_speed_ratio, s.median_heading_drift, s.max_heading_drift,
+        s.median_jitter_ratio, s.max_jitter_ratio, s.median_foot_skating,
         s.median_skating_ratio);
   }
   absl::StrAppendFormat(
       &out,
       "| Real clips (drift over steady walking, skating over 10 s windows) | "
       "1 | %.1f (%.1f) | 1 | %.3f | %.3f |\n\n",
-      r.real_median_heading_drift,
-      r.real_max_heading_drift,
-      r.real_median_foot_skating,
-      r.real_median_skating_ratio);
+      r.real_median_heading_drift, r.real_max_heading_drift,
+      r.real_median_foot_skating, r.real_median_skating_ratio);
 
   // Per-check pass rates.
   std::vector<std::string> names;
@@ -330,9 +305,7 @@ std::string ExperimentToMarkdown(const ExperimentResult& r,
     for (const ApproachSummary& s : r.summaries) {
       const auto it = s.check_pass_rates.find(name);
       absl::StrAppend(
-          &out,
-          " ",
-          it == s.check_pass_rates.end() ? "-" : Percent(it->second),
+          &out, " ", it == s.check_pass_rates.end() ? "-" : Percent(it->second),
           " |");
     }
     absl::StrAppend(&out, "\n");
@@ -351,10 +324,7 @@ std::string ExperimentToMarkdown(const ExperimentResult& r,
       parts.push_back(absl::StrCat(name, ": ", count));
     }
     absl::StrAppend(
-        &out,
-        "| ",
-        ApproachTitle(s.approach),
-        " | ",
+        &out, "| ", ApproachTitle(s.approach), " | ",
         parts.empty() ? std::string("none") : absl::StrJoin(parts, ", "),
         " |\n");
   }
@@ -366,13 +336,10 @@ std::string ExperimentToMarkdown(const ExperimentResult& r,
         &out,
         "**%s**: successes out of %d seed(s); row = seed style a, "
         "column = style b; diagonal = one-hot.\n\n",
-        ApproachTitle(s.approach),
-        r.seeds);
+        ApproachTitle(s.approach), r.seeds);
     if (!image_dir.empty()) {
-      absl::StrAppendFormat(&out,
-                            "![%s](%s/heatmap_%s.png)\n\n",
-                            ApproachTitle(s.approach),
-                            image_dir,
+      absl::StrAppendFormat(&out, "![%s](%s/heatmap_%s.png)\n\n",
+                            ApproachTitle(s.approach), image_dir,
                             ApproachToString(s.approach));
     }
     absl::StrAppend(&out, "| a \\ b |");
@@ -385,8 +352,7 @@ std::string ExperimentToMarkdown(const ExperimentResult& r,
       absl::StrAppend(&out, "| ", r.styles[i], " |");
       for (int j = 0; j < n; ++j) {
         absl::StrAppend(
-            &out,
-            " ",
+            &out, " ",
             s.grid(i, j) < 0 ? std::string("-") : absl::StrCat(s.grid(i, j)),
             " |");
       }

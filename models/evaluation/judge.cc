@@ -34,15 +34,14 @@ std::string Verdict::FailureSummary() const {
   for (const Check& c : checks) {
     if (c.pass) continue;
     absl::StrAppend(&out, out.empty() ? "" : "; ");
-    absl::StrAppendFormat(
-        &out, "%s %.4g not in [%.4g, %.4g]", c.name, c.value, c.lo, c.hi);
+    absl::StrAppendFormat(&out, "%s %.4g not in [%.4g, %.4g]", c.name, c.value,
+                          c.lo, c.hi);
   }
   return out;
 }
 
 Eigen::VectorXd MeanStylePosition(const StyleClassifier& space,
-                                  const MatrixD& poses,
-                                  int* windows) {
+                                  const MatrixD& poses, int* windows) {
   Eigen::VectorXd sum;
   *windows = 0;
   for (const ClassifiedWindow& w : space.ClassifiedWindows(poses)) {
@@ -54,8 +53,7 @@ Eigen::VectorXd MeanStylePosition(const StyleClassifier& space,
 }
 
 absl::StatusOr<std::unique_ptr<Judge>> Judge::Create(
-    RealClips clips,
-    TakePair takes,
+    RealClips clips, TakePair takes,
     const StyleClassifierOptions& diagnostic_classifier) {
   if (absl::Status s = CheckSkeleton(clips.skeleton); !s.ok()) return s;
   if (absl::Status s = CheckCueBones(clips.skeleton); !s.ok()) return s;
@@ -65,8 +63,7 @@ absl::StatusOr<std::unique_ptr<Judge>> Judge::Create(
   absl::StatusOr<StyleClassifier> space =
       StyleClassifier::Train(clips, StyleClassifierOptions::StyleSpace());
   if (!space.ok()) return space.status();
-  std::unique_ptr<Judge> judge(new Judge(std::move(clips),
-                                         std::move(takes),
+  std::unique_ptr<Judge> judge(new Judge(std::move(clips), std::move(takes),
                                          *std::move(classifier),
                                          *std::move(space)));
   if (absl::Status s = judge->MeasureReferences(); !s.ok()) return s;
@@ -111,13 +108,9 @@ absl::Status Judge::MeasureReferences() {
   for (const RealClip& clip : real.clips) {
     const std::vector<int> starts = ReferenceWindows(clip.poses(), real.fps);
     if (starts.empty()) {
-      return absl::InvalidArgumentError(absl::StrCat("clip ",
-                                                     clip.trial,
-                                                     " (",
-                                                     clip.style,
-                                                     ") has no ",
-                                                     kWindowSeconds,
-                                                     " s window of walking"));
+      return absl::InvalidArgumentError(
+          absl::StrCat("clip ", clip.trial, " (", clip.style, ") has no ",
+                       kWindowSeconds, " s window of walking"));
     }
     std::vector<double> contact, flight, skating, peak, period, speed, leg,
         jerk, jitter, drift;
@@ -136,8 +129,8 @@ absl::Status Judge::MeasureReferences() {
       jerk.push_back(m.joint_jerk);
       jitter.push_back(m.jitter);
       drift.push_back(m.heading_drift);
-      const CueValues c = MeasureCues(
-          real.skeleton, window, real.fps, settings_, m.gait_period);
+      const CueValues c = MeasureCues(real.skeleton, window, real.fps,
+                                      settings_, m.gait_period);
       for (int k = 0; k < kNumCues; ++k) cues[k].push_back(c[k]);
     }
     StyleReference ref;
@@ -165,8 +158,7 @@ absl::Status Judge::MeasureReferences() {
     references_[s].net_speed = Expectation(s, s, 1.0).net_speed;
     if (!(references_[s].net_speed > 0)) {
       return absl::InvalidArgumentError(
-          absl::StrCat("clip ",
-                       real.clips[s].trial,
+          absl::StrCat("clip ", real.clips[s].trial,
                        " has no straight walking to take a net speed from"));
     }
   }
@@ -179,14 +171,12 @@ absl::Status Judge::MeasureReferences() {
       const MatrixD window = take[i]->poses().middleRows(start, length);
       const MotionMeasures m =
           MeasureMotion(real.skeleton, window, real.fps, settings_);
-      take_cues[i].push_back(MeasureCues(
-          real.skeleton, window, real.fps, settings_, m.gait_period));
+      take_cues[i].push_back(MeasureCues(real.skeleton, window, real.fps,
+                                         settings_, m.gait_period));
     }
     if (take_cues[i].empty()) {
-      return absl::InvalidArgumentError(absl::StrCat("take ",
-                                                     take[i]->trial,
-                                                     " has no ",
-                                                     kWindowSeconds,
+      return absl::InvalidArgumentError(absl::StrCat("take ", take[i]->trial,
+                                                     " has no ", kWindowSeconds,
                                                      " s window of walking"));
     }
   }
@@ -225,8 +215,8 @@ ClipMeasurement Judge::Measure(const MatrixD& poses) const {
   out.style_probabilities = classifier_.MeanPosterior(poses);
   out.style_position =
       MeanStylePosition(style_space_, poses, &out.moving_windows);
-  out.cues = MeasureCues(
-      clips_.skeleton, poses, clips_.fps, settings_, out.motion.gait_period);
+  out.cues = MeasureCues(clips_.skeleton, poses, clips_.fps, settings_,
+                         out.motion.gait_period);
   return out;
 }
 
@@ -272,8 +262,7 @@ BlendExpectation Judge::Expectation(int a, int b, double weight_a) const {
   return e;
 }
 
-AxisPosition Judge::PositionOnAxis(const Eigen::VectorXd& position,
-                                   int a,
+AxisPosition Judge::PositionOnAxis(const Eigen::VectorXd& position, int a,
                                    int b) const {
   const Eigen::MatrixXd& centroids = style_space_.centroids();
   if (position.size() != centroids.rows()) {
@@ -294,9 +283,7 @@ AxisPosition Judge::PositionOnAxis(const Eigen::VectorXd& position,
   return out;
 }
 
-Verdict Judge::Decide(const ClipMeasurement& measurement,
-                      int a,
-                      int b,
+Verdict Judge::Decide(const ClipMeasurement& measurement, int a, int b,
                       double weight_a) const {
   Verdict v;
   v.measurement = measurement;
@@ -313,21 +300,15 @@ Verdict Judge::Decide(const ClipMeasurement& measurement,
   };
   const bool finite = add("C2.finite", m.finite ? 1 : 0, 1, 1);
 
-  v.c1 = add("C1.range",
-             measurement.range_violation_fraction,
-             0,
+  v.c1 = add("C1.range", measurement.range_violation_fraction, 0,
              kMaxRangeViolationFraction) &&
          finite;
 
   bool c2 = finite;
-  c2 &=
-      add("C2.contact",
-          m.contact_fraction,
-          kMinContactRatio * std::min(ra.contact_fraction, rb.contact_fraction),
-          1);
-  c2 &= add("C2.flight",
-            m.longest_flight_seconds,
-            0,
+  c2 &= add(
+      "C2.contact", m.contact_fraction,
+      kMinContactRatio * std::min(ra.contact_fraction, rb.contact_fraction), 1);
+  c2 &= add("C2.flight", m.longest_flight_seconds, 0,
             std::max(kMinFlightAllowanceSeconds,
                      kMaxFlightRatio * std::max(ra.longest_flight_seconds,
                                                 rb.longest_flight_seconds)));
@@ -335,32 +316,23 @@ Verdict Judge::Decide(const ClipMeasurement& measurement,
       add("C2.sinking", m.above_sinking_fraction, kMinAboveSinkingFraction, 1);
   c2 &= add("C2.root_height_min", m.root_height_min, root_height_lo_, kInf);
   c2 &= add("C2.root_height_max", m.root_height_max, -kInf, root_height_hi_);
-  c2 &= add("C2.skating",
-            m.foot_skating,
-            0,
+  c2 &= add("C2.skating", m.foot_skating, 0,
             kMaxSkatingRatio * std::max(ra.foot_skating, rb.foot_skating));
   v.c2 = c2;
 
   const double speed = expected.net_speed;
   bool c3 = finite;
-  c3 &= add("C3.gait_peak",
-            m.gait_period > 0 ? m.gait_peak : 0,
-            kMinGaitPeakRatio * std::min(ra.gait_peak, rb.gait_peak),
-            1);
-  c3 &= add("C3.period",
-            m.gait_period,
+  c3 &= add("C3.gait_peak", m.gait_period > 0 ? m.gait_peak : 0,
+            kMinGaitPeakRatio * std::min(ra.gait_peak, rb.gait_peak), 1);
+  c3 &= add("C3.period", m.gait_period,
             kMinPeriodRatio * std::min(ra.gait_period, rb.gait_period),
             kMaxPeriodRatio * std::max(ra.gait_period, rb.gait_period));
-  c3 &= add("C3.net_speed",
-            m.net_speed.speed,
-            kMinNetSpeedRatio * speed,
+  c3 &= add("C3.net_speed", m.net_speed.speed, kMinNetSpeedRatio * speed,
             kMaxNetSpeedRatio * speed);
   const double leg = 0.5 * (ra.leg_std + rb.leg_std);
-  c3 &= add(
-      "C3.leg_std", m.leg_std, kMinLegStdRatio * leg, kMaxLegStdRatio * leg);
-  c3 &= add("C3.jerk",
-            m.joint_jerk,
-            0,
+  c3 &= add("C3.leg_std", m.leg_std, kMinLegStdRatio * leg,
+            kMaxLegStdRatio * leg);
+  c3 &= add("C3.jerk", m.joint_jerk, 0,
             kMaxJerkRatio * std::max(ra.joint_jerk, rb.joint_jerk));
   v.c3 = c3;
 
@@ -376,12 +348,8 @@ Verdict Judge::Decide(const ClipMeasurement& measurement,
 }
 
 // C4 v2, C5 and the diagnostic issue-4 C4.
-void Judge::DecideStyle(const ClipMeasurement& m,
-                        int a,
-                        int b,
-                        double weight_a,
-                        const BlendExpectation& expected,
-                        Verdict* v) const {
+void Judge::DecideStyle(const ClipMeasurement& m, int a, int b, double weight_a,
+                        const BlendExpectation& expected, Verdict* v) const {
   auto add = [v](const std::string& name, double value, double lo, double hi) {
     const bool pass = std::isfinite(value) && value >= lo && value <= hi;
     v->checks.push_back({name, value, lo, hi, pass});
@@ -406,14 +374,12 @@ void Judge::DecideStyle(const ClipMeasurement& m,
   } else if (c4) {
     v->position = PositionOnAxis(m.style_position, a, b);
     // Where real blends at this weight sit, +- a quarter of the a-b axis.
-    c4 &= add("C4.position",
-              v->position.t,
+    c4 &= add("C4.position", v->position.t,
               expected.position - kBlendBandHalfWidth,
               expected.position + kBlendBandHalfWidth);
     c4 &= add("C4.segment_over_third",
               v->position.segment_distance / v->position.nearest_third_distance,
-              0,
-              1);
+              0, 1);
   }
   v->c4 = c4;
 
@@ -427,15 +393,13 @@ void Judge::DecideStyle(const ClipMeasurement& m,
     const double lo = std::min(ca[k], cb[k]), hi = std::max(ca[k], cb[k]);
     if (!blend) {
       // As any real window of the style, give or take a second take.
-      c5 &= add(name,
-                m.cues[k],
-                references_[a].cues_lo[k] - tolerance,
+      c5 &= add(name, m.cues[k], references_[a].cues_lo[k] - tolerance,
                 references_[a].cues_hi[k] + tolerance);
     } else if (hi - lo > tolerance) {
       // Where real blends at this weight are, +- a quarter of the gap.
       const double half = kBlendBandHalfWidth * (hi - lo);
-      c5 &= add(
-          name, m.cues[k], expected.cues[k] - half, expected.cues[k] + half);
+      c5 &= add(name, m.cues[k], expected.cues[k] - half,
+                expected.cues[k] + half);
     } else {
       c5 &= add(name, m.cues[k], hi - tolerance, lo + tolerance);
     }
@@ -444,20 +408,20 @@ void Judge::DecideStyle(const ClipMeasurement& m,
 
   // The issue-4 C4, diagnostic only.
   const std::vector<double>& p = m.style_probabilities;
-  auto diagnose =
-      [v](const std::string& name, double value, double lo, double hi) {
-        const bool pass = std::isfinite(value) && value >= lo && value <= hi;
-        v->diagnostics.push_back({name, value, lo, hi, pass});
-        return pass;
-      };
+  auto diagnose = [v](const std::string& name, double value, double lo,
+                      double hi) {
+    const bool pass = std::isfinite(value) && value >= lo && value <= hi;
+    v->diagnostics.push_back({name, value, lo, hi, pass});
+    return pass;
+  };
   bool c4_v1 = true;
   if (!blend) {
     c4_v1 &= diagnose("C4v1.p_style", p[a], kMinOneHotProbability, 1);
   } else {
     c4_v1 &= diagnose("C4v1.p_a", p[a], kMinBlendStyleProbability, 1);
     c4_v1 &= diagnose("C4v1.p_b", p[b], kMinBlendStyleProbability, 1);
-    c4_v1 &= diagnose(
-        "C4v1.p_a_plus_b", p[a] + p[b], kMinBlendPairProbability, kInf);
+    c4_v1 &= diagnose("C4v1.p_a_plus_b", p[a] + p[b], kMinBlendPairProbability,
+                      kInf);
   }
   v->c4_v1 = c4_v1 && m.motion.finite;
 }

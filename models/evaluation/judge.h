@@ -174,8 +174,7 @@ class Judge {
   // Measures the clips: joint and root-height ranges, both classifiers,
   // references, and the take pair's cue tolerances.
   static absl::StatusOr<std::unique_ptr<Judge>> Create(
-      RealClips clips,
-      TakePair takes,
+      RealClips clips, TakePair takes,
       const StyleClassifierOptions& diagnostic_classifier = {});
 
   const RealClips& clips() const { return clips_; }
@@ -198,38 +197,27 @@ class Judge {
   // The real linear blend of styles a and b at weight_a (cached).
   // Thread-safe.
   BlendExpectation Expectation(int a, int b, double weight_a) const;
-  AxisPosition PositionOnAxis(const Eigen::VectorXd& position,
-                              int a,
+  AxisPosition PositionOnAxis(const Eigen::VectorXd& position, int a,
                               int b) const;
   // Judges a clip blending styles a and b (indices into clips()) with weight_a
   // on a; a == b judges a one-hot clip of style a. Thread-safe.
-  Verdict Decide(const ClipMeasurement& measurement,
-                 int a,
-                 int b,
+  Verdict Decide(const ClipMeasurement& measurement, int a, int b,
                  double weight_a = 0.5) const;
-  Verdict Evaluate(const MatrixD& poses,
-                   int a,
-                   int b,
+  Verdict Evaluate(const MatrixD& poses, int a, int b,
                    double weight_a = 0.5) const {
     return Decide(Measure(poses), a, b, weight_a);
   }
 
  private:
-  Judge(RealClips clips,
-        TakePair takes,
-        StyleClassifier classifier,
+  Judge(RealClips clips, TakePair takes, StyleClassifier classifier,
         StyleClassifier style_space)
       : clips_(std::move(clips)),
         takes_(std::move(takes)),
         classifier_(std::move(classifier)),
         style_space_(std::move(style_space)) {}
   absl::Status MeasureReferences();
-  void DecideStyle(const ClipMeasurement& m,
-                   int a,
-                   int b,
-                   double weight_a,
-                   const BlendExpectation& expected,
-                   Verdict* v) const;
+  void DecideStyle(const ClipMeasurement& m, int a, int b, double weight_a,
+                   const BlendExpectation& expected, Verdict* v) const;
 
   RealClips clips_;
   TakePair takes_;
@@ -248,8 +236,7 @@ class Judge {
 // The mean style-space position of a clip's moving windows; `windows` gets
 // their count (0: no moving window, and an empty vector).
 Eigen::VectorXd MeanStylePosition(const StyleClassifier& space,
-                                  const MatrixD& poses,
-                                  int* windows);
+                                  const MatrixD& poses, int* windows);
 
 }  // namespace stylemotion::evaluation
 

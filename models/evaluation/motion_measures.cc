@@ -32,8 +32,7 @@ std::array<double, 3> DecomposeTaitBryan(const Mat3& R, int i, int j, int k) {
   const bool cyclic = (j == (i + 1) % 3) && (k == (j + 1) % 3);
   const double s = cyclic ? 1.0 : -1.0;
   const double sin_beta = std::clamp(-s * R(k, i), -1.0, 1.0);
-  return {std::atan2(s * R(k, j), R(k, k)),
-          std::asin(sin_beta),
+  return {std::atan2(s * R(k, j), R(k, k)), std::asin(sin_beta),
           std::atan2(s * R(j, i), R(i, i))};
 }
 
@@ -58,8 +57,8 @@ std::vector<double> Unwrap(std::vector<double> x) {
 }  // namespace
 
 const std::array<const char*, 6>& FootPointBones() {
-  static const std::array<const char*, 6> bones = {
-      "ltibia", "lfoot", "ltoes", "rtibia", "rfoot", "rtoes"};
+  static const std::array<const char*, 6> bones = {"ltibia", "lfoot", "ltoes",
+                                                   "rtibia", "rfoot", "rtoes"};
   return bones;
 }
 
@@ -145,8 +144,7 @@ std::vector<std::array<Vec3, 6>> FootPoints(const mocap::Skeleton& skeleton,
 }
 
 MeasureSettings CalibrateMeasureSettings(
-    const mocap::Skeleton& skeleton,
-    const std::vector<MatrixD>& clips,
+    const mocap::Skeleton& skeleton, const std::vector<MatrixD>& clips,
     const std::vector<std::vector<int>>& standing) {
   MeasureSettings settings;
   std::array<std::vector<double>, 6> heights;
@@ -188,8 +186,7 @@ MeasureSettings CalibrateMeasureSettings(
 }
 
 double MeanSquaredJointJerk(const mocap::Skeleton& skeleton,
-                            const MatrixD& poses,
-                            double fps,
+                            const MatrixD& poses, double fps,
                             const std::vector<int>& bones) {
   const int frames = static_cast<int>(poses.rows());
   if (frames < 4) return 0;
@@ -227,8 +224,7 @@ double MeanSquaredJointJerk(const mocap::Skeleton& skeleton,
 }
 
 double FootSkating(const std::vector<std::array<Vec3, 6>>& foot_points,
-                   double fps,
-                   const std::array<double, 6>& rest_heights) {
+                   double fps, const std::array<double, 6>& rest_heights) {
   double sum = 0;
   int count = 0;
   for (size_t t = 0; t + 1 < foot_points.size(); ++t) {
@@ -262,8 +258,7 @@ double HeadingDrift(const MatrixD& poses, double fps) {
   }
   heading = Unwrap(std::move(heading));
   const int n =
-      std::clamp(static_cast<int>(std::lround(kHeadingAverageSeconds * fps)),
-                 1,
+      std::clamp(static_cast<int>(std::lround(kHeadingAverageSeconds * fps)), 1,
                  frames / 2);
   double first = 0, last = 0;
   for (int t = 0; t < n; ++t) {
@@ -339,8 +334,7 @@ NetSpeed NetWalkingSpeed(const MatrixD& poses, double fps) {
   return out;
 }
 
-double Jitter(const mocap::Skeleton& skeleton,
-              const MatrixD& poses,
+double Jitter(const mocap::Skeleton& skeleton, const MatrixD& poses,
               double fps) {
   const int frames = static_cast<int>(poses.rows());
   if (frames < 4) return 0;
@@ -362,8 +356,7 @@ double Jitter(const mocap::Skeleton& skeleton,
 }
 
 MotionMeasures MeasureMotion(const mocap::Skeleton& skeleton,
-                             const MatrixD& poses,
-                             double fps,
+                             const MatrixD& poses, double fps,
                              const MeasureSettings& settings) {
   MotionMeasures m;
   m.frames = static_cast<int>(poses.rows());
@@ -396,9 +389,7 @@ MotionMeasures MeasureMotion(const mocap::Skeleton& skeleton,
   m.foot_skating = FootSkating(feet, fps, settings.foot_rest_heights);
 
   const GaitPeriod gait =
-      DominantGaitPeriod(GaitSignal(skeleton, poses),
-                         fps,
-                         kGaitMinLagSeconds,
+      DominantGaitPeriod(GaitSignal(skeleton, poses), fps, kGaitMinLagSeconds,
                          std::min(kGaitMaxLagSeconds, 0.5 * m.frames / fps));
   m.gait_peak = gait.peak;
   m.gait_period = gait.seconds;

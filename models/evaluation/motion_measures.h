@@ -70,8 +70,7 @@ struct MeasureSettings {
 // `standing[c]` lists clip c's; jerk bones are the bones with a dof that moves
 // (range > 0.01 degrees).
 MeasureSettings CalibrateMeasureSettings(
-    const mocap::Skeleton& skeleton,
-    const std::vector<MatrixD>& clips,
+    const mocap::Skeleton& skeleton, const std::vector<MatrixD>& clips,
     const std::vector<std::vector<int>>& standing);
 
 // Mean squared jerk of the joint angles, (rad/s^3)^2. Per bone: angular
@@ -80,15 +79,13 @@ MeasureSettings CalibrateMeasureSettings(
 // frames and the 3 components. The result is the median over the bones, so that
 // one joint with glitchy markers (CMU's thumbs and toes) does not decide it.
 double MeanSquaredJointJerk(const mocap::Skeleton& skeleton,
-                            const MatrixD& poses,
-                            double fps,
+                            const MatrixD& poses, double fps,
                             const std::vector<int>& bones = {});
 
 // Mean horizontal speed (m/s) of the foot points over the frame steps in which
 // the point stays within kSkateHeightMetres of the ground; 0 if it never does.
 double FootSkating(const std::vector<std::array<Vec3, 6>>& foot_points,
-                   double fps,
-                   const std::array<double, 6>& rest_heights);
+                   double fps, const std::array<double, 6>& rest_heights);
 
 // The median (the mean of the middle two for an even count); 0 if empty.
 double Median(std::vector<double> x);
@@ -128,8 +125,7 @@ NetSpeed NetWalkingSpeed(const MatrixD& poses, double fps);
 // Jitter: mean magnitude of the third difference of every joint's world
 // position, in m/s^3 (the difference times fps^3). Shaking raises it; smooth
 // walking of any pace keeps it low.
-double Jitter(const mocap::Skeleton& skeleton,
-              const MatrixD& poses,
+double Jitter(const mocap::Skeleton& skeleton, const MatrixD& poses,
               double fps);
 
 // Everything the judge measures on a clip except the joint-range check and the
@@ -160,8 +156,7 @@ struct MotionMeasures {
 // Measures `poses` (pose rows at `fps`). A clip with a non-finite value gets
 // finite = false and nothing else.
 MotionMeasures MeasureMotion(const mocap::Skeleton& skeleton,
-                             const MatrixD& poses,
-                             double fps,
+                             const MatrixD& poses, double fps,
                              const MeasureSettings& settings);
 
 }  // namespace stylemotion::evaluation

@@ -10,8 +10,7 @@
 
 namespace stylemotion::evaluation {
 
-PairSeparation SeparatePair(const std::vector<ClassifiedWindow>& windows,
-                            int a,
+PairSeparation SeparatePair(const std::vector<ClassifiedWindow>& windows, int a,
                             int b) {
   PairSeparation out;
   double sum = 0, sum_squares = 0;
@@ -64,14 +63,10 @@ std::string PairSeparationToMarkdown(const std::vector<PairSeparationRow>& rows,
       both_sides += s->fraction_on_a >= min_fraction &&
                     1 - s->fraction_on_a >= min_fraction;
     }
-    absl::StrAppend(&out,
-                    absl::StrFormat("| %s | %d | %.1f | %.1f | %.2f | %d |\n",
-                                    approach,
-                                    clips,
-                                    Median(offsets),
-                                    Median(swings),
-                                    Median(ratios),
-                                    both_sides));
+    absl::StrAppend(
+        &out, absl::StrFormat("| %s | %d | %.1f | %.1f | %.2f | %d |\n",
+                              approach, clips, Median(offsets), Median(swings),
+                              Median(ratios), both_sides));
   }
   return out;
 }

@@ -25,8 +25,7 @@ struct PairSeparation {
   double fraction_on_a = 0;    // windows with P(a) > P(b)
 };
 
-PairSeparation SeparatePair(const std::vector<ClassifiedWindow>& windows,
-                            int a,
+PairSeparation SeparatePair(const std::vector<ClassifiedWindow>& windows, int a,
                             int b);
 
 // One labelled clip for the summary: an approach's blend of a and b.

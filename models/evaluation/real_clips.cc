@@ -66,8 +66,7 @@ absl::StatusOr<RealClips> LoadRealClips(const std::string& data_dir,
 absl::StatusOr<TakePair> LoadTakePair(const std::string& data_dir,
                                       int drop_rate) {
   absl::StatusOr<RealClips> takes = LoadRealClips(
-      data_dir,
-      {{kFirstTakeTrial, kTakeStyle}, {kSecondTakeTrial, kTakeStyle}},
+      data_dir, {{kFirstTakeTrial, kTakeStyle}, {kSecondTakeTrial, kTakeStyle}},
       drop_rate);
   if (!takes.ok()) return takes.status();
   return TakePair{std::move(takes->clips[0]), std::move(takes->clips[1])};
@@ -89,10 +88,8 @@ absl::StatusOr<std::vector<StyleClip>> StyleClipsOfModel(
     }
     if (trial.empty()) {
       return absl::NotFoundError(absl::StrCat(
-          "the model's provenance names no training clip of style '",
-          style,
-          "' (expected a data_files line \"<trial>.amc ... style=",
-          style,
+          "the model's provenance names no training clip of style '", style,
+          "' (expected a data_files line \"<trial>.amc ... style=", style,
           " ...\")"));
     }
     clips.push_back({trial, style});
@@ -142,16 +139,13 @@ double MedianWalkingSpeed(const MatrixD& poses, double fps) {
     if (smooth > 0.2) moving.push_back(smooth);
   }
   if (moving.empty()) return 0;
-  std::nth_element(
-      moving.begin(), moving.begin() + moving.size() / 2, moving.end());
+  std::nth_element(moving.begin(), moving.begin() + moving.size() / 2,
+                   moving.end());
   return moving[moving.size() / 2];
 }
 
-std::vector<int> WalkingWindows(const MatrixD& poses,
-                                double fps,
-                                int length,
-                                int hop,
-                                double min_speed_fraction) {
+std::vector<int> WalkingWindows(const MatrixD& poses, double fps, int length,
+                                int hop, double min_speed_fraction) {
   std::vector<int> starts;
   const int frames = static_cast<int>(poses.rows());
   if (length < 2 || hop < 1 || frames < length) return starts;

@@ -83,11 +83,8 @@ std::vector<int> StandingFrames(const RealClip& clip, double fps);
 // walking speed: the median over the window of the 0.5 s moving average of the
 // ground speed is at least that. Turn-arounds stay in (every 10 s window of
 // subject 105 has one); windows that are mostly standing do not.
-std::vector<int> WalkingWindows(const MatrixD& poses,
-                                double fps,
-                                int length,
-                                int hop,
-                                double min_speed_fraction = 0.5);
+std::vector<int> WalkingWindows(const MatrixD& poses, double fps, int length,
+                                int hop, double min_speed_fraction = 0.5);
 
 }  // namespace stylemotion::evaluation
 

@@ -30,8 +30,7 @@ absl::StatusOr<std::vector<ReconstructionSkating>> MeasureBottomReconstruction(
     const auto skating = [&](const Matrix& features) {
       const MatrixD poses =
           BodyCentredToPoses(DenormalizeFeatures(hfcrbm.features, features));
-      return FootSkating(FootPoints(hfcrbm.skeleton, poses),
-                         hfcrbm.fps,
+      return FootSkating(FootPoints(hfcrbm.skeleton, poses), hfcrbm.fps,
                          settings.foot_rest_heights);
     };
     // Features are in channel order, so the root's come first.
@@ -43,12 +42,8 @@ absl::StatusOr<std::vector<ReconstructionSkating>> MeasureBottomReconstruction(
     decoded_joints.leftCols(root_features) = data.leftCols(root_features);
     Matrix decoded_root = data;
     decoded_root.leftCols(root_features) = decoded.leftCols(root_features);
-    rows.push_back({clip.name,
-                    frames,
-                    skating(data),
-                    skating(decoded),
-                    skating(decoded_joints),
-                    skating(decoded_root),
+    rows.push_back({clip.name, frames, skating(data), skating(decoded),
+                    skating(decoded_joints), skating(decoded_root),
                     (decoded - data).squaredNorm() / frames});
   }
   return rows;
@@ -65,14 +60,10 @@ std::string ReconstructionToMarkdown(
     absl::StrAppend(
         &out,
         absl::StrFormat(
-            "| %s | %d | %.3f | %.3f | %.1fx | %.3f | %.3f | %.2f |\n",
-            r.style,
-            r.frames,
-            r.data_skating,
-            r.reconstructed_skating,
+            "| %s | %d | %.3f | %.3f | %.1fx | %.3f | %.3f | %.2f |\n", r.style,
+            r.frames, r.data_skating, r.reconstructed_skating,
             r.data_skating > 0 ? r.reconstructed_skating / r.data_skating : 0.0,
-            r.decoded_joints_skating,
-            r.decoded_root_skating,
+            r.decoded_joints_skating, r.decoded_root_skating,
             r.reconstruction_error));
   }
   return out;

@@ -33,12 +33,9 @@ absl::StatusOr<StyleClassifier> StyleClassifier::Train(
   if (!(options.window_seconds > 0) || !(options.hop_seconds > 0) ||
       !(options.held_out_fraction > 0 && options.held_out_fraction < 1)) {
     return absl::InvalidArgumentError(absl::StrCat(
-        "StyleClassifierOptions: window_seconds = ",
-        options.window_seconds,
-        ", hop_seconds = ",
-        options.hop_seconds,
-        ", held_out_fraction = ",
-        options.held_out_fraction,
+        "StyleClassifierOptions: window_seconds = ", options.window_seconds,
+        ", hop_seconds = ", options.hop_seconds,
+        ", held_out_fraction = ", options.held_out_fraction,
         "; need window > 0, hop > 0 and 0 < held_out_fraction < 1"));
   }
   StyleClassifier c;
@@ -73,14 +70,14 @@ absl::StatusOr<StyleClassifier> StyleClassifier::Train(
       const MatrixD& poses = clip.phase_poses[phase];
       const MatrixD features = c.FrameFeatures(poses);
       const int last = static_cast<int>(poses.rows());
-      for (int start : Starts(
-               begin, std::min(split, last), c.window_frames_, c.hop_frames_)) {
+      for (int start : Starts(begin, std::min(split, last), c.window_frames_,
+                              c.hop_frames_)) {
         train.push_back(c.WindowFeatures(features, start));
         train_label.push_back(s);
       }
       if (phase != 0) continue;
-      for (int start : Starts(
-               split, std::min(end, last), c.window_frames_, c.hop_frames_)) {
+      for (int start : Starts(split, std::min(end, last), c.window_frames_,
+                              c.hop_frames_)) {
         test.push_back(c.WindowFeatures(features, start));
         test_label.push_back(s);
       }
@@ -270,8 +267,7 @@ std::vector<ClassifiedWindow> StyleClassifier::ClassifiedWindows(
   const WindowSpeeds speeds = Speeds(poses);
   for (int start :
        Starts(0, static_cast<int>(poses.rows()), window_frames_, hop_frames_)) {
-    windows.push_back({start,
-                       Moving(speeds, start),
+    windows.push_back({start, Moving(speeds, start),
                        WindowPosterior(features, start),
                        projection_ * Standardised(features, start)});
   }

@@ -54,10 +54,8 @@ absl::Status CheckCueBones(const mocap::Skeleton& skeleton) {
   return absl::OkStatus();
 }
 
-CueValues MeasureCues(const mocap::Skeleton& skeleton,
-                      const MatrixD& poses,
-                      double fps,
-                      const MeasureSettings& settings,
+CueValues MeasureCues(const mocap::Skeleton& skeleton, const MatrixD& poses,
+                      double fps, const MeasureSettings& settings,
                       double gait_period) {
   CueValues cues{};
   if (poses.rows() < 2 || !poses.allFinite()) return cues;

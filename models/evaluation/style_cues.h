@@ -35,10 +35,8 @@ absl::Status CheckCueBones(const mocap::Skeleton& skeleton);
 
 // The cues of `poses` (pose rows at `fps`); `gait_period` in seconds, as
 // MotionMeasures::gait_period (0: no gait, cadence 0).
-CueValues MeasureCues(const mocap::Skeleton& skeleton,
-                      const MatrixD& poses,
-                      double fps,
-                      const MeasureSettings& settings,
+CueValues MeasureCues(const mocap::Skeleton& skeleton, const MatrixD& poses,
+                      double fps, const MeasureSettings& settings,
                       double gait_period);
 
 }  // namespace stylemotion::evaluation

@@ -53,8 +53,7 @@ absl::Status Validate(const WeightSweepOptions& o) {
 
 absl::StatusOr<std::vector<WeightSweepPoint>> RunWeightSweep(
     std::shared_ptr<const StyleModel> fcrbm,
-    std::shared_ptr<const StyleModel> hfcrbm,
-    const Judge& judge,
+    std::shared_ptr<const StyleModel> hfcrbm, const Judge& judge,
     const WeightSweepOptions& options,
     std::vector<WeightSweepClip>* clips_out) {
   if (absl::Status s = Validate(options); !s.ok()) return s;
@@ -130,28 +129,18 @@ absl::StatusOr<std::vector<WeightSweepPoint>> RunWeightSweep(
       if (index >= static_cast<int>(jobs.size())) return;
       const Job& job = jobs[index];
       const WeightSweepPoint& point = points[job.point];
-      const absl::StatusOr<MatrixD> poses = BlendClip(point.approach,
-                                                      clips,
-                                                      fcrbm,
-                                                      hfcrbm,
-                                                      job.a,
-                                                      job.b,
-                                                      point.weight_a,
-                                                      options.seed,
-                                                      frames,
-                                                      options.generation);
+      const absl::StatusOr<MatrixD> poses =
+          BlendClip(point.approach, clips, fcrbm, hfcrbm, job.a, job.b,
+                    point.weight_a, options.seed, frames, options.generation);
       Verdict verdict;
       if (poses.ok()) {
         if (options.served && point.approach != Approach::kAnimationBlend) {
           const StyleModel& model =
               UsesHfcrbm(point.approach) ? *hfcrbm : *fcrbm;
-          verdict = judge.Evaluate(CleanFootContact(model.skeleton,
-                                                    calibrations.at(&model),
-                                                    *poses,
-                                                    options.served_cleanup),
-                                   job.a,
-                                   job.b,
-                                   point.weight_a);
+          verdict = judge.Evaluate(
+              CleanFootContact(model.skeleton, calibrations.at(&model), *poses,
+                               options.served_cleanup),
+              job.a, job.b, point.weight_a);
         } else {
           verdict = judge.Evaluate(*poses, job.a, job.b, point.weight_a);
         }
@@ -165,10 +154,7 @@ absl::StatusOr<std::vector<WeightSweepPoint>> RunWeightSweep(
       WeightSweepPoint& out = points[job.point];
       if (clips_out != nullptr) {
         const bool moving = verdict.measurement.moving_windows > 0;
-        clips_out->push_back({point.approach,
-                              point.weight_a,
-                              job.a,
-                              job.b,
+        clips_out->push_back({point.approach, point.weight_a, job.a, job.b,
                               moving ? verdict.position.t
                                      : std::numeric_limits<double>::quiet_NaN(),
                               verdict.measurement.motion.net_speed.speed,
@@ -231,17 +217,9 @@ std::string WeightSweepToMarkdown(const std::vector<WeightSweepPoint>& points) {
         &out,
         "| %s | %.2f | %d | %.2f | %.0f%% | %.0f%% | %.0f%% | %.2f | %.2f | "
         "%.2f | %.0f%% |\n",
-        ApproachTitle(p.approach),
-        p.weight_a,
-        p.clips,
-        p.mean_position,
-        100 * p.c4_rate,
-        100 * p.c5_rate,
-        100 * p.success_rate,
-        p.mean_p_a,
-        p.mean_p_b,
-        p.mean_p_other,
-        100 * p.c4_blend_rate);
+        ApproachTitle(p.approach), p.weight_a, p.clips, p.mean_position,
+        100 * p.c4_rate, 100 * p.c5_rate, 100 * p.success_rate, p.mean_p_a,
+        p.mean_p_b, p.mean_p_other, 100 * p.c4_blend_rate);
   }
   return out;
 }
@@ -256,9 +234,7 @@ bool Monotone(double x, double y, double z) {
 }  // namespace
 
 std::string StyleControllerToMarkdown(const std::vector<WeightSweepClip>& clips,
-                                      double low,
-                                      double mid,
-                                      double high) {
+                                      double low, double mid, double high) {
   // [approach][a][b] -> clip index per weight.
   std::map<std::tuple<Approach, int, int>,
            std::array<const WeightSweepClip*, 3>>
@@ -291,9 +267,7 @@ std::string StyleControllerToMarkdown(const std::vector<WeightSweepClip>& clips,
   std::string out = absl::StrFormat(
       "Style controller: pairs a < b at weights %.1f / %.1f / %.1f of a.\n\n"
       "| Approach | pairs | positions in order | net speed monotone |",
-      low,
-      mid,
-      high);
+      low, mid, high);
   for (int k = 0; k < kNumCues; ++k) {
     absl::StrAppend(&out, " ", CueName(k), " monotone |");
   }

@@ -71,8 +71,7 @@ struct WeightSweepClip {
 // The sweep; with `clips` also every clip's measures.
 absl::StatusOr<std::vector<WeightSweepPoint>> RunWeightSweep(
     std::shared_ptr<const StyleModel> fcrbm,
-    std::shared_ptr<const StyleModel> hfcrbm,
-    const Judge& judge,
+    std::shared_ptr<const StyleModel> hfcrbm, const Judge& judge,
     const WeightSweepOptions& options,
     std::vector<WeightSweepClip>* clips = nullptr);
 
@@ -84,8 +83,7 @@ std::string WeightSweepToMarkdown(const std::vector<WeightSweepPoint>& points);
 // net speed moves monotonically with the weight, and whose cues each do.
 // Empty when the sweep lacks any of the three weights.
 std::string StyleControllerToMarkdown(const std::vector<WeightSweepClip>& clips,
-                                      double low = 0.3,
-                                      double mid = 0.5,
+                                      double low = 0.3, double mid = 0.5,
                                       double high = 0.7);
 
 }  // namespace stylemotion::evaluation

@@ -91,9 +91,7 @@ absl::StatusOr<AmcMotion> ParseAmc(std::string_view text,
     if (line[0] == ':') {
       if (frame_count > 0) {
         return absl::InvalidArgumentError(
-            absl::StrCat(Where(line_number, frame_number),
-                         "header '",
-                         line,
+            absl::StrCat(Where(line_number, frame_number), "header '", line,
                          "' after the frames"));
       }
       const std::string keyword = absl::AsciiStrToUpper(line);
@@ -115,22 +113,14 @@ absl::StatusOr<AmcMotion> ParseAmc(std::string_view text,
       if (frame_count > 0) {
         const std::string missing = missing_bones();
         if (!missing.empty()) {
-          return absl::InvalidArgumentError(absl::StrCat("AMC frame ",
-                                                         frame_number,
-                                                         " (line ",
-                                                         frame_line,
-                                                         ") is missing ",
-                                                         missing));
+          return absl::InvalidArgumentError(
+              absl::StrCat("AMC frame ", frame_number, " (line ", frame_line,
+                           ") is missing ", missing));
         }
         if (number != frame_number + 1) {
-          return absl::InvalidArgumentError(
-              absl::StrCat("AMC line ",
-                           line_number,
-                           ": frame ",
-                           number,
-                           " follows frame ",
-                           frame_number,
-                           " (frames must be consecutive)"));
+          return absl::InvalidArgumentError(absl::StrCat(
+              "AMC line ", line_number, ": frame ", number, " follows frame ",
+              frame_number, " (frames must be consecutive)"));
         }
       }
       frame_number = number;
@@ -142,10 +132,7 @@ absl::StatusOr<AmcMotion> ParseAmc(std::string_view text,
     }
     if (frame_count == 0) {
       return absl::InvalidArgumentError(
-          absl::StrCat("AMC line ",
-                       line_number,
-                       ": '",
-                       tokens[0],
+          absl::StrCat("AMC line ", line_number, ": '", tokens[0],
                        "' before the first frame number"));
     }
     const auto it =
@@ -157,35 +144,23 @@ absl::StatusOr<AmcMotion> ParseAmc(std::string_view text,
     const int bone = it->second;
     if (seen[bone]) {
       return absl::InvalidArgumentError(
-          absl::StrCat(Where(line_number, frame_number),
-                       "bone '",
-                       tokens[0],
+          absl::StrCat(Where(line_number, frame_number), "bone '", tokens[0],
                        "' appears twice"));
     }
     seen[bone] = 1;
     const size_t expected = skeleton.bones[bone].dofs.size();
     if (tokens.size() - 1 != expected) {
-      return absl::InvalidArgumentError(
-          absl::StrCat(Where(line_number, frame_number),
-                       "bone '",
-                       tokens[0],
-                       "' has ",
-                       tokens.size() - 1,
-                       " values, expected ",
-                       expected));
+      return absl::InvalidArgumentError(absl::StrCat(
+          Where(line_number, frame_number), "bone '", tokens[0], "' has ",
+          tokens.size() - 1, " values, expected ", expected));
     }
     double* out =
         data.data() + (frame_count - 1) * num_channels + offsets[bone];
     for (size_t v = 0; v < expected; ++v) {
       auto bad_value = [&](absl::string_view what) {
         return absl::InvalidArgumentError(
-            absl::StrCat(Where(line_number, frame_number),
-                         "bone '",
-                         tokens[0],
-                         "' value ",
-                         v + 1,
-                         " ",
-                         what));
+            absl::StrCat(Where(line_number, frame_number), "bone '", tokens[0],
+                         "' value ", v + 1, " ", what));
       };
       if (!ParseFiniteDouble(tokens[v + 1], &out[v])) {
         return bad_value(
@@ -205,11 +180,8 @@ absl::StatusOr<AmcMotion> ParseAmc(std::string_view text,
   const std::string missing = missing_bones();
   if (!missing.empty()) {
     return absl::DataLossError(absl::StrCat("AMC truncated: last frame ",
-                                            frame_number,
-                                            " (line ",
-                                            frame_line,
-                                            ") is missing ",
-                                            missing));
+                                            frame_number, " (line ", frame_line,
+                                            ") is missing ", missing));
   }
   AmcMotion motion;
   motion.values =

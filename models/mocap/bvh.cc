@@ -76,25 +76,15 @@ struct Writer {
     const Vec3 offset = bone.parent < 0
                             ? Vec3::Zero()
                             : Vec3(skeleton.bones[bone.parent].bone_vector);
-    absl::StrAppend(&out,
-                    indent,
-                    b == 0 ? "ROOT " : "JOINT ",
-                    bone.name,
-                    "\n",
-                    indent,
-                    "{\n",
-                    indent,
-                    "\tOFFSET");
+    absl::StrAppend(&out, indent, b == 0 ? "ROOT " : "JOINT ", bone.name, "\n",
+                    indent, "{\n", indent, "\tOFFSET");
     for (int i = 0; i < 3; ++i) AppendNumber(&out, offset[i] * units);
-    absl::StrAppend(&out,
-                    "\n",
-                    indent,
-                    "\tCHANNELS ",
+    absl::StrAppend(&out, "\n", indent, "\tCHANNELS ",
                     b == 0 ? "6 Xposition Yposition Zposition " : "3 ",
                     "Zrotation Xrotation Yrotation\n");
     if (children[b].empty()) {
-      absl::StrAppend(
-          &out, indent, "\tEnd Site\n", indent, "\t{\n", indent, "\t\tOFFSET");
+      absl::StrAppend(&out, indent, "\tEnd Site\n", indent, "\t{\n", indent,
+                      "\t\tOFFSET");
       for (int i = 0; i < 3; ++i) {
         AppendNumber(&out, bone.bone_vector[i] * units);
       }
@@ -118,12 +108,8 @@ absl::Status BvhError(int line, absl::string_view what) {
 }
 
 bool CanonicalChannel(absl::string_view token, std::string* name) {
-  static const char* const kNames[] = {"Xposition",
-                                       "Yposition",
-                                       "Zposition",
-                                       "Xrotation",
-                                       "Yrotation",
-                                       "Zrotation"};
+  static const char* const kNames[] = {"Xposition", "Yposition", "Zposition",
+                                       "Xrotation", "Yrotation", "Zrotation"};
   for (const char* n : kNames) {
     if (absl::EqualsIgnoreCase(token, n)) {
       *name = n;
@@ -227,19 +213,13 @@ class BvhParser {
       if (!Next(&token)) return absl::DataLossError("BVH truncated in OFFSET");
       if (!ParseFiniteDouble(token, &(*offset)[i])) {
         return BvhError(line_number(),
-                        absl::StrCat("joint '",
-                                     joint,
-                                     "': OFFSET value '",
-                                     token,
-                                     "' is not a finite number"));
+                        absl::StrCat("joint '", joint, "': OFFSET value '",
+                                     token, "' is not a finite number"));
       }
       if (std::fabs((*offset)[i]) > kMaxBvhValue) {
         return BvhError(line_number(),
-                        absl::StrCat("joint '",
-                                     joint,
-                                     "': OFFSET value ",
-                                     token,
-                                     " must be within +-1e9"));
+                        absl::StrCat("joint '", joint, "': OFFSET value ",
+                                     token, " must be within +-1e9"));
       }
     }
     return absl::OkStatus();
@@ -268,9 +248,8 @@ class BvhParser {
       if (token == "}") break;
       if (token == "OFFSET") {
         if (has_offset) {
-          return BvhError(
-              line_number(),
-              absl::StrCat("joint '", joint.name, "' has two OFFSETs"));
+          return BvhError(line_number(), absl::StrCat("joint '", joint.name,
+                                                      "' has two OFFSETs"));
         }
         has_offset = true;
         RETURN_IF_ERROR(ParseOffset(joint.name, &clip_.joints[index].offset));
@@ -305,10 +284,9 @@ class BvhParser {
     if (!Next(&token)) return absl::DataLossError("BVH truncated in CHANNELS");
     int count = 0;
     if (!absl::SimpleAtoi(token, &count) || count < 0 || count > 6) {
-      return BvhError(
-          line_number(),
-          absl::StrCat(
-              "joint '", joint.name, "': bad channel count '", token, "'"));
+      return BvhError(line_number(),
+                      absl::StrCat("joint '", joint.name,
+                                   "': bad channel count '", token, "'"));
     }
     for (int c = 0; c < count; ++c) {
       if (!Next(&token)) {
@@ -316,17 +294,15 @@ class BvhParser {
       }
       std::string name;
       if (!CanonicalChannel(token, &name)) {
-        return BvhError(
-            line_number(),
-            absl::StrCat(
-                "joint '", joint.name, "': unknown channel '", token, "'"));
+        return BvhError(line_number(),
+                        absl::StrCat("joint '", joint.name,
+                                     "': unknown channel '", token, "'"));
       }
       for (const std::string& existing : joint.channels) {
         if (existing == name) {
-          return BvhError(
-              line_number(),
-              absl::StrCat(
-                  "joint '", joint.name, "': channel ", name, " repeated"));
+          return BvhError(line_number(),
+                          absl::StrCat("joint '", joint.name, "': channel ",
+                                       name, " repeated"));
         }
       }
       joint.channels.push_back(std::move(name));
@@ -380,8 +356,8 @@ class BvhParser {
         clip_.frame_time <= 0.0) {
       return BvhError(
           line_number(),
-          absl::StrCat(
-              "Frame Time must be a positive number, got '", token, "'"));
+          absl::StrCat("Frame Time must be a positive number, got '", token,
+                       "'"));
     }
     if (ti_ != tokens_.size()) {
       return BvhError(line_number(),
@@ -398,12 +374,9 @@ class BvhParser {
       }
       Tokenize(line.text, &tokens_);
       if (static_cast<int>(tokens_.size()) != total_channels_) {
-        const std::string what = absl::StrCat("frame ",
-                                              frame,
-                                              " has ",
-                                              tokens_.size(),
-                                              " values, expected ",
-                                              total_channels_);
+        const std::string what =
+            absl::StrCat("frame ", frame, " has ", tokens_.size(),
+                         " values, expected ", total_channels_);
         // A short last line is a file cut mid-frame.
         if (li + 1 == lines_.size() &&
             static_cast<int>(tokens_.size()) < total_channels_) {
@@ -416,33 +389,21 @@ class BvhParser {
       for (int c = 0; c < total_channels_; ++c) {
         if (!ParseFiniteDouble(tokens_[c], &row[c])) {
           return BvhError(line.number,
-                          absl::StrCat("frame ",
-                                       frame,
-                                       " value ",
-                                       c + 1,
-                                       " '",
-                                       tokens_[c],
-                                       "' is not a finite number"));
+                          absl::StrCat("frame ", frame, " value ", c + 1, " '",
+                                       tokens_[c], "' is not a finite number"));
         }
         if (std::fabs(row[c]) > kMaxBvhValue) {
-          return BvhError(line.number,
-                          absl::StrCat("frame ",
-                                       frame,
-                                       " value ",
-                                       c + 1,
-                                       " is ",
-                                       tokens_[c],
-                                       "; must be within +-1e9"));
+          return BvhError(line.number, absl::StrCat("frame ", frame, " value ",
+                                                    c + 1, " is ", tokens_[c],
+                                                    "; must be within +-1e9"));
         }
       }
       ++frame;
     }
     if (frame < num_frames) {
-      return absl::DataLossError(absl::StrCat("BVH truncated: Frames: ",
-                                              num_frames,
-                                              " declared, ",
-                                              frame,
-                                              " present"));
+      return absl::DataLossError(
+          absl::StrCat("BVH truncated: Frames: ", num_frames, " declared, ",
+                       frame, " present"));
     }
     return absl::OkStatus();
   }
@@ -470,10 +431,8 @@ absl::StatusOr<BvhClip> ReadBvh(const std::string& path) {
   return clip;
 }
 
-std::string FormatBvh(const Skeleton& skeleton,
-                      const PoseMatrix& poses,
-                      double fps,
-                      const BvhWriteOptions& options) {
+std::string FormatBvh(const Skeleton& skeleton, const PoseMatrix& poses,
+                      double fps, const BvhWriteOptions& options) {
   assert(poses.cols() == skeleton.pose_size());
   const int n = skeleton.num_bones();
   Writer writer{skeleton,
@@ -488,10 +447,8 @@ std::string FormatBvh(const Skeleton& skeleton,
   writer.out.reserve(4096 + poses.rows() * (6 + 3 * n) * 12);
   writer.out += "HIERARCHY\n";
   writer.WriteJoint(0, 0);
-  absl::StrAppendFormat(&writer.out,
-                        "MOTION\nFrames: %d\nFrame Time: %.10g\n",
-                        poses.rows(),
-                        1.0 / fps);
+  absl::StrAppendFormat(&writer.out, "MOTION\nFrames: %d\nFrame Time: %.10g\n",
+                        poses.rows(), 1.0 / fps);
   for (Eigen::Index f = 0; f < poses.rows(); ++f) {
     const double* row = poses.row(f).data();
     std::string& out = writer.out;
@@ -507,10 +464,8 @@ std::string FormatBvh(const Skeleton& skeleton,
   return std::move(writer.out);
 }
 
-absl::Status WriteBvh(const std::string& path,
-                      const Skeleton& skeleton,
-                      const PoseMatrix& poses,
-                      double fps,
+absl::Status WriteBvh(const std::string& path, const Skeleton& skeleton,
+                      const PoseMatrix& poses, double fps,
                       const BvhWriteOptions& options) {
   if (!(fps > 0.0) || !std::isfinite(fps)) {
     return absl::InvalidArgumentError(
@@ -523,12 +478,8 @@ absl::Status WriteBvh(const std::string& path,
   }
   if (skeleton.num_bones() == 0 || poses.cols() != skeleton.pose_size()) {
     return absl::InvalidArgumentError(
-        absl::StrCat("WriteBvh ",
-                     path,
-                     ": poses have ",
-                     poses.cols(),
-                     " columns, skeleton pose_size is ",
-                     skeleton.pose_size()));
+        absl::StrCat("WriteBvh ", path, ": poses have ", poses.cols(),
+                     " columns, skeleton pose_size is ", skeleton.pose_size()));
   }
   return WriteFileAtomically(path, FormatBvh(skeleton, poses, fps, options));
 }
@@ -555,8 +506,8 @@ std::vector<Vec3> BvhJointWorldPositions(const BvhClip& clip, int frame) {
       } else {
         // Listed order, intrinsic: each rotation applies in the frame of the
         // previous.
-        static constexpr DofKind kAxes[] = {
-            DofKind::kRx, DofKind::kRy, DofKind::kRz};
+        static constexpr DofKind kAxes[] = {DofKind::kRx, DofKind::kRy,
+                                            DofKind::kRz};
         rotation = rotation * AxisRotation(kAxes[axis], v);
       }
     }

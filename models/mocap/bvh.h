@@ -38,15 +38,11 @@ struct BvhWriteOptions {
 
 absl::StatusOr<BvhClip> ParseBvh(std::string_view text);
 absl::StatusOr<BvhClip> ReadBvh(const std::string& path);
-std::string FormatBvh(const Skeleton& skeleton,
-                      const PoseMatrix& poses,
-                      double fps,
-                      const BvhWriteOptions& options = {});
+std::string FormatBvh(const Skeleton& skeleton, const PoseMatrix& poses,
+                      double fps, const BvhWriteOptions& options = {});
 // Writes via a temporary file renamed into place.
-absl::Status WriteBvh(const std::string& path,
-                      const Skeleton& skeleton,
-                      const PoseMatrix& poses,
-                      double fps,
+absl::Status WriteBvh(const std::string& path, const Skeleton& skeleton,
+                      const PoseMatrix& poses, double fps,
                       const BvhWriteOptions& options = {});
 
 // World positions of every BVH joint (end sites included) at one frame, BVH

@@ -35,12 +35,9 @@ bool ParseDofName(absl::string_view token, DofKind* kind) {
   static constexpr struct {
     const char* name;
     DofKind kind;
-  } kDofs[] = {{"tx", DofKind::kTx},
-               {"ty", DofKind::kTy},
-               {"tz", DofKind::kTz},
-               {"rx", DofKind::kRx},
-               {"ry", DofKind::kRy},
-               {"rz", DofKind::kRz}};
+  } kDofs[] = {{"tx", DofKind::kTx}, {"ty", DofKind::kTy},
+               {"tz", DofKind::kTz}, {"rx", DofKind::kRx},
+               {"ry", DofKind::kRy}, {"rz", DofKind::kRz}};
   for (const auto& dof : kDofs) {
     if (absl::EqualsIgnoreCase(token, dof.name)) {
       *kind = dof.kind;
@@ -57,15 +54,13 @@ bool IsRotation(DofKind kind) {
 // `angles[i]` is about the axis named by order[i]; order[0] is applied first,
 // so "XYZ" gives Rz(c) * Ry(b) * Rx(a).
 absl::StatusOr<Mat3> AxisFromAngles(const double angles[3],
-                                    absl::string_view order,
-                                    int line) {
+                                    absl::string_view order, int line) {
   const std::string upper = absl::AsciiStrToUpper(order);
   if (upper.size() != 3 || upper.find('X') == std::string::npos ||
       upper.find('Y') == std::string::npos ||
       upper.find('Z') == std::string::npos) {
-    return AsfError(
-        line,
-        absl::StrCat("axis order '", order, "' is not a permutation of XYZ"));
+    return AsfError(line, absl::StrCat("axis order '", order,
+                                       "' is not a permutation of XYZ"));
   }
   Mat3 c = Mat3::Identity();
   for (int i = 0; i < 3; ++i) {
@@ -79,26 +74,17 @@ absl::StatusOr<Mat3> AxisFromAngles(const double angles[3],
 
 // Parses tokens[first..first+count) as finite numbers into out[].
 absl::Status ParseNumbers(const std::vector<absl::string_view>& tokens,
-                          size_t first,
-                          size_t count,
-                          int line,
-                          absl::string_view field,
-                          double* out) {
+                          size_t first, size_t count, int line,
+                          absl::string_view field, double* out) {
   if (tokens.size() < first + count) {
-    return AsfError(line,
-                    absl::StrCat("'",
-                                 field,
-                                 "' needs ",
-                                 count,
-                                 " numbers, got ",
-                                 tokens.size() - first));
+    return AsfError(
+        line, absl::StrCat("'", field, "' needs ", count, " numbers, got ",
+                           tokens.size() - first));
   }
   for (size_t i = 0; i < count; ++i) {
     if (!ParseFiniteDouble(tokens[first + i], &out[i])) {
-      return AsfError(
-          line,
-          absl::StrCat(
-              "bad number '", tokens[first + i], "' in '", field, "'"));
+      return AsfError(line, absl::StrCat("bad number '", tokens[first + i],
+                                         "' in '", field, "'"));
     }
   }
   return absl::OkStatus();
@@ -106,17 +92,15 @@ absl::Status ParseNumbers(const std::vector<absl::string_view>& tokens,
 
 // Parses every "(lo hi)" pair on one line. The Acclaim format allows "inf" for
 // an unbounded side, so +-inf is accepted here (NaN is not).
-absl::Status ParseLimitPairs(absl::string_view text,
-                             int line,
+absl::Status ParseLimitPairs(absl::string_view text, int line,
                              std::vector<std::array<double, 2>>* limits) {
   size_t pos = 0;
   while (true) {
     while (pos < text.size() && absl::ascii_isspace(text[pos])) ++pos;
     if (pos == text.size()) return absl::OkStatus();
     if (text[pos] != '(') {
-      return AsfError(
-          line,
-          absl::StrCat("expected '(' in limits, got '", text.substr(pos), "'"));
+      return AsfError(line, absl::StrCat("expected '(' in limits, got '",
+                                         text.substr(pos), "'"));
     }
     const size_t close = text.find(')', pos);
     if (close == absl::string_view::npos) {
@@ -124,13 +108,11 @@ absl::Status ParseLimitPairs(absl::string_view text,
     }
     std::vector<absl::string_view> values =
         absl::StrSplit(text.substr(pos + 1, close - pos - 1),
-                       absl::ByAnyChar(" \t"),
-                       absl::SkipEmpty());
+                       absl::ByAnyChar(" \t"), absl::SkipEmpty());
     if (values.size() != 2) {
-      return AsfError(line,
-                      absl::StrCat("limits pair '",
-                                   text.substr(pos, close - pos + 1),
-                                   "' must hold 2 numbers"));
+      return AsfError(
+          line, absl::StrCat("limits pair '", text.substr(pos, close - pos + 1),
+                             "' must hold 2 numbers"));
     }
     std::array<double, 2> pair;
     for (int i = 0; i < 2; ++i) {
@@ -140,10 +122,8 @@ absl::Status ParseLimitPairs(absl::string_view text,
       }
     }
     if (pair[0] > pair[1]) {
-      return AsfError(
-          line,
-          absl::StrCat(
-              "limits (", values[0], " ", values[1], ") have min > max"));
+      return AsfError(line, absl::StrCat("limits (", values[0], " ", values[1],
+                                         ") have min > max"));
     }
     limits->push_back(pair);
     pos = close + 1;
@@ -269,8 +249,7 @@ class AsfParser {
           return AsfError(number,
                           absl::StrCat("'length' must be a number in [1e-6, "
                                        "1e6], got '",
-                                       value,
-                                       "'"));
+                                       value, "'"));
         }
         // CMU's conversion: ASF units are inches / length.
         skeleton_.length_to_metres = kInchesToMetres / length;
@@ -308,9 +287,8 @@ class AsfParser {
         for (size_t t = 1; t < tokens_.size(); ++t) {
           DofKind kind;
           if (!ParseDofName(tokens_[t], &kind)) {
-            return AsfError(
-                line.number,
-                absl::StrCat("unknown root channel '", tokens_[t], "'"));
+            return AsfError(line.number, absl::StrCat("unknown root channel '",
+                                                      tokens_[t], "'"));
           }
           if (seen[static_cast<int>(kind)]) {
             return AsfError(
@@ -324,8 +302,7 @@ class AsfParser {
           return AsfError(
               line.number,
               absl::StrCat("root 'order' must list TX TY TZ RX RY RZ, got ",
-                           root.dofs.size(),
-                           " channels"));
+                           root.dofs.size(), " channels"));
         }
       } else if (key == "axis") {
         if (tokens_.size() != 2) {
@@ -341,8 +318,8 @@ class AsfParser {
           return AsfError(line.number, "'position' needs 3 numbers");
         }
       } else if (key == "orientation") {
-        RETURN_IF_ERROR(ParseNumbers(
-            tokens_, 1, 3, line.number, "orientation", orientation));
+        RETURN_IF_ERROR(ParseNumbers(tokens_, 1, 3, line.number, "orientation",
+                                     orientation));
         if (tokens_.size() != 4) {
           return AsfError(line.number, "'orientation' needs 3 numbers");
         }
@@ -368,10 +345,9 @@ class AsfParser {
     AsfLine line;
     while (NextSectionLine(&line)) {
       if (line.text != "begin") {
-        return AsfError(
-            line.number,
-            absl::StrCat(
-                "expected 'begin' in :bonedata, got '", line.text, "'"));
+        return AsfError(line.number,
+                        absl::StrCat("expected 'begin' in :bonedata, got '",
+                                     line.text, "'"));
       }
       RETURN_IF_ERROR(ParseBone(line.number));
     }
@@ -409,8 +385,8 @@ class AsfParser {
         raw.bone.name = std::string(tokens_[1]);
       } else if (key == "direction") {
         double d[3];
-        RETURN_IF_ERROR(ParseNumbers(
-            tokens_, 1, 3, line.number, absl::StrCat(where, "direction"), d));
+        RETURN_IF_ERROR(ParseNumbers(tokens_, 1, 3, line.number,
+                                     absl::StrCat(where, "direction"), d));
         if (tokens_.size() != 4) {
           return AsfError(line.number,
                           absl::StrCat(where, "'direction' needs 3 numbers"));
@@ -422,10 +398,7 @@ class AsfParser {
           return AsfError(line.number,
                           absl::StrCat(where, "'length' needs one number"));
         }
-        RETURN_IF_ERROR(ParseNumbers(tokens_,
-                                     1,
-                                     1,
-                                     line.number,
+        RETURN_IF_ERROR(ParseNumbers(tokens_, 1, 1, line.number,
                                      absl::StrCat(where, "length"),
                                      &raw.length));
         if (raw.length < 0) {
@@ -434,8 +407,8 @@ class AsfParser {
         raw.has_length = true;
       } else if (key == "axis") {
         double a[3];
-        RETURN_IF_ERROR(ParseNumbers(
-            tokens_, 1, 3, line.number, absl::StrCat(where, "axis"), a));
+        RETURN_IF_ERROR(ParseNumbers(tokens_, 1, 3, line.number,
+                                     absl::StrCat(where, "axis"), a));
         if (tokens_.size() != 5) {
           return AsfError(
               line.number,
@@ -456,17 +429,15 @@ class AsfParser {
           // modelled.
           if (!IsRotation(kind)) {
             return AsfError(line.number,
-                            absl::StrCat(where,
-                                         "translation dof '",
-                                         tokens_[t],
+                            absl::StrCat(where, "translation dof '", tokens_[t],
                                          "' on a bone is not supported"));
           }
           raw.bone.dofs.push_back(kind);
         }
       } else if (key == "limits") {
         has_limits = in_limits = true;
-        RETURN_IF_ERROR(ParseLimitPairs(
-            line.text.substr(key.size()), line.number, &raw.bone.limits));
+        RETURN_IF_ERROR(ParseLimitPairs(line.text.substr(key.size()),
+                                        line.number, &raw.bone.limits));
       } else if (key == "bodymass" || key == "cofmass") {
         // Dynamics data, not used.
       } else {
@@ -489,12 +460,9 @@ class AsfParser {
     if (!raw.has_length) return AsfError(begin_line, where + "no 'length'");
     if (!raw.has_axis) return AsfError(begin_line, where + "no 'axis'");
     if (has_limits && raw.bone.limits.size() != raw.bone.dofs.size()) {
-      return AsfError(end_line,
-                      absl::StrCat(where,
-                                   raw.bone.limits.size(),
-                                   " limits for ",
-                                   raw.bone.dofs.size(),
-                                   " dofs"));
+      return AsfError(
+          end_line, absl::StrCat(where, raw.bone.limits.size(), " limits for ",
+                                 raw.bone.dofs.size(), " dofs"));
     }
     raw_bones_.push_back(std::move(raw));
     return absl::OkStatus();
@@ -517,9 +485,8 @@ class AsfParser {
     }
     AsfLine extra;
     if (NextSectionLine(&extra)) {
-      return AsfError(
-          extra.number,
-          absl::StrCat("unexpected '", extra.text, "' after :hierarchy end"));
+      return AsfError(extra.number, absl::StrCat("unexpected '", extra.text,
+                                                 "' after :hierarchy end"));
     }
     return absl::OkStatus();
   }
@@ -531,10 +498,9 @@ class AsfParser {
     std::unordered_map<std::string, int> index;
     for (size_t b = 0; b < raw_bones_.size(); ++b) {
       if (!index.emplace(raw_bones_[b].bone.name, static_cast<int>(b)).second) {
-        return AsfError(
-            raw_bones_[b].line,
-            absl::StrCat(
-                "duplicate bone name '", raw_bones_[b].bone.name, "'"));
+        return AsfError(raw_bones_[b].line,
+                        absl::StrCat("duplicate bone name '",
+                                     raw_bones_[b].bone.name, "'"));
       }
     }
     const int n = static_cast<int>(raw_bones_.size());
@@ -550,22 +516,18 @@ class AsfParser {
     };
     for (const HierarchyLine& h : hierarchy_) {
       if (h.names.size() < 2) {
-        return AsfError(
-            h.line,
-            absl::StrCat(
-                ":hierarchy line '", h.names[0], "' lists no children"));
+        return AsfError(h.line, absl::StrCat(":hierarchy line '", h.names[0],
+                                             "' lists no children"));
       }
       ASSIGN_OR_RETURN(const int p, lookup(h.names[0], h.line));
       for (size_t c = 1; c < h.names.size(); ++c) {
         ASSIGN_OR_RETURN(const int child, lookup(h.names[c], h.line));
         if (child == 0) return AsfError(h.line, "root cannot be a child");
         if (parent[child] != -1) {
-          return AsfError(h.line,
-                          absl::StrCat("bone '",
-                                       h.names[c],
-                                       "' already has parent '",
-                                       raw_bones_[parent[child]].bone.name,
-                                       "'"));
+          return AsfError(
+              h.line,
+              absl::StrCat("bone '", h.names[c], "' already has parent '",
+                           raw_bones_[parent[child]].bone.name, "'"));
         }
         parent[child] = p;
         children[p].push_back(child);
@@ -590,8 +552,7 @@ class AsfParser {
       if (new_index[b] < 0) {
         return AsfError(
             raw_bones_[b].line,
-            absl::StrCat("bone '",
-                         raw_bones_[b].bone.name,
+            absl::StrCat("bone '", raw_bones_[b].bone.name,
                          "' has no parent path to root in :hierarchy"));
       }
     }
@@ -604,10 +565,9 @@ class AsfParser {
       bone.parent = parent[old] < 0 ? -1 : new_index[parent[old]];
       if (old != 0) bone.bone_vector = raw.direction * raw.length * scale;
       if (!bone.bone_vector.allFinite()) {
-        return AsfError(
-            raw.line,
-            absl::StrCat(
-                "bone '", bone.name, "': direction x length overflows"));
+        return AsfError(raw.line,
+                        absl::StrCat("bone '", bone.name,
+                                     "': direction x length overflows"));
       }
       skeleton_.bones.push_back(std::move(bone));
     }
@@ -700,8 +660,8 @@ Mat3 AxisRotation(DofKind axis, double degrees) {
 }
 
 Mat3 LocalRotation(const Skeleton& skeleton, int bone, const double* pose_row) {
-  const Vec3 r(
-      pose_row[3 + 3 * bone], pose_row[4 + 3 * bone], pose_row[5 + 3 * bone]);
+  const Vec3 r(pose_row[3 + 3 * bone], pose_row[4 + 3 * bone],
+               pose_row[5 + 3 * bone]);
   if (bone == 0) return ExpMapToRotation(r);
   const Mat3& c = skeleton.bones[bone].axis;
   return c * ExpMapToRotation(r) * c.transpose();

@@ -25,22 +25,16 @@ void ValueColor(double t, double* r, double* g, double* b) {
   }
 }
 
-void Text(cairo_t* cr,
-          double x,
-          double y,
-          const std::string& text,
-          double size,
-          double align_x,
-          double align_y,
-          double angle = 0) {
+void Text(cairo_t* cr, double x, double y, const std::string& text, double size,
+          double align_x, double align_y, double angle = 0) {
   cairo_set_font_size(cr, size);
   cairo_text_extents_t e;
   cairo_text_extents(cr, text.c_str(), &e);
   cairo_save(cr);
   cairo_translate(cr, x, y);
   cairo_rotate(cr, angle);
-  cairo_move_to(
-      cr, -align_x * e.width - e.x_bearing, -align_y * e.height - e.y_bearing);
+  cairo_move_to(cr, -align_x * e.width - e.x_bearing,
+                -align_y * e.height - e.y_bearing);
   cairo_show_text(cr, text.c_str());
   cairo_restore(cr);
 }
@@ -58,15 +52,9 @@ absl::Status WriteHeatMap(const std::string& png_path,
   if (rows == 0 || cols == 0 || static_cast<int>(row_labels.size()) != rows ||
       static_cast<int>(column_labels.size()) != cols) {
     return absl::InvalidArgumentError(
-        absl::StrCat("heat map of ",
-                     rows,
-                     " x ",
-                     cols,
-                     " values needs as many labels; got ",
-                     row_labels.size(),
-                     " row and ",
-                     column_labels.size(),
-                     " column labels"));
+        absl::StrCat("heat map of ", rows, " x ", cols,
+                     " values needs as many labels; got ", row_labels.size(),
+                     " row and ", column_labels.size(), " column labels"));
   }
   if (!text.empty() && static_cast<int>(text.size()) != rows) {
     return absl::InvalidArgumentError(
@@ -85,8 +73,8 @@ absl::Status WriteHeatMap(const std::string& png_path,
   cairo_t* cr = cairo_create(surface);
   cairo_set_source_rgb(cr, 1, 1, 1);
   cairo_paint(cr);
-  cairo_select_font_face(
-      cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL,
+                         CAIRO_FONT_WEIGHT_NORMAL);
 
   cairo_set_source_rgb(cr, 0, 0, 0);
   Text(cr, width / 2.0, 22, options.title, 15, 0.5, 0.5);
@@ -98,9 +86,7 @@ absl::Status WriteHeatMap(const std::string& png_path,
       if (std::isfinite(v)) {
         ValueColor(
             (v - options.min_value) / (options.max_value - options.min_value),
-            &red,
-            &green,
-            &blue);
+            &red, &green, &blue);
       }
       cairo_set_source_rgb(cr, red, green, blue);
       cairo_rectangle(cr, x, y, cell, cell);
@@ -111,12 +97,7 @@ absl::Status WriteHeatMap(const std::string& png_path,
       cairo_stroke(cr);
       if (!text.empty() && c < static_cast<int>(text[r].size())) {
         cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
-        Text(cr,
-             x + cell / 2.0,
-             y + cell / 2.0,
-             text[r][c],
-             cell * 0.22,
-             0.5,
+        Text(cr, x + cell / 2.0, y + cell / 2.0, text[r][c], cell * 0.22, 0.5,
              0.5);
       }
     }
@@ -124,29 +105,12 @@ absl::Status WriteHeatMap(const std::string& png_path,
     Text(cr, left - 6, top + (r + 0.5) * cell, row_labels[r], 12, 1, 0.5);
   }
   for (int c = 0; c < cols; ++c) {
-    Text(cr,
-         left + (c + 0.5) * cell,
-         top + rows * cell + 6,
-         column_labels[c],
-         12,
-         1,
-         0.5,
-         -M_PI / 3);
+    Text(cr, left + (c + 0.5) * cell, top + rows * cell + 6, column_labels[c],
+         12, 1, 0.5, -M_PI / 3);
   }
-  Text(cr,
-       left + cols * cell / 2.0,
-       height - 14,
-       options.column_axis,
-       13,
-       0.5,
+  Text(cr, left + cols * cell / 2.0, height - 14, options.column_axis, 13, 0.5,
        0.5);
-  Text(cr,
-       14,
-       top + rows * cell / 2.0,
-       options.row_axis,
-       13,
-       0.5,
-       0.5,
+  Text(cr, 14, top + rows * cell / 2.0, options.row_axis, 13, 0.5, 0.5,
        -M_PI / 2);
 
   cairo_destroy(cr);

@@ -13,14 +13,10 @@
 namespace stylemotion::render {
 namespace {
 
-constexpr double kColors[][3] = {{0.12, 0.47, 0.71},
-                                 {0.84, 0.15, 0.16},
-                                 {0.17, 0.63, 0.17},
-                                 {1.00, 0.50, 0.05},
-                                 {0.58, 0.40, 0.74},
-                                 {0.55, 0.34, 0.29},
-                                 {0.89, 0.47, 0.76},
-                                 {0.50, 0.50, 0.50}};
+constexpr double kColors[][3] = {{0.12, 0.47, 0.71}, {0.84, 0.15, 0.16},
+                                 {0.17, 0.63, 0.17}, {1.00, 0.50, 0.05},
+                                 {0.58, 0.40, 0.74}, {0.55, 0.34, 0.29},
+                                 {0.89, 0.47, 0.76}, {0.50, 0.50, 0.50}};
 
 // Owns a cairo image surface and context, and writes them out once.
 class Canvas {
@@ -30,8 +26,8 @@ class Canvas {
         cr_(cairo_create(surface_)) {
     cairo_set_source_rgb(cr_, 1, 1, 1);
     cairo_paint(cr_);
-    cairo_select_font_face(
-        cr_, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+    cairo_select_font_face(cr_, "sans-serif", CAIRO_FONT_SLANT_NORMAL,
+                           CAIRO_FONT_WEIGHT_NORMAL);
   }
   ~Canvas() {
     cairo_destroy(cr_);
@@ -47,11 +43,7 @@ class Canvas {
   cairo_t* cr_;
 };
 
-void Text(cairo_t* cr,
-          double x,
-          double y,
-          const std::string& text,
-          double size,
+void Text(cairo_t* cr, double x, double y, const std::string& text, double size,
           bool centred = false) {
   cairo_set_font_size(cr, size);
   cairo_text_extents_t extents;
@@ -109,13 +101,10 @@ absl::Status WriteLinePlot(const std::string& png_path,
     const double yy = bottom - (bottom - top) * i / 4;
     Text(cr, 8, yy + 4, absl::StrFormat("%.3g", value), 11);
     const double x = 1 + (longest - 1) * i / 4.0;
-    Text(cr,
-         px(x),
-         bottom + 16,
+    Text(cr, px(x), bottom + 16,
          integral_x ? absl::StrFormat("%.0f", o.x_start + (x - 1) * o.x_step)
                     : absl::StrFormat("%.3g", o.x_start + (x - 1) * o.x_step),
-         11,
-         true);
+         11, true);
   }
   Text(cr, o.width / 2.0, 24, o.title, 15, true);
   Text(cr, o.width / 2.0, o.height - 14, o.x_label, 12, true);
@@ -139,8 +128,8 @@ absl::Status WriteLinePlot(const std::string& png_path,
   }
   // The legend last, on a light box, so no line hides it.
   cairo_set_source_rgba(cr, 1, 1, 1, 0.85);
-  cairo_rectangle(
-      cr, right - 206, top + 4, 200, 18.0 * static_cast<double>(series.size()));
+  cairo_rectangle(cr, right - 206, top + 4, 200,
+                  18.0 * static_cast<double>(series.size()));
   cairo_fill(cr);
   for (size_t k = 0; k < series.size(); ++k) {
     const auto& c = kColors[k % 8];
@@ -169,8 +158,7 @@ absl::Status WriteStickFigureStrip(const std::string& png_path,
     Text(cr, 8, row_top + o.cell_pixels / 2.0, rows[r].label, 12);
     cairo_set_source_rgb(cr, 0.85, 0.85, 0.85);
     cairo_move_to(cr, label_width, row_top + o.cell_pixels - 8);
-    cairo_line_to(cr,
-                  label_width + o.frames_per_row * o.cell_pixels,
+    cairo_line_to(cr, label_width + o.frames_per_row * o.cell_pixels,
                   row_top + o.cell_pixels - 8);
     cairo_stroke(cr);
     for (int k = 0; k < o.frames_per_row; ++k) {

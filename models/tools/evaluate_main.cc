@@ -42,139 +42,87 @@
 #include "models/render/plot.h"
 #include "models/tools/evaluate_plots.h"
 
-ABSL_FLAG(std::string,
-          hfcrbm,
-          "models/trained/default_hfcrbm.smm",
+ABSL_FLAG(std::string, hfcrbm, "models/trained/default_hfcrbm.smm",
           "HFCRBM model file");
-ABSL_FLAG(std::string,
-          fcrbm,
-          "models/trained/default_fcrbm.smm",
+ABSL_FLAG(std::string, fcrbm, "models/trained/default_fcrbm.smm",
           "FCRBM model file");
-ABSL_FLAG(std::string,
-          data_dir,
-          "",
+ABSL_FLAG(std::string, data_dir, "",
           "folder with the ASF and the styles' AMC files (default: "
           "$STYLEMOTION_DATA_DIR)");
-ABSL_FLAG(std::string,
-          styles,
-          "",
+ABSL_FLAG(std::string, styles, "",
           "comma-separated styles to blend (default: all)");
 ABSL_FLAG(
-    std::string,
-    approaches,
-    "",
+    std::string, approaches, "",
     "comma-separated subset of fcrbm_label, fcrbm_multipath, hfcrbm_label, "
     "hfcrbm_multipath, animation_blend (default: all)");
 ABSL_FLAG(int, seeds, 3, "RNG seeds per configuration (1..seeds)");
 ABSL_FLAG(double, seconds, 10, "seconds of motion judged after the seed");
-ABSL_FLAG(int,
-          gibbs_iterations,
-          0,
+ABSL_FLAG(int, gibbs_iterations, 0,
           "Gibbs iterations per frame (0: each model's default)");
-ABSL_FLAG(bool,
-          mean_field,
-          false,
+ABSL_FLAG(bool, mean_field, false,
           "Gibbs chains pass hidden probabilities instead of samples");
-ABSL_FLAG(double,
-          seed_position,
-          0,
+ABSL_FLAG(double, seed_position, 0,
           "where the seed window starts in style a's seed clip: 0 = its "
           "first frame, 1 = as late as it fits");
 ABSL_FLAG(int, threads, 2, "worker threads");
 ABSL_FLAG(bool, one_hot, true, "also run the one-hot reconstructions");
-ABSL_FLAG(bool,
-          served,
-          true,
+ABSL_FLAG(bool, served, true,
           "also judge each model clip after the server's foot-contact cleanup, "
           "in rows of its own");
-ABSL_FLAG(bool,
-          served_hold_planted_feet,
-          false,
+ABSL_FLAG(bool, served_hold_planted_feet, false,
           "the served rows' cleanup also holds planted feet with leg IK, as "
           "the server does for sessions that ask for hold_planted_feet "
           "(default: its root stage only, the server's default)");
-ABSL_FLAG(bool,
-          served_hold_heading,
-          true,
+ABSL_FLAG(bool, served_hold_heading, true,
           "the served rows' cleanup holds the heading (heading_hold.h), as the "
           "server does by default");
-ABSL_FLAG(bool,
-          served_keep_model_speed,
-          true,
+ABSL_FLAG(bool, served_keep_model_speed, true,
           "the served rows' root stage keeps the model's mean pace, as the "
           "server does by default");
-ABSL_FLAG(bool,
-          served_smooth_pose,
-          true,
+ABSL_FLAG(bool, served_smooth_pose, true,
           "the served rows' pose is smoothed (pose_smoothing.h), as the server "
           "does by default");
-ABSL_FLAG(double,
-          served_min_speed_fraction,
-          0.9,
+ABSL_FLAG(double, served_min_speed_fraction, 0.9,
           "with --served_keep_model_speed: the fraction of the model's mean "
           "pace the served root keeps at least (the server's default 0.9)");
-ABSL_FLAG(std::string,
-          json_out,
-          "",
+ABSL_FLAG(std::string, json_out, "",
           "JSON file to write (every run and the summaries)");
-ABSL_FLAG(std::string,
-          markdown_out,
-          "",
+ABSL_FLAG(std::string, markdown_out, "",
           "markdown file to write (the report's tables)");
 ABSL_FLAG(std::string, heatmap_dir, "", "folder for heatmap_<approach>.png");
-ABSL_FLAG(bool,
-          sweep_served,
-          false,
+ABSL_FLAG(bool, sweep_served, false,
           "--sweep_weights judges the model clips served (after the cleanup "
           "the served rows use)");
-ABSL_FLAG(std::string,
-          weight_plot,
-          "",
+ABSL_FLAG(std::string, weight_plot, "",
           "prefix P: P_net_speed.png and P_ankle_lift.png, the net speed and "
           "ankle lift of --weight_plot_pair blended at weights 0, 0.1, ... 1: "
           "the real linear blend and HFCRBM multi-path, raw and served");
-ABSL_FLAG(std::string,
-          weight_plot_pair,
-          "march:quickwalk",
+ABSL_FLAG(std::string, weight_plot_pair, "march:quickwalk",
           "a:b for --weight_plot (the weight is b's)");
-ABSL_FLAG(std::string,
-          position_plot,
-          "",
+ABSL_FLAG(std::string, position_plot, "",
           "PNG of every 50/50 pair's style-space position (C4), seed 1: the "
           "real linear blend, HFCRBM multi-path and the band that passes");
-ABSL_FLAG(bool,
-          bottom_reconstruction,
-          false,
+ABSL_FLAG(bool, bottom_reconstruction, false,
           "instead of the experiment, measure the foot skating of the HFCRBM's "
           "seed clips after its reduced CRBM encodes and decodes them");
-ABSL_FLAG(std::string,
-          sweep_weights,
-          "",
+ABSL_FLAG(std::string, sweep_weights, "",
           "instead of the experiment, sweep the blend weight of style a over "
           "these values (e.g. 0.1,0.3,0.5,0.7,0.9) and report how the style "
           "classifier sees the blends; --approaches defaults to "
           "hfcrbm_multipath,animation_blend, one seed");
-ABSL_FLAG(std::string,
-          posterior_pairs,
-          "",
+ABSL_FLAG(std::string, posterior_pairs, "",
           "instead of the experiment, show how the style classifier sees "
           "50/50 blends of these ordered pairs (a:b,... or all), HFCRBM "
           "multi-path against animation blending, RNG seed 1: how far their "
           "windows sit from the a-b boundary and how much they swing about "
           "it (a table), and with --posterior_plot_dir P(a) and P(b) window "
           "by window");
-ABSL_FLAG(std::string,
-          posterior_plot_dir,
-          "",
+ABSL_FLAG(std::string, posterior_plot_dir, "",
           "folder for posteriors_<a>_<b>_<approach>.png (--posterior_pairs)");
-ABSL_FLAG(double,
-          classifier_window_seconds,
-          1.0,
+ABSL_FLAG(double, classifier_window_seconds, 1.0,
           "the issue-4 classifier's window (the diagnostic C4 v1 column), for "
           "measuring how much it depends on it; the judge uses 1 s");
-ABSL_FLAG(std::string,
-          markdown_image_dir,
-          "img",
+ABSL_FLAG(std::string, markdown_image_dir, "img",
           "how the markdown refers to --heatmap_dir");
 
 namespace stylemotion::evaluation {
@@ -213,9 +161,9 @@ absl::Status WriteHeatMaps(const ExperimentResult& result,
       }
     }
     render::HeatMapOptions options;
-    options.title = absl::StrFormat("%s: %.1f%% of blends pass",
-                                    ApproachTitle(s.approach),
-                                    100 * s.success_rate);
+    options.title =
+        absl::StrFormat("%s: %.1f%% of blends pass", ApproachTitle(s.approach),
+                        100 * s.success_rate);
     options.row_axis = "seed style a";
     options.column_axis = "style b (diagonal: one-hot a)";
     const std::string path =
@@ -231,19 +179,14 @@ absl::Status WriteHeatMaps(const ExperimentResult& result,
 
 // --weight_plot: evaluate_plots.h's weight plots of --weight_plot_pair.
 int RunWeightPlot(std::shared_ptr<const StyleModel> fcrbm,
-                  std::shared_ptr<const StyleModel> hfcrbm,
-                  const Judge& judge,
+                  std::shared_ptr<const StyleModel> hfcrbm, const Judge& judge,
                   const ExperimentOptions& experiment) {
-  const auto styles = ParseStylePair(
-      judge.clips(), "weight_plot_pair", absl::GetFlag(FLAGS_weight_plot_pair));
+  const auto styles = ParseStylePair(judge.clips(), "weight_plot_pair",
+                                     absl::GetFlag(FLAGS_weight_plot_pair));
   if (!styles.ok()) return Fail(std::string(styles.status().message()));
-  const auto written = WriteWeightPlots(fcrbm,
-                                        hfcrbm,
-                                        judge,
-                                        experiment,
-                                        styles->first,
-                                        styles->second,
-                                        absl::GetFlag(FLAGS_weight_plot));
+  const auto written =
+      WriteWeightPlots(fcrbm, hfcrbm, judge, experiment, styles->first,
+                       styles->second, absl::GetFlag(FLAGS_weight_plot));
   if (!written.ok()) return Fail(std::string(written.status().message()));
   for (const std::string& path : *written) {
     std::fprintf(stderr, "wrote %s\n", path.c_str());
@@ -257,8 +200,7 @@ int RunWeightPlot(std::shared_ptr<const StyleModel> fcrbm,
 // --posterior_pairs: how the classifier sees a blend over time.
 int RunPosteriorPairs(std::shared_ptr<const StyleModel> fcrbm,
                       std::shared_ptr<const StyleModel> hfcrbm,
-                      const Judge& judge,
-                      const ExperimentOptions& experiment) {
+                      const Judge& judge, const ExperimentOptions& experiment) {
   const std::string dir = absl::GetFlag(FLAGS_posterior_plot_dir);
   const RealClips& clips = judge.clips();
   const StyleClassifier& classifier = judge.classifier();
@@ -285,35 +227,23 @@ int RunPosteriorPairs(std::shared_ptr<const StyleModel> fcrbm,
     const auto [a, b] = *styles;
     for (Approach approach :
          {Approach::kHfcrbmMultiPath, Approach::kAnimationBlend}) {
-      const absl::StatusOr<MatrixD> poses = BlendClip(approach,
-                                                      clips,
-                                                      fcrbm,
-                                                      hfcrbm,
-                                                      a,
-                                                      b,
-                                                      /*weight_a=*/0.5,
-                                                      /*seed=*/1,
-                                                      frames,
-                                                      experiment.generation);
+      const absl::StatusOr<MatrixD> poses =
+          BlendClip(approach, clips, fcrbm, hfcrbm, a, b,
+                    /*weight_a=*/0.5,
+                    /*seed=*/1, frames, experiment.generation);
       if (!poses.ok()) return Fail(std::string(poses.status().message()));
       const std::vector<ClassifiedWindow> windows =
           classifier.ClassifiedWindows(*poses);
-      rows.push_back({ApproachToString(approach),
-                      names[0],
-                      names[1],
+      rows.push_back({ApproachToString(approach), names[0], names[1],
                       SeparatePair(windows, a, b)});
       const PairSeparation& separation = rows.back().separation;
       std::fprintf(stderr,
                    "%s %s x %s: log-odds mean %.1f, std %.1f, %.0f%% of %d "
                    "windows on %s's side\n",
-                   ApproachToString(approach),
-                   names[0].c_str(),
-                   names[1].c_str(),
-                   separation.mean_log_odds,
-                   separation.stddev_log_odds,
-                   100 * separation.fraction_on_a,
-                   separation.windows,
-                   names[0].c_str());
+                   ApproachToString(approach), names[0].c_str(),
+                   names[1].c_str(), separation.mean_log_odds,
+                   separation.stddev_log_odds, 100 * separation.fraction_on_a,
+                   separation.windows, names[0].c_str());
       if (dir.empty()) continue;
       std::vector<render::Series> series;
       for (int style : {a, b}) {
@@ -329,9 +259,7 @@ int RunPosteriorPairs(std::shared_ptr<const StyleModel> fcrbm,
                                       approach == Approach::kAnimationBlend
                                           ? "Linear blend"
                                           : "HFCRBM multi-path",
-                                      names[0],
-                                      names[1],
-                                      names[0]);
+                                      names[0], names[1], names[0]);
       options.x_label = "start of the 1 s window (s after the seed)";
       options.y_label = "posterior";
       options.x_start = 0;
@@ -340,14 +268,9 @@ int RunPosteriorPairs(std::shared_ptr<const StyleModel> fcrbm,
       options.y_max = 1;
       options.width = 640;
       options.height = 260;
-      const std::string path = absl::StrCat(dir,
-                                            "/posteriors_",
-                                            names[0],
-                                            "_",
-                                            names[1],
-                                            "_",
-                                            ApproachToString(approach),
-                                            ".png");
+      const std::string path =
+          absl::StrCat(dir, "/posteriors_", names[0], "_", names[1], "_",
+                       ApproachToString(approach), ".png");
       if (absl::Status s = render::WriteLinePlot(path, series, options);
           !s.ok()) {
         return Fail(std::string(s.message()));
@@ -360,8 +283,7 @@ int RunPosteriorPairs(std::shared_ptr<const StyleModel> fcrbm,
 }
 
 int RunSweep(std::shared_ptr<const StyleModel> fcrbm,
-             std::shared_ptr<const StyleModel> hfcrbm,
-             const Judge& judge,
+             std::shared_ptr<const StyleModel> hfcrbm, const Judge& judge,
              const ExperimentOptions& experiment) {
   WeightSweepOptions options;
   options.weights.clear();
@@ -475,10 +397,8 @@ int Main() {
   // The classifier needs at least one window in the judged motion.
   const double window_seconds = absl::GetFlag(FLAGS_classifier_window_seconds);
   if (!(window_seconds > 0 && window_seconds <= options.seconds)) {
-    return Fail(absl::StrCat("--classifier_window_seconds = ",
-                             window_seconds,
-                             "; must be in (0, --seconds = ",
-                             options.seconds,
+    return Fail(absl::StrCat("--classifier_window_seconds = ", window_seconds,
+                             "; must be in (0, --seconds = ", options.seconds,
                              "]"));
   }
 
@@ -488,11 +408,9 @@ int Main() {
   if (!fcrbm.ok()) return Fail(std::string(fcrbm.status().message()));
   if ((*hfcrbm)->kind != ModelKind::kHfcrbm ||
       (*fcrbm)->kind != ModelKind::kFcrbm) {
-    return Fail(absl::StrCat("--hfcrbm is a ",
-                             ModelKindToString((*hfcrbm)->kind),
-                             " and --fcrbm a ",
-                             ModelKindToString((*fcrbm)->kind),
-                             " model; pass one of each"));
+    return Fail(absl::StrCat(
+        "--hfcrbm is a ", ModelKindToString((*hfcrbm)->kind), " and --fcrbm a ",
+        ModelKindToString((*fcrbm)->kind), " model; pass one of each"));
   }
   if ((*fcrbm)->style_names != (*hfcrbm)->style_names) {
     return Fail("the FCRBM and HFCRBM models have different styles");
@@ -500,10 +418,8 @@ int Main() {
 
   auto clips = StyleClipsOfModel(**hfcrbm);
   if (!clips.ok()) return Fail(std::string(clips.status().message()));
-  std::fprintf(stderr,
-               "loading the %zu training clips from %s ...\n",
-               clips->size(),
-               data_dir.c_str());
+  std::fprintf(stderr, "loading the %zu training clips from %s ...\n",
+               clips->size(), data_dir.c_str());
   auto real = LoadRealClips(data_dir, *clips);
   if (!real.ok()) return Fail(std::string(real.status().message()));
   auto takes = LoadTakePair(data_dir);
@@ -545,21 +461,15 @@ int Main() {
     const double elapsed =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
             .count();
-    std::fprintf(stderr,
-                 "[%4d/%d] %3d%%  %4.0f s, ~%4.0f s left  %s\n",
-                 done,
-                 total,
-                 percent,
-                 elapsed,
-                 elapsed / done * (total - done),
+    std::fprintf(stderr, "[%4d/%d] %3d%%  %4.0f s, ~%4.0f s left  %s\n", done,
+                 total, percent, elapsed, elapsed / done * (total - done),
                  what.c_str());
   };
   auto result = RunExperiment(*fcrbm, *hfcrbm, **judge, options);
   if (!result.ok()) return Fail(std::string(result.status().message()));
 
   const std::string markdown =
-      ExperimentToMarkdown(*result,
-                           **judge,
+      ExperimentToMarkdown(*result, **judge,
                            absl::GetFlag(FLAGS_heatmap_dir).empty()
                                ? ""
                                : absl::GetFlag(FLAGS_markdown_image_dir));

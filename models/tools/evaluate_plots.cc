@@ -39,18 +39,15 @@ absl::Status WritePositionPlot(const ExperimentResult& result,
   }
   std::vector<Pair> sorted;
   for (const auto& [key, p] : pairs) sorted.push_back(p);
-  std::sort(sorted.begin(), sorted.end(), [](const Pair& x, const Pair& y) {
-    return x.real < y.real;
-  });
+  std::sort(sorted.begin(), sorted.end(),
+            [](const Pair& x, const Pair& y) { return x.real < y.real; });
   std::vector<render::Series> series = {{"real linear blend", {}},
                                         {"HFCRBM multi-path", {}},
                                         {"band, low", {}},
                                         {"band, high", {}}};
   for (const Pair& p : sorted) {
-    for (auto [k, v] : {std::pair{0, p.real},
-                        std::pair{1, p.model},
-                        std::pair{2, p.lo},
-                        std::pair{3, p.hi}}) {
+    for (auto [k, v] : {std::pair{0, p.real}, std::pair{1, p.model},
+                        std::pair{2, p.lo}, std::pair{3, p.hi}}) {
       series[k].values.push_back(v);
     }
   }
@@ -84,11 +81,8 @@ absl::StatusOr<std::pair<int, int>> ParseStylePair(const RealClips& clips,
 // b, for the real linear blend and HFCRBM multi-path (raw and served).
 absl::StatusOr<std::vector<std::string>> WriteWeightPlots(
     std::shared_ptr<const StyleModel> fcrbm,
-    std::shared_ptr<const StyleModel> hfcrbm,
-    const Judge& judge,
-    const ExperimentOptions& experiment,
-    int a,
-    int b,
+    std::shared_ptr<const StyleModel> hfcrbm, const Judge& judge,
+    const ExperimentOptions& experiment, int a, int b,
     const std::string& prefix) {
   const RealClips& clips = judge.clips();
   const std::string names[2] = {clips.clips[a].style, clips.clips[b].style};
@@ -105,22 +99,14 @@ absl::StatusOr<std::vector<std::string>> WriteWeightPlots(
     std::vector<MatrixD> clips_at(3);
     for (Approach approach :
          {Approach::kAnimationBlend, Approach::kHfcrbmMultiPath}) {
-      auto poses = BlendClip(approach,
-                             clips,
-                             fcrbm,
-                             hfcrbm,
-                             a,
-                             b,
-                             1 - weight_b,
-                             /*seed=*/1,
-                             frames,
-                             experiment.generation);
+      auto poses = BlendClip(approach, clips, fcrbm, hfcrbm, a, b, 1 - weight_b,
+                             /*seed=*/1, frames, experiment.generation);
       if (!poses.ok()) return poses.status();
       if (approach == Approach::kAnimationBlend) {
         clips_at[0] = *std::move(poses);
       } else {
-        clips_at[1] = CleanFootContact(
-            hfcrbm->skeleton, *calibration, *poses, experiment.served_cleanup);
+        clips_at[1] = CleanFootContact(hfcrbm->skeleton, *calibration, *poses,
+                                       experiment.served_cleanup);
         clips_at[2] = *std::move(poses);
       }
     }
@@ -136,10 +122,7 @@ absl::StatusOr<std::vector<std::string>> WriteWeightPlots(
         std::make_tuple(&lift, "ankle_lift", "ankle lift (m)")}) {
     render::LinePlotOptions options;
     options.title = absl::StrFormat("%s x %s: %s against the weight of %s",
-                                    names[0],
-                                    names[1],
-                                    unit,
-                                    names[1]);
+                                    names[0], names[1], unit, names[1]);
     options.x_label = absl::StrCat("weight of ", names[1]);
     options.x_start = 0;
     options.x_step = 0.1;

@@ -34,11 +34,8 @@ absl::StatusOr<std::pair<int, int>> ParseStylePair(const RealClips& clips,
 // <prefix>_ankle_lift.png and returns their paths.
 absl::StatusOr<std::vector<std::string>> WriteWeightPlots(
     std::shared_ptr<const StyleModel> fcrbm,
-    std::shared_ptr<const StyleModel> hfcrbm,
-    const Judge& judge,
-    const ExperimentOptions& experiment,
-    int a,
-    int b,
+    std::shared_ptr<const StyleModel> hfcrbm, const Judge& judge,
+    const ExperimentOptions& experiment, int a, int b,
     const std::string& prefix);
 
 }  // namespace stylemotion::evaluation

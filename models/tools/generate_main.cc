@@ -19,34 +19,22 @@
 #include "models/style_spec.h"
 
 ABSL_FLAG(std::string, model, "", "model file");
-ABSL_FLAG(std::string,
-          style,
-          "",
+ABSL_FLAG(std::string, style, "",
           "style weights, e.g. march=0.5,quickwalk=0.5");
 ABSL_FLAG(std::string, mode, "multipath", "label or multipath");
 ABSL_FLAG(double, seconds, 10, "seconds of motion to generate");
 ABSL_FLAG(uint64_t, seed, 1, "RNG seed; the same seed gives the same frames");
-ABSL_FLAG(std::string,
-          seed_clip,
-          "",
+ABSL_FLAG(std::string, seed_clip, "",
           "seed clip name (default: the first style in --style)");
-ABSL_FLAG(int,
-          seed_offset,
-          0,
+ABSL_FLAG(int, seed_offset, 0,
           "first frame of the seed window in the seed clip");
 ABSL_FLAG(int, gibbs, 0, "Gibbs iterations per frame (0: the model's default)");
-ABSL_FLAG(bool,
-          mean_field,
-          false,
+ABSL_FLAG(bool, mean_field, false,
           "use hidden probabilities instead of samples");
-ABSL_FLAG(bool,
-          foot_contact_cleanup,
-          false,
+ABSL_FLAG(bool, foot_contact_cleanup, false,
           "move the root by the planted feet so they do not slide, as the "
           "server streams it by default (models/foot_contact.h)");
-ABSL_FLAG(bool,
-          hold_planted_feet,
-          false,
+ABSL_FLAG(bool, hold_planted_feet, false,
           "with --foot_contact_cleanup, also bend planted legs (leg IK) to "
           "hold each foot where it touched down; changes the legs' pose");
 ABSL_FLAG(std::string, bvh, "", "BVH file to write");
@@ -64,12 +52,11 @@ std::string PoseChannelName(const mocap::Skeleton& skeleton, int channel) {
   static const char* kAxes[] = {"x", "y", "z"};
   if (channel < 3) return absl::StrCat("root_position_", kAxes[channel]);
   const int bone = (channel - 3) / 3;
-  return absl::StrCat(
-      skeleton.bones[bone].name, "_expmap_", kAxes[(channel - 3) % 3]);
+  return absl::StrCat(skeleton.bones[bone].name, "_expmap_",
+                      kAxes[(channel - 3) % 3]);
 }
 
-absl::Status WriteCsv(const std::string& path,
-                      const StyleModel& model,
+absl::Status WriteCsv(const std::string& path, const StyleModel& model,
                       const MatrixD& poses) {
   std::ostringstream out;
   out << "frame,time";
@@ -101,8 +88,8 @@ int Run() {
   const std::optional<InterpolationMode> mode =
       StringToInterpolationMode(absl::GetFlag(FLAGS_mode));
   if (!mode)
-    return Fail(absl::StrCat(
-        "--mode=", absl::GetFlag(FLAGS_mode), " is not label or multipath"));
+    return Fail(absl::StrCat("--mode=", absl::GetFlag(FLAGS_mode),
+                             " is not label or multipath"));
   absl::StatusOr<std::vector<float>> style =
       ParseStyleSpec(*model, absl::GetFlag(FLAGS_style));
   if (!style.ok()) return Fail(std::string(style.status().message()));
@@ -130,11 +117,9 @@ int Run() {
 
   const int frames = static_cast<int>(seconds * model->fps);
   if (frames < 1) {
-    return Fail(absl::StrCat("--seconds=",
-                             seconds,
+    return Fail(absl::StrCat("--seconds=", seconds,
                              " is less than one frame at the model's ",
-                             model->fps,
-                             " fps"));
+                             model->fps, " fps"));
   }
   MatrixD poses(frames, model->skeleton.pose_size());
   GeneratedFrame frame;
@@ -150,10 +135,7 @@ int Run() {
       return Fail(std::string(s.message()));
     }
     std::printf("wrote %s (%d frames, %.1f s at %.0f fps, %s %s, style %s)\n",
-                bvh.c_str(),
-                frames,
-                seconds,
-                model->fps,
+                bvh.c_str(), frames, seconds, model->fps,
                 ModelKindToString(model->kind),
                 InterpolationModeToString(*mode),
                 FormatStyleVector(*model, *style).c_str());

@@ -26,15 +26,11 @@
 ABSL_FLAG(std::string, model, "", "curves: model file");
 ABSL_FLAG(std::string, hfcrbm, "", "strip, feet: HFCRBM model file");
 ABSL_FLAG(std::string, fcrbm, "", "strip: FCRBM model file");
-ABSL_FLAG(std::string,
-          blend,
-          "march,quickwalk",
+ABSL_FLAG(std::string, blend, "march,quickwalk",
           "strip, feet: the two styles blended 50/50");
 ABSL_FLAG(double, seconds, 6, "strip, feet: seconds of motion (per row)");
 ABSL_FLAG(uint64_t, seed, 1, "strip: RNG seed");
-ABSL_FLAG(bool,
-          served,
-          false,
+ABSL_FLAG(bool, served, false,
           "strip: draw the model rows as the server streams them (after the "
           "foot-contact cleanup)");
 ABSL_FLAG(std::string, out, "", "PNG file to write");
@@ -88,9 +84,9 @@ int Curves() {
       {(*model)->kind == ModelKind::kHfcrbm ? "FCRBM (top)" : "FCRBM",
        p.top_curve});
   render::LinePlotOptions options;
-  options.title = absl::StrCat("Training of ",
-                               ModelKindToString((*model)->kind),
-                               ": reconstruction error per case");
+  options.title =
+      absl::StrCat("Training of ", ModelKindToString((*model)->kind),
+                   ": reconstruction error per case");
   options.y_label = "sum (v - v1)^2";
   options.log_y = true;
   if (absl::Status s =
@@ -104,8 +100,7 @@ int Curves() {
 absl::StatusOr<MatrixD> Generate(std::shared_ptr<const StyleModel> model,
                                  InterpolationMode mode,
                                  const std::vector<float>& style,
-                                 const std::string& seed_clip,
-                                 int frames) {
+                                 const std::string& seed_clip, int frames) {
   GeneratorOptions options;
   options.mode = mode;
   options.style = style;
@@ -140,10 +135,8 @@ int Strip() {
   // The FCRBM rows use the HFCRBM's style indices.
   const StyleModel& f = **fcrbm;
   if (h.kind != ModelKind::kHfcrbm || f.kind != ModelKind::kFcrbm) {
-    return Fail(absl::StrCat("--hfcrbm is a ",
-                             ModelKindToString(h.kind),
-                             " and --fcrbm a ",
-                             ModelKindToString(f.kind),
+    return Fail(absl::StrCat("--hfcrbm is a ", ModelKindToString(h.kind),
+                             " and --fcrbm a ", ModelKindToString(f.kind),
                              " model; pass one of each"));
   }
   if (f.style_names != h.style_names) {
@@ -154,8 +147,8 @@ int Strip() {
   for (int s : {a, b}) {
     const SeedClip* clip = h.FindSeedClip(h.style_names[s]);
     if (clip == nullptr) {
-      return Fail(absl::StrCat(
-          "the HFCRBM has no seed clip named '", h.style_names[s], "'"));
+      return Fail(absl::StrCat("the HFCRBM has no seed clip named '",
+                               h.style_names[s], "'"));
     }
     const int n = std::min<int>(*frames, clip->frames.rows());
     rows.push_back({absl::StrCat(h.style_names[s], " (data)"),
@@ -174,22 +167,17 @@ int Strip() {
       {*hfcrbm, InterpolationMode::kStyleLabel, "HFCRBM label"},
       {*hfcrbm, InterpolationMode::kMultiPath, "HFCRBM multi-path"}};
   for (const auto& approach : approaches) {
-    auto poses = Generate(
-        approach.model, approach.mode, blend, h.style_names[a], *frames);
+    auto poses = Generate(approach.model, approach.mode, blend,
+                          h.style_names[a], *frames);
     if (!poses.ok()) return Fail(std::string(poses.status().message()));
     rows.push_back({approach.label, *std::move(poses)});
   }
   render::StripOptions options;
-  options.title = absl::StrCat("50/50 ",
-                               styles[0],
-                               " x ",
-                               styles[1],
-                               ", seeded by ",
-                               styles[0],
-                               absl::GetFlag(FLAGS_served) ? ", served" : "",
-                               ": one frame every 0.2 s");
-  if (absl::Status s = render::WriteStickFigureStrip(
-          absl::GetFlag(FLAGS_out), h.skeleton, rows, options);
+  options.title = absl::StrCat(
+      "50/50 ", styles[0], " x ", styles[1], ", seeded by ", styles[0],
+      absl::GetFlag(FLAGS_served) ? ", served" : "", ": one frame every 0.2 s");
+  if (absl::Status s = render::WriteStickFigureStrip(absl::GetFlag(FLAGS_out),
+                                                     h.skeleton, rows, options);
       !s.ok()) {
     return Fail(std::string(s.message()));
   }
@@ -217,8 +205,8 @@ int Feet() {
   const absl::StatusOr<int> frames_or = FramesOfSeconds(h.fps);
   if (!frames_or.ok()) return Fail(std::string(frames_or.status().message()));
   const int frames = *frames_or;
-  auto raw = Generate(
-      *hfcrbm, InterpolationMode::kMultiPath, blend, styles[0], frames);
+  auto raw = Generate(*hfcrbm, InterpolationMode::kMultiPath, blend, styles[0],
+                      frames);
   if (!raw.ok()) return Fail(std::string(raw.status().message()));
   FootContactOptions holding;
   holding.hold_planted_feet = true;
@@ -245,11 +233,8 @@ int Feet() {
     series.push_back(std::move(s));
   }
   render::LinePlotOptions options;
-  options.title = absl::StrCat("Right toe base of a 50/50 ",
-                               styles[0],
-                               " x ",
-                               styles[1],
-                               " HFCRBM multi-path blend");
+  options.title = absl::StrCat("Right toe base of a 50/50 ", styles[0], " x ",
+                               styles[1], " HFCRBM multi-path blend");
   options.x_label = "seconds";
   options.x_start = 0;
   options.x_step = 1.0 / h.fps;

@@ -28,27 +28,19 @@
 #include "models/training_data.h"
 
 ABSL_FLAG(std::string, data_dir, "", "folder with the ASF and AMC files");
-ABSL_FLAG(std::string,
-          styles,
-          "",
+ABSL_FLAG(std::string, styles, "",
           "trial=style list, e.g. 105_19=march,105_17=quickwalk");
 ABSL_FLAG(std::string, kind, "hfcrbm", "fcrbm or hfcrbm");
 ABSL_FLAG(std::string, out, "", "model file to write");
-ABSL_FLAG(uint64_t,
-          seed,
-          1,
+ABSL_FLAG(uint64_t, seed, 1,
           "RNG seed for initialisation, batching and sampling");
 ABSL_FLAG(int, threads, 2, "cores used by training");
 ABSL_FLAG(int, drop_rate, 4, "keep every n-th frame of the 120 fps clips");
-ABSL_FLAG(double,
-          root_velocity_weight,
-          1,
+ABSL_FLAG(double, root_velocity_weight, 1,
           "scale of the root velocity features (heading change, forward and "
           "lateral speed) against the others in training");
 // FCRBM (or HFCRBM top layer).
-ABSL_FLAG(int,
-          hidden,
-          600,
+ABSL_FLAG(int, hidden, 600,
           "FCRBM hidden units (top layer of an HFCRBM: --top_hidden)");
 ABSL_FLAG(int, top_hidden, 360, "HFCRBM top-layer hidden units");
 ABSL_FLAG(int, order, 12, "FCRBM / top-layer order (frames of history)");
@@ -57,17 +49,11 @@ ABSL_FLAG(int, features, 100, "style feature units");
 ABSL_FLAG(int, epochs, 200, "FCRBM / top-layer epochs");
 ABSL_FLAG(int, cd_steps, 10, "CD steps of the FCRBM / top layer");
 ABSL_FLAG(int, batch_size, 100, "mini-batch size (both layers)");
-ABSL_FLAG(double,
-          gate_init_scale,
-          0.3,
+ABSL_FLAG(double, gate_init_scale, 0.3,
           "initial scale of label->feature and feature->factor weights");
-ABSL_FLAG(double,
-          past_noise,
-          -1,
+ABSL_FLAG(double, past_noise, -1,
           "std of noise added to the past; <0: 1 for Gaussian, 0 for binary");
-ABSL_FLAG(double,
-          past_mix,
-          0,
+ABSL_FLAG(double, past_mix, 0,
           "FCRBM / top layer: mix up to this fraction of another case's past "
           "into each case's (0: off)");
 ABSL_FLAG(double, lr_factors, 1e-2, "learning rate of visfac, featfac, hidfac");
@@ -75,9 +61,7 @@ ABSL_FLAG(double, lr_past_a, 1e-3, "learning rate of pastfacA, visfacA");
 ABSL_FLAG(double, lr_past_b, 1e-2, "learning rate of pastfacB, hidfacB");
 ABSL_FLAG(double, lr_labels, 1e-3, "learning rate of labelfeat");
 ABSL_FLAG(double, lr_biases, 1e-2, "learning rate of the FCRBM biases");
-ABSL_FLAG(double,
-          weight_decay,
-          2e-4,
+ABSL_FLAG(double, weight_decay, 2e-4,
           "weight decay (weights only, both layers)");
 ABSL_FLAG(double, momentum, 0.9, "momentum after epoch 5 (both layers)");
 // HFCRBM bottom layer.
@@ -88,9 +72,7 @@ ABSL_FLAG(int, bottom_cd_steps, 1, "reduced-CRBM CD steps");
 ABSL_FLAG(double, bottom_lr, 1e-3, "reduced-CRBM learning rate");
 // Generation defaults stored in the model.
 ABSL_FLAG(int, gibbs, 100, "default Gibbs iterations per generated frame");
-ABSL_FLAG(double,
-          init_noise,
-          0.05,
+ABSL_FLAG(double, init_noise, 0.05,
           "default noise on v_{t-1} that starts each frame's chain");
 
 namespace stylemotion {
@@ -109,14 +91,10 @@ class ProgressBar {
     const double eta = total_seconds_ / r.epoch * (r.total_epochs - r.epoch);
     const int width = 30, filled = width * r.epoch / r.total_epochs;
     std::fprintf(
-        stderr,
-        "\r[%s%s] %s epoch %d/%d  recon %.4f  ETA %s   ",
+        stderr, "\r[%s%s] %s epoch %d/%d  recon %.4f  ETA %s   ",
         std::string(filled, '=').c_str(),
-        std::string(width - filled, ' ').c_str(),
-        layer_.c_str(),
-        r.epoch,
-        r.total_epochs,
-        r.reconstruction_error,
+        std::string(width - filled, ' ').c_str(), layer_.c_str(), r.epoch,
+        r.total_epochs, r.reconstruction_error,
         absl::FormatDuration(absl::Seconds(static_cast<int>(eta))).c_str());
     if (r.epoch == r.total_epochs) std::fprintf(stderr, "\n");
     return !interrupted;
@@ -129,8 +107,7 @@ class ProgressBar {
 };
 
 int Fail(const absl::Status& status) {
-  std::fprintf(stderr,
-               "\nstylemotion-train: %s\n",
+  std::fprintf(stderr, "\nstylemotion-train: %s\n",
                std::string(status.message()).c_str());
   return 1;
 }
@@ -208,14 +185,10 @@ int Run(int argc, char** argv, const std::string& command) {
   for (const SeedClip& clip : data->seed_clips) {
     if (clip.frames.rows() < history) {
       return Fail(absl::InvalidArgumentError(
-          absl::StrCat("seed clip '",
-                       clip.name,
-                       "' has ",
-                       clip.frames.rows(),
+          absl::StrCat("seed clip '", clip.name, "' has ", clip.frames.rows(),
                        " frames; the model's history (--order",
                        *kind == ModelKind::kHfcrbm ? " + --bottom_order" : "",
-                       ") needs ",
-                       history)));
+                       ") needs ", history)));
     }
   }
   int frames = 0;
@@ -223,11 +196,8 @@ int Run(int argc, char** argv, const std::string& command) {
   std::fprintf(stderr,
                "stylemotion-train: %zu styles, %zu sequences, %d frames at "
                "%.0f fps, %d features\n",
-               clips->size(),
-               data->sequences.sequences.size(),
-               frames,
-               data->fps,
-               data->features.num_features());
+               clips->size(), data->sequences.sequences.size(), frames,
+               data->fps, data->features.num_features());
 
   const auto start = std::chrono::steady_clock::now();
 
@@ -264,9 +234,8 @@ int Run(int argc, char** argv, const std::string& command) {
     bottom.threads = absl::GetFlag(FLAGS_threads);
     ProgressBar bar("bottom");
     absl::StatusOr<CrbmWeights> w =
-        TrainCrbm(data->sequences, bottom, [&](const EpochReport& r) {
-          return bar.Update(r);
-        });
+        TrainCrbm(data->sequences, bottom,
+                  [&](const EpochReport& r) { return bar.Update(r); });
     if (!w.ok()) return Fail(w.status());
     model.bottom = *std::move(w);
     p.bottom_curve = bar.curve_;
@@ -332,12 +301,10 @@ int Run(int argc, char** argv, const std::string& command) {
 
   if (absl::Status s = ValidateModel(model); !s.ok()) return Fail(s);
   if (absl::Status s = WriteModelFile(model, out); !s.ok()) return Fail(s);
-  std::fprintf(stderr,
-               "stylemotion-train: wrote %s (%s, styles %s) in %.0f s\n",
-               out.c_str(),
-               ModelKindToString(model.kind),
-               absl::StrJoin(model.style_names, ",").c_str(),
-               p.training_seconds);
+  std::fprintf(
+      stderr, "stylemotion-train: wrote %s (%s, styles %s) in %.0f s\n",
+      out.c_str(), ModelKindToString(model.kind),
+      absl::StrJoin(model.style_names, ",").c_str(), p.training_seconds);
   return 0;
 }
 

@@ -54,8 +54,7 @@ inline double MaxWorldPositionError(const std::string& bvh_text,
   EXPECT_EQ(clip->frames.rows(), static_cast<long>(frames.size()));
   double max_error = 0.0;
   for (size_t f = 0;
-       f < frames.size() && f < static_cast<size_t>(clip->frames.rows());
-       ++f) {
+       f < frames.size() && f < static_cast<size_t>(clip->frames.rows()); ++f) {
     const std::vector<Vec3> points =
         EndPointsFromBvh(*clip, skeleton, static_cast<int>(f));
     EXPECT_EQ(frames[f].world_positions_size(), skeleton.joints_size());

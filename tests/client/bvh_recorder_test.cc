@@ -66,8 +66,7 @@ v1::Skeleton ToProtoSkeleton(const mocap::Skeleton& skeleton) {
 }
 
 // A frame as the server sends it for a pose row.
-v1::Frame ToProtoFrame(const mocap::Skeleton& skeleton,
-                       const double* pose,
+v1::Frame ToProtoFrame(const mocap::Skeleton& skeleton, const double* pose,
                        int index) {
   v1::Frame frame;
   frame.set_index(index);
@@ -125,12 +124,8 @@ TEST_F(BvhRecorderTest, RoundTripMatchesWorldPositions) {
   EXPECT_NEAR(clip->frame_time, 1.0 / 30.0, 1e-9);
   EXPECT_EQ(clip->joints[0].name, "root");
   EXPECT_THAT(clip->joints[0].channels,
-              ::testing::ElementsAre("Xposition",
-                                     "Yposition",
-                                     "Zposition",
-                                     "Zrotation",
-                                     "Xrotation",
-                                     "Yrotation"));
+              ::testing::ElementsAre("Xposition", "Yposition", "Zposition",
+                                     "Zrotation", "Xrotation", "Yrotation"));
 }
 
 TEST_F(BvhRecorderTest, MatchesTheModelLibrarysBvhWriter) {

@@ -63,16 +63,10 @@ TEST_F(CliTest, ModelsPrintsEveryModel) {
 }
 
 TEST_F(CliTest, StreamFastRecordMatchesTheStreamedWorldPositions) {
-  const testing::CommandResult r = Cli({"stream",
-                                        Server(),
-                                        "--model=default_hfcrbm",
-                                        "--style",
-                                        "march=1",
-                                        "--duration=1s",
-                                        "--fast",
-                                        "--seed=11",
-                                        "--gibbs=10",
-                                        "--record=cli_stream.bvh"});
+  const testing::CommandResult r =
+      Cli({"stream", Server(), "--model=default_hfcrbm", "--style", "march=1",
+           "--duration=1s", "--fast", "--seed=11", "--gibbs=10",
+           "--record=cli_stream.bvh"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("recorded"));
   EXPECT_THAT(r.err, HasSubstr("session"));
@@ -107,18 +101,10 @@ TEST_F(CliTest, StreamFastRecordMatchesTheStreamedWorldPositions) {
 }
 
 TEST_F(CliTest, StreamWithAScheduleChangesStyle) {
-  const testing::CommandResult r = Cli({"stream",
-                                        Server(),
-                                        "--style",
-                                        "march=1",
-                                        "--at",
-                                        "0.3s",
-                                        "march=0.5,quickwalk=0.5",
-                                        "--at=0.6s+0.2s",
-                                        "quickwalk=1",
-                                        "--duration=1s",
-                                        "--gibbs=10",
-                                        "--record=cli_schedule.bvh"});
+  const testing::CommandResult r =
+      Cli({"stream", Server(), "--style", "march=1", "--at", "0.3s",
+           "march=0.5,quickwalk=0.5", "--at=0.6s+0.2s", "quickwalk=1",
+           "--duration=1s", "--gibbs=10", "--record=cli_schedule.bvh"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   // Each key is timed to its frame (30 fps).
   EXPECT_THAT(r.err, HasSubstr("(frame 9) style -> march=0.50,quickwalk=0.50"));
@@ -134,16 +120,9 @@ TEST_F(CliTest, StreamWithAScheduleChangesStyle) {
 // 30-frame stream falls on frame 30) would never apply: it is not sent, and
 // the stream still ends well.
 TEST_F(CliTest, AKeyPastTheLastFrameIsNotSent) {
-  const testing::CommandResult r = Cli({"stream",
-                                        Server(),
-                                        "--style",
-                                        "march=1",
-                                        "--at",
-                                        "990ms",
-                                        "quickwalk=1",
-                                        "--duration=1s",
-                                        "--gibbs=10",
-                                        "--fast"});
+  const testing::CommandResult r =
+      Cli({"stream", Server(), "--style", "march=1", "--at", "990ms",
+           "quickwalk=1", "--duration=1s", "--gibbs=10", "--fast"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.err,
               HasSubstr("(frame 30) style -> quickwalk=1.00 (not sent: frame "
@@ -151,16 +130,9 @@ TEST_F(CliTest, AKeyPastTheLastFrameIsNotSent) {
 }
 
 TEST_F(CliTest, BakeWritesABvhClip) {
-  const testing::CommandResult r = Cli({"bake",
-                                        Server(),
-                                        "--style",
-                                        "march=1",
-                                        "--at",
-                                        "0.5s+0.25s",
-                                        "quickwalk=1",
-                                        "--duration=1s",
-                                        "--gibbs=10",
-                                        "--out=cli_bake.bvh"});
+  const testing::CommandResult r =
+      Cli({"bake", Server(), "--style", "march=1", "--at", "0.5s+0.25s",
+           "quickwalk=1", "--duration=1s", "--gibbs=10", "--out=cli_bake.bvh"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("baked"));
   absl::StatusOr<mocap::BvhClip> clip = mocap::ReadBvh("cli_bake.bvh");
@@ -171,13 +143,9 @@ TEST_F(CliTest, BakeWritesABvhClip) {
 // --bake_timeout bounds the bake call: a clip that cannot be baked in time
 // fails with the deadline, and the server goes on serving.
 TEST_F(CliTest, ABakeThatOverrunsBakeTimeoutFailsWithTheDeadline) {
-  const testing::CommandResult r = Cli({"bake",
-                                        Server(),
-                                        "--style",
-                                        "march",
-                                        "--duration=60s",
-                                        "--bake_timeout=50ms",
-                                        "--out=cli_bake_timeout.bvh"});
+  const testing::CommandResult r =
+      Cli({"bake", Server(), "--style", "march", "--duration=60s",
+           "--bake_timeout=50ms", "--out=cli_bake_timeout.bvh"});
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_THAT(r.err, HasSubstr("DEADLINE_EXCEEDED")) << r.err;
   const testing::CommandResult models = Cli({"models", Server()});
@@ -210,12 +178,8 @@ TEST_F(CliTest, AStreamFromAStoppedServerGivesUp) {
     kill(stopped->pid(), SIGSTOP);
   });
   const testing::CommandResult r =
-      Cli({"stream",
-           absl::StrCat("--server=", stopped->address()),
-           "--style",
-           "march",
-           "--duration=30s",
-           "--timeout=2s"});
+      Cli({"stream", absl::StrCat("--server=", stopped->address()), "--style",
+           "march", "--duration=30s", "--timeout=2s"});
   stopper.join();
   kill(stopped->pid(), SIGCONT);
   EXPECT_EQ(r.exit_code, 1) << r.err;
@@ -231,16 +195,8 @@ TEST_F(CliTest, BadArgumentsExitNonZeroWithOneClearLine) {
       {{"stream", server}, 2, "no style given"},
       {{"stream", server, "--style", "march=-1"}, 2, "must be finite and >= 0"},
       {{"stream", server, "--style", "march", "--at", "5s"}, 2, "--at needs"},
-      {{"stream",
-        server,
-        "--style",
-        "march",
-        "--at",
-        "2s",
-        "quickwalk",
-        "--at",
-        "1s",
-        "march"},
+      {{"stream", server, "--style", "march", "--at", "2s", "quickwalk", "--at",
+        "1s", "march"},
        2,
        "increasing time order"},
       {{"stream", server, "--style", "march", "--mode=sideways"},
@@ -251,19 +207,11 @@ TEST_F(CliTest, BadArgumentsExitNonZeroWithOneClearLine) {
        "--coordinates=mars"},
       {{"stream", server, "--style", "march", "--seed=abc"}, 2, "--seed=abc"},
       {{"stream", server, "--style", "march", "--gibbs=-1"}, 2, "--gibbs=-1"},
-      {{"stream",
-        server,
-        "--style",
-        "march",
-        "--raw_motion",
+      {{"stream", server, "--style", "march", "--raw_motion",
         "--hold_planted_feet"},
        2,
        "--raw_motion turns off"},
-      {{"stream",
-        server,
-        "--style",
-        "march",
-        "--coordinates=unity",
+      {{"stream", server, "--style", "march", "--coordinates=unity",
         "--record=x.bvh"},
        2,
        "needs --coordinates=native"},
@@ -274,10 +222,7 @@ TEST_F(CliTest, BadArgumentsExitNonZeroWithOneClearLine) {
        2,
        "unexpected argument 'stray'"},
       // Checked before streaming, not when the stream or the key gets there.
-      {{"stream",
-        server,
-        "--style",
-        "march",
+      {{"stream", server, "--style", "march",
         "--record=/nonexistent/dir/x.bvh"},
        2,
        "cannot write in '/nonexistent/dir/'"},
@@ -293,13 +238,7 @@ TEST_F(CliTest, BadArgumentsExitNonZeroWithOneClearLine) {
       {{"stream", server, "--style", "march", "--duration=1000h"},
        2,
        "must be in [0, 100h]"},
-      {{"bake",
-        server,
-        "--style",
-        "march",
-        "--at",
-        "12s",
-        "quickwalk",
+      {{"bake", server, "--style", "march", "--at", "12s", "quickwalk",
         "--out=x.bvh"},
        2,
        "--at 12s is not before the end of the motion (--duration=10s)"},

@@ -146,8 +146,7 @@ TEST(Types, NamesRoundTrip) {
   EXPECT_EQ(StringToInterpolationMode("MultiPath"),
             v1::INTERPOLATION_MODE_MULTI_PATH);
   EXPECT_FALSE(StringToInterpolationMode("sideways").has_value());
-  for (auto c : {v1::COORDINATE_SYSTEM_NATIVE,
-                 v1::COORDINATE_SYSTEM_UNITY,
+  for (auto c : {v1::COORDINATE_SYSTEM_NATIVE, v1::COORDINATE_SYSTEM_UNITY,
                  v1::COORDINATE_SYSTEM_UNREAL}) {
     EXPECT_EQ(StringToCoordinateSystem(CoordinateSystemToString(c)), c);
   }

@@ -40,37 +40,22 @@ bool ParseJson(const std::string& text, Json* out) {
 // Loopback rule.
 
 TEST(ValidateLoopbackTarget, AcceptsLoopbackTargets) {
-  for (const char* target : {"127.0.0.1:50051",
-                             "127.1.2.3:1",
-                             "localhost:50051",
-                             "LOCALHOST:8080",
-                             "[::1]:50051",
-                             "dns:///localhost:50051",
-                             "ipv4:127.0.0.1:9000",
-                             "ipv6:[::1]:9000"}) {
+  for (const char* target :
+       {"127.0.0.1:50051", "127.1.2.3:1", "localhost:50051", "LOCALHOST:8080",
+        "[::1]:50051", "dns:///localhost:50051", "ipv4:127.0.0.1:9000",
+        "ipv6:[::1]:9000"}) {
     EXPECT_TRUE(ValidateLoopbackTarget(target).ok()) << target;
   }
 }
 
 TEST(ValidateLoopbackTarget, RejectsEverythingElseWithAClearMessage) {
-  for (const char* target : {"10.0.0.1:50051",
-                             "192.168.1.1:50051",
-                             "0.0.0.0:50051",
-                             "128.0.0.1:50051",
-                             "example.com:50051",
-                             "localhost.example.com:50051",
-                             "[::]:50051",
-                             "[2001:db8::1]:50051",
-                             "::1:50051",
-                             "127.0.0.1",
-                             "127.0.0.1:",
-                             "127.0.0.1:0",
-                             "127.0.0.1:70000",
-                             "127.0.0.1:50x",
-                             "unix:/tmp/socket",
-                             "dns://8.8.8.8/localhost:50051",
-                             "ipv4:127.0.0.1:1,10.0.0.1:1",
-                             ""}) {
+  for (const char* target :
+       {"10.0.0.1:50051", "192.168.1.1:50051", "0.0.0.0:50051",
+        "128.0.0.1:50051", "example.com:50051", "localhost.example.com:50051",
+        "[::]:50051", "[2001:db8::1]:50051", "::1:50051", "127.0.0.1",
+        "127.0.0.1:", "127.0.0.1:0", "127.0.0.1:70000", "127.0.0.1:50x",
+        "unix:/tmp/socket", "dns://8.8.8.8/localhost:50051",
+        "ipv4:127.0.0.1:1,10.0.0.1:1", ""}) {
     const absl::Status status = ValidateLoopbackTarget(target);
     EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument) << target;
     EXPECT_THAT(std::string(status.message()), HasSubstr("loopback")) << target;
@@ -330,25 +315,13 @@ TEST(ReportToJson, IsWellFormedAndHasEveryField) {
   Json j;
   ASSERT_TRUE(ParseJson(text, &j)) << text;
   ASSERT_TRUE(j.is_object());
-  for (const char* key : {"server",
-                          "model_id",
-                          "mode",
-                          "fps",
-                          "sessions",
-                          "channels",
-                          "frames_delivered",
-                          "frames_expected",
-                          "frames_held_back",
-                          "frames_missing",
-                          "client_disconnects",
-                          "errors",
-                          "error_examples",
-                          "client_lateness_seconds",
-                          "server_lateness_seconds",
-                          "time_to_first_frame_seconds",
-                          "style_update_latency_seconds",
-                          "server_process",
-                          "meets_latency_target"}) {
+  for (const char* key :
+       {"server", "model_id", "mode", "fps", "sessions", "channels",
+        "frames_delivered", "frames_expected", "frames_held_back",
+        "frames_missing", "client_disconnects", "errors", "error_examples",
+        "client_lateness_seconds", "server_lateness_seconds",
+        "time_to_first_frame_seconds", "style_update_latency_seconds",
+        "server_process", "meets_latency_target"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
   EXPECT_EQ(j["frames_delivered"].get<double>(), 100);
@@ -587,16 +560,11 @@ TEST(FindCapacity, AServerThatDiesStopsTheSearch) {
 // --sweep runs one probe per N, prints one JSON object and draws the plot.
 TEST_F(LoadTestServerTest, BinarySweepsAndPlots) {
   ASSERT_NE(server_, nullptr);
-  testing::CommandResult run =
-      testing::RunCommand({STYLEMOTION_LOADTEST_PATH,
-                           absl::StrCat("--server=", server_->address()),
-                           "--sweep=1,2",
-                           "--probe_seconds=1",
-                           "--ramp_seconds=0",
-                           "--gibbs=10",
-                           "--json",
-                           "--plot_png=sweep.png"},
-                          absl::Seconds(60));
+  testing::CommandResult run = testing::RunCommand(
+      {STYLEMOTION_LOADTEST_PATH, absl::StrCat("--server=", server_->address()),
+       "--sweep=1,2", "--probe_seconds=1", "--ramp_seconds=0", "--gibbs=10",
+       "--json", "--plot_png=sweep.png"},
+      absl::Seconds(60));
   ASSERT_EQ(run.exit_code, 0) << run.err;
   Json j;
   ASSERT_TRUE(ParseJson(run.out, &j)) << run.out;
@@ -612,17 +580,14 @@ TEST_F(LoadTestServerTest, BinarySweepsAndPlots) {
 // A plot that cannot be written is a usage error before the probes run.
 TEST_F(LoadTestServerTest, BinaryChecksThePlotPathFirst) {
   ASSERT_NE(server_, nullptr);
-  testing::CommandResult run =
-      testing::RunCommand({STYLEMOTION_LOADTEST_PATH,
-                           absl::StrCat("--server=", server_->address()),
-                           "--sweep=1,2",
-                           "--probe_seconds=5",
-                           "--plot_png=/nonexistent/dir/sweep.png"},
-                          absl::Seconds(60));
+  testing::CommandResult run = testing::RunCommand(
+      {STYLEMOTION_LOADTEST_PATH, absl::StrCat("--server=", server_->address()),
+       "--sweep=1,2", "--probe_seconds=5",
+       "--plot_png=/nonexistent/dir/sweep.png"},
+      absl::Seconds(60));
   EXPECT_EQ(run.exit_code, 2) << run.err;
-  EXPECT_THAT(run.err,
-              HasSubstr("--plot_png=/nonexistent/dir/sweep.png: "
-                        "cannot write in '/nonexistent/dir/'"));
+  EXPECT_THAT(run.err, HasSubstr("--plot_png=/nonexistent/dir/sweep.png: "
+                                 "cannot write in '/nonexistent/dir/'"));
   EXPECT_THAT(run.out, Not(HasSubstr("N=1")));  // no probe ran
 }
 
@@ -634,15 +599,11 @@ TEST_F(LoadTestServerTest, BinaryRefusesRemoteServersAndPrintsJson) {
   EXPECT_EQ(refused.exit_code, 2);
   EXPECT_THAT(refused.err, HasSubstr("loopback"));
 
-  testing::CommandResult run =
-      testing::RunCommand({STYLEMOTION_LOADTEST_PATH,
-                           absl::StrCat("--server=", server_->address()),
-                           "--sessions=1",
-                           "--duration_seconds=1",
-                           "--ramp_seconds=0",
-                           "--gibbs=10",
-                           "--json"},
-                          absl::Seconds(30));
+  testing::CommandResult run = testing::RunCommand(
+      {STYLEMOTION_LOADTEST_PATH, absl::StrCat("--server=", server_->address()),
+       "--sessions=1", "--duration_seconds=1", "--ramp_seconds=0", "--gibbs=10",
+       "--json"},
+      absl::Seconds(30));
   ASSERT_EQ(run.exit_code, 0) << run.err;
   Json j;
   ASSERT_TRUE(ParseJson(run.out, &j)) << run.out;

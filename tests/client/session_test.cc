@@ -70,8 +70,8 @@ class SessionTest : public ::testing::Test {
   static std::string StyleOf(const v1::Frame& frame) {
     std::string out;
     for (const v1::StyleWeight& w : frame.style()) {
-      absl::StrAppend(
-          &out, w.style(), "=", std::round(w.weight() * 100) / 100, ";");
+      absl::StrAppend(&out, w.style(), "=", std::round(w.weight() * 100) / 100,
+                      ";");
     }
     return out;
   }
@@ -194,8 +194,7 @@ TEST_F(SessionTest, ATimedSetStyleAppliesFromItsFrame) {
   auto session = client_->OpenSession(options);
   ASSERT_TRUE(session.ok()) << session.status();
   ASSERT_TRUE((*session)
-                  ->SetStyle({{"quickwalk", 1.0f}},
-                             absl::ZeroDuration(),
+                  ->SetStyle({{"quickwalk", 1.0f}}, absl::ZeroDuration(),
                              /*at_frame=*/25)
                   .ok());
   std::vector<v1::Frame> frames;
@@ -541,8 +540,8 @@ TEST_F(SessionTest, BakeReturnsAClipThatRecordsToBvh) {
     ASSERT_TRUE(recorder->AddFrame(frame).ok());
   const std::vector<v1::Frame> frames(baked->frames().begin(),
                                       baked->frames().end());
-  EXPECT_LT(testing::MaxWorldPositionError(
-                recorder->Format(), baked->skeleton(), frames),
+  EXPECT_LT(testing::MaxWorldPositionError(recorder->Format(),
+                                           baked->skeleton(), frames),
             1e-3);
   EXPECT_EQ(StyleOf(frames.front()), "march=1;");
   EXPECT_EQ(StyleOf(frames.back()), "quickwalk=1;");
@@ -563,8 +562,8 @@ TEST_F(SessionTest, StreamedFramesRecordToBvhMatchingWorldPositions) {
   ASSERT_TRUE(recorder.ok()) << recorder.status();
   for (const v1::Frame& frame : frames)
     ASSERT_TRUE(recorder->AddFrame(frame).ok());
-  EXPECT_LT(testing::MaxWorldPositionError(
-                recorder->Format(), started->skeleton(), frames),
+  EXPECT_LT(testing::MaxWorldPositionError(recorder->Format(),
+                                           started->skeleton(), frames),
             1e-3);
 }
 

@@ -72,13 +72,8 @@ TEST(ParseScheduleDuration, RejectsNegativeAndGarbage) {
 }
 
 TEST(ParseStyleSchedule, ParsesTheIssueExample) {
-  auto schedule = ParseStyleSchedule({"--style",
-                                      "march=1",
-                                      "--at",
-                                      "5s",
-                                      "march=0.5,quickwalk=0.5",
-                                      "--at",
-                                      "10s",
+  auto schedule = ParseStyleSchedule({"--style", "march=1", "--at", "5s",
+                                      "march=0.5,quickwalk=0.5", "--at", "10s",
                                       "quickwalk=1"});
   ASSERT_TRUE(schedule.ok()) << schedule.status();
   ASSERT_EQ(schedule->size(), 3u);
@@ -94,12 +89,9 @@ TEST(ParseStyleSchedule, ParsesTheIssueExample) {
 }
 
 TEST(ParseStyleSchedule, ParsesTransitionsAndEqualsForms) {
-  auto schedule = ParseStyleSchedule({"--style=march=1",
-                                      "--at=5s+1.5s",
-                                      "quickwalk=1",
-                                      "--at",
-                                      "8+500ms",
-                                      "sadwalk"});
+  auto schedule =
+      ParseStyleSchedule({"--style=march=1", "--at=5s+1.5s", "quickwalk=1",
+                          "--at", "8+500ms", "sadwalk"});
   ASSERT_TRUE(schedule.ok()) << schedule.status();
   ASSERT_EQ(schedule->size(), 3u);
   EXPECT_EQ((*schedule)[1].at, absl::Seconds(5));
@@ -135,23 +127,11 @@ TEST(ParseStyleSchedule, RejectsBadSchedulesWithClearMessages) {
   EXPECT_THAT(
       ParseStyleSchedule({"--style", "march", "--at", "5s+x", "quickwalk"}),
       StatusHasMessage("transition"));
-  EXPECT_THAT(ParseStyleSchedule({"--style",
-                                  "march",
-                                  "--at",
-                                  "10s",
-                                  "quickwalk",
-                                  "--at",
-                                  "5s",
-                                  "march"}),
+  EXPECT_THAT(ParseStyleSchedule({"--style", "march", "--at", "10s",
+                                  "quickwalk", "--at", "5s", "march"}),
               StatusHasMessage("increasing time order"));
-  EXPECT_THAT(ParseStyleSchedule({"--style",
-                                  "march",
-                                  "--at",
-                                  "5s",
-                                  "quickwalk",
-                                  "--at",
-                                  "5s",
-                                  "march"}),
+  EXPECT_THAT(ParseStyleSchedule({"--style", "march", "--at", "5s", "quickwalk",
+                                  "--at", "5s", "march"}),
               StatusHasMessage("not after the previous key"));
   EXPECT_THAT(ParseStyleSchedule({"--at", "5s", "quickwalk"}),
               StatusHasMessage("no starting weights"));
@@ -198,23 +178,14 @@ TEST(SplitScheduleArgs, MovesScheduleOutOfArgv) {
   for (std::string& s : storage) argv.push_back(s.data());
   auto split = SplitScheduleArgs(static_cast<int>(argv.size()), argv.data());
   ASSERT_TRUE(split.ok()) << split.status();
-  EXPECT_THAT(split->schedule_tokens,
-              ElementsAre("--style",
-                          "march=1",
-                          "--at",
-                          "5s",
-                          "march=0.5,quickwalk=0.5",
-                          "--at=10s+1s",
-                          "quickwalk=1",
-                          "--style=x"));
+  EXPECT_THAT(
+      split->schedule_tokens,
+      ElementsAre("--style", "march=1", "--at", "5s", "march=0.5,quickwalk=0.5",
+                  "--at=10s+1s", "quickwalk=1", "--style=x"));
   std::vector<std::string> rest(split->rest.begin(), split->rest.end());
   EXPECT_THAT(rest,
-              ElementsAre("stylemotion",
-                          "stream",
-                          "--model=default_hfcrbm",
-                          "--fast",
-                          "--",
-                          "--at"));
+              ElementsAre("stylemotion", "stream", "--model=default_hfcrbm",
+                          "--fast", "--", "--at"));
 }
 
 TEST(SplitScheduleArgs, FailsWhenValuesAreMissing) {

@@ -141,8 +141,7 @@ class ServerProcess {
       server->address_ = absl::StrCat("127.0.0.1:", port);
       server->log_path_ = absl::StrCat("server_", port, ".log");
       std::vector<std::string> args = {
-          STYLEMOTION_SERVER_PATH,
-          absl::StrCat("--address=", server->address_),
+          STYLEMOTION_SERVER_PATH, absl::StrCat("--address=", server->address_),
           absl::StrCat("--models_dir=", ModelsDir())};
       args.insert(args.end(), extra_flags.begin(), extra_flags.end());
       server->pid_ = Spawn(args, server->log_path_, server->log_path_ + ".err");

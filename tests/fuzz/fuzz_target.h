@@ -14,16 +14,13 @@ extern "C" int LLVMFuzzerInitialize(int* argc, char*** argv);
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size);
 
 // A broken invariant: report it and abort, so the fuzzer keeps the input.
-#define FUZZ_CHECK(cond)                             \
-  do {                                               \
-    if (!(cond)) {                                   \
-      std::fprintf(stderr,                           \
-                   "%s:%d: FUZZ_CHECK(%s) failed\n", \
-                   __FILE__,                         \
-                   __LINE__,                         \
-                   #cond);                           \
-      std::abort();                                  \
-    }                                                \
+#define FUZZ_CHECK(cond)                                               \
+  do {                                                                 \
+    if (!(cond)) {                                                     \
+      std::fprintf(stderr, "%s:%d: FUZZ_CHECK(%s) failed\n", __FILE__, \
+                   __LINE__, #cond);                                   \
+      std::abort();                                                    \
+    }                                                                  \
   } while (0)
 
 #endif  // STYLEMOTION_TESTS_FUZZ_FUZZ_TARGET_H_

@@ -41,8 +41,8 @@ int main(int argc, char** argv) {
     }
     const std::string bytes((std::istreambuf_iterator<char>(in)),
                             std::istreambuf_iterator<char>());
-    std::fprintf(
-        stderr, "running %s (%zu bytes)\n", path.c_str(), bytes.size());
+    std::fprintf(stderr, "running %s (%zu bytes)\n", path.c_str(),
+                 bytes.size());
     LLVMFuzzerTestOneInput(reinterpret_cast<const uint8_t*>(bytes.data()),
                            bytes.size());
   }

@@ -98,8 +98,8 @@ void RunSession(const server::SessionConfig& config,
 void HandleSession(const v1::SessionRequest& request) {
   if (request.has_open()) {
     absl::StatusOr<server::SessionConfig> config =
-        server::SessionConfigFromProto(
-            request.open(), *registry, kMaxSessionGibbs);
+        server::SessionConfigFromProto(request.open(), *registry,
+                                       kMaxSessionGibbs);
     if (!config.ok()) return Refused(config.status());
     RunSession(*config, nullptr);
     return;
@@ -135,9 +135,7 @@ void HandleBake(const v1::BakeRequest& request) {
   }
   int64_t frames = 0;
   const absl::Status status = server::RunBake(
-      *spec,
-      absl::InfiniteFuture(),
-      [] { return absl::OkStatus(); },
+      *spec, absl::InfiniteFuture(), [] { return absl::OkStatus(); },
       [&](const GeneratedFrame& frame) {
         v1::Frame out;
         server::FillFrame(*spec->model, frame, spec->frame, &out);

@@ -118,8 +118,7 @@ BENCHMARK_CAPTURE(BM_Gemm, packed, true)
 
 // range(0) = sessions in the batch; every session has 2 styles (50/50 march +
 // quickwalk): 2 paths in multi-path mode, 1 fractional label otherwise.
-void BM_BatchStep(benchmark::State& state,
-                  ModelKind kind,
+void BM_BatchStep(benchmark::State& state, ModelKind kind,
                   InterpolationMode mode) {
   const auto model = LoadDefaultModel(kind);
   const int sessions = static_cast<int>(state.range(0));
@@ -177,17 +176,13 @@ void BM_BatchStep(benchmark::State& state,
       ->Arg(128)                                      \
       ->Unit(benchmark::kMillisecond)
 
-STYLEMOTION_BATCH_BENCHMARK(hfcrbm_multipath,
-                            ModelKind::kHfcrbm,
+STYLEMOTION_BATCH_BENCHMARK(hfcrbm_multipath, ModelKind::kHfcrbm,
                             InterpolationMode::kMultiPath);
-STYLEMOTION_BATCH_BENCHMARK(hfcrbm_label,
-                            ModelKind::kHfcrbm,
+STYLEMOTION_BATCH_BENCHMARK(hfcrbm_label, ModelKind::kHfcrbm,
                             InterpolationMode::kStyleLabel);
-STYLEMOTION_BATCH_BENCHMARK(fcrbm_multipath,
-                            ModelKind::kFcrbm,
+STYLEMOTION_BATCH_BENCHMARK(fcrbm_multipath, ModelKind::kFcrbm,
                             InterpolationMode::kMultiPath);
-STYLEMOTION_BATCH_BENCHMARK(fcrbm_label,
-                            ModelKind::kFcrbm,
+STYLEMOTION_BATCH_BENCHMARK(fcrbm_label, ModelKind::kFcrbm,
                             InterpolationMode::kStyleLabel);
 
 }  // namespace

@@ -65,9 +65,7 @@ using Frames = std::vector<std::vector<GeneratedFrame>>;
 // Runs the plans, batched through one BatchStepper when `batched`, else each
 // session alone through Generator::Step.
 Frames RunPlans(std::shared_ptr<const StyleModel> model,
-                const std::vector<Plan>& plans,
-                bool mean_field,
-                bool batched,
+                const std::vector<Plan>& plans, bool mean_field, bool batched,
                 int ticks = 20) {
   std::vector<std::unique_ptr<Generator>> generators;
   for (size_t i = 0; i < plans.size(); ++i) {
@@ -75,8 +73,7 @@ Frames RunPlans(std::shared_ptr<const StyleModel> model,
     EXPECT_TRUE(g.ok()) << g.status();
     generators.push_back(*std::move(g));
   }
-  BatchStepper stepper(model,
-                       static_cast<int>(plans.size()),
+  BatchStepper stepper(model, static_cast<int>(plans.size()),
                        static_cast<int>(plans.size()) * model->num_styles());
   Frames frames(plans.size());
   for (int t = 0; t < ticks; ++t) {
@@ -138,8 +135,7 @@ TEST_P(BatchStepperKinds, BatchesAreBitIdenticalToEachSessionAlone) {
 }
 
 INSTANTIATE_TEST_SUITE_P(
-    KindsAndSampling,
-    BatchStepperKinds,
+    KindsAndSampling, BatchStepperKinds,
     ::testing::Combine(::testing::Values(ModelKind::kFcrbm, ModelKind::kHfcrbm),
                        ::testing::Bool()),
     [](const auto& info) {

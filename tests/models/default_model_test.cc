@@ -63,11 +63,10 @@ Reference MeasureTrainingClip(const StyleModel& model,
   ref.leg_std = LegJointStd(model.skeleton, steady);
   const MatrixD run =
       poses.middleRows(longest.begin, longest.end - longest.begin);
-  ref.period = DominantGaitPeriod(GaitSignal(model.skeleton, run),
-                                  model.fps,
-                                  0.5,
-                                  std::min(2.5, 0.5 * run.rows() / model.fps))
-                   .seconds;
+  ref.period =
+      DominantGaitPeriod(GaitSignal(model.skeleton, run), model.fps, 0.5,
+                         std::min(2.5, 0.5 * run.rows() / model.fps))
+          .seconds;
   return ref;
 }
 
@@ -111,8 +110,7 @@ TEST_P(DefaultHfcrbmStyles, OneHotStyleGeneratesTwentySecondsOfItsWalk) {
   RecordProperty("period_ratio", std::to_string(gait.seconds / ref.period));
 }
 
-INSTANTIATE_TEST_SUITE_P(EveryStyle,
-                         DefaultHfcrbmStyles,
+INSTANTIATE_TEST_SUITE_P(EveryStyle, DefaultHfcrbmStyles,
                          ::testing::Range(0, 8));
 
 TEST(DefaultModels, LoadWithTheirDocumentedShapes) {

@@ -48,8 +48,8 @@ Conditioning Condition(const FcrbmWeights& w, Rng* rng, bool fractional_label) {
   }
   FcrbmStyleGates(w, c.label, &c.gates);
   FcrbmPastProjections(w, c.past, &c.alpha, &c.beta);
-  FcrbmDynamicBiases(
-      w, c.alpha, c.beta, c.gates, &c.visible_bias, &c.hidden_bias);
+  FcrbmDynamicBiases(w, c.alpha, c.beta, c.gates, &c.visible_bias,
+                     &c.hidden_bias);
   return c;
 }
 

@@ -36,8 +36,7 @@ std::shared_ptr<const StyleModel> SharedDefaultHfcrbm() {
 }
 
 std::array<Vec3, kFootPoints> FootPointsOf(
-    const mocap::Skeleton& skeleton,
-    const FootContactCalibration& calibration,
+    const mocap::Skeleton& skeleton, const FootContactCalibration& calibration,
     const double* pose_row) {
   const std::vector<Vec3> joints =
       mocap::JointWorldPositions(skeleton, pose_row);
@@ -50,8 +49,7 @@ std::array<Vec3, kFootPoints> FootPointsOf(
 // Mean horizontal speed (m/s) of foot points that stay within `height` of their
 // ground height over a frame step, as the judge measures skating.
 double Skating(const StyleModel& model,
-               const FootContactCalibration& calibration,
-               const MatrixD& poses,
+               const FootContactCalibration& calibration, const MatrixD& poses,
                double height = 0.03) {
   double sum = 0;
   int count = 0;
@@ -156,9 +154,7 @@ TEST(FootContactTest, FeetInTheAirKeepTheGeneratedRootMotion) {
 // within `height` of its ground height at both.
 double PlantedPointMotion(const StyleModel& model,
                           const FootContactCalibration& calibration,
-                          const MatrixD& poses,
-                          int t,
-                          double height = 0.03) {
+                          const MatrixD& poses, int t, double height = 0.03) {
   const auto p =
       FootPointsOf(model.skeleton, calibration, poses.row(t - 1).data());
   const auto q = FootPointsOf(model.skeleton, calibration, poses.row(t).data());
@@ -187,16 +183,15 @@ TEST(FootContactTest, HoldsPlantedFeetTheLegsDisagreeAboutAndLetsGoInTheAir) {
   const MatrixD pose = SeedPose(model, "sadwalk", 5);
   // Still for kStill frames (longer than the lock delay), swinging until kDrag.
   constexpr int kStill = 4, kDrag = 12, kAir = 8;
-  ASSERT_GT(
-      kStill,
-      std::lround(FootContactOptions{}.lock_delay_seconds * calibration->fps));
+  ASSERT_GT(kStill, std::lround(FootContactOptions{}.lock_delay_seconds *
+                                calibration->fps));
   MatrixD poses = pose.replicate(kDrag + kAir, 1);
   for (int t = 0; t < poses.rows(); ++t) {
     // A small extra thigh rotation about the thigh's own x axis (swing).
     const int step = std::clamp(t - kStill, 0, kDrag - 1 - kStill);
     const Mat3 swing = mocap::AxisRotation(mocap::DofKind::kRx, -0.4 * step);
-    const Vec3 r(
-        pose(0, 3 + 3 * thigh), pose(0, 4 + 3 * thigh), pose(0, 5 + 3 * thigh));
+    const Vec3 r(pose(0, 3 + 3 * thigh), pose(0, 4 + 3 * thigh),
+                 pose(0, 5 + 3 * thigh));
     const Vec3 swung =
         mocap::RotationToExpMap(swing * mocap::ExpMapToRotation(r));
     for (int k = 0; k < 3; ++k) poses(t, 3 + 3 * thigh + k) = swung[k];
@@ -215,8 +210,7 @@ TEST(FootContactTest, HoldsPlantedFeetTheLegsDisagreeAboutAndLetsGoInTheAir) {
   }
   std::printf(
       "largest planted-point step: root moved %.4f m, feet held %.4f m\n",
-      rooted_slide,
-      held_slide);
+      rooted_slide, held_slide);
   EXPECT_GT(rooted_slide, 0.002);  // a few mm a frame
   EXPECT_LT(held_slide, 0.1 * rooted_slide);
   // In the air the legs return to the generated pose.
@@ -308,11 +302,7 @@ TEST(FootContactTest, RemovesMostSkatingOfGeneratedWalks) {
     std::printf(
         "%s x %s: skating raw %.3f m/s, root moved %.3f m/s, feet held %.3f "
         "m/s\n",
-        a,
-        b,
-        raw,
-        root_skating,
-        held_skating);
+        a, b, raw, root_skating, held_skating);
     EXPECT_LT(root_skating, 0.5 * raw) << a << " x " << b;
     EXPECT_LT(held_skating, root_skating) << a << " x " << b;
     for (int c = 0; c < poses.cols(); ++c) {
@@ -364,10 +354,8 @@ TEST(FootContactTest, GeneratorOptionEqualsCleaningTheRawOutput) {
             CleanFootContact(model.skeleton, *model.foot_contact, raw_poses));
   FootContactOptions served_holding;  // the server's defaults, plus the hold
   served_holding.hold_planted_feet = true;
-  EXPECT_EQ(
-      held_poses,
-      CleanFootContact(
-          model.skeleton, *model.foot_contact, raw_poses, served_holding));
+  EXPECT_EQ(held_poses, CleanFootContact(model.skeleton, *model.foot_contact,
+                                         raw_poses, served_holding));
   EXPECT_NE(clean_poses, raw_poses);
   EXPECT_NE(held_poses, clean_poses);
 }
@@ -472,9 +460,7 @@ TEST(FootContactTest, TheServedRootKeepsTheModelsPace) {
   std::printf(
       "march x quickwalk: net travel raw %.2f m, root stage %.2f m, "
       "served %.2f m\n",
-      NetTravel(raw, from),
-      NetTravel(alone, from),
-      NetTravel(served, from));
+      NetTravel(raw, from), NetTravel(alone, from), NetTravel(served, from));
   EXPECT_LT(NetTravel(alone, from), 0.6 * NetTravel(raw, from));
   EXPECT_GT(
       NetTravel(served, from),
@@ -502,8 +488,7 @@ TEST(FootContactTest, HeadingHoldRemovesUnaskedTurning) {
     poses(t, 0) = position.x();
     poses(t, 2) = position.z();
     EXPECT_NEAR(RootHeading(r) - RootHeading(root),
-                std::remainder(turn * t, 2 * M_PI),
-                1e-9);
+                std::remainder(turn * t, 2 * M_PI), 1e-9);
   }
   HeadingHold hold(fps);
   MatrixD held = poses;
@@ -518,8 +503,8 @@ TEST(FootContactTest, HeadingHoldRemovesUnaskedTurning) {
   };
   // After the first second the heading no longer moves.
   for (int t = 31; t < held.rows(); ++t) {
-    EXPECT_NEAR(
-        std::remainder(heading(held, t) - heading(held, 30), 2 * M_PI), 0, 1e-6)
+    EXPECT_NEAR(std::remainder(heading(held, t) - heading(held, 30), 2 * M_PI),
+                0, 1e-6)
         << t;
   }
   for (int t = 0; t < held.rows(); ++t) {

@@ -20,8 +20,7 @@
 namespace stylemotion {
 namespace {
 
-void BM_GenerateFrame(benchmark::State& state,
-                      ModelKind kind,
+void BM_GenerateFrame(benchmark::State& state, ModelKind kind,
                       InterpolationMode mode) {
   static auto fcrbm = LoadDefaultModel(ModelKind::kFcrbm);
   static auto hfcrbm = LoadDefaultModel(ModelKind::kHfcrbm);
@@ -55,30 +54,22 @@ void BM_GenerateFrame(benchmark::State& state,
       static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
-BENCHMARK_CAPTURE(BM_GenerateFrame,
-                  fcrbm_label,
-                  ModelKind::kFcrbm,
+BENCHMARK_CAPTURE(BM_GenerateFrame, fcrbm_label, ModelKind::kFcrbm,
                   InterpolationMode::kStyleLabel)
     ->ArgsProduct({{100, 30}, {1, 2}})
     ->ArgNames({"gibbs", "styles"})
     ->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_GenerateFrame,
-                  fcrbm_multipath,
-                  ModelKind::kFcrbm,
+BENCHMARK_CAPTURE(BM_GenerateFrame, fcrbm_multipath, ModelKind::kFcrbm,
                   InterpolationMode::kMultiPath)
     ->ArgsProduct({{100, 30}, {1, 2}})
     ->ArgNames({"gibbs", "styles"})
     ->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_GenerateFrame,
-                  hfcrbm_label,
-                  ModelKind::kHfcrbm,
+BENCHMARK_CAPTURE(BM_GenerateFrame, hfcrbm_label, ModelKind::kHfcrbm,
                   InterpolationMode::kStyleLabel)
     ->ArgsProduct({{100, 30}, {1, 2}})
     ->ArgNames({"gibbs", "styles"})
     ->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_GenerateFrame,
-                  hfcrbm_multipath,
-                  ModelKind::kHfcrbm,
+BENCHMARK_CAPTURE(BM_GenerateFrame, hfcrbm_multipath, ModelKind::kHfcrbm,
                   InterpolationMode::kMultiPath)
     ->ArgsProduct({{100, 30}, {1, 2}})
     ->ArgNames({"gibbs", "styles"})
@@ -112,8 +103,8 @@ void BM_FootContactCleanup(benchmark::State& state) {
   FootContactOptions cleanup_options;
   cleanup_options.hold_planted_feet = state.range(0) != 0;
   cleanup_options.smooth_pose = state.range(1) != 0;
-  FootContactCleanup cleanup(
-      model->skeleton, *model->foot_contact, cleanup_options);
+  FootContactCleanup cleanup(model->skeleton, *model->foot_contact,
+                             cleanup_options);
   std::vector<double> row;
   int t = 0;
   for (auto _ : state) {

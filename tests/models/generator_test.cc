@@ -121,8 +121,7 @@ TEST_P(GeneratorModes, RampMovesTheWeightsInEffectMonotonically) {
 }
 
 INSTANTIATE_TEST_SUITE_P(
-    AllFour,
-    GeneratorModes,
+    AllFour, GeneratorModes,
     ::testing::Values(
         ModeCase{ModelKind::kFcrbm, InterpolationMode::kStyleLabel},
         ModeCase{ModelKind::kFcrbm, InterpolationMode::kMultiPath},

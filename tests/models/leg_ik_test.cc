@@ -45,8 +45,7 @@ const LegFixture& Fixture() {
 }
 
 // World rotation of a bone, by forward kinematics.
-Mat3 WorldRotation(const mocap::Skeleton& skeleton,
-                   int bone,
+Mat3 WorldRotation(const mocap::Skeleton& skeleton, int bone,
                    const double* pose) {
   if (bone == 0) return mocap::LocalRotation(skeleton, 0, pose);
   return WorldRotation(skeleton, skeleton.bones[bone].parent, pose) *
@@ -60,12 +59,9 @@ Vec3 Ankle(const LegFixture& f, const std::vector<double>& pose) {
 Vec3 Reach(const LegFixture& f, const Vec3& target, std::vector<double>* pose) {
   const std::vector<Vec3> joints =
       mocap::JointWorldPositions(f.skeleton, pose->data());
-  return ReachWithLeg(f.skeleton,
-                      f.leg,
+  return ReachWithLeg(f.skeleton, f.leg,
                       WorldRotation(f.skeleton, f.hip_bone, pose->data()),
-                      joints[f.hip_bone],
-                      target,
-                      pose->data());
+                      joints[f.hip_bone], target, pose->data());
 }
 
 // The knee's angle (degrees) about its one dof axis, and whether its rotation
@@ -127,13 +123,9 @@ TEST(LegIkTest, AChainWhoseShinIsNotAHingeChangesNothing) {
   std::vector<double> pose = f.pose;
   const std::vector<Vec3> joints =
       mocap::JointWorldPositions(f.skeleton, pose.data());
-  const Vec3 reached =
-      ReachWithLeg(f.skeleton,
-                   not_a_leg,
-                   WorldRotation(f.skeleton, parent, pose.data()),
-                   joints[parent],
-                   joints[f.leg.thigh] + Vec3(0.1, 0, 0),
-                   pose.data());
+  const Vec3 reached = ReachWithLeg(
+      f.skeleton, not_a_leg, WorldRotation(f.skeleton, parent, pose.data()),
+      joints[parent], joints[f.leg.thigh] + Vec3(0.1, 0, 0), pose.data());
   EXPECT_EQ(pose, f.pose);
   EXPECT_LT((reached - joints[f.leg.thigh]).norm(), 1e-9);
 }

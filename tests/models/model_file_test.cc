@@ -70,8 +70,7 @@ FcrbmWeights RandomFcrbm(int visible, bool binary_visible, std::mt19937* rng) {
   return w;
 }
 
-StyleModel MakeModel(ModelKind kind,
-                     bool reduced_bottom = true,
+StyleModel MakeModel(ModelKind kind, bool reduced_bottom = true,
                      uint32_t seed = 7) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> dist(-1.0, 1.0);
@@ -110,12 +109,8 @@ StyleModel MakeModel(ModelKind kind,
       Vec3(10 * dist(rng), 10 * dist(rng), 10 * dist(rng));
   mocap::Bone root;
   root.name = "root";
-  root.dofs = {mocap::DofKind::kTx,
-               mocap::DofKind::kTy,
-               mocap::DofKind::kTz,
-               mocap::DofKind::kRx,
-               mocap::DofKind::kRy,
-               mocap::DofKind::kRz};
+  root.dofs = {mocap::DofKind::kTx, mocap::DofKind::kTy, mocap::DofKind::kTz,
+               mocap::DofKind::kRx, mocap::DofKind::kRy, mocap::DofKind::kRz};
   mocap::Bone femur;
   femur.name = "lfemur";
   femur.parent = 0;
@@ -171,28 +166,25 @@ void ExpectSameModel(const StyleModel& a, const StyleModel& b) {
   ExpectBitIdentical(f.hidden_factors, g.hidden_factors, "hidden_factors");
   ExpectBitIdentical(f.feature_factors, g.feature_factors, "feature_factors");
   ExpectBitIdentical(f.past_factors_a, g.past_factors_a, "past_factors_a");
-  ExpectBitIdentical(
-      f.visible_factors_a, g.visible_factors_a, "visible_factors_a");
+  ExpectBitIdentical(f.visible_factors_a, g.visible_factors_a,
+                     "visible_factors_a");
   ExpectBitIdentical(f.past_factors_b, g.past_factors_b, "past_factors_b");
-  ExpectBitIdentical(
-      f.hidden_factors_b, g.hidden_factors_b, "hidden_factors_b");
+  ExpectBitIdentical(f.hidden_factors_b, g.hidden_factors_b,
+                     "hidden_factors_b");
   ExpectBitIdentical(f.label_features, g.label_features, "label_features");
   ExpectBitIdentical(f.visible_bias, g.visible_bias, "visible_bias");
   ExpectBitIdentical(f.hidden_bias, g.hidden_bias, "hidden_bias");
   EXPECT_EQ(a.bottom.order, b.bottom.order);
-  ExpectBitIdentical(a.bottom.visible_hidden,
-                     b.bottom.visible_hidden,
+  ExpectBitIdentical(a.bottom.visible_hidden, b.bottom.visible_hidden,
                      "bottom.visible_hidden");
-  ExpectBitIdentical(a.bottom.past_to_hidden,
-                     b.bottom.past_to_hidden,
+  ExpectBitIdentical(a.bottom.past_to_hidden, b.bottom.past_to_hidden,
                      "bottom.past_to_hidden");
-  ExpectBitIdentical(a.bottom.past_to_visible,
-                     b.bottom.past_to_visible,
+  ExpectBitIdentical(a.bottom.past_to_visible, b.bottom.past_to_visible,
                      "bottom.past_to_visible");
-  ExpectBitIdentical(
-      a.bottom.visible_bias, b.bottom.visible_bias, "bottom.visible_bias");
-  ExpectBitIdentical(
-      a.bottom.hidden_bias, b.bottom.hidden_bias, "bottom.hidden_bias");
+  ExpectBitIdentical(a.bottom.visible_bias, b.bottom.visible_bias,
+                     "bottom.visible_bias");
+  ExpectBitIdentical(a.bottom.hidden_bias, b.bottom.hidden_bias,
+                     "bottom.hidden_bias");
 
   EXPECT_EQ(a.features.channel_count, b.features.channel_count);
   EXPECT_EQ(a.features.kept_channels, b.features.kept_channels);
@@ -221,8 +213,8 @@ void ExpectSameModel(const StyleModel& a, const StyleModel& b) {
   for (size_t i = 0; i < a.seed_clips.size(); ++i) {
     EXPECT_EQ(a.seed_clips[i].name, b.seed_clips[i].name);
     EXPECT_EQ(a.seed_clips[i].style, b.seed_clips[i].style);
-    ExpectBitIdentical(
-        a.seed_clips[i].frames, b.seed_clips[i].frames, "seed frames");
+    ExpectBitIdentical(a.seed_clips[i].frames, b.seed_clips[i].frames,
+                       "seed frames");
   }
   EXPECT_EQ(a.fps, b.fps);
   EXPECT_EQ(a.defaults.gibbs_iterations, b.defaults.gibbs_iterations);
@@ -285,8 +277,7 @@ absl::Status ParseStatus(const std::string& bytes) {
 
 // Both ValidateModel and loading the serialized model reject `model` in
 // `section` with a message containing `message`.
-void ExpectRejected(const StyleModel& model,
-                    const std::string& section,
+void ExpectRejected(const StyleModel& model, const std::string& section,
                     const std::string& message) {
   const absl::Status validated = ValidateModel(model);
   EXPECT_EQ(validated.code(), absl::StatusCode::kInvalidArgument) << validated;
@@ -482,8 +473,8 @@ TEST(ModelFileTest, AnHfcrbmWithoutABottomHeaderIsRejected) {
 TEST(ModelFileTest, AnHfcrbmTopLayerMustSeeTheBottomHiddenUnits) {
   StyleModel model = MakeModel(ModelKind::kHfcrbm);
   model.bottom.visible_hidden = Matrix::Zero(4, 7);
-  ExpectRejected(
-      model, "header", "top fcrbm.num_visible is 6 but bottom.num_hidden is 4");
+  ExpectRejected(model, "header",
+                 "top fcrbm.num_visible is 6 but bottom.num_hidden is 4");
 }
 
 TEST(ModelFileTest, AnHfcrbmTopLayerMustHaveBinaryVisibleUnits) {
@@ -555,8 +546,7 @@ TEST(ModelFileTest, AWeightMatrixOfTheWrongShapeInMemoryIsRejected) {
   StyleModel model = MakeModel(ModelKind::kFcrbm);
   model.fcrbm.past_factors_a = Matrix::Zero(12, 4);
   ExpectRejected(
-      model,
-      "tensors",
+      model, "tensors",
       "tensor 'past_factors_a' has wrong shape; expected [14, 4], got [12, 4]");
 }
 
@@ -586,8 +576,7 @@ TEST(ModelFileTest, ANanInAWeightIsRejected) {
   StyleModel model = MakeModel(ModelKind::kHfcrbm);
   model.bottom.past_to_hidden(1, 2) = std::numeric_limits<float>::infinity();
   ExpectRejected(
-      model,
-      "tensors",
+      model, "tensors",
       "tensor 'bottom.past_to_hidden' has a non-finite value at index 16");
 }
 
@@ -598,31 +587,28 @@ TEST(ModelFileTest, AStyleCountThatDiffersFromTheLabelCountIsRejected) {
   StyleModel model = MakeModel(ModelKind::kFcrbm);
   model.style_names.push_back("jog");
   ExpectRejected(
-      model,
-      "styles",
+      model, "styles",
       "there are 3 style_names but fcrbm.num_labels is 2; they must be equal");
 }
 
 TEST(ModelFileTest, DuplicateStyleNamesAreRejected) {
   StyleModel model = MakeModel(ModelKind::kFcrbm);
   model.style_names[1] = "march";
-  ExpectRejected(
-      model, "styles", "style_names[1] 'march' duplicates style_names[0]");
+  ExpectRejected(model, "styles",
+                 "style_names[1] 'march' duplicates style_names[0]");
 }
 
 TEST(ModelFileTest, ASeedClipWithAnInvalidStyleIsRejected) {
   StyleModel model = MakeModel(ModelKind::kFcrbm);
   model.seed_clips[1].style = 2;
-  ExpectRejected(model,
-                 "seed clips",
+  ExpectRejected(model, "seed clips",
                  "seed clip 'walk_seed' has style 2; must be in [0, 2)");
 }
 
 TEST(ModelFileTest, ASeedClipShorterThanTheSeedFramesIsRejected) {
   StyleModel model = MakeModel(ModelKind::kHfcrbm);
   model.seed_clips[0].frames.conservativeResize(3, Eigen::NoChange);
-  ExpectRejected(model,
-                 "seed clips",
+  ExpectRejected(model, "seed clips",
                  "seed clip 'march_seed' has 3 frames; the model needs at "
                  "least seed_frames() 4");
 }
@@ -631,8 +617,7 @@ TEST(ModelFileTest, ASeedClipOfTheWrongWidthIsRejected) {
   StyleModel model = MakeModel(ModelKind::kFcrbm);
   model.seed_clips[0].frames = Matrix::Zero(5, 6);
   ExpectRejected(
-      model,
-      "seed clips",
+      model, "seed clips",
       "seed clip 'march_seed' frames have 6 columns; expected num_features 7");
 }
 
@@ -640,16 +625,14 @@ TEST(ModelFileTest, ASeedClipWithANanIsRejected) {
   StyleModel model = MakeModel(ModelKind::kFcrbm);
   model.seed_clips[1].frames(0, 1) = kNan;
   ExpectRejected(
-      model,
-      "seed clips",
+      model, "seed clips",
       "seed clip 'walk_seed' frames has a non-finite value at index 1");
 }
 
 TEST(ModelFileTest, FeaturesMustMatchTheVisibleLayer) {
   StyleModel model = MakeModel(ModelKind::kHfcrbm);
   model.features.kept_channels.pop_back();
-  ExpectRejected(model,
-                 "features",
+  ExpectRejected(model, "features",
                  "kept_channels has 6 channels but bottom.num_visible is 7; "
                  "they must be equal");
 }
@@ -658,8 +641,7 @@ TEST(ModelFileTest, KeptChannelsMustBeStrictlyAscending) {
   StyleModel model = MakeModel(ModelKind::kFcrbm);
   model.features.kept_channels[3] = 2;
   ExpectRejected(
-      model,
-      "features",
+      model, "features",
       "kept_channels[3] is 2 after kept_channels[2] 2; kept_channels must be "
       "strictly ascending");
 }
@@ -667,24 +649,22 @@ TEST(ModelFileTest, KeptChannelsMustBeStrictlyAscending) {
 TEST(ModelFileTest, KeptChannelsMustBeBelowTheChannelCount) {
   StyleModel model = MakeModel(ModelKind::kFcrbm);
   model.features.kept_channels.back() = 9;
-  ExpectRejected(model,
-                 "features",
+  ExpectRejected(model, "features",
                  "kept_channels[6] is 9; must be in [0, channel_count 9)");
 }
 
 TEST(ModelFileTest, AZeroStddevIsRejected) {
   StyleModel model = MakeModel(ModelKind::kFcrbm);
   model.features.stddev[4] = 0;
-  ExpectRejected(
-      model, "features", "stddev[4] is 0; must be positive and finite");
+  ExpectRejected(model, "features",
+                 "stddev[4] is 0; must be positive and finite");
 }
 
 TEST(ModelFileTest, FillValuesMustCoverEveryChannel) {
   StyleModel model = MakeModel(ModelKind::kFcrbm);
   model.features.fill_values.pop_back();
   ExpectRejected(
-      model,
-      "features",
+      model, "features",
       "fill_values has 8 values; expected one per channel, channel_count 9");
 }
 
@@ -694,16 +674,15 @@ TEST(ModelFileTest,
   model.skeleton.bones.push_back(model.skeleton.bones[1]);
   model.skeleton.bones.back().name = "ltibia";
   ExpectRejected(
-      model,
-      "skeleton",
+      model, "skeleton",
       "pose_size() is 12 (3 + 3 * 3 bones) but features.channel_count is 9");
 }
 
 TEST(ModelFileTest, ABoneWhoseParentComesAfterItIsRejected) {
   StyleModel model = MakeModel(ModelKind::kFcrbm);
   model.skeleton.bones[1].parent = 1;
-  ExpectRejected(
-      model, "skeleton", "bone 1 'lfemur' has parent 1; must be in [0, 1)");
+  ExpectRejected(model, "skeleton",
+                 "bone 1 'lfemur' has parent 1; must be in [0, 1)");
 }
 
 // The field checks a file of any origin goes through, one corruption each: the
@@ -715,44 +694,33 @@ TEST(ModelFileTest, EveryFieldCheckNamesWhatIsWrong) {
     std::string message;
   };
   for (const Case& c : std::vector<Case>{
-           {[](StyleModel* m) { m->fcrbm.binary_visible = true; },
-            "header",
+           {[](StyleModel* m) { m->fcrbm.binary_visible = true; }, "header",
             "fcrbm.binary_visible is true; an FCRBM model has Gaussian "
             "visible units"},
            {[](StyleModel* m) { m->features.mean.conservativeResize(6); },
-            "features",
-            "mean has 6 values; expected one per kept channel, 7"},
+            "features", "mean has 6 values; expected one per kept channel, 7"},
            {[](StyleModel* m) { m->features.stddev.conservativeResize(6); },
             "features",
             "stddev has 6 values; expected one per kept channel, 7"},
-           {[](StyleModel* m) { m->features.mean[2] = kNan; },
-            "features",
+           {[](StyleModel* m) { m->features.mean[2] = kNan; }, "features",
             "mean has a non-finite value at index 2"},
-           {[](StyleModel* m) { m->style_names[1] = ""; },
-            "styles",
+           {[](StyleModel* m) { m->style_names[1] = ""; }, "styles",
             "style_names[1] is empty"},
-           {[](StyleModel* m) { m->seed_clips[1].name = ""; },
-            "seed clips",
+           {[](StyleModel* m) { m->seed_clips[1].name = ""; }, "seed clips",
             "seed_clips[1] has an empty name"},
            {[](StyleModel* m) {
               m->seed_clips[1].name = m->seed_clips[0].name;
             },
-            "seed clips",
-            "seed clip name 'march_seed' appears more than once"},
-           {[](StyleModel* m) { m->skeleton.length_to_metres = 0; },
-            "skeleton",
+            "seed clips", "seed clip name 'march_seed' appears more than once"},
+           {[](StyleModel* m) { m->skeleton.length_to_metres = 0; }, "skeleton",
             "length_to_metres is 0; must be positive and finite"},
            {[](StyleModel* m) { m->skeleton.root_position.y() = kNan; },
-            "skeleton",
-            "root_position has a non-finite value at index 1"},
-           {[](StyleModel* m) { m->skeleton.bones[1].name = ""; },
-            "skeleton",
+            "skeleton", "root_position has a non-finite value at index 1"},
+           {[](StyleModel* m) { m->skeleton.bones[1].name = ""; }, "skeleton",
             "bone 1 has an empty name"},
            {[](StyleModel* m) { m->skeleton.bones[1].name = "root"; },
-            "skeleton",
-            "bone 1 'root' has the same name as bone 0"},
-           {[](StyleModel* m) { m->skeleton.bones[0].parent = 0; },
-            "skeleton",
+            "skeleton", "bone 1 'root' has the same name as bone 0"},
+           {[](StyleModel* m) { m->skeleton.bones[0].parent = 0; }, "skeleton",
             "bone 0 'root' is the root but has parent 0; must be -1"},
        }) {
     StyleModel model = MakeModel(ModelKind::kFcrbm);
@@ -824,11 +792,11 @@ TEST(ModelFileTest, AnUnknownDofIsRejected) {
 TEST(ModelFileTest, ANonPositiveFpsIsRejected) {
   StyleModel model = MakeModel(ModelKind::kFcrbm);
   model.fps = 0;
-  ExpectRejected(
-      model, "generation settings", "fps is 0; must be in (0, 1000]");
+  ExpectRejected(model, "generation settings",
+                 "fps is 0; must be in (0, 1000]");
   model.fps = 1e8;  // finite, but frame buffers of seconds x fps would not be
-  ExpectRejected(
-      model, "generation settings", "fps is 1e+08; must be in (0, 1000]");
+  ExpectRejected(model, "generation settings",
+                 "fps is 1e+08; must be in (0, 1000]");
 }
 
 // The defaults must lie within what GeneratorOptions accepts: a model file
@@ -836,18 +804,15 @@ TEST(ModelFileTest, ANonPositiveFpsIsRejected) {
 TEST(ModelFileTest, GenerationDefaultsOutsideTheGeneratorsLimitsAreRejected) {
   StyleModel model = MakeModel(ModelKind::kFcrbm);
   model.defaults.gibbs_iterations = 0;
-  ExpectRejected(model,
-                 "generation settings",
+  ExpectRejected(model, "generation settings",
                  "defaults.gibbs_iterations is 0; must be in [1, 10000]");
   model.defaults.gibbs_iterations = 2000000000;
   ExpectRejected(
-      model,
-      "generation settings",
+      model, "generation settings",
       "defaults.gibbs_iterations is 2000000000; must be in [1, 10000]");
   model.defaults.gibbs_iterations = 10;
   model.defaults.init_noise = 1e30f;
-  ExpectRejected(model,
-                 "generation settings",
+  ExpectRejected(model, "generation settings",
                  "defaults.init_noise is 1e+30; must be in [0, 10]");
 }
 

@@ -23,16 +23,9 @@ bool BitEqual(const float* a, const float* b, int n) {
 
 // Shapes of the models' products plus odd ones (columns not a multiple of any
 // register width, a single inner term).
-const std::vector<std::pair<int, int>> kShapes = {{360, 200},
-                                                  {200, 360},
-                                                  {62, 600},
-                                                  {600, 62},
-                                                  {4320, 200},
-                                                  {1, 1},
-                                                  {3, 17},
-                                                  {17, 33},
-                                                  {5, 8},
-                                                  {9, 47}};
+const std::vector<std::pair<int, int>> kShapes = {
+    {360, 200}, {200, 360}, {62, 600}, {600, 62}, {4320, 200},
+    {1, 1},     {3, 17},    {17, 33},  {5, 8},    {9, 47}};
 
 TEST(MultiplyPacked, MatchesEigensProduct) {
   for (const auto& [k, n] : kShapes) {
@@ -59,12 +52,8 @@ TEST(MultiplyPacked, ARowsResultDoesNotDependOnItsBatch) {
     const Matrix wide_x = RandomMatrix(40, k + 3, 3);
     Matrix wide_out = Matrix::Constant(40, n + 5, -7.0f);
     const int rows = 37;
-    MultiplyPacked(rows,
-                   wide_x.data(),
-                   static_cast<int>(wide_x.cols()),
-                   packed,
-                   wide_out.data(),
-                   static_cast<int>(wide_out.cols()));
+    MultiplyPacked(rows, wide_x.data(), static_cast<int>(wide_x.cols()), packed,
+                   wide_out.data(), static_cast<int>(wide_out.cols()));
     Matrix alone(1, n);
     for (int r = 0; r < rows; ++r) {
       MultiplyPacked(1, wide_x.row(r).data(), 0, packed, alone.data(), 0);

@@ -29,8 +29,7 @@ Clip LoadClip(const std::string& trial) {
   return clip;
 }
 
-double MaxJointDistance(const mocap::Skeleton& skeleton,
-                        const MatrixD& a,
+double MaxJointDistance(const mocap::Skeleton& skeleton, const MatrixD& a,
                         const MatrixD& b) {
   double worst = 0;
   for (int t = 0; t < a.rows(); ++t) {
@@ -62,8 +61,7 @@ TEST_P(PreprocessingRoundTrip, FeaturesReproduceJointWorldPositions) {
   EXPECT_LT(MaxJointDistance(clip.skeleton, poses, restored), 2e-3) << trial;
 }
 
-INSTANTIATE_TEST_SUITE_P(RealClips,
-                         PreprocessingRoundTrip,
+INSTANTIATE_TEST_SUITE_P(RealClips, PreprocessingRoundTrip,
                          ::testing::Values(std::make_tuple("105_19", 1),
                                            std::make_tuple("105_19", 4),
                                            std::make_tuple("105_17", 4),

@@ -146,8 +146,8 @@ bool IsPng(const std::filesystem::path& path) {
   std::array<unsigned char, 8> head = {};
   const size_t n = std::fread(head.data(), 1, head.size(), f);
   std::fclose(f);
-  const std::array<unsigned char, 8> png = {
-      0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  const std::array<unsigned char, 8> png = {0x89, 'P',  'N',  'G',
+                                            '\r', '\n', 0x1a, '\n'};
   return n == head.size() && head == png;
 }
 
@@ -196,9 +196,7 @@ TEST_F(ToolsTest, InterruptedTrainingLeavesNoModelFile) {
   const pid_t pid = fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
-    execl("/bin/sh",
-          "sh",
-          "-c",
+    execl("/bin/sh", "sh", "-c",
           ("exec " + TrainCommand(model, 100000) + " >/dev/null 2>&1").c_str(),
           static_cast<char*>(nullptr));
     _exit(127);

@@ -80,8 +80,7 @@ TEST_P(TrainFcrbmBothVisibleTypes,
   EXPECT_EQ(trained->binary_visible, binary);
 }
 
-INSTANTIATE_TEST_SUITE_P(GaussianAndBinary,
-                         TrainFcrbmBothVisibleTypes,
+INSTANTIATE_TEST_SUITE_P(GaussianAndBinary, TrainFcrbmBothVisibleTypes,
                          ::testing::Bool());
 
 TEST(TrainFcrbm, PastMixIsValidatedDeterministicAndChangesTraining) {
@@ -153,8 +152,7 @@ TEST(Training, CallbackCanCancel) {
   options.order = 2;
   options.epochs = 50;
   int calls = 0;
-  auto result = TrainCrbm(TwoStyleData().sequences,
-                          options,
+  auto result = TrainCrbm(TwoStyleData().sequences, options,
                           [&](const EpochReport&) { return ++calls < 2; });
   EXPECT_EQ(result.status().code(), absl::StatusCode::kCancelled);
   EXPECT_EQ(calls, 2);

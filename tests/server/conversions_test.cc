@@ -50,19 +50,19 @@ TEST(CoordinateTransform, UnityMirrorsTheLateralAxisAndKeepsMetres) {
 TEST(CoordinateTransform, UnrealIsZUpXForwardCentimetres) {
   const CoordinateTransform t = TransformFor(CoordinateSystem::kUnreal);
   ExpectNear(ConvertPosition(t, Vec3(0, 1, 0)), Vec3(0, 0, 100), 1e-12);  // up
-  ExpectNear(
-      ConvertPosition(t, Vec3(0, 0, 1)), Vec3(100, 0, 0), 1e-12);  // forward
-  ExpectNear(
-      ConvertPosition(t, Vec3(1, 0, 0)), Vec3(0, -100, 0), 1e-12);  // left
+  ExpectNear(ConvertPosition(t, Vec3(0, 0, 1)), Vec3(100, 0, 0),
+             1e-12);  // forward
+  ExpectNear(ConvertPosition(t, Vec3(1, 0, 0)), Vec3(0, -100, 0),
+             1e-12);  // left
   ExpectNear(ConvertPosition(t, Vec3(1, 2, 3)), Vec3(300, -100, 200), 1e-12);
   EXPECT_NEAR(t.basis.determinant(), -1.0, 1e-12);
 }
 
 TEST(CoordinateTransform, ConvertedRotationsAreProperAndCommuteWithPositions) {
   std::mt19937 rng(3);
-  for (CoordinateSystem system : {CoordinateSystem::kNative,
-                                  CoordinateSystem::kUnity,
-                                  CoordinateSystem::kUnreal}) {
+  for (CoordinateSystem system :
+       {CoordinateSystem::kNative, CoordinateSystem::kUnity,
+        CoordinateSystem::kUnreal}) {
     const CoordinateTransform t = TransformFor(system);
     for (int i = 0; i < 20; ++i) {
       const Mat3 r = RandomRotation(&rng);
@@ -70,8 +70,8 @@ TEST(CoordinateTransform, ConvertedRotationsAreProperAndCommuteWithPositions) {
       EXPECT_NEAR(converted.determinant(), 1.0, 1e-9);
       EXPECT_TRUE((converted * converted.transpose()).isIdentity(1e-9));
       const Vec3 v(0.3, -1.2, 0.8);
-      ExpectNear(
-          converted * ConvertPosition(t, v), ConvertPosition(t, r * v), 1e-9);
+      ExpectNear(converted * ConvertPosition(t, v), ConvertPosition(t, r * v),
+                 1e-9);
       // The quaternion is unit, w >= 0, and rotates like the matrix.
       const Quat q = RotationToQuat(converted);
       EXPECT_NEAR(q.norm(), 1.0, 1e-12);
@@ -117,9 +117,9 @@ class FrameConversionTest : public ::testing::Test {
 // converted world positions: offsets, rotations and positions went through one
 // basis change.
 TEST_F(FrameConversionTest, WorldPositionsMatchForwardKinematicsInEverySystem) {
-  for (CoordinateSystem system : {CoordinateSystem::kNative,
-                                  CoordinateSystem::kUnity,
-                                  CoordinateSystem::kUnreal}) {
+  for (CoordinateSystem system :
+       {CoordinateSystem::kNative, CoordinateSystem::kUnity,
+        CoordinateSystem::kUnreal}) {
     SCOPED_TRACE(CoordinateSystemToString(system));
     v1::Skeleton skeleton;
     FillSkeleton(hosted_->model->skeleton, system, &skeleton);

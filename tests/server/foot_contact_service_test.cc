@@ -41,12 +41,10 @@ class FootContactServiceTest : public ::testing::Test {
 
   // A fast 50/50 march + quickwalk multi-path session of `frames` frames with
   // exp-map channels.
-  std::vector<v1::Frame> Stream(bool raw_motion,
-                                bool hold_planted_feet,
-                                int frames,
-                                v1::SessionStarted* started) {
-    v1::SessionRequest open = OpenRequest(
-        "march", v1::PACING_AS_FAST_AS_READ, frames, /*rng_seed=*/11);
+  std::vector<v1::Frame> Stream(bool raw_motion, bool hold_planted_feet,
+                                int frames, v1::SessionStarted* started) {
+    v1::SessionRequest open = OpenRequest("march", v1::PACING_AS_FAST_AS_READ,
+                                          frames, /*rng_seed=*/11);
     *open.mutable_open()->add_style() = Weight("quickwalk", 1);
     open.mutable_open()->set_mode(v1::INTERPOLATION_MODE_MULTI_PATH);
     open.mutable_open()->set_include_exp_map(true);
@@ -158,9 +156,9 @@ TEST_F(FootContactServiceTest, HoldingFeetWithRawMotionIsRefused) {
 
 TEST_F(FootContactServiceTest, BakeReportsIt) {
   auto stub = v1::AnimationService::NewStub(channel_);
-  for (const auto& [raw, hold] : {std::pair{false, false},
-                                  std::pair{false, true},
-                                  std::pair{true, false}}) {
+  for (const auto& [raw, hold] :
+       {std::pair{false, false}, std::pair{false, true},
+        std::pair{true, false}}) {
     v1::BakeRequest request;
     request.set_model_id("default_hfcrbm");
     v1::StyleKey* key = request.add_schedule();

@@ -166,16 +166,15 @@ TEST(ServerMain, InvalidFlagsAreRefused) {
   // Frames generated ahead must fit in the outbox with room to spare.
   ServerProcess lookahead({"--address=127.0.0.1:0",
                            absl::StrCat("--models_dir=", testing::ModelsDir()),
-                           "--outbox_frames=4",
-                           "--lookahead_frames=4"});
+                           "--outbox_frames=4", "--lookahead_frames=4"});
   EXPECT_EQ(lookahead.WaitForExit(absl::Seconds(10)), 2);
   ServerProcess gibbs({"--address=127.0.0.1:0",
                        absl::StrCat("--models_dir=", testing::ModelsDir()),
                        "--max_session_gibbs_iterations=0"});
   EXPECT_EQ(gibbs.WaitForExit(absl::Seconds(10)), 2);
-  for (const char* keepalive : {"--keepalive_seconds=0",
-                                "--keepalive_timeout_seconds=nan",
-                                "--min_client_ping_seconds=-1"}) {
+  for (const char* keepalive :
+       {"--keepalive_seconds=0", "--keepalive_timeout_seconds=nan",
+        "--min_client_ping_seconds=-1"}) {
     SCOPED_TRACE(keepalive);
     ServerProcess bad({"--address=127.0.0.1:0",
                        absl::StrCat("--models_dir=", testing::ModelsDir()),

@@ -41,14 +41,12 @@ TEST(ToPrometheusText, HasHelpTypeAndValueForEachMetric) {
   m.scheduler.events_dropped = 5;
   m.scheduler.frames_held_back = 7;
   const std::string text = ToPrometheusText(m);
-  EXPECT_THAT(text,
-              HasSubstr("# TYPE stylemotion_sessions_active gauge\n"
-                        "stylemotion_sessions_active 3\n"));
+  EXPECT_THAT(text, HasSubstr("# TYPE stylemotion_sessions_active gauge\n"
+                              "stylemotion_sessions_active 3\n"));
   EXPECT_THAT(text, HasSubstr("stylemotion_sessions_max 64\n"));
-  EXPECT_THAT(text,
-              HasSubstr("# TYPE stylemotion_frames_generated_total "
-                        "counter\nstylemotion_frames_generated_total "
-                        "1234\n"));
+  EXPECT_THAT(text, HasSubstr("# TYPE stylemotion_frames_generated_total "
+                              "counter\nstylemotion_frames_generated_total "
+                              "1234\n"));
   EXPECT_THAT(text, HasSubstr("stylemotion_generation_seconds_total 1.5\n"));
   EXPECT_THAT(text, HasSubstr("stylemotion_bakes_failed_total 2\n"));
   EXPECT_THAT(text, HasSubstr("stylemotion_serving 1\n"));
@@ -105,8 +103,8 @@ TEST(ToPrometheusText, GivesTheCertificateExpiryOnlyWithTls) {
   EXPECT_THAT(ToPrometheusText(m), ::testing::Not(HasSubstr(kName)));
   m.tls_certificate_expiry_unix_seconds = 1797638400;
   EXPECT_THAT(ToPrometheusText(m),
-              HasSubstr(absl::StrCat(
-                  "# TYPE ", kName, " gauge\n", kName, " 1797638400\n")));
+              HasSubstr(absl::StrCat("# TYPE ", kName, " gauge\n", kName,
+                                     " 1797638400\n")));
 }
 
 TEST(ToPrometheusText, WritesHistogramsAsCumulativeBucketsSumAndCount) {
@@ -125,9 +123,9 @@ TEST(ToPrometheusText, WritesHistogramsAsCumulativeBucketsSumAndCount) {
                 "stylemotion_frame_lateness_seconds_bucket{le=\"+Inf\"} 3\n"
                 "stylemotion_frame_lateness_seconds_sum 2.0042\n"
                 "stylemotion_frame_lateness_seconds_count 3\n"));
-  for (const char* name : {"stylemotion_step_seconds",
-                           "stylemotion_time_to_first_frame_seconds",
-                           "stylemotion_style_update_delay_seconds"}) {
+  for (const char* name :
+       {"stylemotion_step_seconds", "stylemotion_time_to_first_frame_seconds",
+        "stylemotion_style_update_delay_seconds"}) {
     EXPECT_THAT(text, HasSubstr(absl::StrCat("# TYPE ", name, " histogram\n")));
     EXPECT_THAT(text, HasSubstr(absl::StrCat(name, "_count 0\n")));
   }

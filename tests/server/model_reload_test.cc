@@ -45,8 +45,7 @@ class ModelReloadTest : public ::testing::Test {
   // and renamed into place, as a deployment does.
   void Deploy(const std::string& source, const std::string& name) {
     const fs::path partial = dir_ / (name + ".partial");
-    fs::copy_file(fs::path(testing::ModelsDir()) / source,
-                  partial,
+    fs::copy_file(fs::path(testing::ModelsDir()) / source, partial,
                   fs::copy_options::overwrite_existing);
     fs::rename(partial, dir_ / name);
   }

@@ -156,11 +156,9 @@ TEST_F(OutboxTest, FillsLatenessAndDueTimeWhenTheWriteStarts) {
   EXPECT_GE(writer_.written[0].frame().lateness_seconds(), 0.05);
   EXPECT_LT(writer_.written[0].frame().lateness_seconds(), 5.0);
   EXPECT_NEAR(writer_.written[0].frame().due_unix_micros(),
-              absl::ToUnixMicros(ToWallTime(due)),
-              1000);
+              absl::ToUnixMicros(ToWallTime(due)), 1000);
   EXPECT_NEAR(writer_.written[0].frame().due_unix_micros(),
-              absl::ToUnixMicros(absl::Now() - absl::Milliseconds(50)),
-              50000);
+              absl::ToUnixMicros(absl::Now() - absl::Milliseconds(50)), 50000);
   // Not paced: neither.
   CompleteWrite();
   outbox_.PushFrame(FrameMessage(1), {});
@@ -181,12 +179,10 @@ TEST_F(OutboxTest, CallsOnRoomAfterEachCompletedWrite) {
 // SendDue() at or after that time, and what is queued behind it waits with it.
 TEST_F(OutboxTest, HeldFramesWaitForTheirDueTimeAndKeepOrder) {
   const absl::Time now = MonotonicNow();
-  EXPECT_TRUE(outbox_.PushFrame(FrameMessage(0),
-                                now - absl::Milliseconds(1),
+  EXPECT_TRUE(outbox_.PushFrame(FrameMessage(0), now - absl::Milliseconds(1),
                                 /*hold=*/true));
   EXPECT_EQ(writer_.writes_in_flight, 1);  // already due: written at once
-  EXPECT_TRUE(outbox_.PushFrame(FrameMessage(1),
-                                now + absl::Hours(1),
+  EXPECT_TRUE(outbox_.PushFrame(FrameMessage(1), now + absl::Hours(1),
                                 /*hold=*/true));
   EXPECT_TRUE(outbox_.PushEvent(EventMessage()));
   CompleteWrite();
@@ -232,8 +228,7 @@ TEST(Outbox, CountsTheLatenciesOfFrameWrites) {
   const absl::Time now = MonotonicNow();
   outbox.PushFrame(FrameMessage(0), now - absl::Milliseconds(40));
   outbox.OnWriteDone(true);
-  outbox.PushFrame(FrameMessage(1),
-                   now - absl::Milliseconds(2),
+  outbox.PushFrame(FrameMessage(1), now - absl::Milliseconds(2),
                    /*hold=*/false,
                    /*style_received=*/now - absl::Milliseconds(70));
   outbox.OnWriteDone(true);

@@ -116,11 +116,8 @@ std::vector<SessionSpec> MixedSpecs(int count) {
   return specs;
 }
 
-SessionConfig MakeConfig(const ModelRegistry& registry,
-                         const SessionSpec& spec,
-                         v1::Pacing pacing,
-                         uint64_t frames,
-                         bool mean_field) {
+SessionConfig MakeConfig(const ModelRegistry& registry, const SessionSpec& spec,
+                         v1::Pacing pacing, uint64_t frames, bool mean_field) {
   v1::SessionRequest request = OpenRequest("march", pacing, frames, spec.seed);
   v1::OpenSession* open = request.mutable_open();
   open->clear_style();
@@ -174,23 +171,16 @@ SchedulerOptions Options(int threads, int lookahead_frames = 0) {
 // passes (fast pacing: every pass steps every session, the writers never fill)
 // and the shard composition is fixed; returns each session's frames.
 std::vector<std::vector<v1::Frame>> RunFast(
-    const ModelRegistry& registry,
-    const std::vector<SessionSpec>& specs,
-    int threads,
-    int frames,
-    bool mean_field) {
+    const ModelRegistry& registry, const std::vector<SessionSpec>& specs,
+    int threads, int frames, bool mean_field) {
   Scheduler scheduler(Options(threads));
   std::vector<std::unique_ptr<RecordingWriter>> writers;
   for (size_t i = 0; i < specs.size(); ++i) {
     writers.push_back(std::make_unique<RecordingWriter>());
     // Ids in spec order (the map orders sessions by id).
-    scheduler.Open(absl::StrCat("s", 10 + i),
-                   writers.back()->outbox(),
-                   MakeConfig(registry,
-                              specs[i],
-                              v1::PACING_AS_FAST_AS_READ,
-                              frames,
-                              mean_field));
+    scheduler.Open(absl::StrCat("s", 10 + i), writers.back()->outbox(),
+                   MakeConfig(registry, specs[i], v1::PACING_AS_FAST_AS_READ,
+                              frames, mean_field));
   }
   scheduler.Start();
   for (const auto& writer : writers) {
@@ -274,13 +264,10 @@ TEST_P(ThreadedSchedulerTest, FramesAreBitIdenticalToEachSessionAlone) {
         RunFast(*registry_, specs, GetParam(), kFrames, mean_field);
     ASSERT_EQ(got.size(), specs.size());
     for (size_t i = 0; i < specs.size(); ++i) {
-      const std::vector<v1::Frame> alone =
-          AloneFrames(MakeConfig(*registry_,
-                                 specs[i],
-                                 v1::PACING_AS_FAST_AS_READ,
-                                 kFrames,
-                                 mean_field),
-                      kFrames);
+      const std::vector<v1::Frame> alone = AloneFrames(
+          MakeConfig(*registry_, specs[i], v1::PACING_AS_FAST_AS_READ, kFrames,
+                     mean_field),
+          kFrames);
       ASSERT_EQ(got[i].size(), alone.size()) << "session " << i;
       for (int f = 0; f < kFrames; ++f)
         EXPECT_EQ(got[i][f].index(), static_cast<uint64_t>(f));
@@ -301,13 +288,10 @@ TEST_P(ThreadedSchedulerTest, SessionsJoinAndLeaveDuringThreadedTicks) {
   std::vector<std::unique_ptr<RecordingWriter>> writers;
   for (int i = 0; i < kSessions; ++i) {
     writers.push_back(std::make_unique<RecordingWriter>());
-    scheduler.Open(absl::StrCat("rt", i),
-                   writers.back()->outbox(),
-                   MakeConfig(*registry_,
-                              specs[i],
-                              v1::PACING_REAL_TIME,
-                              kFrames,
-                              /*mean_field=*/false));
+    scheduler.Open(
+        absl::StrCat("rt", i), writers.back()->outbox(),
+        MakeConfig(*registry_, specs[i], v1::PACING_REAL_TIME, kFrames,
+                   /*mean_field=*/false));
     if (i % 4 == 3) scheduler.Cancel(absl::StrCat("rt", i - 2), "test leave");
     absl::SleepFor(absl::Milliseconds(15));  // joins land mid-schedule
   }
@@ -344,13 +328,10 @@ TEST_P(ThreadedSchedulerTest, StopEndsOpenSessionsAndJoinsTheThreads) {
     for (int i = 0; i < 6; ++i) {
       writers.push_back(std::make_unique<RecordingWriter>());
       scheduler.Open(
-          absl::StrCat("stop", i),
-          writers.back()->outbox(),
-          MakeConfig(*registry_,
-                     specs[i],
+          absl::StrCat("stop", i), writers.back()->outbox(),
+          MakeConfig(*registry_, specs[i],
                      i % 2 ? v1::PACING_REAL_TIME : v1::PACING_AS_FAST_AS_READ,
-                     0,
-                     false));
+                     0, false));
     }
     ASSERT_TRUE(WaitFor([&] {
       for (const auto& w : writers)
@@ -378,11 +359,9 @@ TEST_P(ThreadedSchedulerTest, LookaheadSendsTheSameFramesOnSchedule) {
     std::vector<std::unique_ptr<RecordingWriter>> writers;
     for (size_t i = 0; i < specs.size(); ++i) {
       writers.push_back(std::make_unique<RecordingWriter>());
-      scheduler.Open(
-          absl::StrCat("la", i),
-          writers.back()->outbox(),
-          MakeConfig(
-              *registry_, specs[i], v1::PACING_REAL_TIME, kFrames, true));
+      scheduler.Open(absl::StrCat("la", i), writers.back()->outbox(),
+                     MakeConfig(*registry_, specs[i], v1::PACING_REAL_TIME,
+                                kFrames, true));
     }
     const absl::Time start = MonotonicNow();
     scheduler.Start();
@@ -420,14 +399,8 @@ TEST(SessionLookahead, ResumeContinuesAfterTheFramesStillQueued) {
   FramePacer pacer;  // not started: nothing is released
   const absl::Time t0 = absl::FromUnixSeconds(1000000);
   absl::StatusOr<std::unique_ptr<Session>> created = Session::Create(
-      "s",
-      MakeConfig(*registry, spec, v1::PACING_REAL_TIME, 100, true),
-      outbox,
-      100,
-      t0,
-      t0,
-      kLookahead,
-      &pacer);
+      "s", MakeConfig(*registry, spec, v1::PACING_REAL_TIME, 100, true), outbox,
+      100, t0, t0, kLookahead, &pacer);
   ASSERT_TRUE(created.ok()) << created.status();
   Session& session = **created;
   const absl::Duration period = absl::Seconds(1.0 / session.model().fps);
@@ -483,11 +456,9 @@ TEST(SchedulerStats, CountEventsDroppedAndFramesHeldBackWhenASessionEnds) {
   ASSERT_NE(registry, nullptr);
   Scheduler scheduler(Options(1));
   StalledWriter writer;
-  const SessionConfig config = MakeConfig(*registry,
-                                          MixedSpecs(1)[0],
-                                          v1::PACING_REAL_TIME,
-                                          0,
-                                          /*mean_field=*/false);
+  const SessionConfig config =
+      MakeConfig(*registry, MixedSpecs(1)[0], v1::PACING_REAL_TIME, 0,
+                 /*mean_field=*/false);
   absl::StatusOr<StyleChange> change =
       StyleChangeFromProto(StyleRequest("sadwalk", 1).style(), *config.model);
   ASSERT_TRUE(change.ok()) << change.status();
@@ -523,8 +494,7 @@ TEST(SchedulerMemory, AnIdleSessionHoldsLittleHeap) {
   auto open_and_pause = [&](const std::string& id) {
     writers.push_back(std::make_unique<RecordingWriter>());
     RecordingWriter& writer = *writers.back();
-    scheduler.Open(id,
-                   writer.outbox(),
+    scheduler.Open(id, writer.outbox(),
                    MakeConfig(*registry, spec, v1::PACING_REAL_TIME, 0, false));
     EXPECT_TRUE(WaitFor([&] { return !writer.frames().empty(); }));
     scheduler.Control(id, ControlAction::kPause);
@@ -545,8 +515,7 @@ TEST(SchedulerMemory, AnIdleSessionHoldsLittleHeap) {
   scheduler.Stop();
 }
 
-INSTANTIATE_TEST_SUITE_P(GenerationThreads,
-                         ThreadedSchedulerTest,
+INSTANTIATE_TEST_SUITE_P(GenerationThreads, ThreadedSchedulerTest,
                          ::testing::Values(1, 2, 3),
                          [](const ::testing::TestParamInfo<int>& info) {
                            return absl::StrCat("Threads", info.param);

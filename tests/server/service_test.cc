@@ -52,8 +52,7 @@ float WeightOf(const v1::Frame& frame, const std::string& style) {
 
 // A blocking Bake that gives up after `timeout`.
 grpc::Status BakeWithin(v1::AnimationService::Stub& stub,
-                        const v1::BakeRequest& request,
-                        absl::Duration timeout,
+                        const v1::BakeRequest& request, absl::Duration timeout,
                         v1::BakeResponse* response) {
   grpc::ClientContext context;
   context.set_deadline(absl::ToChronoTime(absl::Now() + timeout));
@@ -76,11 +75,11 @@ struct AsyncBake {
   void Start(v1::AnimationService::Stub& stub, v1::BakeRequest bake) {
     request = std::move(bake);
     context.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(60)));
-    stub.async()->Bake(
-        &context, &request, &response, [this](grpc::Status result) {
-          status = std::move(result);
-          done.Notify();
-        });
+    stub.async()->Bake(&context, &request, &response,
+                       [this](grpc::Status result) {
+                         status = std::move(result);
+                         done.Notify();
+                       });
   }
   v1::BakeRequest request;
   grpc::ClientContext context;
@@ -116,8 +115,7 @@ uint64_t UpdateAppliesFrom(const std::vector<v1::SessionEvent>& events,
 
 // Reads `count` frames (and the events between them).
 std::vector<v1::Frame> ReadFrames(
-    SessionCall* call,
-    int count,
+    SessionCall* call, int count,
     std::vector<v1::SessionEvent>* events = nullptr) {
   std::vector<v1::Frame> frames;
   v1::Frame frame;
@@ -140,8 +138,8 @@ grpc::Status RawSessionStatus(grpc::Channel* channel,
   context.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(10)));
   std::unique_ptr<grpc::ClientReaderWriter<grpc::ByteBuffer, grpc::ByteBuffer>>
       stream(grpc::internal::ClientReaderWriterFactory<
-             grpc::ByteBuffer,
-             grpc::ByteBuffer>::Create(channel, method, &context));
+             grpc::ByteBuffer, grpc::ByteBuffer>::Create(channel, method,
+                                                         &context));
   for (const std::string& bytes : messages) {
     grpc::Slice slice(bytes);
     if (!stream->Write(grpc::ByteBuffer(&slice, 1))) break;
@@ -705,13 +703,12 @@ TEST_F(ServiceTest, BadRequestsGetTheirStatusCodes) {
         }
       };
     };
-    cases.push_back({"seed frames of the wrong width",
-                     {open(seed(width - 3, [](int, int) { return 0.1f; }))},
-                     grpc::StatusCode::INVALID_ARGUMENT,
-                     absl::StrCat("open.seed.frames[0].channels has ",
-                                  width - 3,
-                                  " values; model 'default_hfcrbm' needs ",
-                                  width)});
+    cases.push_back(
+        {"seed frames of the wrong width",
+         {open(seed(width - 3, [](int, int) { return 0.1f; }))},
+         grpc::StatusCode::INVALID_ARGUMENT,
+         absl::StrCat("open.seed.frames[0].channels has ", width - 3,
+                      " values; model 'default_hfcrbm' needs ", width)});
     cases.push_back({"NaN in the seed frames",
                      {open(seed(width,
                                 [nan](int t, int c) {
@@ -769,8 +766,7 @@ TEST_F(ServiceTest, BadRequestsGetTheirStatusCodes) {
     for (int i = 0; i <= Session::kMaxTimedStyleUpdates; ++i)
       requests.push_back(
           TimedStyleRequest(i % 2 ? "march" : "quickwalk", 1000 + i));
-    cases.push_back({"too many timed updates waiting",
-                     requests,
+    cases.push_back({"too many timed updates waiting", requests,
                      grpc::StatusCode::RESOURCE_EXHAUSTED,
                      "16 timed style updates are already waiting"});
   }
@@ -942,14 +938,9 @@ TEST_F(ServiceTest, BakeReturnsTheWholeClipWithItsSchedule) {
     wide.mutable_schedule(1)->set_time_seconds(1.0 / 30);
     wide.mutable_schedule(1)->set_transition_seconds(0);
     wide.mutable_schedule(1)->clear_style();
-    for (const char* style : {"march",
-                              "quickwalk",
-                              "slowwalk",
-                              "sadwalk",
-                              "sexywalk",
-                              "machowalk",
-                              "shywalk",
-                              "normalwalk"}) {
+    for (const char* style :
+         {"march", "quickwalk", "slowwalk", "sadwalk", "sexywalk", "machowalk",
+          "shywalk", "normalwalk"}) {
       *wide.mutable_schedule(1)->add_style() = Weight(style, 1);
     }
     wide.set_duration_seconds(1.0);
@@ -987,28 +978,21 @@ TEST_F(ServiceTest, BakeReturnsTheWholeClipWithItsSchedule) {
   // Bad bakes.
   for (auto [edit, code, field] :
        std::vector<std::tuple<std::function<void(v1::BakeRequest*)>,
-                              grpc::StatusCode,
-                              std::string>>{
+                              grpc::StatusCode, std::string>>{
            {[](v1::BakeRequest* r) { r->set_duration_seconds(0); },
-            grpc::StatusCode::INVALID_ARGUMENT,
-            "duration_seconds"},
+            grpc::StatusCode::INVALID_ARGUMENT, "duration_seconds"},
            {[](v1::BakeRequest* r) { r->set_duration_seconds(1e9); },
-            grpc::StatusCode::OUT_OF_RANGE,
-            "duration_seconds"},
+            grpc::StatusCode::OUT_OF_RANGE, "duration_seconds"},
            {[](v1::BakeRequest* r) { r->set_model_id("nope"); },
-            grpc::StatusCode::NOT_FOUND,
-            "model_id"},
+            grpc::StatusCode::NOT_FOUND, "model_id"},
            {[](v1::BakeRequest* r) {
               r->mutable_schedule(0)->set_time_seconds(0.5);
             },
-            grpc::StatusCode::INVALID_ARGUMENT,
-            "schedule[0].time_seconds"},
+            grpc::StatusCode::INVALID_ARGUMENT, "schedule[0].time_seconds"},
            {[](v1::BakeRequest* r) { r->clear_schedule(); },
-            grpc::StatusCode::INVALID_ARGUMENT,
-            "schedule"},
+            grpc::StatusCode::INVALID_ARGUMENT, "schedule"},
            {[](v1::BakeRequest* r) { r->mutable_schedule(1)->clear_style(); },
-            grpc::StatusCode::INVALID_ARGUMENT,
-            "schedule[1].style"},
+            grpc::StatusCode::INVALID_ARGUMENT, "schedule[1].style"},
            {[](v1::BakeRequest* r) {
               r->mutable_schedule(1)->set_time_seconds(
                   std::numeric_limits<double>::quiet_NaN());
@@ -1027,19 +1011,16 @@ TEST_F(ServiceTest, BakeReturnsTheWholeClipWithItsSchedule) {
             grpc::StatusCode::INVALID_ARGUMENT,
             "schedule[1].transition_seconds"},
            {[](v1::BakeRequest* r) { r->set_gibbs_iterations(-5); },
-            grpc::StatusCode::INVALID_ARGUMENT,
-            "gibbs_iterations"},
+            grpc::StatusCode::INVALID_ARGUMENT, "gibbs_iterations"},
            {[](v1::BakeRequest* r) {
               r->mutable_seed()->add_frames()->add_channels(0);
             },
-            grpc::StatusCode::INVALID_ARGUMENT,
-            "seed.frames"},
+            grpc::StatusCode::INVALID_ARGUMENT, "seed.frames"},
            {[](v1::BakeRequest* r) {
               r->set_raw_motion(true);
               r->set_hold_planted_feet(true);
             },
-            grpc::StatusCode::INVALID_ARGUMENT,
-            "hold_planted_feet"},
+            grpc::StatusCode::INVALID_ARGUMENT, "hold_planted_feet"},
        }) {
     v1::BakeRequest bad = request;
     edit(&bad);
@@ -1078,8 +1059,7 @@ TEST_F(ServiceTest, ReflectionListsTheService) {
       stream(grpc::internal::ClientReaderWriterFactory<
              reflection::ServerReflectionRequest,
              reflection::ServerReflectionResponse>::Create(channel_.get(),
-                                                           method,
-                                                           &context));
+                                                           method, &context));
   reflection::ServerReflectionRequest request;
   request.set_list_services("");
   ASSERT_TRUE(stream->Write(request));
@@ -1359,8 +1339,8 @@ class FreezableProxy {
     socklen_t length = sizeof(address);
     if (bind(listener_, reinterpret_cast<sockaddr*>(&address), length) != 0 ||
         listen(listener_, 1) != 0 ||
-        getsockname(
-            listener_, reinterpret_cast<sockaddr*>(&address), &length) != 0) {
+        getsockname(listener_, reinterpret_cast<sockaddr*>(&address),
+                    &length) != 0) {
       return;
     }
     port_ = ntohs(address.sin_port);
@@ -1386,8 +1366,7 @@ class FreezableProxy {
     target.sin_family = AF_INET;
     target.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
     target.sin_port = htons(static_cast<uint16_t>(target_port_));
-    if (connect(server_,
-                reinterpret_cast<sockaddr*>(&target),
+    if (connect(server_, reinterpret_cast<sockaddr*>(&target),
                 sizeof(target)) != 0) {
       return;
     }

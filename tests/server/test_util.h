@@ -73,8 +73,7 @@ inline std::unique_ptr<AnimationServer> StartServer(
 inline std::shared_ptr<grpc::Channel> Connect(
     int port, const grpc::ChannelArguments& args = {}) {
   return grpc::CreateCustomChannel(absl::StrCat("127.0.0.1:", port),
-                                   grpc::InsecureChannelCredentials(),
-                                   args);
+                                   grpc::InsecureChannelCredentials(), args);
 }
 
 // Waits up to `timeout` for `done`, polling every 10 ms.
@@ -98,8 +97,7 @@ inline v1::StyleWeight Weight(const std::string& style, float weight) {
 // An open request for the HFCRBM default with cheap generation.
 inline v1::SessionRequest OpenRequest(
     const std::string& style = "march",
-    v1::Pacing pacing = v1::PACING_AS_FAST_AS_READ,
-    uint64_t frame_limit = 0,
+    v1::Pacing pacing = v1::PACING_AS_FAST_AS_READ, uint64_t frame_limit = 0,
     uint64_t rng_seed = 7) {
   v1::SessionRequest request;
   v1::OpenSession* open = request.mutable_open();

@@ -68,14 +68,12 @@ class TlsTest : public ::testing::Test {
     return server.ok() ? *std::move(server) : nullptr;
   }
   static ServerTlsFiles ServerFiles(bool require_client_cert = false) {
-    return {Cert("server.pem"),
-            Cert("server.key"),
+    return {Cert("server.pem"), Cert("server.key"),
             require_client_cert ? Cert("ca.pem") : ""};
   }
 
   // ListModels through the client library with these client TLS files.
-  static absl::Status List(int port,
-                           const ClientTlsFiles& tls,
+  static absl::Status List(int port, const ClientTlsFiles& tls,
                            const std::string& server_name = "") {
     absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> credentials =
         MakeChannelCredentials(tls);
@@ -96,15 +94,14 @@ class TlsTest : public ::testing::Test {
     return dir;
   }
   static void Install(const std::string& cert_name, const fs::path& to) {
-    fs::copy_file(
-        *certs_ / cert_name, to, fs::copy_options::overwrite_existing);
+    fs::copy_file(*certs_ / cert_name, to,
+                  fs::copy_options::overwrite_existing);
   }
 
   // The certificate's notAfter in Unix seconds, from the openssl command.
   static int64_t OpensslNotAfter(const std::string& pem) {
     const std::string command =
-        absl::StrCat("date -u -d \"$(openssl x509 -noout -enddate -in ",
-                     pem,
+        absl::StrCat("date -u -d \"$(openssl x509 -noout -enddate -in ", pem,
                      " | cut -d= -f2)\" +%s");
     FILE* pipe = popen(command.c_str(), "r");
     if (pipe == nullptr) return -1;
@@ -202,8 +199,8 @@ TEST_F(TlsTest, MutualTlsRefusesClientsWithoutACertificateItsCaSigned) {
           .ok());
   for (const ClientTlsFiles& refused :
        {ClientTlsFiles{true, ca, "", ""},
-        ClientTlsFiles{
-            true, ca, Cert("other_client.pem"), Cert("other_client.key")}}) {
+        ClientTlsFiles{true, ca, Cert("other_client.pem"),
+                       Cert("other_client.key")}}) {
     ExpectRefused(List(server->port(), refused), "Socket closed");
   }
 }
@@ -321,8 +318,8 @@ TEST_F(TlsTest, FilesThatFailTheChecksKeepTheCertificateInUse) {
   ServerOptions options;
   options.address = "127.0.0.1:0";
   options.metrics_address = "127.0.0.1:0";
-  options.tls = {
-      (live / "server.pem").string(), (live / "server.key").string(), ""};
+  options.tls = {(live / "server.pem").string(), (live / "server.key").string(),
+                 ""};
   absl::StatusOr<std::unique_ptr<AnimationServer>> started =
       AnimationServer::Start(options, testing::LoadModels());
   ASSERT_TRUE(started.ok()) << started.status();
@@ -379,8 +376,7 @@ TEST_F(TlsTest, FilesThatFailTheChecksKeepTheCertificateInUse) {
   // command line reads it.
   const std::string expiry_line =
       absl::StrCat("stylemotion_tls_certificate_expiry_timestamp_seconds ",
-                   OpensslNotAfter(Cert("renewed.pem")),
-                   "\n");
+                   OpensslNotAfter(Cert("renewed.pem")), "\n");
   EXPECT_TRUE(absl::StrContains(scrape->body, expiry_line)) << expiry_line;
 }
 
@@ -388,15 +384,14 @@ TEST_F(TlsTest, AMutualTlsServerTakesARenewedClientCa) {
   const fs::path live = LiveDir();
   Install("ca.pem", live / "client_ca.pem");
   std::unique_ptr<AnimationServer> server =
-      StartServer({Cert("server.pem"),
-                   Cert("server.key"),
+      StartServer({Cert("server.pem"), Cert("server.key"),
                    (live / "client_ca.pem").string()});
   ASSERT_NE(server, nullptr);
   const std::string ca = Cert("ca.pem");
-  const ClientTlsFiles first_client{
-      true, ca, Cert("client.pem"), Cert("client.key")};
-  const ClientTlsFiles other_client{
-      true, ca, Cert("other_client.pem"), Cert("other_client.key")};
+  const ClientTlsFiles first_client{true, ca, Cert("client.pem"),
+                                    Cert("client.key")};
+  const ClientTlsFiles other_client{true, ca, Cert("other_client.pem"),
+                                    Cert("other_client.key")};
   EXPECT_TRUE(List(server->port(), first_client).ok());
   ExpectRefused(List(server->port(), other_client), "Socket closed");
   // A client connected before the renewal, on one channel.
@@ -415,8 +410,8 @@ TEST_F(TlsTest, AMutualTlsServerTakesARenewedClientCa) {
       testing::WaitFor([&] { return List(server->port(), other_client).ok(); },
                        absl::Seconds(10 * kTlsRefreshSeconds)));
   ExpectRefused(List(server->port(), first_client), "Socket closed");
-  // Its connection was authenticated before, and stays (docs/OPERATIONS.md: revoking a
-  // client's access takes a restart).
+  // Its connection was authenticated before, and stays (docs/OPERATIONS.md:
+  // revoking a client's access takes a restart).
   EXPECT_TRUE(connected.ListModels().ok());
 }
 
@@ -441,9 +436,7 @@ TEST_F(TlsTest, BadClientTlsFilesAreRefusedBeforeConnecting) {
       {{false, Cert("ca.pem"), Cert("client.pem"), Cert("server.key")},
        "--tls_key_file: " + Cert("server.key") +
            " is not the key of the first certificate in --tls_cert_file"},
-      {{false,
-        Cert("ca.pem"),
-        Cert("server.pem"),
+      {{false, Cert("ca.pem"), Cert("server.pem"),
         Cert("server_encrypted.key")},
        "is encrypted"},
       {{false, Cert("ca.pem"), Cert("weak.pem"), Cert("weak.key")},

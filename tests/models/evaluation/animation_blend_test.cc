@@ -23,8 +23,8 @@ TEST(TimeWarpedBlend, OfAClipWithItselfIsAWalkOfThatStyle) {
   const RealClips& clips = testing::DefaultClips();
   const Judge& judge = testing::DefaultJudge();
   AnimationBlendOptions options;
-  auto poses = TimeWarpedBlend(
-      clips.skeleton, clips.clips[0], clips.clips[0], clips.fps, options);
+  auto poses = TimeWarpedBlend(clips.skeleton, clips.clips[0], clips.clips[0],
+                               clips.fps, options);
   ASSERT_TRUE(poses.ok()) << poses.status();
   ASSERT_EQ(poses->rows(), options.frames);
   const Verdict v = judge.Evaluate(*poses, 0, 0);
@@ -34,8 +34,8 @@ TEST(TimeWarpedBlend, OfAClipWithItselfIsAWalkOfThatStyle) {
 TEST(TimeWarpedBlend, OfTwoStylesIsFiniteAndTakesThePaceBetweenThem) {
   const RealClips& clips = testing::DefaultClips();
   const Judge& judge = testing::DefaultJudge();
-  auto poses = TimeWarpedBlend(
-      clips.skeleton, clips.clips[0], clips.clips[1], clips.fps, {});
+  auto poses = TimeWarpedBlend(clips.skeleton, clips.clips[0], clips.clips[1],
+                               clips.fps, {});
   ASSERT_TRUE(poses.ok()) << poses.status();
   ASSERT_TRUE(poses->allFinite());
   const ClipMeasurement m = judge.Measure(*poses);
@@ -49,10 +49,9 @@ TEST(TimeWarpedBlend, RejectsBadOptions) {
   const RealClips& clips = testing::DefaultClips();
   AnimationBlendOptions options;
   options.weight_a = 2;
-  EXPECT_FALSE(
-      TimeWarpedBlend(
-          clips.skeleton, clips.clips[0], clips.clips[1], clips.fps, options)
-          .ok());
+  EXPECT_FALSE(TimeWarpedBlend(clips.skeleton, clips.clips[0], clips.clips[1],
+                               clips.fps, options)
+                   .ok());
 }
 
 }  // namespace

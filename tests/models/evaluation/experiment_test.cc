@@ -128,16 +128,12 @@ TEST(BlendClip, GenerationSettingsReachTheGenerator) {
   ASSERT_NE(hfcrbm, nullptr);
   const RealClips& clips = testing::DefaultJudge().clips();
   auto clip = [&](const GenerationSettings& g, uint64_t seed) {
-    absl::StatusOr<MatrixD> poses = BlendClip(Approach::kHfcrbmMultiPath,
-                                              clips,
-                                              nullptr,
-                                              hfcrbm,
-                                              /*a=*/0,
-                                              /*b=*/1,
-                                              /*weight_a=*/0.5,
-                                              seed,
-                                              /*frames=*/20,
-                                              g);
+    absl::StatusOr<MatrixD> poses =
+        BlendClip(Approach::kHfcrbmMultiPath, clips, nullptr, hfcrbm,
+                  /*a=*/0,
+                  /*b=*/1,
+                  /*weight_a=*/0.5, seed,
+                  /*frames=*/20, g);
     EXPECT_TRUE(poses.ok()) << poses.status();
     return poses.ok() ? *poses : MatrixD();
   };

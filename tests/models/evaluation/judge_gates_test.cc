@@ -39,8 +39,8 @@ const std::vector<Clip>& RealBlends() {
         if (a == b) continue;
         AnimationBlendOptions options;
         options.frames = JudgedFrames();
-        auto poses = TimeWarpedBlend(
-            clips.skeleton, clips.clips[a], clips.clips[b], clips.fps, options);
+        auto poses = TimeWarpedBlend(clips.skeleton, clips.clips[a],
+                                     clips.clips[b], clips.fps, options);
         EXPECT_TRUE(poses.ok()) << poses.status();
         if (poses.ok()) out->push_back({a, b, *std::move(poses)});
       }
@@ -54,9 +54,7 @@ const std::vector<Clip>& RealBlends() {
 std::vector<MatrixD> WalkingWindowsOf(const RealClip& clip, double fps) {
   const int length = JudgedFrames();
   std::vector<MatrixD> out;
-  for (int start : WalkingWindows(clip.poses(),
-                                  fps,
-                                  length,
+  for (int start : WalkingWindows(clip.poses(), fps, length,
                                   static_cast<int>(std::lround(2 * fps)),
                                   kWalkingSpeedFraction)) {
     out.push_back(clip.poses().middleRows(start, length));
@@ -88,8 +86,8 @@ MatrixD StyleAlone(int s) {
   const RealClips& clips = testing::DefaultClips();
   AnimationBlendOptions options;
   options.frames = JudgedFrames();
-  auto alone = TimeWarpedBlend(
-      clips.skeleton, clips.clips[s], clips.clips[s], clips.fps, options);
+  auto alone = TimeWarpedBlend(clips.skeleton, clips.clips[s], clips.clips[s],
+                               clips.fps, options);
   EXPECT_TRUE(alone.ok()) << alone.status();
   return alone.ok() ? *std::move(alone) : MatrixD();
 }
@@ -109,8 +107,7 @@ TEST(JudgeGates, RealLinearBlendsPass) {
     c5 += v.c5;
     all += v.success();
     if (!v.success()) {
-      std::printf("%s x %s: %s\n",
-                  judge.clips().clips[clip.a].style.c_str(),
+      std::printf("%s x %s: %s\n", judge.clips().clips[clip.a].style.c_str(),
                   judge.clips().clips[clip.b].style.c_str(),
                   v.FailureSummary().c_str());
     }
@@ -120,12 +117,7 @@ TEST(JudgeGates, RealLinearBlendsPass) {
       "GATE real 50/50 linear blends: C4 v2 %.1f%%, C3.net_speed %.1f%%, C5 "
       "%.1f%%, whole judge %.1f%% of %d; net speed %.3f-%.3f of the "
       "expectation\n",
-      Percent(c4, n),
-      Percent(speed, n),
-      Percent(c5, n),
-      Percent(all, n),
-      n,
-      lo,
+      Percent(c4, n), Percent(speed, n), Percent(c5, n), Percent(all, n), n, lo,
       hi);
   EXPECT_GE(c4, 0.9 * n);
   EXPECT_GE(speed, 0.9 * n);
@@ -168,14 +160,8 @@ TEST(JudgeGates, ASecondTakeIsReadAsItsStyle) {
       "GATE 105_34: nearest normalwalk in %.1f%% of %d moving windows; C3 "
       "passes %d/%d and C5 %d/%d of its 10 s windows as normalwalk; judged as "
       "a blend of normalwalk and another style, %.1f%% of %d fail C4 v2\n",
-      Percent(nearest, moving),
-      moving,
-      c3,
-      n,
-      c5,
-      n,
-      Percent(blend_fails, blend_cases),
-      blend_cases);
+      Percent(nearest, moving), moving, c3, n, c5, n,
+      Percent(blend_fails, blend_cases), blend_cases);
   EXPECT_GE(nearest, 0.85 * moving);
   EXPECT_EQ(c3, n);
   EXPECT_EQ(c5, n);
@@ -197,8 +183,7 @@ double AloneFailRate(const std::vector<std::pair<int, MatrixD>>& clips,
       const Verdict v = judge.Decide(m, a, b);
       fails += !v.c4 || !v.c5;
       if (v.c4 && v.c5) {
-        std::printf("%s of %s passes as a blend with %s\n",
-                    what,
+        std::printf("%s of %s passes as a blend with %s\n", what,
                     judge.clips().clips[a].style.c_str(),
                     judge.clips().clips[b].style.c_str());
       }
@@ -207,9 +192,7 @@ double AloneFailRate(const std::vector<std::pair<int, MatrixD>>& clips,
   std::printf(
       "GATE one style alone (%s) judged as a blend: %.1f%% of %d fail C4 v2 "
       "or C5\n",
-      what,
-      Percent(fails, cases),
-      cases);
+      what, Percent(fails, cases), cases);
   return static_cast<double>(fails) / cases;
 }
 
@@ -278,10 +261,7 @@ TEST(JudgeGates, ARootThatDoesNotTravelAsTheLegsWalkFailsNetSpeed) {
     std::printf(
         "GATE root travel x %.2f: %.1f%% of %zu straight real walks and %.1f%% "
         "of %zu real 10 s windows fail C3.net_speed\n",
-        factor,
-        100 * on_straight,
-        straight.size(),
-        100 * on_windows,
+        factor, 100 * on_straight, straight.size(), 100 * on_windows,
         windows.size());
     EXPECT_EQ(on_straight, 1.0) << "travel x " << factor;
     EXPECT_GE(on_windows, 0.6) << "travel x " << factor;
@@ -291,8 +271,7 @@ TEST(JudgeGates, ARootThatDoesNotTravelAsTheLegsWalkFailsNetSpeed) {
 TEST(JudgeGates, DampedCuesFailC5) {
   const double rate = BrokenFailRate(
       RealBlends(),
-      [](const MatrixD& p) { return testing::ScaleJointSwing(p, 0.7); },
-      "C5");
+      [](const MatrixD& p) { return testing::ScaleJointSwing(p, 0.7); }, "C5");
   std::printf("GATE cues damped to 0.7: %.1f%% of the real blends fail C5\n",
               100 * rate);
   EXPECT_GE(rate, 0.75);

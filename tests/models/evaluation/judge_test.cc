@@ -56,8 +56,7 @@ TEST(Judge, PassesAtLeast95PercentOfRealWalkingWindows) {
   }
   for (int s = 0; s < 8; ++s) {
     std::printf("%-10s %2d/%2d windows pass\n",
-                judge.clips().clips[s].style.c_str(),
-                style_passed[s],
+                judge.clips().clips[s].style.c_str(), style_passed[s],
                 style_windows[s]);
     EXPECT_GT(style_windows[s], 0);
   }
@@ -129,8 +128,7 @@ TEST(Judge, FailsALiftedClipOnC2) {
 
 TEST(Judge, FailsAWrongStyleJudgedAsABlendOfTwoOthersOnC4) {
   ExpectBrokenWindowsFail(
-      [](const MatrixD& poses, int) { return poses; },
-      4,
+      [](const MatrixD& poses, int) { return poses; }, 4,
       [](int s) { return std::make_pair((s + 1) % 8, (s + 2) % 8); });
 }
 

@@ -64,13 +64,11 @@ TEST(PairSeparationToMarkdown, SummarisesEachApproachWithMedians) {
     r.separation.fraction_on_a = on_a;
     return r;
   };
-  const std::string markdown =
-      PairSeparationToMarkdown({row("steady", -30, 5, 0.0),
-                                row("swinging", 2, 20, 0.5),
-                                row("steady", 10, 5, 1.0),
-                                row("swinging", -6, 30, 0.3),
-                                row("steady", 20, 10, 0.9)},
-                               0.15);
+  const std::string markdown = PairSeparationToMarkdown(
+      {row("steady", -30, 5, 0.0), row("swinging", 2, 20, 0.5),
+       row("steady", 10, 5, 1.0), row("swinging", -6, 30, 0.3),
+       row("steady", 20, 10, 0.9)},
+      0.15);
   // steady: offsets 30, 10, 20 -> 20; swings 5, 5, 10 -> 5; ratios 6, 2, 2 ->
   // 2; no clip with 15% of its windows on each side.
   EXPECT_NE(markdown.find("| steady | 3 | 20.0 | 5.0 | 2.00 | 0 |"),

@@ -57,12 +57,7 @@ TEST(ServedBlend,
     std::printf(
         "seed %d: net speed %.2f m/s (%.2f of the real blend's %.2f), "
         "heading drift %.2f deg/s, jitter %.2fx the real clips'\n",
-        static_cast<int>(seed),
-        speed,
-        speed / real,
-        real,
-        drift,
-        jitter);
+        static_cast<int>(seed), speed, speed / real, real, drift, jitter);
     EXPECT_GE(speed, 0.8 * real) << "seed " << seed;
     EXPECT_LE(drift, 4.0) << "seed " << seed;
     // Issue 22's target is 1.3x in the median over every pair; this pair

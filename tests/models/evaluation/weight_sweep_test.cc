@@ -56,8 +56,8 @@ TEST(WeightSweep, ServedSweepRecordsEveryClip) {
   options.generation.gibbs_iterations = 10;
   options.served = true;
   std::vector<WeightSweepClip> clips;
-  auto points = RunWeightSweep(
-      nullptr, *hfcrbm, testing::DefaultJudge(), options, &clips);
+  auto points = RunWeightSweep(nullptr, *hfcrbm, testing::DefaultJudge(),
+                               options, &clips);
   ASSERT_TRUE(points.ok()) << points.status();
   // 2 approaches x 3 weights x 2 ordered pairs.
   ASSERT_EQ(clips.size(), 12u);

@@ -65,10 +65,8 @@ std::string MiniAmcWith(const std::string& from, const std::string& to) {
   return absl::StrReplaceAll(text, {{from, to}});
 }
 
-void ExpectAmcError(const std::string& text,
-                    const Skeleton& skeleton,
-                    absl::StatusCode code,
-                    const std::string& fragment) {
+void ExpectAmcError(const std::string& text, const Skeleton& skeleton,
+                    absl::StatusCode code, const std::string& fragment) {
   absl::StatusOr<AmcMotion> motion = ParseAmc(text, skeleton);
   ASSERT_FALSE(motion.ok())
       << "accepted AMC expected to fail with: " << fragment;
@@ -83,24 +81,12 @@ struct Clip {
 
 // Frame counts from the SOURCE.md table of the data folder.
 constexpr Clip kClips[] = {
-    {"105_10.amc", 3175},
-    {"105_11.amc", 1863},
-    {"105_12.amc", 2222},
-    {"105_13.amc", 2960},
-    {"105_14.amc", 2769},
-    {"105_15.amc", 3090},
-    {"105_17.amc", 1520},
-    {"105_18.amc", 3363},
-    {"105_19.amc", 1885},
-    {"105_20.amc", 2774},
-    {"105_22.amc", 2106},
-    {"105_23.amc", 2668},
-    {"105_28.amc", 3307},
-    {"105_29.amc", 2181},
-    {"105_30.amc", 3139},
-    {"105_32.amc", 3724},
-    {"105_33.amc", 2698},
-    {"105_35.amc", 3052},
+    {"105_10.amc", 3175}, {"105_11.amc", 1863}, {"105_12.amc", 2222},
+    {"105_13.amc", 2960}, {"105_14.amc", 2769}, {"105_15.amc", 3090},
+    {"105_17.amc", 1520}, {"105_18.amc", 3363}, {"105_19.amc", 1885},
+    {"105_20.amc", 2774}, {"105_22.amc", 2106}, {"105_23.amc", 2668},
+    {"105_28.amc", 3307}, {"105_29.amc", 2181}, {"105_30.amc", 3139},
+    {"105_32.amc", 3724}, {"105_33.amc", 2698}, {"105_35.amc", 3052},
 };
 
 TEST(AmcParse, EveryOneOfThe18ClipsHasTheFrameCountListedInSourceMd) {
@@ -162,66 +148,51 @@ TEST(AmcParse, RejectsATruncatedLastFrameAsDataLossNamingTheFrame) {
   const size_t frame = text.find("\n100\r\n");
   ASSERT_NE(frame, std::string::npos);
   const size_t cut = text.find("rfemur", frame);
-  ExpectAmcError(text.substr(0, cut),
-                 skeleton,
-                 absl::StatusCode::kDataLoss,
+  ExpectAmcError(text.substr(0, cut), skeleton, absl::StatusCode::kDataLoss,
                  "truncated: last frame 100");
   ExpectAmcError(
-      text.substr(0, cut),
-      skeleton,
-      absl::StatusCode::kDataLoss,
+      text.substr(0, cut), skeleton, absl::StatusCode::kDataLoss,
       "is missing 8 bones: 'lfemur', 'ltibia', 'lfoot', 'ltoes', 'rfemur'");
   // Cut mid-line: the short line is a wrong value count.
-  ExpectAmcError(text.substr(0, cut + 12),
-                 skeleton,
+  ExpectAmcError(text.substr(0, cut + 12), skeleton,
                  absl::StatusCode::kInvalidArgument,
                  "frame 100): bone 'rfemur' has 1 values, expected 3");
   // A frame number with nothing after it.
-  ExpectAmcError(text.substr(0, frame + 6),
-                 skeleton,
-                 absl::StatusCode::kDataLoss,
-                 "last frame 100");
+  ExpectAmcError(text.substr(0, frame + 6), skeleton,
+                 absl::StatusCode::kDataLoss, "last frame 100");
 }
 
 TEST(AmcParse, RejectsAnUnknownBoneNamingLineFrameAndBone) {
-  ExpectAmcError(MiniAmcWith("shin 41", "shinbone 41"),
-                 MiniSkeleton(),
+  ExpectAmcError(MiniAmcWith("shin 41", "shinbone 41"), MiniSkeleton(),
                  absl::StatusCode::kInvalidArgument,
                  "AMC line 12 (frame 2): unknown bone 'shinbone'");
 }
 
 TEST(AmcParse, RejectsAWrongValueCount) {
-  ExpectAmcError(MiniAmcWith("thigh 5 6 7", "thigh 5 6"),
-                 MiniSkeleton(),
+  ExpectAmcError(MiniAmcWith("thigh 5 6 7", "thigh 5 6"), MiniSkeleton(),
                  absl::StatusCode::kInvalidArgument,
                  "bone 'thigh' has 2 values, expected 3");
-  ExpectAmcError(MiniAmcWith("shin 40", "shin 40 1"),
-                 MiniSkeleton(),
+  ExpectAmcError(MiniAmcWith("shin 40", "shin 40 1"), MiniSkeleton(),
                  absl::StatusCode::kInvalidArgument,
                  "bone 'shin' has 2 values, expected 1");
 }
 
 TEST(AmcParse, RejectsNanInfAndUnparsableValues) {
   const Skeleton skeleton = MiniSkeleton();
-  ExpectAmcError(MiniAmcWith("back -1 -2 -3", "back -1 nan -3"),
-                 skeleton,
+  ExpectAmcError(MiniAmcWith("back -1 -2 -3", "back -1 nan -3"), skeleton,
                  absl::StatusCode::kInvalidArgument,
                  "frame 1): bone 'back' value 2 'nan' is not a finite number");
-  ExpectAmcError(MiniAmcWith("back -1 -2 -3", "back -1 -2 inf"),
-                 skeleton,
+  ExpectAmcError(MiniAmcWith("back -1 -2 -3", "back -1 -2 inf"), skeleton,
                  absl::StatusCode::kInvalidArgument,
                  "'inf' is not a finite number");
-  ExpectAmcError(MiniAmcWith("back -1 -2 -3", "back -1 -2 1e999"),
-                 skeleton,
+  ExpectAmcError(MiniAmcWith("back -1 -2 -3", "back -1 -2 1e999"), skeleton,
                  absl::StatusCode::kInvalidArgument,
                  "'1e999' is not a finite number");
-  ExpectAmcError(MiniAmcWith("shin 40", "shin 4.0.1"),
-                 skeleton,
+  ExpectAmcError(MiniAmcWith("shin 40", "shin 4.0.1"), skeleton,
                  absl::StatusCode::kInvalidArgument,
                  "'4.0.1' is not a finite number");
   // Finite, but no capture means it (and sums over frames would lose it).
-  ExpectAmcError(MiniAmcWith("back -1 -2 -3", "back -1 -2 1e300"),
-                 skeleton,
+  ExpectAmcError(MiniAmcWith("back -1 -2 -3", "back -1 -2 1e300"), skeleton,
                  absl::StatusCode::kInvalidArgument,
                  "bone 'back' value 3 is 1e+300; must be within +-1e6");
 }
@@ -229,40 +200,31 @@ TEST(AmcParse, RejectsNanInfAndUnparsableValues) {
 TEST(AmcParse, RejectsEmptyAndHeaderOnlyInput) {
   const Skeleton skeleton = MiniSkeleton();
   ExpectAmcError("", skeleton, absl::StatusCode::kInvalidArgument, "no frames");
-  ExpectAmcError(":FULLY-SPECIFIED\r\n:DEGREES\r\n",
-                 skeleton,
-                 absl::StatusCode::kInvalidArgument,
-                 "no frames");
+  ExpectAmcError(":FULLY-SPECIFIED\r\n:DEGREES\r\n", skeleton,
+                 absl::StatusCode::kInvalidArgument, "no frames");
 }
 
 TEST(AmcParse, RejectsFramesOutOfOrderAndIncompleteMiddleFrames) {
   const Skeleton skeleton = MiniSkeleton();
-  ExpectAmcError(MiniAmcWith("\r\n2\r\n", "\r\n3\r\n"),
-                 skeleton,
-                 absl::StatusCode::kInvalidArgument,
-                 "frame 3 follows frame 1");
-  ExpectAmcError(MiniAmcWith("shin 40\r\n", ""),
-                 skeleton,
+  ExpectAmcError(MiniAmcWith("\r\n2\r\n", "\r\n3\r\n"), skeleton,
+                 absl::StatusCode::kInvalidArgument, "frame 3 follows frame 1");
+  ExpectAmcError(MiniAmcWith("shin 40\r\n", ""), skeleton,
                  absl::StatusCode::kInvalidArgument,
                  "AMC frame 1 (line 4) is missing bone 'shin'");
-  ExpectAmcError(MiniAmcWith("shin 41\r\n", "shin 41\r\nshin 41\r\n"),
-                 skeleton,
+  ExpectAmcError(MiniAmcWith("shin 41\r\n", "shin 41\r\nshin 41\r\n"), skeleton,
                  absl::StatusCode::kInvalidArgument,
                  "bone 'shin' appears twice");
 }
 
 TEST(AmcParse, RejectsBoneLinesBeforeTheFirstFrameAndUnknownHeaders) {
   const Skeleton skeleton = MiniSkeleton();
-  ExpectAmcError(MiniAmcWith("\r\n1\r\n", "\r\n"),
-                 skeleton,
+  ExpectAmcError(MiniAmcWith("\r\n1\r\n", "\r\n"), skeleton,
                  absl::StatusCode::kInvalidArgument,
                  "'root' before the first frame number");
-  ExpectAmcError(MiniAmcWith(":DEGREES", ":RADIANS"),
-                 skeleton,
+  ExpectAmcError(MiniAmcWith(":DEGREES", ":RADIANS"), skeleton,
                  absl::StatusCode::kInvalidArgument,
                  ":RADIANS is not supported");
-  ExpectAmcError(MiniAmcWith(":DEGREES", ":SOMETHING"),
-                 skeleton,
+  ExpectAmcError(MiniAmcWith(":DEGREES", ":SOMETHING"), skeleton,
                  absl::StatusCode::kInvalidArgument,
                  "unknown header ':SOMETHING'");
 }

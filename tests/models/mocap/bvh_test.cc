@@ -71,10 +71,8 @@ std::vector<int> BoneEndJoints(const Skeleton& skeleton, const BvhClip& clip) {
 }
 
 // Max distance over all frames between AMC FK end points and the BVH joints.
-double MaxBvhAmcDistance(const Skeleton& skeleton,
-                         const PoseMatrix& poses,
-                         const BvhClip& clip,
-                         double units_per_metre) {
+double MaxBvhAmcDistance(const Skeleton& skeleton, const PoseMatrix& poses,
+                         const BvhClip& clip, double units_per_metre) {
   const std::vector<int> map = BoneEndJoints(skeleton, clip);
   for (int b = 0; b < skeleton.num_bones(); ++b) {
     EXPECT_GE(map[b], 0) << skeleton.bones[b].name;
@@ -272,8 +270,7 @@ TEST(BvhParse, HandWrittenClipWithMixedChannelOrdersGivesStandardFk) {
   EXPECT_TRUE(BvhJointWorldPositions(*clip, 2).empty());
 }
 
-void ExpectBvhError(const std::string& text,
-                    absl::StatusCode code,
+void ExpectBvhError(const std::string& text, absl::StatusCode code,
                     const std::string& fragment) {
   absl::StatusOr<BvhClip> clip = ParseBvh(text);
   ASSERT_FALSE(clip.ok()) << "accepted BVH expected to fail with: " << fragment;
@@ -301,18 +298,17 @@ TEST(BvhParse, RejectsNonFiniteAndUnparsableValues) {
                  absl::StatusCode::kInvalidArgument,
                  "frame 1 value 3 'nan' is not a finite");
   ExpectBvhError(HandWith("0.5 0 0 0 0 90", "0.5 0 0 -inf 0 90"),
-                 absl::StatusCode::kInvalidArgument,
-                 "'-inf' is not a finite");
+                 absl::StatusCode::kInvalidArgument, "'-inf' is not a finite");
   ExpectBvhError(
       HandWith("OFFSET 1 0 0\r\n    CHANNELS", "OFFSET 1 x 0\r\n    CHANNELS"),
       absl::StatusCode::kInvalidArgument,
       "joint 'Left Leg': OFFSET value 'x' is not a finite number");
   // Finite but beyond any capture: nested offsets like these overflowed
   // forward kinematics to infinity.
-  ExpectBvhError(
-      HandWith("OFFSET 1 0 0\r\n    CHANNELS", "OFFSET 1e308 0 0\r\n    CHANNELS"),
-      absl::StatusCode::kInvalidArgument,
-      "joint 'Left Leg': OFFSET value 1e308 must be within +-1e9");
+  ExpectBvhError(HandWith("OFFSET 1 0 0\r\n    CHANNELS",
+                          "OFFSET 1e308 0 0\r\n    CHANNELS"),
+                 absl::StatusCode::kInvalidArgument,
+                 "joint 'Left Leg': OFFSET value 1e308 must be within +-1e9");
   ExpectBvhError(HandWith("0.5 0 0 0 0 90", "0.5 0 0 0 0 2e9"),
                  absl::StatusCode::kInvalidArgument,
                  "frame 1 value 6 is 2e9; must be within +-1e9");
@@ -324,27 +320,22 @@ TEST(BvhParse, RejectsNonFiniteAndUnparsableValues) {
 TEST(BvhParse, RejectsTruncatedInput) {
   const std::string text = kHandBvh;
   // Last frame line cut mid-way.
-  ExpectBvhError(text.substr(0, text.size() - 8),
-                 absl::StatusCode::kDataLoss,
+  ExpectBvhError(text.substr(0, text.size() - 8), absl::StatusCode::kDataLoss,
                  "BVH truncated at line 27");
   // Last frame line missing.
   ExpectBvhError(text.substr(0, text.find("0.5 0 0")),
-                 absl::StatusCode::kDataLoss,
-                 "Frames: 2 declared, 1 present");
+                 absl::StatusCode::kDataLoss, "Frames: 2 declared, 1 present");
   // Cut inside the hierarchy.
   ExpectBvhError(text.substr(0, text.find("JOINT Spine")),
-                 absl::StatusCode::kDataLoss,
-                 "truncated inside joint 'Hips'");
+                 absl::StatusCode::kDataLoss, "truncated inside joint 'Hips'");
   ExpectBvhError(text.substr(0, text.find("MOTION")),
-                 absl::StatusCode::kDataLoss,
-                 "no MOTION section");
+                 absl::StatusCode::kDataLoss, "no MOTION section");
 }
 
 TEST(BvhParse, RejectsStructuralMistakes) {
   ExpectBvhError("", absl::StatusCode::kInvalidArgument, "empty");
   ExpectBvhError(HandWith("HIERARCHY", "HIERARCHI"),
-                 absl::StatusCode::kInvalidArgument,
-                 "expected HIERARCHY");
+                 absl::StatusCode::kInvalidArgument, "expected HIERARCHY");
   ExpectBvhError(HandWith("Zrotation Xrotation", "Zrotation Wrotation"),
                  absl::StatusCode::kInvalidArgument,
                  "unknown channel 'Wrotation'");
@@ -352,11 +343,9 @@ TEST(BvhParse, RejectsStructuralMistakes) {
                  absl::StatusCode::kInvalidArgument,
                  "channel Zrotation repeated");
   ExpectBvhError(HandWith("CHANNELS 2", "CHANNELS 7"),
-                 absl::StatusCode::kInvalidArgument,
-                 "bad channel count '7'");
+                 absl::StatusCode::kInvalidArgument, "bad channel count '7'");
   ExpectBvhError(HandWith("  JOINT Spine\r\n  {", "  JOINT Spine\r\n  ("),
-                 absl::StatusCode::kInvalidArgument,
-                 "expected '{', got '('");
+                 absl::StatusCode::kInvalidArgument, "expected '{', got '('");
   ExpectBvhError(HandWith("    OFFSET 0 1 0\r\n", ""),
                  absl::StatusCode::kInvalidArgument,
                  "joint 'Spine' has no OFFSET");
@@ -364,8 +353,7 @@ TEST(BvhParse, RejectsStructuralMistakes) {
                  absl::StatusCode::kInvalidArgument,
                  "more frame lines than Frames: 1");
   ExpectBvhError(HandWith("Frames: 2", "Frames: -2"),
-                 absl::StatusCode::kInvalidArgument,
-                 "bad frame count '-2'");
+                 absl::StatusCode::kInvalidArgument, "bad frame count '-2'");
 }
 
 TEST(BvhParse, EveryPrefixOfAWrittenClipEitherParsesOrFailsWithAMessage) {

@@ -74,12 +74,8 @@ TEST(AsfParse, Subject105DofsSumTo62WithRootSixAndHipJointsNone) {
   }
   EXPECT_EQ(total, 62);
   EXPECT_EQ(skeleton.bones[0].dofs,
-            (std::vector<DofKind>{DofKind::kTx,
-                                  DofKind::kTy,
-                                  DofKind::kTz,
-                                  DofKind::kRx,
-                                  DofKind::kRy,
-                                  DofKind::kRz}));
+            (std::vector<DofKind>{DofKind::kTx, DofKind::kTy, DofKind::kTz,
+                                  DofKind::kRx, DofKind::kRy, DofKind::kRz}));
   EXPECT_TRUE(skeleton.bones[skeleton.FindBone("lhipjoint")].dofs.empty());
   EXPECT_TRUE(skeleton.bones[skeleton.FindBone("rhipjoint")].dofs.empty());
   EXPECT_EQ(skeleton.bones[skeleton.FindBone("lfoot")].dofs,
@@ -184,9 +180,8 @@ TEST(AsfParse, RejectsABoneWithNoParentPathToRoot) {
                  "bone 'shin' has no parent path to root");
   // A cycle away from the root is unreachable too.
   const std::string cycle = absl::StrReplaceAll(
-      kMiniAsf,
-      {{"    hip thigh\n", ""},
-       {"    thigh shin\n", "    thigh shin\n    shin thigh\n"}});
+      kMiniAsf, {{"    hip thigh\n", ""},
+                 {"    thigh shin\n", "    thigh shin\n    shin thigh\n"}});
   ExpectAsfError(cycle, "has no parent path to root");
   ExpectAsfError(MiniWith("    thigh shin\n", "    shin back\n"),
                  "already has parent 'root'");
@@ -301,11 +296,7 @@ TEST(Rotation, ExpMapNearPiKeepsTheRotationAndAngleAtMostPi) {
 
 TEST(Rotation, ExpMapAnglesAbovePiWrapIntoZeroToPi) {
   const Vec3 axis = Vec3(1, 2, 3).normalized();
-  for (double a : {kPi + 1e-9,
-                   kPi + 0.5,
-                   1.5 * kPi,
-                   2 * kPi - 1e-6,
-                   2 * kPi,
+  for (double a : {kPi + 1e-9, kPi + 0.5, 1.5 * kPi, 2 * kPi - 1e-6, 2 * kPi,
                    3 * kPi + 0.2}) {
     const Mat3 R = ExpMapToRotation(axis * a);
     const Vec3 back = RotationToExpMap(R);

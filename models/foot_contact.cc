@@ -103,35 +103,34 @@ absl::Status Validate(const FootContactOptions& options) {
 }
 
 absl::StatusOr<FootContactCalibration> CalibrateFootContact(
-    const StyleModel& model, const FootContactOptions& options) {
+    const mocap::Skeleton& skeleton, const std::vector<MatrixD>& clips,
+    double fps, const FootContactOptions& options) {
   if (absl::Status s = Validate(options); !s.ok()) return s;
   FootContactCalibration calibration;
   for (int i = 0; i < kFootPoints; ++i) {
-    calibration.bones[i] = model.skeleton.FindBone(FootPointBoneNames()[i]);
+    calibration.bones[i] = skeleton.FindBone(FootPointBoneNames()[i]);
     if (calibration.bones[i] < 1) {
       return absl::FailedPreconditionError(
-          absl::StrCat("skeleton '", model.skeleton.name, "' has no bone '",
+          absl::StrCat("skeleton '", skeleton.name, "' has no bone '",
                        FootPointBoneNames()[i], "' for foot contact"));
     }
   }
-  const std::set<int> chain = FootChain(model.skeleton, calibration.bones);
+  const std::set<int> chain = FootChain(skeleton, calibration.bones);
   if (static_cast<int>(chain.size()) > kMaxFootChainBones) {
     return absl::FailedPreconditionError(absl::StrCat(
-        "skeleton '", model.skeleton.name, "' has ", chain.size(),
+        "skeleton '", skeleton.name, "' has ", chain.size(),
         " bones between the root and the feet; foot contact handles at most ",
         kMaxFootChainBones));
   }
-  if (model.seed_clips.empty()) {
+  if (clips.empty()) {
     return absl::FailedPreconditionError(
         "the model has no seed clips to calibrate foot contact on");
   }
   std::array<std::vector<double>, kFootPoints> heights;
-  for (const SeedClip& clip : model.seed_clips) {
-    const MatrixD poses =
-        BodyCentredToPoses(DenormalizeFeatures(model.features, clip.frames));
+  for (const MatrixD& poses : clips) {
     for (int t = 0; t < poses.rows(); ++t) {
       const std::vector<Vec3> joints =
-          mocap::JointWorldPositions(model.skeleton, poses.row(t).data());
+          mocap::JointWorldPositions(skeleton, poses.row(t).data());
       for (int i = 0; i < kFootPoints; ++i) {
         heights[i].push_back(joints[calibration.bones[i]].y());
       }
@@ -144,7 +143,7 @@ absl::StatusOr<FootContactCalibration> CalibrateFootContact(
     std::nth_element(h.begin(), h.begin() + k, h.end());
     calibration.ground_heights[i] = h[k];
   }
-  calibration.fps = model.fps;
+  calibration.fps = fps;
   return calibration;
 }
 

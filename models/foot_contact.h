@@ -66,7 +66,6 @@
 #include "models/heading_hold.h"
 #include "models/leg_ik.h"
 #include "models/mocap/skeleton.h"
-#include "models/model.h"
 #include "models/pose_smoothing.h"
 
 namespace stylemotion {
@@ -124,10 +123,12 @@ struct FootContactCalibration {
   double fps = 30;  // frame rate of the model's poses
 };
 
-// Calibrates on the model's seed clips (its training data, decoded to poses).
-// Fails when the skeleton lacks a foot bone or the model has no seed clip.
+// Calibrates on walking clips of the skeleton (pose rows at `fps`): a model's
+// training clips (model.h has the overload that takes the model). Fails when
+// the skeleton lacks a foot bone or there is no clip.
 absl::StatusOr<FootContactCalibration> CalibrateFootContact(
-    const StyleModel& model, const FootContactOptions& options = {});
+    const mocap::Skeleton& skeleton, const std::vector<MatrixD>& clips,
+    double fps, const FootContactOptions& options = {});
 
 // One stream's cleanup state: fixed size, no allocation per frame.
 class FootContactCleanup {

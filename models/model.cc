@@ -68,4 +68,15 @@ void PrepareForGeneration(StyleModel* model) {
           : nullptr;
 }
 
+absl::StatusOr<FootContactCalibration> CalibrateFootContact(
+    const StyleModel& model, const FootContactOptions& options) {
+  std::vector<MatrixD> clips;
+  clips.reserve(model.seed_clips.size());
+  for (const SeedClip& clip : model.seed_clips) {
+    clips.push_back(
+        BodyCentredToPoses(DenormalizeFeatures(model.features, clip.frames)));
+  }
+  return CalibrateFootContact(model.skeleton, clips, model.fps, options);
+}
+
 }  // namespace stylemotion

@@ -11,7 +11,9 @@
 #include <string_view>
 #include <vector>
 
+#include "absl/status/statusor.h"
 #include "models/eigen_types.h"
+#include "models/foot_contact.h"
 #include "models/interaction_cache.h"
 #include "models/mocap/skeleton.h"
 #include "models/packed_weights.h"
@@ -23,8 +25,6 @@ namespace stylemotion {
 // The most Gibbs iterations per frame anything may run: a model's default, a
 // generator's option, a request.
 inline constexpr int kMaxGibbsIterations = 10000;
-
-struct FootContactCalibration;  // foot_contact.h
 
 enum class ModelKind { kFcrbm, kHfcrbm };
 const char* ModelKindToString(ModelKind kind);  // "fcrbm", "hfcrbm"
@@ -108,6 +108,12 @@ struct StyleModel {
 // foot-contact calibration when the skeleton
 // has feet (foot_contact.h).
 void PrepareForGeneration(StyleModel* model);
+
+// Foot contact calibrated on the model's seed clips (its training data,
+// decoded to poses); fails when the skeleton lacks a foot bone or the model
+// has no seed clip.
+absl::StatusOr<FootContactCalibration> CalibrateFootContact(
+    const StyleModel& model, const FootContactOptions& options = {});
 
 }  // namespace stylemotion
 

@@ -21,6 +21,7 @@ add_subdirectory(mocap)
 add_library(stylemotion_models
   activation.cc
   batch_stepper.cc
+  chain_batch.cc
   crbm_math.cc
   fcrbm_math.cc
   foot_contact.cc

@@ -8,7 +8,6 @@
 
 #include "absl/strings/str_cat.h"
 #include "models/activation.h"
-#include "models/batch_stepper.h"
 #include "models/crbm_math.h"
 #include "models/style_spec.h"
 
@@ -236,24 +235,28 @@ int Generator::PathsNextStep() const {
 
 Generator::~Generator() = default;
 
-void Generator::WritePast(float* out) const {
-  const int order = top_.order, width = top_.num_visible();
-  for (int k = 0; k < order; ++k) {
-    const int slot = (history_head_ - k + order) % order;
-    std::copy_n(history_.row(slot).data(), width, out + k * width);
-  }
-}
-
-int Generator::PrepareStep(GeneratedFrame* frame) {
+ChainSlot* Generator::PrepareStep(GeneratedFrame* frame) {
   if (paths_dirty_) RebuildPaths();
   frame->index = frame_index_;
   frame->style = style_in_effect_;
-  return static_cast<int>(path_weights_.size());
+  slot_.gibbs_iterations = gibbs_iterations_;
+  slot_.mean_field = options_.mean_field;
+  slot_.init_noise = init_noise_;
+  slot_.rng = &rng_;
+  slot_.paths = static_cast<int>(path_weights_.size());
+  slot_.gates = &gates_;
+  slot_.path_terms = &path_terms_;
+  slot_.history = &history_;
+  slot_.history_head = history_head_;
+  slot_.start = &blended_;
+  chain_visible_.resize(slot_.paths, top_.num_visible());
+  slot_.visible = &chain_visible_;
+  return &slot_;
 }
 
-void Generator::FinishStep(const ConstMatrixRef& visible,
-                           GeneratedFrame* frame) {
+void Generator::FinishStep(GeneratedFrame* frame) {
   const StyleModel& m = *model_;
+  const Matrix& visible = chain_visible_;
   blended_.setZero();
   for (Eigen::Index p = 0; p < visible.rows(); ++p)
     blended_ += path_weights_[p] * visible.row(p);
@@ -279,13 +282,13 @@ void Generator::FinishStep(const ConstMatrixRef& visible,
 }
 
 void Generator::Step(GeneratedFrame* frame) {
-  if (own_stepper_ == nullptr) {
-    own_stepper_ = std::make_unique<BatchStepper>(
+  if (own_chains_ == nullptr) {
+    own_chains_ = std::make_unique<ChainBatch>(
         model_, /*max_sessions=*/1, /*max_rows=*/model_->num_styles());
   }
-  Generator* self = this;
-  own_stepper_->Step(absl::MakeConstSpan(&self, 1),
-                     absl::MakeConstSpan(&frame, 1));
+  ChainSlot* slot = PrepareStep(frame);
+  own_chains_->Step(absl::MakeConstSpan(&slot, 1));
+  FinishStep(frame);
 }
 
 }  // namespace stylemotion

@@ -20,14 +20,13 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "models/chain_batch.h"
 #include "models/eigen_types.h"
 #include "models/foot_contact.h"
 #include "models/model.h"
 #include "models/rng.h"
 
 namespace stylemotion {
-
-class BatchStepper;
 
 struct GeneratorOptions {
   InterpolationMode mode = InterpolationMode::kMultiPath;
@@ -76,9 +75,17 @@ class Generator {
 
   ~Generator();
 
-  // Generates the next frame: a batch of one through BatchStepper, so one
-  // session and a server batch run the same code.
+  // Generates the next frame: its chains run as a batch of one (chain_batch.h),
+  // so one session and a server batch run the same code.
   void Step(GeneratedFrame* frame);
+
+  // The two halves of Step() around the chains, for stepping many generators
+  // as one batch (batch_stepper.h); always called in pairs. PrepareStep
+  // brings the paths up to date, fills frame->index and frame->style and
+  // returns the chains' slot; FinishStep takes the slot's final visibles:
+  // blend, history push, decode, root integration, cleanup.
+  ChainSlot* PrepareStep(GeneratedFrame* frame);
+  void FinishStep(GeneratedFrame* frame);
 
   const StyleModel& model() const { return *model_; }
   InterpolationMode mode() const { return options_.mode; }
@@ -95,18 +102,6 @@ class Generator {
   absl::Status Seed();
   void AdvanceStyle();
   void RebuildPaths();
-  // The two halves of a step around the Gibbs chains, shared by Step() and
-  // BatchStepper (batch_stepper.h), which runs the chains of many sessions as
-  // one batch. PrepareStep brings the paths up to date, fills frame->index and
-  // frame->style and returns the number of paths. WritePast writes the past
-  // window (order * V, newest first). FinishStep takes the final visibles of
-  // the paths (paths x V): blend, history push, decode, root integration.
-  int PrepareStep(GeneratedFrame* frame);
-  void WritePast(float* out) const;
-  void FinishStep(const ConstMatrixRef& visible, GeneratedFrame* frame);
-
-  friend class BatchStepper;
-
   std::shared_ptr<const StyleModel> model_;
   GeneratorOptions options_;
   const FcrbmWeights& top_;
@@ -137,9 +132,11 @@ class Generator {
   std::vector<double> body_centred_;
   RootIntegrator root_;
   std::optional<FootContactCleanup> foot_cleanup_;  // on request
-  // Step() runs as a batch of one through this (created on first use, so
-  // sessions stepped by a server's shared BatchStepper never allocate it).
-  std::unique_ptr<BatchStepper> own_stepper_;
+  ChainSlot slot_;        // this session's chains, filled by PrepareStep
+  Matrix chain_visible_;  // paths x V: the chains' final visibles
+  // Step() runs its chains through this (created on first use, so sessions
+  // stepped by a server's shared BatchStepper never allocate it).
+  std::unique_ptr<ChainBatch> own_chains_;
 };
 
 }  // namespace stylemotion

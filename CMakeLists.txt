@@ -65,6 +65,7 @@ pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 include(CTest)
 include(cmake/stylemotion_test.cmake)
 
+add_subdirectory(common)
 add_subdirectory(models)
 add_subdirectory(proto)
 add_subdirectory(server)

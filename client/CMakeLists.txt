@@ -1,5 +1,5 @@
 # client: the C++ client library (stylemotion_client) and the `stylemotion` CLI.
-# Depends only on stylemotion_proto and models/base (with its TLS file checks); the
+# Depends only on stylemotion_proto and common/ (with its TLS file checks); the
 # CLI's --record uses the library's own BVH writer (bvh_recorder.h), so nothing here
 # links the model code.
 add_library(stylemotion_client
@@ -11,7 +11,7 @@ add_library(stylemotion_client
 )
 target_include_directories(stylemotion_client PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(stylemotion_client
-  PUBLIC stylemotion_proto stylemotion_base stylemotion_pem gRPC::grpc++ absl::status absl::statusor
+  PUBLIC stylemotion_proto stylemotion_common stylemotion_pem gRPC::grpc++ absl::status absl::statusor
          absl::strings absl::str_format absl::synchronization absl::time
 )
 

@@ -12,7 +12,7 @@
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "models/base/file_util.h"
+#include "common/file_util.h"
 
 namespace stylemotion::client {
 namespace {

@@ -10,7 +10,7 @@
 #include "absl/strings/str_join.h"
 #include "absl/time/clock.h"
 #include "client/load_test.h"
-#include "models/base/status_macros.h"
+#include "common/status_macros.h"
 
 namespace stylemotion::client::loadtest {
 

@@ -41,8 +41,8 @@
 #include "client/style_schedule.h"
 #include "client/tls_flags.h"
 #include "client/types.h"
-#include "models/base/file_util.h"
-#include "models/base/program_usage.h"
+#include "common/file_util.h"
+#include "common/program_usage.h"
 
 ABSL_FLAG(std::string, server, "127.0.0.1:50051", "server address (host:port)");
 

@@ -17,7 +17,7 @@
 #include "grpcpp/security/credentials.h"
 #include "grpcpp/support/channel_arguments.h"
 #include "grpcpp/support/client_callback.h"
-#include "models/base/status_macros.h"
+#include "common/status_macros.h"
 
 namespace stylemotion::client {
 namespace {

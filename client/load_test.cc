@@ -25,7 +25,7 @@
 #include "grpcpp/create_channel.h"
 #include "grpcpp/security/credentials.h"
 #include "grpcpp/support/channel_arguments.h"
-#include "models/base/status_macros.h"
+#include "common/status_macros.h"
 
 namespace stylemotion::client::loadtest {
 namespace {

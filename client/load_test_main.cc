@@ -28,8 +28,8 @@
 #include "client/load_test.h"
 #include "client/tls_flags.h"
 #include "client/types.h"
-#include "models/base/file_util.h"
-#include "models/base/program_usage.h"
+#include "common/file_util.h"
+#include "common/program_usage.h"
 #include "models/render/plot.h"
 
 ABSL_FLAG(std::string, server, "127.0.0.1:50051",

@@ -13,8 +13,8 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "client/load_test.h"
-#include "models/base/config_error.h"
-#include "models/base/status_macros.h"
+#include "common/config_error.h"
+#include "common/status_macros.h"
 
 namespace stylemotion::client::loadtest {
 namespace {

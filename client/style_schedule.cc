@@ -14,7 +14,7 @@
 #include "absl/strings/str_split.h"
 #include "absl/strings/string_view.h"
 #include "absl/strings/strip.h"
-#include "models/base/status_macros.h"
+#include "common/status_macros.h"
 
 namespace stylemotion::client {
 namespace {

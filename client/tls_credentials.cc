@@ -3,7 +3,7 @@
 #include <utility>
 
 #include "absl/status/status.h"
-#include "models/base/pem_files.h"
+#include "common/pem_files.h"
 
 namespace stylemotion::client {
 

@@ -25,7 +25,7 @@ struct ClientTlsFiles {
 
 // Plaintext credentials when no TLS is asked for. INVALID_ARGUMENT for a
 // certificate without its key (or the reverse), and ReadCaCertificates' and
-// ReadCertificateAndKey's errors (models/base/pem_files.h), which name the
+// ReadCertificateAndKey's errors (common/pem_files.h), which name the
 // flag and the file.
 absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>>
 MakeChannelCredentials(const ClientTlsFiles& files);

@@ -7,7 +7,7 @@
 
 #include "absl/status/status.h"
 #include "absl/time/time.h"
-#include "models/generator.h"
+#include "models/generate/generator.h"
 #include "server/types.h"
 
 namespace stylemotion::server {

@@ -100,7 +100,7 @@ Quat RotationToQuat(const Mat3& r) {
 }
 
 std::vector<InterpolationMode> SupportedModes(const StyleModel& model) {
-  // The generator runs both modes for both kinds (models/generator.h).
+  // The generator runs both modes for both kinds (models/generate/generator.h).
   return {InterpolationMode::kStyleLabel, InterpolationMode::kMultiPath};
 }
 

@@ -22,9 +22,9 @@
 #include "absl/flags/flag.h"
 #include "absl/strings/str_cat.h"
 #include "absl/time/time.h"
-#include "models/base/config_error.h"
-#include "models/base/log.h"
-#include "models/base/program_usage.h"
+#include "common/config_error.h"
+#include "common/log.h"
+#include "common/program_usage.h"
 #include "server/model_registry.h"
 #include "server/server.h"
 

@@ -11,8 +11,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
-#include "models/base/log.h"
-#include "models/model_file.h"
+#include "common/log.h"
+#include "models/io/model_file.h"
 
 namespace stylemotion::server {
 

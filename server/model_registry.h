@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "models/model.h"
+#include "models/model/model.h"
 
 namespace stylemotion::server {
 

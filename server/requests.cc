@@ -7,8 +7,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
-#include "models/preprocessing.h"
-#include "models/style_spec.h"
+#include "models/motion/preprocessing.h"
+#include "models/model/style_spec.h"
 #include "server/conversions.h"
 
 namespace stylemotion::server {

@@ -7,7 +7,7 @@
 #include <cstdint>
 
 #include "absl/status/statusor.h"
-#include "models/model.h"
+#include "models/model/model.h"
 #include "server/model_registry.h"
 #include "server/types.h"
 #include "stylemotion/v1/animation.pb.h"

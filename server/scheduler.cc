@@ -7,7 +7,7 @@
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "models/base/log.h"
+#include "common/log.h"
 #include "server/conversions.h"
 
 namespace stylemotion::server {

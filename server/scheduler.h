@@ -54,7 +54,7 @@
 #include "absl/status/status.h"
 #include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
-#include "models/batch_stepper.h"
+#include "models/generate/batch_stepper.h"
 #include "server/frame_pacer.h"
 #include "server/latency_histogram.h"
 #include "server/monotonic_clock.h"
@@ -197,7 +197,7 @@ class Scheduler {
   // once.
   bool RunPass(absl::Time now);
   // Shard thread `thread`: steps each of its ranges of ready_ (sessions of one
-  // model) as one BatchStepper batch (models/batch_stepper.h), then hands each
+  // model) as one BatchStepper batch (models/generate/batch_stepper.h), then hands each
   // session its frame.
   void StepShard(int thread);
   void CheckIdle(absl::Time now);

@@ -12,8 +12,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
-#include "models/base/config_error.h"
-#include "models/base/log.h"
+#include "common/config_error.h"
+#include "common/log.h"
 #include "server/metrics.h"
 
 namespace stylemotion::server {

@@ -8,7 +8,7 @@
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
-#include "models/base/log.h"
+#include "common/log.h"
 #include "server/bake.h"
 #include "server/conversions.h"
 #include "server/monotonic_clock.h"

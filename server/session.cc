@@ -6,7 +6,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "models/style_spec.h"
+#include "models/model/style_spec.h"
 #include "server/conversions.h"
 
 namespace stylemotion::server {

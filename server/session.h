@@ -37,7 +37,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/time/time.h"
-#include "models/generator.h"
+#include "models/generate/generator.h"
 #include "server/frame_pacer.h"
 #include "server/outbox.h"
 #include "server/types.h"

@@ -16,8 +16,8 @@
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
-#include "models/base/file_util.h"
-#include "models/base/pem_files.h"
+#include "common/file_util.h"
+#include "common/pem_files.h"
 
 namespace stylemotion::server {
 namespace {

@@ -43,7 +43,7 @@ class ServerCredentialsSource {
  public:
   // Insecure credentials when every file is empty. ValidateTlsFlags' errors,
   // and ReadCertificateAndKey's and ReadCaCertificates'
-  // (models/base/pem_files.h): each names the flag and the file. INTERNAL when
+  // (common/pem_files.h): each names the flag and the file. INTERNAL when
   // the in-memory files cannot be made.
   static absl::StatusOr<std::unique_ptr<ServerCredentialsSource>> Create(
       const ServerTlsFiles& files);

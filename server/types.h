@@ -12,8 +12,8 @@
 #include <vector>
 
 #include "absl/time/time.h"
-#include "models/generator.h"
-#include "models/model.h"
+#include "models/generate/generator.h"
+#include "models/model/model.h"
 
 namespace stylemotion::server {
 

@@ -17,3 +17,12 @@ add_test(NAME tools_help_exits_zero
                  generate=$<TARGET_FILE:stylemotion-generate>:model
                  evaluate=$<TARGET_FILE:stylemotion-evaluate>:hfcrbm
                  render=$<TARGET_FILE:stylemotion-render>:fcrbm)
+
+# The tree's layering (each folder's DEPS file; docs/design/layout.md), and the
+# checker itself on small trees.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME layering
+         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py
+                 ${PROJECT_SOURCE_DIR})
+add_test(NAME layering_checker_test
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_layers_test.py)

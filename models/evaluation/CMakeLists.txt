@@ -7,6 +7,7 @@ add_library(stylemotion_evaluation
   judge.cc
   style_cues.cc
   motion_measures.cc
+  motion_metrics.cc
   pair_separation.cc
   real_clips.cc
   reconstruction.cc
@@ -18,7 +19,7 @@ target_link_libraries(stylemotion_evaluation PUBLIC stylemotion_training Threads
 
 # Heat maps for docs/img (cairo), next to plot.cc in models/render.
 add_library(stylemotion_render_heatmap ${PROJECT_SOURCE_DIR}/models/render/heatmap.cc)
-target_link_libraries(stylemotion_render_heatmap PUBLIC stylemotion_base Eigen3::Eigen
+target_link_libraries(stylemotion_render_heatmap PUBLIC stylemotion_common Eigen3::Eigen
                       PRIVATE PkgConfig::CAIRO)
 
 add_executable(stylemotion-evaluate ${PROJECT_SOURCE_DIR}/models/tools/evaluate_main.cc

@@ -12,12 +12,12 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
-#include "models/base/config_error.h"
+#include "common/config_error.h"
 #include "models/evaluation/animation_blend.h"
 #include "models/evaluation/motion_measures.h"
 #include "models/evaluation/style_cues.h"
-#include "models/foot_contact.h"
-#include "models/generator.h"
+#include "models/motion/foot_contact.h"
+#include "models/generate/generator.h"
 
 namespace stylemotion::evaluation {
 namespace {

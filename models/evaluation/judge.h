@@ -38,7 +38,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "models/eigen_types.h"
+#include "models/math/eigen_types.h"
 #include "models/evaluation/motion_measures.h"
 #include "models/evaluation/real_clips.h"
 #include "models/evaluation/style_classifier.h"

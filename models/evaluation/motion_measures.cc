@@ -5,8 +5,8 @@
 #include <limits>
 
 #include "absl/strings/str_cat.h"
-#include "models/motion_metrics.h"
-#include "models/preprocessing.h"
+#include "models/evaluation/motion_metrics.h"
+#include "models/motion/preprocessing.h"
 
 namespace stylemotion::evaluation {
 namespace {

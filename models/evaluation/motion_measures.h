@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "absl/status/status.h"
-#include "models/eigen_types.h"
+#include "models/math/eigen_types.h"
 #include "models/mocap/skeleton.h"
 
 namespace stylemotion::evaluation {

@@ -7,7 +7,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "models/mocap/amc.h"
-#include "models/preprocessing.h"
+#include "models/motion/preprocessing.h"
 
 namespace stylemotion::evaluation {
 

@@ -8,10 +8,10 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "models/eigen_types.h"
+#include "models/math/eigen_types.h"
 #include "models/mocap/skeleton.h"
-#include "models/model.h"
-#include "models/training_data.h"
+#include "models/model/model.h"
+#include "models/train/training_data.h"
 
 namespace stylemotion::evaluation {
 

@@ -4,9 +4,9 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "models/crbm_math.h"
+#include "models/math/crbm_math.h"
 #include "models/evaluation/motion_measures.h"
-#include "models/preprocessing.h"
+#include "models/motion/preprocessing.h"
 
 namespace stylemotion::evaluation {
 

@@ -14,7 +14,7 @@
 
 #include "absl/status/statusor.h"
 #include "models/evaluation/judge.h"
-#include "models/model.h"
+#include "models/model/model.h"
 
 namespace stylemotion::evaluation {
 

@@ -18,7 +18,7 @@
 #include <array>
 
 #include "absl/status/status.h"
-#include "models/eigen_types.h"
+#include "models/math/eigen_types.h"
 #include "models/evaluation/motion_measures.h"
 #include "models/mocap/skeleton.h"
 

@@ -3,4 +3,4 @@ add_library(stylemotion_mocap
   amc.cc
   bvh.cc
 )
-target_link_libraries(stylemotion_mocap PUBLIC stylemotion_base Eigen3::Eigen)
+target_link_libraries(stylemotion_mocap PUBLIC stylemotion_common Eigen3::Eigen)

@@ -14,7 +14,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/string_view.h"
-#include "models/base/status_macros.h"
+#include "common/status_macros.h"
 #include "models/mocap/text_util.h"
 
 namespace stylemotion::mocap {

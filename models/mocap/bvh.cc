@@ -17,8 +17,8 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/string_view.h"
-#include "models/base/file_util.h"
-#include "models/base/status_macros.h"
+#include "common/file_util.h"
+#include "common/status_macros.h"
 #include "models/mocap/text_util.h"
 
 namespace stylemotion::mocap {

@@ -22,7 +22,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "models/eigen_types.h"
+#include "models/math/eigen_types.h"
 
 namespace stylemotion::mocap {
 

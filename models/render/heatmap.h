@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "absl/status/status.h"
-#include "models/eigen_types.h"
+#include "models/math/eigen_types.h"
 
 namespace stylemotion::render {
 

@@ -9,7 +9,7 @@
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
-#include "models/base/file_util.h"
+#include "common/file_util.h"
 
 namespace stylemotion::render {
 

@@ -9,7 +9,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
 #include "models/evaluation/style_cues.h"
-#include "models/foot_contact.h"
+#include "models/motion/foot_contact.h"
 #include "models/render/plot.h"
 
 namespace stylemotion::evaluation {

@@ -13,7 +13,7 @@
 #include "absl/status/statusor.h"
 #include "models/evaluation/experiment.h"
 #include "models/evaluation/judge.h"
-#include "models/model.h"
+#include "models/model/model.h"
 
 namespace stylemotion::evaluation {
 

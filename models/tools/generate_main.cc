@@ -11,12 +11,12 @@
 #include "absl/flags/flag.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
-#include "models/base/file_util.h"
-#include "models/base/program_usage.h"
-#include "models/generator.h"
+#include "common/file_util.h"
+#include "common/program_usage.h"
+#include "models/generate/generator.h"
 #include "models/mocap/bvh.h"
-#include "models/model_file.h"
-#include "models/style_spec.h"
+#include "models/io/model_file.h"
+#include "models/model/style_spec.h"
 
 ABSL_FLAG(std::string, model, "", "model file");
 ABSL_FLAG(std::string, style, "",
@@ -33,7 +33,7 @@ ABSL_FLAG(bool, mean_field, false,
           "use hidden probabilities instead of samples");
 ABSL_FLAG(bool, foot_contact_cleanup, false,
           "move the root by the planted feet so they do not slide, as the "
-          "server streams it by default (models/foot_contact.h)");
+          "server streams it by default (models/motion/foot_contact.h)");
 ABSL_FLAG(bool, hold_planted_feet, false,
           "with --foot_contact_cleanup, also bend planted legs (leg IK) to "
           "hold each foot where it touched down; changes the legs' pose");

@@ -16,11 +16,11 @@
 #include "absl/flags/flag.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
-#include "models/base/program_usage.h"
-#include "models/foot_contact.h"
-#include "models/generator.h"
-#include "models/model_file.h"
-#include "models/preprocessing.h"
+#include "common/program_usage.h"
+#include "models/motion/foot_contact.h"
+#include "models/generate/generator.h"
+#include "models/io/model_file.h"
+#include "models/motion/preprocessing.h"
 #include "models/render/plot.h"
 
 ABSL_FLAG(std::string, model, "", "curves: model file");

@@ -21,11 +21,11 @@
 #include "absl/strings/str_join.h"
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
-#include "models/base/program_usage.h"
-#include "models/crbm_math.h"
-#include "models/model_file.h"
-#include "models/training.h"
-#include "models/training_data.h"
+#include "common/program_usage.h"
+#include "models/math/crbm_math.h"
+#include "models/io/model_file.h"
+#include "models/train/training.h"
+#include "models/train/training_data.h"
 
 ABSL_FLAG(std::string, data_dir, "", "folder with the ASF and AMC files");
 ABSL_FLAG(std::string, styles, "",

@@ -17,7 +17,7 @@
 #include "absl/time/time.h"
 #include "google/protobuf/stubs/logging.h"
 #include "google/protobuf/text_format.h"
-#include "models/generator.h"
+#include "models/generate/generator.h"
 #include "server/bake.h"
 #include "server/conversions.h"
 #include "server/model_registry.h"

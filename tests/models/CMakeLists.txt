@@ -10,7 +10,7 @@ stylemotion_test(models_pose_smoothing_test SOURCES pose_smoothing_test.cc LIBS 
 stylemotion_test(models_recorded_clip_test SOURCES recorded_clip_test.cc LIBS stylemotion_training)
 stylemotion_test(models_leg_ik_test SOURCES leg_ik_test.cc LIBS stylemotion_training)
 stylemotion_test(models_rng_test SOURCES rng_test.cc LIBS stylemotion_training)
-stylemotion_test(models_file_util_test SOURCES file_util_test.cc LIBS stylemotion_base)
+stylemotion_test(models_file_util_test SOURCES file_util_test.cc LIBS stylemotion_common)
 stylemotion_test(models_packed_product_test SOURCES packed_product_test.cc LIBS stylemotion_training)
 stylemotion_test(models_model_file_test SOURCES model_file_test.cc LIBS stylemotion_training protobuf::libprotobuf)
 
@@ -35,7 +35,7 @@ target_compile_definitions(batch_benchmark PRIVATE
 add_test(NAME models_batch_benchmark_smoke
          COMMAND batch_benchmark --benchmark_min_time=0.01
                  --benchmark_filter=BM_BatchStep/hfcrbm_label/batch:8)
-stylemotion_test(models_default_model_test SOURCES default_model_test.cc LIBS stylemotion_training)
+stylemotion_test(models_default_model_test SOURCES default_model_test.cc LIBS stylemotion_evaluation)
 add_subdirectory(evaluation)
 stylemotion_test(models_tools_test SOURCES tools_test.cc LIBS stylemotion_training)
 stylemotion_test(models_render_plot_test SOURCES render_plot_test.cc LIBS stylemotion_render)

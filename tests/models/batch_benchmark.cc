@@ -18,10 +18,10 @@
 #include <vector>
 
 #include "benchmark/benchmark.h"
-#include "models/batch_stepper.h"
-#include "models/generator.h"
-#include "models/model_file.h"
-#include "models/packed_product.h"
+#include "models/generate/batch_stepper.h"
+#include "models/generate/generator.h"
+#include "models/io/model_file.h"
+#include "models/math/packed_product.h"
 #include "tests/models/benchmark_util.h"
 
 namespace stylemotion {

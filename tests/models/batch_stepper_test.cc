@@ -1,4 +1,4 @@
-#include "models/batch_stepper.h"
+#include "models/generate/batch_stepper.h"
 
 #include <cstdio>
 #include <memory>
@@ -7,8 +7,8 @@
 #include <vector>
 
 #include "gtest/gtest.h"
-#include "models/generator.h"
-#include "models/model_file.h"
+#include "models/generate/generator.h"
+#include "models/io/model_file.h"
 #include "tests/models/test_util.h"
 
 namespace stylemotion {

@@ -8,8 +8,8 @@
 #include <memory>
 #include <string>
 
-#include "models/model.h"
-#include "models/model_file.h"
+#include "models/model/model.h"
+#include "models/io/model_file.h"
 
 namespace stylemotion {
 

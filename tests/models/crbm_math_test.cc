@@ -1,10 +1,10 @@
-#include "models/crbm_math.h"
+#include "models/math/crbm_math.h"
 
 #include <cmath>
 
 #include "gtest/gtest.h"
-#include "models/activation.h"
-#include "models/rng.h"
+#include "models/math/activation.h"
+#include "models/math/rng.h"
 
 namespace stylemotion {
 namespace {

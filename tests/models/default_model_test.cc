@@ -6,12 +6,12 @@
 #include <memory>
 
 #include "gtest/gtest.h"
-#include "models/generator.h"
+#include "models/generate/generator.h"
 #include "models/mocap/amc.h"
-#include "models/model_file.h"
-#include "models/motion_metrics.h"
-#include "models/preprocessing.h"
-#include "models/training_data.h"
+#include "models/io/model_file.h"
+#include "models/evaluation/motion_metrics.h"
+#include "models/motion/preprocessing.h"
+#include "models/train/training_data.h"
 #include "tests/models/test_util.h"
 
 namespace stylemotion {

@@ -1,9 +1,9 @@
-#include "models/fcrbm_math.h"
+#include "models/math/fcrbm_math.h"
 
 #include <cmath>
 
 #include "gtest/gtest.h"
-#include "models/rng.h"
+#include "models/math/rng.h"
 
 namespace stylemotion {
 namespace {

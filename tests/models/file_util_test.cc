@@ -1,6 +1,6 @@
 // WriteFileAtomically: whole files or nothing, through symlinks, and never
 // replacing what is not a regular file (a pipe, a device).
-#include "models/base/file_util.h"
+#include "common/file_util.h"
 
 #include <fcntl.h>
 #include <sys/stat.h>

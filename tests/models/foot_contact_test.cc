@@ -2,7 +2,7 @@
 // generated root motion alone, the root stage changes only the root's ground
 // position and the leg stage only the legs, and on the default model they
 // remove most of the skating of generated walks.
-#include "models/foot_contact.h"
+#include "models/motion/foot_contact.h"
 
 #include <algorithm>
 #include <cmath>
@@ -11,9 +11,9 @@
 #include <vector>
 
 #include "gtest/gtest.h"
-#include "models/generator.h"
-#include "models/model_file.h"
-#include "models/preprocessing.h"
+#include "models/generate/generator.h"
+#include "models/io/model_file.h"
+#include "models/motion/preprocessing.h"
 #include "tests/models/test_util.h"
 
 namespace stylemotion {

@@ -12,9 +12,9 @@
 #include <vector>
 
 #include "benchmark/benchmark.h"
-#include "models/foot_contact.h"
-#include "models/generator.h"
-#include "models/model_file.h"
+#include "models/motion/foot_contact.h"
+#include "models/generate/generator.h"
+#include "models/io/model_file.h"
 #include "tests/models/benchmark_util.h"
 
 namespace stylemotion {

@@ -1,10 +1,10 @@
-#include "models/generator.h"
+#include "models/generate/generator.h"
 
 #include <cmath>
 
 #include "gtest/gtest.h"
-#include "models/interaction_cache.h"
-#include "models/style_spec.h"
+#include "models/math/interaction_cache.h"
+#include "models/model/style_spec.h"
 #include "tests/models/test_util.h"
 
 namespace stylemotion {

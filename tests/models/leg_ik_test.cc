@@ -1,7 +1,7 @@
 // Two-bone leg IK on the real subject 105 skeleton: reachable targets are hit
 // exactly by changing only the thigh and the knee, the knee stays a one-dof
 // hinge within its limits, and unreachable targets get the nearest reach.
-#include "models/leg_ik.h"
+#include "models/motion/leg_ik.h"
 
 #include <cmath>
 #include <vector>

@@ -1,4 +1,4 @@
-#include "models/model_file.h"
+#include "models/io/model_file.h"
 
 #include <sys/stat.h>
 #include <unistd.h>
@@ -19,8 +19,8 @@
 #include "gmock/gmock.h"
 #include "google/protobuf/stubs/logging.h"
 #include "gtest/gtest.h"
-#include "models/model.h"
-#include "models/model_file.pb.h"
+#include "models/model/model.h"
+#include "models/io/model_file.pb.h"
 
 namespace stylemotion {
 namespace {

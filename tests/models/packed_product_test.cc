@@ -1,13 +1,13 @@
 // MultiplyPacked against Eigen's product, and the property the batched
 // generator relies on: a row's result does not depend on the batch it is in.
-#include "models/packed_product.h"
+#include "models/math/packed_product.h"
 
 #include <cstring>
 #include <utility>
 #include <vector>
 
 #include "gtest/gtest.h"
-#include "models/activation.h"
+#include "models/math/activation.h"
 
 namespace stylemotion {
 namespace {

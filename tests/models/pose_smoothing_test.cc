@@ -1,6 +1,6 @@
-// The served stage's pose smoothing (models/pose_smoothing.h) on synthetic
+// The served stage's pose smoothing (models/motion/pose_smoothing.h) on synthetic
 // streams: what it keeps, what it removes, and its delay.
-#include "models/pose_smoothing.h"
+#include "models/motion/pose_smoothing.h"
 
 #include <cmath>
 #include <vector>

@@ -1,4 +1,4 @@
-#include "models/preprocessing.h"
+#include "models/motion/preprocessing.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,6 +1,6 @@
 // The fast paths of Rng give exactly the stream of the plain one-draw-at-a-time
 // calls, so every seeded result stays bit-identical.
-#include "models/rng.h"
+#include "models/math/rng.h"
 
 #include <vector>
 

@@ -8,10 +8,10 @@
 #include <string>
 
 #include "gtest/gtest.h"
-#include "models/crbm_math.h"
-#include "models/model.h"
-#include "models/training.h"
-#include "models/training_data.h"
+#include "models/math/crbm_math.h"
+#include "models/model/model.h"
+#include "models/train/training.h"
+#include "models/train/training_data.h"
 
 namespace stylemotion::testing {
 

@@ -11,7 +11,7 @@
 
 #include "gtest/gtest.h"
 #include "models/mocap/bvh.h"
-#include "models/model_file.h"
+#include "models/io/model_file.h"
 #include "tests/models/test_util.h"
 
 namespace stylemotion {

@@ -1,9 +1,9 @@
-#include "models/training.h"
+#include "models/train/training.h"
 
 #include <limits>
 
 #include "gtest/gtest.h"
-#include "models/crbm_math.h"
+#include "models/math/crbm_math.h"
 #include "tests/models/test_util.h"
 
 namespace stylemotion {

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "gtest/gtest.h"
-#include "models/generator.h"
+#include "models/generate/generator.h"
 #include "models/mocap/skeleton.h"
 #include "server/requests.h"
 #include "tests/server/test_util.h"

@@ -1,7 +1,7 @@
 // Foot-contact cleanup as served: on by default for models with feet (the root
 // stage), its leg stage on request (hold_planted_feet), reported in ModelInfo /
 // SessionStarted / BakeResponse, off with raw_motion, and equal to
-// models/foot_contact.h applied to the raw stream.
+// models/motion/foot_contact.h applied to the raw stream.
 #include <grpcpp/grpcpp.h>
 
 #include <algorithm>
@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "gtest/gtest.h"
-#include "models/foot_contact.h"
-#include "models/model_file.h"
+#include "models/motion/foot_contact.h"
+#include "models/io/model_file.h"
 #include "tests/server/test_util.h"
 
 namespace stylemotion::server {
@@ -121,7 +121,7 @@ TEST_F(FootContactServiceTest, SessionsAreCleanedUnlessTheyAskForRawMotion) {
     }
     EXPECT_GT(max_ground_change, 0.01);
 
-    // And it is models/foot_contact.h applied to the raw stream (float
+    // And it is models/motion/foot_contact.h applied to the raw stream (float
     // channels: 1e-4 m and 1e-4 rad).
     FootContactOptions options;
     options.hold_planted_feet = hold;

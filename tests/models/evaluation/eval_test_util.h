@@ -8,7 +8,7 @@
 #include "gtest/gtest.h"
 #include "models/evaluation/judge.h"
 #include "models/evaluation/real_clips.h"
-#include "models/training_data.h"
+#include "models/train/training_data.h"
 #include "tests/models/test_util.h"
 
 namespace stylemotion::evaluation::testing {

@@ -4,7 +4,7 @@
 #include "models/evaluation/experiment.h"
 
 #include "gtest/gtest.h"
-#include "models/model_file.h"
+#include "models/io/model_file.h"
 #include "nlohmann/json.hpp"
 #include "tests/models/evaluation/eval_test_util.h"
 

@@ -10,8 +10,8 @@
 #include "gtest/gtest.h"
 #include "models/evaluation/judge.h"
 #include "models/evaluation/motion_measures.h"
-#include "models/generator.h"
-#include "models/model_file.h"
+#include "models/generate/generator.h"
+#include "models/io/model_file.h"
 #include "tests/models/evaluation/eval_test_util.h"
 
 namespace stylemotion::evaluation {

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "gtest/gtest.h"
-#include "models/model_file.h"
+#include "models/io/model_file.h"
 #include "tests/models/evaluation/eval_test_util.h"
 
 namespace stylemotion::evaluation {

@@ -17,6 +17,8 @@ add_library(stylemotion_models
   motion/preprocessing.cc
   model/model.cc
   model/style_spec.cc
+  io/model_checks.cc
+  io/model_codec.cc
   io/model_file.cc
   generate/batch_stepper.cc
   generate/chain_batch.cc

@@ -9,6 +9,8 @@
 //     finite;
 //   features, styles, seed clips, skeleton, generation: agree with the weights
 //     and with each other (see ValidateModel).
+// The rules are in model_checks.{h,cc}, bytes <-> model in model_codec.cc and
+// the file I/O in model_file.cc.
 #ifndef STYLEMOTION_MODELS_IO_MODEL_FILE_H_
 #define STYLEMOTION_MODELS_IO_MODEL_FILE_H_
 

@@ -6,6 +6,7 @@ add_library(stylemotion_client
   bvh_recorder.cc
   client.cc
   style_schedule.cc
+  style_sender.cc
   tls_credentials.cc
   types.cc
 )
@@ -19,7 +20,7 @@ target_link_libraries(stylemotion_client
 add_library(stylemotion_client_tls_flags tls_flags.cc)
 target_link_libraries(stylemotion_client_tls_flags PUBLIC stylemotion_client absl::flags)
 
-add_executable(stylemotion cli_main.cc)
+add_executable(stylemotion cli_main.cc cli_checks.cc stream_status.cc)
 target_link_libraries(stylemotion PRIVATE stylemotion_client stylemotion_client_tls_flags absl::flags absl::flags_config
                       absl::flags_parse absl::flags_reflection absl::flags_usage
                       absl::strings)

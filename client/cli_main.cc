@@ -20,16 +20,13 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
-#include <deque>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "absl/flags/commandlineflag.h"
 #include "absl/flags/flag.h"
 #include "absl/flags/reflection.h"
-#include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -37,8 +34,11 @@
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
 #include "client/bvh_recorder.h"
+#include "client/cli_checks.h"
 #include "client/client.h"
+#include "client/stream_status.h"
 #include "client/style_schedule.h"
+#include "client/style_sender.h"
 #include "client/tls_flags.h"
 #include "client/types.h"
 #include "common/file_util.h"
@@ -128,20 +128,6 @@ int ServerError(const std::string& what, const absl::Status& status) {
   std::fprintf(stderr, "stylemotion: %s: %s\n", what.c_str(),
                StatusToString(status).c_str());
   return kExitServer;
-}
-
-std::string FormatFrameStyle(const v1::Frame& frame) {
-  return absl::StrJoin(
-      frame.style(), ",", [](std::string* out, const v1::StyleWeight& w) {
-        absl::StrAppendFormat(out, "%s=%.2f", w.style(), w.weight());
-      });
-}
-
-double Percentile(std::vector<double> values, double q) {
-  if (values.empty()) return 0.0;
-  const size_t k = static_cast<size_t>(q * (values.size() - 1) + 0.5);
-  std::nth_element(values.begin(), values.begin() + k, values.end());
-  return values[k];
 }
 
 // Flags shared by stream and bake, checked once.
@@ -237,36 +223,6 @@ absl::StatusOr<ClientOptions> MakeClientOptions() {
   return options;
 }
 
-// Checks the schedule's styles and the mode against the model, so a typo fails
-// before a session starts (the server checks again).
-std::optional<std::string> CheckAgainstModel(const v1::ModelInfo& model,
-                                             const StyleSchedule& schedule,
-                                             v1::InterpolationMode mode) {
-  for (const StyleKeyframe& key : schedule) {
-    for (const auto& [name, weight] : key.weights) {
-      if (std::find(model.styles().begin(), model.styles().end(), name) ==
-          model.styles().end()) {
-        return absl::StrCat("model ", model.id(), " has no style '", name,
-                            "'; its styles are ",
-                            absl::StrJoin(model.styles(), ", "));
-      }
-    }
-  }
-  if (mode != v1::INTERPOLATION_MODE_UNSPECIFIED && model.modes_size() > 0 &&
-      std::find(model.modes().begin(), model.modes().end(), mode) ==
-          model.modes().end()) {
-    std::vector<std::string> names;
-    for (int m : model.modes()) {
-      names.push_back(
-          InterpolationModeToString(static_cast<v1::InterpolationMode>(m)));
-    }
-    return absl::StrCat("model ", model.id(), " does not support --mode=",
-                        InterpolationModeToString(mode), "; it supports ",
-                        absl::StrJoin(names, ", "));
-  }
-  return std::nullopt;
-}
-
 int RunModels() {
   absl::StatusOr<ClientOptions> client_options = MakeClientOptions();
   if (!client_options.ok()) {
@@ -316,104 +272,6 @@ int RunModels() {
   return 0;
 }
 
-// The live status line: measured fps over the last second, lateness, style.
-class StreamStats {
- public:
-  void Add(const v1::Frame& frame, absl::Time arrival) {
-    if (frames_ == 0) first_arrival_ = arrival;
-    last_arrival_ = arrival;
-    ++frames_;
-    recent_.push_back(arrival);
-    while (recent_.size() > 1 && arrival - recent_.front() > absl::Seconds(1)) {
-      recent_.pop_front();
-    }
-    lateness_.push_back(frame.lateness_seconds());
-    max_lateness_ = std::max(max_lateness_, frame.lateness_seconds());
-    style_ = FormatFrameStyle(frame);
-    time_seconds_ = frame.time_seconds();
-  }
-
-  double RecentFps() const {
-    if (recent_.size() < 2) return 0.0;
-    return (recent_.size() - 1) /
-           absl::ToDoubleSeconds(recent_.back() - recent_.front());
-  }
-  double OverallFps() const {
-    if (frames_ < 2) return 0.0;
-    return (frames_ - 1) /
-           absl::ToDoubleSeconds(last_arrival_ - first_arrival_);
-  }
-  uint64_t frames() const { return frames_; }
-  double LatenessP50() const { return Percentile(lateness_, 0.5); }
-  double MaxLateness() const { return max_lateness_; }
-  double wall_seconds() const {
-    return frames_ ? absl::ToDoubleSeconds(last_arrival_ - first_arrival_)
-                   : 0.0;
-  }
-
-  std::string Line(uint64_t frame_limit, bool fast, uint64_t held_back) const {
-    std::string line =
-        absl::StrFormat("t %6.2fs  frames %d", time_seconds_, frames_);
-    if (frame_limit > 0) absl::StrAppend(&line, "/", frame_limit);
-    absl::StrAppendFormat(&line, "  fps %5.1f", RecentFps());
-    if (fast) {
-      absl::StrAppend(&line, "  late -");
-    } else {
-      absl::StrAppendFormat(&line, "  late p50 %.1fms max %.1fms",
-                            1e3 * LatenessP50(), 1e3 * max_lateness_);
-    }
-    if (held_back > 0) absl::StrAppend(&line, "  held back ", held_back);
-    absl::StrAppend(&line, "  style ", style_);
-    return line;
-  }
-
- private:
-  uint64_t frames_ = 0;
-  absl::Time first_arrival_;
-  absl::Time last_arrival_;
-  std::deque<absl::Time> recent_;
-  std::vector<double> lateness_;
-  double max_lateness_ = 0.0;
-  std::string style_;
-  double time_seconds_ = 0.0;
-};
-
-class StatusLine {
- public:
-  explicit StatusLine(bool enabled)
-      : enabled_(enabled), tty_(isatty(fileno(stderr)) != 0) {}
-
-  // Rewrites the line ~4x/s on a terminal, or prints one line per second
-  // otherwise.
-  void MaybeShow(const std::string& text, absl::Time now) {
-    if (!enabled_ || now < next_) return;
-    next_ = now + (tty_ ? absl::Milliseconds(250) : absl::Seconds(1));
-    if (tty_) {
-      std::fprintf(stderr, "\r%s\033[K", text.c_str());
-      shown_ = true;
-    } else {
-      std::fprintf(stderr, "%s\n", text.c_str());
-    }
-    std::fflush(stderr);
-  }
-  // Prints a log line without mixing it into the status line.
-  void Log(const std::string& text) {
-    Clear();
-    std::fprintf(stderr, "%s\n", text.c_str());
-    next_ = absl::InfinitePast();
-  }
-  void Clear() {
-    if (shown_) std::fprintf(stderr, "\r\033[K");
-    shown_ = false;
-  }
-
- private:
-  bool enabled_;
-  bool tty_;
-  bool shown_ = false;
-  absl::Time next_ = absl::InfinitePast();
-};
-
 // Fetches the model from the server and checks the schedule and mode against
 // it. Returns 0 with *model set, or the exit code after printing the error.
 int DescribeAndCheck(StyleMotionClient* client, const CommonArgs& args,
@@ -434,39 +292,25 @@ int DescribeAndCheck(StyleMotionClient* client, const CommonArgs& args,
   return 0;
 }
 
-// The frame a key at `at` applies from: the first frame at or after it, as
-// the server maps bake keys (server/requests.cc), clamped so that a key far
-// beyond any clip does not overflow.
-uint64_t KeyFrame(absl::Duration at, double fps) {
-  return static_cast<uint64_t>(std::max(
-      0.0, std::ceil(std::min(absl::ToDoubleSeconds(at) * fps, 1e15) - 1e-6)));
-}
-
-// A key at or after the end of the motion would never apply: say so rather
-// than drop it.
-std::optional<std::string> KeyBeyondTheEnd(const StyleSchedule& schedule,
-                                           absl::Duration duration) {
-  for (const StyleKeyframe& key : schedule) {
-    if (key.at >= duration) {
-      return absl::StrCat("--at ", absl::FormatDuration(key.at),
-                          " is not before the end of the motion (--duration=",
-                          absl::FormatDuration(duration), ")");
-    }
-  }
-  return std::nullopt;
-}
-
-int RunStream(const StyleSchedule& schedule) {
+// What `stream` was asked for, checked before anything is sent.
+struct StreamPlan {
   CommonArgs args;
+  std::string record_path;
+  bool fast = false;
+};
+
+// Parses and checks the flags; 0 or the exit code of a usage error.
+int PlanStream(const StyleSchedule& schedule, StreamPlan* plan) {
+  CommonArgs& args = plan->args;
   if (auto error = ParseCommonArgs(&args)) return UsageError(*error);
   if (args.duration > absl::ZeroDuration()) {
     if (auto error = KeyBeyondTheEnd(schedule, args.duration)) {
       return UsageError(*error);
     }
   }
-  const std::string record_path = absl::GetFlag(FLAGS_record);
-  const bool fast = absl::GetFlag(FLAGS_fast);
-  if (!record_path.empty() &&
+  plan->record_path = absl::GetFlag(FLAGS_record);
+  plan->fast = absl::GetFlag(FLAGS_fast);
+  if (!plan->record_path.empty() &&
       args.coordinates != v1::COORDINATE_SYSTEM_NATIVE) {
     return UsageError(absl::StrCat(
         "--record writes BVH, which needs --coordinates=native (got ",
@@ -477,29 +321,26 @@ int RunStream(const StyleSchedule& schedule) {
         "--out is for bake; stream records with --record=FILE.bvh");
   }
   // Checked before streaming, not after a session that may run for hours.
-  if (!record_path.empty()) {
-    if (absl::Status s = CheckCanCreateFile("record", record_path); !s.ok())
+  if (!plan->record_path.empty()) {
+    if (absl::Status s = CheckCanCreateFile("record", plan->record_path);
+        !s.ok())
       return UsageError(std::string(s.message()));
   }
+  return 0;
+}
 
-  absl::StatusOr<ClientOptions> client_options = MakeClientOptions();
-  if (!client_options.ok()) {
-    return UsageError(std::string(client_options.status().message()));
-  }
-  StyleMotionClient client(absl::GetFlag(FLAGS_server), *client_options);
-  std::optional<v1::ModelInfo> model;
-  if (int code = DescribeAndCheck(&client, args, schedule, &model); code != 0) {
-    return code;
-  }
-  const double fps = model->fps() > 0 ? model->fps() : 30.0;
-
+LiveSession::Options SessionOptionsOf(const StreamPlan& plan,
+                                      const StyleSchedule& schedule,
+                                      double fps) {
+  const CommonArgs& args = plan.args;
   LiveSession::Options options;
   options.model_id = args.model_id;
   options.style = schedule.front().weights;
   options.mode = args.mode;
   options.seed_clip = args.seed_clip;
   options.seed_offset = args.seed_offset;
-  options.pacing = fast ? v1::PACING_AS_FAST_AS_READ : v1::PACING_REAL_TIME;
+  options.pacing =
+      plan.fast ? v1::PACING_AS_FAST_AS_READ : v1::PACING_REAL_TIME;
   // At least one frame: a positive duration must not become 0, "no limit".
   options.frame_limit =
       args.duration > absl::ZeroDuration()
@@ -512,33 +353,181 @@ int RunStream(const StyleSchedule& schedule) {
   options.gibbs_iterations = args.gibbs;
   options.raw_motion = args.raw_motion;
   options.hold_planted_feet = args.hold_planted_feet;
+  return options;
+}
+
+void PrintStarted(const v1::SessionStarted& started, bool fast,
+                  const StyleSchedule& schedule) {
+  std::fprintf(
+      stderr,
+      "stylemotion: session %s: %s (%s, %g fps, %s, %s), rng seed %llu, %s\n",
+      started.session_id().c_str(), started.model_id().c_str(),
+      ModelKindToString(started.kind()), started.fps(),
+      InterpolationModeToString(started.mode()), fast ? "fast" : "real time",
+      static_cast<unsigned long long>(started.rng_seed()),
+      started.frame_limit() > 0
+          ? absl::StrCat(started.frame_limit(), " frames").c_str()
+          : "until Ctrl-C");
+  std::fprintf(stderr, "stylemotion: schedule %s\n",
+               FormatStyleSchedule(schedule).c_str());
+}
+
+// How a stream's frame loop ended.
+struct StreamOutcome {
+  StreamStats stats;
+  bool stalled = false;  // no frame for --timeout
+  int interrupts = 0;    // Ctrl-Cs handled
+  absl::Status record_error;
+  absl::Status final_status;  // the session's
+};
+
+void LogSent(const ScheduledStyleSender::Sent& sent, StatusLine* status_line) {
+  const StyleKeyframe& key = *sent.key;
+  status_line->Log(absl::StrFormat(
+      "stylemotion: %6.2fs (frame %d) style -> %s%s%s",
+      absl::ToDoubleSeconds(key.at), sent.at_frame,
+      FormatStyleWeights(key.weights),
+      key.transition > absl::ZeroDuration()
+          ? absl::StrCat(" over ", absl::FormatDuration(key.transition))
+          : "",
+      sent.status.ok()
+          ? ""
+          : absl::StrCat(" (not sent: ", sent.status.message(), ")")));
+}
+
+// Reads frames until the session ends, recording them and sending the
+// schedule's keys on time; Ctrl-C closes (twice: cancels).
+StreamOutcome StreamFrames(LiveSession& session,
+                           const v1::SessionStarted& started, double fps,
+                           const StyleSchedule& schedule, bool fast,
+                           BvhRecorder* recorder) {
+  struct sigaction action = {};
+  action.sa_handler = OnInterrupt;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+
+  StreamOutcome outcome;
+  ScheduledStyleSender sender(schedule, started.fps() > 0 ? started.fps() : fps,
+                              started.frame_limit());
+  const auto send = [&session](const StyleWeights& weights,
+                               absl::Duration transition, uint64_t at_frame) {
+    return session.SetStyle(weights, transition, at_frame);
+  };
+  StatusLine status_line(absl::GetFlag(FLAGS_status));
+  // A server that stops answering (stopped, partitioned) must not hang us.
+  const absl::Duration stall_timeout = absl::GetFlag(FLAGS_timeout);
+  absl::Time last_frame_time = absl::Now();
+  v1::Frame frame;
+  while (true) {
+    const bool got = session.NextFrame(&frame, absl::Milliseconds(50));
+    const absl::Time now = absl::Now();
+    if (!got && !outcome.stalled && !session.finished() &&
+        now - last_frame_time > stall_timeout) {
+      outcome.stalled = true;
+      session.Cancel();
+    }
+    if (got) {
+      last_frame_time = now;
+      outcome.stats.Add(frame, now);
+      if (recorder != nullptr && outcome.record_error.ok())
+        outcome.record_error = recorder->AddFrame(frame);
+      for (const auto& sent :
+           sender.OnFrame(frame.index(), frame.time_seconds(), send))
+        LogSent(sent, &status_line);
+    }
+    const int interrupts = g_interrupts;
+    if (interrupts > outcome.interrupts) {
+      outcome.interrupts = interrupts;
+      if (interrupts == 1) {
+        status_line.Log("stylemotion: stopping (interrupt again to abort)");
+        if (!session.Close().ok()) session.Cancel();
+      } else {
+        session.Cancel();
+      }
+    }
+    status_line.MaybeShow(outcome.stats.Line(started.frame_limit(), fast,
+                                             session.frames_held_back()),
+                          now);
+    if (!got && session.finished()) break;
+  }
+  outcome.final_status = session.Await();
+  status_line.Clear();
+  return outcome;
+}
+
+// Prints the summary, writes the recording; the exit code.
+int ReportStream(const StreamOutcome& outcome, const StreamPlan& plan,
+                 BvhRecorder* recorder) {
+  int exit_code = 0;
+  if (outcome.stalled) {
+    std::fprintf(stderr,
+                 "stylemotion: stream failed: no frame from the server for %s "
+                 "(--timeout); gave up\n",
+                 absl::FormatDuration(absl::GetFlag(FLAGS_timeout)).c_str());
+    exit_code = kExitServer;
+  } else if (outcome.interrupts > 1) {
+    std::fprintf(stderr, "stylemotion: stream aborted (second interrupt)\n");
+    exit_code = kExitInterrupted;
+  } else if (!outcome.final_status.ok() &&
+             !(outcome.interrupts > 0 &&
+               outcome.final_status.code() == absl::StatusCode::kCancelled)) {
+    exit_code = ServerError("stream failed", outcome.final_status);
+  }
+  const StreamStats& stats = outcome.stats;
+  std::printf("streamed %llu frames of %s in %.2f s (%.1f fps measured, %s)",
+              static_cast<unsigned long long>(stats.frames()),
+              plan.args.model_id.c_str(), stats.wall_seconds(),
+              stats.OverallFps(), plan.fast ? "fast" : "real time");
+  if (!plan.fast) {
+    std::printf(", lateness p50 %.1f ms max %.1f ms", 1e3 * stats.LatenessP50(),
+                1e3 * stats.MaxLateness());
+  }
+  std::printf("\n");
+  if (recorder == nullptr) return exit_code;
+  if (!outcome.record_error.ok()) {
+    return ServerError("cannot record the stream", outcome.record_error);
+  }
+  if (recorder->num_frames() == 0) {
+    std::fprintf(stderr, "stylemotion: no frames received; %s not written\n",
+                 plan.record_path.c_str());
+    return exit_code ? exit_code : kExitServer;
+  }
+  const absl::Status written = recorder->Write(plan.record_path);
+  if (!written.ok()) return ServerError("cannot write the recording", written);
+  std::printf("recorded %d frames to %s\n", recorder->num_frames(),
+              plan.record_path.c_str());
+  return exit_code;
+}
+
+int RunStream(const StyleSchedule& schedule) {
+  StreamPlan plan;
+  if (int code = PlanStream(schedule, &plan); code != 0) return code;
+  absl::StatusOr<ClientOptions> client_options = MakeClientOptions();
+  if (!client_options.ok()) {
+    return UsageError(std::string(client_options.status().message()));
+  }
+  StyleMotionClient client(absl::GetFlag(FLAGS_server), *client_options);
+  std::optional<v1::ModelInfo> model;
+  if (int code = DescribeAndCheck(&client, plan.args, schedule, &model);
+      code != 0) {
+    return code;
+  }
+  const double fps = model->fps() > 0 ? model->fps() : 30.0;
   absl::StatusOr<std::unique_ptr<LiveSession>> opened =
-      client.OpenSession(options);
+      client.OpenSession(SessionOptionsOf(plan, schedule, fps));
   if (!opened.ok()) return UsageError(std::string(opened.status().message()));
   LiveSession& session = **opened;
-
   absl::StatusOr<v1::SessionStarted> started =
       session.WaitStarted(absl::GetFlag(FLAGS_timeout));
   if (!started.ok()) {
     return ServerError(
-        absl::StrCat("session on ", args.model_id, " did not start"),
+        absl::StrCat("session on ", plan.args.model_id, " did not start"),
         started.status());
   }
-  std::fprintf(
-      stderr,
-      "stylemotion: session %s: %s (%s, %g fps, %s, %s), rng seed %llu, %s\n",
-      started->session_id().c_str(), started->model_id().c_str(),
-      ModelKindToString(started->kind()), started->fps(),
-      InterpolationModeToString(started->mode()), fast ? "fast" : "real time",
-      static_cast<unsigned long long>(started->rng_seed()),
-      started->frame_limit() > 0
-          ? absl::StrCat(started->frame_limit(), " frames").c_str()
-          : "until Ctrl-C");
-  std::fprintf(stderr, "stylemotion: schedule %s\n",
-               FormatStyleSchedule(schedule).c_str());
-
+  PrintStarted(*started, plan.fast, schedule);
   std::optional<BvhRecorder> recorder;
-  if (!record_path.empty()) {
+  if (!plan.record_path.empty()) {
     absl::StatusOr<BvhRecorder> created =
         BvhRecorder::Create(started->skeleton(), started->fps());
     if (!created.ok()) {
@@ -547,129 +536,10 @@ int RunStream(const StyleSchedule& schedule) {
     }
     recorder = *std::move(created);
   }
-
-  struct sigaction action = {};
-  action.sa_handler = OnInterrupt;
-  sigemptyset(&action.sa_mask);
-  sigaction(SIGINT, &action, nullptr);
-  sigaction(SIGTERM, &action, nullptr);
-
-  const double period = 1.0 / (started->fps() > 0 ? started->fps() : fps);
-  StreamStats stats;
-  StatusLine status_line(absl::GetFlag(FLAGS_status));
-  size_t next_key = 1;
-  constexpr absl::Duration kKeyLead = absl::Seconds(1);
-  constexpr size_t kMaxKeysInFlight = 8;
-  std::deque<uint64_t> keys_in_flight;  // at_frame of keys sent, ascending
-  int handled_interrupts = 0;
-  absl::Status record_error;
-  // A server that stops answering (stopped, partitioned) must not hang us.
-  const absl::Duration stall_timeout = absl::GetFlag(FLAGS_timeout);
-  absl::Time last_frame_time = absl::Now();
-  bool stalled = false;
-  v1::Frame frame;
-  while (true) {
-    const bool got = session.NextFrame(&frame, absl::Milliseconds(50));
-    const absl::Time now = absl::Now();
-    if (!got && !stalled && !session.finished() &&
-        now - last_frame_time > stall_timeout) {
-      stalled = true;
-      session.Cancel();
-    }
-    if (got) {
-      last_frame_time = now;
-      stats.Add(frame, now);
-      if (recorder && record_error.ok())
-        record_error = recorder->AddFrame(frame);
-      // Send each key up to kKeyLead ahead, timed to its frame (the server
-      // applies it exactly there, on the frame a bake would use), with at
-      // most kMaxKeysInFlight waiting on the server (it refuses more than
-      // 16). A key on or after the session's last frame would never apply
-      // (the server refuses it): it is not sent, as a bake ignores it.
-      while (!keys_in_flight.empty() && keys_in_flight.front() <= frame.index())
-        keys_in_flight.pop_front();
-      while (next_key < schedule.size() &&
-             keys_in_flight.size() < kMaxKeysInFlight &&
-             frame.time_seconds() + absl::ToDoubleSeconds(kKeyLead) >=
-                 absl::ToDoubleSeconds(schedule[next_key].at) - 1e-9) {
-        const StyleKeyframe& key = schedule[next_key++];
-        const uint64_t at_frame = KeyFrame(key.at, 1.0 / period);
-        const absl::Status sent =
-            started->frame_limit() > 0 && at_frame >= started->frame_limit()
-                ? absl::OutOfRangeError(absl::StrCat(
-                      "frame ", at_frame, " is past the session's last frame (",
-                      started->frame_limit() - 1, ")"))
-                : session.SetStyle(key.weights, key.transition, at_frame);
-        if (sent.ok()) keys_in_flight.push_back(at_frame);
-        status_line.Log(absl::StrFormat(
-            "stylemotion: %6.2fs (frame %d) style -> %s%s%s",
-            absl::ToDoubleSeconds(key.at), at_frame,
-            FormatStyleWeights(key.weights),
-            key.transition > absl::ZeroDuration()
-                ? absl::StrCat(" over ", absl::FormatDuration(key.transition))
-                : "",
-            sent.ok() ? ""
-                      : absl::StrCat(" (not sent: ", sent.message(), ")")));
-      }
-    }
-    const int interrupts = g_interrupts;
-    if (interrupts > handled_interrupts) {
-      handled_interrupts = interrupts;
-      if (interrupts == 1) {
-        status_line.Log("stylemotion: stopping (interrupt again to abort)");
-        if (!session.Close().ok()) session.Cancel();
-      } else {
-        session.Cancel();
-      }
-    }
-    status_line.MaybeShow(
-        stats.Line(started->frame_limit(), fast, session.frames_held_back()),
-        now);
-    if (!got && session.finished()) break;
-  }
-  const absl::Status final_status = session.Await();
-  status_line.Clear();
-
-  int exit_code = 0;
-  if (stalled) {
-    std::fprintf(stderr,
-                 "stylemotion: stream failed: no frame from the server for %s "
-                 "(--timeout); gave up\n",
-                 absl::FormatDuration(stall_timeout).c_str());
-    exit_code = kExitServer;
-  } else if (handled_interrupts > 1) {
-    std::fprintf(stderr, "stylemotion: stream aborted (second interrupt)\n");
-    exit_code = kExitInterrupted;
-  } else if (!final_status.ok() &&
-             !(handled_interrupts > 0 &&
-               final_status.code() == absl::StatusCode::kCancelled)) {
-    exit_code = ServerError("stream failed", final_status);
-  }
-  std::printf("streamed %llu frames of %s in %.2f s (%.1f fps measured, %s)",
-              static_cast<unsigned long long>(stats.frames()),
-              args.model_id.c_str(), stats.wall_seconds(), stats.OverallFps(),
-              fast ? "fast" : "real time");
-  if (!fast) {
-    std::printf(", lateness p50 %.1f ms max %.1f ms", 1e3 * stats.LatenessP50(),
-                1e3 * stats.MaxLateness());
-  }
-  std::printf("\n");
-  if (recorder) {
-    if (!record_error.ok()) {
-      return ServerError("cannot record the stream", record_error);
-    }
-    if (recorder->num_frames() == 0) {
-      std::fprintf(stderr, "stylemotion: no frames received; %s not written\n",
-                   record_path.c_str());
-      return exit_code ? exit_code : kExitServer;
-    }
-    const absl::Status written = recorder->Write(record_path);
-    if (!written.ok())
-      return ServerError("cannot write the recording", written);
-    std::printf("recorded %d frames to %s\n", recorder->num_frames(),
-                record_path.c_str());
-  }
-  return exit_code;
+  BvhRecorder* recording = recorder ? &*recorder : nullptr;
+  const StreamOutcome outcome =
+      StreamFrames(session, *started, fps, schedule, plan.fast, recording);
+  return ReportStream(outcome, plan, recording);
 }
 
 int RunBake(const StyleSchedule& schedule) {
@@ -747,73 +617,6 @@ int RunBake(const StyleSchedule& schedule) {
       baked->fps(), static_cast<unsigned long long>(baked->rng_seed()), seconds,
       out_path.c_str());
   return 0;
-}
-
-// abseil's flag parser exits with 1 on an unknown flag or a bad value; this
-// CLI promises 2 for bad arguments, so it checks them first, by absl's rules
-// (--name=value, --name value for non-bool flags, --noname for bools, "--"
-// ends the flags). Command lines that read flags from elsewhere (--flagfile,
-// --fromenv, --tryfromenv) or excuse unknown ones (--undefok) are left to
-// absl whole. A value is checked by parsing it into its flag, which absl then
-// sets again in order.
-std::optional<std::string> FlagSyntaxError(const std::vector<char*>& args) {
-  auto flag_name = [](absl::string_view token) {
-    token.remove_prefix(token[1] == '-' ? 2 : 1);
-    return token.substr(0, token.find('='));
-  };
-  for (size_t i = 1; i < args.size(); ++i) {
-    const absl::string_view token = args[i];
-    if (token == "--") break;
-    if (token.size() < 2 || token[0] != '-') continue;
-    const absl::string_view name = flag_name(token);
-    if (name == "flagfile" || name == "fromenv" || name == "tryfromenv" ||
-        name == "undefok") {
-      return std::nullopt;
-    }
-  }
-  for (size_t i = 1; i < args.size(); ++i) {
-    const absl::string_view token = args[i];
-    if (token == "--") break;
-    if (token.size() < 2 || token[0] != '-') continue;
-    const absl::string_view name = flag_name(token);
-    std::optional<absl::string_view> value;
-    if (const size_t eq = token.find('='); eq != absl::string_view::npos) {
-      value = token.substr(eq + 1);
-    }
-    // absl's usage flags (--help, --helpon=...) are handled by
-    // stylemotion::ParseCommandLine, outside the registry.
-    if (name == "help" || name == "helpfull" || name == "helpshort" ||
-        name == "helppackage" || name == "version" ||
-        name == "only_check_args" || name == "helpon" || name == "helpmatch") {
-      continue;
-    }
-    absl::CommandLineFlag* flag = absl::FindCommandLineFlag(name);
-    if (flag == nullptr && absl::StartsWith(name, "no")) {
-      absl::CommandLineFlag* negated =
-          absl::FindCommandLineFlag(name.substr(2));
-      if (negated != nullptr && negated->IsOfType<bool>()) {
-        if (!value) continue;
-        return absl::StrCat("--", name, "=", *value,
-                            ": the negative form of --", name.substr(2),
-                            " takes no value");
-      }
-    }
-    if (flag == nullptr) {
-      return absl::StrCat("unknown flag --", name, " (see --help)");
-    }
-    if (!value) {
-      if (flag->IsOfType<bool>()) continue;
-      if (i + 1 >= args.size()) {
-        return absl::StrCat("--", name, " needs a value");
-      }
-      value = absl::string_view(args[++i]);
-    }
-    std::string error;
-    if (!flag->ParseFrom(*value, &error)) {
-      return absl::StrCat("--", name, "=", *value, ": ", error);
-    }
-  }
-  return std::nullopt;
 }
 
 int Main(int argc, char** argv) {

@@ -5,6 +5,8 @@
 stylemotion_test(client_client_test SOURCES client_test.cc LIBS stylemotion_client)
 stylemotion_test(client_style_schedule_test SOURCES style_schedule_test.cc
                  LIBS stylemotion_client)
+stylemotion_test(client_style_sender_test SOURCES style_sender_test.cc
+                 LIBS stylemotion_client)
 stylemotion_test(client_bvh_recorder_test SOURCES bvh_recorder_test.cc
                  LIBS stylemotion_client stylemotion_mocap)
 

@@ -1,0 +1,132 @@
+// The `stylemotion stream` command's live display: frame rate over the last
+// second, lateness and the style in effect (StreamStats), and a status line
+// on stderr that log lines do not garble (StatusLine).
+#ifndef STYLEMOTION_CLIENT_STREAM_STATUS_H_
+#define STYLEMOTION_CLIENT_STREAM_STATUS_H_
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <cstdio>
+#include <deque>
+#include <string>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/time/time.h"
+#include "stylemotion/v1/animation.pb.h"
+
+namespace stylemotion::client {
+
+namespace v1 = ::stylemotion::v1;
+
+// "march=0.50,quickwalk=0.50": the frame's style in effect.
+std::string FormatFrameStyle(const v1::Frame& frame);
+
+// The value at rank round(q * (n - 1)) of `values` (0 when empty).
+double Percentile(std::vector<double> values, double q);
+
+// The live status line: measured fps over the last second, lateness, style.
+class StreamStats {
+ public:
+  void Add(const v1::Frame& frame, absl::Time arrival) {
+    if (frames_ == 0) first_arrival_ = arrival;
+    last_arrival_ = arrival;
+    ++frames_;
+    recent_.push_back(arrival);
+    while (recent_.size() > 1 && arrival - recent_.front() > absl::Seconds(1)) {
+      recent_.pop_front();
+    }
+    lateness_.push_back(frame.lateness_seconds());
+    max_lateness_ = std::max(max_lateness_, frame.lateness_seconds());
+    style_ = FormatFrameStyle(frame);
+    time_seconds_ = frame.time_seconds();
+  }
+
+  double RecentFps() const {
+    if (recent_.size() < 2) return 0.0;
+    return (recent_.size() - 1) /
+           absl::ToDoubleSeconds(recent_.back() - recent_.front());
+  }
+  double OverallFps() const {
+    if (frames_ < 2) return 0.0;
+    return (frames_ - 1) /
+           absl::ToDoubleSeconds(last_arrival_ - first_arrival_);
+  }
+  uint64_t frames() const { return frames_; }
+  double LatenessP50() const { return Percentile(lateness_, 0.5); }
+  double MaxLateness() const { return max_lateness_; }
+  double wall_seconds() const {
+    return frames_ ? absl::ToDoubleSeconds(last_arrival_ - first_arrival_)
+                   : 0.0;
+  }
+
+  std::string Line(uint64_t frame_limit, bool fast, uint64_t held_back) const {
+    std::string line =
+        absl::StrFormat("t %6.2fs  frames %d", time_seconds_, frames_);
+    if (frame_limit > 0) absl::StrAppend(&line, "/", frame_limit);
+    absl::StrAppendFormat(&line, "  fps %5.1f", RecentFps());
+    if (fast) {
+      absl::StrAppend(&line, "  late -");
+    } else {
+      absl::StrAppendFormat(&line, "  late p50 %.1fms max %.1fms",
+                            1e3 * LatenessP50(), 1e3 * max_lateness_);
+    }
+    if (held_back > 0) absl::StrAppend(&line, "  held back ", held_back);
+    absl::StrAppend(&line, "  style ", style_);
+    return line;
+  }
+
+ private:
+  uint64_t frames_ = 0;
+  absl::Time first_arrival_;
+  absl::Time last_arrival_;
+  std::deque<absl::Time> recent_;
+  std::vector<double> lateness_;
+  double max_lateness_ = 0.0;
+  std::string style_;
+  double time_seconds_ = 0.0;
+};
+
+// The live line on stderr.
+class StatusLine {
+ public:
+  explicit StatusLine(bool enabled)
+      : enabled_(enabled), tty_(isatty(fileno(stderr)) != 0) {}
+
+  // Rewrites the line ~4x/s on a terminal, or prints one line per second
+  // otherwise.
+  void MaybeShow(const std::string& text, absl::Time now) {
+    if (!enabled_ || now < next_) return;
+    next_ = now + (tty_ ? absl::Milliseconds(250) : absl::Seconds(1));
+    if (tty_) {
+      std::fprintf(stderr, "\r%s\033[K", text.c_str());
+      shown_ = true;
+    } else {
+      std::fprintf(stderr, "%s\n", text.c_str());
+    }
+    std::fflush(stderr);
+  }
+  // Prints a log line without mixing it into the status line.
+  void Log(const std::string& text) {
+    Clear();
+    std::fprintf(stderr, "%s\n", text.c_str());
+    next_ = absl::InfinitePast();
+  }
+  void Clear() {
+    if (shown_) std::fprintf(stderr, "\r\033[K");
+    shown_ = false;
+  }
+
+ private:
+  bool enabled_;
+  bool tty_;
+  bool shown_ = false;
+  absl::Time next_ = absl::InfinitePast();
+};
+
+}  // namespace stylemotion::client
+
+#endif  // STYLEMOTION_CLIENT_STREAM_STATUS_H_

@@ -13,11 +13,12 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "common/config_error.h"
+#include "common/status_macros.h"
 #include "models/evaluation/animation_blend.h"
 #include "models/evaluation/motion_measures.h"
 #include "models/evaluation/style_cues.h"
-#include "models/motion/foot_contact.h"
 #include "models/generate/generator.h"
+#include "models/motion/foot_contact.h"
 
 namespace stylemotion::evaluation {
 namespace {
@@ -249,24 +250,33 @@ double SteadyHeadingDrift(const RealClip& clip, double fps) {
   return weight > 0 ? sum / weight : 0;
 }
 
-absl::StatusOr<ExperimentResult> RunExperiment(
-    std::shared_ptr<const StyleModel> fcrbm,
-    std::shared_ptr<const StyleModel> hfcrbm, const Judge& judge,
-    const ExperimentOptions& options) {
-  if (absl::Status s = Validate(options); !s.ok()) return s;
-  const RealClips& clips = judge.clips();
-  ExperimentResult result;
-  result.seeds = options.seeds;
-  result.seconds = options.seconds;
-  result.styles = options.styles.empty() ? clips.style_names() : options.styles;
-  for (const std::string& style : result.styles) {
+namespace {
+
+using StyleModelPtr = std::shared_ptr<const StyleModel>;
+
+// The styles to blend, as indices into the judge's clips.
+absl::Status ResolveStyles(const RealClips& clips,
+                           const ExperimentOptions& options,
+                           ExperimentResult* result) {
+  result->styles =
+      options.styles.empty() ? clips.style_names() : options.styles;
+  for (const std::string& style : result->styles) {
     const int index = clips.Find(style);
     if (index < 0) {
       return absl::NotFoundError(absl::StrCat(
           "style '", style, "' has no training clip in the judge"));
     }
-    result.style_indices.push_back(index);
+    result->style_indices.push_back(index);
   }
+  return absl::OkStatus();
+}
+
+// Every model an approach needs is given, has the styles and runs at the
+// judge's rate.
+absl::Status CheckModels(const StyleModelPtr& fcrbm,
+                         const StyleModelPtr& hfcrbm, const RealClips& clips,
+                         const ExperimentOptions& options,
+                         const std::vector<std::string>& styles) {
   bool needs_fcrbm = false, needs_hfcrbm = false;
   for (Approach a : options.approaches) {
     if (a == Approach::kAnimationBlend) continue;
@@ -280,7 +290,7 @@ absl::StatusOr<ExperimentResult> RunExperiment(
       return absl::InvalidArgumentError(
           absl::StrCat("no ", name, " model given"));
     }
-    for (const std::string& style : result.styles) {
+    for (const std::string& style : styles) {
       if (model->FindStyle(style) < 0 ||
           model->FindSeedClip(style) == nullptr) {
         return absl::NotFoundError(absl::StrCat(
@@ -293,18 +303,23 @@ absl::StatusOr<ExperimentResult> RunExperiment(
                        " fps; the judge at ", clips.fps));
     }
   }
-  result.generation = options.generation;
-  result.fcrbm_gibbs = fcrbm == nullptr ? 0
-                       : options.generation.gibbs_iterations > 0
-                           ? options.generation.gibbs_iterations
-                           : fcrbm->defaults.gibbs_iterations;
-  result.hfcrbm_gibbs = hfcrbm == nullptr ? 0
-                        : options.generation.gibbs_iterations > 0
-                            ? options.generation.gibbs_iterations
-                            : hfcrbm->defaults.gibbs_iterations;
+  return absl::OkStatus();
+}
 
-  // Jobs: blends first, then one-hot runs.
-  const int n = static_cast<int>(result.styles.size());
+// The runs' served copies and the calibrations they are cleaned with.
+struct ServedPlan {
+  std::vector<int> served_index;  // run k's served copy, or -1
+  std::map<const StyleModel*, FootContactCalibration> calibrations;
+};
+
+// Jobs: blends first, then one-hot runs; with options.served, a served copy
+// of every model run after them.
+absl::StatusOr<ServedPlan> PlanRuns(const StyleModelPtr& fcrbm,
+                                    const StyleModelPtr& hfcrbm,
+                                    const ExperimentOptions& options,
+                                    ExperimentResult* result) {
+  ExperimentResult& r = *result;
+  const int n = static_cast<int>(r.styles.size());
   for (Approach approach : options.approaches) {
     for (int i = 0; i < n; ++i) {
       for (int j = 0; j < n; ++j) {
@@ -316,39 +331,49 @@ absl::StatusOr<ExperimentResult> RunExperiment(
         for (int s = 1; s <= options.seeds; ++s) {
           ExperimentRun run;
           run.approach = approach;
-          run.a = result.style_indices[i];
-          run.b = result.style_indices[j];
+          run.a = r.style_indices[i];
+          run.b = r.style_indices[j];
           run.seed = static_cast<uint64_t>(s);
-          result.runs.push_back(run);
+          r.runs.push_back(run);
         }
       }
     }
   }
-  std::stable_partition(result.runs.begin(), result.runs.end(),
+  std::stable_partition(r.runs.begin(), r.runs.end(),
                         [](const ExperimentRun& r) { return !r.one_hot(); });
 
   // Served rows: a copy of every model run, judged after foot-contact cleanup
   // of the same clip. served_index[k] is run k's served copy, or -1.
-  const int total = static_cast<int>(result.runs.size());
-  std::vector<int> served_index(total, -1);
-  std::map<const StyleModel*, FootContactCalibration> calibrations;
+  const int total = static_cast<int>(r.runs.size());
+  ServedPlan plan;
+  plan.served_index.assign(total, -1);
   if (options.served) {
     for (int k = 0; k < total; ++k) {
-      if (result.runs[k].approach == Approach::kAnimationBlend) continue;
-      ExperimentRun served = result.runs[k];
+      if (r.runs[k].approach == Approach::kAnimationBlend) continue;
+      ExperimentRun served = r.runs[k];
       served.approach = ServedOf(served.approach);
-      served_index[k] = static_cast<int>(result.runs.size());
-      result.runs.push_back(served);
+      plan.served_index[k] = static_cast<int>(r.runs.size());
+      r.runs.push_back(served);
     }
     for (const std::shared_ptr<const StyleModel>& model : {fcrbm, hfcrbm}) {
       if (model == nullptr) continue;
       absl::StatusOr<FootContactCalibration> calibration =
           CalibrateFootContact(*model, options.served_cleanup);
       if (!calibration.ok()) return calibration.status();
-      calibrations[model.get()] = *calibration;
+      plan.calibrations[model.get()] = *calibration;
     }
   }
 
+  return plan;
+}
+
+// Generates and judges every run on options.threads threads.
+absl::Status RunJobs(const StyleModelPtr& fcrbm, const StyleModelPtr& hfcrbm,
+                     const Judge& judge, const ExperimentOptions& options,
+                     const ServedPlan& plan, ExperimentResult* result_out) {
+  ExperimentResult& result = *result_out;
+  const RealClips& clips = judge.clips();
+  const int total = static_cast<int>(plan.served_index.size());
   const int frames = static_cast<int>(std::lround(options.seconds * clips.fps));
   std::atomic<int> next{0};
   std::atomic<bool> failed{false};
@@ -373,11 +398,11 @@ absl::StatusOr<ExperimentResult> RunExperiment(
         return;
       }
       run.verdict = judge.Evaluate(*poses, run.a, run.b);
-      if (served_index[index] >= 0) {
+      if (plan.served_index[index] >= 0) {
         const StyleModel& model = UsesHfcrbm(run.approach) ? *hfcrbm : *fcrbm;
-        result.runs[served_index[index]].verdict = judge.Evaluate(
-            CleanFootContact(model.skeleton, calibrations.at(&model), *poses,
-                             options.served_cleanup),
+        result.runs[plan.served_index[index]].verdict = judge.Evaluate(
+            CleanFootContact(model.skeleton, plan.calibrations.at(&model),
+                             *poses, options.served_cleanup),
             run.a, run.b);
       }
       std::lock_guard<std::mutex> lock(mutex);
@@ -395,12 +420,147 @@ absl::StatusOr<ExperimentResult> RunExperiment(
   std::vector<std::thread> threads;
   for (int t = 0; t < options.threads; ++t) threads.emplace_back(worker);
   for (std::thread& t : threads) t.join();
-  if (!error.ok()) return error;
   result.wall_seconds = std::chrono::duration<double>(
                             std::chrono::steady_clock::now() - start_time)
                             .count();
 
+  return error;
+}
+
+// One approach's pass rates, grid and measures over its runs.
+ApproachSummary Summarise(Approach approach, const ExperimentResult& result,
+                          const std::vector<int>& position, int seeds) {
+  const int n = static_cast<int>(result.styles.size());
+  ApproachSummary s;
+  s.approach = approach;
+  s.grid = Eigen::MatrixXi::Constant(n, n, -1);
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      if (i != j) s.grid(i, j) = 0;
+    }
+  }
+  std::vector<int> seed_runs(seeds, 0), seed_successes(seeds, 0);
+  std::map<std::string, int> check_passes, check_counts;
+  int c1 = 0, c2 = 0, c3 = 0, c4 = 0, c5 = 0, c4_v1 = 0;
+  std::vector<double> drift, skating, skating_ratio, speed_ratio, jitter_ratio;
+  for (const ExperimentRun& run : result.runs) {
+    if (run.approach != approach) continue;
+    const Verdict& v = run.verdict;
+    const int i = position[run.a], j = position[run.b];
+    if (run.one_hot()) {
+      ++s.one_hot_runs;
+      s.one_hot_successes += v.success();
+      if (s.grid(i, i) < 0) s.grid(i, i) = 0;
+      s.grid(i, i) += v.success();
+      continue;
+    }
+    ++s.blend_runs;
+    s.blend_successes += v.success();
+    s.grid(i, j) += v.success();
+    ++seed_runs[run.seed - 1];
+    seed_successes[run.seed - 1] += v.success();
+    c1 += v.c1;
+    c2 += v.c2;
+    c3 += v.c3;
+    c4 += v.c4;
+    c5 += v.c5;
+    c4_v1 += v.c4_v1;
+    int failed_checks = 0;
+    const Check* failed = nullptr;
+    for (const Check& c : v.checks) {
+      ++check_counts[c.name];
+      check_passes[c.name] += c.pass;
+      if (!c.pass) {
+        ++failed_checks;
+        failed = &c;
+      }
+    }
+    if (failed_checks == 1) ++s.sole_failures[failed->name];
+    drift.push_back(v.measurement.motion.heading_drift);
+    skating.push_back(v.measurement.motion.foot_skating);
+    skating_ratio.push_back(v.skating_ratio);
+    speed_ratio.push_back(v.net_speed_ratio);
+    jitter_ratio.push_back(v.jitter_ratio);
+  }
+  const double runs = std::max(1, s.blend_runs);
+  s.success_rate = s.blend_successes / runs;
+  s.c1_rate = c1 / runs;
+  s.c2_rate = c2 / runs;
+  s.c3_rate = c3 / runs;
+  s.c4_rate = c4 / runs;
+  s.c5_rate = c5 / runs;
+  s.c4_v1_rate = c4_v1 / runs;
+  for (int k = 0; k < seeds; ++k) {
+    s.seed_success_rates.push_back(
+        seed_runs[k] > 0 ? static_cast<double>(seed_successes[k]) / seed_runs[k]
+                         : 0);
+  }
+  for (const auto& [name, count] : check_counts) {
+    s.check_pass_rates[name] = static_cast<double>(check_passes[name]) / count;
+  }
+  auto max_of = [](const std::vector<double>& x) {
+    return x.empty() ? 0.0 : *std::max_element(x.begin(), x.end());
+  };
+  s.median_heading_drift = Median(drift);
+  s.max_heading_drift = max_of(drift);
+  s.median_foot_skating = Median(skating);
+  s.median_skating_ratio = Median(skating_ratio);
+  s.median_net_speed_ratio = Median(speed_ratio);
+  s.min_net_speed_ratio =
+      speed_ratio.empty()
+          ? 0.0
+          : *std::min_element(speed_ratio.begin(), speed_ratio.end());
+  s.median_jitter_ratio = Median(jitter_ratio);
+  s.max_jitter_ratio = max_of(jitter_ratio);
+  return s;
+}
+
+// The real clips' skating and drift, beside the approaches'.
+void SummariseReal(const Judge& judge, ExperimentResult* result) {
+  const RealClips& clips = judge.clips();
+  std::vector<double> real_skating, real_drift, real_skating_ratio;
+  for (int s = 0; s < clips.num_styles(); ++s) {
+    const StyleReference& ref = judge.reference(s);
+    real_skating.push_back(ref.foot_skating);
+    real_skating_ratio.push_back(ref.foot_skating / ref.mean_speed);
+    real_drift.push_back(SteadyHeadingDrift(clips.clips[s], clips.fps));
+  }
+  result->real_median_foot_skating = Median(real_skating);
+  result->real_median_heading_drift = Median(real_drift);
+  result->real_max_heading_drift =
+      *std::max_element(real_drift.begin(), real_drift.end());
+  result->real_median_skating_ratio = Median(real_skating_ratio);
+}
+
+}  // namespace
+
+absl::StatusOr<ExperimentResult> RunExperiment(
+    std::shared_ptr<const StyleModel> fcrbm,
+    std::shared_ptr<const StyleModel> hfcrbm, const Judge& judge,
+    const ExperimentOptions& options) {
+  RETURN_IF_ERROR(Validate(options));
+  const RealClips& clips = judge.clips();
+  ExperimentResult result;
+  result.seeds = options.seeds;
+  result.seconds = options.seconds;
+  RETURN_IF_ERROR(ResolveStyles(clips, options, &result));
+  RETURN_IF_ERROR(CheckModels(fcrbm, hfcrbm, clips, options, result.styles));
+  result.generation = options.generation;
+  result.fcrbm_gibbs = fcrbm == nullptr ? 0
+                       : options.generation.gibbs_iterations > 0
+                           ? options.generation.gibbs_iterations
+                           : fcrbm->defaults.gibbs_iterations;
+  result.hfcrbm_gibbs = hfcrbm == nullptr ? 0
+                        : options.generation.gibbs_iterations > 0
+                            ? options.generation.gibbs_iterations
+                            : hfcrbm->defaults.gibbs_iterations;
+
+  absl::StatusOr<ServedPlan> plan = PlanRuns(fcrbm, hfcrbm, options, &result);
+  if (!plan.ok()) return plan.status();
+  RETURN_IF_ERROR(RunJobs(fcrbm, hfcrbm, judge, options, *plan, &result));
+
   // Summaries.
+  const int n = static_cast<int>(result.styles.size());
   std::vector<int> position(clips.num_styles(), -1);
   for (int i = 0; i < n; ++i) position[result.style_indices[i]] = i;
   std::vector<Approach> reported = options.approaches;
@@ -411,106 +571,10 @@ absl::StatusOr<ExperimentResult> RunExperiment(
       }
     }
   }
-  for (Approach approach : reported) {
-    ApproachSummary s;
-    s.approach = approach;
-    s.grid = Eigen::MatrixXi::Constant(n, n, -1);
-    for (int i = 0; i < n; ++i) {
-      for (int j = 0; j < n; ++j) {
-        if (i != j) s.grid(i, j) = 0;
-      }
-    }
-    std::vector<int> seed_runs(options.seeds, 0),
-        seed_successes(options.seeds, 0);
-    std::map<std::string, int> check_passes, check_counts;
-    int c1 = 0, c2 = 0, c3 = 0, c4 = 0, c5 = 0, c4_v1 = 0;
-    std::vector<double> drift, skating, skating_ratio, speed_ratio,
-        jitter_ratio;
-    for (const ExperimentRun& run : result.runs) {
-      if (run.approach != approach) continue;
-      const Verdict& v = run.verdict;
-      const int i = position[run.a], j = position[run.b];
-      if (run.one_hot()) {
-        ++s.one_hot_runs;
-        s.one_hot_successes += v.success();
-        if (s.grid(i, i) < 0) s.grid(i, i) = 0;
-        s.grid(i, i) += v.success();
-        continue;
-      }
-      ++s.blend_runs;
-      s.blend_successes += v.success();
-      s.grid(i, j) += v.success();
-      ++seed_runs[run.seed - 1];
-      seed_successes[run.seed - 1] += v.success();
-      c1 += v.c1;
-      c2 += v.c2;
-      c3 += v.c3;
-      c4 += v.c4;
-      c5 += v.c5;
-      c4_v1 += v.c4_v1;
-      int failed_checks = 0;
-      const Check* failed = nullptr;
-      for (const Check& c : v.checks) {
-        ++check_counts[c.name];
-        check_passes[c.name] += c.pass;
-        if (!c.pass) {
-          ++failed_checks;
-          failed = &c;
-        }
-      }
-      if (failed_checks == 1) ++s.sole_failures[failed->name];
-      drift.push_back(v.measurement.motion.heading_drift);
-      skating.push_back(v.measurement.motion.foot_skating);
-      skating_ratio.push_back(v.skating_ratio);
-      speed_ratio.push_back(v.net_speed_ratio);
-      jitter_ratio.push_back(v.jitter_ratio);
-    }
-    const double runs = std::max(1, s.blend_runs);
-    s.success_rate = s.blend_successes / runs;
-    s.c1_rate = c1 / runs;
-    s.c2_rate = c2 / runs;
-    s.c3_rate = c3 / runs;
-    s.c4_rate = c4 / runs;
-    s.c5_rate = c5 / runs;
-    s.c4_v1_rate = c4_v1 / runs;
-    for (int k = 0; k < options.seeds; ++k) {
-      s.seed_success_rates.push_back(
-          seed_runs[k] > 0
-              ? static_cast<double>(seed_successes[k]) / seed_runs[k]
-              : 0);
-    }
-    for (const auto& [name, count] : check_counts) {
-      s.check_pass_rates[name] =
-          static_cast<double>(check_passes[name]) / count;
-    }
-    auto max_of = [](const std::vector<double>& x) {
-      return x.empty() ? 0.0 : *std::max_element(x.begin(), x.end());
-    };
-    s.median_heading_drift = Median(drift);
-    s.max_heading_drift = max_of(drift);
-    s.median_foot_skating = Median(skating);
-    s.median_skating_ratio = Median(skating_ratio);
-    s.median_net_speed_ratio = Median(speed_ratio);
-    s.min_net_speed_ratio =
-        speed_ratio.empty()
-            ? 0.0
-            : *std::min_element(speed_ratio.begin(), speed_ratio.end());
-    s.median_jitter_ratio = Median(jitter_ratio);
-    s.max_jitter_ratio = max_of(jitter_ratio);
-    result.summaries.push_back(std::move(s));
-  }
-  std::vector<double> real_skating, real_drift, real_skating_ratio;
-  for (int s = 0; s < clips.num_styles(); ++s) {
-    const StyleReference& ref = judge.reference(s);
-    real_skating.push_back(ref.foot_skating);
-    real_skating_ratio.push_back(ref.foot_skating / ref.mean_speed);
-    real_drift.push_back(SteadyHeadingDrift(clips.clips[s], clips.fps));
-  }
-  result.real_median_foot_skating = Median(real_skating);
-  result.real_median_heading_drift = Median(real_drift);
-  result.real_max_heading_drift =
-      *std::max_element(real_drift.begin(), real_drift.end());
-  result.real_median_skating_ratio = Median(real_skating_ratio);
+  for (Approach approach : reported)
+    result.summaries.push_back(
+        Summarise(approach, result, position, options.seeds));
+  SummariseReal(judge, &result);
   return result;
 }
 

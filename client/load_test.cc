@@ -22,10 +22,10 @@
 #include "client/process_stats.h"
 #include "client/style_schedule.h"
 #include "client/types.h"
+#include "common/status_macros.h"
 #include "grpcpp/create_channel.h"
 #include "grpcpp/security/credentials.h"
 #include "grpcpp/support/channel_arguments.h"
-#include "common/status_macros.h"
 
 namespace stylemotion::client::loadtest {
 namespace {
@@ -243,11 +243,12 @@ bool MeetsLatencyTarget(const Report& report, std::string* reason) {
   return why.empty();
 }
 
-absl::StatusOr<Report> Run(const Options& options) {
-  RETURN_IF_ERROR(Validate(options));
+namespace {
 
-  // Channels, and the model.
-  std::vector<std::unique_ptr<StyleMotionClient>> clients;
+// Channels to the server, each connected within connect_timeout.
+absl::Status Connect(const Options& options,
+                     std::vector<std::unique_ptr<StyleMotionClient>>* out) {
+  std::vector<std::unique_ptr<StyleMotionClient>>& clients = *out;
   for (int c = 0; c < options.channels; ++c) {
     ClientOptions client_options;
     client_options.rpc_timeout = options.connect_timeout;
@@ -265,8 +266,13 @@ absl::StatusOr<Report> Run(const Options& options) {
           "; is stylemotion-server running there? gRPC says: ", why.message()));
     }
   }
-  absl::StatusOr<v1::ModelInfo> model =
-      clients[0]->DescribeModel(options.model_id);
+  return absl::OkStatus();
+}
+
+// The model, checked against the options.
+absl::StatusOr<v1::ModelInfo> DescribeAndCheck(StyleMotionClient& client,
+                                               const Options& options) {
+  absl::StatusOr<v1::ModelInfo> model = client.DescribeModel(options.model_id);
   if (!model.ok()) {
     return absl::Status(
         model.status().code(),
@@ -279,31 +285,32 @@ absl::StatusOr<Report> Run(const Options& options) {
         absl::StrCat("model ", options.model_id, " does not support mode ",
                      InterpolationModeToString(options.mode)));
   }
-  const std::vector<std::string> styles(model->styles().begin(),
-                                        model->styles().end());
-  if (styles.empty()) {
+  if (model->styles().empty()) {
     return absl::FailedPreconditionError(
         absl::StrCat("model ", options.model_id, " lists no styles"));
   }
-  if (static_cast<int>(styles.size()) < options.styles_per_session) {
+  if (model->styles_size() < options.styles_per_session) {
     return absl::InvalidArgumentError(absl::StrCat(
         "styles_per_session = ", options.styles_per_session, " but model ",
-        options.model_id, " has ", styles.size(), " style(s)"));
+        options.model_id, " has ", model->styles_size(), " style(s)"));
   }
-  const double fps = model->fps();
-  if (!(fps > 0)) {
-    return absl::FailedPreconditionError(
-        absl::StrCat("model ", options.model_id, " reports fps ", fps));
+  if (!(model->fps() > 0)) {
+    return absl::FailedPreconditionError(absl::StrCat(
+        "model ", options.model_id, " reports fps ", model->fps()));
   }
 
+  return model;
+}
+
+Report StartReport(const Options& options, const v1::ModelInfo& model) {
   Report report;
   report.server = options.server;
   report.model_id = options.model_id;
-  report.model_kind = ModelKindToString(model->kind());
+  report.model_kind = ModelKindToString(model.kind());
   report.mode = InterpolationModeToString(options.mode);
-  report.fps = fps;
+  report.fps = model.fps();
   report.gibbs_iterations = options.gibbs_iterations;
-  report.default_gibbs_iterations = model->default_gibbs_iterations();
+  report.default_gibbs_iterations = model.default_gibbs_iterations();
   report.sessions = options.sessions;
   report.channels = options.channels;
   report.styles_per_session = options.styles_per_session;
@@ -313,190 +320,50 @@ absl::StatusOr<Report> Run(const Options& options) {
   report.paused = options.pause_sessions;
   report.seed = options.seed;
 
-  // The server process, before anything opens.
-  ServerStats& server = report.server_stats;
-  std::optional<ProcSample> cpu_start;
-  if (options.server_pid > 0) {
-    cpu_start = ReadProcStat(options.server_pid);
-    if (!cpu_start.has_value()) {
-      return absl::NotFoundError(absl::StrCat(
-          "Options::server_pid = ", options.server_pid, ": cannot read /proc/",
-          options.server_pid, "/stat (no such process on this machine?)"));
-    }
-    server.pid = options.server_pid;
-    server.cores = static_cast<int>(sysconf(_SC_NPROCESSORS_ONLN));
-    server.rss_start_kib = ReadRssKib(options.server_pid);
-    server.rss_peak_kib = server.rss_start_kib;
-  }
+  return report;
+}
 
-  // The plan: open times, style vectors, disconnects.
-  std::mt19937_64 rng(options.seed);
-  const absl::Time start = absl::Now();
-  const absl::Time window_end = start + options.duration;
-  const int n = options.sessions;
-  std::vector<std::unique_ptr<SessionRun>> runs;
-  std::vector<StyleWeights> initial_styles;
-  for (int i = 0; i < n; ++i) {
-    auto run = std::make_unique<SessionRun>();
-    run->index = i;
-    run->channel = i % options.channels;
-    run->planned_open = start + options.ramp * i / n;
-    run->stream_end = window_end;
-    runs.push_back(std::move(run));
-    initial_styles.push_back(
-        RandomStyle(styles, options.styles_per_session, rng));
+// The server process before anything opens (with Options::server_pid).
+absl::Status StartServerStats(const Options& options, ServerStats* server,
+                              std::optional<ProcSample>* cpu_start) {
+  if (options.server_pid <= 0) return absl::OkStatus();
+  *cpu_start = ReadProcStat(options.server_pid);
+  if (!cpu_start->has_value()) {
+    return absl::NotFoundError(absl::StrCat(
+        "Options::server_pid = ", options.server_pid, ": cannot read /proc/",
+        options.server_pid, "/stat (no such process on this machine?)"));
   }
-  if (!options.pause_sessions && options.disconnect_fraction > 0) {
-    const int disconnects =
-        static_cast<int>(std::lround(options.disconnect_fraction * n));
-    std::vector<int> order(n);
-    for (int i = 0; i < n; ++i) order[i] = i;
-    std::shuffle(order.begin(), order.end(), rng);
-    std::uniform_real_distribution<double> when(0.1, 0.9);
-    for (int k = 0; k < disconnects; ++k) {
-      SessionRun& run = *runs[order[k]];
-      run.disconnect_at =
-          run.planned_open + (window_end - run.planned_open) * when(rng);
-      run.stream_end = *run.disconnect_at;
+  server->pid = options.server_pid;
+  server->cores = static_cast<int>(sysconf(_SC_NPROCESSORS_ONLN));
+  server->rss_start_kib = ReadRssKib(options.server_pid);
+  server->rss_peak_kib = server->rss_start_kib;
+  return absl::OkStatus();
+}
+
+// The server's CPU and memory over the window, at its end.
+void EndServerStats(const std::optional<ProcSample>& cpu_start,
+                    ServerStats* server) {
+  if (server->pid <= 0) return;
+  std::optional<ProcSample> cpu_end = ReadProcStat(server->pid);
+  server->rss_end_kib = ReadRssKib(server->pid);
+  server->rss_peak_kib = std::max(server->rss_peak_kib, server->rss_end_kib);
+  if (cpu_end.has_value()) {
+    server->measured = true;
+    server->cpu_seconds = cpu_end->cpu_seconds - cpu_start->cpu_seconds;
+    server->window_seconds =
+        absl::ToDoubleSeconds(cpu_end->when - cpu_start->when);
+    if (server->window_seconds > 0) {
+      server->cpu_percent_of_one_core =
+          100.0 * server->cpu_seconds / server->window_seconds;
+      server->cpu_percent_of_all_cores =
+          server->cpu_percent_of_one_core / std::max(1, server->cores);
     }
   }
-  auto next_style_interval = [&]() {
-    return Uniform(rng, options.style_interval * 0.5,
-                   options.style_interval * 1.5);
-  };
-  const bool style_updates =
-      !options.pause_sessions && options.style_interval > absl::ZeroDuration();
+}
 
-  const double client_cpu_start = ProcessCpuSeconds();
-  report.load_average_start = LoadAverage();
-  absl::Time next_rss_sample = start + absl::Seconds(1);
-
-  // The driver loop: opens, style updates, disconnects, pauses, RSS samples.
-  while (true) {
-    const absl::Time now = absl::Now();
-    if (now >= window_end) break;
-    absl::Time wake = window_end;
-    for (auto& run_ptr : runs) {
-      SessionRun& run = *run_ptr;
-      if (!run.opened) {
-        if (now < run.planned_open) {
-          wake = std::min(wake, run.planned_open);
-          continue;
-        }
-        LiveSession::Options session_options;
-        session_options.model_id = options.model_id;
-        session_options.style = initial_styles[run.index];
-        session_options.mode = options.mode;
-        session_options.pacing = v1::PACING_REAL_TIME;
-        session_options.rng_seed = rng();
-        session_options.gibbs_iterations = options.gibbs_iterations;
-        SessionRun* r = &run;
-        session_options.on_frame = [r, fps](const v1::Frame& frame) {
-          r->OnFrame(frame, fps);
-        };
-        session_options.on_event = [r](const v1::SessionEvent& event) {
-          r->OnEvent(event);
-        };
-        {
-          absl::MutexLock lock(&run.mu);
-          run.open_time = absl::Now();
-        }
-        run.opened = true;
-        ++report.sessions_opened;
-        absl::StatusOr<std::unique_ptr<LiveSession>> session =
-            clients[run.channel]->OpenSession(std::move(session_options));
-        if (!session.ok()) {
-          run.open_error = session.status();
-          run.ended = true;
-          continue;
-        }
-        run.session = *std::move(session);
-        if (style_updates) run.next_style = now + next_style_interval();
-      }
-      if (run.ended) continue;
-      if (run.session->AwaitFor(absl::ZeroDuration()).has_value()) {
-        run.ended = true;  // ended early (an error, or the frame limit)
-        continue;
-      }
-      if (options.pause_sessions) {
-        if (!run.paused) {
-          bool got_first = false;
-          {
-            absl::MutexLock lock(&run.mu);
-            got_first = run.got_first;
-          }
-          if (got_first) {
-            run.paused = run.session->Pause().ok();
-          } else {
-            wake = std::min(wake, now + absl::Milliseconds(10));
-          }
-        }
-        continue;
-      }
-      if (run.disconnect_at.has_value()) {
-        if (now >= *run.disconnect_at) {
-          run.cancelled_on_purpose = true;
-          run.session->Cancel();
-          run.ended = true;
-          continue;
-        }
-        wake = std::min(wake, *run.disconnect_at);
-      }
-      if (now >= run.next_style) {
-        const StyleWeights weights =
-            RandomStyle(styles, options.styles_per_session, rng);
-        const absl::Duration transition =
-            Uniform(rng, absl::ZeroDuration(), options.max_transition);
-        // Noted before sending: the acknowledgement may come back on a gRPC
-        // thread before SetStyle returns.
-        run.NoteStyleSent(absl::Now());
-        const absl::Status sent = run.session->SetStyle(weights, transition);
-        if (sent.ok()) {
-          ++report.style_updates_sent;
-        } else {
-          run.NoteStyleNotSent();
-          if (!run.session->AwaitFor(absl::ZeroDuration()).has_value())
-            ++report.style_update_failures;
-        }
-        run.next_style = now + next_style_interval();
-      }
-      wake = std::min(wake, run.next_style);
-    }
-    if (server.pid > 0 && now >= next_rss_sample) {
-      server.rss_peak_kib =
-          std::max(server.rss_peak_kib, ReadRssKib(server.pid));
-      next_rss_sample = now + absl::Seconds(1);
-    }
-    if (server.pid > 0) wake = std::min(wake, next_rss_sample);
-    const absl::Duration sleep = wake - absl::Now();
-    if (sleep > absl::ZeroDuration()) absl::SleepFor(sleep);
-  }
-
-  // The end of the measured window.
-  const absl::Time end = absl::Now();
-  if (server.pid > 0) {
-    std::optional<ProcSample> cpu_end = ReadProcStat(server.pid);
-    server.rss_end_kib = ReadRssKib(server.pid);
-    server.rss_peak_kib = std::max(server.rss_peak_kib, server.rss_end_kib);
-    if (cpu_end.has_value()) {
-      server.measured = true;
-      server.cpu_seconds = cpu_end->cpu_seconds - cpu_start->cpu_seconds;
-      server.window_seconds =
-          absl::ToDoubleSeconds(cpu_end->when - cpu_start->when);
-      if (server.window_seconds > 0) {
-        server.cpu_percent_of_one_core =
-            100.0 * server.cpu_seconds / server.window_seconds;
-        server.cpu_percent_of_all_cores =
-            server.cpu_percent_of_one_core / std::max(1, server.cores);
-      }
-    }
-  }
-  const double client_cpu = ProcessCpuSeconds() - client_cpu_start;
-  report.load_average_end = LoadAverage();
-  report.client_cpu_percent_of_one_core =
-      100.0 * client_cpu / std::max(1e-9, absl::ToDoubleSeconds(end - start));
-
-  // Close what is still running, then cancel what does not end in time.
+// Closes what is still running, then cancels what does not end in time.
+void EndSessions(const Options& options,
+                 std::vector<std::unique_ptr<SessionRun>>& runs) {
   for (auto& run : runs) {
     if (run->opened && !run->ended) run->session->Close().IgnoreError();
   }
@@ -513,9 +380,13 @@ absl::StatusOr<Report> Run(const Options& options) {
   for (auto& run : runs) {
     if (run->session) run->final_status = run->session->Await();
   }
-  report.wall_seconds = absl::ToDoubleSeconds(absl::Now() - start);
+}
 
-  // Tally.
+// Counts every session's outcome and frames into the report.
+void Tally(const Options& options,
+           std::vector<std::unique_ptr<SessionRun>>& runs, double fps,
+           absl::Time end, Report* report_out) {
+  Report& report = *report_out;
   std::vector<double> client_lateness;
   std::vector<double> server_lateness;
   std::vector<double> first_frame;
@@ -571,6 +442,196 @@ absl::StatusOr<Report> Run(const Options& options) {
   report.server_lateness = Summarize(std::move(server_lateness));
   report.time_to_first_frame = Summarize(std::move(first_frame));
   report.style_update_latency = Summarize(std::move(style_latency));
+}
+
+// What the driver loop works with.
+struct Drive {
+  const Options& options;
+  std::vector<std::unique_ptr<StyleMotionClient>>& clients;
+  const std::vector<std::string>& styles;
+  const std::vector<StyleWeights>& initial_styles;
+  double fps = 0;
+  bool style_updates = false;
+  std::mt19937_64& rng;
+  Report* report;
+
+  absl::Duration NextStyleInterval() {
+    return Uniform(rng, options.style_interval * 0.5,
+                   options.style_interval * 1.5);
+  }
+};
+
+// One session's turn in the driver loop: open it when planned, then pause,
+// disconnect or send style updates as the options ask. Lowers *wake to when
+// it next needs a turn.
+void StepSession(SessionRun& run, absl::Time now, absl::Time* wake, Drive& d) {
+  if (!run.opened) {
+    if (now < run.planned_open) {
+      *wake = std::min(*wake, run.planned_open);
+      return;
+    }
+    LiveSession::Options session_options;
+    session_options.model_id = d.options.model_id;
+    session_options.style = d.initial_styles[run.index];
+    session_options.mode = d.options.mode;
+    session_options.pacing = v1::PACING_REAL_TIME;
+    session_options.rng_seed = d.rng();
+    session_options.gibbs_iterations = d.options.gibbs_iterations;
+    SessionRun* r = &run;
+    session_options.on_frame = [r, fps = d.fps](const v1::Frame& frame) {
+      r->OnFrame(frame, fps);
+    };
+    session_options.on_event = [r](const v1::SessionEvent& event) {
+      r->OnEvent(event);
+    };
+    {
+      absl::MutexLock lock(&run.mu);
+      run.open_time = absl::Now();
+    }
+    run.opened = true;
+    ++d.report->sessions_opened;
+    absl::StatusOr<std::unique_ptr<LiveSession>> session =
+        d.clients[run.channel]->OpenSession(std::move(session_options));
+    if (!session.ok()) {
+      run.open_error = session.status();
+      run.ended = true;
+      return;
+    }
+    run.session = *std::move(session);
+    if (d.style_updates) run.next_style = now + d.NextStyleInterval();
+  }
+  if (run.ended) return;
+  if (run.session->AwaitFor(absl::ZeroDuration()).has_value()) {
+    run.ended = true;  // ended early (an error, or the frame limit)
+    return;
+  }
+  if (d.options.pause_sessions) {
+    if (!run.paused) {
+      bool got_first = false;
+      {
+        absl::MutexLock lock(&run.mu);
+        got_first = run.got_first;
+      }
+      if (got_first) {
+        run.paused = run.session->Pause().ok();
+      } else {
+        *wake = std::min(*wake, now + absl::Milliseconds(10));
+      }
+    }
+    return;
+  }
+  if (run.disconnect_at.has_value()) {
+    if (now >= *run.disconnect_at) {
+      run.cancelled_on_purpose = true;
+      run.session->Cancel();
+      run.ended = true;
+      return;
+    }
+    *wake = std::min(*wake, *run.disconnect_at);
+  }
+  if (now >= run.next_style) {
+    const StyleWeights weights =
+        RandomStyle(d.styles, d.options.styles_per_session, d.rng);
+    const absl::Duration transition =
+        Uniform(d.rng, absl::ZeroDuration(), d.options.max_transition);
+    // Noted before sending: the acknowledgement may come back on a gRPC
+    // thread before SetStyle returns.
+    run.NoteStyleSent(absl::Now());
+    const absl::Status sent = run.session->SetStyle(weights, transition);
+    if (sent.ok()) {
+      ++d.report->style_updates_sent;
+    } else {
+      run.NoteStyleNotSent();
+      if (!run.session->AwaitFor(absl::ZeroDuration()).has_value())
+        ++d.report->style_update_failures;
+    }
+    run.next_style = now + d.NextStyleInterval();
+  }
+  *wake = std::min(*wake, run.next_style);
+}
+
+}  // namespace
+
+absl::StatusOr<Report> Run(const Options& options) {
+  RETURN_IF_ERROR(Validate(options));
+  std::vector<std::unique_ptr<StyleMotionClient>> clients;
+  RETURN_IF_ERROR(Connect(options, &clients));
+  absl::StatusOr<v1::ModelInfo> model = DescribeAndCheck(*clients[0], options);
+  if (!model.ok()) return model.status();
+  const std::vector<std::string> styles(model->styles().begin(),
+                                        model->styles().end());
+  const double fps = model->fps();
+  Report report = StartReport(options, *model);
+  ServerStats& server = report.server_stats;
+  std::optional<ProcSample> cpu_start;
+  RETURN_IF_ERROR(StartServerStats(options, &server, &cpu_start));
+
+  // The plan: open times, style vectors, disconnects.
+  std::mt19937_64 rng(options.seed);
+  const absl::Time start = absl::Now();
+  const absl::Time window_end = start + options.duration;
+  const int n = options.sessions;
+  std::vector<std::unique_ptr<SessionRun>> runs;
+  std::vector<StyleWeights> initial_styles;
+  for (int i = 0; i < n; ++i) {
+    auto run = std::make_unique<SessionRun>();
+    run->index = i;
+    run->channel = i % options.channels;
+    run->planned_open = start + options.ramp * i / n;
+    run->stream_end = window_end;
+    runs.push_back(std::move(run));
+    initial_styles.push_back(
+        RandomStyle(styles, options.styles_per_session, rng));
+  }
+  if (!options.pause_sessions && options.disconnect_fraction > 0) {
+    const int disconnects =
+        static_cast<int>(std::lround(options.disconnect_fraction * n));
+    std::vector<int> order(n);
+    for (int i = 0; i < n; ++i) order[i] = i;
+    std::shuffle(order.begin(), order.end(), rng);
+    std::uniform_real_distribution<double> when(0.1, 0.9);
+    for (int k = 0; k < disconnects; ++k) {
+      SessionRun& run = *runs[order[k]];
+      run.disconnect_at =
+          run.planned_open + (window_end - run.planned_open) * when(rng);
+      run.stream_end = *run.disconnect_at;
+    }
+  }
+  const bool style_updates =
+      !options.pause_sessions && options.style_interval > absl::ZeroDuration();
+  Drive drive{options, clients,       styles, initial_styles,
+              fps,     style_updates, rng,    &report};
+
+  const double client_cpu_start = ProcessCpuSeconds();
+  report.load_average_start = LoadAverage();
+  absl::Time next_rss_sample = start + absl::Seconds(1);
+  // The driver loop: opens, style updates, disconnects, pauses, RSS samples.
+  while (true) {
+    const absl::Time now = absl::Now();
+    if (now >= window_end) break;
+    absl::Time wake = window_end;
+    for (auto& run : runs) StepSession(*run, now, &wake, drive);
+    if (server.pid > 0 && now >= next_rss_sample) {
+      server.rss_peak_kib =
+          std::max(server.rss_peak_kib, ReadRssKib(server.pid));
+      next_rss_sample = now + absl::Seconds(1);
+    }
+    if (server.pid > 0) wake = std::min(wake, next_rss_sample);
+    const absl::Duration sleep = wake - absl::Now();
+    if (sleep > absl::ZeroDuration()) absl::SleepFor(sleep);
+  }
+
+  // The end of the measured window.
+  const absl::Time end = absl::Now();
+  EndServerStats(cpu_start, &server);
+  const double client_cpu = ProcessCpuSeconds() - client_cpu_start;
+  report.load_average_end = LoadAverage();
+  report.client_cpu_percent_of_one_core =
+      100.0 * client_cpu / std::max(1e-9, absl::ToDoubleSeconds(end - start));
+
+  EndSessions(options, runs);
+  report.wall_seconds = absl::ToDoubleSeconds(absl::Now() - start);
+  Tally(options, runs, fps, end, &report);
   runs.clear();  // every call has ended; destroys the sessions first
   return report;
 }

@@ -29,9 +29,9 @@ target_link_libraries(stylemotion PRIVATE stylemotion_client stylemotion_client_
 # can drive it; the binary only parses flags (style guide section 7).
 add_library(stylemotion_loadtest_lib
   capacity_search.cc
-  load_test.cc
-  load_test_options.cc
-  load_test_report.cc
+  load_driver.cc
+  load_options.cc
+  load_report.cc
   process_stats.cc
 )
 target_include_directories(stylemotion_loadtest_lib PUBLIC ${PROJECT_SOURCE_DIR})
@@ -40,7 +40,7 @@ target_link_libraries(stylemotion_loadtest_lib
          absl::str_format absl::synchronization absl::time
   PRIVATE nlohmann_json::nlohmann_json
 )
-add_executable(stylemotion-loadtest load_test_main.cc)
+add_executable(stylemotion-loadtest loadtest_main.cc)
 target_link_libraries(stylemotion-loadtest PRIVATE stylemotion_loadtest_lib
                       stylemotion_client_tls_flags absl::flags
                       absl::flags_parse absl::flags_usage absl::strings

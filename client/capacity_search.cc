@@ -9,7 +9,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/time/clock.h"
-#include "client/load_test.h"
+#include "client/load_driver.h"
 #include "common/status_macros.h"
 
 namespace stylemotion::client::loadtest {

@@ -25,13 +25,13 @@ endforeach()
 
 # The load tester: unit tests (loopback rule, percentiles, JSON) and short runs
 # against the real server binary.
-stylemotion_test(client_load_test_test SOURCES load_test_test.cc
+stylemotion_test(client_load_driver_test SOURCES load_driver_test.cc
                  LIBS stylemotion_loadtest_lib nlohmann_json::nlohmann_json)
-target_compile_definitions(client_load_test_test PRIVATE
+target_compile_definitions(client_load_driver_test PRIVATE
   STYLEMOTION_SERVER_PATH="$<TARGET_FILE:stylemotion-server>"
   STYLEMOTION_LOADTEST_PATH="$<TARGET_FILE:stylemotion-loadtest>")
-add_dependencies(client_load_test_test stylemotion-server stylemotion-loadtest)
-set_tests_properties(client_load_test_test PROPERTIES TIMEOUT 180 LABELS "client;integration")
+add_dependencies(client_load_driver_test stylemotion-server stylemotion-loadtest)
+set_tests_properties(client_load_driver_test PROPERTIES TIMEOUT 180 LABELS "client;integration")
 
 # The Python agent example (client/python/) against the real server binary, with stubs
 # from protoc and Debian's grpc_python_plugin and Debian's python3-grpcio.

@@ -1,4 +1,4 @@
-#include "client/load_test.h"
+#include "client/load_driver.h"
 
 #include <arpa/inet.h>
 #include <netinet/in.h>

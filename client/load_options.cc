@@ -12,7 +12,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
-#include "client/load_test.h"
+#include "client/load_driver.h"
 #include "common/config_error.h"
 #include "common/status_macros.h"
 

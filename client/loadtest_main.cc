@@ -25,7 +25,7 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/time/time.h"
-#include "client/load_test.h"
+#include "client/load_driver.h"
 #include "client/tls_flags.h"
 #include "client/types.h"
 #include "common/file_util.h"

@@ -1,4 +1,4 @@
-// The engine of stylemotion-loadtest (client/load_test_main.cc): N concurrent
+// The engine of stylemotion-loadtest (client/loadtest_main.cc): N concurrent
 // real-time sessions against a stylemotion-server on loopback, with a ramp,
 // random style updates and random early disconnects, for a bounded time; and a
 // capacity search over N.
@@ -28,8 +28,8 @@
 // late against the original schedule.
 // Server-reported lateness is Frame.lateness_seconds. Percentiles are exact
 // (nearest rank) over every frame of every session.
-#ifndef STYLEMOTION_CLIENT_LOAD_TEST_H_
-#define STYLEMOTION_CLIENT_LOAD_TEST_H_
+#ifndef STYLEMOTION_CLIENT_LOAD_DRIVER_H_
+#define STYLEMOTION_CLIENT_LOAD_DRIVER_H_
 
 #include <grpcpp/security/credentials.h>
 
@@ -302,4 +302,4 @@ std::string SweepToJson(const std::vector<CapacityProbe>& probes,
 
 }  // namespace stylemotion::client::loadtest
 
-#endif  // STYLEMOTION_CLIENT_LOAD_TEST_H_
+#endif  // STYLEMOTION_CLIENT_LOAD_DRIVER_H_

@@ -6,7 +6,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
-#include "client/load_test.h"
+#include "client/load_driver.h"
 #include "nlohmann/json.hpp"
 
 namespace stylemotion::client::loadtest {

@@ -148,6 +148,47 @@ absl::StatusOr<absl::Duration> ParseScheduleDuration(std::string_view text_in) {
   return d;
 }
 
+namespace {
+
+// One "--at T[+R] WEIGHTS" key; errors quote the time as given.
+absl::StatusOr<StyleKeyframe> ParseAtKey(const std::string& time_text,
+                                         const std::string& spec) {
+  StyleKeyframe key;
+  absl::string_view at_text = time_text;
+  absl::string_view ramp_text;
+  const size_t plus = at_text.find('+');
+  const bool has_ramp = plus != absl::string_view::npos;
+  if (has_ramp) {
+    ramp_text = at_text.substr(plus + 1);
+    at_text = at_text.substr(0, plus);
+  }
+  absl::StatusOr<absl::Duration> at =
+      ParseScheduleDuration(std::string_view(at_text.data(), at_text.size()));
+  if (!at.ok()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--at ", time_text, ": ", at.status().message()));
+  }
+  key.at = *at;
+  if (has_ramp) {
+    absl::StatusOr<absl::Duration> ramp = ParseScheduleDuration(
+        std::string_view(ramp_text.data(), ramp_text.size()));
+    if (!ramp.ok()) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "--at ", time_text, ": transition: ", ramp.status().message()));
+    }
+    key.transition = *ramp;
+  }
+  absl::StatusOr<StyleWeights> weights = ParseStyleWeights(spec);
+  if (!weights.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--at ", time_text, " ", spec, ": ", weights.status().message()));
+  }
+  key.weights = *std::move(weights);
+  return key;
+}
+
+}  // namespace
+
 absl::StatusOr<StyleSchedule> ParseStyleSchedule(
     const std::vector<std::string>& tokens) {
   StyleSchedule schedule;
@@ -208,37 +249,9 @@ absl::StatusOr<StyleSchedule> ParseStyleSchedule(
       const std::string& spec = tokens[next];
       i = next + 1;
 
-      StyleKeyframe key;
-      absl::string_view at_text = time_text;
-      absl::string_view ramp_text;
-      const size_t plus = at_text.find('+');
-      const bool has_ramp = plus != absl::string_view::npos;
-      if (has_ramp) {
-        ramp_text = at_text.substr(plus + 1);
-        at_text = at_text.substr(0, plus);
-      }
-      absl::StatusOr<absl::Duration> at = ParseScheduleDuration(
-          std::string_view(at_text.data(), at_text.size()));
-      if (!at.ok()) {
-        return absl::InvalidArgumentError(
-            absl::StrCat("--at ", time_text, ": ", at.status().message()));
-      }
-      key.at = *at;
-      if (has_ramp) {
-        absl::StatusOr<absl::Duration> ramp = ParseScheduleDuration(
-            std::string_view(ramp_text.data(), ramp_text.size()));
-        if (!ramp.ok()) {
-          return absl::InvalidArgumentError(absl::StrCat(
-              "--at ", time_text, ": transition: ", ramp.status().message()));
-        }
-        key.transition = *ramp;
-      }
-      absl::StatusOr<StyleWeights> weights = ParseStyleWeights(spec);
-      if (!weights.ok()) {
-        return absl::InvalidArgumentError(absl::StrCat(
-            "--at ", time_text, " ", spec, ": ", weights.status().message()));
-      }
-      key.weights = *std::move(weights);
+      absl::StatusOr<StyleKeyframe> parsed = ParseAtKey(time_text, spec);
+      if (!parsed.ok()) return parsed.status();
+      StyleKeyframe key = *std::move(parsed);
       if (key.at == absl::ZeroDuration() && have_style) {
         return absl::InvalidArgumentError(
             "both --style and --at 0s set the starting weights; keep one");

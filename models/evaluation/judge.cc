@@ -27,6 +27,59 @@ std::vector<int> ReferenceWindows(const MatrixD& poses, double fps) {
   return WalkingWindows(poses, fps, length, hop, kWalkingSpeedFraction);
 }
 
+// A style's reference: medians (and cue ranges) over its clip's walking
+// windows.
+absl::StatusOr<StyleReference> MeasureStyleReference(
+    const RealClip& clip, const RealClips& real,
+    const MeasureSettings& settings) {
+  const int length = static_cast<int>(std::lround(kWindowSeconds * real.fps));
+  const std::vector<int> starts = ReferenceWindows(clip.poses(), real.fps);
+  if (starts.empty()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("clip ", clip.trial, " (", clip.style, ") has no ",
+                     kWindowSeconds, " s window of walking"));
+  }
+  std::vector<double> contact, flight, skating, peak, period, speed, leg, jerk,
+      jitter, drift;
+  std::array<std::vector<double>, kNumCues> cues;
+  for (int start : starts) {
+    const MatrixD window = clip.poses().middleRows(start, length);
+    const MotionMeasures m =
+        MeasureMotion(real.skeleton, window, real.fps, settings);
+    contact.push_back(m.contact_fraction);
+    flight.push_back(m.longest_flight_seconds);
+    skating.push_back(m.foot_skating);
+    peak.push_back(m.gait_peak);
+    period.push_back(m.gait_period);
+    speed.push_back(m.mean_speed);
+    leg.push_back(m.leg_std);
+    jerk.push_back(m.joint_jerk);
+    jitter.push_back(m.jitter);
+    drift.push_back(m.heading_drift);
+    const CueValues c =
+        MeasureCues(real.skeleton, window, real.fps, settings, m.gait_period);
+    for (int k = 0; k < kNumCues; ++k) cues[k].push_back(c[k]);
+  }
+  StyleReference ref;
+  ref.windows = static_cast<int>(starts.size());
+  ref.contact_fraction = Median(contact);
+  ref.longest_flight_seconds = Median(flight);
+  ref.foot_skating = Median(skating);
+  ref.gait_peak = Median(peak);
+  ref.gait_period = Median(period);
+  ref.mean_speed = Median(speed);
+  ref.leg_std = Median(leg);
+  ref.joint_jerk = Median(jerk);
+  ref.jitter = Median(jitter);
+  ref.heading_drift = Median(drift);
+  for (int k = 0; k < kNumCues; ++k) {
+    ref.cues[k] = Median(cues[k]);
+    ref.cues_lo[k] = *std::min_element(cues[k].begin(), cues[k].end());
+    ref.cues_hi[k] = *std::max_element(cues[k].begin(), cues[k].end());
+  }
+  return ref;
+}
+
 }  // namespace
 
 std::string Verdict::FailureSummary() const {
@@ -106,51 +159,10 @@ absl::Status Judge::MeasureReferences() {
   // References: medians over each clip's walking windows.
   const int length = static_cast<int>(std::lround(kWindowSeconds * real.fps));
   for (const RealClip& clip : real.clips) {
-    const std::vector<int> starts = ReferenceWindows(clip.poses(), real.fps);
-    if (starts.empty()) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("clip ", clip.trial, " (", clip.style, ") has no ",
-                       kWindowSeconds, " s window of walking"));
-    }
-    std::vector<double> contact, flight, skating, peak, period, speed, leg,
-        jerk, jitter, drift;
-    std::array<std::vector<double>, kNumCues> cues;
-    for (int start : starts) {
-      const MatrixD window = clip.poses().middleRows(start, length);
-      const MotionMeasures m =
-          MeasureMotion(real.skeleton, window, real.fps, settings_);
-      contact.push_back(m.contact_fraction);
-      flight.push_back(m.longest_flight_seconds);
-      skating.push_back(m.foot_skating);
-      peak.push_back(m.gait_peak);
-      period.push_back(m.gait_period);
-      speed.push_back(m.mean_speed);
-      leg.push_back(m.leg_std);
-      jerk.push_back(m.joint_jerk);
-      jitter.push_back(m.jitter);
-      drift.push_back(m.heading_drift);
-      const CueValues c = MeasureCues(real.skeleton, window, real.fps,
-                                      settings_, m.gait_period);
-      for (int k = 0; k < kNumCues; ++k) cues[k].push_back(c[k]);
-    }
-    StyleReference ref;
-    ref.windows = static_cast<int>(starts.size());
-    ref.contact_fraction = Median(contact);
-    ref.longest_flight_seconds = Median(flight);
-    ref.foot_skating = Median(skating);
-    ref.gait_peak = Median(peak);
-    ref.gait_period = Median(period);
-    ref.mean_speed = Median(speed);
-    ref.leg_std = Median(leg);
-    ref.joint_jerk = Median(jerk);
-    ref.jitter = Median(jitter);
-    ref.heading_drift = Median(drift);
-    for (int k = 0; k < kNumCues; ++k) {
-      ref.cues[k] = Median(cues[k]);
-      ref.cues_lo[k] = *std::min_element(cues[k].begin(), cues[k].end());
-      ref.cues_hi[k] = *std::max_element(cues[k].begin(), cues[k].end());
-    }
-    references_.push_back(ref);
+    absl::StatusOr<StyleReference> ref =
+        MeasureStyleReference(clip, real, settings_);
+    if (!ref.ok()) return ref.status();
+    references_.push_back(*ref);
   }
 
   // Straight walking: the style's own cycles, time-warped onto themselves.

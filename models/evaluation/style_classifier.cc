@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
+#include "common/status_macros.h"
 #include "models/evaluation/motion_measures.h"
 
 namespace stylemotion::evaluation {
@@ -24,6 +25,88 @@ std::vector<int> Starts(int begin, int end, int length, int hop) {
   std::vector<int> starts;
   for (int s = begin; s + length <= end; s += hop) starts.push_back(s);
   return starts;
+}
+
+// The Ledoit-Wolf weight of mu I (mu = the sample covariance's mean
+// eigenvalue) in the shrunk covariance of rows `residuals` (n x d) whose sample
+// covariance is `sample`.
+double LedoitWolfShrinkage(const Eigen::MatrixXd& residuals,
+                           const Eigen::MatrixXd& sample) {
+  const int n = static_cast<int>(residuals.rows());
+  const int d = static_cast<int>(residuals.cols());
+  const double mu = sample.trace() / d;
+  const double distance =
+      (sample - mu * Eigen::MatrixXd::Identity(d, d)).squaredNorm();
+  double spread = 0;
+  const Eigen::MatrixXd projected = residuals * sample;
+  for (int i = 0; i < n; ++i) {
+    const double norm = residuals.row(i).squaredNorm();
+    spread += norm * norm - 2 * residuals.row(i).dot(projected.row(i));
+  }
+  spread = (spread + n * sample.squaredNorm()) / (static_cast<double>(n) * n);
+  return distance > 0 ? std::clamp(spread / distance, 0.0, 1.0) : 1.0;
+}
+
+// Confusion and accuracies of predicted against true labels.
+HeldOutEvaluation ScoreHeldOut(const std::vector<int>& predicted,
+                               const std::vector<int>& labels, int styles) {
+  HeldOutEvaluation h;
+  h.windows = static_cast<int>(labels.size());
+  h.confusion = Eigen::MatrixXi::Zero(styles, styles);
+  for (size_t i = 0; i < labels.size(); ++i)
+    ++h.confusion(labels[i], predicted[i]);
+  int right = 0;
+  h.style_accuracy.assign(styles, 0.0);
+  for (int s = 0; s < styles; ++s) {
+    right += h.confusion(s, s);
+    const int total = h.confusion.row(s).sum();
+    h.style_accuracy[s] =
+        total > 0 ? static_cast<double>(h.confusion(s, s)) / total : 0;
+  }
+  h.accuracy = h.windows > 0 ? static_cast<double>(right) / h.windows : 0;
+  return h;
+}
+
+// Per feature, the mean and 1 / standard deviation of the rows.
+void FitStandardisation(const std::vector<Eigen::VectorXd>& rows,
+                        Eigen::VectorXd* mean, Eigen::VectorXd* scale) {
+  const int n = static_cast<int>(rows.size());
+  *mean = Eigen::VectorXd::Zero(rows[0].size());
+  for (const Eigen::VectorXd& x : rows) *mean += x;
+  *mean /= n;
+  Eigen::VectorXd var = Eigen::VectorXd::Zero(rows[0].size());
+  for (const Eigen::VectorXd& x : rows) {
+    var += (x - *mean).array().square().matrix();
+  }
+  *scale = (var / (n - 1)).cwiseSqrt().cwiseMax(1e-9).cwiseInverse();
+}
+
+// Each style's mean row (d x styles) and each row less its style's mean.
+absl::Status ClassMeansAndResiduals(const std::vector<Eigen::VectorXd>& rows,
+                                    const std::vector<int>& labels,
+                                    const std::vector<std::string>& names,
+                                    Eigen::MatrixXd* means_out,
+                                    Eigen::MatrixXd* residuals) {
+  const int n = static_cast<int>(rows.size()), d = rows[0].size();
+  const int styles = static_cast<int>(names.size());
+  Eigen::MatrixXd& means = *means_out;
+  means = Eigen::MatrixXd::Zero(d, styles);
+  std::vector<int> counts(styles, 0);
+  for (int i = 0; i < n; ++i) {
+    means.col(labels[i]) += rows[i];
+    ++counts[labels[i]];
+  }
+  for (int s = 0; s < styles; ++s) {
+    if (counts[s] == 0) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("style '", names[s], "' has no training window"));
+    }
+    means.col(s) /= counts[s];
+  }
+  residuals->resize(n, d);
+  for (int i = 0; i < n; ++i)
+    residuals->row(i) = (rows[i] - means.col(labels[i])).transpose();
+  return absl::OkStatus();
 }
 
 }  // namespace
@@ -94,52 +177,23 @@ absl::StatusOr<StyleClassifier> StyleClassifier::Train(
   }
 
   // Standardise.
-  c.feature_mean_ = Eigen::VectorXd::Zero(d);
-  for (const Eigen::VectorXd& x : train) c.feature_mean_ += x;
-  c.feature_mean_ /= n;
-  Eigen::VectorXd var = Eigen::VectorXd::Zero(d);
-  for (const Eigen::VectorXd& x : train) {
-    var += (x - c.feature_mean_).array().square().matrix();
-  }
-  c.feature_scale_ = (var / (n - 1)).cwiseSqrt().cwiseMax(1e-9).cwiseInverse();
+  FitStandardisation(train, &c.feature_mean_, &c.feature_scale_);
   auto standardise = [&c](const Eigen::VectorXd& x) -> Eigen::VectorXd {
     return (x - c.feature_mean_).cwiseProduct(c.feature_scale_);
   };
 
   // Class means and within-class residuals.
-  Eigen::MatrixXd means = Eigen::MatrixXd::Zero(d, styles);
-  std::vector<int> counts(styles, 0);
-  for (int i = 0; i < n; ++i) {
-    means.col(train_label[i]) += standardise(train[i]);
-    ++counts[train_label[i]];
-  }
-  for (int s = 0; s < styles; ++s) {
-    if (counts[s] == 0) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          "style '", c.style_names_[s], "' has no training window"));
-    }
-    means.col(s) /= counts[s];
-  }
-  Eigen::MatrixXd residuals(n, d);
-  for (int i = 0; i < n; ++i) {
-    residuals.row(i) =
-        (standardise(train[i]) - means.col(train_label[i])).transpose();
-  }
+  std::vector<Eigen::VectorXd> standardised;
+  for (const Eigen::VectorXd& x : train) standardised.push_back(standardise(x));
+  Eigen::MatrixXd means, residuals;
+  RETURN_IF_ERROR(ClassMeansAndResiduals(standardised, train_label,
+                                         c.style_names_, &means, &residuals));
   const Eigen::MatrixXd sample =
       residuals.transpose() * residuals / static_cast<double>(n);
 
   // Ledoit-Wolf shrinkage towards mu I.
   const double mu = sample.trace() / d;
-  const double distance =
-      (sample - mu * Eigen::MatrixXd::Identity(d, d)).squaredNorm();
-  double spread = 0;
-  const Eigen::MatrixXd projected = residuals * sample;
-  for (int i = 0; i < n; ++i) {
-    const double norm = residuals.row(i).squaredNorm();
-    spread += norm * norm - 2 * residuals.row(i).dot(projected.row(i));
-  }
-  spread = (spread + n * sample.squaredNorm()) / (static_cast<double>(n) * n);
-  c.shrinkage_ = distance > 0 ? std::clamp(spread / distance, 0.0, 1.0) : 1.0;
+  c.shrinkage_ = LedoitWolfShrinkage(residuals, sample);
   const Eigen::MatrixXd covariance =
       (1 - c.shrinkage_) * sample +
       c.shrinkage_ * mu * Eigen::MatrixXd::Identity(d, d);
@@ -166,25 +220,13 @@ absl::StatusOr<StyleClassifier> StyleClassifier::Train(
   c.centroids_ = c.projection_ * means;
 
   // Held-out accuracy.
-  HeldOutEvaluation& h = c.held_out_;
-  h.windows = static_cast<int>(test.size());
-  h.confusion = Eigen::MatrixXi::Zero(styles, styles);
+  std::vector<int> predicted(test.size());
   for (size_t i = 0; i < test.size(); ++i) {
     const Eigen::VectorXd scores =
         c.weights_.transpose() * standardise(test[i]) + c.offsets_;
-    int predicted = 0;
-    scores.maxCoeff(&predicted);
-    ++h.confusion(test_label[i], predicted);
+    scores.maxCoeff(&predicted[i]);
   }
-  int right = 0;
-  h.style_accuracy.assign(styles, 0.0);
-  for (int s = 0; s < styles; ++s) {
-    right += h.confusion(s, s);
-    const int total = h.confusion.row(s).sum();
-    h.style_accuracy[s] =
-        total > 0 ? static_cast<double>(h.confusion(s, s)) / total : 0;
-  }
-  h.accuracy = h.windows > 0 ? static_cast<double>(right) / h.windows : 0;
+  c.held_out_ = ScoreHeldOut(predicted, test_label, styles);
   return c;
 }
 

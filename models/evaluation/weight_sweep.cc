@@ -51,13 +51,14 @@ absl::Status Validate(const WeightSweepOptions& o) {
   return absl::OkStatus();
 }
 
-absl::StatusOr<std::vector<WeightSweepPoint>> RunWeightSweep(
-    std::shared_ptr<const StyleModel> fcrbm,
-    std::shared_ptr<const StyleModel> hfcrbm, const Judge& judge,
-    const WeightSweepOptions& options,
-    std::vector<WeightSweepClip>* clips_out) {
-  if (absl::Status s = Validate(options); !s.ok()) return s;
-  const RealClips& clips = judge.clips();
+namespace {
+
+// The styles to sweep (indices into the judge's clips), checked against the
+// models the approaches need.
+absl::StatusOr<std::vector<int>> SweepStyles(
+    const std::shared_ptr<const StyleModel>& fcrbm,
+    const std::shared_ptr<const StyleModel>& hfcrbm, const RealClips& clips,
+    const WeightSweepOptions& options) {
   std::vector<int> styles;
   if (options.styles.empty()) {
     for (int s = 0; s < clips.num_styles(); ++s) styles.push_back(s);
@@ -85,6 +86,64 @@ absl::StatusOr<std::vector<WeightSweepPoint>> RunWeightSweep(
       }
     }
   }
+
+  return styles;
+}
+
+// One judged clip into its point's sums.
+void AddToPoint(const Verdict& verdict, int a, int b, WeightSweepPoint* point) {
+  const std::vector<double>& p = verdict.measurement.style_probabilities;
+  const double pa = p[a], pb = p[b];
+  int top = 0;
+  for (int s = 1; s < static_cast<int>(p.size()); ++s) {
+    if (p[s] > p[top]) top = s;
+  }
+  ++point->clips;
+  point->mean_p_a += pa;
+  point->mean_p_b += pb;
+  point->mean_p_other += std::max(0.0, 1 - pa - pb);
+  point->top_a += top == a;
+  point->top_b += top == b;
+  point->top_other += top != a && top != b;
+  point->c4_blend_rate += verdict.c4_v1;
+  if (verdict.measurement.moving_windows > 0) {
+    point->mean_position += verdict.position.t;
+    ++point->positioned_clips;
+  }
+  point->c4_rate += verdict.c4;
+  point->c5_rate += verdict.c5;
+  point->success_rate += verdict.success();
+}
+
+// Sums into means.
+void Normalise(WeightSweepPoint* point) {
+  const double n = std::max(1, point->clips);
+  point->mean_p_a /= n;
+  point->mean_p_b /= n;
+  point->mean_p_other /= n;
+  point->top_a /= n;
+  point->top_b /= n;
+  point->top_other /= n;
+  point->c4_blend_rate /= n;
+  point->mean_position /= std::max(1, point->positioned_clips);
+  point->c4_rate /= n;
+  point->c5_rate /= n;
+  point->success_rate /= n;
+}
+
+}  // namespace
+
+absl::StatusOr<std::vector<WeightSweepPoint>> RunWeightSweep(
+    std::shared_ptr<const StyleModel> fcrbm,
+    std::shared_ptr<const StyleModel> hfcrbm, const Judge& judge,
+    const WeightSweepOptions& options,
+    std::vector<WeightSweepClip>* clips_out) {
+  if (absl::Status s = Validate(options); !s.ok()) return s;
+  const RealClips& clips = judge.clips();
+  absl::StatusOr<std::vector<int>> resolved =
+      SweepStyles(fcrbm, hfcrbm, clips, options);
+  if (!resolved.ok()) return resolved.status();
+  const std::vector<int>& styles = *resolved;
 
   struct Job {
     int point = 0;
@@ -145,7 +204,6 @@ absl::StatusOr<std::vector<WeightSweepPoint>> RunWeightSweep(
           verdict = judge.Evaluate(*poses, job.a, job.b, point.weight_a);
         }
       }
-      const std::vector<double>& p = verdict.measurement.style_probabilities;
       std::lock_guard<std::mutex> lock(mutex);
       if (!poses.ok()) {
         if (error.ok()) error = poses.status();
@@ -160,26 +218,7 @@ absl::StatusOr<std::vector<WeightSweepPoint>> RunWeightSweep(
                               verdict.measurement.motion.net_speed.speed,
                               verdict.measurement.cues});
       }
-      const double pa = p[job.a], pb = p[job.b];
-      int top = 0;
-      for (int s = 1; s < static_cast<int>(p.size()); ++s) {
-        if (p[s] > p[top]) top = s;
-      }
-      ++out.clips;
-      out.mean_p_a += pa;
-      out.mean_p_b += pb;
-      out.mean_p_other += std::max(0.0, 1 - pa - pb);
-      out.top_a += top == job.a;
-      out.top_b += top == job.b;
-      out.top_other += top != job.a && top != job.b;
-      out.c4_blend_rate += verdict.c4_v1;
-      if (verdict.measurement.moving_windows > 0) {
-        out.mean_position += verdict.position.t;
-        ++out.positioned_clips;
-      }
-      out.c4_rate += verdict.c4;
-      out.c5_rate += verdict.c5;
-      out.success_rate += verdict.success();
+      AddToPoint(verdict, job.a, job.b, &out);
       ++done;
       if (options.progress) {
         options.progress(done, static_cast<int>(jobs.size()));
@@ -190,20 +229,7 @@ absl::StatusOr<std::vector<WeightSweepPoint>> RunWeightSweep(
   for (int t = 0; t < options.threads; ++t) threads.emplace_back(worker);
   for (std::thread& t : threads) t.join();
   if (!error.ok()) return error;
-  for (WeightSweepPoint& point : points) {
-    const double n = std::max(1, point.clips);
-    point.mean_p_a /= n;
-    point.mean_p_b /= n;
-    point.mean_p_other /= n;
-    point.top_a /= n;
-    point.top_b /= n;
-    point.top_other /= n;
-    point.c4_blend_rate /= n;
-    point.mean_position /= std::max(1, point.positioned_clips);
-    point.c4_rate /= n;
-    point.c5_rate /= n;
-    point.success_rate /= n;
-  }
+  for (WeightSweepPoint& point : points) Normalise(&point);
   return points;
 }
 

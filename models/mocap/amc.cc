@@ -45,6 +45,65 @@ std::string Where(int line, long frame) {
   return absl::StrCat("AMC line ", line, " (frame ", frame, "): ");
 }
 
+// "bone 'x'" / "3 bones: 'x', 'y', 'z'" for the dof bones a frame lacks, or
+// "" when it is complete.
+std::string MissingBones(const Skeleton& skeleton,
+                         const std::vector<char>& seen) {
+  std::vector<std::string> names;
+  for (int b = 0; b < skeleton.num_bones(); ++b) {
+    if (!seen[b] && !skeleton.bones[b].dofs.empty()) {
+      names.push_back(absl::StrCat("'", skeleton.bones[b].name, "'"));
+    }
+  }
+  if (names.empty()) return std::string();
+  if (names.size() == 1) return absl::StrCat("bone ", names[0]);
+  return absl::StrCat(names.size(), " bones: ", absl::StrJoin(names, ", "));
+}
+
+// One "bone v1 v2 ..." line of a frame into its channels of `row`; errors
+// start with `where`.
+absl::Status ParseBoneLine(
+    const std::vector<absl::string_view>& tokens, const std::string& where,
+    const Skeleton& skeleton,
+    const std::unordered_map<std::string_view, int>& bone_index,
+    const std::vector<int>& offsets, std::vector<char>* seen, double* row) {
+  const auto it =
+      bone_index.find(std::string_view(tokens[0].data(), tokens[0].size()));
+  if (it == bone_index.end()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(where, "unknown bone '", tokens[0], "'"));
+  }
+  const int bone = it->second;
+  if ((*seen)[bone]) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(where, "bone '", tokens[0], "' appears twice"));
+  }
+  (*seen)[bone] = 1;
+  const size_t expected = skeleton.bones[bone].dofs.size();
+  if (tokens.size() - 1 != expected) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(where, "bone '", tokens[0], "' has ", tokens.size() - 1,
+                     " values, expected ", expected));
+  }
+  double* out = row + offsets[bone];
+  for (size_t v = 0; v < expected; ++v) {
+    auto bad_value = [&](absl::string_view what) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          where, "bone '", tokens[0], "' value ", v + 1, " ", what));
+    };
+    if (!ParseFiniteDouble(tokens[v + 1], &out[v])) {
+      return bad_value(
+          absl::StrCat("'", tokens[v + 1], "' is not a finite number"));
+    }
+    // Degrees or ASF length units; beyond this no capture is meant, and
+    // sums over frames (moving averages) would lose all precision.
+    if (std::fabs(out[v]) > 1e6) {
+      return bad_value(absl::StrCat("is ", out[v], "; must be within +-1e6"));
+    }
+  }
+  return absl::OkStatus();
+}
+
 }  // namespace
 
 absl::StatusOr<AmcMotion> ParseAmc(std::string_view text,
@@ -68,19 +127,7 @@ absl::StatusOr<AmcMotion> ParseAmc(std::string_view text,
   long frame_count = 0;
   long frame_number = 0;
   int frame_line = 0;
-  // "bone 'x'" / "3 bones: 'x', 'y', 'z'" for the dof bones the current frame
-  // lacks, or "" when it is complete.
-  auto missing_bones = [&]() {
-    std::vector<std::string> names;
-    for (int b = 0; b < num_bones; ++b) {
-      if (!seen[b] && !skeleton.bones[b].dofs.empty()) {
-        names.push_back(absl::StrCat("'", skeleton.bones[b].name, "'"));
-      }
-    }
-    if (names.empty()) return std::string();
-    if (names.size() == 1) return absl::StrCat("bone ", names[0]);
-    return absl::StrCat(names.size(), " bones: ", absl::StrJoin(names, ", "));
-  };
+  auto missing_bones = [&]() { return MissingBones(skeleton, seen); };
 
   internal::LineReader reader(internal::ToAbsl(text));
   absl::string_view line;
@@ -135,43 +182,9 @@ absl::StatusOr<AmcMotion> ParseAmc(std::string_view text,
           absl::StrCat("AMC line ", line_number, ": '", tokens[0],
                        "' before the first frame number"));
     }
-    const auto it =
-        bone_index.find(std::string_view(tokens[0].data(), tokens[0].size()));
-    if (it == bone_index.end()) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          Where(line_number, frame_number), "unknown bone '", tokens[0], "'"));
-    }
-    const int bone = it->second;
-    if (seen[bone]) {
-      return absl::InvalidArgumentError(
-          absl::StrCat(Where(line_number, frame_number), "bone '", tokens[0],
-                       "' appears twice"));
-    }
-    seen[bone] = 1;
-    const size_t expected = skeleton.bones[bone].dofs.size();
-    if (tokens.size() - 1 != expected) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          Where(line_number, frame_number), "bone '", tokens[0], "' has ",
-          tokens.size() - 1, " values, expected ", expected));
-    }
-    double* out =
-        data.data() + (frame_count - 1) * num_channels + offsets[bone];
-    for (size_t v = 0; v < expected; ++v) {
-      auto bad_value = [&](absl::string_view what) {
-        return absl::InvalidArgumentError(
-            absl::StrCat(Where(line_number, frame_number), "bone '", tokens[0],
-                         "' value ", v + 1, " ", what));
-      };
-      if (!ParseFiniteDouble(tokens[v + 1], &out[v])) {
-        return bad_value(
-            absl::StrCat("'", tokens[v + 1], "' is not a finite number"));
-      }
-      // Degrees or ASF length units; beyond this no capture is meant, and
-      // sums over frames (moving averages) would lose all precision.
-      if (std::fabs(out[v]) > 1e6) {
-        return bad_value(absl::StrCat("is ", out[v], "; must be within +-1e6"));
-      }
-    }
+    double* row = data.data() + (frame_count - 1) * num_channels;
+    RETURN_IF_ERROR(ParseBoneLine(tokens, Where(line_number, frame_number),
+                                  skeleton, bone_index, offsets, &seen, row));
   }
   if (frame_count == 0) {
     return absl::InvalidArgumentError(

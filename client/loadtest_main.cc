@@ -16,6 +16,7 @@
 // unreachable, unknown model...), 2 bad arguments.
 #include <algorithm>
 #include <cstdio>
+#include <functional>
 #include <limits>
 #include <optional>
 #include <string>
@@ -118,19 +119,9 @@ absl::Status WriteLatenessPlot(
   return render::WriteLinePlot(path, series, options);
 }
 
-int Main(int argc, char** argv) {
-  stylemotion::SetProgramUsage(
-      "Load-tests a stylemotion-server on loopback.\n"
-      "  stylemotion-loadtest --sessions=N --duration_seconds=T "
-      "[--server_pid=PID] [--json]\n"
-      "  stylemotion-loadtest --find_capacity --max_sessions_cap=N "
-      "--probe_seconds=T\n"
-      "  stylemotion-loadtest --sweep=4,8,16 --probe_seconds=T "
-      "[--plot_png=FILE]",
-      __FILE__, {TlsFlagsFile()});
-  stylemotion::ParseCommandLine(argc, argv);
-
-  loadtest::Options options;
+// The run's options from the flags; 0, or the exit code after the error.
+int OptionsFromFlags(loadtest::Options* options_out) {
+  loadtest::Options& options = *options_out;
   options.server = absl::GetFlag(FLAGS_server);
   absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> credentials =
       ChannelCredentialsFromFlags();
@@ -165,103 +156,112 @@ int Main(int argc, char** argv) {
   options.seed = absl::GetFlag(FLAGS_seed);
   options.server_pid = absl::GetFlag(FLAGS_server_pid);
   options.pause_sessions = absl::GetFlag(FLAGS_pause_sessions);
-  const bool json = absl::GetFlag(FLAGS_json);
+  return 0;
+}
 
-  auto print_probe = [json](int probe, const loadtest::Report& report,
-                            bool passed, const std::string& reason) {
-    // Progress goes to stderr under --json so stdout stays one JSON object.
+// A probe's line, on stderr under --json so stdout stays one JSON object.
+std::function<void(int, const loadtest::Report&, bool, const std::string&)>
+ProbePrinter(bool json) {
+  return [json](int probe, const loadtest::Report& report, bool passed,
+                const std::string& reason) {
     FILE* progress = json ? stderr : stdout;
     std::fprintf(progress, "%s\n",
                  loadtest::FormatProbe(probe, report, passed, reason).c_str());
     std::fflush(progress);
   };
+}
 
-  if (!absl::GetFlag(FLAGS_sweep).empty()) {
-    if (absl::GetFlag(FLAGS_find_capacity)) {
+// --sweep: one probe per session count, a JSON report and a plot.
+int RunSweep(const loadtest::Options& options, bool json) {
+  const auto print_probe = ProbePrinter(json);
+  if (absl::GetFlag(FLAGS_find_capacity)) {
+    std::fprintf(stderr,
+                 "stylemotion-loadtest: --sweep and --find_capacity are "
+                 "exclusive\n");
+    return kExitUsage;
+  }
+  // Checked before the probes, which take minutes.
+  if (const std::string png = absl::GetFlag(FLAGS_plot_png); !png.empty()) {
+    if (absl::Status s = CheckCanCreateFile("plot_png", png); !s.ok()) {
+      std::fprintf(stderr, "stylemotion-loadtest: %s\n",
+                   std::string(s.message()).c_str());
+      return kExitUsage;
+    }
+  }
+  loadtest::SweepOptions sweep;
+  sweep.base = options;
+  sweep.probe_duration = absl::Seconds(absl::GetFlag(FLAGS_probe_seconds));
+  sweep.on_probe = print_probe;
+  for (const std::string& value : absl::GetFlag(FLAGS_sweep)) {
+    int n = 0;
+    if (!absl::SimpleAtoi(value, &n)) {
       std::fprintf(stderr,
-                   "stylemotion-loadtest: --sweep and --find_capacity are "
-                   "exclusive\n");
+                   "stylemotion-loadtest: --sweep value '%s' is not an "
+                   "integer\n",
+                   value.c_str());
       return kExitUsage;
     }
-    // Checked before the probes, which take minutes.
-    if (const std::string png = absl::GetFlag(FLAGS_plot_png); !png.empty()) {
-      if (absl::Status s = CheckCanCreateFile("plot_png", png); !s.ok()) {
-        std::fprintf(stderr, "stylemotion-loadtest: %s\n",
-                     std::string(s.message()).c_str());
-        return kExitUsage;
-      }
+    sweep.sessions.push_back(n);
+  }
+  if (absl::Status s = loadtest::Validate(sweep); !s.ok()) {
+    std::fprintf(stderr, "stylemotion-loadtest: %s\n", s.ToString().c_str());
+    return kExitUsage;
+  }
+  absl::StatusOr<std::vector<loadtest::CapacityProbe>> probes =
+      loadtest::Sweep(sweep);
+  if (!probes.ok()) {
+    std::fprintf(stderr, "stylemotion-loadtest: %s\n",
+                 probes.status().ToString().c_str());
+    return kExitFailed;
+  }
+  const double fps = probes->empty() ? 0 : probes->front().report.fps;
+  const double target = fps > 0 ? 1.0 / fps : 0;
+  if (json) {
+    std::fputs(
+        (loadtest::SweepToJson(*probes, target,
+                               absl::ToDoubleSeconds(sweep.probe_duration)) +
+         "\n")
+            .c_str(),
+        stdout);
+  }
+  const std::string png = absl::GetFlag(FLAGS_plot_png);
+  if (!png.empty()) {
+    std::string title = absl::GetFlag(FLAGS_plot_title);
+    if (title.empty()) {
+      title = absl::StrCat("client lateness, ", options.model_id, " ",
+                           absl::GetFlag(FLAGS_mode), ", ",
+                           options.styles_per_session, " style(s)/session");
     }
-    loadtest::SweepOptions sweep;
-    sweep.base = options;
-    sweep.probe_duration = absl::Seconds(absl::GetFlag(FLAGS_probe_seconds));
-    sweep.on_probe = print_probe;
-    for (const std::string& value : absl::GetFlag(FLAGS_sweep)) {
-      int n = 0;
-      if (!absl::SimpleAtoi(value, &n)) {
-        std::fprintf(stderr,
-                     "stylemotion-loadtest: --sweep value '%s' is not an "
-                     "integer\n",
-                     value.c_str());
-        return kExitUsage;
-      }
-      sweep.sessions.push_back(n);
-    }
-    if (absl::Status s = loadtest::Validate(sweep); !s.ok()) {
+    if (absl::Status s = WriteLatenessPlot(png, *probes, target, title);
+        !s.ok()) {
       std::fprintf(stderr, "stylemotion-loadtest: %s\n", s.ToString().c_str());
-      return kExitUsage;
-    }
-    absl::StatusOr<std::vector<loadtest::CapacityProbe>> probes =
-        loadtest::Sweep(sweep);
-    if (!probes.ok()) {
-      std::fprintf(stderr, "stylemotion-loadtest: %s\n",
-                   probes.status().ToString().c_str());
       return kExitFailed;
     }
-    const double fps = probes->empty() ? 0 : probes->front().report.fps;
-    const double target = fps > 0 ? 1.0 / fps : 0;
-    if (json) {
-      std::fputs(
-          (loadtest::SweepToJson(*probes, target,
-                                 absl::ToDoubleSeconds(sweep.probe_duration)) +
-           "\n")
-              .c_str(),
-          stdout);
-    }
-    const std::string png = absl::GetFlag(FLAGS_plot_png);
-    if (!png.empty()) {
-      std::string title = absl::GetFlag(FLAGS_plot_title);
-      if (title.empty()) {
-        title = absl::StrCat("client lateness, ", options.model_id, " ",
-                             absl::GetFlag(FLAGS_mode), ", ",
-                             options.styles_per_session, " style(s)/session");
-      }
-      if (absl::Status s = WriteLatenessPlot(png, *probes, target, title);
-          !s.ok()) {
-        std::fprintf(stderr, "stylemotion-loadtest: %s\n",
-                     s.ToString().c_str());
-        return kExitFailed;
-      }
-    }
-    return 0;
   }
+  return 0;
+}
 
-  if (!absl::GetFlag(FLAGS_find_capacity)) {
-    if (absl::Status s = loadtest::Validate(options); !s.ok()) {
-      std::fprintf(stderr, "stylemotion-loadtest: %s\n", s.ToString().c_str());
-      return kExitUsage;
-    }
-    absl::StatusOr<loadtest::Report> report = loadtest::Run(options);
-    if (!report.ok()) {
-      std::fprintf(stderr, "stylemotion-loadtest: %s\n",
-                   report.status().ToString().c_str());
-      return kExitFailed;
-    }
-    const std::string text = json ? loadtest::ReportToJson(*report) + "\n"
-                                  : loadtest::FormatReport(*report);
-    std::fputs(text.c_str(), stdout);
-    return 0;
+// One run of --sessions for --duration_seconds.
+int RunOnce(const loadtest::Options& options, bool json) {
+  if (absl::Status s = loadtest::Validate(options); !s.ok()) {
+    std::fprintf(stderr, "stylemotion-loadtest: %s\n", s.ToString().c_str());
+    return kExitUsage;
   }
+  absl::StatusOr<loadtest::Report> report = loadtest::Run(options);
+  if (!report.ok()) {
+    std::fprintf(stderr, "stylemotion-loadtest: %s\n",
+                 report.status().ToString().c_str());
+    return kExitFailed;
+  }
+  const std::string text = json ? loadtest::ReportToJson(*report) + "\n"
+                                : loadtest::FormatReport(*report);
+  std::fputs(text.c_str(), stdout);
+  return 0;
+}
 
+// --find_capacity: the most sessions that stay on time.
+int RunFindCapacity(const loadtest::Options& options, bool json) {
+  const auto print_probe = ProbePrinter(json);
   loadtest::CapacityOptions capacity;
   capacity.base = options;
   capacity.max_sessions_cap = absl::GetFlag(FLAGS_max_sessions_cap);
@@ -290,6 +290,26 @@ int Main(int argc, char** argv) {
         stdout);
   }
   return 0;
+}
+
+int Main(int argc, char** argv) {
+  stylemotion::SetProgramUsage(
+      "Load-tests a stylemotion-server on loopback.\n"
+      "  stylemotion-loadtest --sessions=N --duration_seconds=T "
+      "[--server_pid=PID] [--json]\n"
+      "  stylemotion-loadtest --find_capacity --max_sessions_cap=N "
+      "--probe_seconds=T\n"
+      "  stylemotion-loadtest --sweep=4,8,16 --probe_seconds=T "
+      "[--plot_png=FILE]",
+      __FILE__, {TlsFlagsFile()});
+  stylemotion::ParseCommandLine(argc, argv);
+
+  loadtest::Options options;
+  if (int code = OptionsFromFlags(&options); code != 0) return code;
+  const bool json = absl::GetFlag(FLAGS_json);
+  if (!absl::GetFlag(FLAGS_sweep).empty()) return RunSweep(options, json);
+  if (!absl::GetFlag(FLAGS_find_capacity)) return RunOnce(options, json);
+  return RunFindCapacity(options, json);
 }
 
 }  // namespace

@@ -26,3 +26,9 @@ add_test(NAME layering
                  ${PROJECT_SOURCE_DIR})
 add_test(NAME layering_checker_test
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_layers_test.py)
+# No file over 700 lines and no function over 120 outside tests (issue 23).
+add_test(NAME sizes
+         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check_sizes.py
+                 ${PROJECT_SOURCE_DIR})
+add_test(NAME sizes_checker_test
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_sizes_test.py)

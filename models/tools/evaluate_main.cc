@@ -348,17 +348,8 @@ absl::Status CheckOutputs() {
   return absl::OkStatus();
 }
 
-int Main() {
-  if (absl::Status s = CheckOutputs(); !s.ok()) {
-    return Fail(std::string(s.message()));
-  }
-  std::string data_dir = absl::GetFlag(FLAGS_data_dir);
-  if (data_dir.empty() && std::getenv("STYLEMOTION_DATA_DIR") != nullptr) {
-    data_dir = std::getenv("STYLEMOTION_DATA_DIR");
-  }
-  if (data_dir.empty())
-    return Fail("--data_dir is required (or STYLEMOTION_DATA_DIR)");
-
+// The experiment's options from the flags (checked by Validate after).
+absl::StatusOr<ExperimentOptions> ExperimentOptionsFromFlags() {
   ExperimentOptions options;
   const std::vector<std::string> styles =
       absl::StrSplit(absl::GetFlag(FLAGS_styles), ',', absl::SkipWhitespace());
@@ -369,9 +360,10 @@ int Main() {
         absl::GetFlag(FLAGS_approaches), ',', absl::SkipWhitespace());
     for (const std::string& name : names) {
       const std::optional<Approach> a = StringToApproach(name);
-      if (!a)
-        return Fail(
+      if (!a) {
+        return absl::InvalidArgumentError(
             absl::StrCat("unknown approach '", name, "' in --approaches"));
+      }
       options.approaches.push_back(*a);
     }
   }
@@ -392,6 +384,73 @@ int Main() {
   options.served_cleanup.min_speed_fraction =
       absl::GetFlag(FLAGS_served_min_speed_fraction);
   options.served_cleanup.smooth_pose = absl::GetFlag(FLAGS_served_smooth_pose);
+  return options;
+}
+
+// Runs the experiment with a progress line and writes every report asked for.
+int RunAndReport(const std::shared_ptr<const StyleModel>& fcrbm,
+                 const std::shared_ptr<const StyleModel>& hfcrbm,
+                 const Judge& judge, ExperimentOptions options) {
+  const auto start = std::chrono::steady_clock::now();
+  int last_printed = -1;
+  options.progress = [&](int done, int total, const std::string& what) {
+    const int percent = 100 * done / total;
+    if (percent == last_printed && done != total) return;
+    last_printed = percent;
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+            .count();
+    std::fprintf(stderr, "[%4d/%d] %3d%%  %4.0f s, ~%4.0f s left  %s\n", done,
+                 total, percent, elapsed, elapsed / done * (total - done),
+                 what.c_str());
+  };
+  auto result = RunExperiment(fcrbm, hfcrbm, judge, options);
+  if (!result.ok()) return Fail(std::string(result.status().message()));
+
+  const std::string markdown =
+      ExperimentToMarkdown(*result, judge,
+                           absl::GetFlag(FLAGS_heatmap_dir).empty()
+                               ? ""
+                               : absl::GetFlag(FLAGS_markdown_image_dir));
+  if (int code = PrintAndWriteMarkdown(markdown); code != 0) return code;
+  if (!absl::GetFlag(FLAGS_json_out).empty()) {
+    if (absl::Status s = WriteFileAtomically(absl::GetFlag(FLAGS_json_out),
+                                             ExperimentToJson(*result, judge));
+        !s.ok()) {
+      return Fail(std::string(s.message()));
+    }
+  }
+  if (!absl::GetFlag(FLAGS_heatmap_dir).empty()) {
+    if (absl::Status s =
+            WriteHeatMaps(*result, absl::GetFlag(FLAGS_heatmap_dir));
+        !s.ok()) {
+      return Fail(std::string(s.message()));
+    }
+  }
+  if (!absl::GetFlag(FLAGS_position_plot).empty()) {
+    if (absl::Status s =
+            WritePositionPlot(*result, absl::GetFlag(FLAGS_position_plot));
+        !s.ok()) {
+      return Fail(std::string(s.message()));
+    }
+  }
+  return 0;
+}
+
+int Main() {
+  if (absl::Status s = CheckOutputs(); !s.ok()) {
+    return Fail(std::string(s.message()));
+  }
+  std::string data_dir = absl::GetFlag(FLAGS_data_dir);
+  if (data_dir.empty() && std::getenv("STYLEMOTION_DATA_DIR") != nullptr) {
+    data_dir = std::getenv("STYLEMOTION_DATA_DIR");
+  }
+  if (data_dir.empty())
+    return Fail("--data_dir is required (or STYLEMOTION_DATA_DIR)");
+
+  absl::StatusOr<ExperimentOptions> parsed = ExperimentOptionsFromFlags();
+  if (!parsed.ok()) return Fail(std::string(parsed.status().message()));
+  ExperimentOptions options = *std::move(parsed);
   if (absl::Status s = Validate(options); !s.ok())
     return Fail(std::string(s.message()));
   // The classifier needs at least one window in the judged motion.
@@ -452,50 +511,7 @@ int Main() {
     return PrintAndWriteMarkdown(ReconstructionToMarkdown(*rows));
   }
 
-  const auto start = std::chrono::steady_clock::now();
-  int last_printed = -1;
-  options.progress = [&](int done, int total, const std::string& what) {
-    const int percent = 100 * done / total;
-    if (percent == last_printed && done != total) return;
-    last_printed = percent;
-    const double elapsed =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
-            .count();
-    std::fprintf(stderr, "[%4d/%d] %3d%%  %4.0f s, ~%4.0f s left  %s\n", done,
-                 total, percent, elapsed, elapsed / done * (total - done),
-                 what.c_str());
-  };
-  auto result = RunExperiment(*fcrbm, *hfcrbm, **judge, options);
-  if (!result.ok()) return Fail(std::string(result.status().message()));
-
-  const std::string markdown =
-      ExperimentToMarkdown(*result, **judge,
-                           absl::GetFlag(FLAGS_heatmap_dir).empty()
-                               ? ""
-                               : absl::GetFlag(FLAGS_markdown_image_dir));
-  if (int code = PrintAndWriteMarkdown(markdown); code != 0) return code;
-  if (!absl::GetFlag(FLAGS_json_out).empty()) {
-    if (absl::Status s = WriteFileAtomically(
-            absl::GetFlag(FLAGS_json_out), ExperimentToJson(*result, **judge));
-        !s.ok()) {
-      return Fail(std::string(s.message()));
-    }
-  }
-  if (!absl::GetFlag(FLAGS_heatmap_dir).empty()) {
-    if (absl::Status s =
-            WriteHeatMaps(*result, absl::GetFlag(FLAGS_heatmap_dir));
-        !s.ok()) {
-      return Fail(std::string(s.message()));
-    }
-  }
-  if (!absl::GetFlag(FLAGS_position_plot).empty()) {
-    if (absl::Status s =
-            WritePositionPlot(*result, absl::GetFlag(FLAGS_position_plot));
-        !s.ok()) {
-      return Fail(std::string(s.message()));
-    }
-  }
-  return 0;
+  return RunAndReport(*fcrbm, *hfcrbm, **judge, options);
 }
 
 }  // namespace

@@ -22,8 +22,8 @@
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
 #include "common/program_usage.h"
-#include "models/math/crbm_math.h"
 #include "models/io/model_file.h"
+#include "models/math/crbm_math.h"
 #include "models/train/training.h"
 #include "models/train/training_data.h"
 
@@ -150,6 +150,72 @@ std::string CommandLine(int argc, char** argv) {
   return absl::StrJoin(args, " ");
 }
 
+// The bottom layer's training options, from the flags.
+CrbmTrainingOptions BottomOptionsFromFlags() {
+  CrbmTrainingOptions bottom;
+  bottom.reduced = true;
+  bottom.num_hidden = absl::GetFlag(FLAGS_bottom_hidden);
+  bottom.order = absl::GetFlag(FLAGS_bottom_order);
+  bottom.epochs = absl::GetFlag(FLAGS_bottom_epochs);
+  bottom.cd_steps = absl::GetFlag(FLAGS_bottom_cd_steps);
+  bottom.batch_size = absl::GetFlag(FLAGS_batch_size);
+  bottom.learning_rate = static_cast<float>(absl::GetFlag(FLAGS_bottom_lr));
+  bottom.weight_decay = static_cast<float>(absl::GetFlag(FLAGS_weight_decay));
+  bottom.momentum = static_cast<float>(absl::GetFlag(FLAGS_momentum));
+  bottom.seed = absl::GetFlag(FLAGS_seed);
+  bottom.threads = absl::GetFlag(FLAGS_threads);
+  return bottom;
+}
+
+// The FCRBM's (or the HFCRBM top layer's) training options, from the flags.
+FcrbmTrainingOptions TopOptionsFromFlags(ModelKind kind) {
+  FcrbmTrainingOptions top;
+  top.binary_visible = kind == ModelKind::kHfcrbm;
+  top.num_hidden = kind == ModelKind::kHfcrbm ? absl::GetFlag(FLAGS_top_hidden)
+                                              : absl::GetFlag(FLAGS_hidden);
+  top.order = absl::GetFlag(FLAGS_order);
+  top.num_factors = absl::GetFlag(FLAGS_factors);
+  top.num_features = absl::GetFlag(FLAGS_features);
+  top.epochs = absl::GetFlag(FLAGS_epochs);
+  top.cd_steps = absl::GetFlag(FLAGS_cd_steps);
+  top.batch_size = absl::GetFlag(FLAGS_batch_size);
+  const double past_noise = absl::GetFlag(FLAGS_past_noise);
+  top.past_noise = static_cast<float>(
+      past_noise >= 0 ? past_noise : (top.binary_visible ? 0 : 1));
+  top.past_mix = static_cast<float>(absl::GetFlag(FLAGS_past_mix));
+  top.gate_init_scale =
+      static_cast<float>(absl::GetFlag(FLAGS_gate_init_scale));
+  top.learning_rate_factors =
+      static_cast<float>(absl::GetFlag(FLAGS_lr_factors));
+  top.learning_rate_past_a = static_cast<float>(absl::GetFlag(FLAGS_lr_past_a));
+  top.learning_rate_past_b = static_cast<float>(absl::GetFlag(FLAGS_lr_past_b));
+  top.learning_rate_labels = static_cast<float>(absl::GetFlag(FLAGS_lr_labels));
+  top.learning_rate_biases = static_cast<float>(absl::GetFlag(FLAGS_lr_biases));
+  top.weight_decay = static_cast<float>(absl::GetFlag(FLAGS_weight_decay));
+  top.momentum = static_cast<float>(absl::GetFlag(FLAGS_momentum));
+  top.seed = absl::GetFlag(FLAGS_seed) + 1;
+  top.threads = absl::GetFlag(FLAGS_threads);
+  return top;
+}
+
+// The top layer's settings the model file records.
+void RecordTopHyperparameters(const FcrbmTrainingOptions& top,
+                              Provenance* provenance) {
+  Provenance& p = *provenance;
+  p.hyperparameters["top.hidden"] = absl::StrCat(top.num_hidden);
+  p.hyperparameters["top.order"] = absl::StrCat(top.order);
+  p.hyperparameters["top.factors"] = absl::StrCat(top.num_factors);
+  p.hyperparameters["top.features"] = absl::StrCat(top.num_features);
+  p.hyperparameters["top.epochs"] = absl::StrCat(top.epochs);
+  p.hyperparameters["top.cd_steps"] = absl::StrCat(top.cd_steps);
+  p.hyperparameters["top.past_noise"] = absl::StrCat(top.past_noise);
+  if (top.past_mix > 0)
+    p.hyperparameters["top.past_mix"] = absl::StrCat(top.past_mix);
+  p.hyperparameters["top.gate_init_scale"] = absl::StrCat(top.gate_init_scale);
+  p.hyperparameters["batch_size"] = absl::StrCat(top.batch_size);
+  p.hyperparameters["seed"] = absl::StrCat(absl::GetFlag(FLAGS_seed));
+}
+
 int Run(int argc, char** argv, const std::string& command) {
   // Ctrl-C stops after the current epoch; nothing is written (the model file is
   // only ever written whole, through a renamed temporary).
@@ -220,18 +286,7 @@ int Run(int argc, char** argv, const std::string& command) {
 
   SequenceSet top_data = data->sequences;
   if (*kind == ModelKind::kHfcrbm) {
-    CrbmTrainingOptions bottom;
-    bottom.reduced = true;
-    bottom.num_hidden = absl::GetFlag(FLAGS_bottom_hidden);
-    bottom.order = absl::GetFlag(FLAGS_bottom_order);
-    bottom.epochs = absl::GetFlag(FLAGS_bottom_epochs);
-    bottom.cd_steps = absl::GetFlag(FLAGS_bottom_cd_steps);
-    bottom.batch_size = absl::GetFlag(FLAGS_batch_size);
-    bottom.learning_rate = static_cast<float>(absl::GetFlag(FLAGS_bottom_lr));
-    bottom.weight_decay = static_cast<float>(absl::GetFlag(FLAGS_weight_decay));
-    bottom.momentum = static_cast<float>(absl::GetFlag(FLAGS_momentum));
-    bottom.seed = absl::GetFlag(FLAGS_seed);
-    bottom.threads = absl::GetFlag(FLAGS_threads);
+    const CrbmTrainingOptions bottom = BottomOptionsFromFlags();
     ProgressBar bar("bottom");
     absl::StatusOr<CrbmWeights> w =
         TrainCrbm(data->sequences, bottom,
@@ -251,50 +306,14 @@ int Run(int argc, char** argv, const std::string& command) {
     }
   }
 
-  FcrbmTrainingOptions top;
-  top.binary_visible = *kind == ModelKind::kHfcrbm;
-  top.num_hidden = *kind == ModelKind::kHfcrbm ? absl::GetFlag(FLAGS_top_hidden)
-                                               : absl::GetFlag(FLAGS_hidden);
-  top.order = absl::GetFlag(FLAGS_order);
-  top.num_factors = absl::GetFlag(FLAGS_factors);
-  top.num_features = absl::GetFlag(FLAGS_features);
-  top.epochs = absl::GetFlag(FLAGS_epochs);
-  top.cd_steps = absl::GetFlag(FLAGS_cd_steps);
-  top.batch_size = absl::GetFlag(FLAGS_batch_size);
-  const double past_noise = absl::GetFlag(FLAGS_past_noise);
-  top.past_noise = static_cast<float>(
-      past_noise >= 0 ? past_noise : (top.binary_visible ? 0 : 1));
-  top.past_mix = static_cast<float>(absl::GetFlag(FLAGS_past_mix));
-  top.gate_init_scale =
-      static_cast<float>(absl::GetFlag(FLAGS_gate_init_scale));
-  top.learning_rate_factors =
-      static_cast<float>(absl::GetFlag(FLAGS_lr_factors));
-  top.learning_rate_past_a = static_cast<float>(absl::GetFlag(FLAGS_lr_past_a));
-  top.learning_rate_past_b = static_cast<float>(absl::GetFlag(FLAGS_lr_past_b));
-  top.learning_rate_labels = static_cast<float>(absl::GetFlag(FLAGS_lr_labels));
-  top.learning_rate_biases = static_cast<float>(absl::GetFlag(FLAGS_lr_biases));
-  top.weight_decay = static_cast<float>(absl::GetFlag(FLAGS_weight_decay));
-  top.momentum = static_cast<float>(absl::GetFlag(FLAGS_momentum));
-  top.seed = absl::GetFlag(FLAGS_seed) + 1;
-  top.threads = absl::GetFlag(FLAGS_threads);
+  const FcrbmTrainingOptions top = TopOptionsFromFlags(*kind);
   ProgressBar bar(*kind == ModelKind::kHfcrbm ? "top" : "fcrbm");
   absl::StatusOr<FcrbmWeights> w = TrainFcrbm(
       top_data, top, [&](const EpochReport& r) { return bar.Update(r); });
   if (!w.ok()) return Fail(w.status());
   model.fcrbm = *std::move(w);
   p.top_curve = bar.curve_;
-  p.hyperparameters["top.hidden"] = absl::StrCat(top.num_hidden);
-  p.hyperparameters["top.order"] = absl::StrCat(top.order);
-  p.hyperparameters["top.factors"] = absl::StrCat(top.num_factors);
-  p.hyperparameters["top.features"] = absl::StrCat(top.num_features);
-  p.hyperparameters["top.epochs"] = absl::StrCat(top.epochs);
-  p.hyperparameters["top.cd_steps"] = absl::StrCat(top.cd_steps);
-  p.hyperparameters["top.past_noise"] = absl::StrCat(top.past_noise);
-  if (top.past_mix > 0)
-    p.hyperparameters["top.past_mix"] = absl::StrCat(top.past_mix);
-  p.hyperparameters["top.gate_init_scale"] = absl::StrCat(top.gate_init_scale);
-  p.hyperparameters["batch_size"] = absl::StrCat(top.batch_size);
-  p.hyperparameters["seed"] = absl::StrCat(absl::GetFlag(FLAGS_seed));
+  RecordTopHyperparameters(top, &p);
   p.training_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
           .count();

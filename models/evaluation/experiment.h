@@ -16,8 +16,8 @@
 
 #include "absl/status/statusor.h"
 #include "models/evaluation/judge.h"
-#include "models/motion/foot_contact.h"
 #include "models/model/model.h"
+#include "models/motion/foot_contact.h"
 
 namespace stylemotion::evaluation {
 
@@ -28,7 +28,8 @@ enum class Approach {
   kHfcrbmMultiPath,
   kAnimationBlend,  // reference row, not in the paper
   // The model approaches' served output: the same clips after the server's
-  // foot-contact cleanup (models/motion/foot_contact.h), judged in rows of their own.
+  // foot-contact cleanup (models/motion/foot_contact.h), judged in rows of
+  // their own.
   kFcrbmLabelServed,
   kFcrbmMultiPathServed,
   kHfcrbmLabelServed,

@@ -7,18 +7,12 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "models/evaluation/animation_blend.h"
+#include "models/evaluation/motion_measures.h"
 
 namespace stylemotion::evaluation {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-double Percentile(std::vector<double> x, double q) {
-  if (x.empty()) return 0;
-  const size_t k = static_cast<size_t>(std::lround(q * (x.size() - 1)));
-  std::nth_element(x.begin(), x.begin() + k, x.end());
-  return x[k];
-}
 
 // Start frames of a clip's 10 s walking windows, every kReferenceHopSeconds.
 std::vector<int> ReferenceWindows(const MatrixD& poses, double fps) {

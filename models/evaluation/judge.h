@@ -38,11 +38,11 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "models/math/eigen_types.h"
 #include "models/evaluation/motion_measures.h"
 #include "models/evaluation/real_clips.h"
 #include "models/evaluation/style_classifier.h"
 #include "models/evaluation/style_cues.h"
+#include "models/math/eigen_types.h"
 
 namespace stylemotion::evaluation {
 

@@ -6,6 +6,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "models/evaluation/motion_metrics.h"
+#include "models/motion/foot_contact.h"
 #include "models/motion/preprocessing.h"
 
 namespace stylemotion::evaluation {
@@ -56,15 +57,9 @@ std::vector<double> Unwrap(std::vector<double> x) {
 
 }  // namespace
 
-const std::array<const char*, 6>& FootPointBones() {
-  static const std::array<const char*, 6> bones = {"ltibia", "lfoot", "ltoes",
-                                                   "rtibia", "rfoot", "rtoes"};
-  return bones;
-}
-
 absl::Status CheckSkeleton(const mocap::Skeleton& skeleton) {
-  std::vector<std::string> needed(FootPointBones().begin(),
-                                  FootPointBones().end());
+  std::vector<std::string> needed(FootPointBoneNames().begin(),
+                                  FootPointBoneNames().end());
   for (const std::string& name : LegBoneNames()) needed.push_back(name);
   for (const std::string& name : needed) {
     if (skeleton.FindBone(name) < 1) {
@@ -133,7 +128,8 @@ MatrixD JointDofAngles(const mocap::Skeleton& skeleton, const MatrixD& poses) {
 std::vector<std::array<Vec3, 6>> FootPoints(const mocap::Skeleton& skeleton,
                                             const MatrixD& poses) {
   std::array<int, 6> bones;
-  for (int i = 0; i < 6; ++i) bones[i] = skeleton.FindBone(FootPointBones()[i]);
+  for (int i = 0; i < 6; ++i)
+    bones[i] = skeleton.FindBone(FootPointBoneNames()[i]);
   std::vector<std::array<Vec3, 6>> points(poses.rows());
   for (int t = 0; t < poses.rows(); ++t) {
     const std::vector<Vec3> joints =
@@ -239,6 +235,13 @@ double FootSkating(const std::vector<std::array<Vec3, 6>>& foot_points,
     }
   }
   return count > 0 ? sum / count : 0;
+}
+
+double Percentile(std::vector<double> x, double q) {
+  if (x.empty()) return 0;
+  const size_t k = static_cast<size_t>(std::lround(q * (x.size() - 1)));
+  std::nth_element(x.begin(), x.begin() + k, x.end());
+  return x[k];
 }
 
 double Median(std::vector<double> x) {

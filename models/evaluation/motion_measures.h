@@ -36,9 +36,8 @@ inline constexpr double kGaitMaxLagSeconds = 2.5;
 // seconds (one gait cycle, which cancels the hips' own sway).
 inline constexpr double kHeadingAverageSeconds = 1.0;
 
-// The bones whose end points are the foot points: ankle (end of the shin), toe
-// base (end of the foot) and toe tip (end of the toes), left then right.
-const std::array<const char*, 6>& FootPointBones();
+// The foot points are the end points of FootPointBoneNames()
+// (models/motion/foot_contact.h): ankle, toe base and toe tip, left then right.
 
 // Checks that `skeleton` has every bone the measures use.
 absl::Status CheckSkeleton(const mocap::Skeleton& skeleton);
@@ -89,6 +88,8 @@ double FootSkating(const std::vector<std::array<Vec3, 6>>& foot_points,
 
 // The median (the mean of the middle two for an even count); 0 if empty.
 double Median(std::vector<double> x);
+// The value at rank round(q * (n - 1)) for q in [0, 1]; 0 if empty.
+double Percentile(std::vector<double> x, double q);
 
 // Degrees per second of turning: the mean root heading over the last
 // kHeadingAverageSeconds minus that over the first, over the time between them.

@@ -4,8 +4,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "models/math/crbm_math.h"
 #include "models/evaluation/motion_measures.h"
+#include "models/math/crbm_math.h"
 #include "models/motion/preprocessing.h"
 
 namespace stylemotion::evaluation {

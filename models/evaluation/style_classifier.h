@@ -33,8 +33,8 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "models/math/eigen_types.h"
 #include "models/evaluation/real_clips.h"
+#include "models/math/eigen_types.h"
 #include "models/mocap/skeleton.h"
 
 namespace stylemotion::evaluation {

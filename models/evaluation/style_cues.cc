@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "models/evaluation/motion_measures.h"
 
 namespace stylemotion::evaluation {
 namespace {
@@ -22,13 +23,6 @@ struct LegArm {
 };
 constexpr LegArm kSides[] = {{"lhipjoint", "lfemur", "ltibia", "lradius"},
                              {"rhipjoint", "rfemur", "rtibia", "rradius"}};
-
-double Percentile(std::vector<double> x, double q) {
-  if (x.empty()) return 0;
-  const size_t k = static_cast<size_t>(std::lround(q * (x.size() - 1)));
-  std::nth_element(x.begin(), x.begin() + k, x.end());
-  return x[k];
-}
 
 double Spread(const std::vector<double>& x) {
   return Percentile(x, kHighPercentile) - Percentile(x, kLowPercentile);

@@ -18,8 +18,8 @@
 #include <array>
 
 #include "absl/status/status.h"
-#include "models/math/eigen_types.h"
 #include "models/evaluation/motion_measures.h"
+#include "models/math/eigen_types.h"
 #include "models/mocap/skeleton.h"
 
 namespace stylemotion::evaluation {

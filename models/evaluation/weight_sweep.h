@@ -16,8 +16,8 @@
 #include "absl/status/statusor.h"
 #include "models/evaluation/experiment.h"
 #include "models/evaluation/judge.h"
-#include "models/motion/foot_contact.h"
 #include "models/model/model.h"
+#include "models/motion/foot_contact.h"
 
 namespace stylemotion::evaluation {
 

@@ -8,6 +8,7 @@ stylemotion_test(models_batch_stepper_test SOURCES batch_stepper_test.cc LIBS st
 stylemotion_test(models_foot_contact_test SOURCES foot_contact_test.cc LIBS stylemotion_training)
 stylemotion_test(models_pose_smoothing_test SOURCES pose_smoothing_test.cc LIBS stylemotion_training)
 stylemotion_test(models_recorded_clip_test SOURCES recorded_clip_test.cc LIBS stylemotion_training)
+stylemotion_test(models_chain_batch_test SOURCES chain_batch_test.cc LIBS stylemotion_training)
 stylemotion_test(models_leg_ik_test SOURCES leg_ik_test.cc LIBS stylemotion_training)
 stylemotion_test(models_rng_test SOURCES rng_test.cc LIBS stylemotion_training)
 stylemotion_test(models_file_util_test SOURCES file_util_test.cc LIBS stylemotion_common)

@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "absl/strings/str_cat.h"
+#include "common/status_macros.h"
 #include "server/monotonic_clock.h"
 
 namespace stylemotion::server {
@@ -40,10 +41,10 @@ absl::Status RunBake(
             " frames: it ran longer than --max_bake_seconds; ask for a "
             "shorter duration_seconds or fewer gibbs_iterations"));
       }
-      if (absl::Status s = stop(); !s.ok()) return s;
+      RETURN_IF_ERROR(stop());
     }
     generator.Step(&frame);
-    if (absl::Status s = on_frame(frame); !s.ok()) return s;
+    RETURN_IF_ERROR(on_frame(frame));
   }
   return absl::OkStatus();
 }

@@ -7,8 +7,9 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
-#include "models/motion/preprocessing.h"
+#include "common/status_macros.h"
 #include "models/model/style_spec.h"
+#include "models/motion/preprocessing.h"
 #include "server/conversions.h"
 
 namespace stylemotion::server {
@@ -258,23 +259,14 @@ absl::StatusOr<SessionConfig> SessionConfigFromProto(
   config.frame.coordinates = *coordinates;
   config.frame.include_exp_map = open.include_exp_map();
   config.frame.include_world_positions = open.include_world_positions();
-  if (absl::Status s = SessionGibbsFromProto(
-          open.gibbs_iterations(), max_gibbs_iterations,
-          "open.gibbs_iterations", &config.generator.gibbs_iterations);
-      !s.ok()) {
-    return s;
-  }
-  if (absl::Status s =
-          SeedFromProto(open.seed(), *hosted, "open.seed", &config.generator);
-      !s.ok()) {
-    return s;
-  }
-  if (absl::Status s =
-          FootContactFromProto(open.raw_motion(), open.hold_planted_feet(),
-                               model, "open.", &config.generator);
-      !s.ok()) {
-    return s;
-  }
+  RETURN_IF_ERROR(SessionGibbsFromProto(
+      open.gibbs_iterations(), max_gibbs_iterations, "open.gibbs_iterations",
+      &config.generator.gibbs_iterations));
+  RETURN_IF_ERROR(
+      SeedFromProto(open.seed(), *hosted, "open.seed", &config.generator));
+  RETURN_IF_ERROR(FootContactFromProto(open.raw_motion(),
+                                       open.hold_planted_feet(), model, "open.",
+                                       &config.generator));
   config.frame_limit = open.frame_limit();
   config.rng_seed_given = open.has_rng_seed();
   if (config.rng_seed_given)
@@ -292,12 +284,9 @@ absl::StatusOr<StyleChange> StyleChangeFromProto(const v1::StyleUpdate& update,
       StyleFromProto(update.style(), model, "style.style");
   if (!weights.ok()) return weights.status();
   change.weights = *std::move(weights);
-  if (absl::Status s = TransitionFromProto(update.transition_seconds(),
-                                           "style.transition_seconds",
-                                           &change.transition_seconds);
-      !s.ok()) {
-    return s;
-  }
+  RETURN_IF_ERROR(TransitionFromProto(update.transition_seconds(),
+                                      "style.transition_seconds",
+                                      &change.transition_seconds));
   change.at_frame = update.at_frame();
   return change;
 }
@@ -365,13 +354,9 @@ absl::StatusOr<BakeSpec> BakeSpecFromProto(const v1::BakeRequest& request,
         StyleFromProto(key.style(), model, absl::StrCat(field, ".style"));
     if (!weights.ok()) return weights.status();
     bake_key.change.weights = *std::move(weights);
-    if (absl::Status s =
-            TransitionFromProto(key.transition_seconds(),
-                                absl::StrCat(field, ".transition_seconds"),
-                                &bake_key.change.transition_seconds);
-        !s.ok()) {
-      return s;
-    }
+    RETURN_IF_ERROR(TransitionFromProto(
+        key.transition_seconds(), absl::StrCat(field, ".transition_seconds"),
+        &bake_key.change.transition_seconds));
     spec.keys.push_back(std::move(bake_key));
   }
   spec.generator.style = spec.keys.front().change.weights;
@@ -393,23 +378,13 @@ absl::StatusOr<BakeSpec> BakeSpecFromProto(const v1::BakeRequest& request,
   spec.frame.coordinates = *coordinates;
   spec.frame.include_exp_map = request.include_exp_map();
   spec.frame.include_world_positions = request.include_world_positions();
-  if (absl::Status s =
-          GibbsFromProto(request.gibbs_iterations(), "gibbs_iterations",
-                         &spec.generator.gibbs_iterations);
-      !s.ok()) {
-    return s;
-  }
-  if (absl::Status s =
-          SeedFromProto(request.seed(), *hosted, "seed", &spec.generator);
-      !s.ok()) {
-    return s;
-  }
-  if (absl::Status s = FootContactFromProto(request.raw_motion(),
-                                            request.hold_planted_feet(), model,
-                                            "", &spec.generator);
-      !s.ok()) {
-    return s;
-  }
+  RETURN_IF_ERROR(GibbsFromProto(request.gibbs_iterations(), "gibbs_iterations",
+                                 &spec.generator.gibbs_iterations));
+  RETURN_IF_ERROR(
+      SeedFromProto(request.seed(), *hosted, "seed", &spec.generator));
+  RETURN_IF_ERROR(FootContactFromProto(request.raw_motion(),
+                                       request.hold_planted_feet(), model, "",
+                                       &spec.generator));
   spec.rng_seed_given = request.has_rng_seed();
   if (spec.rng_seed_given) spec.generator.rng_seed = request.rng_seed().value();
   if (absl::Status s = Validate(model, spec.generator); !s.ok()) {

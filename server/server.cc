@@ -14,6 +14,7 @@
 #include "absl/time/clock.h"
 #include "common/config_error.h"
 #include "common/log.h"
+#include "common/status_macros.h"
 #include "server/metrics.h"
 
 namespace stylemotion::server {
@@ -117,7 +118,7 @@ ServiceOptions MakeServiceOptions(const ServerOptions& o,
 
 absl::StatusOr<std::unique_ptr<AnimationServer>> AnimationServer::Start(
     const ServerOptions& options, std::unique_ptr<ModelRegistry> registry) {
-  if (absl::Status s = Validate(options); !s.ok()) return s;
+  RETURN_IF_ERROR(Validate(options));
   if (registry == nullptr)
     return absl::InvalidArgumentError("no model registry");
   absl::StatusOr<std::unique_ptr<ServerCredentialsSource>> tls =

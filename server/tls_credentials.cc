@@ -18,6 +18,7 @@
 #include "absl/strings/str_cat.h"
 #include "common/file_util.h"
 #include "common/pem_files.h"
+#include "common/status_macros.h"
 
 namespace stylemotion::server {
 namespace {
@@ -120,7 +121,7 @@ ServerCredentialsSource::Create(const ServerTlsFiles& files) {
       absl::StatusOr<int> made = source->MakeFile(contents);
       if (!made.ok()) return made.status();
       *fd = *made;
-      if (absl::Status s = CheckReachable(*fd, contents); !s.ok()) return s;
+      RETURN_IF_ERROR(CheckReachable(*fd, contents));
       return FdPath(*fd);
     };
     absl::StatusOr<std::string> identity =

@@ -314,48 +314,14 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::Bake(
     const BakeSpec& s = *shared_spec;
     const absl::Time start = MonotonicNow();
     auto response = std::make_unique<v1::BakeResponse>();
-    response->set_model_id(s.model_id);
-    response->set_fps(s.model->fps);
-    response->set_rng_seed(s.generator.rng_seed);
-    response->set_foot_contact_cleanup(s.generator.foot_contact_cleanup);
-    response->set_hold_planted_feet(s.generator.hold_planted_feet);
-    FillSkeleton(s.model->skeleton, s.frame.coordinates,
-                 response->mutable_skeleton());
-    response->mutable_frames()->Reserve(static_cast<int>(s.frames));
     auto stop = [context, pool]() -> absl::Status {
       if (pool->stopping())
         return absl::UnavailableError("server shutting down");
       if (context->IsCancelled()) return absl::CancelledError("bake cancelled");
       return absl::OkStatus();
     };
-    auto on_frame = [&](const GeneratedFrame& frame) -> absl::Status {
-      FillFrame(*s.model, frame, s.frame, response->add_frames());
-      if (frame.index == 0) {
-        // Refuse early what the message size limit would refuse late.
-        const int64_t estimate =
-            static_cast<int64_t>(response->ByteSizeLong()) +
-            static_cast<int64_t>(response->frames(0).ByteSizeLong() + 8) *
-                (s.frames - 1);
-        if (estimate > max_bytes) {
-          return absl::ResourceExhaustedError(absl::StrCat(
-              "duration_seconds: the baked clip would be about ", estimate,
-              " bytes, over the server's message limit of ", max_bytes,
-              " (--max_message_bytes); bake a shorter clip or fewer extras"));
-        }
-      }
-      return absl::OkStatus();
-    };
-    absl::Status status = RunBake(s, start + max_bake, stop, on_frame);
-    // The estimate above is made from frame 0; this is the exact size, so the
-    // client never meets gRPC's own "larger than max" instead.
-    if (status.ok() &&
-        static_cast<int64_t>(response->ByteSizeLong()) > max_bytes) {
-      status = absl::ResourceExhaustedError(absl::StrCat(
-          "duration_seconds: the baked clip is ", response->ByteSizeLong(),
-          " bytes, over the server's message limit of ", max_bytes,
-          " (--max_message_bytes); bake a shorter clip or fewer extras"));
-    }
-    if (!status.ok()) response->Clear();
+    const absl::Status status =
+        BakeToResponse(s, start + max_bake, max_bytes, stop, response.get());
     ++*(status.ok() ? bakes_ok : bakes_failed);
     LogInfo("bake ended: model=", s.model_id,
             " mode=", InterpolationModeToString(s.generator.mode),

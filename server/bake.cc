@@ -26,13 +26,7 @@ absl::Status RunBake(
   size_t next_key = 1;  // key 0 is the generator's starting style
   for (int64_t t = 0; t < spec.frames; ++t) {
     while (next_key < spec.keys.size() && spec.keys[next_key].frame <= t) {
-      const StyleChange& change = spec.keys[next_key].change;
-      if (absl::Status s =
-              generator.SetStyle(change.weights, change.transition_seconds);
-          !s.ok()) {
-        return absl::Status(s.code(), absl::StrCat("schedule[", next_key, "]: ",
-                                                   std::string(s.message())));
-      }
+      generator.SetStyle(spec.keys[next_key].change.target);
       ++next_key;
     }
     if (t % kCheckEvery == 0) {

@@ -219,6 +219,23 @@ absl::Status TransitionFromProto(float seconds, const std::string& field,
   return absl::OkStatus();
 }
 
+// A style change's weights (`<field>.style`) and transition
+// (`<field>.transition_seconds`), each error naming its field.
+template <typename Weights>
+absl::StatusOr<StyleTarget> StyleTargetFromProto(const Weights& style,
+                                                 float transition_seconds,
+                                                 const StyleModel& model,
+                                                 const std::string& field) {
+  absl::StatusOr<std::vector<float>> weights =
+      StyleFromProto(style, model, absl::StrCat(field, ".style"));
+  if (!weights.ok()) return weights.status();
+  double transition = 0;
+  RETURN_IF_ERROR(TransitionFromProto(
+      transition_seconds, absl::StrCat(field, ".transition_seconds"),
+      &transition));
+  return StyleTarget::Create(model, *weights, transition);
+}
+
 }  // namespace
 
 absl::StatusOr<SessionConfig> SessionConfigFromProto(
@@ -279,16 +296,10 @@ absl::StatusOr<SessionConfig> SessionConfigFromProto(
 
 absl::StatusOr<StyleChange> StyleChangeFromProto(const v1::StyleUpdate& update,
                                                  const StyleModel& model) {
-  StyleChange change;
-  absl::StatusOr<std::vector<float>> weights =
-      StyleFromProto(update.style(), model, "style.style");
-  if (!weights.ok()) return weights.status();
-  change.weights = *std::move(weights);
-  RETURN_IF_ERROR(TransitionFromProto(update.transition_seconds(),
-                                      "style.transition_seconds",
-                                      &change.transition_seconds));
-  change.at_frame = update.at_frame();
-  return change;
+  absl::StatusOr<StyleTarget> target = StyleTargetFromProto(
+      update.style(), update.transition_seconds(), model, "style");
+  if (!target.ok()) return target.status();
+  return StyleChange{*std::move(target), std::nullopt, update.at_frame()};
 }
 
 absl::StatusOr<ControlAction> ControlActionFromProto(
@@ -346,20 +357,16 @@ absl::StatusOr<BakeSpec> BakeSpecFromProto(const v1::BakeRequest& request,
                        previous_time, ")"));
     }
     previous_time = time;
-    BakeKey bake_key;
     // Clamped before the cast: a key beyond any clip (1e18 s) never fires.
-    bake_key.frame = static_cast<int64_t>(
+    const int64_t frame = static_cast<int64_t>(
         std::ceil(std::min(time * model.fps, 1e15) - 1e-6));
-    absl::StatusOr<std::vector<float>> weights =
-        StyleFromProto(key.style(), model, absl::StrCat(field, ".style"));
-    if (!weights.ok()) return weights.status();
-    bake_key.change.weights = *std::move(weights);
-    RETURN_IF_ERROR(TransitionFromProto(
-        key.transition_seconds(), absl::StrCat(field, ".transition_seconds"),
-        &bake_key.change.transition_seconds));
-    spec.keys.push_back(std::move(bake_key));
+    absl::StatusOr<StyleTarget> target = StyleTargetFromProto(
+        key.style(), key.transition_seconds(), model, field);
+    if (!target.ok()) return target.status();
+    spec.keys.push_back(
+        BakeKey{frame, StyleChange{*std::move(target), std::nullopt, 0}});
   }
-  spec.generator.style = spec.keys.front().change.weights;
+  spec.generator.style = spec.keys.front().change.target.weights();
   const double duration = request.duration_seconds();
   const double max_seconds = static_cast<double>(max_frames) / model.fps;
   if (!std::isfinite(duration) || duration <= 0) {

@@ -197,8 +197,8 @@ class Scheduler {
   // once.
   bool RunPass(absl::Time now);
   // Shard thread `thread`: steps each of its ranges of ready_ (sessions of one
-  // model) as one BatchStepper batch (models/generate/batch_stepper.h), then hands each
-  // session its frame.
+  // model) as one BatchStepper batch (models/generate/batch_stepper.h), then
+  // hands each session its frame.
   void StepShard(int thread);
   void CheckIdle(absl::Time now);
   // Ends every stream still waiting for `open` with `status`.

@@ -163,17 +163,14 @@ absl::Status Session::ApplyStyle(const StyleChange& change) {
   timed_styles_.insert(position, change);
   Notify(SessionNotice::Kind::kStyleUpdated,
          absl::StrFormat("style %s over %.3g s from frame %d (timed)",
-                         FormatStyleVector(model(), change.weights),
-                         change.transition_seconds, change.at_frame),
+                         FormatStyleVector(model(), change.target.weights()),
+                         change.target.transition_seconds(), change.at_frame),
          change.at_frame);
   return absl::OkStatus();
 }
 
 void Session::SetGeneratorStyle(const StyleChange& change, bool notify) {
-  // The weights were validated against this model when the request was
-  // converted.
-  if (!generator_->SetStyle(change.weights, change.transition_seconds).ok())
-    return;
+  generator_->SetStyle(change.target);
   // Timed changes (notify = false) were acknowledged when they arrived, and
   // their delay would measure the wait the client asked for; a paused
   // session's, the pause.
@@ -181,8 +178,8 @@ void Session::SetGeneratorStyle(const StyleChange& change, bool notify) {
   if (state_ == State::kGenerating) style_received_ = change.received;
   Notify(SessionNotice::Kind::kStyleUpdated,
          absl::StrFormat("style %s over %.3g s from frame %d",
-                         FormatStyleVector(model(), change.weights),
-                         change.transition_seconds,
+                         FormatStyleVector(model(), change.target.weights()),
+                         change.target.transition_seconds(),
                          generator_->frames_generated()));
 }
 

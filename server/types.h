@@ -14,6 +14,7 @@
 #include "absl/time/time.h"
 #include "models/generate/generator.h"
 #include "models/model/model.h"
+#include "models/model/style_spec.h"
 
 namespace stylemotion::server {
 
@@ -51,15 +52,13 @@ struct SessionConfig {
 // A validated StyleUpdate: a dense weight vector over the model's styles,
 // sum 1.
 struct StyleChange {
-  std::vector<float> weights;
-  double transition_seconds = 0;
+  StyleTarget target;  // weights and transition, checked
   // When a streaming session's reactor read it (for
   // StreamLatencies::style_update_delay); unset for bakes.
   std::optional<absl::Time> received;
   // Streaming: the frame index it applies from; 0: the next frame generated.
   uint64_t at_frame = 0;
 };
-
 enum class ControlAction { kPause, kResume, kClose };
 
 // A validated BakeRequest.

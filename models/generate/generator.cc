@@ -1,6 +1,7 @@
 #include "models/generate/generator.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <map>
 #include <mutex>
@@ -165,22 +166,23 @@ absl::Status Generator::Seed() {
   return absl::OkStatus();
 }
 
-absl::Status Generator::SetStyle(const std::vector<float>& style,
-                                 double ramp_seconds) {
-  if (absl::Status s = ValidateStyleVector(*model_, style); !s.ok()) return s;
-  if (!std::isfinite(ramp_seconds) || ramp_seconds < 0) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "transition of ", ramp_seconds, " s; must be finite and >= 0"));
-  }
-  double sum = 0;
-  for (float w : style) sum += w;
-  ramp_target_ = style;
-  for (float& w : ramp_target_) w = static_cast<float>(w / sum);
+void Generator::SetStyle(const StyleTarget& target) {
+  assert(static_cast<int>(target.weights().size()) == model_->num_styles());
+  ramp_target_ = target.weights();
   ramp_start_ = style_in_effect_;
-  ramp_frames_ = static_cast<int>(std::lround(ramp_seconds * model_->fps));
+  ramp_frames_ =
+      static_cast<int>(std::lround(target.transition_seconds() * model_->fps));
   ramp_done_ = 0;
   if (ramp_frames_ == 0) style_in_effect_ = ramp_target_;
   paths_dirty_ = true;
+}
+
+absl::Status Generator::SetStyle(const std::vector<float>& style,
+                                 double ramp_seconds) {
+  absl::StatusOr<StyleTarget> target =
+      StyleTarget::Create(*model_, style, ramp_seconds);
+  if (!target.ok()) return target.status();
+  SetStyle(*target);
   return absl::OkStatus();
 }
 

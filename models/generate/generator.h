@@ -22,9 +22,10 @@
 #include "absl/status/statusor.h"
 #include "models/generate/chain_batch.h"
 #include "models/math/eigen_types.h"
-#include "models/motion/foot_contact.h"
-#include "models/model/model.h"
 #include "models/math/rng.h"
+#include "models/model/model.h"
+#include "models/model/style_spec.h"
+#include "models/motion/foot_contact.h"
 
 namespace stylemotion {
 
@@ -67,9 +68,12 @@ class Generator {
   static absl::StatusOr<std::unique_ptr<Generator>> Create(
       std::shared_ptr<const StyleModel> model, const GeneratorOptions& options);
 
-  // Changes the target style. With ramp_seconds > 0 the weights in effect move
-  // linearly from the current ones to the target over that time; otherwise the
-  // next frame uses the target.
+  // Changes the target style. With a transition > 0 the weights in effect
+  // move linearly from the current ones to the target over that time;
+  // otherwise the next frame uses the target. The target must be of this
+  // generator's model.
+  void SetStyle(const StyleTarget& target);
+  // The same from unchecked values (StyleTarget::Create's errors).
   absl::Status SetStyle(const std::vector<float>& style,
                         double ramp_seconds = 0);
 

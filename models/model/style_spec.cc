@@ -100,6 +100,21 @@ absl::Status ValidateStyleVector(const StyleModel& model,
   return absl::OkStatus();
 }
 
+absl::StatusOr<StyleTarget> StyleTarget::Create(
+    const StyleModel& model, const std::vector<float>& weights,
+    double transition_seconds) {
+  if (absl::Status s = ValidateStyleVector(model, weights); !s.ok()) return s;
+  if (!std::isfinite(transition_seconds) || transition_seconds < 0) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "transition of ", transition_seconds, " s; must be finite and >= 0"));
+  }
+  double sum = 0;
+  for (float w : weights) sum += w;
+  std::vector<float> normalised = weights;
+  for (float& w : normalised) w = static_cast<float>(w / sum);
+  return StyleTarget(std::move(normalised), transition_seconds);
+}
+
 std::string FormatStyleVector(const StyleModel& model,
                               const std::vector<float>& weights) {
   std::vector<std::string> items;

@@ -32,6 +32,27 @@ absl::StatusOr<std::vector<float>> ParseStyleSpec(const StyleModel& model,
 absl::Status ValidateStyleVector(const StyleModel& model,
                                  const std::vector<float>& weights);
 
+// A style change checked against a model: one finite weight >= 0 per style,
+// not all zero, normalised to sum 1, and a finite transition >= 0 s. Only
+// Create makes one, so the layers that take a StyleTarget (Generator::SetStyle,
+// the server's sessions and bakes) cannot receive an unchecked value.
+class StyleTarget {
+ public:
+  static absl::StatusOr<StyleTarget> Create(const StyleModel& model,
+                                            const std::vector<float>& weights,
+                                            double transition_seconds = 0);
+
+  const std::vector<float>& weights() const { return weights_; }  // sum 1
+  double transition_seconds() const { return transition_seconds_; }
+
+ private:
+  StyleTarget(std::vector<float> weights, double transition_seconds)
+      : weights_(std::move(weights)), transition_seconds_(transition_seconds) {}
+
+  std::vector<float> weights_;
+  double transition_seconds_ = 0;
+};
+
 // "march=0.50,quickwalk=0.50", styles with weight > 0 only.
 std::string FormatStyleVector(const StyleModel& model,
                               const std::vector<float>& weights);

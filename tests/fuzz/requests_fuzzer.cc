@@ -82,9 +82,7 @@ void RunSession(const server::SessionConfig& config,
       if (!change.ok()) {
         Refused(change.status());
       } else {
-        FUZZ_CHECK((*generator)
-                       ->SetStyle(change->weights, change->transition_seconds)
-                       .ok());
+        (*generator)->SetStyle(change->target);
       }
     }
     GeneratedFrame frame;

@@ -1,40 +1,11 @@
-// The one thread that owns every live session (style guide section 5). Reactors
-// reach it only through Post*-style calls that push onto a locked command
-// queue; results go to each session's Outbox.
-//
-// Each pass of the loop: take all queued commands (opens, style updates,
-// controls, half-closes, cancels), collect the sessions that are ready
-// (real-time ones whose frame is due, fast ones with outbox room), group them
-// by model and step each group with StepBatch(), then sleep with
-// MonotonicCondVar until the next due time, a command, or a write
-// completion of a fast session. Real-time schedules start on a fixed tick grid
-// (1 / the highest model fps), so the sessions of one model fall due in the
-// same tick and form one batch. A session whose outbox is full is not stepped
-// (held back); it never delays the others.
-//
-// Generation threads. The due sessions of each model are split into
-// generation_threads contiguous shards (in session-id order) of near-equal
-// rows (shard_split.h: a session in a style transition runs more paths), and
-// shard k of
-// every model is stepped on thread k of a ShardPool (worker_pool.h; shard 0 on
-// this thread) by that thread's own BatchStepper, so a tick's arithmetic runs
-// on every core and nothing is allocated per tick. While the shards run, this
-// thread only waits: each session is touched by exactly one shard thread
-// (its step and, without lookahead, its frame's send), and the hand-off
-// orders those writes before and after the wait. Eigen runs single-threaded
-// inside each shard (Start() sets Eigen::setNbThreads(1)): the shards are the
-// parallelism, and nested OpenMP GEMMs would oversubscribe the cores.
-// Determinism: a session's frames do not depend on the batch or shard it is
-// stepped in (batch_stepper.h): they are bit-identical to the session stepped
-// alone, whatever the thread count and whoever else is due.
-//
-// Lookahead (SchedulerOptions::lookahead_frames = K): real-time frames are
-// generated up to K frame periods before they are due, queued held in their
-// outboxes and released at their due time by the FramePacer's thread
-// (session.h, frame_pacer.h). Lateness is then the pacer's wake-up and send
-// cost, not the batch's step time, and a tick whose step overruns its period (a
-// burst of style transitions, a stall of the machine) uses up buffered frames
-// instead of making frames late; style updates apply K frames later.
+// The one thread that owns every live session (style guide section 5).
+// Reactors reach it only through Post*-style calls onto a locked command
+// queue; results go to each session's Outbox. Each pass takes the queued
+// commands, steps the due sessions of each model as batches split into shards
+// over the generation threads (one BatchStepper per thread and model), then
+// sleeps until the next due time or command. With lookahead, real-time frames
+// are generated ahead and released on time by the FramePacer. The loop, the
+// shards, determinism and lookahead: docs/design/scheduler.md.
 #ifndef STYLEMOTION_SERVER_SCHEDULER_H_
 #define STYLEMOTION_SERVER_SCHEDULER_H_
 

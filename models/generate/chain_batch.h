@@ -1,38 +1,10 @@
-// Runs the Gibbs chains of many sessions of one model together (issue 5,
-// section 1): every path of every session is one row of preallocated batch
-// matrices, so each Gibbs half-step is one matrix-matrix product over the
-// whole batch instead of one matrix-vector product per path. A session hands
-// in a ChainSlot (its history, path gates, RNG and settings) and gets its
-// paths' final visibles back; Generator (generator.h) owns one slot, and
-// BatchStepper (batch_stepper.h) steps many Generators through one ChainBatch.
-//
-// Per tick, for the slots given to Step():
-//   1. Each slot's past window is written into one row of the past batch; the
-//      past projections are one product over sessions (all paths of a session
-//      share the history) and are then gated per path row.
-//   2. The chains run over all rows: factored (rows may carry different gates)
-//      or, when the model has collapsed interactions (interaction_cache.h) and
-//      the styles present in the batch make them cheaper, one product per
-//      style present, weighted per row.
-//   3. Each session's RNG is consumed exactly as if it ran alone: the start
-//      noise of its rows, then per iteration the Bernoulli draws of its rows,
-//      row-major.
-//
-// How batched output relates to one session stepped alone: bit-identical.
-// Every product is MultiplyPacked (packed_product.h), whose rows do not depend
-// on the row count or position; the sigmoid runs in fixed chunks
-// (SigmoidContiguousInPlace); every other operation is elementwise; and each
-// session owns its RNG, consumed in the order of its own step. Whether a
-// path's chain runs collapsed (interaction_cache.h) or factored depends only
-// on its own session's paths (a session with a path of more style terms than
-// collapsing pays for runs factored), never on the rest of the batch. So a
-// session's frames are the same alone, in any batch, in any shard, sampled or
-// mean-field (tests/models/batch_stepper_test.cc).
-//
-// Buffers are sized at construction (max_sessions sessions, max_rows paths in
-// all); a tick takes views of the first rows and does not allocate. A Step()
-// beyond the capacity grows the buffers once (an allocation, never on the
-// server, whose capacity covers its session cap).
+// Runs the Gibbs chains of many sessions of one model as one batch: each path
+// of each session is a row, so every Gibbs half-step is one matrix product. A
+// session hands in a ChainSlot (history, gates, RNG, settings) and reads its
+// paths' final visibles back; Generator owns one slot and BatchStepper
+// (batch_stepper.h) steps many Generators through one ChainBatch. A session's
+// frames are bit-identical alone and in any batch; buffers are sized once and
+// a tick does not allocate. How, and why it is exact: docs/design/batching.md.
 #ifndef STYLEMOTION_MODELS_GENERATE_CHAIN_BATCH_H_
 #define STYLEMOTION_MODELS_GENERATE_CHAIN_BATCH_H_
 

@@ -1,59 +1,10 @@
-// Foot-contact cleanup: a causal post-processing step for generated walks,
-// the server's "served" output, in four stages.
-//
-// 0. The heading (`hold_heading`, on by default; heading_hold.h). Unasked
-// turning is removed by turning the whole body about the vertical; every
-// root-relative joint position stays as generated.
-//
-// 1. The root. A generated frame carries the root's ground velocity as model
-// channels, and the model reproduces gait, pace and style but not the coupling
-// between those channels and the legs (docs/EVALUATION.md measured planted
-// feet sliding at 0.4-0.7 m/s). While a foot point is in contact the root
-// moves by what keeps that point still; in the air the model's root velocity
-// is kept. Per frame t, with o_i(t) the ground-plane offset of foot point i
-// from the root (forward kinematics of the generated pose) and
-// c_i = min(w_i(t-1), w_i(t)) its contact weight over the step, each point
-// asks for the root displacement -(o_i(t) - o_i(t-1)); the root takes d_foot,
-// the c-weighted geometric median of those requests (it keeps the agreeing
-// majority still), blended with the generated displacement d_model as
-// d = a d_foot + (1 - a) d_model, a = min(1, sum_i c_i). w_i falls linearly
-// from 1 at `full_contact_metres` above the point's ground height to 0 at
-// `no_contact_metres`. Ground heights are calibrated on the model's own
-// training clips (its seed clips): a low quantile of each point's height.
-// Where both feet are down and the legs move them against each other, the
-// median keeps the root nearly still and the walk walks on the spot, so with
-// `keep_model_speed` (on by default) the root's mean velocity over about a
-// second, along the model's, does not fall below `min_speed_fraction` of the
-// model's while the legs step (their contact points move against the root at
-// half the model's pace or more; a pose that stands while its root slides keeps
-// its feet). This stage changes only the root's ground position.
-//
-// 2. The legs (`hold_planted_feet`, off by default). Where the legs disagree
-// (both feet down,
-// moving against each other), no root motion keeps every point still. Each
-// point whose contact weight has stayed at `lock_weight` or more for longer
-// than `lock_delay_seconds` (a landing foot slides to a stop first) is locked
-// where it is shown, and while the foot stays down its leg is bent by two-bone
-// IK (leg_ik.h: thigh and knee only, the knee a hinge within its limits) so
-// the ankle moves by the contact-weighted pull of the foot's points back to
-// their locks. When the foot lifts off, or the leg has carried a point more
-// than `max_lock_slip_metres` from its lock (it is swinging, not standing),
-// the hold fades out over `release_seconds`, while nothing of that foot
-// locks. Heading, height, tilts and every other joint stay as generated.
-// This stage changes the legs' pose, which the judge's style classifier reads:
-// it cut one model's blends that show both styles from 41% to 18%, and on the
-// default models it lowered the success rate, so it is opt-in
-// (docs/EVALUATION.md, "Served output"). Stage 1 leaves every root-relative
-// joint position as generated, so it cannot change the style.
-//
-// 3. The pose (`smooth_pose`, on by default; pose_smoothing.h): a 7-tap
-// half-band filter of every rotation and the root translation takes out the
-// chains' frame-to-frame noise (jitter 3.9x -> 1.4x the real clips') and
-// keeps the gait (cues change by under 0.3% in the median); the served pose
-// trails the model by 3 frames.
-//
-// Stages 0-2 need only the previous frame and stage 3 the last 7, so a server
-// applies it to a live stream with no frame waiting.
+// Foot-contact cleanup: the server's "served" output, a causal post-process of
+// generated walks in four stages: 0. the heading held (heading_hold.h); 1. the
+// root moved on the ground by what keeps planted feet still, no slower than
+// 0.9 of the model's pace while the legs step; 2. (opt-in) planted legs bent by
+// IK to hold their feet (leg_ik.h); 3. the pose smoothed (pose_smoothing.h).
+// Stages 0-1 change only the root, 2 the thighs and knees, 3 every channel.
+// How each stage works and why: docs/design/served_cleanup.md.
 #ifndef STYLEMOTION_MODELS_MOTION_FOOT_CONTACT_H_
 #define STYLEMOTION_MODELS_MOTION_FOOT_CONTACT_H_
 

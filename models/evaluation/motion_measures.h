@@ -57,7 +57,7 @@ std::vector<std::array<Vec3, 6>> FootPoints(const mocap::Skeleton& skeleton,
 
 // What the measures need to know about the data they are compared with.
 struct MeasureSettings {
-  // Per foot point (FootPointBones order), its height standing on the floor
+  // Per foot point (FootPointBoneNames order), its height standing on the floor
   // (m).
   std::array<double, 6> foot_rest_heights = {0, 0, 0, 0, 0, 0};
   // Bones whose jerk is measured; empty: every bone with a rotational dof.

@@ -12,18 +12,13 @@
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "common/bvh_text.h"
 #include "common/file_util.h"
 
 namespace stylemotion::client {
 namespace {
 
 constexpr double kRadToDeg = 180.0 / M_PI;
-
-// " v" with 6 decimals; tiny values print as 0 (no "-0.000000").
-void AppendNumber(std::string* out, double v, bool first = false) {
-  if (std::fabs(v) < 5e-7) v = 0.0;
-  absl::StrAppendFormat(out, "%s%.6f", first ? "" : " ", v);
-}
 
 std::array<double, 3> ToArray(const v1::Vec3& v) {
   return {v.x(), v.y(), v.z()};
@@ -166,33 +161,18 @@ absl::Status BvhRecorder::AddFrame(const v1::Frame& frame) {
   return absl::OkStatus();
 }
 
-void BvhRecorder::AppendJoint(int j, int depth, std::string* out) const {
-  const std::string indent(depth, '\t');
-  absl::StrAppend(out, indent, j == 0 ? "ROOT " : "JOINT ", names_[j], "\n",
-                  indent, "{\n", indent, "\tOFFSET");
-  for (double v : rest_offsets_[j]) AppendNumber(out, v);
-  absl::StrAppend(out, "\n", indent, "\tCHANNELS ",
-                  j == 0 ? "6 Xposition Yposition Zposition " : "3 ",
-                  "Zrotation Xrotation Yrotation\n");
-  if (children_[j].empty()) {
-    absl::StrAppend(out, indent, "\tEnd Site\n", indent, "\t{\n", indent,
-                    "\t\tOFFSET");
-    for (double v : end_offsets_[j]) AppendNumber(out, v);
-    absl::StrAppend(out, "\n", indent, "\t}\n");
-  }
-  for (int c : children_[j]) AppendJoint(c, depth + 1, out);
-  absl::StrAppend(out, indent, "}\n");
-}
-
 std::string BvhRecorder::Format() const {
   std::string out;
   out.reserve(4096 + rows_.size() * (3 + 3 * names_.size()) * 11);
-  out += "HIERARCHY\n";
-  AppendJoint(0, 0, &out);
-  absl::StrAppendFormat(&out, "MOTION\nFrames: %d\nFrame Time: %.10g\n",
-                        rows_.size(), 1.0 / fps_);
+  std::vector<BvhTextJoint> joints(names_.size());
+  for (size_t j = 0; j < names_.size(); ++j) {
+    joints[j] = {names_[j], rest_offsets_[j], children_[j], end_offsets_[j]};
+  }
+  AppendBvhHierarchy(joints, &out);
+  AppendBvhMotionHeader(rows_.size(), fps_, &out);
   for (const std::vector<double>& row : rows_) {
-    for (size_t i = 0; i < row.size(); ++i) AppendNumber(&out, row[i], i == 0);
+    for (size_t i = 0; i < row.size(); ++i)
+      AppendBvhNumber(&out, row[i], i == 0);
     out += '\n';
   }
   return out;

@@ -51,7 +51,6 @@ class BvhRecorder {
 
  private:
   BvhRecorder() = default;
-  void AppendJoint(int joint, int depth, std::string* out) const;
 
   double fps_ = 30.0;
   std::vector<std::string> names_;

@@ -17,6 +17,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/string_view.h"
+#include "common/bvh_text.h"
 #include "common/file_util.h"
 #include "common/status_macros.h"
 #include "models/mocap/text_util.h"
@@ -53,47 +54,6 @@ Vec3 EulerZxyDegrees(const Mat3& r) {
   const double z = std::atan2(rz(1, 0), rz(0, 0));
   return Vec3(z, x, y) * kRadToDeg;
 }
-
-// Appends " v" (or "v" when `first`). 1e-6 deg and 1e-6 m (or cm) keep the FK
-// error far below 1e-4 m.
-void AppendNumber(std::string* out, double v, bool first = false) {
-  if (std::fabs(v) < 5e-7) v = 0.0;  // no "-0.000000"
-  absl::StrAppendFormat(out, "%s%.6f", first ? "" : " ", v);
-}
-
-struct Writer {
-  const Skeleton& skeleton;
-  double units;
-  std::vector<std::vector<int>> children;
-  std::vector<int> joint_order;  // bones in the order their JOINTs are written
-  std::string out;
-
-  void WriteJoint(int b, int depth) {
-    const std::string indent(depth, '\t');
-    const Bone& bone = skeleton.bones[b];
-    joint_order.push_back(b);
-    // A joint sits at its bone's start, i.e. its parent's end.
-    const Vec3 offset = bone.parent < 0
-                            ? Vec3::Zero()
-                            : Vec3(skeleton.bones[bone.parent].bone_vector);
-    absl::StrAppend(&out, indent, b == 0 ? "ROOT " : "JOINT ", bone.name, "\n",
-                    indent, "{\n", indent, "\tOFFSET");
-    for (int i = 0; i < 3; ++i) AppendNumber(&out, offset[i] * units);
-    absl::StrAppend(&out, "\n", indent, "\tCHANNELS ",
-                    b == 0 ? "6 Xposition Yposition Zposition " : "3 ",
-                    "Zrotation Xrotation Yrotation\n");
-    if (children[b].empty()) {
-      absl::StrAppend(&out, indent, "\tEnd Site\n", indent, "\t{\n", indent,
-                      "\t\tOFFSET");
-      for (int i = 0; i < 3; ++i) {
-        AppendNumber(&out, bone.bone_vector[i] * units);
-      }
-      absl::StrAppend(&out, "\n", indent, "\t}\n");
-    }
-    for (int c : children[b]) WriteJoint(c, depth + 1);
-    absl::StrAppend(&out, indent, "}\n");
-  }
-};
 
 // Parser.
 
@@ -435,33 +395,39 @@ std::string FormatBvh(const Skeleton& skeleton, const PoseMatrix& poses,
                       double fps, const BvhWriteOptions& options) {
   assert(poses.cols() == skeleton.pose_size());
   const int n = skeleton.num_bones();
-  Writer writer{skeleton,
-                options.units_per_metre,
-                std::vector<std::vector<int>>(n),
-                {},
-                {}};
   if (n == 0) return "";
-  for (int b = 1; b < n; ++b) {
-    writer.children[skeleton.bones[b].parent].push_back(b);
+  const double units = options.units_per_metre;
+  std::vector<BvhTextJoint> joints(n);
+  for (int b = 0; b < n; ++b) {
+    const Bone& bone = skeleton.bones[b];
+    joints[b].name = bone.name;
+    // A joint sits at its bone's start, i.e. its parent's end.
+    if (bone.parent >= 0) {
+      const Vec3& start = skeleton.bones[bone.parent].bone_vector;
+      joints[b].offset = {start[0] * units, start[1] * units, start[2] * units};
+      joints[bone.parent].children.push_back(b);
+    }
+    joints[b].end_site = {bone.bone_vector[0] * units,
+                          bone.bone_vector[1] * units,
+                          bone.bone_vector[2] * units};
   }
-  writer.out.reserve(4096 + poses.rows() * (6 + 3 * n) * 12);
-  writer.out += "HIERARCHY\n";
-  writer.WriteJoint(0, 0);
-  absl::StrAppendFormat(&writer.out, "MOTION\nFrames: %d\nFrame Time: %.10g\n",
-                        poses.rows(), 1.0 / fps);
+  std::string out;
+  out.reserve(4096 + poses.rows() * (6 + 3 * n) * 12);
+  std::vector<int> joint_order;
+  AppendBvhHierarchy(joints, &out, &joint_order);
+  AppendBvhMotionHeader(poses.rows(), fps, &out);
   for (Eigen::Index f = 0; f < poses.rows(); ++f) {
     const double* row = poses.row(f).data();
-    std::string& out = writer.out;
     for (int i = 0; i < 3; ++i) {
-      AppendNumber(&out, row[i] * options.units_per_metre, /*first=*/i == 0);
+      AppendBvhNumber(&out, row[i] * units, /*first=*/i == 0);
     }
-    for (int b : writer.joint_order) {
+    for (int b : joint_order) {
       const Vec3 zxy = EulerZxyDegrees(LocalRotation(skeleton, b, row));
-      for (int i = 0; i < 3; ++i) AppendNumber(&out, zxy[i]);
+      for (int i = 0; i < 3; ++i) AppendBvhNumber(&out, zxy[i]);
     }
     out += '\n';
   }
-  return std::move(writer.out);
+  return out;
 }
 
 absl::Status WriteBvh(const std::string& path, const Skeleton& skeleton,

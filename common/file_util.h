@@ -7,11 +7,13 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <system_error>
 
@@ -106,46 +108,94 @@ inline absl::StatusOr<std::string> ReadSmallFile(const std::string& path,
   return contents;
 }
 
-// Writes `contents` to `path + ".tmp"` and renames it onto `path`, so readers
-// see the old file or the new one, never a partial one. A symlink is written
-// through (RenameTargetOf); a special file (IsSpecialFile) is written in
-// place. On failure the temporary is removed and the status (UNAVAILABLE)
-// names the file and the system error; a full disk is one.
-inline absl::Status WriteFileAtomically(const std::string& path,
-                                        absl::string_view contents) {
-  auto write_all = [&contents](const std::string& name) -> absl::Status {
-    std::FILE* file = std::fopen(name.c_str(), "wb");
-    if (file == nullptr) {
-      return absl::UnavailableError(
-          absl::StrCat("cannot create ", name, ": ", std::strerror(errno)));
+// How a whole-file write failed: the step ("create", "write", "sync",
+// "close", "rename"), the file it was working on and errno.
+struct FileWriteError {
+  std::string step;
+  std::string file;
+  int error = 0;
+};
+
+// The one whole-file writer. Writes `contents` to a temporary file next to
+// the target (target + ".tmp", or with `unique_temp` ".tmp.<pid>.<n>" so that
+// concurrent writers do not share one), with `durable` syncs it, renames it
+// onto the target and syncs the folder, so readers see the old file or the
+// new one, never a partial one. The target is `path`, or for a symlink the
+// file it names (RenameTargetOf). A special file (IsSpecialFile) is written
+// in place. On failure the temporary is removed and the error returned.
+inline std::optional<FileWriteError> WriteWholeFile(const std::string& path,
+                                                    absl::string_view contents,
+                                                    bool durable,
+                                                    bool unique_temp) {
+  auto write_all =
+      [&](const std::string& name) -> std::optional<FileWriteError> {
+    const int fd =
+        ::open(name.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd < 0) return FileWriteError{"create", name, errno};
+    size_t done = 0;
+    while (done < contents.size()) {
+      const ssize_t n =
+          ::write(fd, contents.data() + done, contents.size() - done);
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0) {
+        const int error = errno;
+        ::close(fd);
+        return FileWriteError{"write", name, error};
+      }
+      done += static_cast<size_t>(n);
     }
-    // A full disk shows in fwrite, fflush or fclose, depending on buffering.
-    const bool written = std::fwrite(contents.data(), 1, contents.size(),
-                                     file) == contents.size() &&
-                         std::fflush(file) == 0;
-    const int write_error = errno;
-    const bool closed = std::fclose(file) == 0;
-    if (!written || !closed) {
-      return absl::UnavailableError(
-          absl::StrCat("cannot write ", name, ": ",
-                       std::strerror(written ? errno : write_error)));
+    if (durable && ::fsync(fd) != 0) {
+      const int error = errno;
+      ::close(fd);
+      return FileWriteError{"sync", name, error};
     }
-    return absl::OkStatus();
+    if (::close(fd) != 0) return FileWriteError{"close", name, errno};
+    return std::nullopt;
   };
   if (IsSpecialFile(path)) return write_all(path);
   const std::string target = RenameTargetOf(path);
-  const std::string tmp = target + ".tmp";
-  if (absl::Status s = write_all(tmp); !s.ok()) {
-    std::remove(tmp.c_str());
-    return s;
+  static std::atomic<uint64_t> counter{0};
+  const std::string tmp =
+      unique_temp ? absl::StrCat(target, ".tmp.", ::getpid(), ".", counter++)
+                  : target + ".tmp";
+  if (std::optional<FileWriteError> e = write_all(tmp)) {
+    ::unlink(tmp.c_str());
+    return e;
   }
   if (std::rename(tmp.c_str(), target.c_str()) != 0) {
     const int error = errno;
-    std::remove(tmp.c_str());
-    return absl::UnavailableError(absl::StrCat(
-        "cannot rename ", tmp, " to ", target, ": ", std::strerror(error)));
+    ::unlink(tmp.c_str());
+    return FileWriteError{"rename", tmp, error};
   }
-  return absl::OkStatus();
+  if (durable) {  // best effort: make the rename itself durable
+    const size_t slash = target.find_last_of('/');
+    const std::string dir = slash == std::string::npos ? "."
+                            : slash == 0               ? "/"
+                                         : target.substr(0, slash);
+    const int dir_fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (dir_fd >= 0) {
+      ::fsync(dir_fd);
+      ::close(dir_fd);
+    }
+  }
+  return std::nullopt;
+}
+
+// WriteWholeFile for outputs (reports, BVH, PNG): not synced, UNAVAILABLE
+// naming the file and the system error; a full disk is one.
+inline absl::Status WriteFileAtomically(const std::string& path,
+                                        absl::string_view contents) {
+  const std::optional<FileWriteError> e =
+      WriteWholeFile(path, contents, /*durable=*/false, /*unique_temp=*/false);
+  if (!e) return absl::OkStatus();
+  if (e->step == "rename") {
+    return absl::UnavailableError(absl::StrCat("cannot rename ", e->file,
+                                               " to ", RenameTargetOf(path),
+                                               ": ", std::strerror(e->error)));
+  }
+  return absl::UnavailableError(
+      absl::StrCat(e->step == "create" ? "cannot create " : "cannot write ",
+                   e->file, ": ", std::strerror(e->error)));
 }
 
 }  // namespace stylemotion

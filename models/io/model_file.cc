@@ -37,51 +37,6 @@ using model_file_internal::kValidating;
 using model_file_internal::ValidateModelImpl;
 using model_file_internal::WithPath;
 
-// ---------------------------------------------------------------------------------
-// Files.
-
-// Removes the temporary file unless the write committed.
-class TempFile {
- public:
-  explicit TempFile(std::string path) : path_(std::move(path)) {}
-  TempFile(const TempFile&) = delete;
-  TempFile& operator=(const TempFile&) = delete;
-  ~TempFile() {
-    if (fd_ >= 0) ::close(fd_);
-    if (!committed_) ::unlink(path_.c_str());
-  }
-  const std::string& path() const { return path_; }
-  int& fd() { return fd_; }
-  void Commit() { committed_ = true; }
-
- private:
-  std::string path_;
-  int fd_ = -1;
-  bool committed_ = false;
-};
-
-absl::Status WriteAll(int fd, absl::string_view bytes,
-                      const std::string& path) {
-  size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      return absl::ErrnoToStatus(errno,
-                                 absl::StrCat("cannot write '", path, "'"));
-    }
-    done += static_cast<size_t>(n);
-  }
-  return absl::OkStatus();
-}
-
-std::string DirectoryOf(const std::string& path) {
-  const size_t slash = path.find_last_of('/');
-  if (slash == std::string::npos) return ".";
-  if (slash == 0) return "/";
-  return path.substr(0, slash);
-}
-
 }  // namespace
 
 absl::Status ValidateModel(const StyleModel& model) {
@@ -96,42 +51,16 @@ absl::Status WriteModelFile(const StyleModel& model, const std::string& path) {
     return absl::InvalidArgumentError(absl::StrCat(
         path, ": not a regular file; a model file is written as one"));
   }
-  const std::string bytes = SerializeModelFile(model);
-  const std::string target = RenameTargetOf(path);  // through a symlink
-
-  static std::atomic<uint64_t> counter{0};
-  TempFile temp(absl::StrCat(target, ".tmp.", ::getpid(), ".", counter++));
-  temp.fd() = ::open(temp.path().c_str(),
-                     O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (temp.fd() < 0) {
-    return absl::ErrnoToStatus(
-        errno, absl::StrCat(path, ": cannot create temporary file '",
-                            temp.path(), "'"));
-  }
-  RETURN_IF_ERROR(WithPath(path, WriteAll(temp.fd(), bytes, temp.path())));
-  if (::fsync(temp.fd()) != 0) {
-    return absl::ErrnoToStatus(
-        errno, absl::StrCat(path, ": cannot sync '", temp.path(), "'"));
-  }
-  const int fd = temp.fd();
-  temp.fd() = -1;
-  if (::close(fd) != 0) {
-    return absl::ErrnoToStatus(
-        errno, absl::StrCat(path, ": cannot close '", temp.path(), "'"));
-  }
-  if (std::rename(temp.path().c_str(), target.c_str()) != 0) {
-    return absl::ErrnoToStatus(errno, absl::StrCat(path, ": cannot rename '",
-                                                   temp.path(), "' onto it"));
-  }
-  temp.Commit();
-  // Best effort: make the rename itself durable.
-  const int dir_fd =
-      ::open(DirectoryOf(target).c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dir_fd >= 0) {
-    ::fsync(dir_fd);
-    ::close(dir_fd);
-  }
-  return absl::OkStatus();
+  const std::optional<FileWriteError> e =
+      WriteWholeFile(path, SerializeModelFile(model), /*durable=*/true,
+                     /*unique_temp=*/true);
+  if (!e) return absl::OkStatus();
+  const std::string what =
+      e->step == "create" ? "cannot create temporary file '" + e->file + "'"
+      : e->step == "rename"
+          ? "cannot rename '" + e->file + "' onto it"
+          : absl::StrCat("cannot ", e->step, " '", e->file, "'");
+  return absl::ErrnoToStatus(e->error, absl::StrCat(path, ": ", what));
 }
 
 absl::StatusOr<StyleModel> ReadModelFile(const std::string& path) {

@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "common/status_macros.h"
 #include "models/math/activation.h"
 #include "models/math/crbm_math.h"
 #include "models/math/fcrbm_math.h"
@@ -287,6 +288,47 @@ double CrbmContrastiveDivergence(const CrbmWeights& w, const Batch& batch,
   return reconstruction_error;
 }
 
+// What the shared epoch loop needs of either trainer's options.
+struct EpochSettings {
+  int epochs = 0;
+  int batch_size = 0;
+  int momentum_start_epoch = 0;
+  float momentum = 0;
+};
+
+template <typename Options>
+EpochSettings EpochSettingsOf(const Options& o) {
+  return {o.epochs, o.batch_size, o.momentum_start_epoch, o.momentum};
+}
+
+// The epoch loop both trainers share: per epoch, the cases in mini-batches
+// (gathered into *batch), `step(momentum, 1 / batch size)` running one batch's
+// contrastive divergence and updates and returning its reconstruction error;
+// then `diverged(epoch)` and the epoch report.
+template <typename StepFn, typename DivergedFn>
+absl::Status RunEpochs(const SequenceSet& data, const std::vector<Case>& cases,
+                       int order, const EpochSettings& settings,
+                       const EpochCallback& on_epoch, Batch* batch,
+                       StepFn&& step, DivergedFn&& diverged) {
+  for (int epoch = 1; epoch <= settings.epochs; ++epoch) {
+    const auto start = std::chrono::steady_clock::now();
+    const float momentum =
+        epoch >= settings.momentum_start_epoch ? settings.momentum : 0.0f;
+    double error = 0;
+    for (size_t begin = 0; begin < cases.size(); begin += settings.batch_size) {
+      const size_t end = std::min(cases.size(), begin + settings.batch_size);
+      GatherBatch(data, cases, begin, end, order, batch);
+      error += step(momentum, 1.0f / static_cast<float>(end - begin));
+    }
+    RETURN_IF_ERROR(diverged(epoch));
+    const EpochReport report{epoch, settings.epochs, error / cases.size(),
+                             SecondsSince(start)};
+    if (on_epoch && !on_epoch(report))
+      return absl::CancelledError("training cancelled");
+  }
+  return absl::OkStatus();
+}
+
 }  // namespace
 
 absl::StatusOr<CrbmWeights> TrainCrbm(const SequenceSet& data,
@@ -329,42 +371,35 @@ absl::StatusOr<CrbmWeights> TrainCrbm(const SequenceSet& data,
   const std::vector<Case> cases = BuildCases(data, n, &rng);
   Batch batch;
   CrbmGradients g;
-  for (int epoch = 1; epoch <= options.epochs; ++epoch) {
-    const auto start = std::chrono::steady_clock::now();
-    const float momentum =
-        epoch >= options.momentum_start_epoch ? options.momentum : 0.0f;
-    double error = 0;
-    for (size_t begin = 0; begin < cases.size(); begin += options.batch_size) {
-      const size_t end = std::min(cases.size(), begin + options.batch_size);
-      GatherBatch(data, cases, begin, end, n, &batch);
-      if (options.past_noise > 0)
-        rng.AddNormalNoise(batch.past, options.past_noise);
-      error += CrbmContrastiveDivergence(w, batch, options.cd_steps, &rng, &g);
-      const float inverse = 1.0f / static_cast<float>(end - begin);
-      const float rate = options.learning_rate;
+  auto step = [&](float momentum, float inverse) {
+    if (options.past_noise > 0)
+      rng.AddNormalNoise(batch.past, options.past_noise);
+    const double error =
+        CrbmContrastiveDivergence(w, batch, options.cd_steps, &rng, &g);
+    const float rate = options.learning_rate;
+    ApplyUpdate(momentum, rate, options.weight_decay, inverse, g.visible_hidden,
+                &delta.visible_hidden, &w.visible_hidden);
+    ApplyUpdate(momentum, rate, options.weight_decay, inverse, g.past_to_hidden,
+                &delta.past_to_hidden, &w.past_to_hidden);
+    if (!w.reduced()) {
       ApplyUpdate(momentum, rate, options.weight_decay, inverse,
-                  g.visible_hidden, &delta.visible_hidden, &w.visible_hidden);
-      ApplyUpdate(momentum, rate, options.weight_decay, inverse,
-                  g.past_to_hidden, &delta.past_to_hidden, &w.past_to_hidden);
-      if (!w.reduced()) {
-        ApplyUpdate(momentum, rate, options.weight_decay, inverse,
-                    g.past_to_visible, &delta.past_to_visible,
-                    &w.past_to_visible);
-      }
-      ApplyUpdate(momentum, rate, inverse, g.visible_bias, &delta.visible_bias,
-                  &w.visible_bias);
-      ApplyUpdate(momentum, rate, inverse, g.hidden_bias, &delta.hidden_bias,
-                  &w.hidden_bias);
+                  g.past_to_visible, &delta.past_to_visible,
+                  &w.past_to_visible);
     }
-    if (!w.visible_hidden.allFinite() || !w.past_to_hidden.allFinite()) {
-      return absl::InternalError(absl::StrCat(
-          "CRBM training diverged at epoch ", epoch, "; lower learning_rate"));
-    }
-    const EpochReport report{epoch, options.epochs, error / cases.size(),
-                             SecondsSince(start)};
-    if (on_epoch && !on_epoch(report))
-      return absl::CancelledError("training cancelled");
-  }
+    ApplyUpdate(momentum, rate, inverse, g.visible_bias, &delta.visible_bias,
+                &w.visible_bias);
+    ApplyUpdate(momentum, rate, inverse, g.hidden_bias, &delta.hidden_bias,
+                &w.hidden_bias);
+    return error;
+  };
+  auto diverged = [&](int epoch) -> absl::Status {
+    if (w.visible_hidden.allFinite() && w.past_to_hidden.allFinite())
+      return absl::OkStatus();
+    return absl::InternalError(absl::StrCat("CRBM training diverged at epoch ",
+                                            epoch, "; lower learning_rate"));
+  };
+  RETURN_IF_ERROR(RunEpochs(data, cases, n, EpochSettingsOf(options), on_epoch,
+                            &batch, step, diverged));
   return w;
 }
 
@@ -523,58 +558,48 @@ absl::StatusOr<FcrbmWeights> TrainFcrbm(const SequenceSet& data,
   Matrix unmixed_past;
   FcrbmPass pass;
   const float decay = options.weight_decay;
-  for (int epoch = 1; epoch <= options.epochs; ++epoch) {
-    const auto start = std::chrono::steady_clock::now();
-    const float mu =
-        epoch >= options.momentum_start_epoch ? options.momentum : 0.0f;
-    double error = 0;
-    for (size_t begin = 0; begin < cases.size(); begin += options.batch_size) {
-      const size_t end = std::min(cases.size(), begin + options.batch_size);
-      GatherBatch(data, cases, begin, end, n, &batch);
-      if (options.past_mix > 0)
-        MixPasts(options.past_mix, &rng, &batch.past, &unmixed_past);
-      if (options.past_noise > 0)
-        rng.AddNormalNoise(batch.past, options.past_noise);
-      error +=
-          FcrbmContrastiveDivergence(w, batch, options.cd_steps, &rng, &pass);
-      const float inv = 1.0f / static_cast<float>(end - begin);
-      const FcrbmWeights& g = pass.gradient;
-      ApplyUpdate(mu, options.learning_rate_factors, decay, inv,
-                  g.visible_factors, &delta.visible_factors,
-                  &w.visible_factors);
-      ApplyUpdate(mu, options.learning_rate_factors, decay, inv,
-                  g.hidden_factors, &delta.hidden_factors, &w.hidden_factors);
-      ApplyUpdate(mu, options.learning_rate_factors, decay, inv,
-                  g.feature_factors, &delta.feature_factors,
-                  &w.feature_factors);
-      ApplyUpdate(mu, options.learning_rate_past_a, decay, inv,
-                  g.past_factors_a, &delta.past_factors_a, &w.past_factors_a);
-      ApplyUpdate(mu, options.learning_rate_past_a, decay, inv,
-                  g.visible_factors_a, &delta.visible_factors_a,
-                  &w.visible_factors_a);
-      ApplyUpdate(mu, options.learning_rate_past_b, decay, inv,
-                  g.past_factors_b, &delta.past_factors_b, &w.past_factors_b);
-      ApplyUpdate(mu, options.learning_rate_past_b, decay, inv,
-                  g.hidden_factors_b, &delta.hidden_factors_b,
-                  &w.hidden_factors_b);
-      ApplyUpdate(mu, options.learning_rate_labels, decay, inv,
-                  g.label_features, &delta.label_features, &w.label_features);
-      ApplyUpdate(mu, options.learning_rate_biases, inv, g.visible_bias,
-                  &delta.visible_bias, &w.visible_bias);
-      ApplyUpdate(mu, options.learning_rate_biases, inv, g.hidden_bias,
-                  &delta.hidden_bias, &w.hidden_bias);
-    }
-    if (!w.visible_factors.allFinite() || !w.hidden_factors.allFinite() ||
-        !w.past_factors_b.allFinite()) {
-      return absl::InternalError(
-          absl::StrCat("FCRBM training diverged at epoch ", epoch,
-                       "; lower the learning rates"));
-    }
-    const EpochReport report{epoch, options.epochs, error / cases.size(),
-                             SecondsSince(start)};
-    if (on_epoch && !on_epoch(report))
-      return absl::CancelledError("training cancelled");
-  }
+  auto step = [&](float mu, float inverse) {
+    if (options.past_mix > 0)
+      MixPasts(options.past_mix, &rng, &batch.past, &unmixed_past);
+    if (options.past_noise > 0)
+      rng.AddNormalNoise(batch.past, options.past_noise);
+    const double error =
+        FcrbmContrastiveDivergence(w, batch, options.cd_steps, &rng, &pass);
+    const FcrbmWeights& g = pass.gradient;
+    ApplyUpdate(mu, options.learning_rate_factors, decay, inverse,
+                g.visible_factors, &delta.visible_factors, &w.visible_factors);
+    ApplyUpdate(mu, options.learning_rate_factors, decay, inverse,
+                g.hidden_factors, &delta.hidden_factors, &w.hidden_factors);
+    ApplyUpdate(mu, options.learning_rate_factors, decay, inverse,
+                g.feature_factors, &delta.feature_factors, &w.feature_factors);
+    ApplyUpdate(mu, options.learning_rate_past_a, decay, inverse,
+                g.past_factors_a, &delta.past_factors_a, &w.past_factors_a);
+    ApplyUpdate(mu, options.learning_rate_past_a, decay, inverse,
+                g.visible_factors_a, &delta.visible_factors_a,
+                &w.visible_factors_a);
+    ApplyUpdate(mu, options.learning_rate_past_b, decay, inverse,
+                g.past_factors_b, &delta.past_factors_b, &w.past_factors_b);
+    ApplyUpdate(mu, options.learning_rate_past_b, decay, inverse,
+                g.hidden_factors_b, &delta.hidden_factors_b,
+                &w.hidden_factors_b);
+    ApplyUpdate(mu, options.learning_rate_labels, decay, inverse,
+                g.label_features, &delta.label_features, &w.label_features);
+    ApplyUpdate(mu, options.learning_rate_biases, inverse, g.visible_bias,
+                &delta.visible_bias, &w.visible_bias);
+    ApplyUpdate(mu, options.learning_rate_biases, inverse, g.hidden_bias,
+                &delta.hidden_bias, &w.hidden_bias);
+    return error;
+  };
+  auto diverged = [&](int epoch) -> absl::Status {
+    if (w.visible_factors.allFinite() && w.hidden_factors.allFinite() &&
+        w.past_factors_b.allFinite())
+      return absl::OkStatus();
+    return absl::InternalError(absl::StrCat("FCRBM training diverged at epoch ",
+                                            epoch,
+                                            "; lower the learning rates"));
+  };
+  RETURN_IF_ERROR(RunEpochs(data, cases, n, EpochSettingsOf(options), on_epoch,
+                            &batch, step, diverged));
   return w;
 }
 

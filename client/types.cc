@@ -4,6 +4,7 @@
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/string_view.h"
+#include "common/mode_names.h"
 
 namespace stylemotion::client {
 namespace {
@@ -17,9 +18,9 @@ std::string Lower(std::string_view name) {
 const char* InterpolationModeToString(v1::InterpolationMode mode) {
   switch (mode) {
     case v1::INTERPOLATION_MODE_MULTI_PATH:
-      return "multipath";
+      return kMultiPathModeName;
     case v1::INTERPOLATION_MODE_STYLE_LABEL:
-      return "label";
+      return kStyleLabelModeName;
     default:
       return "default";
   }
@@ -27,14 +28,10 @@ const char* InterpolationModeToString(v1::InterpolationMode mode) {
 
 std::optional<v1::InterpolationMode> StringToInterpolationMode(
     std::string_view name) {
-  const std::string lower = Lower(name);
-  if (lower == "multipath" || lower == "multi_path" || lower == "multi-path") {
-    return v1::INTERPOLATION_MODE_MULTI_PATH;
-  }
-  if (lower == "label" || lower == "style_label" || lower == "style-label") {
-    return v1::INTERPOLATION_MODE_STYLE_LABEL;
-  }
-  return std::nullopt;
+  const std::optional<bool> multi_path = ParseMultiPathModeName(name);
+  if (!multi_path) return std::nullopt;
+  return *multi_path ? v1::INTERPOLATION_MODE_MULTI_PATH
+                     : v1::INTERPOLATION_MODE_STYLE_LABEL;
 }
 
 const char* CoordinateSystemToString(v1::CoordinateSystem coordinates) {

@@ -1,7 +1,8 @@
 #include "models/model/model.h"
 
-#include "models/motion/foot_contact.h"
+#include "common/mode_names.h"
 #include "models/math/interaction_cache.h"
+#include "models/motion/foot_contact.h"
 
 namespace stylemotion {
 
@@ -16,15 +17,16 @@ std::optional<ModelKind> StringToModelKind(std::string_view name) {
 }
 
 const char* InterpolationModeToString(InterpolationMode mode) {
-  return mode == InterpolationMode::kMultiPath ? "multipath" : "label";
+  return mode == InterpolationMode::kMultiPath ? kMultiPathModeName
+                                               : kStyleLabelModeName;
 }
 
 std::optional<InterpolationMode> StringToInterpolationMode(
     std::string_view name) {
-  if (name == "label") return InterpolationMode::kStyleLabel;
-  if (name == "multipath" || name == "multi-path")
-    return InterpolationMode::kMultiPath;
-  return std::nullopt;
+  const std::optional<bool> multi_path = ParseMultiPathModeName(name);
+  if (!multi_path) return std::nullopt;
+  return *multi_path ? InterpolationMode::kMultiPath
+                     : InterpolationMode::kStyleLabel;
 }
 
 int StyleModel::FindStyle(std::string_view name) const {

@@ -3,31 +3,10 @@
 each kind of break (a disallowed arrow, a missing header, two modules that
 include each other, a DEPS cycle)."""
 
-import os
-import subprocess
+import functools
 import sys
-import tempfile
 
-SCRIPT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..",
-                      "scripts", "check_layers.py")
-
-
-def make_tree(root, files):
-    for path, text in files.items():
-        full = os.path.join(root, path)
-        os.makedirs(os.path.dirname(full), exist_ok=True)
-        with open(full, "w") as f:
-            f.write(text)
-    subprocess.check_call(["git", "init", "-q", root])
-    subprocess.check_call(["git", "-C", root, "add", "-A"])
-
-
-def run(files):
-    with tempfile.TemporaryDirectory() as root:
-        make_tree(root, files)
-        result = subprocess.run([sys.executable, SCRIPT, root],
-                                capture_output=True, text=True)
-        return result.returncode, result.stdout
+import checker_test_util
 
 
 CLEAN = {
@@ -39,14 +18,8 @@ CLEAN = {
 }
 
 
-def expect(name, files, want_code, want_text):
-    code, out = run(files)
-    ok = code == want_code and want_text in out
-    print(("ok   " if ok else "FAIL ") + name + ("" if ok else ": " + out))
-    return ok
-
-
 def main():
+    expect = functools.partial(checker_test_util.expect, "check_layers.py")
     results = [
         expect("clean tree passes", CLEAN, 0, "3 files follow"),
         expect("upward arrow fails", {**CLEAN, "models/math/b.h":

@@ -2,27 +2,10 @@
 """scripts/check_sizes.py on a small tree: it passes short files and
 functions, and names a function over 120 lines and a file over 700."""
 
-import os
-import subprocess
+import functools
 import sys
-import tempfile
 
-SCRIPT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..",
-                      "scripts", "check_sizes.py")
-
-
-def run(files):
-    with tempfile.TemporaryDirectory() as root:
-        for path, text in files.items():
-            full = os.path.join(root, path)
-            os.makedirs(os.path.dirname(full), exist_ok=True)
-            with open(full, "w") as f:
-                f.write(text)
-        subprocess.check_call(["git", "init", "-q", root])
-        subprocess.check_call(["git", "-C", root, "add", "-A"])
-        result = subprocess.run([sys.executable, SCRIPT, root],
-                                capture_output=True, text=True)
-        return result.returncode, result.stdout
+import checker_test_util
 
 
 def function(name, body_lines):
@@ -30,14 +13,8 @@ def function(name, body_lines):
     return f"int {name}(int x) {{\n{body}  return x;\n}}\n"
 
 
-def expect(name, files, want_code, want_text):
-    code, out = run(files)
-    ok = code == want_code and want_text in out
-    print(("ok   " if ok else "FAIL ") + name + ("" if ok else ": " + out))
-    return ok
-
-
 def main():
+    expect = functools.partial(checker_test_util.expect, "check_sizes.py")
     table = "const int kTable[] = {\n" + "1,\n" * 300 + "};\n"
     results = [
         expect("short code passes", {"a/a.cc": function("Short", 100) + table},

@@ -6,8 +6,8 @@
 // 1 Hz at 0.9996, 2 Hz at 0.995 and 3 Hz at 0.974, has a double zero at 15 Hz,
 // and cuts white noise's third difference to 0.17. Rotations are averaged as
 // unit quaternions (sign-aligned to the middle frame, normalised), the root
-// translation linearly; a frame still standing in for a planted foot stays
-// where it is. The pose shows the motion kSmoothingDelayFrames (3) frames
+// translation linearly, so a foot held still over the window stays still.
+// The pose shows the motion kSmoothingDelayFrames (3) frames
 // later; no frame waits. A stream starts as if its first frame had been held
 // for the window before it.
 #ifndef STYLEMOTION_MODELS_MOTION_POSE_SMOOTHING_H_

@@ -50,11 +50,10 @@ def strip(line, in_comment):
 
 
 def functions(lines):
-    """(name line, first line, length) of each function body."""
+    """(name, first line, length) of each function body."""
     found = []
-    stack = []  # per open brace: "scope" (namespace/class) or "code"
+    stack = []  # per open brace: "scope" (namespace/class), "code" or "init"
     statement = ""  # text since the last ; { or } at scope level
-    start = 0
     in_comment = False
     for number, raw in enumerate(lines, 1):
         code, in_comment = strip(raw, in_comment)
@@ -72,9 +71,8 @@ def functions(lines):
                     stack.append("init")
                 else:
                     stack.append("code")
-                    start = number
-                    name = head.split("(")[0].split()[-1] if "(" in head else head
-                    found.append([name, start, 0])
+                    words = head.split("(")[0].split()
+                    found.append([words[-1] if words else head, number, 0])
                 statement = ""
             elif ch == "}":
                 kind = stack.pop() if stack else "scope"
@@ -88,7 +86,7 @@ def functions(lines):
                 statement += ch
         if not stack or stack[-1] == "scope":
             statement += " "
-    return [(n, s, l) for n, s, l in found]
+    return [tuple(f) for f in found]
 
 
 def main():

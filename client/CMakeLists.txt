@@ -5,6 +5,7 @@
 add_library(stylemotion_client
   bvh_recorder.cc
   client.cc
+  percentile.cc
   style_schedule.cc
   style_sender.cc
   tls_credentials.cc

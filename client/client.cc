@@ -12,12 +12,13 @@
 #include "absl/synchronization/mutex.h"
 #include "absl/synchronization/notification.h"
 #include "absl/time/clock.h"
+#include "common/config_error.h"
+#include "common/status_macros.h"
 #include "grpcpp/client_context.h"
 #include "grpcpp/create_channel.h"
 #include "grpcpp/security/credentials.h"
 #include "grpcpp/support/channel_arguments.h"
 #include "grpcpp/support/client_callback.h"
-#include "common/status_macros.h"
 
 namespace stylemotion::client {
 namespace {
@@ -40,10 +41,18 @@ void AddStyleWeights(const StyleWeights& weights,
   }
 }
 
-absl::Status OptionError(absl::string_view field, absl::string_view value,
-                         absl::string_view rule) {
-  return absl::InvalidArgumentError(
-      absl::StrCat(field, " = ", value, "; ", rule));
+// Both sessions' and bakes' gibbs_iterations; `options` names the struct.
+absl::Status ValidateGibbsIterations(absl::string_view options,
+                                     int gibbs_iterations) {
+  if (gibbs_iterations >= 0) return absl::OkStatus();
+  return ConfigurationError(absl::StrCat(options, "::gibbs_iterations"),
+                            absl::StrCat(gibbs_iterations),
+                            ">= 0 (0: the model's default)");
+}
+
+// A value as an error shows it: "" when empty.
+std::string ValueOrEmptyQuotes(const std::string& text) {
+  return text.empty() ? "\"\"" : text;
 }
 
 }  // namespace
@@ -441,49 +450,51 @@ uint64_t LiveSession::frames_held_back() const {
 
 absl::Status Validate(const LiveSession::Options& options) {
   if (options.model_id.empty()) {
-    return OptionError("LiveSession::Options::model_id", "\"\"", "must be set");
+    return ConfigurationError("LiveSession::Options::model_id", "\"\"",
+                              "not empty");
   }
   absl::Status style = ValidateStyleWeights(options.style);
   if (!style.ok()) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("LiveSession::Options::style: ", style.message()));
+    return ConfigurationError(
+        "LiveSession::Options::style",
+        ValueOrEmptyQuotes(FormatStyleWeights(options.style)),
+        absl::StrCat("valid style weights (", style.message(), ")"));
   }
   if (!v1::InterpolationMode_IsValid(options.mode)) {
-    return OptionError("LiveSession::Options::mode",
-                       absl::StrCat(static_cast<int>(options.mode)),
-                       "not an InterpolationMode");
+    return ConfigurationError("LiveSession::Options::mode",
+                              absl::StrCat(static_cast<int>(options.mode)),
+                              "an InterpolationMode");
   }
   if (!v1::Pacing_IsValid(options.pacing)) {
-    return OptionError("LiveSession::Options::pacing",
-                       absl::StrCat(static_cast<int>(options.pacing)),
-                       "not a Pacing");
+    return ConfigurationError("LiveSession::Options::pacing",
+                              absl::StrCat(static_cast<int>(options.pacing)),
+                              "a Pacing");
   }
   if (!v1::CoordinateSystem_IsValid(options.coordinates)) {
-    return OptionError("LiveSession::Options::coordinates",
-                       absl::StrCat(static_cast<int>(options.coordinates)),
-                       "not a CoordinateSystem");
+    return ConfigurationError(
+        "LiveSession::Options::coordinates",
+        absl::StrCat(static_cast<int>(options.coordinates)),
+        "a CoordinateSystem");
   }
   if (options.seed_offset < 0) {
-    return OptionError("LiveSession::Options::seed_offset",
-                       absl::StrCat(options.seed_offset), "must be >= 0");
+    return ConfigurationError("LiveSession::Options::seed_offset",
+                              absl::StrCat(options.seed_offset), ">= 0");
   }
   if (options.raw_motion && options.hold_planted_feet) {
-    return OptionError("LiveSession::Options::hold_planted_feet", "true",
-                       "a stage of the foot-contact cleanup, which raw_motion "
-                       "turns off");
+    return ConfigurationError(
+        "LiveSession::Options::hold_planted_feet", "true",
+        "false with raw_motion (a stage of the foot-contact cleanup, which "
+        "raw_motion turns off)");
   }
-  if (options.gibbs_iterations < 0) {
-    return OptionError("LiveSession::Options::gibbs_iterations",
-                       absl::StrCat(options.gibbs_iterations),
-                       "must be >= 0 (0: the model's default)");
-  }
+  RETURN_IF_ERROR(ValidateGibbsIterations("LiveSession::Options",
+                                          options.gibbs_iterations));
   if (options.max_queued_frames < 1) {
-    return OptionError("LiveSession::Options::max_queued_frames",
-                       absl::StrCat(options.max_queued_frames), "must be >= 1");
+    return ConfigurationError("LiveSession::Options::max_queued_frames",
+                              absl::StrCat(options.max_queued_frames), ">= 1");
   }
   if (options.deadline <= absl::ZeroDuration()) {
-    return OptionError("LiveSession::Options::deadline",
-                       absl::FormatDuration(options.deadline), "must be > 0");
+    return ConfigurationError("LiveSession::Options::deadline",
+                              absl::FormatDuration(options.deadline), "> 0");
   }
   return absl::OkStatus();
 }
@@ -516,32 +527,32 @@ v1::SessionRequest ToOpenRequest(const LiveSession::Options& options) {
 
 absl::Status Validate(const BakeOptions& options) {
   if (options.model_id.empty()) {
-    return OptionError("BakeOptions::model_id", "\"\"", "must be set");
+    return ConfigurationError("BakeOptions::model_id", "\"\"", "not empty");
   }
   absl::Status schedule = ValidateStyleSchedule(options.schedule);
   if (!schedule.ok()) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("BakeOptions::schedule: ", schedule.message()));
+    return ConfigurationError(
+        "BakeOptions::schedule",
+        ValueOrEmptyQuotes(FormatStyleSchedule(options.schedule)),
+        absl::StrCat("a valid style schedule (", schedule.message(), ")"));
   }
   if (options.duration <= absl::ZeroDuration() ||
       options.duration == absl::InfiniteDuration()) {
-    return OptionError("BakeOptions::duration",
-                       absl::FormatDuration(options.duration),
-                       "must be finite and > 0");
+    return ConfigurationError("BakeOptions::duration",
+                              absl::FormatDuration(options.duration),
+                              "finite and > 0");
   }
   if (options.seed_offset < 0) {
-    return OptionError("BakeOptions::seed_offset",
-                       absl::StrCat(options.seed_offset), "must be >= 0");
+    return ConfigurationError("BakeOptions::seed_offset",
+                              absl::StrCat(options.seed_offset), ">= 0");
   }
-  if (options.gibbs_iterations < 0) {
-    return OptionError("BakeOptions::gibbs_iterations",
-                       absl::StrCat(options.gibbs_iterations),
-                       "must be >= 0 (0: the model's default)");
-  }
+  RETURN_IF_ERROR(
+      ValidateGibbsIterations("BakeOptions", options.gibbs_iterations));
   if (options.raw_motion && options.hold_planted_feet) {
-    return OptionError("BakeOptions::hold_planted_feet", "true",
-                       "a stage of the foot-contact cleanup, which raw_motion "
-                       "turns off");
+    return ConfigurationError(
+        "BakeOptions::hold_planted_feet", "true",
+        "false with raw_motion (a stage of the foot-contact cleanup, which "
+        "raw_motion turns off)");
   }
   return absl::OkStatus();
 }

@@ -22,6 +22,7 @@
 #include "client/process_stats.h"
 #include "client/style_schedule.h"
 #include "client/types.h"
+#include "common/config_error.h"
 #include "common/status_macros.h"
 #include "grpcpp/create_channel.h"
 #include "grpcpp/security/credentials.h"
@@ -184,15 +185,6 @@ std::shared_ptr<grpc::Channel> MakeChannel(const Options& options, int index) {
 
 }  // namespace
 
-double Percentile(const std::vector<double>& sorted, double p) {
-  if (sorted.empty()) return 0;
-  const double n = static_cast<double>(sorted.size());
-  // Nearest rank: ceil(p / 100 * n), 1-based, clamped to [1, n].
-  double rank = std::ceil(p / 100.0 * n - 1e-9);
-  rank = std::clamp(rank, 1.0, n);
-  return sorted[static_cast<size_t>(rank) - 1];
-}
-
 Summary Summarize(std::vector<double> samples) {
   Summary s;
   if (samples.empty()) return s;
@@ -281,18 +273,25 @@ absl::StatusOr<v1::ModelInfo> DescribeAndCheck(StyleMotionClient& client,
   }
   if (std::find(model->modes().begin(), model->modes().end(), options.mode) ==
       model->modes().end()) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("model ", options.model_id, " does not support mode ",
-                     InterpolationModeToString(options.mode)));
+    std::vector<std::string> supported;
+    for (int mode : model->modes()) {
+      supported.push_back(
+          InterpolationModeToString(static_cast<v1::InterpolationMode>(mode)));
+    }
+    return ConfigurationError(
+        "Options::mode", InterpolationModeToString(options.mode),
+        absl::StrCat("a mode of model ", options.model_id, ": ",
+                     absl::StrJoin(supported, " or ")));
   }
   if (model->styles().empty()) {
     return absl::FailedPreconditionError(
         absl::StrCat("model ", options.model_id, " lists no styles"));
   }
   if (model->styles_size() < options.styles_per_session) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "styles_per_session = ", options.styles_per_session, " but model ",
-        options.model_id, " has ", model->styles_size(), " style(s)"));
+    return ConfigurationError(
+        "Options::styles_per_session", absl::StrCat(options.styles_per_session),
+        absl::StrCat("<= the ", model->styles_size(), " style(s) of model ",
+                     options.model_id));
   }
   if (!(model->fps() > 0)) {
     return absl::FailedPreconditionError(absl::StrCat(

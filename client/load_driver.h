@@ -44,6 +44,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/time/time.h"
+#include "client/percentile.h"
 #include "stylemotion/v1/animation.pb.h"
 
 namespace stylemotion::client::loadtest {
@@ -118,8 +119,6 @@ struct Summary {
   double p99 = 0;
   double max = 0;
 };
-// `sorted` in ascending order, p in (0, 100]; 0 for an empty vector.
-double Percentile(const std::vector<double>& sorted, double p);
 Summary Summarize(std::vector<double> samples);
 
 // The server process over the run (when Options::server_pid > 0).

@@ -19,14 +19,14 @@
 namespace stylemotion::client::loadtest {
 namespace {
 
+// The load tester only connects to loopback.
 constexpr char kLoopbackRule[] =
-    "the load tester only connects to loopback: host:port with host "
-    "127.0.0.0/8, localhost or [::1]";
+    "a loopback host:port, host in 127.0.0.0/8, localhost or [::1]";
 
 absl::Status TargetError(std::string_view target, std::string_view why) {
-  return absl::InvalidArgumentError(
-      absl::StrCat("Options::server = \"", std::string(target),
-                   "\": ", std::string(why), "; ", kLoopbackRule));
+  return ConfigurationError(
+      "Options::server", absl::StrCat("\"", std::string(target), "\""),
+      absl::StrCat(kLoopbackRule, " (", std::string(why), ")"));
 }
 
 std::string Seconds(absl::Duration d) {

@@ -16,6 +16,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/time/time.h"
+#include "client/percentile.h"
 #include "stylemotion/v1/animation.pb.h"
 
 namespace stylemotion::client {
@@ -24,9 +25,6 @@ namespace v1 = ::stylemotion::v1;
 
 // "march=0.50,quickwalk=0.50": the frame's style in effect.
 std::string FormatFrameStyle(const v1::Frame& frame);
-
-// The value at rank round(q * (n - 1)) of `values` (0 when empty).
-double Percentile(std::vector<double> values, double q);
 
 // The live status line: measured fps over the last second, lateness, style.
 class StreamStats {
@@ -56,7 +54,7 @@ class StreamStats {
            absl::ToDoubleSeconds(last_arrival_ - first_arrival_);
   }
   uint64_t frames() const { return frames_; }
-  double LatenessP50() const { return Percentile(lateness_, 0.5); }
+  double LatenessP50() const { return Percentile(lateness_, 50); }
   double MaxLateness() const { return max_lateness_; }
   double wall_seconds() const {
     return frames_ ? absl::ToDoubleSeconds(last_arrival_ - first_arrival_)

@@ -16,6 +16,7 @@ add_library(stylemotion_models
   motion/pose_smoothing.cc
   motion/preprocessing.cc
   model/model.cc
+  model/gibbs_count.cc
   model/style_spec.cc
   io/model_checks.cc
   io/model_codec.cc

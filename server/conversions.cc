@@ -151,7 +151,7 @@ void FillModelInfo(const HostedModel& hosted, bool include_skeleton,
     FillSkeleton(m.skeleton, CoordinateSystem::kNative,
                  out->mutable_skeleton());
   }
-  out->set_default_gibbs_iterations(m.defaults.gibbs_iterations);
+  out->set_default_gibbs_iterations(m.defaults.gibbs_iterations.value());
   out->set_foot_contact_cleanup(m.foot_contact != nullptr);
   const Provenance& p = m.provenance;
   std::string line =

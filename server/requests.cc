@@ -94,29 +94,42 @@ absl::StatusOr<CoordinateSystem> CoordinatesFromProto(
   }
 }
 
-absl::Status GibbsFromProto(int32_t gibbs, const std::string& field, int* out) {
-  if (gibbs < 0 || gibbs > kMaxGibbsIterations) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(field, " = ", gibbs, "; must be in [0, ",
-                     kMaxGibbsIterations, "] (0: the model's default)"));
-  }
-  *out = gibbs;
+// Writes the resolved count (0: the model's default) into `out`.
+absl::Status GibbsFromProto(int32_t gibbs, const StyleModel& model,
+                            const std::string& field, int* out) {
+  absl::StatusOr<GibbsCount> count =
+      GibbsCount::Resolve(gibbs, model.defaults.gibbs_iterations, field);
+  if (!count.ok()) return count.status();
+  *out = count->value();
   return absl::OkStatus();
 }
 
-// A streaming session's chains run in every tick beside all other sessions'.
-absl::Status SessionGibbsFromProto(int32_t gibbs, int max_gibbs,
-                                   const std::string& field, int* out) {
+absl::Status OverSessionLimit(const std::string& field,
+                              const std::string& asked, int max_gibbs) {
+  return absl::OutOfRangeError(absl::StrCat(
+      field, " = ", asked,
+      " exceeds this server's limit for streaming sessions, ", max_gibbs,
+      " (--max_session_gibbs_iterations: every session is stepped in the "
+      "same tick); use Bake for longer chains"));
+}
+
+// A streaming session's chains run in every tick beside all other sessions',
+// so the resolved count, the model's default included, must be within the
+// server's session limit.
+absl::Status SessionGibbsFromProto(int32_t gibbs, const StyleModel& model,
+                                   int max_gibbs, const std::string& field,
+                                   int* out) {
   // The session limit first: above it, even a value Bake would take is out of
   // range here, and the message should quote the limit that applies.
   if (gibbs > max_gibbs) {
-    return absl::OutOfRangeError(absl::StrCat(
-        field, " = ", gibbs,
-        " exceeds this server's limit for streaming sessions, ", max_gibbs,
-        " (--max_session_gibbs_iterations: every session is stepped in the "
-        "same tick); use Bake for longer chains"));
+    return OverSessionLimit(field, absl::StrCat(gibbs), max_gibbs);
   }
-  return GibbsFromProto(gibbs, field, out);
+  RETURN_IF_ERROR(GibbsFromProto(gibbs, model, field, out));
+  if (*out > max_gibbs) {
+    return OverSessionLimit(
+        field, absl::StrCat("0 (the model's default, ", *out, ")"), max_gibbs);
+  }
+  return absl::OkStatus();
 }
 
 // The cleanup is on unless the request asks for raw motion or the model has no
@@ -236,6 +249,36 @@ absl::StatusOr<StyleTarget> StyleTargetFromProto(const Weights& style,
   return StyleTarget::Create(model, *weights, transition);
 }
 
+// The fields OpenSession and BakeRequest share, read the same way for both:
+// mode, coordinates, output options, seed, cleanup, RNG seed. `prefix` names
+// the request's fields ("open." or ""); Gibbs and style differ and are read by
+// the callers.
+template <typename Request, typename Spec>
+absl::Status SharedFieldsFromProto(const Request& request,
+                                   const HostedModel& hosted,
+                                   const std::string& prefix, Spec* spec) {
+  absl::StatusOr<InterpolationMode> mode =
+      ModeFromProto(request.mode(), hosted, absl::StrCat(prefix, "mode"));
+  if (!mode.ok()) return mode.status();
+  spec->generator.mode = *mode;
+  absl::StatusOr<CoordinateSystem> coordinates = CoordinatesFromProto(
+      request.coordinates(), absl::StrCat(prefix, "coordinates"));
+  if (!coordinates.ok()) return coordinates.status();
+  spec->frame.coordinates = *coordinates;
+  spec->frame.include_exp_map = request.include_exp_map();
+  spec->frame.include_world_positions = request.include_world_positions();
+  RETURN_IF_ERROR(SeedFromProto(
+      request.seed(), hosted, absl::StrCat(prefix, "seed"), &spec->generator));
+  RETURN_IF_ERROR(
+      FootContactFromProto(request.raw_motion(), request.hold_planted_feet(),
+                           *hosted.model, prefix, &spec->generator));
+  spec->rng_seed_given = request.has_rng_seed();
+  if (spec->rng_seed_given) {
+    spec->generator.rng_seed = request.rng_seed().value();
+  }
+  return absl::OkStatus();
+}
+
 }  // namespace
 
 absl::StatusOr<SessionConfig> SessionConfigFromProto(
@@ -253,10 +296,6 @@ absl::StatusOr<SessionConfig> SessionConfigFromProto(
       StyleFromProto(open.style(), model, "open.style");
   if (!style.ok()) return style.status();
   config.generator.style = *std::move(style);
-  absl::StatusOr<InterpolationMode> mode =
-      ModeFromProto(open.mode(), *hosted, "open.mode");
-  if (!mode.ok()) return mode.status();
-  config.generator.mode = *mode;
   switch (open.pacing()) {
     case v1::PACING_UNSPECIFIED:
     case v1::PACING_REAL_TIME:
@@ -270,24 +309,11 @@ absl::StatusOr<SessionConfig> SessionConfigFromProto(
           absl::StrCat("open.pacing = ", static_cast<int>(open.pacing()),
                        " is not a pacing; use REAL_TIME or AS_FAST_AS_READ"));
   }
-  absl::StatusOr<CoordinateSystem> coordinates =
-      CoordinatesFromProto(open.coordinates(), "open.coordinates");
-  if (!coordinates.ok()) return coordinates.status();
-  config.frame.coordinates = *coordinates;
-  config.frame.include_exp_map = open.include_exp_map();
-  config.frame.include_world_positions = open.include_world_positions();
+  RETURN_IF_ERROR(SharedFieldsFromProto(open, *hosted, "open.", &config));
   RETURN_IF_ERROR(SessionGibbsFromProto(
-      open.gibbs_iterations(), max_gibbs_iterations, "open.gibbs_iterations",
-      &config.generator.gibbs_iterations));
-  RETURN_IF_ERROR(
-      SeedFromProto(open.seed(), *hosted, "open.seed", &config.generator));
-  RETURN_IF_ERROR(FootContactFromProto(open.raw_motion(),
-                                       open.hold_planted_feet(), model, "open.",
-                                       &config.generator));
+      open.gibbs_iterations(), model, max_gibbs_iterations,
+      "open.gibbs_iterations", &config.generator.gibbs_iterations));
   config.frame_limit = open.frame_limit();
-  config.rng_seed_given = open.has_rng_seed();
-  if (config.rng_seed_given)
-    config.generator.rng_seed = open.rng_seed().value();
   if (absl::Status s = Validate(model, config.generator); !s.ok()) {
     return InField("open", s);
   }
@@ -329,10 +355,6 @@ absl::StatusOr<BakeSpec> BakeSpecFromProto(const v1::BakeRequest& request,
   BakeSpec spec;
   spec.model_id = hosted->id;
   spec.model = hosted->model;
-  absl::StatusOr<InterpolationMode> mode =
-      ModeFromProto(request.mode(), *hosted, "mode");
-  if (!mode.ok()) return mode.status();
-  spec.generator.mode = *mode;
   if (request.schedule().empty()) {
     return absl::InvalidArgumentError(
         "schedule is empty; give at least one StyleKey at time_seconds 0");
@@ -379,21 +401,10 @@ absl::StatusOr<BakeSpec> BakeSpecFromProto(const v1::BakeRequest& request,
         max_seconds, " s (--max_frames_per_session)"));
   }
   spec.frames = std::max<int64_t>(1, std::llround(duration * model.fps));
-  absl::StatusOr<CoordinateSystem> coordinates =
-      CoordinatesFromProto(request.coordinates(), "coordinates");
-  if (!coordinates.ok()) return coordinates.status();
-  spec.frame.coordinates = *coordinates;
-  spec.frame.include_exp_map = request.include_exp_map();
-  spec.frame.include_world_positions = request.include_world_positions();
-  RETURN_IF_ERROR(GibbsFromProto(request.gibbs_iterations(), "gibbs_iterations",
+  RETURN_IF_ERROR(SharedFieldsFromProto(request, *hosted, "", &spec));
+  RETURN_IF_ERROR(GibbsFromProto(request.gibbs_iterations(), model,
+                                 "gibbs_iterations",
                                  &spec.generator.gibbs_iterations));
-  RETURN_IF_ERROR(
-      SeedFromProto(request.seed(), *hosted, "seed", &spec.generator));
-  RETURN_IF_ERROR(FootContactFromProto(request.raw_motion(),
-                                       request.hold_planted_feet(), model, "",
-                                       &spec.generator));
-  spec.rng_seed_given = request.has_rng_seed();
-  if (spec.rng_seed_given) spec.generator.rng_seed = request.rng_seed().value();
   if (absl::Status s = Validate(model, spec.generator); !s.ok()) {
     return InField("BakeRequest", s);
   }

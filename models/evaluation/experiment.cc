@@ -197,13 +197,13 @@ Approach ServedOf(Approach approach) {
 
 absl::Status Validate(const GenerationSettings& g) {
   if (g.gibbs_iterations < 0) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("gibbs_iterations = ", g.gibbs_iterations,
-                     "; must be >= 0 (0: the model's default)"));
+    return ConfigurationError("GenerationSettings::gibbs_iterations",
+                              absl::StrCat(g.gibbs_iterations),
+                              ">= 0 (0: the model's default)");
   }
   if (!(g.seed_position >= 0 && g.seed_position <= 1)) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "seed_position = ", g.seed_position, "; must be in [0, 1]"));
+    return ConfigurationError("GenerationSettings::seed_position",
+                              absl::StrCat(g.seed_position), "in [0, 1]");
   }
   return absl::OkStatus();
 }
@@ -214,14 +214,14 @@ absl::Status Validate(const ExperimentOptions& o) {
     return ConfigurationError(absl::StrCat("ExperimentOptions::", field), value,
                               rule);
   };
-  if (o.seeds < 1) return invalid("seeds", absl::StrCat(o.seeds), "seeds >= 1");
+  if (o.seeds < 1) return invalid("seeds", absl::StrCat(o.seeds), ">= 1");
   if (!(o.seconds >= 2 && o.seconds <= 600)) {
-    return invalid("seconds", absl::StrCat(o.seconds), "2 <= seconds <= 600");
+    return invalid("seconds", absl::StrCat(o.seconds), "in [2, 600]");
   }
   if (absl::Status s = Validate(o.generation); !s.ok()) return s;
   if (absl::Status s = Validate(o.served_cleanup); !s.ok()) return s;
   if (o.threads < 1 || o.threads > 64) {
-    return invalid("threads", absl::StrCat(o.threads), "1 <= threads <= 64");
+    return invalid("threads", absl::StrCat(o.threads), "in [1, 64]");
   }
   if (o.approaches.empty()) return invalid("approaches", "{}", "not empty");
   for (Approach a : o.approaches) {
@@ -549,11 +549,11 @@ absl::StatusOr<ExperimentResult> RunExperiment(
   result.fcrbm_gibbs = fcrbm == nullptr ? 0
                        : options.generation.gibbs_iterations > 0
                            ? options.generation.gibbs_iterations
-                           : fcrbm->defaults.gibbs_iterations;
+                           : fcrbm->defaults.gibbs_iterations.value();
   result.hfcrbm_gibbs = hfcrbm == nullptr ? 0
                         : options.generation.gibbs_iterations > 0
                             ? options.generation.gibbs_iterations
-                            : hfcrbm->defaults.gibbs_iterations;
+                            : hfcrbm->defaults.gibbs_iterations.value();
 
   absl::StatusOr<ServedPlan> plan = PlanRuns(fcrbm, hfcrbm, options, &result);
   if (!plan.ok()) return plan.status();

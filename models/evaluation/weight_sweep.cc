@@ -12,41 +12,44 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "common/config_error.h"
 
 namespace stylemotion::evaluation {
 
 absl::Status Validate(const WeightSweepOptions& o) {
-  if (o.weights.empty()) return absl::InvalidArgumentError("no sweep weights");
-  for (double w : o.weights) {
-    if (!(w > 0 && w < 1)) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("sweep weight ", w, " is not in (0, 1)"));
+  auto invalid = [](const std::string& field, const std::string& value,
+                    const std::string& rule) {
+    return ConfigurationError(absl::StrCat("WeightSweepOptions::", field),
+                              value, rule);
+  };
+  if (o.weights.empty()) return invalid("weights", "{}", "not empty");
+  for (size_t i = 0; i < o.weights.size(); ++i) {
+    if (!(o.weights[i] > 0 && o.weights[i] < 1)) {
+      return invalid(absl::StrCat("weights[", i, "]"),
+                     absl::StrCat(o.weights[i]), "in (0, 1)");
     }
   }
-  if (o.approaches.empty()) {
-    return absl::InvalidArgumentError("no sweep approaches");
-  }
+  if (o.approaches.empty()) return invalid("approaches", "{}", "not empty");
   for (Approach a : o.approaches) {
     if (IsServed(a)) {
       // The cleanup moves the root only; the classifier never sees it.
-      return absl::InvalidArgumentError(absl::StrCat(
-          "sweep approach ", ApproachToString(a), " is a served row"));
+      return invalid("approaches", ApproachToString(a),
+                     "no served rows (they follow from `served`)");
     }
   }
   const std::set<std::string> distinct(o.styles.begin(), o.styles.end());
   if ((!o.styles.empty() && o.styles.size() < 2) ||
       distinct.size() != o.styles.size()) {
-    return absl::InvalidArgumentError(
-        "sweep needs at least 2 different styles");
+    return invalid("styles", absl::StrJoin(o.styles, ","),
+                   "empty (all) or at least 2 different styles");
   }
   if (!(o.seconds >= 2 && o.seconds <= 600)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("sweep seconds ", o.seconds, " not in [2, 600]"));
+    return invalid("seconds", absl::StrCat(o.seconds), "in [2, 600]");
   }
   if (absl::Status s = Validate(o.generation); !s.ok()) return s;
   if (o.threads < 1 || o.threads > 64) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("sweep threads = ", o.threads, "; must be in [1, 64]"));
+    return invalid("threads", absl::StrCat(o.threads), "in [1, 64]");
   }
   return absl::OkStatus();
 }

@@ -38,14 +38,18 @@ std::shared_ptr<const Matrix> SharedStyleGates(const FcrbmWeights& top) {
   return gates;
 }
 
+absl::StatusOr<GibbsCount> ResolveGibbs(const StyleModel& model,
+                                        const GeneratorOptions& o) {
+  return GibbsCount::Resolve(
+      o.gibbs_iterations, model.defaults.gibbs_iterations, "gibbs_iterations");
+}
+
 }  // namespace
 
 absl::Status Validate(const StyleModel& model, const GeneratorOptions& o) {
   if (absl::Status s = ValidateStyleVector(model, o.style); !s.ok()) return s;
-  if (o.gibbs_iterations < 0 || o.gibbs_iterations > kMaxGibbsIterations) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "gibbs_iterations = ", o.gibbs_iterations, "; must be in [0, ",
-        kMaxGibbsIterations, "] (0 = model default)"));
+  if (absl::StatusOr<GibbsCount> gibbs = ResolveGibbs(model, o); !gibbs.ok()) {
+    return gibbs.status();
   }
   if (!std::isfinite(o.init_noise) || o.init_noise > 10) {
     return absl::InvalidArgumentError(absl::StrCat(
@@ -104,13 +108,11 @@ absl::Status Validate(const StyleModel& model, const GeneratorOptions& o) {
 }
 
 Generator::Generator(std::shared_ptr<const StyleModel> model,
-                     const GeneratorOptions& options)
+                     const GeneratorOptions& options, GibbsCount gibbs)
     : model_(std::move(model)),
       options_(options),
       top_(model_->fcrbm),
-      gibbs_iterations_(options.gibbs_iterations > 0
-                            ? options.gibbs_iterations
-                            : model_->defaults.gibbs_iterations),
+      gibbs_iterations_(gibbs),
       init_noise_(options.init_noise >= 0 ? options.init_noise
                                           : model_->defaults.init_noise),
       rng_(options.rng_seed) {
@@ -125,8 +127,9 @@ absl::StatusOr<std::unique_ptr<Generator>> Generator::Create(
     std::shared_ptr<const StyleModel> model, const GeneratorOptions& options) {
   if (model == nullptr) return absl::InvalidArgumentError("no model");
   if (absl::Status s = Validate(*model, options); !s.ok()) return s;
+  const GibbsCount gibbs = *ResolveGibbs(*model, options);
   std::unique_ptr<Generator> generator(
-      new Generator(std::move(model), options));
+      new Generator(std::move(model), options, gibbs));
   if (absl::Status s = generator->Seed(); !s.ok()) return s;
   return generator;
 }
@@ -241,7 +244,7 @@ ChainSlot* Generator::PrepareStep(GeneratedFrame* frame) {
   if (paths_dirty_) RebuildPaths();
   frame->index = frame_index_;
   frame->style = style_in_effect_;
-  slot_.gibbs_iterations = gibbs_iterations_;
+  slot_.gibbs_iterations = gibbs_iterations_.value();
   slot_.mean_field = options_.mean_field;
   slot_.init_noise = init_noise_;
   slot_.rng = &rng_;

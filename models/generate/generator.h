@@ -1,6 +1,7 @@
-// A stateful per-session motion generator (model-notes section 4). It owns a
-// fixed history window, the style in effect and an RNG; memory does not grow
-// with stream length. No clocks and no I/O: the caller decides when to Step().
+// A stateful per-session motion generator (docs/design/models.md section 4). It
+// owns a fixed history window, the style in effect and an RNG; memory does not
+// grow with stream length. No clocks and no I/O: the caller decides when to
+// Step().
 //
 // Four modes: {FCRBM, HFCRBM} x {style-label, multi-path}. Multi-path runs one
 // path per style with weight > 0, each with its one-hot label, and blends their
@@ -102,14 +103,14 @@ class Generator {
 
  private:
   Generator(std::shared_ptr<const StyleModel> model,
-            const GeneratorOptions& options);
+            const GeneratorOptions& options, GibbsCount gibbs);
   absl::Status Seed();
   void AdvanceStyle();
   void RebuildPaths();
   std::shared_ptr<const StyleModel> model_;
   GeneratorOptions options_;
   const FcrbmWeights& top_;
-  int gibbs_iterations_;
+  GibbsCount gibbs_iterations_;
   float init_noise_;
   Rng rng_;
   int64_t frame_index_ = 0;

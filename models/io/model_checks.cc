@@ -442,12 +442,6 @@ absl::Status CheckGeneration(const StyleModel& model) {
     return absl::InvalidArgumentError(
         absl::StrCat("fps is ", model.fps, "; must be in (0, 1000]"));
   }
-  const int gibbs = model.defaults.gibbs_iterations;
-  if (gibbs < 1 || gibbs > kMaxGibbsIterations) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("defaults.gibbs_iterations is ", gibbs,
-                     "; must be in [1, ", kMaxGibbsIterations, "]"));
-  }
   const float noise = model.defaults.init_noise;
   if (!(noise >= 0 && noise <= 10)) {
     return absl::InvalidArgumentError(

@@ -189,7 +189,7 @@ pb::ModelFile ToProto(const StyleModel& model) {
   }
   file.set_fps(model.fps);
   file.mutable_defaults()->set_gibbs_iterations(
-      model.defaults.gibbs_iterations);
+      model.defaults.gibbs_iterations.value());
   file.mutable_defaults()->set_init_noise(model.defaults.init_noise);
 
   const Provenance& p = model.provenance;
@@ -531,7 +531,12 @@ absl::StatusOr<StyleModel> ParseModelFile(std::string_view std_bytes) {
   RETURN_IF_ERROR(
       InSection(kLoading, "seed clips", SeedClipsFromProto(file, &model)));
   model.fps = file.fps();
-  model.defaults.gibbs_iterations = file.defaults().gibbs_iterations();
+  absl::StatusOr<GibbsCount> gibbs = GibbsCount::Create(
+      file.defaults().gibbs_iterations(), "defaults.gibbs_iterations");
+  if (!gibbs.ok()) {
+    return InSection(kLoading, "generation settings", gibbs.status());
+  }
+  model.defaults.gibbs_iterations = *gibbs;
   model.defaults.init_noise = file.defaults().init_noise();
   ProvenanceFromProto(file.provenance(), &model.provenance);
 

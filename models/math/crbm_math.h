@@ -1,6 +1,6 @@
-// Batched conditionals of the (reduced) Gaussian-visible CRBM, model-notes
-// section 2. Every matrix has one row per case; outputs are resized as needed
-// and written with noalias products.
+// Batched conditionals of the (reduced) Gaussian-visible CRBM,
+// docs/design/models.md section 2. Every matrix has one row per case; outputs
+// are resized as needed and written with noalias products.
 #ifndef STYLEMOTION_MODELS_MATH_CRBM_MATH_H_
 #define STYLEMOTION_MODELS_MATH_CRBM_MATH_H_
 

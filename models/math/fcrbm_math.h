@@ -1,8 +1,7 @@
 // Batched conditionals of the style-gated FCRBM with shared feature-factor
-// weights, model-notes section 3 (../shared/docs/model-notes.md). Rows are
-// training cases, each may carry its own label. Training and the tests use
-// these; generation runs the same conditionals on packed weights in
-// batch_stepper.h.
+// weights, docs/design/models.md section 3. Rows are training cases, each may
+// carry its own label. Training and the tests use these; generation runs the
+// same conditionals on packed weights in batch_stepper.h.
 #ifndef STYLEMOTION_MODELS_MATH_FCRBM_MATH_H_
 #define STYLEMOTION_MODELS_MATH_FCRBM_MATH_H_
 

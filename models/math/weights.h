@@ -1,5 +1,6 @@
-// Plain weight structs of the three model families (model-notes sections 2 and
-// 3). They hold data only; the math lives in crbm_math.h and fcrbm_math.h.
+// Plain weight structs of the three model families (docs/design/models.md
+// sections 2 and 3). They hold data only; the math lives in crbm_math.h and
+// fcrbm_math.h.
 //
 // A "past" row concatenates the n previous frames newest first:
 // [v_{t-1} | v_{t-2} | ... | v_{t-n}], n * D values.

@@ -13,18 +13,15 @@
 
 #include "absl/status/statusor.h"
 #include "models/math/eigen_types.h"
-#include "models/motion/foot_contact.h"
 #include "models/math/interaction_cache.h"
-#include "models/mocap/skeleton.h"
 #include "models/math/packed_weights.h"
-#include "models/motion/preprocessing.h"
 #include "models/math/weights.h"
+#include "models/mocap/skeleton.h"
+#include "models/model/gibbs_count.h"
+#include "models/motion/foot_contact.h"
+#include "models/motion/preprocessing.h"
 
 namespace stylemotion {
-
-// The most Gibbs iterations per frame anything may run: a model's default, a
-// generator's option, a request.
-inline constexpr int kMaxGibbsIterations = 10000;
 
 enum class ModelKind { kFcrbm, kHfcrbm };
 const char* ModelKindToString(ModelKind kind);  // "fcrbm", "hfcrbm"
@@ -48,8 +45,8 @@ struct SeedClip {
 };
 
 struct GenerationDefaults {
-  int gibbs_iterations = 100;  // numGibbs in gen_sharefeatfac.m
-  float init_noise = 0.05f;    // v_t starts at v_{t-1} + init_noise * N(0, 1)
+  GibbsCount gibbs_iterations = GibbsCount::ReferenceDefault();
+  float init_noise = 0.05f;  // v_t starts at v_{t-1} + init_noise * N(0, 1)
 };
 
 // Where a model came from.

@@ -6,6 +6,8 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/string_view.h"
+#include "common/config_error.h"
 #include "models/motion/preprocessing.h"
 
 namespace stylemotion {
@@ -50,54 +52,48 @@ const std::array<const char*, kFootPoints>& FootPointBoneNames() {
   return names;
 }
 
-absl::Status Validate(const FootContactOptions& options) {
-  if (!(options.full_contact_metres >= 0) ||
-      !(options.no_contact_metres > options.full_contact_metres) ||
-      !std::isfinite(options.no_contact_metres)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("foot contact heights must satisfy 0 <= full (",
-                     options.full_contact_metres, ") < none (",
-                     options.no_contact_metres, ")"));
+absl::Status Validate(const FootContactOptions& o) {
+  auto invalid = [](absl::string_view field, double value,
+                    absl::string_view rule) {
+    return ConfigurationError(absl::StrCat("FootContactOptions::", field),
+                              absl::StrCat(value), rule);
+  };
+  if (!(o.full_contact_metres >= 0 && std::isfinite(o.full_contact_metres))) {
+    return invalid("full_contact_metres", o.full_contact_metres,
+                   "finite and >= 0");
   }
-  if (!(options.ground_quantile >= 0 && options.ground_quantile <= 0.5)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("foot contact ground_quantile ", options.ground_quantile,
-                     " is not in [0, 0.5]"));
+  if (!(o.no_contact_metres > o.full_contact_metres) ||
+      !std::isfinite(o.no_contact_metres)) {
+    return invalid("no_contact_metres", o.no_contact_metres,
+                   absl::StrCat("finite and > full_contact_metres (",
+                                o.full_contact_metres, ")"));
   }
-  if (!(options.lock_weight > 0 && options.lock_weight <= 1)) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "foot contact lock_weight ", options.lock_weight, " is not in (0, 1]"));
+  if (!(o.ground_quantile >= 0 && o.ground_quantile <= 0.5)) {
+    return invalid("ground_quantile", o.ground_quantile, "in [0, 0.5]");
   }
-  if (!(options.max_lock_slip_metres > 0) ||
-      !std::isfinite(options.max_lock_slip_metres)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("foot contact max_lock_slip_metres ",
-                     options.max_lock_slip_metres, " must be finite and > 0"));
+  if (!(o.lock_weight > 0 && o.lock_weight <= 1)) {
+    return invalid("lock_weight", o.lock_weight, "in (0, 1]");
   }
-  if (!(options.heading_average_seconds >= 0.1 &&
-        options.heading_average_seconds <= 10) ||
-      !(options.speed_average_seconds > 0 &&
-        options.speed_average_seconds <= 10)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("foot contact heading_average_seconds ",
-                     options.heading_average_seconds,
-                     " must be in [0.1, 10] and speed_average_seconds ",
-                     options.speed_average_seconds, " in (0, 10]"));
+  if (!(o.max_lock_slip_metres > 0) || !std::isfinite(o.max_lock_slip_metres)) {
+    return invalid("max_lock_slip_metres", o.max_lock_slip_metres,
+                   "finite and > 0");
   }
-  if (!(options.min_speed_fraction >= 0 && options.min_speed_fraction <= 1)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("foot contact min_speed_fraction ",
-                     options.min_speed_fraction, " is not in [0, 1]"));
+  if (!(o.heading_average_seconds >= 0.1 && o.heading_average_seconds <= 10)) {
+    return invalid("heading_average_seconds", o.heading_average_seconds,
+                   "in [0.1, 10]");
   }
-  if (!(options.lock_delay_seconds >= 0 && options.lock_delay_seconds <= 10)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("foot contact lock_delay_seconds ",
-                     options.lock_delay_seconds, " is not in [0, 10]"));
+  if (!(o.speed_average_seconds > 0 && o.speed_average_seconds <= 10)) {
+    return invalid("speed_average_seconds", o.speed_average_seconds,
+                   "in (0, 10]");
   }
-  if (!(options.release_seconds >= 0 && options.release_seconds <= 10)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("foot contact release_seconds ", options.release_seconds,
-                     " is not in [0, 10]"));
+  if (!(o.min_speed_fraction >= 0 && o.min_speed_fraction <= 1)) {
+    return invalid("min_speed_fraction", o.min_speed_fraction, "in [0, 1]");
+  }
+  if (!(o.lock_delay_seconds >= 0 && o.lock_delay_seconds <= 10)) {
+    return invalid("lock_delay_seconds", o.lock_delay_seconds, "in [0, 10]");
+  }
+  if (!(o.release_seconds >= 0 && o.release_seconds <= 10)) {
+    return invalid("release_seconds", o.release_seconds, "in [0, 10]");
   }
   return absl::OkStatus();
 }

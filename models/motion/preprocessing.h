@@ -1,6 +1,6 @@
 // Preprocessing between pose rows (mocap/skeleton.h) and model features, after
-// Taylor's preprocess1/preprocess2 (model-notes 1.2-1.4) and its exact inverse
-// (postprocess1/2).
+// Taylor's preprocess1/preprocess2 (docs/design/models.md 1.2-1.4) and its
+// exact inverse (postprocess1/2).
 //
 // Body-centred channels: a pose row with its 6 root channels replaced by
 //   [tilt_forward, tilt_right, heading_change, forward_speed, lateral_speed,

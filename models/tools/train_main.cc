@@ -115,10 +115,10 @@ int Fail(const absl::Status& status) {
 // What can be checked before any data is read or any epoch runs, so a bad flag
 // fails in a second rather than after an hour of training.
 absl::Status CheckFlagsBeforeTraining(const std::string& out) {
-  const int gibbs = absl::GetFlag(FLAGS_gibbs);
-  if (gibbs < 1 || gibbs > kMaxGibbsIterations) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "--gibbs=", gibbs, " must be in [1, ", kMaxGibbsIterations, "]"));
+  if (absl::StatusOr<GibbsCount> gibbs =
+          GibbsCount::Create(absl::GetFlag(FLAGS_gibbs), "--gibbs");
+      !gibbs.ok()) {
+    return gibbs.status();
   }
   const double init_noise = absl::GetFlag(FLAGS_init_noise);
   if (!(init_noise >= 0 && init_noise <= 10)) {
@@ -274,7 +274,9 @@ int Run(int argc, char** argv, const std::string& command) {
   model.style_names = data->style_names;
   model.seed_clips = data->seed_clips;
   model.fps = data->fps;
-  model.defaults.gibbs_iterations = absl::GetFlag(FLAGS_gibbs);
+  // Checked by CheckFlagsBeforeTraining.
+  model.defaults.gibbs_iterations =
+      *GibbsCount::Create(absl::GetFlag(FLAGS_gibbs), "--gibbs");
   model.defaults.init_noise =
       static_cast<float>(absl::GetFlag(FLAGS_init_noise));
   Provenance& p = model.provenance;

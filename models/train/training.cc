@@ -5,9 +5,12 @@
 #include <chrono>
 #include <cmath>
 #include <numeric>
+#include <string>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/string_view.h"
+#include "common/config_error.h"
 #include "common/status_macros.h"
 #include "models/math/activation.h"
 #include "models/math/crbm_math.h"
@@ -23,12 +26,48 @@ struct Case {
   int frame;
 };
 
-#define SM_OPTION_CHECK(cond, name, value)                             \
-  if (!(cond)) {                                                       \
-    return absl::InvalidArgumentError(                                 \
-        absl::StrCat("Invalid training options: ", name, " = ", value, \
-                     ". Violated constraint: " #cond));                \
+// Checks the fields of one options struct and keeps the first violation,
+// naming the field "<options>::<field>".
+class OptionRules {
+ public:
+  explicit OptionRules(absl::string_view options) : options_(options) {}
+
+  template <typename T>
+  void Require(bool ok, absl::string_view field, T value,
+               absl::string_view rule) {
+    if (ok || !status_.ok()) return;
+    status_ = ConfigurationError(absl::StrCat(options_, "::", field),
+                                 absl::StrCat(value), rule);
   }
+  absl::Status status() const { return status_; }
+
+ private:
+  std::string options_;
+  absl::Status status_;
+};
+
+// The rules both trainers' options share.
+template <typename Options>
+void RequireCommonOptions(const Options& o, OptionRules* rules) {
+  rules->Require(o.order >= 1 && o.order <= 1000, "order", o.order,
+                 "in [1, 1000]");
+  rules->Require(o.num_hidden >= 1 && o.num_hidden <= 100000, "num_hidden",
+                 o.num_hidden, "in [1, 100000]");
+  rules->Require(o.epochs >= 1 && o.epochs <= 1000000, "epochs", o.epochs,
+                 "in [1, 1000000]");
+  rules->Require(o.batch_size >= 1 && o.batch_size <= 100000, "batch_size",
+                 o.batch_size, "in [1, 100000]");
+  rules->Require(o.cd_steps >= 1 && o.cd_steps <= 1000, "cd_steps", o.cd_steps,
+                 "in [1, 1000]");
+  rules->Require(std::isfinite(o.weight_decay) && o.weight_decay >= 0,
+                 "weight_decay", o.weight_decay, "finite and >= 0");
+  rules->Require(o.momentum >= 0 && o.momentum < 1, "momentum", o.momentum,
+                 "in [0, 1)");
+  rules->Require(std::isfinite(o.past_noise) && o.past_noise >= 0, "past_noise",
+                 o.past_noise, "finite and >= 0");
+  rules->Require(o.threads >= 1 && o.threads <= 256, "threads", o.threads,
+                 "in [1, 256]");
+}
 
 // Every valid frame of every sequence, stylistically balanced if asked,
 // permuted once before training as preprocess2.m does.
@@ -138,41 +177,22 @@ void MixPasts(float max_mix, Rng* rng, Matrix* past, Matrix* unmixed) {
 
 // Upper bounds keep a typo (--hidden=2000000000) from reaching the allocator.
 absl::Status Validate(const CrbmTrainingOptions& o) {
-  SM_OPTION_CHECK(o.order >= 1 && o.order <= 1000, "order", o.order);
-  SM_OPTION_CHECK(o.num_hidden >= 1 && o.num_hidden <= 100000, "num_hidden",
-                  o.num_hidden);
-  SM_OPTION_CHECK(o.epochs >= 1 && o.epochs <= 1000000, "epochs", o.epochs);
-  SM_OPTION_CHECK(o.batch_size >= 1 && o.batch_size <= 100000, "batch_size",
-                  o.batch_size);
-  SM_OPTION_CHECK(o.cd_steps >= 1 && o.cd_steps <= 1000, "cd_steps",
-                  o.cd_steps);
-  SM_OPTION_CHECK(std::isfinite(o.learning_rate) && o.learning_rate > 0,
-                  "learning_rate", o.learning_rate);
-  SM_OPTION_CHECK(std::isfinite(o.weight_decay) && o.weight_decay >= 0,
-                  "weight_decay", o.weight_decay);
-  SM_OPTION_CHECK(o.momentum >= 0 && o.momentum < 1, "momentum", o.momentum);
-  SM_OPTION_CHECK(std::isfinite(o.past_noise) && o.past_noise >= 0,
-                  "past_noise", o.past_noise);
-  SM_OPTION_CHECK(o.threads >= 1 && o.threads <= 256, "threads", o.threads);
-  return absl::OkStatus();
+  OptionRules rules("CrbmTrainingOptions");
+  RequireCommonOptions(o, &rules);
+  rules.Require(std::isfinite(o.learning_rate) && o.learning_rate > 0,
+                "learning_rate", o.learning_rate, "finite and > 0");
+  return rules.status();
 }
 
 absl::Status Validate(const FcrbmTrainingOptions& o) {
-  SM_OPTION_CHECK(o.order >= 1 && o.order <= 1000, "order", o.order);
-  SM_OPTION_CHECK(o.num_hidden >= 1 && o.num_hidden <= 100000, "num_hidden",
-                  o.num_hidden);
-  SM_OPTION_CHECK(o.num_factors >= 1 && o.num_factors <= 100000, "num_factors",
-                  o.num_factors);
-  SM_OPTION_CHECK(o.num_features >= 1 && o.num_features <= 100000,
-                  "num_features", o.num_features);
-  SM_OPTION_CHECK(o.epochs >= 1 && o.epochs <= 1000000, "epochs", o.epochs);
-  SM_OPTION_CHECK(o.batch_size >= 1 && o.batch_size <= 100000, "batch_size",
-                  o.batch_size);
-  SM_OPTION_CHECK(o.cd_steps >= 1 && o.cd_steps <= 1000, "cd_steps",
-                  o.cd_steps);
-  SM_OPTION_CHECK(std::isfinite(o.gate_init_scale) && o.gate_init_scale > 0 &&
-                      o.gate_init_scale <= 10,
-                  "gate_init_scale", o.gate_init_scale);
+  OptionRules rules("FcrbmTrainingOptions");
+  RequireCommonOptions(o, &rules);
+  rules.Require(o.num_factors >= 1 && o.num_factors <= 100000, "num_factors",
+                o.num_factors, "in [1, 100000]");
+  rules.Require(o.num_features >= 1 && o.num_features <= 100000, "num_features",
+                o.num_features, "in [1, 100000]");
+  rules.Require(o.gate_init_scale > 0 && o.gate_init_scale <= 10,
+                "gate_init_scale", o.gate_init_scale, "in (0, 10]");
   for (const auto& [name, rate] :
        {std::pair<const char*, float>{"learning_rate_factors",
                                       o.learning_rate_factors},
@@ -180,16 +200,12 @@ absl::Status Validate(const FcrbmTrainingOptions& o) {
         {"learning_rate_past_b", o.learning_rate_past_b},
         {"learning_rate_labels", o.learning_rate_labels},
         {"learning_rate_biases", o.learning_rate_biases}}) {
-    SM_OPTION_CHECK(std::isfinite(rate) && rate >= 0, name, rate);
+    rules.Require(std::isfinite(rate) && rate >= 0, name, rate,
+                  "finite and >= 0");
   }
-  SM_OPTION_CHECK(std::isfinite(o.weight_decay) && o.weight_decay >= 0,
-                  "weight_decay", o.weight_decay);
-  SM_OPTION_CHECK(o.momentum >= 0 && o.momentum < 1, "momentum", o.momentum);
-  SM_OPTION_CHECK(std::isfinite(o.past_noise) && o.past_noise >= 0,
-                  "past_noise", o.past_noise);
-  SM_OPTION_CHECK(o.past_mix >= 0 && o.past_mix <= 1, "past_mix", o.past_mix);
-  SM_OPTION_CHECK(o.threads >= 1 && o.threads <= 256, "threads", o.threads);
-  return absl::OkStatus();
+  rules.Require(o.past_mix >= 0 && o.past_mix <= 1, "past_mix", o.past_mix,
+                "in [0, 1]");
+  return rules.status();
 }
 
 namespace {
@@ -476,7 +492,8 @@ double FcrbmContrastiveDivergence(const FcrbmWeights& w, const Batch& batch,
     }
   }
 
-  // Statistics use probabilities in both phases ("smoothed"), model-notes 3.3.
+  // Statistics use probabilities in both phases ("smoothed"),
+  // docs/design/models.md 3.3.
   const Matrix& v0 = batch.visible;
   const Matrix& q0 = p->positive_probs;
   const Matrix& v1 = p->negative_visible;

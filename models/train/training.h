@@ -1,7 +1,7 @@
 // Contrastive-divergence training of the CRBM and the FCRBM over sets of
-// sequences, following Taylor's code (model-notes sections 1.4, 2.2, 3.3).
-// Mini-batch windows never cross a sequence boundary: a case is a frame whose
-// `order` predecessors lie in the same sequence.
+// sequences, following Taylor's code (docs/design/models.md sections 1.4, 2.2,
+// 3.3). Mini-batch windows never cross a sequence boundary: a case is a frame
+// whose `order` predecessors lie in the same sequence.
 #ifndef STYLEMOTION_MODELS_TRAIN_TRAINING_H_
 #define STYLEMOTION_MODELS_TRAIN_TRAINING_H_
 

@@ -65,8 +65,9 @@ TEST(ValidateLiveSessionOptions, NamesTheOffendingField) {
   EXPECT_TRUE(Validate(options).ok());
   options.raw_motion = true;
   EXPECT_THAT(Validate(options).message(),
-              HasSubstr("hold_planted_feet = true; a stage of the foot-contact "
-                        "cleanup, which raw_motion turns off"));
+              HasSubstr("LiveSession::Options::hold_planted_feet = true"));
+  EXPECT_THAT(Validate(options).message(),
+              HasSubstr("Violated constraint: false with raw_motion"));
 }
 
 TEST(ToOpenRequest, CarriesEveryOption) {

@@ -263,6 +263,9 @@ TEST(Percentile, UsesNearestRank) {
   EXPECT_EQ(Percentile({7}, 50), 7);
   EXPECT_EQ(Percentile({7}, 99), 7);
   EXPECT_EQ(Percentile({}, 99), 0);
+  // The samples need not be sorted.
+  EXPECT_EQ(Percentile({9, 1, 5, 3, 7}, 50), 5);
+  EXPECT_EQ(Percentile({9, 1, 5, 3, 7}, 100), 9);
   // 10 samples: p50 is the 5th, p95 and p99 the 10th.
   const std::vector<double> ten = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10};
   EXPECT_EQ(Percentile(ten, 50), 5);

@@ -153,7 +153,9 @@ void BM_BatchStep(benchmark::State& state, ModelKind kind,
     benchmark::DoNotOptimize(frames.back().pose.data());
   }
   const double flops =
-      2 * NotesMacsPerFrame(*model, paths, model->defaults.gibbs_iterations) *
+      2 *
+      NotesMacsPerFrame(*model, paths,
+                        model->defaults.gibbs_iterations.value()) *
       sessions;
   state.counters["rows"] = sessions * paths;
   state.counters["MFLOP/step"] = flops / 1e6;

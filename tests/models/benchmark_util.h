@@ -1,5 +1,5 @@
 // Shared by the generation benchmarks: loading the default models and
-// model-notes FLOP accounting.
+// docs/design/models.md FLOP accounting.
 #ifndef STYLEMOTION_TESTS_MODELS_BENCHMARK_UTIL_H_
 #define STYLEMOTION_TESTS_MODELS_BENCHMARK_UTIL_H_
 
@@ -8,8 +8,8 @@
 #include <memory>
 #include <string>
 
-#include "models/model/model.h"
 #include "models/io/model_file.h"
+#include "models/model/model.h"
 
 namespace stylemotion {
 
@@ -40,9 +40,9 @@ inline std::shared_ptr<const StyleModel> LoadDefaultModel(ModelKind kind) {
   return slot;
 }
 
-// Multiply-accumulates per frame by model-notes section 6 (S paths; the past
-// projections counted per path as the notes do). This is the factored chain's
-// work; a chain that runs collapsed (interaction_cache.h) does fewer.
+// Multiply-accumulates per frame by docs/design/models.md section 6 (S paths;
+// the past projections counted per path as the notes do). This is the factored
+// chain's work; a chain that runs collapsed (interaction_cache.h) does fewer.
 inline double NotesMacsPerFrame(const StyleModel& m, int paths, int gibbs) {
   const FcrbmWeights& w = m.fcrbm;
   const double n = w.order, v = w.num_visible(), h = w.num_hidden(),

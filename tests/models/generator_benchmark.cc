@@ -1,6 +1,6 @@
 // Time per generated frame of one session, for each of the four modes, on the
-// default models. Prints the model-notes FLOP count per frame and the GFLOP/s
-// achieved.
+// default models. Prints the docs/design/models.md FLOP count per frame and the
+// GFLOP/s achieved.
 //
 //   build/tests/models/generator_benchmark --benchmark_counters_tabular=true
 //
@@ -12,9 +12,9 @@
 #include <vector>
 
 #include "benchmark/benchmark.h"
-#include "models/motion/foot_contact.h"
 #include "models/generate/generator.h"
 #include "models/io/model_file.h"
+#include "models/motion/foot_contact.h"
 #include "tests/models/benchmark_util.h"
 
 namespace stylemotion {

@@ -19,8 +19,8 @@
 #include "gmock/gmock.h"
 #include "google/protobuf/stubs/logging.h"
 #include "gtest/gtest.h"
-#include "models/model/model.h"
 #include "models/io/model_file.pb.h"
+#include "models/model/model.h"
 
 namespace stylemotion {
 namespace {
@@ -128,7 +128,7 @@ StyleModel MakeModel(ModelKind kind, bool reduced_bottom = true,
       {"march_seed", 0, RandomMatrix(frames, kVisible, &rng)},
       {"walk_seed", 1, RandomMatrix(frames + 2, kVisible, &rng)}};
   model.fps = 30;
-  model.defaults = {50, 0.1f};
+  model.defaults = {*GibbsCount::Create(50, "test"), 0.1f};
 
   Provenance& p = model.provenance;
   p.trainer_command = "stylemotion_train --model=hfcrbm --epochs=2";
@@ -217,7 +217,8 @@ void ExpectSameModel(const StyleModel& a, const StyleModel& b) {
                        "seed frames");
   }
   EXPECT_EQ(a.fps, b.fps);
-  EXPECT_EQ(a.defaults.gibbs_iterations, b.defaults.gibbs_iterations);
+  EXPECT_EQ(a.defaults.gibbs_iterations.value(),
+            b.defaults.gibbs_iterations.value());
   EXPECT_EQ(a.defaults.init_noise, b.defaults.init_noise);
 
   const Provenance& p = a.provenance;
@@ -802,15 +803,17 @@ TEST(ModelFileTest, ANonPositiveFpsIsRejected) {
 // The defaults must lie within what GeneratorOptions accepts: a model file
 // must not be able to hang the generator.
 TEST(ModelFileTest, GenerationDefaultsOutsideTheGeneratorsLimitsAreRejected) {
+  // A GibbsCount cannot hold an out-of-range count, so only a file can.
+  for (int gibbs : {0, 2000000000}) {
+    pb::ModelFile file =
+        ToProto(SerializeModelFile(MakeModel(ModelKind::kFcrbm)));
+    file.mutable_defaults()->set_gibbs_iterations(gibbs);
+    EXPECT_EQ(Message(ParseStatus(Seal(file))),
+              absl::StrCat("error loading model generation settings: "
+                           "defaults.gibbs_iterations = ",
+                           gibbs, "; must be in [1, 10000]"));
+  }
   StyleModel model = MakeModel(ModelKind::kFcrbm);
-  model.defaults.gibbs_iterations = 0;
-  ExpectRejected(model, "generation settings",
-                 "defaults.gibbs_iterations is 0; must be in [1, 10000]");
-  model.defaults.gibbs_iterations = 2000000000;
-  ExpectRejected(
-      model, "generation settings",
-      "defaults.gibbs_iterations is 2000000000; must be in [1, 10000]");
-  model.defaults.gibbs_iterations = 10;
   model.defaults.init_noise = 1e30f;
   ExpectRejected(model, "generation settings",
                  "defaults.init_noise is 1e+30; must be in [0, 10]");

@@ -51,7 +51,7 @@ inline std::shared_ptr<const StyleModel> SmallModel(ModelKind kind) {
   model->style_names = data.style_names;
   model->seed_clips = data.seed_clips;
   model->fps = data.fps;
-  model->defaults.gibbs_iterations = 10;
+  model->defaults.gibbs_iterations = *GibbsCount::Create(10, "test");
   SequenceSet top = data.sequences;
   if (kind == ModelKind::kHfcrbm) {
     CrbmTrainingOptions bottom;

@@ -10,8 +10,8 @@
 #include <string>
 
 #include "gtest/gtest.h"
-#include "models/mocap/bvh.h"
 #include "models/io/model_file.h"
+#include "models/mocap/bvh.h"
 #include "tests/models/test_util.h"
 
 namespace stylemotion {
@@ -120,7 +120,7 @@ TEST_F(ToolsTest, EveryBadArgumentGetsOneClearLineAndANonZeroExit) {
   // Flags the trainer can check up front fail before any data is read.
   const std::pair<std::string, std::string> train_cases[] = {
       {" --gibbs=2000000000 --out=" + (dir_ / "y.smm").string(),
-       "--gibbs=2000000000 must be in [1, 10000]"},
+       "--gibbs = 2000000000; must be in [1, 10000]"},
       {" --init_noise=nan --out=" + (dir_ / "y.smm").string(),
        "--init_noise=nan"},
       {" --drop_rate=2147483647 --out=" + (dir_ / "y.smm").string(),

@@ -5,6 +5,8 @@
 #include <random>
 #include <vector>
 
+#include "absl/strings/str_cat.h"
+#include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "models/generate/generator.h"
 #include "models/mocap/skeleton.h"
@@ -14,6 +16,7 @@
 namespace stylemotion::server {
 namespace {
 
+using ::testing::HasSubstr;
 using testing::LoadModels;
 
 Vec3 ToVec3(const v1::Vec3& v) { return Vec3(v.x(), v.y(), v.z()); }
@@ -232,6 +235,34 @@ TEST(SessionConfigFromProto, DefaultsAreMultiPathRealTimeNative) {
 
 // The cleanup's root stage by default, its leg stage on request, neither with
 // raw_motion or for a model without feet; asking for both is an error.
+// The request's 0 is resolved once, here, and the resolved count (the model's
+// default included) is what the session limit applies to.
+TEST(SessionConfigFromProto, GibbsCountIsResolvedAndLimitedAtTheBoundary) {
+  std::unique_ptr<ModelRegistry> registry = LoadModels();
+  ASSERT_NE(registry, nullptr);
+  v1::SessionRequest request = testing::OpenRequest("march");
+  v1::OpenSession& open = *request.mutable_open();
+  open.set_gibbs_iterations(0);
+  const HostedModel* hosted = registry->Find(open.model_id());
+  ASSERT_NE(hosted, nullptr);
+  const int model_default = hosted->model->defaults.gibbs_iterations.value();
+  auto config = SessionConfigFromProto(open, *registry);
+  ASSERT_TRUE(config.ok()) << config.status();
+  EXPECT_EQ(config->generator.gibbs_iterations, model_default);
+
+  config = SessionConfigFromProto(open, *registry, model_default - 1);
+  EXPECT_EQ(config.status().code(), absl::StatusCode::kOutOfRange);
+  EXPECT_THAT(std::string(config.status().message()),
+              HasSubstr(absl::StrCat("open.gibbs_iterations = 0 (the model's "
+                                     "default, ",
+                                     model_default, ") exceeds")));
+
+  open.set_gibbs_iterations(7);
+  config = SessionConfigFromProto(open, *registry, model_default - 1);
+  ASSERT_TRUE(config.ok()) << config.status();
+  EXPECT_EQ(config->generator.gibbs_iterations, 7);
+}
+
 TEST(SessionConfigFromProto, FootContactCleanupFollowsTheRequestAndTheModel) {
   std::unique_ptr<ModelRegistry> registry = LoadModels();
   ASSERT_NE(registry, nullptr);

@@ -47,7 +47,7 @@ add_test(NAME models_evaluation_tool_names_the_bad_seed_position
          COMMAND stylemotion-evaluate --data_dir=${STYLEMOTION_DATA_DIR}
                  --seed_position=2)
 set_tests_properties(models_evaluation_tool_names_the_bad_seed_position PROPERTIES
-                     PASS_REGULAR_EXPRESSION "seed_position = 2; must be in \\[0, 1\\]")
+                     PASS_REGULAR_EXPRESSION "GenerationSettings::seed_position = 2\\. Violated constraint: in \\[0, 1\\]")
 
 # --posterior_pairs end to end: one pair, both plots written.
 set(posterior_work_dir "${CMAKE_BINARY_DIR}/test_work/models_evaluation_tool_posteriors")

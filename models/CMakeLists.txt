@@ -14,6 +14,7 @@ add_library(stylemotion_models
   motion/heading_hold.cc
   motion/leg_ik.cc
   motion/pose_smoothing.cc
+  motion/steering.cc
   motion/preprocessing.cc
   model/model.cc
   model/gibbs_count.cc

@@ -169,6 +169,16 @@ absl::Status Generator::Seed() {
   return absl::OkStatus();
 }
 
+absl::Status Generator::SetGoal(const LocomotionGoal& goal) {
+  if (!foot_cleanup_.has_value()) {
+    return absl::FailedPreconditionError(
+        "a locomotion goal steers the served cleanup's heading hold; this "
+        "stream has no cleanup (raw motion, or a model without feet)");
+  }
+  foot_cleanup_->SetGoal(goal);
+  return absl::OkStatus();
+}
+
 void Generator::SetStyle(const StyleTarget& target) {
   assert(static_cast<int>(target.weights().size()) == model_->num_styles());
   ramp_target_ = target.weights();
@@ -280,7 +290,11 @@ void Generator::FinishStep(GeneratedFrame* frame) {
   frame->pose.resize(body_centred_.size());
   root_.Next(body_centred_.data(), static_cast<int>(body_centred_.size()),
              frame->pose.data());
-  if (foot_cleanup_.has_value()) foot_cleanup_->Apply(frame->pose.data());
+  if (foot_cleanup_.has_value()) {
+    foot_cleanup_->Apply(frame->pose.data());
+    frame->locomotion = foot_cleanup_->steering().state();
+    frame->arrived = foot_cleanup_->steering().arrived();
+  }
 
   ++frame_index_;
   AdvanceStyle();

@@ -60,6 +60,10 @@ struct GeneratedFrame {
   std::vector<float> style;  // weights in effect for this frame
   Vector features;           // normalised features (num_features)
   std::vector<double> pose;  // pose row: root position, root and joint exp-maps
+  // With the served cleanup: what the walk is doing, and whether this frame
+  // reached a kWalkTo goal (steering.h).
+  LocomotionState locomotion = LocomotionState::kWalking;
+  bool arrived = false;
 };
 
 absl::Status Validate(const StyleModel& model, const GeneratorOptions& options);
@@ -74,6 +78,11 @@ class Generator {
   // otherwise the next frame uses the target. The target must be of this
   // generator's model.
   void SetStyle(const StyleTarget& target);
+  // Steers the served walk from the next frame on (steering.h). Needs the
+  // foot-contact cleanup (GeneratorOptions::foot_contact_cleanup):
+  // FAILED_PRECONDITION without it.
+  absl::Status SetGoal(const LocomotionGoal& goal);
+  bool steerable() const { return foot_cleanup_.has_value(); }
   // The same from unchecked values (StyleTarget::Create's errors).
   absl::Status SetStyle(const std::vector<float>& style,
                         double ramp_seconds = 0);

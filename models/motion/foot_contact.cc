@@ -95,6 +95,16 @@ absl::Status Validate(const FootContactOptions& o) {
   if (!(o.release_seconds >= 0 && o.release_seconds <= 10)) {
     return invalid("release_seconds", o.release_seconds, "in [0, 10]");
   }
+  const SteeringOptions& steer = o.steering;
+  if (!(steer.max_turn_degrees_per_second > 0 &&
+        steer.max_turn_degrees_per_second <= 720)) {
+    return invalid("steering.max_turn_degrees_per_second",
+                   steer.max_turn_degrees_per_second, "in (0, 720]");
+  }
+  if (!(steer.turning_degrees >= 0 && steer.turning_degrees <= 180)) {
+    return invalid("steering.turning_degrees", steer.turning_degrees,
+                   "in [0, 180]");
+  }
   return absl::OkStatus();
 }
 
@@ -153,7 +163,8 @@ FootContactCleanup::FootContactCleanup(
       // Bounded, so that invalid options or calibrations (with which frames
       // pass through) cannot size the heading window.
       heading_(Within(calibration.fps, 1, 1000),
-               Within(options.heading_average_seconds, 0.1, 10)) {
+               Within(options.heading_average_seconds, 0.1, 10)),
+      steering_(Within(calibration.fps, 1, 1000), options.steering) {
   const std::set<int> needed = FootChain(skeleton_, calibration_.bones);
   // A calibration not made by CalibrateFootContact for this skeleton may name
   // a chain too long for ChainPose, and options may be invalid: then Apply
@@ -226,7 +237,12 @@ void FootContactCleanup::Apply(double* pose_row) {
       return;
     }
   }
-  if (options_.hold_heading) heading_.Apply(pose_row);
+  if (options_.hold_heading) {
+    if (heading_.holding()) {
+      heading_.TurnTo(steering_.NextHeading(heading_.held_heading()));
+    }
+    heading_.Apply(pose_row);
+  }
   ChainPose pose;
   Kinematics(pose_row, &pose);
   std::array<double, kFootPoints> weights;
@@ -240,6 +256,9 @@ void FootContactCleanup::Apply(double* pose_row) {
     HoldPlantedFeet(pose, weights, pose_row);
   }
   if (options_.smooth_pose) smoother_.Apply(pose_row);
+  if (options_.hold_heading && heading_.holding()) {
+    steering_.Observe(pose_row[0], pose_row[2], heading_.held_heading());
+  }
 }
 
 void FootContactCleanup::MoveRoot(

@@ -14,10 +14,11 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "models/math/eigen_types.h"
+#include "models/mocap/skeleton.h"
 #include "models/motion/heading_hold.h"
 #include "models/motion/leg_ik.h"
-#include "models/mocap/skeleton.h"
 #include "models/motion/pose_smoothing.h"
+#include "models/motion/steering.h"
 
 namespace stylemotion {
 
@@ -53,6 +54,8 @@ struct FootContactOptions {
   // Stage 0: hold the heading (heading_hold.h), before the root stage.
   bool hold_heading = true;
   double heading_average_seconds = 1.0;
+  // Goals turn the heading held (steering.h); needs hold_heading.
+  SteeringOptions steering;
   // Root stage: keep the model's pace. The feet shape the root's motion
   // within a step; while the legs step, the root's mean ground velocity over
   // about `speed_average_seconds` (exponential means), along the model's, is
@@ -95,6 +98,12 @@ class FootContactCleanup {
   // frame passes through unchanged, and so does a frame with a non-finite
   // value, after which the stream starts afresh.
   void Apply(double* pose_row);
+
+  // A locomotion goal from the next frame on (with hold_heading; otherwise
+  // ignored). The first second of a stream walks straight: the heading hold
+  // needs it to know the heading.
+  void SetGoal(const LocomotionGoal& goal) { steering_.SetGoal(goal); }
+  const Steering& steering() const { return steering_; }
 
   // Forgets the stream (the next frame passes through).
   void Reset() {
@@ -146,6 +155,7 @@ class FootContactCleanup {
   const FootContactOptions options_;
   PoseSmoother smoother_;
   HeadingHold heading_;
+  Steering steering_;
   // keep_model_speed: exponential means of the model's and the feet's root
   // displacement per frame, and their weight per frame.
   Vec3 model_velocity_ = Vec3::Zero(), feet_velocity_ = Vec3::Zero();

@@ -40,6 +40,13 @@ class HeadingHold {
   // The correction applied to the last frame (radians).
   double correction() const { return correction_; }
 
+  // Whether a heading is held yet (after the stream's first window).
+  bool holding() const { return has_target_; }
+  // The mean heading held (unwrapped, radians); valid while holding().
+  double held_heading() const { return base_ + target_; }
+  // Holds `heading` from the next frame on (steering.h); while holding().
+  void TurnTo(double heading) { target_ = heading - base_; }
+
  private:
   std::vector<double> window_;  // last headings, unwrapped (ring buffer)
   int filled_ = 0, next_ = 0;

@@ -5,11 +5,13 @@
 add_library(stylemotion_client
   bvh_recorder.cc
   client.cc
+  locomotion_goals.cc
   percentile.cc
   style_schedule.cc
   style_sender.cc
   tls_credentials.cc
   types.cc
+  waypoint_course.cc
 )
 target_include_directories(stylemotion_client PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(stylemotion_client

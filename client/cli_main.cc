@@ -41,6 +41,7 @@
 #include "client/style_sender.h"
 #include "client/tls_flags.h"
 #include "client/types.h"
+#include "client/waypoint_course.h"
 #include "common/file_util.h"
 #include "common/program_usage.h"
 
@@ -82,6 +83,10 @@ ABSL_FLAG(absl::Duration, bake_timeout, absl::Minutes(5),
           "bake: deadline of the bake call (a long clip with many Gibbs "
           "iterations takes a while)");
 ABSL_FLAG(bool, status, true, "stream: show the live status line on stderr");
+ABSL_FLAG(std::string, go_to, "",
+          "stream: walk a course of ground points 'x,z;x,z;...' in the "
+          "session's coordinates ((x, y) for unreal), each after the last is "
+          "reached");
 
 namespace stylemotion::client {
 namespace {
@@ -95,7 +100,7 @@ constexpr char kUsage[] =
     "\\\n"
     "      [--fast] [--mode=multipath|label] [--record=out.bvh] [--seed=N] \\\n"
     "      [--gibbs=N] [--raw_motion | --hold_planted_feet] \\\n"
-    "      [--coordinates=native|unity|unreal]\n"
+    "      [--coordinates=native|unity|unreal] [--go_to='x,z;x,z']\n"
     "  stylemotion bake --model=default_hfcrbm --style march=1 [--at ...] \\\n"
     "      --duration=10s --out=clip.bvh [--bake_timeout=5m]\n"
     "\n"
@@ -297,6 +302,7 @@ struct StreamPlan {
   CommonArgs args;
   std::string record_path;
   bool fast = false;
+  std::optional<WaypointCourse> course;  // --go_to
 };
 
 // Parses and checks the flags; 0 or the exit code of a usage error.
@@ -310,6 +316,17 @@ int PlanStream(const StyleSchedule& schedule, StreamPlan* plan) {
   }
   plan->record_path = absl::GetFlag(FLAGS_record);
   plan->fast = absl::GetFlag(FLAGS_fast);
+  if (const std::string go_to = absl::GetFlag(FLAGS_go_to); !go_to.empty()) {
+    absl::StatusOr<WaypointCourse> course =
+        WaypointCourse::Parse(go_to, args.coordinates);
+    if (!course.ok()) {
+      return UsageError(absl::StrCat("--go_to: ", course.status().message()));
+    }
+    if (args.raw_motion) {
+      return UsageError("--go_to steers the served cleanup; drop --raw_motion");
+    }
+    plan->course = *std::move(course);
+  }
   if (!plan->record_path.empty() &&
       args.coordinates != v1::COORDINATE_SYSTEM_NATIVE) {
     return UsageError(absl::StrCat(
@@ -353,6 +370,7 @@ LiveSession::Options SessionOptionsOf(const StreamPlan& plan,
   options.gibbs_iterations = args.gibbs;
   options.raw_motion = args.raw_motion;
   options.hold_planted_feet = args.hold_planted_feet;
+  if (plan.course.has_value()) options.goal = plan.course->First();
   return options;
 }
 
@@ -400,6 +418,7 @@ void LogSent(const ScheduledStyleSender::Sent& sent, StatusLine* status_line) {
 StreamOutcome StreamFrames(LiveSession& session,
                            const v1::SessionStarted& started, double fps,
                            const StyleSchedule& schedule, bool fast,
+                           std::optional<WaypointCourse> course,
                            BvhRecorder* recorder) {
   struct sigaction action = {};
   action.sa_handler = OnInterrupt;
@@ -436,6 +455,7 @@ StreamOutcome StreamFrames(LiveSession& session,
            sender.OnFrame(frame.index(), frame.time_seconds(), send))
         LogSent(sent, &status_line);
     }
+    FollowCourse(session, &course, &status_line);
     const int interrupts = g_interrupts;
     if (interrupts > outcome.interrupts) {
       outcome.interrupts = interrupts;
@@ -537,8 +557,8 @@ int RunStream(const StyleSchedule& schedule) {
     recorder = *std::move(created);
   }
   BvhRecorder* recording = recorder ? &*recorder : nullptr;
-  const StreamOutcome outcome =
-      StreamFrames(session, *started, fps, schedule, plan.fast, recording);
+  const StreamOutcome outcome = StreamFrames(session, *started, fps, schedule,
+                                             plan.fast, plan.course, recording);
   return ReportStream(outcome, plan, recording);
 }
 

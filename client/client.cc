@@ -408,6 +408,18 @@ absl::Status LiveSession::SetStyle(const StyleWeights& weights,
   return reactor_->Send(std::move(request), /*closes=*/false);
 }
 
+absl::Status LiveSession::SetGoal(const v1::LocomotionGoal& goal,
+                                  uint64_t at_frame) {
+  if (goal.target_case() == v1::LocomotionGoal::TARGET_NOT_SET) {
+    return absl::InvalidArgumentError(
+        "SetGoal: the goal sets none of walk_to, walk_along or walk_on");
+  }
+  v1::SessionRequest request;
+  *request.mutable_goal()->mutable_goal() = goal;
+  request.mutable_goal()->set_at_frame(at_frame);
+  return reactor_->Send(std::move(request), /*closes=*/false);
+}
+
 namespace {
 v1::SessionRequest ControlRequest(v1::Control::Action action) {
   v1::SessionRequest request;
@@ -522,6 +534,7 @@ v1::SessionRequest ToOpenRequest(const LiveSession::Options& options) {
   open->set_gibbs_iterations(options.gibbs_iterations);
   open->set_raw_motion(options.raw_motion);
   open->set_hold_planted_feet(options.hold_planted_feet);
+  if (options.goal.has_value()) *open->mutable_goal() = *options.goal;
   return request;
 }
 

@@ -34,6 +34,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/time/time.h"
+#include "client/locomotion_goals.h"
 #include "client/style_schedule.h"
 #include "grpcpp/channel.h"
 #include "grpcpp/security/credentials.h"
@@ -127,6 +128,9 @@ class LiveSession {
     int gibbs_iterations = 0;        // 0: the model's default
     bool raw_motion = false;         // true: no foot-contact cleanup
     bool hold_planted_feet = false;  // the cleanup's leg stage too
+    // Where the walk goes from the start (WalkTo, WalkAlong); unset: where
+    // the model walks, heading held.
+    std::optional<v1::LocomotionGoal> goal;
     // Deadline of the whole call; infinite by default.
     absl::Duration deadline = absl::InfiniteDuration();
 
@@ -173,6 +177,12 @@ class LiveSession {
   absl::Status SetStyle(const StyleWeights& weights,
                         absl::Duration transition = absl::ZeroDuration(),
                         uint64_t at_frame = 0);
+  // Sends a locomotion goal (WalkTo, WalkAlong, WalkOn below), timed with
+  // `at_frame` like SetStyle. The server answers KIND_GOAL_ACCEPTED (and
+  // KIND_GOAL_ARRIVED when a walk_to point is reached), or ends the call:
+  // INVALID_ARGUMENT for a bad goal, FAILED_PRECONDITION for a raw_motion
+  // session. Here: INVALID_ARGUMENT for a goal with no target.
+  absl::Status SetGoal(const v1::LocomotionGoal& goal, uint64_t at_frame = 0);
   // Stops generating (time keeps running) / continues; pacing restarts from
   // now.
   absl::Status Pause();

@@ -10,13 +10,16 @@
 #include <cstdint>
 #include <cstdio>
 #include <deque>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/time/time.h"
+#include "client/client.h"
 #include "client/percentile.h"
+#include "client/waypoint_course.h"
 #include "stylemotion/v1/animation.pb.h"
 
 namespace stylemotion::client {
@@ -124,6 +127,11 @@ class StatusLine {
   bool shown_ = false;
   absl::Time next_ = absl::InfinitePast();
 };
+
+// Logs goal events (arrived, rejected) and walks `course` on: the next point
+// on each arrival.
+void FollowCourse(LiveSession& session, std::optional<WaypointCourse>* course,
+                  StatusLine* status_line);
 
 }  // namespace stylemotion::client
 

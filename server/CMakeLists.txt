@@ -12,6 +12,7 @@ add_library(stylemotion_server_lib
   outbox.cc
   raw_messages.cc
   requests.cc
+  goal_requests.cc
   scheduler.cc
   server.cc
   service.cc

@@ -88,6 +88,12 @@ Vec3 ConvertPosition(const CoordinateTransform& transform, const Vec3& p) {
   return transform.scale * (transform.basis * p);
 }
 
+Vec3 ToNative(const CoordinateTransform& transform, const Vec3& p,
+              bool direction) {
+  const Vec3 native = transform.basis.transpose() * p;
+  return direction ? native : native / transform.scale;
+}
+
 Mat3 ConvertRotation(const CoordinateTransform& transform, const Mat3& r) {
   return transform.basis * r * transform.basis.transpose();
 }
@@ -205,6 +211,11 @@ void FillFrame(const StyleModel& model, const GeneratedFrame& frame,
     }
   }
   out->set_lateness_seconds(0);
+  if (options.report_locomotion) {
+    out->set_locomotion(frame.locomotion == LocomotionState::kTurning
+                            ? v1::Frame::LOCOMOTION_TURNING
+                            : v1::Frame::LOCOMOTION_WALKING);
+  }
 }
 
 void FillStarted(const std::string& session_id, const SessionConfig& config,
@@ -233,6 +244,15 @@ void FillEvent(const SessionNotice& notice, v1::SessionEvent* out) {
       break;
     case SessionNotice::Kind::kPaused:
       out->set_kind(v1::SessionEvent::KIND_PAUSED);
+      break;
+    case SessionNotice::Kind::kGoalAccepted:
+      out->set_kind(v1::SessionEvent::KIND_GOAL_ACCEPTED);
+      break;
+    case SessionNotice::Kind::kGoalArrived:
+      out->set_kind(v1::SessionEvent::KIND_GOAL_ARRIVED);
+      break;
+    case SessionNotice::Kind::kGoalRejected:
+      out->set_kind(v1::SessionEvent::KIND_GOAL_REJECTED);
       break;
     case SessionNotice::Kind::kResumed:
       out->set_kind(v1::SessionEvent::KIND_RESUMED);

@@ -54,6 +54,10 @@ struct CoordinateTransform {
 };
 CoordinateTransform TransformFor(CoordinateSystem coordinates);
 Vec3 ConvertPosition(const CoordinateTransform& transform, const Vec3& p);
+// The inverse: a point (or, `direction`, a vector) in the session's
+// coordinates back to the native frame.
+Vec3 ToNative(const CoordinateTransform& transform, const Vec3& p,
+              bool direction = false);
 Mat3 ConvertRotation(const CoordinateTransform& transform, const Mat3& r);
 // Unit quaternion of a rotation matrix, w >= 0.
 Quat RotationToQuat(const Mat3& r);

@@ -314,6 +314,19 @@ absl::StatusOr<SessionConfig> SessionConfigFromProto(
       open.gibbs_iterations(), model, max_gibbs_iterations,
       "open.gibbs_iterations", &config.generator.gibbs_iterations));
   config.frame_limit = open.frame_limit();
+  config.frame.report_locomotion = config.generator.foot_contact_cleanup;
+  if (open.has_goal()) {
+    if (!config.generator.foot_contact_cleanup) {
+      return absl::FailedPreconditionError(
+          "open.goal: a locomotion goal steers the served cleanup, and this "
+          "session has none (open.raw_motion, or a model without foot "
+          "contact)");
+    }
+    absl::StatusOr<LocomotionGoal> goal =
+        GoalFromProto(open.goal(), config.frame.coordinates, "open.goal");
+    if (!goal.ok()) return goal.status();
+    config.goal = *goal;
+  }
   if (absl::Status s = Validate(model, config.generator); !s.ok()) {
     return InField("open", s);
   }

@@ -5,6 +5,7 @@
 #define STYLEMOTION_SERVER_REQUESTS_H_
 
 #include <cstdint>
+#include <string>
 
 #include "absl/status/statusor.h"
 #include "models/model/model.h"
@@ -24,6 +25,15 @@ absl::StatusOr<SessionConfig> SessionConfigFromProto(
     int max_gibbs_iterations = kMaxGibbsIterations);
 absl::StatusOr<StyleChange> StyleChangeFromProto(const v1::StyleUpdate& update,
                                                  const StyleModel& model);
+// A goal in the session's `coordinates`, to the native frame; `field` names
+// it in errors ("open.goal").
+absl::StatusOr<LocomotionGoal> GoalFromProto(const v1::LocomotionGoal& goal,
+                                             CoordinateSystem coordinates,
+                                             const std::string& field);
+// FAILED_PRECONDITION for a session without the served cleanup.
+absl::StatusOr<GoalChange> GoalChangeFromProto(const v1::GoalUpdate& update,
+                                               CoordinateSystem coordinates,
+                                               bool steerable);
 absl::StatusOr<ControlAction> ControlActionFromProto(
     const v1::Control& control);
 // max_frames bounds duration_seconds * fps.

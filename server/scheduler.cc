@@ -123,6 +123,11 @@ void Scheduler::UpdateStyle(const std::string& id, StyleChange change) {
   Post(StyleCommand{id, std::move(change)});
 }
 
+void Scheduler::UpdateGoal(const std::string& id,
+                           absl::StatusOr<GoalChange> change) {
+  Post(GoalCommand{id, std::move(change)});
+}
+
 void Scheduler::Control(const std::string& id, ControlAction action) {
   Post(ControlCommand{id, action});
 }
@@ -314,6 +319,19 @@ void Scheduler::Handle(StyleCommand& command, absl::Time now) {
     Release(it, status,
             /*drain=*/false, absl::StrCat("client error ", status.message()),
             now);
+  }
+}
+
+void Scheduler::Handle(GoalCommand& command, absl::Time now) {
+  auto it = sessions_.find(command.id);
+  if (it == sessions_.end()) return;
+  Session& session = *it->second;
+  if (!command.change.ok()) {
+    session.RejectGoal(command.change.status());
+    return;
+  }
+  if (absl::Status status = session.ApplyGoal(*command.change); !status.ok()) {
+    session.RejectGoal(status);
   }
 }
 

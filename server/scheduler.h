@@ -99,6 +99,10 @@ class Scheduler {
             SessionConfig config) ABSL_LOCKS_EXCLUDED(mu_);
   void UpdateStyle(const std::string& id, StyleChange change)
       ABSL_LOCKS_EXCLUDED(mu_);
+  // A goal, or why the client's goal was refused (told to the client as a
+  // KIND_GOAL_REJECTED event; the session goes on).
+  void UpdateGoal(const std::string& id, absl::StatusOr<GoalChange> change)
+      ABSL_LOCKS_EXCLUDED(mu_);
   void Control(const std::string& id, ControlAction action)
       ABSL_LOCKS_EXCLUDED(mu_);
   void HalfClose(const std::string& id) ABSL_LOCKS_EXCLUDED(mu_);
@@ -129,6 +133,10 @@ class Scheduler {
     std::string id;
     StyleChange change;
   };
+  struct GoalCommand {
+    std::string id;
+    absl::StatusOr<GoalChange> change;
+  };
   struct ControlCommand {
     std::string id;
     ControlAction action;
@@ -143,9 +151,9 @@ class Scheduler {
   struct ModelsChangedCommand {
     std::string id;  // empty: no session's, so Cancel never drops it
   };
-  using Command =
-      std::variant<AwaitOpenCommand, OpenCommand, StyleCommand, ControlCommand,
-                   HalfCloseCommand, CancelCommand, ModelsChangedCommand>;
+  using Command = std::variant<AwaitOpenCommand, OpenCommand, StyleCommand,
+                               GoalCommand, ControlCommand, HalfCloseCommand,
+                               CancelCommand, ModelsChangedCommand>;
   using SessionMap = std::map<std::string, std::unique_ptr<Session>>;
 
   void Post(Command command) ABSL_LOCKS_EXCLUDED(mu_);
@@ -157,6 +165,7 @@ class Scheduler {
   void Handle(AwaitOpenCommand& command, absl::Time now);
   void Handle(OpenCommand& command, absl::Time now);
   void Handle(StyleCommand& command, absl::Time now);
+  void Handle(GoalCommand& command, absl::Time now);
   void Handle(ControlCommand& command, absl::Time now);
   void Handle(HalfCloseCommand& command, absl::Time now);
   void Handle(CancelCommand& command, absl::Time now);

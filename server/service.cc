@@ -122,6 +122,8 @@ class SessionReactor final
         if (!config.ok()) return config.status();
         opened_ = true;
         model_ = config->model;
+        coordinates_ = config->frame.coordinates;
+        steerable_ = config->generator.foot_contact_cleanup;
         scheduler_.Open(id_, outbox_, *std::move(config));
         return absl::OkStatus();
       }
@@ -137,6 +139,18 @@ class SessionReactor final
         if (!change.ok()) return change.status();
         change->received = MonotonicNow();
         scheduler_.UpdateStyle(id_, *std::move(change));
+        return absl::OkStatus();
+      }
+      case SessionRequest::kGoal: {
+        if (!opened_) {
+          return absl::FailedPreconditionError(
+              "goal: a GoalUpdate came before `open`; the first "
+              "SessionRequest must be `open`");
+        }
+        // A bad goal is told to the client as an event; the session goes on.
+        scheduler_.UpdateGoal(
+            id_,
+            GoalChangeFromProto(request_.goal(), coordinates_, steerable_));
         return absl::OkStatus();
       }
       case SessionRequest::kControl: {
@@ -156,7 +170,8 @@ class SessionReactor final
         break;
     }
     return absl::InvalidArgumentError(
-        "request: the SessionRequest sets none of open, style or control");
+        "request: the SessionRequest sets none of open, style, goal or "
+        "control");
   }
 
   // Ends the stream with `status` and frees whatever the scheduler holds.
@@ -178,6 +193,9 @@ class SessionReactor final
   bool opened_ = false;
   bool close_requested_ = false;
   std::shared_ptr<const StyleModel> model_;
+  // What goals are read against (GoalChangeFromProto).
+  CoordinateSystem coordinates_ = CoordinateSystem::kNative;
+  bool steerable_ = false;
   // The write in flight; written by whichever thread starts a write, one at a
   // time (the outbox's lock orders them).
   grpc::ByteBuffer response_bytes_;

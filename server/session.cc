@@ -10,6 +10,52 @@
 #include "server/conversions.h"
 
 namespace stylemotion::server {
+namespace {
+
+// Whether one more timed change (`field`: "style" or "goal") may wait for
+// `at_frame`: before the frame limit, and room among the `waiting`.
+absl::Status CheckTimed(const char* field, uint64_t at_frame,
+                        uint64_t frame_limit, size_t waiting, int max) {
+  if (at_frame >= frame_limit) {
+    return absl::OutOfRangeError(absl::StrCat(
+        field, ".at_frame: frame ", at_frame,
+        " is at or past the session's frame limit of ", frame_limit,
+        " frames (open.frame_limit, capped by --max_frames_per_session)"));
+  }
+  if (static_cast<int>(waiting) >= max) {
+    return absl::ResourceExhaustedError(absl::StrCat(
+        field, ".at_frame: ", max, " timed ", field,
+        " updates are already waiting (the most a session may have); send "
+        "the next once one has applied"));
+  }
+  return absl::OkStatus();
+}
+
+// After every waiting change for the same frame or an earlier one: those for
+// one frame apply in the order sent.
+template <typename Change>
+void InsertTimed(const Change& change, std::vector<Change>* waiting) {
+  const auto position = std::upper_bound(
+      waiting->begin(), waiting->end(), change.at_frame,
+      [](uint64_t frame, const Change& w) { return frame < w.at_frame; });
+  waiting->insert(position, change);
+}
+
+std::string DescribeGoal(const LocomotionGoal& goal) {
+  switch (goal.kind) {
+    case LocomotionGoal::Kind::kWalkTo:
+      return absl::StrFormat("walk to (%.2f, %.2f) within %.2f m (native)",
+                             goal.x, goal.z, goal.arrival_radius);
+    case LocomotionGoal::Kind::kWalkAlong:
+      return absl::StrFormat("walk along (%.2f, %.2f) (native)", goal.x,
+                             goal.z);
+    case LocomotionGoal::Kind::kFree:
+      break;
+  }
+  return "walk on";
+}
+
+}  // namespace
 
 absl::StatusOr<std::unique_ptr<Session>> Session::Create(
     std::string id, SessionConfig config, std::shared_ptr<Outbox> outbox,
@@ -31,6 +77,11 @@ absl::StatusOr<std::unique_ptr<Session>> Session::Create(
       new Session(std::move(id), std::move(config), std::move(outbox),
                   frame_limit, now, first_due, lookahead_frames, pacer));
   session->generator_ = *std::move(generator);
+  if (session->config_.goal.has_value() &&
+      !session->generator_->SetGoal(*session->config_.goal).ok()) {
+    return absl::FailedPreconditionError(
+        "open.goal: this session's motion cannot be steered");
+  }
   return session;
 }
 
@@ -92,6 +143,7 @@ bool Session::ReadyToStep(absl::Time now) {
     if (!ready && DueTime() <= now) HoldBack(now);
   }
   if (ready && !timed_styles_.empty()) ApplyTimedStyles();
+  if (ready && !timed_goals_.empty()) ApplyTimedGoals();
   return ready;
 }
 
@@ -103,6 +155,11 @@ void Session::FrameStepped() {
                     "the client read too slowly; generation was held back for ",
                     frames_held_back_,
                     " frame periods so far (frames are never dropped)"));
+  }
+  if (frame_.arrived) {
+    Notify(SessionNotice::Kind::kGoalArrived,
+           absl::StrCat("arrived at frame ", frame_.index, "; walking on"),
+           static_cast<uint64_t>(frame_.index));
   }
   scratch_.Clear();
   FillFrame(model(), frame_, config_.frame, scratch_.mutable_frame());
@@ -141,26 +198,12 @@ absl::Status Session::ApplyStyle(const StyleChange& change) {
     SetGeneratorStyle(change, /*notify=*/true);
     return absl::OkStatus();
   }
-  if (change.at_frame >= frame_limit_) {
-    return absl::OutOfRangeError(absl::StrCat(
-        "style.at_frame: frame ", change.at_frame,
-        " is at or past the session's frame limit of ", frame_limit_,
-        " frames (open.frame_limit, capped by --max_frames_per_session)"));
+  if (absl::Status s = CheckTimed("style", change.at_frame, frame_limit_,
+                                  timed_styles_.size(), kMaxTimedStyleUpdates);
+      !s.ok()) {
+    return s;
   }
-  if (static_cast<int>(timed_styles_.size()) >= kMaxTimedStyleUpdates) {
-    return absl::ResourceExhaustedError(absl::StrCat(
-        "style.at_frame: ", kMaxTimedStyleUpdates,
-        " timed style updates are already waiting (the most a session may "
-        "have); send the next once one has applied"));
-  }
-  // After every waiting change for the same frame or an earlier one: those
-  // for one frame apply in the order sent.
-  const auto position = std::upper_bound(
-      timed_styles_.begin(), timed_styles_.end(), change.at_frame,
-      [](uint64_t frame, const StyleChange& waiting) {
-        return frame < waiting.at_frame;
-      });
-  timed_styles_.insert(position, change);
+  InsertTimed(change, &timed_styles_);
   Notify(SessionNotice::Kind::kStyleUpdated,
          absl::StrFormat("style %s over %.3g s from frame %d (timed)",
                          FormatStyleVector(model(), change.target.weights()),
@@ -193,6 +236,56 @@ void Session::ApplyTimedStyles() {
     ++applied;
   }
   timed_styles_.erase(timed_styles_.begin(), timed_styles_.begin() + applied);
+}
+
+absl::Status Session::ApplyGoal(const GoalChange& change) {
+  if (state_ == State::kDone) return absl::OkStatus();
+  const uint64_t next_frame =
+      static_cast<uint64_t>(generator_->frames_generated());
+  if (change.at_frame <= next_frame) {
+    ApplyTimedGoals();
+    SetGeneratorGoal(change, /*notify=*/true);
+    return absl::OkStatus();
+  }
+  if (absl::Status s = CheckTimed("goal", change.at_frame, frame_limit_,
+                                  timed_goals_.size(), kMaxTimedGoals);
+      !s.ok()) {
+    return s;
+  }
+  InsertTimed(change, &timed_goals_);
+  Notify(SessionNotice::Kind::kGoalAccepted,
+         absl::StrCat(DescribeGoal(change.goal), " from frame ",
+                      change.at_frame, " (timed)"),
+         change.at_frame);
+  return absl::OkStatus();
+}
+
+void Session::RejectGoal(const absl::Status& why) {
+  if (state_ == State::kDone) return;
+  Notify(
+      SessionNotice::Kind::kGoalRejected,
+      absl::StrCat(absl::StatusCodeToString(why.code()), ": ", why.message()));
+}
+
+void Session::SetGeneratorGoal(const GoalChange& change, bool notify) {
+  // The boundary (requests.h) admits goals only for steerable sessions.
+  if (!generator_->SetGoal(change.goal).ok()) return;
+  if (!notify) return;
+  Notify(SessionNotice::Kind::kGoalAccepted,
+         absl::StrCat(DescribeGoal(change.goal), " from frame ",
+                      generator_->frames_generated()));
+}
+
+void Session::ApplyTimedGoals() {
+  const uint64_t next_frame =
+      static_cast<uint64_t>(generator_->frames_generated());
+  size_t applied = 0;
+  while (applied < timed_goals_.size() &&
+         timed_goals_[applied].at_frame <= next_frame) {
+    SetGeneratorGoal(timed_goals_[applied], /*notify=*/false);
+    ++applied;
+  }
+  timed_goals_.erase(timed_goals_.begin(), timed_goals_.begin() + applied);
 }
 
 void Session::Pause() {

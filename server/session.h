@@ -97,6 +97,12 @@ class Session {
   // the frame limit.
   absl::Status ApplyStyle(const StyleChange& change);
   static constexpr int kMaxTimedStyleUpdates = 16;
+  // A locomotion goal, applied or timed as a style change is
+  // (KIND_GOAL_ACCEPTED); the same errors, for kMaxTimedGoals, which the
+  // caller reports with RejectGoal: a bad goal does not end the session.
+  absl::Status ApplyGoal(const GoalChange& change);
+  void RejectGoal(const absl::Status& why);
+  static constexpr int kMaxTimedGoals = 16;
   void Pause();
   // Real-time frames continue from `first_due`, or from after the frames
   // still queued from before the pause (lookahead) if that is later.
@@ -123,6 +129,8 @@ class Session {
   void SetGeneratorStyle(const StyleChange& change, bool notify);
   // Applies the timed changes whose frame is the next one generated.
   void ApplyTimedStyles();
+  void SetGeneratorGoal(const GoalChange& change, bool notify);
+  void ApplyTimedGoals();
 
   const std::string id_;
   const SessionConfig config_;
@@ -148,6 +156,7 @@ class Session {
   // Timed changes waiting for their frame, by at_frame, in the order sent
   // within a frame.
   std::vector<StyleChange> timed_styles_;
+  std::vector<GoalChange> timed_goals_;  // the same, for goals
 };
 
 }  // namespace stylemotion::server

@@ -36,6 +36,14 @@ struct FrameOptions {
   CoordinateSystem coordinates = CoordinateSystem::kNative;
   bool include_exp_map = false;
   bool include_world_positions = false;
+  bool report_locomotion = false;  // Frame.locomotion (served sessions)
+};
+
+// A validated LocomotionGoal (native frame) and when it applies: 0, or a
+// frame already generated, is the next frame generated.
+struct GoalChange {
+  LocomotionGoal goal;
+  uint64_t at_frame = 0;
 };
 
 // A validated OpenSession.
@@ -47,6 +55,7 @@ struct SessionConfig {
   Pacing pacing = Pacing::kRealTime;
   uint64_t frame_limit = 0;  // 0: the server's maximum
   FrameOptions frame;
+  std::optional<LocomotionGoal> goal;  // open.goal
 };
 
 // A validated StyleUpdate: a dense weight vector over the model's styles,
@@ -79,7 +88,15 @@ struct BakeSpec {
 
 // An in-stream notice to the client (SessionEvent).
 struct SessionNotice {
-  enum class Kind { kBackpressure, kStyleUpdated, kPaused, kResumed };
+  enum class Kind {
+    kBackpressure,
+    kStyleUpdated,
+    kPaused,
+    kResumed,
+    kGoalAccepted,
+    kGoalArrived,
+    kGoalRejected
+  };
   Kind kind = Kind::kStyleUpdated;
   std::string message;
   uint64_t frame_index = 0;       // the next frame's index

@@ -100,6 +100,23 @@ TEST_F(CliTest, StreamFastRecordMatchesTheStreamedWorldPositions) {
             1e-3);
 }
 
+// --go_to walks a course: each point reached in turn (the server's arrival
+// events), then the stream ends at its duration; bad points are usage errors.
+TEST_F(CliTest, StreamGoToWalksACourse) {
+  const testing::CommandResult r =
+      Cli({"stream", Server(), "--style", "march=1", "--duration=25s",
+           "--fast", "--seed=3", "--status=false", "--go_to=0,3;2,5"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("arrived at frame"));
+  EXPECT_THAT(r.err, HasSubstr("course done, 2 points reached"));
+
+  const testing::CommandResult bad =
+      Cli({"stream", Server(), "--style", "march=1", "--duration=1s",
+           "--fast", "--go_to=0,nan"});
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_THAT(bad.err, HasSubstr("--go_to: waypoint '0,nan'"));
+}
+
 TEST_F(CliTest, StreamWithAScheduleChangesStyle) {
   const testing::CommandResult r =
       Cli({"stream", Server(), "--style", "march=1", "--at", "0.3s",

@@ -1,0 +1,90 @@
+// LocomotionGoal and GoalUpdate -> GoalChange (requests.h).
+#include <cmath>
+#include <string>
+
+#include "absl/strings/str_cat.h"
+#include "server/conversions.h"
+#include "server/requests.h"
+
+namespace stylemotion::server {
+namespace {
+
+// Goals farther than this from the origin (metres, native) are refused: no
+// walk gets there, and a float that far has lost the precision to arrive.
+constexpr double kMaxGoalMetres = 10000;
+constexpr double kMaxArrivalRadiusMetres = 10;
+
+bool Finite(const v1::Vec3& v) {
+  return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z());
+}
+
+std::string Describe(const v1::Vec3& v) {
+  return absl::StrCat("(", v.x(), ", ", v.y(), ", ", v.z(), ")");
+}
+
+}  // namespace
+
+absl::StatusOr<LocomotionGoal> GoalFromProto(const v1::LocomotionGoal& goal,
+                                             CoordinateSystem coordinates,
+                                             const std::string& field) {
+  const CoordinateTransform t = TransformFor(coordinates);
+  LocomotionGoal out;
+  const double radius = goal.arrival_radius_metres();
+  if (!(radius >= 0 && radius <= kMaxArrivalRadiusMetres)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        field, ".arrival_radius_metres = ", radius, "; must be in [0, ",
+        kMaxArrivalRadiusMetres, "] (0: 0.25)"));
+  }
+  if (radius > 0) out.arrival_radius = radius;
+  switch (goal.target_case()) {
+    case v1::LocomotionGoal::kWalkTo: {
+      const v1::Vec3& p = goal.walk_to();
+      const Vec3 native = ToNative(t, Vec3(p.x(), p.y(), p.z()));
+      if (!Finite(p) || std::hypot(native.x(), native.z()) > kMaxGoalMetres) {
+        return absl::InvalidArgumentError(absl::StrCat(
+            field, ".walk_to = ", Describe(p), "; must be finite and within ",
+            kMaxGoalMetres, " m of the origin on the ground"));
+      }
+      out.kind = LocomotionGoal::Kind::kWalkTo;
+      out.x = native.x();
+      out.z = native.z();
+      return out;
+    }
+    case v1::LocomotionGoal::kWalkAlong: {
+      const v1::Vec3& d = goal.walk_along();
+      const Vec3 native = ToNative(t, Vec3(d.x(), d.y(), d.z()), true);
+      if (!Finite(d) || !(std::hypot(native.x(), native.z()) > 1e-6)) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(field, ".walk_along = ", Describe(d),
+                         "; must be finite and non-zero on the ground plane"));
+      }
+      out.kind = LocomotionGoal::Kind::kWalkAlong;
+      out.x = native.x();
+      out.z = native.z();
+      return out;
+    }
+    case v1::LocomotionGoal::kWalkOn:
+      out.kind = LocomotionGoal::Kind::kFree;
+      return out;
+    case v1::LocomotionGoal::TARGET_NOT_SET:
+      break;
+  }
+  return absl::InvalidArgumentError(
+      absl::StrCat(field, " sets none of walk_to, walk_along or walk_on"));
+}
+
+absl::StatusOr<GoalChange> GoalChangeFromProto(const v1::GoalUpdate& update,
+                                               CoordinateSystem coordinates,
+                                               bool steerable) {
+  if (!steerable) {
+    return absl::FailedPreconditionError(
+        "goal: a locomotion goal steers the served cleanup, and this session "
+        "has none (open.raw_motion, or a model without foot contact)");
+  }
+  absl::StatusOr<LocomotionGoal> goal =
+      GoalFromProto(update.goal(), coordinates, "goal.goal");
+  if (!goal.ok()) return goal.status();
+  return GoalChange{*goal, update.at_frame()};
+}
+
+}  // namespace stylemotion::server

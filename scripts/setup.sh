@@ -12,6 +12,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libcairo2-dev nlohmann-json3-dev libcpp-httplib-dev
   python3 python3-protobuf python3-grpcio python3-prometheus-client libfaketime openssl
+  python3-venv python3-pip python3-setuptools
 )
 missing=()
 for p in "${packages[@]}"; do

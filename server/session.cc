@@ -106,6 +106,10 @@ void Session::SendStarted() {
   FillStarted(id_, config_, frame_limit_, config_.generator.rng_seed,
               response.mutable_started());
   outbox_->PushEvent(std::move(response));
+  if (config_.goal.has_value()) {
+    Notify(SessionNotice::Kind::kGoalAccepted,
+           absl::StrCat(DescribeGoal(*config_.goal), " from frame 0"), 0);
+  }
 }
 
 absl::Time Session::DueTime() const {

@@ -11,6 +11,7 @@ add_library(stylemotion_evaluation
   pair_separation.cc
   real_clips.cc
   reconstruction.cc
+  steering_course.cc
   style_classifier.cc
   weight_sweep.cc
 )
@@ -21,6 +22,12 @@ target_link_libraries(stylemotion_evaluation PUBLIC stylemotion_training Threads
 add_library(stylemotion_render_heatmap ${PROJECT_SOURCE_DIR}/models/render/heatmap.cc)
 target_link_libraries(stylemotion_render_heatmap PUBLIC stylemotion_common Eigen3::Eigen
                       PRIVATE PkgConfig::CAIRO)
+
+add_executable(stylemotion-steer ${PROJECT_SOURCE_DIR}/models/tools/steer_main.cc)
+target_link_libraries(stylemotion-steer PRIVATE stylemotion_evaluation stylemotion_render
+                      absl::flags absl::flags_parse absl::flags_usage)
+set_target_properties(stylemotion-steer PROPERTIES RUNTIME_OUTPUT_DIRECTORY
+                      ${PROJECT_BINARY_DIR}/models)
 
 add_executable(stylemotion-evaluate ${PROJECT_SOURCE_DIR}/models/tools/evaluate_main.cc
                ${PROJECT_SOURCE_DIR}/models/tools/evaluate_plots.cc)

@@ -206,4 +206,60 @@ absl::Status WriteStickFigureStrip(const std::string& png_path,
   return canvas.Write(png_path);
 }
 
+absl::Status WritePathPlot(const std::string& png_path,
+                           const std::vector<GroundPath>& paths,
+                           const PathPlotOptions& o) {
+  double x_lo = 1e9, x_hi = -1e9, z_lo = 1e9, z_hi = -1e9;
+  auto extend = [&](double x, double z) {
+    x_lo = std::min(x_lo, x), x_hi = std::max(x_hi, x);
+    z_lo = std::min(z_lo, z), z_hi = std::max(z_hi, z);
+  };
+  for (const GroundPath& p : paths)
+    for (const auto& [x, z] : p.points) extend(x, z);
+  for (const auto& [x, z] : o.waypoints) extend(x, z);
+  if (!(x_hi >= x_lo)) return absl::InvalidArgumentError("no path to plot");
+  const double margin = 50, legend = 22.0 * paths.size() + 40;
+  const double span = std::max({x_hi - x_lo, z_hi - z_lo, 1.0}) + 1;
+  const double scale = (o.size_pixels - 2 * margin) / span;
+  Canvas canvas(o.size_pixels, static_cast<int>(o.size_pixels + legend));
+  cairo_t* cr = canvas.cr();
+  auto to_px = [&](double x, double z, double* px, double* py) {
+    *px = margin + (x - x_lo + 0.5) * scale;
+    *py = margin + (z_hi + 0.5 - z) * scale;  // z up the page
+  };
+  Text(cr, o.size_pixels / 2.0, 28, o.title, 15, /*centred=*/true);
+  for (size_t i = 0; i < o.waypoints.size(); ++i) {
+    double px, py;
+    to_px(o.waypoints[i].first, o.waypoints[i].second, &px, &py);
+    cairo_set_source_rgb(cr, 0.85, 0.85, 0.85);
+    cairo_arc(cr, px, py, o.arrival_radius * scale, 0, 2 * M_PI);
+    cairo_fill(cr);
+    Text(cr, px + 6, py - 6, absl::StrCat(i + 1), 13);
+  }
+  for (size_t k = 0; k < paths.size(); ++k) {
+    const auto& c = kColors[k % 8];
+    cairo_set_source_rgb(cr, c[0], c[1], c[2]);
+    cairo_set_line_width(cr, 1.5);
+    for (size_t t = 0; t < paths[k].points.size(); ++t) {
+      double px, py;
+      to_px(paths[k].points[t].first, paths[k].points[t].second, &px, &py);
+      if (t == 0) {
+        cairo_move_to(cr, px, py);
+      } else {
+        cairo_line_to(cr, px, py);
+      }
+    }
+    cairo_stroke(cr);
+    const double y = o.size_pixels + 22.0 * k + 10;
+    cairo_rectangle(cr, margin, y - 9, 18, 4);
+    cairo_fill(cr);
+    Text(cr, margin + 26, y, paths[k].name, 13);
+  }
+  Text(cr, margin, o.size_pixels + legend - 8,
+       absl::StrFormat("1 m = %.0f px; grey: the %.2f m arrival radius", scale,
+                       o.arrival_radius),
+       12);
+  return canvas.Write(png_path);
+}
+
 }  // namespace stylemotion::render

@@ -5,6 +5,7 @@
 
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/status/status.h"
@@ -56,6 +57,22 @@ absl::Status WriteStickFigureStrip(const std::string& png_path,
                                    const mocap::Skeleton& skeleton,
                                    const std::vector<StripRow>& rows,
                                    const StripOptions& options);
+
+// Top-down paths on the ground plane (native x to the right, z up the page),
+// one colour per path, with numbered waypoints and their arrival circles.
+struct GroundPath {
+  std::string name;
+  std::vector<std::pair<double, double>> points;  // (x, z), metres
+};
+struct PathPlotOptions {
+  std::string title;
+  std::vector<std::pair<double, double>> waypoints;
+  double arrival_radius = 0.25;
+  int size_pixels = 560;
+};
+absl::Status WritePathPlot(const std::string& png_path,
+                           const std::vector<GroundPath>& paths,
+                           const PathPlotOptions& options);
 
 }  // namespace stylemotion::render
 

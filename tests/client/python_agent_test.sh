@@ -1,24 +1,23 @@
 #!/usr/bin/env bash
-# The Python agent example (client/python/stylemotion_agent.py) against the real
-# server: stubs generated with protoc's Python back end and Debian's
-# grpc_python_plugin, a server on a port the OS picks, three moods streamed
-# in real time. Also: an unknown style is a gRPC error (exit 3, NOT_FOUND) and a
-# malformed --mood a usage error (exit 2).
+# The Python package (client/python, installed with pip into a fresh venv over
+# Debian's python3-grpcio) and its agent example (examples/agent.py) against the
+# real server on a port the OS picks: three moods streamed in real time; a
+# course of waypoints walked with a mood change on the way; the asyncio API
+# (python_async_check.py). Also: an unknown style is a gRPC error (exit 3,
+# NOT_FOUND) and a malformed --mood or --waypoint a usage error (exit 2).
 #   python_agent_test.sh SERVER_BINARY MODELS_DIR SOURCE_DIR WORK_DIR
 # ($STYLEMOTION_MODELS_DIR, when set, replaces MODELS_DIR, as for the other tests.)
 set -euo pipefail
 server_bin="$1" models_dir="${STYLEMOTION_MODELS_DIR:-$2}" source_dir="$3" work="$4"
-python=/usr/bin/python3  # Debian's, which python3-grpcio serves
-rm -rf "$work" && mkdir -p "$work/py"
-protoc -I "$source_dir/proto" --python_out="$work/py" --grpc_python_out="$work/py" \
-  --plugin=protoc-gen-grpc_python="$(command -v grpc_python_plugin)" \
-  stylemotion/v1/animation.proto
+rm -rf "$work" && mkdir -p "$work"
+source "$(dirname "$0")/python_venv.sh"
+install_stylemotion_python "$work" "$source_dir"
 
 source "$(dirname "$0")/../server_process.sh"
 start_server "$work" "$server_bin" --address=127.0.0.1:0 --models_dir="$models_dir"
 
 agent() {
-  PYTHONPATH="$work/py" "$python" "$source_dir/client/python/stylemotion_agent.py" \
+  "$venv_python" "$source_dir/client/python/examples/agent.py" \
     --server="127.0.0.1:$port" "$@"
 }
 failures=0
@@ -47,5 +46,20 @@ for shown in "mood at 1.5 s .*: first in frame 45\$" "mood at 3 s .*: first in f
 done
 check unknown_style 3 "NOT_FOUND: open.style" -- --fast --seconds=1 --mood 0:moonwalk=1
 check bad_mood 2 "is not SECONDS:STYLE=WEIGHT" -- --fast --mood march=1
-cat "$work/moods.out"
-[ "$failures" = 0 ] && echo "3 passed, 0 failed"
+# A course of three points (Unity x, z), the mood changing on the way.
+check course 0 "waypoints reached: 3 of 3" -- --fast --seconds=40 \
+  --mood 0:march=1 --mood 8:sadwalk=0.5,march=0.5 \
+  --waypoint=0,4 --waypoint=-3,7 --waypoint=-6,4
+check bad_waypoint 2 "is not X,Z" -- --fast --mood 0:march=1 --waypoint 1,nan
+# The asyncio API: a goal, its acceptance and arrival, a style change, close.
+code=0
+"$venv_python" "$(dirname "$0")/python_async_check.py" "127.0.0.1:$port" \
+  >"$work/async.out" 2>&1 || code=$?
+if [ "$code" != 0 ] || ! grep -q "async: arrived" "$work/async.out"; then
+  echo "FAIL async: exit $code, output:"; cat "$work/async.out"
+  failures=$((failures + 1))
+else
+  echo "ok   async"
+fi
+cat "$work/moods.out" "$work/course.out"
+[ "$failures" = 0 ] && echo "6 passed, 0 failed"

@@ -45,4 +45,4 @@ target_compile_definitions(models_tools_test PRIVATE
   STYLEMOTION_GENERATE_BINARY="$<TARGET_FILE:stylemotion-generate>"
   STYLEMOTION_RENDER_BINARY="$<TARGET_FILE:stylemotion-render>")
 add_dependencies(models_tools_test stylemotion-train stylemotion-generate stylemotion-render)
-stylemotion_test(models_steering_test SOURCES steering_test.cc LIBS stylemotion_training)
+stylemotion_test(models_steering_test SOURCES steering_test.cc LIBS stylemotion_evaluation)

@@ -41,13 +41,12 @@ grep -q default_hfcrbm "$work/models.out" || { echo "no model listed"; cat "$wor
   --gibbs=10 >"$work/loadtest.out" 2>"$work/loadtest.err" ||
   { echo "the load test over mutual TLS failed:"; cat "$work/loadtest.err"; exit 1; }
 
-# The Python agent example with the same flags (stubs from protoc, as its own test).
+# The Python agent example with the same flags (the package installed as its
+# own test installs it).
 source_dir="$(cd "$(dirname "$0")/../.." && pwd)"
-mkdir -p "$work/py"
-protoc -I "$source_dir/proto" --python_out="$work/py" --grpc_python_out="$work/py" \
-  --plugin=protoc-gen-grpc_python="$(command -v grpc_python_plugin)" \
-  stylemotion/v1/animation.proto
-PYTHONPATH="$work/py" /usr/bin/python3 "$source_dir/client/python/stylemotion_agent.py" \
+source "$source_dir/tests/client/python_venv.sh"
+install_stylemotion_python "$work" "$source_dir"
+"$venv_python" "$source_dir/client/python/examples/agent.py" \
   "$server" "${tls[@]}" --fast --seconds=1 --mood 0:march=1 >"$work/agent.out" 2>&1 ||
   { echo "the Python agent over mutual TLS failed:"; cat "$work/agent.out"; exit 1; }
 
@@ -79,7 +78,7 @@ code=0
   { echo "an encrypted key: exit $code, not 2, or no message:"; cat "$work/encrypted.err"; exit 1; }
 for bad in "--tls_ca_file=$certs/not_pem.txt" "--tls_key_file=$certs/server_encrypted.key"; do
   code=0
-  PYTHONPATH="$work/py" /usr/bin/python3 "$source_dir/client/python/stylemotion_agent.py" \
+  "$venv_python" "$source_dir/client/python/examples/agent.py" \
     "$server" "${tls[@]}" "$bad" --fast --seconds=1 \
     --mood 0:march=1 >"$work/agent_usage.out" 2>&1 || code=$?
   flag="${bad%%=*}"

@@ -1,0 +1,205 @@
+#!/usr/bin/env python3
+"""An agent-architecture client of StyleMotion, on the `stylemotion` package.
+
+An agent opens one session and changes the walk's style whenever its emotional
+state changes, and walks where its plan takes it; the motion follows smoothly,
+without a new session:
+
+  python3 -m venv --system-site-packages /tmp/sm && \
+    /tmp/sm/bin/pip install --no-build-isolation client/python
+  /tmp/sm/bin/python client/python/examples/agent.py --server=127.0.0.1:50051 \
+    --mood 0:normalwalk=1 --mood 4:sadwalk=0.6,normalwalk=0.4 --mood 8:march=1 \
+    --waypoint=0,4 --waypoint=3,7 --seconds=30
+
+Each --mood is SECONDS:STYLE=WEIGHT,...: the agent's state from that time on
+(of the stream's clock, frame time). The agent knows its plan --lead seconds
+ahead (as an agent knows when its next line of speech starts) and sends each
+change that early, timed to its frame (StyleUpdate.at_frame); it lands exactly
+on that frame as long as the server has not generated the frame yet. Each
+--waypoint X,Z is a ground point (Unity coordinates, metres) walked to in turn:
+the next goal is sent when the server says the last one was reached.
+
+It prints one line a second (weights in effect, root position), the frame on
+which each mood first showed and each waypoint's arrival, and exits 0 only when
+every mood reached the frames and every waypoint was reached, 1 when not, 2 on
+a usage error and 3 on a gRPC error.
+"""
+
+import argparse
+import math
+import sys
+
+import grpc
+import stylemotion
+from stylemotion.v1 import animation_pb2 as pb
+
+
+def parse_mood(text):
+    """'4:sadwalk=0.6,normalwalk=0.4' -> (4.0, {'sadwalk': 0.6, ...})."""
+    seconds, sep, weights = text.partition(":")
+    if not sep:
+        raise ValueError(f"'{text}' is not SECONDS:STYLE=WEIGHT,...")
+    return float(seconds), stylemotion.parse_weights(weights)
+
+
+def parse_waypoint(text):
+    """'3,7' -> (3.0, 7.0): a ground point (Unity x, z)."""
+    x, sep, z = text.partition(",")
+    try:
+        point = (float(x), float(z))
+    except ValueError:
+        point = None
+    if not sep or point is None or not all(map(math.isfinite, point)):
+        raise ValueError(f"--waypoint '{text}' is not X,Z (two finite numbers)")
+    return point
+
+
+class Agent:
+    """What the agent plans and what it has seen happen."""
+
+    def __init__(self, moods, waypoints, lead, transition):
+        self.moods, self.waypoints = moods, waypoints
+        self.lead, self.transition = lead, transition
+        self.next_mood = 1
+        self.reached = [False] * len(moods)
+        self.first_shown = [None] * len(moods)
+        self.requested = []  # at_frame of each timed update not yet acknowledged
+        self.arrived = 0
+
+    def on_event(self, session, event):
+        if event.kind == pb.SessionEvent.KIND_STYLE_UPDATED:
+            applied = event.frame_index
+            print(f"  style update accepted, from frame {applied}")
+            wanted = self.requested.pop(0) if self.requested else applied
+            if applied != wanted:
+                print(f"  (late: frame {wanted} was already generated; "
+                      f"a longer --lead would have caught it)")
+        elif event.kind == pb.SessionEvent.KIND_GOAL_ARRIVED:
+            self.arrived += 1
+            print(f"  waypoint {self.arrived} reached at frame "
+                  f"{event.frame_index}")
+            if self.arrived < len(self.waypoints):
+                x, z = self.waypoints[self.arrived]
+                session.set_goal(stylemotion.walk_to(x, 0, z))
+        elif event.kind == pb.SessionEvent.KIND_GOAL_REJECTED:
+            print(f"  goal rejected: {event.message}")
+
+    def on_frame(self, session, frame, fps):
+        current = max(i for i, (t, _) in enumerate(self.moods)
+                      if t <= frame.time_seconds)
+        if stylemotion.weights_match(frame, self.moods[current][1]):
+            self.reached[current] = True
+        for i, (_, weights) in enumerate(self.moods):
+            if (self.first_shown[i] is None and
+                    stylemotion.weights_match(frame, weights)):
+                self.first_shown[i] = frame.index
+        if frame.index % round(fps) == 0:
+            weights = ", ".join(f"{w.style}={w.weight:.2f}" for w in frame.style)
+            p = frame.root_position
+            print(f"t={frame.time_seconds:5.2f}s  {weights:<40} "
+                  f"root=({p.x:+.2f}, {p.y:+.2f}, {p.z:+.2f})")
+        # The next change is within the lead: send it now, timed to the first
+        # frame at or after its time.
+        while (self.next_mood < len(self.moods) and
+               frame.time_seconds + self.lead >= self.moods[self.next_mood][0]):
+            at_seconds, weights = self.moods[self.next_mood]
+            at_frame = max(1, math.ceil(at_seconds * fps - 1e-6))
+            print(f"  mood -> {weights} at {at_seconds:g} s, frame {at_frame} "
+                  f"(ramp {self.transition:g} s)")
+            self.requested.append(at_frame)
+            session.set_style(weights, self.transition, at_frame)
+            self.next_mood += 1
+
+
+def run(args):
+    moods = sorted((parse_mood(m) for m in args.mood), key=lambda m: m[0])
+    if not moods or moods[0][0] != 0:
+        raise ValueError("the first --mood must start at 0")
+    if not args.lead > 0:
+        raise ValueError(f"--lead must be > 0 (got {args.lead:g})")
+    waypoints = [parse_waypoint(w) for w in args.waypoint or []]
+    channel = stylemotion.connect(
+        args.server, tls=args.tls, ca_file=args.tls_ca_file,
+        cert_file=args.tls_cert_file, key_file=args.tls_key_file,
+        server_name=args.tls_server_name)
+    goal = (stylemotion.walk_to(waypoints[0][0], 0, waypoints[0][1])
+            if waypoints else None)
+    session = stylemotion.Session.open(
+        channel, timeout_seconds=args.seconds + 30, model_id=args.model,
+        style=moods[0][1],
+        pacing=(pb.PACING_AS_FAST_AS_READ if args.fast else pb.PACING_REAL_TIME),
+        coordinates=pb.COORDINATE_SYSTEM_UNITY, rng_seed=args.seed, goal=goal)
+    agent = Agent(moods, waypoints, args.lead, args.transition)
+    fps, frames = None, 0
+    try:
+        for response in session:
+            kind = response.WhichOneof("response")
+            if kind == "started":
+                fps = response.started.fps
+                print(f"started session {response.started.session_id} on "
+                      f"{response.started.model_id} at {fps:g} fps, "
+                      f"{len(response.started.skeleton.joints)} joints")
+            elif kind == "event":
+                agent.on_event(session, response.event)
+            else:
+                frames += 1
+                agent.on_frame(session, response.frame, fps)
+                if response.frame.time_seconds + 1 / fps >= args.seconds:
+                    session.close()
+                    break
+        for _ in session:  # read on to the end of the call, for its status
+            pass
+    except grpc.RpcError as error:
+        print(f"stylemotion: {error.code().name}: {error.details()}",
+              file=sys.stderr)
+        return 3
+    finally:
+        channel.close()
+    for (at_seconds, weights), shown in zip(moods, agent.first_shown):
+        where = "never" if shown is None else f"first in frame {shown}"
+        print(f"mood at {at_seconds:g} s {weights}: {where}")
+    print(f"{frames} frames; moods reached: {sum(agent.reached)} of {len(moods)}")
+    if waypoints:
+        print(f"waypoints reached: {agent.arrived} of {len(waypoints)}")
+    return 0 if all(agent.reached) and agent.arrived == len(waypoints) else 1
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(
+        description="An agent that walks in the style of its mood.")
+    parser.add_argument("--server", default="127.0.0.1:50051")
+    parser.add_argument("--model", default="default_hfcrbm")
+    parser.add_argument("--mood", action="append", required=True,
+                        help="SECONDS:STYLE=WEIGHT,... (repeat; first at 0)")
+    parser.add_argument("--waypoint", action="append",
+                        help="X,Z: a ground point to walk to (repeat: in turn)")
+    parser.add_argument("--seconds", type=float, default=12.0,
+                        help="how long to walk (stream time)")
+    parser.add_argument("--transition", type=float, default=1.0,
+                        help="seconds over which a new mood ramps in")
+    parser.add_argument("--lead", type=float, default=1.0,
+                        help="seconds ahead that the agent sends a change")
+    parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--fast", action="store_true",
+                        help="as fast as read instead of real time")
+    parser.add_argument("--tls", action="store_true",
+                        help="connect with TLS, trusting the system's CA roots")
+    parser.add_argument("--tls_ca_file", default="",
+                        help="PEM CA certificates to check the server against")
+    parser.add_argument("--tls_cert_file", default="",
+                        help="PEM client certificate (mutual TLS)")
+    parser.add_argument("--tls_key_file", default="",
+                        help="PEM private key of --tls_cert_file")
+    parser.add_argument("--tls_server_name", default="",
+                        help="the name the server's certificate must carry, "
+                             "when it is not the host in --server")
+    args = parser.parse_args(argv)
+    try:
+        return run(args)
+    except ValueError as error:
+        print(f"agent: {error}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

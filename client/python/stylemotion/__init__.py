@@ -1,0 +1,23 @@
+"""Python client of the StyleMotion animation server.
+
+    import stylemotion
+    with stylemotion.connect("127.0.0.1:50051") as channel:
+        session = stylemotion.Session.open(
+            channel, model_id="default_hfcrbm", style={"march": 1},
+            goal=stylemotion.walk_to(0, 0, 4))
+        for response in session:
+            ...  # started, then frames and events
+        session.set_style({"sadwalk": 1}, transition_seconds=1)
+        session.set_goal(stylemotion.walk_along(1, 0, 0), at_frame=120)
+
+`stylemotion.aio.AsyncSession` is the same for asyncio. The protocol's messages
+are `stylemotion.v1.animation_pb2` (generated when the package is built).
+"""
+
+from stylemotion.channel import connect
+from stylemotion.goals import walk_along, walk_on, walk_to
+from stylemotion.session import Session, open_request
+from stylemotion.weights import normalised, parse_weights, weights_match
+
+__all__ = ["Session", "connect", "normalised", "open_request", "parse_weights",
+           "walk_along", "walk_on", "walk_to", "weights_match"]

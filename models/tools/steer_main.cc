@@ -1,0 +1,169 @@
+// stylemotion-steer: steering measured on a model, as issue 24 states it
+// (models/evaluation/steering_course.h): a 5-point course per style and blend,
+// and a commanded heading held for 30 s. Writes a Markdown table and a
+// top-down plot of the paths.
+//
+//   stylemotion-steer --model=models/trained/default_hfcrbm.smm
+//     --markdown_out=docs/steering_results.md
+//     --plot=docs/img/steering_course.png
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/flags/flag.h"
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_split.h"
+#include "common/file_util.h"
+#include "common/program_usage.h"
+#include "models/evaluation/judge.h"
+#include "models/evaluation/real_clips.h"
+#include "models/evaluation/steering_course.h"
+#include "models/io/model_file.h"
+#include "models/render/plot.h"
+
+ABSL_FLAG(std::string, model, "models/trained/default_hfcrbm.smm",
+          "model file");
+ABSL_FLAG(std::string, styles,
+          "march=1;quickwalk=1;slowwalk=1;sadwalk=1;sexywalk=1;machowalk=1;"
+          "shywalk=1;normalwalk=1;march=0.5,quickwalk=0.5;"
+          "sadwalk=0.5,machowalk=0.5;slowwalk=0.5,sexywalk=0.5;"
+          "shywalk=0.5,normalwalk=0.5",
+          "';'-separated style specs, one course each");
+ABSL_FLAG(std::string, seeds, "3,4,5", "RNG seeds, one course per style each");
+ABSL_FLAG(std::string, markdown_out, "", "Markdown table to write");
+ABSL_FLAG(std::string, plot, "", "PNG of the first seed's paths to write");
+ABSL_FLAG(int, plot_paths, 4, "how many styles' paths the plot draws");
+ABSL_FLAG(std::string, data_dir, "",
+          "CMU subject 105 folder: also judge (v2) the steered courses against "
+          "straight walks of the same style, seed and length");
+
+namespace stylemotion {
+namespace {
+
+int Fail(const std::string& message) {
+  std::fprintf(stderr, "stylemotion-steer: %s\n", message.c_str());
+  return 1;
+}
+
+std::string CourseRow(const CourseRun& run, uint64_t seed, size_t points) {
+  double worst = 0;
+  for (double d : run.closest) worst = std::max(worst, d);
+  return absl::StrFormat("| %s | %d | %d/%d | %.2f | %.2f | %.1f |", run.style,
+                         seed, run.points_reached, points, worst,
+                         run.path_ratio, run.seconds);
+}
+
+absl::StatusOr<std::unique_ptr<evaluation::Judge>> MakeJudge(
+    const StyleModel& model, const std::string& data_dir) {
+  auto clips = evaluation::StyleClipsOfModel(model);
+  if (!clips.ok()) return clips.status();
+  auto real = evaluation::LoadRealClips(data_dir, *clips);
+  if (!real.ok()) return real.status();
+  auto takes = evaluation::LoadTakePair(data_dir);
+  if (!takes.ok()) return takes.status();
+  return evaluation::Judge::Create(*std::move(real), *std::move(takes));
+}
+
+std::string KeptLine(const StyleKept& kept) {
+  return absl::StrFormat(
+      "\nJudge v2 on %.0f s clips: steered %d of %d pass (%.1f%%), the same "
+      "styles walking straight %d of %d (%.1f%%).\n",
+      evaluation::kWindowSeconds, kept.steered_passed, kept.steered_clips,
+      100.0 * kept.steered_passed / std::max(1, kept.steered_clips),
+      kept.straight_passed, kept.straight_clips,
+      100.0 * kept.straight_passed / std::max(1, kept.straight_clips));
+}
+
+int Run() {
+  absl::StatusOr<StyleModel> loaded = ReadModelFile(absl::GetFlag(FLAGS_model));
+  if (!loaded.ok()) return Fail(std::string(loaded.status().message()));
+  auto model = std::make_shared<const StyleModel>(*std::move(loaded));
+  const std::vector<std::string> styles =
+      absl::StrSplit(absl::GetFlag(FLAGS_styles), ';', absl::SkipEmpty());
+  std::vector<uint64_t> seeds;
+  for (absl::string_view s : absl::StrSplit(absl::GetFlag(FLAGS_seeds), ',')) {
+    uint64_t seed = 0;
+    if (!absl::SimpleAtoi(s, &seed)) return Fail(absl::StrCat("--seeds: ", s));
+    seeds.push_back(seed);
+  }
+  std::string md =
+      "| style | seed | points reached | worst closest (m) | path / straight "
+      "| seconds |\n|---|---:|---:|---:|---:|---:|\n";
+  std::unique_ptr<evaluation::Judge> judge;
+  if (const std::string dir = absl::GetFlag(FLAGS_data_dir); !dir.empty()) {
+    auto made = MakeJudge(*model, dir);
+    if (!made.ok()) return Fail(std::string(made.status().message()));
+    judge = *std::move(made);
+  }
+  StyleKept kept;
+  std::vector<render::GroundPath> paths;
+  render::PathPlotOptions plot;
+  int reached = 0, courses = 0;
+  for (const std::string& style : styles) {
+    for (uint64_t seed : seeds) {
+      CourseOptions options;
+      options.rng_seed = seed;
+      absl::StatusOr<CourseRun> run = WalkCourse(model, style, options);
+      if (!run.ok()) return Fail(std::string(run.status().message()));
+      absl::StrAppend(&md, CourseRow(*run, seed, run->points.size()), "\n");
+      ++courses;
+      if (judge != nullptr) {
+        auto k = JudgeSteeredAgainstStraight(*judge, model, *run, seed);
+        if (!k.ok()) return Fail(std::string(k.status().message()));
+        kept.steered_clips += k->steered_clips;
+        kept.steered_passed += k->steered_passed;
+        kept.straight_clips += k->straight_clips;
+        kept.straight_passed += k->straight_passed;
+      }
+      if (run->points_reached == static_cast<int>(run->points.size()))
+        ++reached;
+      if (seed == seeds.front() &&
+          static_cast<int>(paths.size()) < absl::GetFlag(FLAGS_plot_paths)) {
+        // Relative to the start, so every style's course overlays.
+        const auto& p0 = run->points.front();
+        render::GroundPath path{style, {}};
+        for (const auto& [x, z] : run->path)
+          path.points.push_back({x - p0.first, z - p0.second + 4});
+        paths.push_back(std::move(path));
+        if (plot.waypoints.empty()) plot.waypoints = CourseOptions().offsets;
+      }
+    }
+  }
+  absl::StrAppend(&md, "\nCourses with every point reached: ", reached, " of ",
+                  courses, ".\n");
+  if (judge != nullptr) absl::StrAppend(&md, KeptLine(kept));
+  absl::StrAppend(&md,
+                  "\n| style | heading error, median (deg) | drift (deg/s) "
+                  "|\n|---|---:|---:|\n");
+  for (const std::string& style : styles) {
+    absl::StatusOr<HeadingRun> run = HoldHeading(model, style);
+    if (!run.ok()) return Fail(std::string(run.status().message()));
+    absl::StrAppend(&md, absl::StrFormat("| %s | %.1f | %.2f |\n", style,
+                                         run->median_error_degrees,
+                                         run->drift_degrees_per_second));
+  }
+  std::fputs(md.c_str(), stdout);
+  if (const std::string out = absl::GetFlag(FLAGS_markdown_out); !out.empty()) {
+    if (absl::Status s = WriteFileAtomically(out, md); !s.ok())
+      return Fail(std::string(s.message()));
+  }
+  if (const std::string out = absl::GetFlag(FLAGS_plot); !out.empty()) {
+    plot.title = "Served walks steered through a 5-point course (top view)";
+    if (absl::Status s = render::WritePathPlot(out, paths, plot); !s.ok())
+      return Fail(std::string(s.message()));
+  }
+  return reached == courses ? 0 : 3;
+}
+
+}  // namespace
+}  // namespace stylemotion
+
+int main(int argc, char** argv) {
+  stylemotion::SetProgramUsage(
+      "Measures steering: waypoint courses and a held heading.", __FILE__);
+  stylemotion::ParseCommandLine(argc, argv);
+  return stylemotion::Run();
+}

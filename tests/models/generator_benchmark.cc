@@ -105,12 +105,19 @@ void BM_FootContactCleanup(benchmark::State& state) {
   cleanup_options.smooth_pose = state.range(1) != 0;
   FootContactCleanup cleanup(model->skeleton, *model->foot_contact,
                              cleanup_options);
+  // steer: a goal far to the side, so every frame turns toward it.
+  LocomotionGoal goal;
+  goal.kind = LocomotionGoal::Kind::kWalkTo;
+  goal.x = 100;
+  goal.z = -100;
+  if (state.range(2) != 0) cleanup.SetGoal(goal);
   std::vector<double> row;
   int t = 0;
   for (auto _ : state) {
     if (t == kFrames) {
       t = 0;
       cleanup.Reset();
+      if (state.range(2) != 0) cleanup.SetGoal(goal);
     }
     row = clip[t++];
     cleanup.Apply(row.data());
@@ -120,10 +127,11 @@ void BM_FootContactCleanup(benchmark::State& state) {
       static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_FootContactCleanup)
-    ->Args({0, 0})
-    ->Args({0, 1})
-    ->Args({1, 1})
-    ->ArgNames({"hold_feet", "smooth"})
+    ->Args({0, 0, 0})
+    ->Args({0, 1, 0})
+    ->Args({0, 1, 1})
+    ->Args({1, 1, 0})
+    ->ArgNames({"hold_feet", "smooth", "steer"})
     ->Unit(benchmark::kMicrosecond);
 
 }  // namespace

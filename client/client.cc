@@ -593,6 +593,11 @@ v1::BakeRequest ToBakeRequest(const BakeOptions& options) {
   request.set_gibbs_iterations(options.gibbs_iterations);
   request.set_raw_motion(options.raw_motion);
   request.set_hold_planted_feet(options.hold_planted_feet);
+  for (const auto& [at, goal] : options.goals) {
+    v1::GoalKey* key = request.add_goals();
+    key->set_time_seconds(absl::ToDoubleSeconds(at));
+    *key->mutable_goal() = goal;
+  }
   return request;
 }
 

@@ -83,6 +83,9 @@ struct BakeOptions {
   int gibbs_iterations = 0;        // 0: the model's default
   bool raw_motion = false;         // true: no foot-contact cleanup
   bool hold_planted_feet = false;  // the cleanup's leg stage too
+  // Locomotion goals by time since the start (WalkTo, WalkAlong, WalkOn), in
+  // increasing time order.
+  std::vector<std::pair<absl::Duration, v1::LocomotionGoal>> goals;
 };
 
 // Checks a BakeOptions before it is sent; the message names the field.

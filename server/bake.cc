@@ -24,7 +24,12 @@ absl::Status RunBake(
   Generator& generator = **created;
   GeneratedFrame frame;
   size_t next_key = 1;  // key 0 is the generator's starting style
+  size_t next_goal = 0;
   for (int64_t t = 0; t < spec.frames; ++t) {
+    while (next_goal < spec.goals.size() && spec.goals[next_goal].frame <= t) {
+      RETURN_IF_ERROR(generator.SetGoal(spec.goals[next_goal].goal));
+      ++next_goal;
+    }
     while (next_key < spec.keys.size() && spec.keys[next_key].frame <= t) {
       generator.SetStyle(spec.keys[next_key].change.target);
       ++next_key;

@@ -1,4 +1,5 @@
 // LocomotionGoal and GoalUpdate -> GoalChange (requests.h).
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -85,6 +86,37 @@ absl::StatusOr<GoalChange> GoalChangeFromProto(const v1::GoalUpdate& update,
       GoalFromProto(update.goal(), coordinates, "goal.goal");
   if (!goal.ok()) return goal.status();
   return GoalChange{*goal, update.at_frame()};
+}
+
+absl::Status BakeGoalsFromProto(const v1::BakeRequest& request,
+                                CoordinateSystem coordinates, bool steerable,
+                                double fps, std::vector<BakeGoalKey>* out) {
+  if (request.goals_size() > 0 && !steerable) {
+    return absl::FailedPreconditionError(
+        "goals: locomotion goals steer the served cleanup, and this bake has "
+        "none (raw_motion, or a model without foot contact)");
+  }
+  double previous = 0;
+  for (int k = 0; k < request.goals_size(); ++k) {
+    const v1::GoalKey& key = request.goals(k);
+    const std::string field = absl::StrCat("goals[", k, "]");
+    const double time = key.time_seconds();
+    if (!std::isfinite(time) || time < previous) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          field, ".time_seconds = ", time,
+          "; must be finite, >= 0 and not before the previous goal's"));
+    }
+    previous = time;
+    absl::StatusOr<LocomotionGoal> goal =
+        GoalFromProto(key.goal(), coordinates, absl::StrCat(field, ".goal"));
+    if (!goal.ok()) return goal.status();
+    // Clamped before the cast, as style keys: a goal beyond any clip never
+    // applies.
+    const int64_t frame =
+        static_cast<int64_t>(std::ceil(std::min(time * fps, 1e15) - 1e-6));
+    out->push_back(BakeGoalKey{frame, *goal});
+  }
+  return absl::OkStatus();
 }
 
 }  // namespace stylemotion::server

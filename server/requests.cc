@@ -272,6 +272,7 @@ absl::Status SharedFieldsFromProto(const Request& request,
   RETURN_IF_ERROR(
       FootContactFromProto(request.raw_motion(), request.hold_planted_feet(),
                            *hosted.model, prefix, &spec->generator));
+  spec->frame.report_locomotion = spec->generator.foot_contact_cleanup;
   spec->rng_seed_given = request.has_rng_seed();
   if (spec->rng_seed_given) {
     spec->generator.rng_seed = request.rng_seed().value();
@@ -314,7 +315,6 @@ absl::StatusOr<SessionConfig> SessionConfigFromProto(
       open.gibbs_iterations(), model, max_gibbs_iterations,
       "open.gibbs_iterations", &config.generator.gibbs_iterations));
   config.frame_limit = open.frame_limit();
-  config.frame.report_locomotion = config.generator.foot_contact_cleanup;
   if (open.has_goal()) {
     if (!config.generator.foot_contact_cleanup) {
       return absl::FailedPreconditionError(
@@ -418,6 +418,9 @@ absl::StatusOr<BakeSpec> BakeSpecFromProto(const v1::BakeRequest& request,
   RETURN_IF_ERROR(GibbsFromProto(request.gibbs_iterations(), model,
                                  "gibbs_iterations",
                                  &spec.generator.gibbs_iterations));
+  RETURN_IF_ERROR(BakeGoalsFromProto(request, spec.frame.coordinates,
+                                     spec.generator.foot_contact_cleanup,
+                                     model.fps, &spec.goals));
   if (absl::Status s = Validate(model, spec.generator); !s.ok()) {
     return InField("BakeRequest", s);
   }

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "absl/status/statusor.h"
 #include "models/model/model.h"
@@ -34,6 +35,10 @@ absl::StatusOr<LocomotionGoal> GoalFromProto(const v1::LocomotionGoal& goal,
 absl::StatusOr<GoalChange> GoalChangeFromProto(const v1::GoalUpdate& update,
                                                CoordinateSystem coordinates,
                                                bool steerable);
+// BakeRequest.goals, each at the first frame at or after its time.
+absl::Status BakeGoalsFromProto(const v1::BakeRequest& request,
+                                CoordinateSystem coordinates, bool steerable,
+                                double fps, std::vector<BakeGoalKey>* out);
 absl::StatusOr<ControlAction> ControlActionFromProto(
     const v1::Control& control);
 // max_frames bounds duration_seconds * fps.

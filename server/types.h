@@ -76,12 +76,17 @@ struct BakeKey {
       0;  // first frame the key applies to: ceil(time_seconds * fps)
   StyleChange change;
 };
+struct BakeGoalKey {
+  int64_t frame = 0;  // first frame the goal applies to
+  LocomotionGoal goal;
+};
 struct BakeSpec {
   std::string model_id;
   std::shared_ptr<const StyleModel> model;
   GeneratorOptions generator;  // style = the first key's weights
   bool rng_seed_given = false;
   std::vector<BakeKey> keys;  // keys[0].frame == 0, frames strictly increasing
+  std::vector<BakeGoalKey> goals;  // frames non-decreasing
   int64_t frames = 0;
   FrameOptions frame;
 };

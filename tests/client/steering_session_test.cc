@@ -144,6 +144,43 @@ TEST_F(SteeringSessionTest, BadGoalsAreRefusedByEventAndTheSessionGoesOn) {
   EXPECT_EQ(accepted, 1);
 }
 
+// A bake takes goals by time: walk along +x (native) from 2 s, then to a
+// point; the clip ends nearer the point than it started, walking along x
+// between; a bad goal is INVALID_ARGUMENT naming goals[i].
+TEST_F(SteeringSessionTest, ABakeFollowsItsTimedGoals) {
+  BakeOptions options;
+  options.model_id = "default_hfcrbm";
+  options.schedule = {StyleKeyframe{absl::ZeroDuration(), {{"march", 1.0f}}}};
+  options.duration = absl::Seconds(20);
+  options.rng_seed = 3;
+  options.goals = {{absl::Seconds(2), WalkAlong(1, 0, 0)},
+                   {absl::Seconds(10), WalkTo(0, 0, 0)}};
+  absl::StatusOr<v1::BakeResponse> baked = client_->Bake(options);
+  ASSERT_TRUE(baked.ok()) << baked.status();
+  const auto& frames = baked->frames();
+  ASSERT_EQ(frames.size(), 600);
+  // 6-9 s: walking along +x.
+  const v1::Vec3& a = frames[180].root_position();
+  const v1::Vec3& b = frames[270].root_position();
+  EXPECT_GT(b.x() - a.x(), 0.9 * std::hypot(b.x() - a.x(), b.z() - a.z()));
+  // Then back toward the origin: nearer at the end than at 10 s.
+  const double at_10 = std::hypot(frames[300].root_position().x(),
+                                  frames[300].root_position().z());
+  const double at_end = std::hypot(frames[599].root_position().x(),
+                                   frames[599].root_position().z());
+  EXPECT_LT(at_end, at_10 - 2);
+  bool turning = false;
+  for (const v1::Frame& f : frames)
+    turning = turning || f.locomotion() == v1::Frame::LOCOMOTION_TURNING;
+  EXPECT_TRUE(turning);
+
+  options.goals = {{absl::Seconds(1), WalkAlong(0, 0, 0)}};
+  baked = client_->Bake(options);
+  EXPECT_EQ(baked.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(baked.status().message()),
+              HasSubstr("goals[0].goal.walk_along"));
+}
+
 TEST_F(SteeringSessionTest, GoalsNeedTheServedCleanup) {
   LiveSession::Options options = Options(30);
   options.raw_motion = true;

@@ -14,6 +14,7 @@ namespace {
 // walk gets there, and a float that far has lost the precision to arrive.
 constexpr double kMaxGoalMetres = 10000;
 constexpr double kMaxArrivalRadiusMetres = 10;
+constexpr double kMaxTurnDegreesPerSecond = 360;
 
 bool Finite(const v1::Vec3& v) {
   return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z());
@@ -37,6 +38,14 @@ absl::StatusOr<LocomotionGoal> GoalFromProto(const v1::LocomotionGoal& goal,
         kMaxArrivalRadiusMetres, "] (0: 0.25)"));
   }
   if (radius > 0) out.arrival_radius = radius;
+  const double turn = goal.max_turn_degrees_per_second();
+  if (!(turn >= 0 && turn <= kMaxTurnDegreesPerSecond)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(field, ".max_turn_degrees_per_second = ", turn,
+                     "; must be in [0, ", kMaxTurnDegreesPerSecond,
+                     "] (0: 60)"));
+  }
+  out.max_turn_degrees_per_second = turn;
   switch (goal.target_case()) {
     case v1::LocomotionGoal::kWalkTo: {
       const v1::Vec3& p = goal.walk_to();

@@ -7,7 +7,9 @@
 #include "common/status_macros.h"
 #include "models/evaluation/judge.h"
 #include "models/generate/generator.h"
+#include "models/mocap/skeleton.h"
 #include "models/model/style_spec.h"
+#include "models/motion/preprocessing.h"
 #include "models/motion/steering.h"
 
 namespace stylemotion {
@@ -128,6 +130,24 @@ absl::StatusOr<HeadingRun> HoldHeading(std::shared_ptr<const StyleModel> model,
   run.drift_degrees_per_second =
       std::abs(std::remainder(late - early, 2 * kPi)) * 180 / kPi / 20;
   return run;
+}
+
+double FastestTurnDegreesPerSecond(const MatrixD& poses, double fps,
+                                   double window_seconds) {
+  const int window = std::max(1, static_cast<int>(std::lround(window_seconds * fps)));
+  std::vector<double> heading(poses.rows());
+  for (Eigen::Index t = 0; t < poses.rows(); ++t) {
+    heading[t] = RootHeading(mocap::ExpMapToRotation(
+        Vec3(poses(t, 3), poses(t, 4), poses(t, 5))));
+    if (t > 0) {
+      heading[t] = heading[t - 1] +
+                   std::remainder(heading[t] - heading[t - 1], 2 * kPi);
+    }
+  }
+  double fastest = 0;
+  for (size_t t = window; t < heading.size(); ++t)
+    fastest = std::max(fastest, std::abs(heading[t] - heading[t - window]));
+  return fastest * 180 / kPi / window_seconds;
 }
 
 namespace {

@@ -72,9 +72,7 @@ double Steering::NextHeading(double held_heading) {
   const double error = Wrap(travel - offset_ - held_heading);
   state_ = std::abs(error) > turning_ ? LocomotionState::kTurning
                                       : LocomotionState::kWalking;
-  const double step = goal_.kind == LocomotionGoal::Kind::kWalkTo
-                          ? TurnStep(error, distance)
-                          : max_step_;
+  const double step = TurnStep(error, distance);
   const double turn = std::clamp(error, -step, step);
   // A turn of more than 0.5 degree this frame (15 deg/s; the crab angle's
   // own corrections are smaller): the last second of travel no
@@ -84,12 +82,17 @@ double Steering::NextHeading(double held_heading) {
 }
 
 double Steering::TurnStep(double error, double distance) const {
+  const double base =
+      goal_.max_turn_degrees_per_second > 0
+          ? goal_.max_turn_degrees_per_second * kDegrees / fps_
+          : max_step_;
+  if (goal_.kind != LocomotionGoal::Kind::kWalkTo) return base;
   // The circle tangent to the travel through the point has curvature
   // 2 sin(error) / distance; at speed v it needs that times v (rad/s). With
   // a margin, so the walk does not circle a point just inside its reach.
   const double needed =
       1.5 * 2 * std::abs(std::sin(error)) * speed_ / std::max(distance, 0.05);
-  return std::clamp(needed / fps_, max_step_, tight_step_);
+  return std::clamp(needed / fps_, base, std::max(base, tight_step_));
 }
 
 void Steering::Observe(double x, double z, double held_heading) {

@@ -27,6 +27,8 @@ struct LocomotionGoal {
   Kind kind = Kind::kFree;
   double x = 0, z = 0;
   double arrival_radius = 0.25;  // kWalkTo: arrived within this many metres
+  // The turn rate for this goal (deg/s); 0: SteeringOptions'.
+  double max_turn_degrees_per_second = 0;
 };
 
 enum class LocomotionState { kWalking, kTurning };
@@ -69,7 +71,9 @@ class Steering {
   void Reset();
 
  private:
-  // Turn step (radians per frame) for a kWalkTo heading `error` away.
+  // Turn step (radians per frame): the goal's rate, or for a kWalkTo goal
+  // `distance` away with the heading `error` off, what the circle through the
+  // point needs, up to the tight rate.
   double TurnStep(double error, double distance) const;
 
   const double fps_;

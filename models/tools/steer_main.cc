@@ -134,7 +134,19 @@ int Run() {
   }
   absl::StrAppend(&md, "\nCourses with every point reached: ", reached, " of ",
                   courses, ".\n");
-  if (judge != nullptr) absl::StrAppend(&md, KeptLine(kept));
+  if (judge != nullptr) {
+    absl::StrAppend(&md, KeptLine(kept),
+                    "\nThe real clips' fastest turn (their turn-arounds), "
+                    "degrees over the fastest 3 s, per second:\n\n| style | "
+                    "fastest turn (deg/s) |\n|---|---:|\n");
+    const evaluation::RealClips& clips = judge->clips();
+    for (const evaluation::RealClip& clip : clips.clips) {
+      absl::StrAppend(&md, absl::StrFormat(
+                               "| %s | %.0f |\n", clip.style,
+                               FastestTurnDegreesPerSecond(clip.poses(),
+                                                           clips.fps)));
+    }
+  }
   absl::StrAppend(&md,
                   "\n| style | heading error, median (deg) | drift (deg/s) "
                   "|\n|---|---:|---:|\n");

@@ -117,6 +117,9 @@ TEST_F(SteeringSessionTest, BadGoalsAreRefusedByEventAndTheSessionGoesOn) {
   ASSERT_TRUE((*session)->SetGoal(WalkTo(1e7, 0, 1)).ok());
   ASSERT_TRUE((*session)->SetGoal(WalkAlong(0, 1, 0)).ok());  // vertical
   ASSERT_TRUE((*session)->SetGoal(WalkAlong(1, 0, 0), 1000000).ok());
+  v1::LocomotionGoal fast_turn = WalkAlong(1, 0, 0);
+  fast_turn.set_max_turn_degrees_per_second(1000);
+  ASSERT_TRUE((*session)->SetGoal(fast_turn).ok());
   ASSERT_TRUE((*session)->SetGoal(WalkAlong(1, 0, 0)).ok());
   EXPECT_EQ((*session)->SetGoal(v1::LocomotionGoal()).code(),
             absl::StatusCode::kInvalidArgument);
@@ -136,11 +139,13 @@ TEST_F(SteeringSessionTest, BadGoalsAreRefusedByEventAndTheSessionGoesOn) {
       rejected.push_back(e.message());
     if (e.kind() == v1::SessionEvent::KIND_GOAL_ACCEPTED) ++accepted;
   }
-  ASSERT_EQ(rejected.size(), 4u);
+  ASSERT_EQ(rejected.size(), 5u);
   EXPECT_THAT(rejected[0], HasSubstr("INVALID_ARGUMENT: goal.goal.walk_to"));
   EXPECT_THAT(rejected[1], HasSubstr("within 10000 m"));
   EXPECT_THAT(rejected[2], HasSubstr("goal.goal.walk_along"));
   EXPECT_THAT(rejected[3], HasSubstr("OUT_OF_RANGE: goal.at_frame"));
+  EXPECT_THAT(rejected[4],
+              HasSubstr("goal.goal.max_turn_degrees_per_second = 1000"));
   EXPECT_EQ(accepted, 1);
 }
 

@@ -50,6 +50,21 @@ TEST(Steering, TurnsTowardAPointAtTheBoundedRate) {
   EXPECT_EQ(steering.state(), LocomotionState::kTurning);
 }
 
+TEST(Steering, AGoalMayAskForItsOwnTurnRate) {
+  Steering steering(30);  // 60 deg/s by default
+  LocomotionGoal goal;
+  goal.kind = LocomotionGoal::Kind::kWalkAlong;
+  goal.x = -1;  // a half turn from travelling along +z... well over a step
+  goal.z = -1;
+  goal.max_turn_degrees_per_second = 90;
+  steering.SetGoal(goal);
+  steering.Observe(0, 0, 0);
+  EXPECT_NEAR(std::abs(steering.NextHeading(0)), 3.0 * kPi / 180, 1e-9);
+  goal.max_turn_degrees_per_second = 0;
+  steering.SetGoal(goal);
+  EXPECT_NEAR(std::abs(steering.NextHeading(0)), 2.0 * kPi / 180, 1e-9);
+}
+
 TEST(Steering, NoGoalHoldsTheHeading) {
   Steering steering(30);
   steering.Observe(1, 2, 0.7);

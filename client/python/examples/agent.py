@@ -57,10 +57,11 @@ def parse_waypoint(text):
 class Agent:
     """What the agent plans and what it has seen happen."""
 
-    def __init__(self, moods, waypoints, lead, transition):
+    def __init__(self, moods, waypoints, lead, transition, fps):
         self.moods, self.waypoints = moods, waypoints
-        self.lead, self.transition = lead, transition
-        self.next_mood = 1
+        self.schedule = stylemotion.ScheduledStyles(
+            [(t, w, transition) for t, w in moods], fps, lead_seconds=lead)
+        self.transition = transition
         self.reached = [False] * len(moods)
         self.first_shown = [None] * len(moods)
         self.requested = []  # at_frame of each timed update not yet acknowledged
@@ -98,17 +99,12 @@ class Agent:
             p = frame.root_position
             print(f"t={frame.time_seconds:5.2f}s  {weights:<40} "
                   f"root=({p.x:+.2f}, {p.y:+.2f}, {p.z:+.2f})")
-        # The next change is within the lead: send it now, timed to the first
-        # frame at or after its time.
-        while (self.next_mood < len(self.moods) and
-               frame.time_seconds + self.lead >= self.moods[self.next_mood][0]):
-            at_seconds, weights = self.moods[self.next_mood]
-            at_frame = max(1, math.ceil(at_seconds * fps - 1e-6))
+        # The next changes within the lead: sent now, timed to their frames.
+        for (at_seconds, weights, _), at_frame, _ in self.schedule.on_frame(
+                session, frame):
             print(f"  mood -> {weights} at {at_seconds:g} s, frame {at_frame} "
                   f"(ramp {self.transition:g} s)")
             self.requested.append(at_frame)
-            session.set_style(weights, self.transition, at_frame)
-            self.next_mood += 1
 
 
 def run(args):
@@ -129,13 +125,13 @@ def run(args):
         style=moods[0][1],
         pacing=(pb.PACING_AS_FAST_AS_READ if args.fast else pb.PACING_REAL_TIME),
         coordinates=pb.COORDINATE_SYSTEM_UNITY, rng_seed=args.seed, goal=goal)
-    agent = Agent(moods, waypoints, args.lead, args.transition)
-    fps, frames = None, 0
+    agent, frames = None, 0
     try:
         for response in session:
             kind = response.WhichOneof("response")
             if kind == "started":
                 fps = response.started.fps
+                agent = Agent(moods, waypoints, args.lead, args.transition, fps)
                 print(f"started session {response.started.session_id} on "
                       f"{response.started.model_id} at {fps:g} fps, "
                       f"{len(response.started.skeleton.joints)} joints")
@@ -155,6 +151,9 @@ def run(args):
         return 3
     finally:
         channel.close()
+    if agent is None:
+        print("stylemotion: the session did not start", file=sys.stderr)
+        return 3
     for (at_seconds, weights), shown in zip(moods, agent.first_shown):
         where = "never" if shown is None else f"first in frame {shown}"
         print(f"mood at {at_seconds:g} s {weights}: {where}")

@@ -61,5 +61,10 @@ if [ "$code" != 0 ] || ! grep -q "async: arrived" "$work/async.out"; then
 else
   echo "ok   async"
 fi
+if "$venv_python" "$(dirname "$0")/python_schedule_check.py" >"$work/schedule.out" 2>&1; then
+  echo "ok   schedule"
+else
+  echo "FAIL schedule:"; cat "$work/schedule.out"; failures=$((failures + 1))
+fi
 cat "$work/moods.out" "$work/course.out"
-[ "$failures" = 0 ] && echo "6 passed, 0 failed"
+[ "$failures" = 0 ] && echo "7 passed, 0 failed"

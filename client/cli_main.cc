@@ -455,7 +455,7 @@ StreamOutcome StreamFrames(LiveSession& session,
            sender.OnFrame(frame.index(), frame.time_seconds(), send))
         LogSent(sent, &status_line);
     }
-    FollowCourse(session, &course, &status_line);
+    FollowCourse(session, got ? &frame : nullptr, &course, &status_line);
     const int interrupts = g_interrupts;
     if (interrupts > outcome.interrupts) {
       outcome.interrupts = interrupts;

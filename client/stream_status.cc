@@ -15,26 +15,22 @@ std::string FormatFrameStyle(const v1::Frame& frame) {
 }
 
 // Logs goal events; walks the course on (the next point on each arrival).
-void FollowCourse(LiveSession& session, std::optional<WaypointCourse>* course,
+void FollowCourse(LiveSession& session, const v1::Frame* frame,
+                  std::optional<WaypointCourse>* course,
                   StatusLine* status_line) {
   for (const v1::SessionEvent& event : session.TakeEvents()) {
-    switch (event.kind()) {
-      case v1::SessionEvent::KIND_GOAL_ARRIVED:
-      case v1::SessionEvent::KIND_GOAL_REJECTED:
-        status_line->Log(absl::StrFormat("stylemotion: frame %d: %s",
-                                         event.frame_index(), event.message()));
-        break;
-      default:
-        break;
+    if (event.kind() == v1::SessionEvent::KIND_GOAL_ARRIVED ||
+        event.kind() == v1::SessionEvent::KIND_GOAL_REJECTED) {
+      status_line->Log(absl::StrFormat("stylemotion: frame %d: %s",
+                                       event.frame_index(), event.message()));
     }
-    if (!course->has_value()) continue;
-    if (auto next = (*course)->OnEvent(event)) {
-      if (!session.SetGoal(*next).ok()) session.Cancel();
-    } else if ((*course)->done() &&
-               event.kind() == v1::SessionEvent::KIND_GOAL_ARRIVED) {
-      status_line->Log(absl::StrCat("stylemotion: course done, ",
-                                    (*course)->size(), " points reached"));
-    }
+  }
+  if (frame == nullptr || !course->has_value()) return;
+  if (auto next = (*course)->OnFrame(*frame)) {
+    if (!session.SetGoal(*next).ok()) session.Cancel();
+  } else if ((*course)->done() && frame->goal_arrived()) {
+    status_line->Log(absl::StrCat("stylemotion: course done, ",
+                                  (*course)->size(), " points reached"));
   }
 }
 

@@ -129,8 +129,9 @@ class StatusLine {
 };
 
 // Logs goal events (arrived, rejected) and walks `course` on: the next point
-// on each arrival.
-void FollowCourse(LiveSession& session, std::optional<WaypointCourse>* course,
+// when `frame` (the frame just read, or null) reached the current one.
+void FollowCourse(LiveSession& session, const v1::Frame* frame,
+                  std::optional<WaypointCourse>* course,
                   StatusLine* status_line);
 
 }  // namespace stylemotion::client

@@ -49,11 +49,9 @@ v1::LocomotionGoal WaypointCourse::GoalAt(size_t i) const {
   return z_up_ ? WalkTo(a, b, 0) : WalkTo(a, 0, b);
 }
 
-std::optional<v1::LocomotionGoal> WaypointCourse::OnEvent(
-    const v1::SessionEvent& event) {
-  if (event.kind() != v1::SessionEvent::KIND_GOAL_ARRIVED || done()) {
-    return std::nullopt;
-  }
+std::optional<v1::LocomotionGoal> WaypointCourse::OnFrame(
+    const v1::Frame& frame) {
+  if (!frame.goal_arrived() || done()) return std::nullopt;
   ++reached_;
   if (done()) return std::nullopt;
   return GoalAt(reached_);

@@ -1,5 +1,6 @@
 // A course of waypoints walked one after the other: the first is the session's
-// opening goal, each KIND_GOAL_ARRIVED event gives the next. The CLI's
+// opening goal, each frame with goal_arrived gives the next (frames, unlike
+// events, are never dropped). The CLI's
 // `stream --goto` uses it; so can any program that walks a path.
 //
 // Text form: "x,z;x,z;..." in the session's coordinates, the two ground-plane
@@ -27,9 +28,9 @@ class WaypointCourse {
 
   // The goal to open the session with.
   v1::LocomotionGoal First() const { return GoalAt(0); }
-  // On an event: the next goal when it says the current point was reached
+  // On a frame: the next goal when it reached the current point
   // (std::nullopt otherwise, and after the last point).
-  std::optional<v1::LocomotionGoal> OnEvent(const v1::SessionEvent& event);
+  std::optional<v1::LocomotionGoal> OnFrame(const v1::Frame& frame);
 
   size_t size() const { return points_.size(); }
   size_t reached() const { return reached_; }

@@ -215,6 +215,7 @@ void FillFrame(const StyleModel& model, const GeneratedFrame& frame,
     out->set_locomotion(frame.locomotion == LocomotionState::kTurning
                             ? v1::Frame::LOCOMOTION_TURNING
                             : v1::Frame::LOCOMOTION_WALKING);
+    out->set_goal_arrived(frame.arrived);
   }
 }
 

@@ -110,6 +110,7 @@ class FootContactCleanup {
     has_previous_ = false;
     smoother_.Reset();
     heading_.Restart();
+    steering_.Restart();
     model_velocity_ = feet_velocity_ = Vec3::Zero();
     leg_speed_ = 0;
     locked_.fill(false);

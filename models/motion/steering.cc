@@ -36,13 +36,11 @@ Steering::Steering(double fps, const SteeringOptions& options)
       zs_(xs_.size(), 0.0),
       offset_(kBodyForward) {}
 
-void Steering::Reset() {
-  goal_ = LocomotionGoal();
+void Steering::Restart() {
   state_ = LocomotionState::kWalking;
   arrived_ = false;
   filled_ = next_ = steady_frames_ = 0;
   speed_ = 0;
-  offset_ = kBodyForward;
 }
 
 void Steering::SetGoal(const LocomotionGoal& goal) {
@@ -82,10 +80,9 @@ double Steering::NextHeading(double held_heading) {
 }
 
 double Steering::TurnStep(double error, double distance) const {
-  const double base =
-      goal_.max_turn_degrees_per_second > 0
-          ? goal_.max_turn_degrees_per_second * kDegrees / fps_
-          : max_step_;
+  const double base = goal_.max_turn_degrees_per_second > 0
+                          ? goal_.max_turn_degrees_per_second * kDegrees / fps_
+                          : max_step_;
   if (goal_.kind != LocomotionGoal::Kind::kWalkTo) return base;
   // The circle tangent to the travel through the point has curvature
   // 2 sin(error) / distance; at speed v it needs that times v (rad/s). With

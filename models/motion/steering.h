@@ -68,7 +68,9 @@ class Steering {
   // Travel direction minus body heading, as measured (radians).
   double travel_offset() const { return offset_; }
 
-  void Reset();
+  // Forgets the positions seen (the stream starts afresh after a frame the
+  // cleanup could not use) but keeps the goal and the crab angle.
+  void Restart();
 
  private:
   // Turn step (radians per frame): the goal's rate, or for a kWalkTo goal

@@ -85,9 +85,7 @@ TEST_F(SteeringSessionTest, WalksACourseGoalByGoalWithAStyleChangeMidTurn) {
       }
     }
     Collect(**session, &events);
-    for (const v1::SessionEvent& e : events) {
-      if (e.kind() != v1::SessionEvent::KIND_GOAL_ARRIVED) continue;
-      if (e.frame_index() != frame.index()) continue;
+    if (frame.goal_arrived()) {
       arrival_distances.push_back(GroundDistance(
           frame.root_position(), course[next].first, course[next].second));
       ++arrivals;
@@ -99,10 +97,18 @@ TEST_F(SteeringSessionTest, WalksACourseGoalByGoalWithAStyleChangeMidTurn) {
                 .ok());
       }
     }
-    events.clear();
   }
+  Collect(**session, &events);
   (*session)->Cancel();
   EXPECT_EQ(arrivals, course.size());
+  // Each arrival was told as an event too, naming its frame.
+  int arrived_events = 0, accepted_events = 0;
+  for (const v1::SessionEvent& e : events) {
+    if (e.kind() == v1::SessionEvent::KIND_GOAL_ARRIVED) ++arrived_events;
+    if (e.kind() == v1::SessionEvent::KIND_GOAL_ACCEPTED) ++accepted_events;
+  }
+  EXPECT_EQ(arrived_events, static_cast<int>(course.size()));
+  EXPECT_EQ(accepted_events, static_cast<int>(course.size()));
   EXPECT_TRUE(style_changed);
   EXPECT_TRUE(saw_turning);
   for (double d : arrival_distances) EXPECT_LE(d, 0.25 + 1e-3);

@@ -17,7 +17,7 @@ ahead (as an agent knows when its next line of speech starts) and sends each
 change that early, timed to its frame (StyleUpdate.at_frame); it lands exactly
 on that frame as long as the server has not generated the frame yet. Each
 --waypoint X,Z is a ground point (Unity coordinates, metres) walked to in turn:
-the next goal is sent when the server says the last one was reached.
+the next goal is sent on the frame that reached the last one (Frame.goal_arrived).
 
 It prints one line a second (weights in effect, root position), the frame on
 which each mood first showed and each waypoint's arrival, and exits 0 only when
@@ -75,17 +75,17 @@ class Agent:
             if applied != wanted:
                 print(f"  (late: frame {wanted} was already generated; "
                       f"a longer --lead would have caught it)")
-        elif event.kind == pb.SessionEvent.KIND_GOAL_ARRIVED:
-            self.arrived += 1
-            print(f"  waypoint {self.arrived} reached at frame "
-                  f"{event.frame_index}")
-            if self.arrived < len(self.waypoints):
-                x, z = self.waypoints[self.arrived]
-                session.set_goal(stylemotion.walk_to(x, 0, z))
         elif event.kind == pb.SessionEvent.KIND_GOAL_REJECTED:
             print(f"  goal rejected: {event.message}")
 
     def on_frame(self, session, frame, fps):
+        # Frames, unlike events, are never dropped: follow the course by them.
+        if frame.goal_arrived and self.arrived < len(self.waypoints):
+            self.arrived += 1
+            print(f"  waypoint {self.arrived} reached at frame {frame.index}")
+            if self.arrived < len(self.waypoints):
+                x, z = self.waypoints[self.arrived]
+                session.set_goal(stylemotion.walk_to(x, 0, z))
         current = max(i for i, (t, _) in enumerate(self.moods)
                       if t <= frame.time_seconds)
         if stylemotion.weights_match(frame, self.moods[current][1]):

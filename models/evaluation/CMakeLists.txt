@@ -12,6 +12,7 @@ add_library(stylemotion_evaluation
   real_clips.cc
   reconstruction.cc
   steering_course.cc
+  stop_start.cc
   style_classifier.cc
   weight_sweep.cc
 )

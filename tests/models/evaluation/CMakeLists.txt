@@ -114,6 +114,10 @@ set_tests_properties(models_evaluation_tool_bottom_reconstruction_needs_an_hfcrb
 stylemotion_test(models_evaluation_judge_gates_test SOURCES judge_gates_test.cc
                  LIBS stylemotion_evaluation)
 
+# How the real clips start and stop (issue 24's stop and start, real side).
+stylemotion_test(models_evaluation_stop_start_test SOURCES stop_start_test.cc
+                 LIBS stylemotion_evaluation)
+
 # The served march+quickwalk blend walks and goes straight (issue 22).
 stylemotion_test(models_evaluation_served_blend_test SOURCES served_blend_test.cc
                  LIBS stylemotion_evaluation)

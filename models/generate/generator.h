@@ -82,7 +82,6 @@ class Generator {
   // foot-contact cleanup (GeneratorOptions::foot_contact_cleanup):
   // FAILED_PRECONDITION without it.
   absl::Status SetGoal(const LocomotionGoal& goal);
-  bool steerable() const { return foot_cleanup_.has_value(); }
   // The same from unchecked values (StyleTarget::Create's errors).
   absl::Status SetStyle(const std::vector<float>& style,
                         double ramp_seconds = 0);

@@ -65,8 +65,6 @@ class Steering {
   LocomotionState state() const { return state_; }
   // True for the one frame on which a kWalkTo goal was reached.
   bool arrived() const { return arrived_; }
-  // Travel direction minus body heading, as measured (radians).
-  double travel_offset() const { return offset_; }
 
   // Forgets the positions seen (the stream starts afresh after a frame the
   // cleanup could not use) but keeps the goal and the crab angle.

@@ -25,20 +25,8 @@ using ::testing::HasSubstr;
 constexpr char kModel[] = "default_hfcrbm";
 constexpr int kGibbs = 10;  // fast enough for tests
 
-class SessionTest : public ::testing::Test {
+class SessionTest : public testing::ServerTest {
  protected:
-  static void SetUpTestSuite() {
-    server_ = testing::ServerProcess::Start().release();
-  }
-  static void TearDownTestSuite() {
-    delete server_;
-    server_ = nullptr;
-  }
-  void SetUp() override {
-    ASSERT_NE(server_, nullptr) << "no server";
-    client_ = std::make_unique<StyleMotionClient>(server_->address());
-  }
-
   static LiveSession::Options FastOptions(uint64_t frames) {
     LiveSession::Options options;
     options.model_id = kModel;
@@ -75,12 +63,7 @@ class SessionTest : public ::testing::Test {
     }
     return out;
   }
-
-  static testing::ServerProcess* server_;
-  std::unique_ptr<StyleMotionClient> client_;
 };
-
-testing::ServerProcess* SessionTest::server_ = nullptr;
 
 TEST_F(SessionTest, ListModelsReturnsTheDefaultModels) {
   absl::StatusOr<std::vector<v1::ModelInfo>> models = client_->ListModels();

@@ -18,19 +18,8 @@ namespace {
 
 using ::testing::HasSubstr;
 
-class SteeringSessionTest : public ::testing::Test {
+class SteeringSessionTest : public testing::ServerTest {
  protected:
-  static void SetUpTestSuite() {
-    server_ = testing::ServerProcess::Start().release();
-  }
-  static void TearDownTestSuite() {
-    delete server_;
-    server_ = nullptr;
-  }
-  void SetUp() override {
-    ASSERT_NE(server_, nullptr) << "no server";
-    client_ = std::make_unique<StyleMotionClient>(server_->address());
-  }
   static LiveSession::Options Options(uint64_t frames) {
     LiveSession::Options options;
     options.model_id = "default_hfcrbm";
@@ -46,11 +35,7 @@ class SteeringSessionTest : public ::testing::Test {
                       std::vector<v1::SessionEvent>* events) {
     for (v1::SessionEvent& e : session.TakeEvents()) events->push_back(e);
   }
-  static testing::ServerProcess* server_;
-  std::unique_ptr<StyleMotionClient> client_;
 };
-
-testing::ServerProcess* SteeringSessionTest::server_ = nullptr;
 
 double GroundDistance(const v1::Vec3& a, double x, double z) {
   return std::hypot(a.x() - x, a.z() - z);

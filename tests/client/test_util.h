@@ -194,6 +194,22 @@ class ServerProcess {
   int exit_code_ = -1;
 };
 
+// One real server per test suite and a client of it per test.
+class ServerTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { server_ = ServerProcess::Start().release(); }
+  static void TearDownTestSuite() {
+    delete server_;
+    server_ = nullptr;
+  }
+  void SetUp() override {
+    ASSERT_NE(server_, nullptr) << "no server";
+    client_ = std::make_unique<client::StyleMotionClient>(server_->address());
+  }
+  static inline ServerProcess* server_ = nullptr;
+  std::unique_ptr<client::StyleMotionClient> client_;
+};
+
 }  // namespace stylemotion::testing
 
 #endif  // STYLEMOTION_TESTS_CLIENT_TEST_UTIL_H_

@@ -5,6 +5,7 @@
 add_library(stylemotion_client
   bvh_recorder.cc
   client.cc
+  goal_schedule.cc
   locomotion_goals.cc
   percentile.cc
   style_schedule.cc

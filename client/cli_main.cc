@@ -36,6 +36,7 @@
 #include "client/bvh_recorder.h"
 #include "client/cli_checks.h"
 #include "client/client.h"
+#include "client/goal_schedule.h"
 #include "client/stream_status.h"
 #include "client/style_schedule.h"
 #include "client/style_sender.h"
@@ -86,7 +87,7 @@ ABSL_FLAG(bool, status, true, "stream: show the live status line on stderr");
 ABSL_FLAG(std::string, go_to, "",
           "stream: walk a course of ground points 'x,z;x,z;...' in the "
           "session's coordinates ((x, y) for unreal), each after the last is "
-          "reached");
+          "reached; a last item 'stop' stands at the last point");
 
 namespace stylemotion::client {
 namespace {
@@ -100,7 +101,8 @@ constexpr char kUsage[] =
     "\\\n"
     "      [--fast] [--mode=multipath|label] [--record=out.bvh] [--seed=N] \\\n"
     "      [--gibbs=N] [--raw_motion | --hold_planted_feet] \\\n"
-    "      [--coordinates=native|unity|unreal] [--go_to='x,z;x,z']\n"
+    "      [--coordinates=native|unity|unreal] [--go_to='x,z;x,z[;stop]'] \\\n"
+    "      [--at 8s stop --at 12s start]\n"
     "  stylemotion bake --model=default_hfcrbm --style march=1 [--at ...] \\\n"
     "      --duration=10s --out=clip.bvh [--bake_timeout=5m]\n"
     "\n"
@@ -303,6 +305,7 @@ struct StreamPlan {
   std::string record_path;
   bool fast = false;
   std::optional<WaypointCourse> course;  // --go_to
+  std::vector<GoalKeyframe> goal_keys;   // --at T stop|start
 };
 
 // Parses and checks the flags; 0 or the exit code of a usage error.
@@ -417,9 +420,10 @@ void LogSent(const ScheduledStyleSender::Sent& sent, StatusLine* status_line) {
 // schedule's keys on time; Ctrl-C closes (twice: cancels).
 StreamOutcome StreamFrames(LiveSession& session,
                            const v1::SessionStarted& started, double fps,
-                           const StyleSchedule& schedule, bool fast,
-                           std::optional<WaypointCourse> course,
-                           BvhRecorder* recorder) {
+                           const StyleSchedule& schedule,
+                           const StreamPlan& plan, BvhRecorder* recorder) {
+  const bool fast = plan.fast;
+  std::optional<WaypointCourse> course = plan.course;
   struct sigaction action = {};
   action.sa_handler = OnInterrupt;
   sigemptyset(&action.sa_mask);
@@ -433,6 +437,8 @@ StreamOutcome StreamFrames(LiveSession& session,
                                absl::Duration transition, uint64_t at_frame) {
     return session.SetStyle(weights, transition, at_frame);
   };
+  ScheduledGoalSender goal_sender(plan.goal_keys,
+                                  started.fps() > 0 ? started.fps() : fps);
   StatusLine status_line(absl::GetFlag(FLAGS_status));
   // A server that stops answering (stopped, partitioned) must not hang us.
   const absl::Duration stall_timeout = absl::GetFlag(FLAGS_timeout);
@@ -454,6 +460,7 @@ StreamOutcome StreamFrames(LiveSession& session,
       for (const auto& sent :
            sender.OnFrame(frame.index(), frame.time_seconds(), send))
         LogSent(sent, &status_line);
+      SendGoalKeys(session, frame, &goal_sender, &status_line);
     }
     FollowCourse(session, got ? &frame : nullptr, &course, &status_line);
     const int interrupts = g_interrupts;
@@ -520,8 +527,10 @@ int ReportStream(const StreamOutcome& outcome, const StreamPlan& plan,
   return exit_code;
 }
 
-int RunStream(const StyleSchedule& schedule) {
+int RunStream(const StyleSchedule& schedule,
+              std::vector<GoalKeyframe> goal_keys) {
   StreamPlan plan;
+  plan.goal_keys = std::move(goal_keys);
   if (int code = PlanStream(schedule, &plan); code != 0) return code;
   absl::StatusOr<ClientOptions> client_options = MakeClientOptions();
   if (!client_options.ok()) {
@@ -557,12 +566,13 @@ int RunStream(const StyleSchedule& schedule) {
     recorder = *std::move(created);
   }
   BvhRecorder* recording = recorder ? &*recorder : nullptr;
-  const StreamOutcome outcome = StreamFrames(session, *started, fps, schedule,
-                                             plan.fast, plan.course, recording);
+  const StreamOutcome outcome =
+      StreamFrames(session, *started, fps, schedule, plan, recording);
   return ReportStream(outcome, plan, recording);
 }
 
-int RunBake(const StyleSchedule& schedule) {
+int RunBake(const StyleSchedule& schedule,
+            const std::vector<GoalKeyframe>& goal_keys) {
   CommonArgs args;
   if (auto error = ParseCommonArgs(&args)) return UsageError(*error);
   const absl::Duration duration =
@@ -609,6 +619,8 @@ int RunBake(const StyleSchedule& schedule) {
   options.gibbs_iterations = args.gibbs;
   options.raw_motion = args.raw_motion;
   options.hold_planted_feet = args.hold_planted_feet;
+  for (const GoalKeyframe& key : goal_keys)
+    options.goals.push_back({key.at, key.goal});
   if (absl::Status valid = Validate(options); !valid.ok()) {
     return UsageError(std::string(valid.message()));
   }
@@ -663,11 +675,16 @@ int Main(int argc, char** argv) {
     return RunModels();
   }
   if (command == "stream" || command == "bake") {
+    absl::StatusOr<std::vector<GoalKeyframe>> goal_keys =
+        TakeGoalKeys(&split->schedule_tokens);
+    if (!goal_keys.ok())
+      return UsageError(std::string(goal_keys.status().message()));
     absl::StatusOr<StyleSchedule> schedule =
         ParseStyleSchedule(split->schedule_tokens);
     if (!schedule.ok())
       return UsageError(std::string(schedule.status().message()));
-    return command == "stream" ? RunStream(*schedule) : RunBake(*schedule);
+    return command == "stream" ? RunStream(*schedule, *std::move(goal_keys))
+                               : RunBake(*schedule, *goal_keys);
   }
   return UsageError(absl::StrCat("unknown command '", command,
                                  "'; use models, stream or bake"));

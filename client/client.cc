@@ -412,7 +412,8 @@ absl::Status LiveSession::SetGoal(const v1::LocomotionGoal& goal,
                                   uint64_t at_frame) {
   if (goal.target_case() == v1::LocomotionGoal::TARGET_NOT_SET) {
     return absl::InvalidArgumentError(
-        "SetGoal: the goal sets none of walk_to, walk_along or walk_on");
+        "SetGoal: the goal sets none of walk_to, walk_along, walk_on, stop or "
+        "start");
   }
   v1::SessionRequest request;
   *request.mutable_goal()->mutable_goal() = goal;

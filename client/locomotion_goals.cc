@@ -31,4 +31,23 @@ v1::LocomotionGoal WalkOn() {
   return goal;
 }
 
+v1::LocomotionGoal WalkToAndStop(double x, double y, double z,
+                                 double arrival_radius_metres) {
+  v1::LocomotionGoal goal = WalkTo(x, y, z, arrival_radius_metres);
+  goal.set_stop_on_arrival(true);
+  return goal;
+}
+
+v1::LocomotionGoal Stop() {
+  v1::LocomotionGoal goal;
+  goal.set_stop(true);
+  return goal;
+}
+
+v1::LocomotionGoal Start() {
+  v1::LocomotionGoal goal;
+  goal.set_start(true);
+  return goal;
+}
+
 }  // namespace stylemotion::client

@@ -18,6 +18,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/time/time.h"
 #include "client/client.h"
+#include "client/goal_schedule.h"
 #include "client/percentile.h"
 #include "client/waypoint_course.h"
 #include "stylemotion/v1/animation.pb.h"
@@ -128,8 +129,14 @@ class StatusLine {
   absl::Time next_ = absl::InfinitePast();
 };
 
-// Logs goal events (arrived, rejected) and walks `course` on: the next point
-// when `frame` (the frame just read, or null) reached the current one.
+// Sends the timed stops and starts due on this frame, logging each; cancels
+// the session if a send fails (the stream has ended).
+void SendGoalKeys(LiveSession& session, const v1::Frame& frame,
+                  ScheduledGoalSender* sender, StatusLine* status_line);
+
+// Logs goal events (arrived, rejected, stopped, started) and walks `course`
+// on: the next point when `frame` (the frame just read, or null) reached the
+// current one.
 void FollowCourse(LiveSession& session, const v1::Frame* frame,
                   std::optional<WaypointCourse>* course,
                   StatusLine* status_line);

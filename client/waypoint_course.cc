@@ -19,7 +19,16 @@ constexpr size_t kMaxPoints = 1000;
 absl::StatusOr<WaypointCourse> WaypointCourse::Parse(
     absl::string_view text, v1::CoordinateSystem coordinates) {
   std::vector<std::pair<double, double>> points;
+  bool stop_at_end = false;
   for (absl::string_view item : absl::StrSplit(text, ';', absl::SkipEmpty())) {
+    if (stop_at_end) {
+      return absl::InvalidArgumentError(
+          "'stop' ends a course: it must be its last item");
+    }
+    if (absl::StripAsciiWhitespace(item) == "stop") {
+      stop_at_end = true;
+      continue;
+    }
     const std::vector<absl::string_view> parts = absl::StrSplit(item, ',');
     double a = 0, b = 0;
     if (parts.size() != 2 ||
@@ -41,11 +50,15 @@ absl::StatusOr<WaypointCourse> WaypointCourse::Parse(
         points.size(), " waypoints; at most ", kMaxPoints, " per course"));
   }
   return WaypointCourse(std::move(points),
-                        coordinates == v1::COORDINATE_SYSTEM_UNREAL);
+                        coordinates == v1::COORDINATE_SYSTEM_UNREAL,
+                        stop_at_end);
 }
 
 v1::LocomotionGoal WaypointCourse::GoalAt(size_t i) const {
   const auto& [a, b] = points_[i];
+  if (stop_at_end_ && i + 1 == points_.size()) {
+    return z_up_ ? WalkToAndStop(a, b, 0) : WalkToAndStop(a, 0, b);
+  }
   return z_up_ ? WalkTo(a, b, 0) : WalkTo(a, 0, b);
 }
 

@@ -4,7 +4,9 @@
 // `stream --goto` uses it; so can any program that walks a path.
 //
 // Text form: "x,z;x,z;..." in the session's coordinates, the two ground-plane
-// components: (x, z) for NATIVE and UNITY, (x, y) for UNREAL (Z up, cm).
+// components: (x, z) for NATIVE and UNITY, (x, y) for UNREAL (Z up, cm). A
+// last item "stop" stands the walk at the last point (LocomotionGoal.
+// stop_on_arrival) instead of walking on.
 #ifndef STYLEMOTION_CLIENT_WAYPOINT_COURSE_H_
 #define STYLEMOTION_CLIENT_WAYPOINT_COURSE_H_
 
@@ -37,12 +39,14 @@ class WaypointCourse {
   bool done() const { return reached_ == points_.size(); }
 
  private:
-  WaypointCourse(std::vector<std::pair<double, double>> points, bool z_up)
-      : points_(std::move(points)), z_up_(z_up) {}
+  WaypointCourse(std::vector<std::pair<double, double>> points, bool z_up,
+                 bool stop_at_end)
+      : points_(std::move(points)), z_up_(z_up), stop_at_end_(stop_at_end) {}
   v1::LocomotionGoal GoalAt(size_t i) const;
 
   std::vector<std::pair<double, double>> points_;  // ground-plane pairs
   bool z_up_ = false;                              // UNREAL: (x, y)
+  bool stop_at_end_ = false;
   size_t reached_ = 0;
 };
 

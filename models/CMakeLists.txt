@@ -15,6 +15,7 @@ add_library(stylemotion_models
   motion/leg_ik.cc
   motion/pose_smoothing.cc
   motion/steering.cc
+  motion/stop_start_blend.cc
   motion/preprocessing.cc
   model/model.cc
   model/gibbs_count.cc
@@ -25,6 +26,7 @@ add_library(stylemotion_models
   generate/batch_stepper.cc
   generate/chain_batch.cc
   generate/generator.cc
+  generate/locomotion_control.cc
 )
 # The model file's schema; the generated header is "models/io/model_file.pb.h" and only
 # model_file.cc includes it.

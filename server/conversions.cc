@@ -43,6 +43,22 @@ void SetQuat(const Quat& q, v1::Quat* out) {
   out->set_z(static_cast<float>(q.z()));
 }
 
+v1::Frame::Locomotion LocomotionToProto(LocomotionState state) {
+  switch (state) {
+    case LocomotionState::kWalking:
+      return v1::Frame::LOCOMOTION_WALKING;
+    case LocomotionState::kTurning:
+      return v1::Frame::LOCOMOTION_TURNING;
+    case LocomotionState::kStopping:
+      return v1::Frame::LOCOMOTION_STOPPING;
+    case LocomotionState::kStanding:
+      return v1::Frame::LOCOMOTION_STANDING;
+    case LocomotionState::kStarting:
+      return v1::Frame::LOCOMOTION_STARTING;
+  }
+  return v1::Frame::LOCOMOTION_UNSPECIFIED;
+}
+
 }  // namespace
 
 v1::InterpolationMode ModeToProto(InterpolationMode mode) {
@@ -212,9 +228,7 @@ void FillFrame(const StyleModel& model, const GeneratedFrame& frame,
   }
   out->set_lateness_seconds(0);
   if (options.report_locomotion) {
-    out->set_locomotion(frame.locomotion == LocomotionState::kTurning
-                            ? v1::Frame::LOCOMOTION_TURNING
-                            : v1::Frame::LOCOMOTION_WALKING);
+    out->set_locomotion(LocomotionToProto(frame.locomotion));
     out->set_goal_arrived(frame.arrived);
   }
 }
@@ -233,6 +247,8 @@ void FillStarted(const std::string& session_id, const SessionConfig& config,
   FillSkeleton(m.skeleton, config.frame.coordinates, out->mutable_skeleton());
   out->set_foot_contact_cleanup(config.generator.foot_contact_cleanup);
   out->set_hold_planted_feet(config.generator.hold_planted_feet);
+  out->set_can_stop(
+      GoalAbility::Of(m, config.generator.foot_contact_cleanup).stop);
 }
 
 void FillEvent(const SessionNotice& notice, v1::SessionEvent* out) {
@@ -254,6 +270,12 @@ void FillEvent(const SessionNotice& notice, v1::SessionEvent* out) {
       break;
     case SessionNotice::Kind::kGoalRejected:
       out->set_kind(v1::SessionEvent::KIND_GOAL_REJECTED);
+      break;
+    case SessionNotice::Kind::kStopped:
+      out->set_kind(v1::SessionEvent::KIND_STOPPED);
+      break;
+    case SessionNotice::Kind::kStarted:
+      out->set_kind(v1::SessionEvent::KIND_STARTED);
       break;
     case SessionNotice::Kind::kResumed:
       out->set_kind(v1::SessionEvent::KIND_RESUMED);

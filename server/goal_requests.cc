@@ -24,13 +24,41 @@ std::string Describe(const v1::Vec3& v) {
   return absl::StrCat("(", v.x(), ", ", v.y(), ", ", v.z(), ")");
 }
 
+absl::Status CheckAbility(const v1::LocomotionGoal& goal, GoalAbility ability,
+                          const std::string& field) {
+  if (!ability.steer) {
+    return absl::FailedPreconditionError(absl::StrCat(
+        field,
+        ": a locomotion goal steers the served cleanup, and this "
+        "session has none (raw_motion, or a model without foot contact)"));
+  }
+  const bool stops = goal.target_case() == v1::LocomotionGoal::kStop ||
+                     goal.target_case() == v1::LocomotionGoal::kStart ||
+                     goal.stop_on_arrival();
+  if (stops && !ability.stop) {
+    return absl::FailedPreconditionError(absl::StrCat(
+        field,
+        ": this model has no standing poses, so its sessions cannot "
+        "stop (add them with stylemotion-train --add_standing_poses_to)"));
+  }
+  if (goal.stop_on_arrival() &&
+      goal.target_case() != v1::LocomotionGoal::kWalkTo) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        field, ".stop_on_arrival = true; only a walk_to goal arrives"));
+  }
+  return absl::OkStatus();
+}
+
 }  // namespace
 
 absl::StatusOr<LocomotionGoal> GoalFromProto(const v1::LocomotionGoal& goal,
                                              CoordinateSystem coordinates,
+                                             GoalAbility ability,
                                              const std::string& field) {
+  if (absl::Status s = CheckAbility(goal, ability, field); !s.ok()) return s;
   const CoordinateTransform t = TransformFor(coordinates);
   LocomotionGoal out;
+  out.stop_on_arrival = goal.stop_on_arrival();
   const double radius = goal.arrival_radius_metres();
   if (!(radius >= 0 && radius <= kMaxArrivalRadiusMetres)) {
     return absl::InvalidArgumentError(absl::StrCat(
@@ -40,10 +68,9 @@ absl::StatusOr<LocomotionGoal> GoalFromProto(const v1::LocomotionGoal& goal,
   if (radius > 0) out.arrival_radius = radius;
   const double turn = goal.max_turn_degrees_per_second();
   if (!(turn >= 0 && turn <= kMaxTurnDegreesPerSecond)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(field, ".max_turn_degrees_per_second = ", turn,
-                     "; must be in [0, ", kMaxTurnDegreesPerSecond,
-                     "] (0: 60)"));
+    return absl::InvalidArgumentError(absl::StrCat(
+        field, ".max_turn_degrees_per_second = ", turn, "; must be in [0, ",
+        kMaxTurnDegreesPerSecond, "] (0: 60)"));
   }
   out.max_turn_degrees_per_second = turn;
   switch (goal.target_case()) {
@@ -76,35 +103,32 @@ absl::StatusOr<LocomotionGoal> GoalFromProto(const v1::LocomotionGoal& goal,
     case v1::LocomotionGoal::kWalkOn:
       out.kind = LocomotionGoal::Kind::kFree;
       return out;
+    case v1::LocomotionGoal::kStop:
+      out.kind = LocomotionGoal::Kind::kStop;
+      return out;
+    case v1::LocomotionGoal::kStart:
+      out.kind = LocomotionGoal::Kind::kStart;
+      return out;
     case v1::LocomotionGoal::TARGET_NOT_SET:
       break;
   }
-  return absl::InvalidArgumentError(
-      absl::StrCat(field, " sets none of walk_to, walk_along or walk_on"));
+  return absl::InvalidArgumentError(absl::StrCat(
+      field, " sets none of walk_to, walk_along, walk_on, stop or start"));
 }
 
 absl::StatusOr<GoalChange> GoalChangeFromProto(const v1::GoalUpdate& update,
                                                CoordinateSystem coordinates,
-                                               bool steerable) {
-  if (!steerable) {
-    return absl::FailedPreconditionError(
-        "goal: a locomotion goal steers the served cleanup, and this session "
-        "has none (open.raw_motion, or a model without foot contact)");
-  }
+                                               GoalAbility ability) {
   absl::StatusOr<LocomotionGoal> goal =
-      GoalFromProto(update.goal(), coordinates, "goal.goal");
+      GoalFromProto(update.goal(), coordinates, ability, "goal.goal");
   if (!goal.ok()) return goal.status();
   return GoalChange{*goal, update.at_frame()};
 }
 
 absl::Status BakeGoalsFromProto(const v1::BakeRequest& request,
-                                CoordinateSystem coordinates, bool steerable,
-                                double fps, std::vector<BakeGoalKey>* out) {
-  if (request.goals_size() > 0 && !steerable) {
-    return absl::FailedPreconditionError(
-        "goals: locomotion goals steer the served cleanup, and this bake has "
-        "none (raw_motion, or a model without foot contact)");
-  }
+                                CoordinateSystem coordinates,
+                                GoalAbility ability, double fps,
+                                std::vector<BakeGoalKey>* out) {
   double previous = 0;
   for (int k = 0; k < request.goals_size(); ++k) {
     const v1::GoalKey& key = request.goals(k);
@@ -116,8 +140,8 @@ absl::Status BakeGoalsFromProto(const v1::BakeRequest& request,
           "; must be finite, >= 0 and not before the previous goal's"));
     }
     previous = time;
-    absl::StatusOr<LocomotionGoal> goal =
-        GoalFromProto(key.goal(), coordinates, absl::StrCat(field, ".goal"));
+    absl::StatusOr<LocomotionGoal> goal = GoalFromProto(
+        key.goal(), coordinates, ability, absl::StrCat(field, ".goal"));
     if (!goal.ok()) return goal.status();
     // Clamped before the cast, as style keys: a goal beyond any clip never
     // applies.

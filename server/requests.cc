@@ -316,14 +316,10 @@ absl::StatusOr<SessionConfig> SessionConfigFromProto(
       "open.gibbs_iterations", &config.generator.gibbs_iterations));
   config.frame_limit = open.frame_limit();
   if (open.has_goal()) {
-    if (!config.generator.foot_contact_cleanup) {
-      return absl::FailedPreconditionError(
-          "open.goal: a locomotion goal steers the served cleanup, and this "
-          "session has none (open.raw_motion, or a model without foot "
-          "contact)");
-    }
-    absl::StatusOr<LocomotionGoal> goal =
-        GoalFromProto(open.goal(), config.frame.coordinates, "open.goal");
+    absl::StatusOr<LocomotionGoal> goal = GoalFromProto(
+        open.goal(), config.frame.coordinates,
+        GoalAbility::Of(model, config.generator.foot_contact_cleanup),
+        "open.goal");
     if (!goal.ok()) return goal.status();
     config.goal = *goal;
   }
@@ -418,9 +414,10 @@ absl::StatusOr<BakeSpec> BakeSpecFromProto(const v1::BakeRequest& request,
   RETURN_IF_ERROR(GibbsFromProto(request.gibbs_iterations(), model,
                                  "gibbs_iterations",
                                  &spec.generator.gibbs_iterations));
-  RETURN_IF_ERROR(BakeGoalsFromProto(request, spec.frame.coordinates,
-                                     spec.generator.foot_contact_cleanup,
-                                     model.fps, &spec.goals));
+  RETURN_IF_ERROR(BakeGoalsFromProto(
+      request, spec.frame.coordinates,
+      GoalAbility::Of(model, spec.generator.foot_contact_cleanup), model.fps,
+      &spec.goals));
   if (absl::Status s = Validate(model, spec.generator); !s.ok()) {
     return InField("BakeRequest", s);
   }

@@ -27,18 +27,19 @@ absl::StatusOr<SessionConfig> SessionConfigFromProto(
 absl::StatusOr<StyleChange> StyleChangeFromProto(const v1::StyleUpdate& update,
                                                  const StyleModel& model);
 // A goal in the session's `coordinates`, to the native frame; `field` names
-// it in errors ("open.goal").
+// it in errors ("open.goal"). FAILED_PRECONDITION for what `ability` lacks.
 absl::StatusOr<LocomotionGoal> GoalFromProto(const v1::LocomotionGoal& goal,
                                              CoordinateSystem coordinates,
+                                             GoalAbility ability,
                                              const std::string& field);
-// FAILED_PRECONDITION for a session without the served cleanup.
 absl::StatusOr<GoalChange> GoalChangeFromProto(const v1::GoalUpdate& update,
                                                CoordinateSystem coordinates,
-                                               bool steerable);
+                                               GoalAbility ability);
 // BakeRequest.goals, each at the first frame at or after its time.
 absl::Status BakeGoalsFromProto(const v1::BakeRequest& request,
-                                CoordinateSystem coordinates, bool steerable,
-                                double fps, std::vector<BakeGoalKey>* out);
+                                CoordinateSystem coordinates,
+                                GoalAbility ability, double fps,
+                                std::vector<BakeGoalKey>* out);
 absl::StatusOr<ControlAction> ControlActionFromProto(
     const v1::Control& control);
 // max_frames bounds duration_seconds * fps.

@@ -123,7 +123,8 @@ class SessionReactor final
         opened_ = true;
         model_ = config->model;
         coordinates_ = config->frame.coordinates;
-        steerable_ = config->generator.foot_contact_cleanup;
+        goal_ability_ = GoalAbility::Of(*config->model,
+                                        config->generator.foot_contact_cleanup);
         scheduler_.Open(id_, outbox_, *std::move(config));
         return absl::OkStatus();
       }
@@ -150,7 +151,7 @@ class SessionReactor final
         // A bad goal is told to the client as an event; the session goes on.
         scheduler_.UpdateGoal(
             id_,
-            GoalChangeFromProto(request_.goal(), coordinates_, steerable_));
+            GoalChangeFromProto(request_.goal(), coordinates_, goal_ability_));
         return absl::OkStatus();
       }
       case SessionRequest::kControl: {
@@ -195,7 +196,7 @@ class SessionReactor final
   std::shared_ptr<const StyleModel> model_;
   // What goals are read against (GoalChangeFromProto).
   CoordinateSystem coordinates_ = CoordinateSystem::kNative;
-  bool steerable_ = false;
+  GoalAbility goal_ability_;
   // The write in flight; written by whichever thread starts a write, one at a
   // time (the outbox's lock orders them).
   grpc::ByteBuffer response_bytes_;

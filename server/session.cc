@@ -44,11 +44,16 @@ void InsertTimed(const Change& change, std::vector<Change>* waiting) {
 std::string DescribeGoal(const LocomotionGoal& goal) {
   switch (goal.kind) {
     case LocomotionGoal::Kind::kWalkTo:
-      return absl::StrFormat("walk to (%.2f, %.2f) within %.2f m (native)",
-                             goal.x, goal.z, goal.arrival_radius);
+      return absl::StrFormat("walk to (%.2f, %.2f) within %.2f m (native)%s",
+                             goal.x, goal.z, goal.arrival_radius,
+                             goal.stop_on_arrival ? ", then stop" : "");
     case LocomotionGoal::Kind::kWalkAlong:
       return absl::StrFormat("walk along (%.2f, %.2f) (native)", goal.x,
                              goal.z);
+    case LocomotionGoal::Kind::kStop:
+      return "stop";
+    case LocomotionGoal::Kind::kStart:
+      return "start";
     case LocomotionGoal::Kind::kFree:
       break;
   }
@@ -160,10 +165,20 @@ void Session::FrameStepped() {
                     frames_held_back_,
                     " frame periods so far (frames are never dropped)"));
   }
+  const uint64_t index = static_cast<uint64_t>(frame_.index);
   if (frame_.arrived) {
     Notify(SessionNotice::Kind::kGoalArrived,
-           absl::StrCat("arrived at frame ", frame_.index, "; walking on"),
-           static_cast<uint64_t>(frame_.index));
+           absl::StrCat("arrived at frame ", index,
+                        frame_.stopped ? "; standing" : "; walking on"),
+           index);
+  }
+  if (frame_.stopped) {
+    Notify(SessionNotice::Kind::kStopped,
+           absl::StrCat("standing from frame ", index), index);
+  }
+  if (frame_.started) {
+    Notify(SessionNotice::Kind::kStarted,
+           absl::StrCat("walking at its pace from frame ", index), index);
   }
   scratch_.Clear();
   FillFrame(model(), frame_, config_.frame, scratch_.mutable_frame());

@@ -41,6 +41,16 @@ struct FrameOptions {
 
 // A validated LocomotionGoal (native frame) and when it applies: 0, or a
 // frame already generated, is the next frame generated.
+// What a session's goals may ask of it.
+struct GoalAbility {
+  bool steer = false;  // the served cleanup runs
+  bool stop = false;   // and the model has standing poses
+  static GoalAbility Of(const StyleModel& model, bool foot_contact_cleanup) {
+    return {foot_contact_cleanup,
+            foot_contact_cleanup && !model.standing_poses.empty()};
+  }
+};
+
 struct GoalChange {
   LocomotionGoal goal;
   uint64_t at_frame = 0;
@@ -100,7 +110,9 @@ struct SessionNotice {
     kResumed,
     kGoalAccepted,
     kGoalArrived,
-    kGoalRejected
+    kGoalRejected,
+    kStopped,
+    kStarted
   };
   Kind kind = Kind::kStyleUpdated;
   std::string message;

@@ -17,6 +17,16 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
+double Distance(const GroundPoint& a, const GroundPoint& b) {
+  return std::hypot(a.first - b.first, a.second - b.second);
+}
+
+double Direction(const GroundPoint& from, const GroundPoint& to) {
+  return std::atan2(to.second - from.second, to.first - from.first);
+}
+
+}  // namespace
+
 absl::StatusOr<std::unique_ptr<Generator>> ServedGenerator(
     std::shared_ptr<const StyleModel> model, const std::string& style,
     uint64_t rng_seed, int gibbs_iterations) {
@@ -30,16 +40,6 @@ absl::StatusOr<std::unique_ptr<Generator>> ServedGenerator(
   options.gibbs_iterations = gibbs_iterations;
   return Generator::Create(std::move(model), options);
 }
-
-double Distance(const GroundPoint& a, const GroundPoint& b) {
-  return std::hypot(a.first - b.first, a.second - b.second);
-}
-
-double Direction(const GroundPoint& from, const GroundPoint& to) {
-  return std::atan2(to.second - from.second, to.first - from.first);
-}
-
-}  // namespace
 
 absl::StatusOr<CourseRun> WalkCourse(std::shared_ptr<const StyleModel> model,
                                      const std::string& style,
@@ -134,14 +134,15 @@ absl::StatusOr<HeadingRun> HoldHeading(std::shared_ptr<const StyleModel> model,
 
 double FastestTurnDegreesPerSecond(const MatrixD& poses, double fps,
                                    double window_seconds) {
-  const int window = std::max(1, static_cast<int>(std::lround(window_seconds * fps)));
+  const int window =
+      std::max(1, static_cast<int>(std::lround(window_seconds * fps)));
   std::vector<double> heading(poses.rows());
   for (Eigen::Index t = 0; t < poses.rows(); ++t) {
-    heading[t] = RootHeading(mocap::ExpMapToRotation(
-        Vec3(poses(t, 3), poses(t, 4), poses(t, 5))));
+    heading[t] = RootHeading(
+        mocap::ExpMapToRotation(Vec3(poses(t, 3), poses(t, 4), poses(t, 5))));
     if (t > 0) {
-      heading[t] = heading[t - 1] +
-                   std::remainder(heading[t] - heading[t - 1], 2 * kPi);
+      heading[t] =
+          heading[t - 1] + std::remainder(heading[t] - heading[t - 1], 2 * kPi);
     }
   }
   double fastest = 0;

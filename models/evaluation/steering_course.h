@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "models/generate/generator.h"
 #include "models/model/model.h"
 
 namespace stylemotion {
@@ -38,6 +39,13 @@ struct CourseRun {
   std::vector<GroundPoint> path;  // served root positions, per frame
   MatrixD poses;                  // the served pose rows of the course
 };
+
+// A generator as a default served session runs (the foot-contact cleanup,
+// seeded from the model's first seed clip); `style` as ParseStyleSpec reads
+// it.
+absl::StatusOr<std::unique_ptr<Generator>> ServedGenerator(
+    std::shared_ptr<const StyleModel> model, const std::string& style,
+    uint64_t rng_seed, int gibbs_iterations = 0);
 
 // `style` as ParseStyleSpec reads it.
 absl::StatusOr<CourseRun> WalkCourse(std::shared_ptr<const StyleModel> model,

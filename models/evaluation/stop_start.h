@@ -5,7 +5,15 @@
 #ifndef STYLEMOTION_MODELS_EVALUATION_STOP_START_H_
 #define STYLEMOTION_MODELS_EVALUATION_STOP_START_H_
 
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "models/evaluation/motion_measures.h"
 #include "models/evaluation/real_clips.h"
+#include "models/model/model.h"
 
 namespace stylemotion::evaluation {
 
@@ -27,6 +35,49 @@ struct StopStartFigures {
 };
 
 StopStartFigures MeasureStopStart(const RealClip& clip, double fps);
+
+// Mean squared joint jerk (MeanSquaredJointJerk) of each run of at least 1 s
+// of the clips' standing frames (StandingFrames): how still real people stand.
+std::vector<double> RealStandingJerk(const RealClips& real,
+                                     const MeasureSettings& settings);
+
+// A served session told to stop, stand and start again (issue 24's targets).
+inline constexpr double kStoppedSpeed = 0.05;  // m/s: a served stop is over
+
+struct ServedStopStartOptions {
+  double walk_seconds = 6;   // before the stop command
+  double stand_seconds = 4;  // from the stop command to the start command
+  double walk_on_seconds = 4;
+  uint64_t rng_seed = 7;
+  int gibbs_iterations = 0;  // 0: the model's default
+};
+
+struct ServedStopStart {
+  std::string style;
+  // From the stop command to the first frame whose smoothed root speed
+  // stays under kStoppedSpeed until the start command.
+  double stop_to_still_seconds = 0;
+  // Over the standing frames (the stopped event to the start command): the
+  // largest smoothed root speed, the foot points' skating (FootSkating), the
+  // larger of the two feet's lift (the lowest point of each foot above its
+  // rest height, at worst), and the joints' mean squared jerk.
+  double standing_root_speed = 0;
+  double standing_skating = 0;
+  double standing_foot_lift = 0;
+  double standing_jerk = 0;
+  // From the start command, as the real figures (StopStartFigures) read them.
+  double start_to_moving_seconds = 0;
+  double start_to_cruise_seconds = 0;
+  double walking_speed = 0;  // median smoothed speed before the stop
+  bool stopped_event = false, started_event = false;
+  int stop_frame = 0, stopped_frame = 0, start_frame = 0;
+  MatrixD poses;  // the served pose rows of the whole run
+};
+
+absl::StatusOr<ServedStopStart> StopAndStart(
+    std::shared_ptr<const StyleModel> model, const std::string& style,
+    const MeasureSettings& settings,
+    const ServedStopStartOptions& options = {});
 
 }  // namespace stylemotion::evaluation
 

@@ -120,6 +120,7 @@ Generator::Generator(std::shared_ptr<const StyleModel> model,
     FootContactOptions cleanup;
     cleanup.hold_planted_feet = options.hold_planted_feet;
     foot_cleanup_.emplace(model_->skeleton, *model_->foot_contact, cleanup);
+    locomotion_.emplace(model_->fps, model_->standing_poses);
   }
 }
 
@@ -175,8 +176,7 @@ absl::Status Generator::SetGoal(const LocomotionGoal& goal) {
         "a locomotion goal steers the served cleanup's heading hold; this "
         "stream has no cleanup (raw motion, or a model without feet)");
   }
-  foot_cleanup_->SetGoal(goal);
-  return absl::OkStatus();
+  return locomotion_->SetGoal(goal, &*foot_cleanup_);
 }
 
 void Generator::SetStyle(const StyleTarget& target) {
@@ -287,13 +287,20 @@ void Generator::FinishStep(GeneratedFrame* frame) {
   }
   frame->features = features->row(0).transpose();
   DenormalizeFeatures(m.features, features->data(), body_centred_.data());
+  if (locomotion_.has_value()) {
+    locomotion_->BlendBodyCentred(frame->style, body_centred_.data(),
+                                  &*foot_cleanup_);
+  }
   frame->pose.resize(body_centred_.size());
   root_.Next(body_centred_.data(), static_cast<int>(body_centred_.size()),
              frame->pose.data());
   if (foot_cleanup_.has_value()) {
     foot_cleanup_->Apply(frame->pose.data());
-    frame->locomotion = foot_cleanup_->steering().state();
-    frame->arrived = foot_cleanup_->steering().arrived();
+    const LocomotionReport report = locomotion_->AfterFrame(&*foot_cleanup_);
+    frame->locomotion = report.state;
+    frame->arrived = report.arrived;
+    frame->stopped = report.stopped;
+    frame->started = report.started;
   }
 
   ++frame_index_;

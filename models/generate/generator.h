@@ -22,6 +22,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "models/generate/chain_batch.h"
+#include "models/generate/locomotion_control.h"
 #include "models/math/eigen_types.h"
 #include "models/math/rng.h"
 #include "models/model/model.h"
@@ -60,10 +61,12 @@ struct GeneratedFrame {
   std::vector<float> style;  // weights in effect for this frame
   Vector features;           // normalised features (num_features)
   std::vector<double> pose;  // pose row: root position, root and joint exp-maps
-  // With the served cleanup: what the walk is doing, and whether this frame
-  // reached a kWalkTo goal (steering.h).
+  // With the served cleanup: what the walk is doing, and the moments an agent
+  // waits for (locomotion_control.h).
   LocomotionState locomotion = LocomotionState::kWalking;
   bool arrived = false;
+  bool stopped = false;
+  bool started = false;
 };
 
 absl::Status Validate(const StyleModel& model, const GeneratorOptions& options);
@@ -78,9 +81,10 @@ class Generator {
   // otherwise the next frame uses the target. The target must be of this
   // generator's model.
   void SetStyle(const StyleTarget& target);
-  // Steers the served walk from the next frame on (steering.h). Needs the
-  // foot-contact cleanup (GeneratorOptions::foot_contact_cleanup):
-  // FAILED_PRECONDITION without it.
+  // Steers, stops or starts the served walk from the next frame on
+  // (locomotion_control.h). Needs the foot-contact cleanup
+  // (GeneratorOptions::foot_contact_cleanup), and for stops the model's
+  // standing poses: FAILED_PRECONDITION without.
   absl::Status SetGoal(const LocomotionGoal& goal);
   // The same from unchecked values (StyleTarget::Create's errors).
   absl::Status SetStyle(const std::vector<float>& style,
@@ -145,6 +149,7 @@ class Generator {
   std::vector<double> body_centred_;
   RootIntegrator root_;
   std::optional<FootContactCleanup> foot_cleanup_;  // on request
+  std::optional<LocomotionControl> locomotion_;     // with the cleanup
   ChainSlot slot_;        // this session's chains, filled by PrepareStep
   Matrix chain_visible_;  // paths x V: the chains' final visibles
   // Step() runs its chains through this (created on first use, so sessions

@@ -314,6 +314,32 @@ absl::Status CheckStyles(const StyleModel& model, const Sizes& s) {
   return absl::OkStatus();
 }
 
+absl::Status CheckStandingPoses(const StyleModel& model) {
+  const auto& poses = model.standing_poses;
+  if (poses.empty()) return absl::OkStatus();
+  if (static_cast<int>(poses.size()) != model.num_styles()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("the model has ", poses.size(), " standing poses for ",
+                     model.num_styles(), " styles; expected one per style"));
+  }
+  for (size_t s = 0; s < poses.size(); ++s) {
+    const std::string what = absl::StrCat("standing_poses[", s, "]");
+    if (static_cast<int>(poses[s].size()) != model.features.channel_count) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          what, " has ", poses[s].size(), " channels; expected channel_count ",
+          model.features.channel_count));
+    }
+    for (size_t c = 0; c < poses[s].size(); ++c) {
+      if (!std::isfinite(poses[s][c]) || std::abs(poses[s][c]) > 1e3) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(what, " channel ", c, " = ", poses[s][c],
+                         "; must be finite and within +-1000"));
+      }
+    }
+  }
+  return absl::OkStatus();
+}
+
 absl::Status CheckSeedClips(const StyleModel& model) {
   std::set<std::string> names;
   for (size_t i = 0; i < model.seed_clips.size(); ++i) {
@@ -477,6 +503,7 @@ absl::Status ValidateModelImpl(const StyleModel& model,
       InSection(verb, "features", CheckFeatures(model.features, s)));
   RETURN_IF_ERROR(InSection(verb, "styles", CheckStyles(model, s)));
   RETURN_IF_ERROR(InSection(verb, "seed clips", CheckSeedClips(model)));
+  RETURN_IF_ERROR(InSection(verb, "standing poses", CheckStandingPoses(model)));
   RETURN_IF_ERROR(InSection(verb, "skeleton",
                             CheckSkeleton(model.skeleton, model.features)));
   RETURN_IF_ERROR(

@@ -187,6 +187,12 @@ pb::ModelFile ToProto(const StyleModel& model) {
     FillTensor("frames", ShapeOf(clip.frames), clip.frames.data(),
                clip.frames.size(), seed->mutable_frames());
   }
+  for (size_t style = 0; style < model.standing_poses.size(); ++style) {
+    pb::StandingPose* pose = file.add_standing_poses();
+    pose->set_style(static_cast<int>(style));
+    pose->mutable_channels()->Add(model.standing_poses[style].begin(),
+                                  model.standing_poses[style].end());
+  }
   file.set_fps(model.fps);
   file.mutable_defaults()->set_gibbs_iterations(
       model.defaults.gibbs_iterations.value());
@@ -458,6 +464,23 @@ absl::Status SeedClipsFromProto(const pb::ModelFile& file, StyleModel* model) {
   return absl::OkStatus();
 }
 
+// Sizes and values are checked with the rest (CheckStandingPoses); the poses
+// must come in style order.
+absl::Status StandingPosesFromProto(const pb::ModelFile& file,
+                                    StyleModel* model) {
+  for (int i = 0; i < file.standing_poses_size(); ++i) {
+    const pb::StandingPose& pose = file.standing_poses(i);
+    if (pose.style() != i) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("standing_poses[", i, "] is of style ", pose.style(),
+                       "; the poses must come in style order"));
+    }
+    model->standing_poses.emplace_back(pose.channels().begin(),
+                                       pose.channels().end());
+  }
+  return absl::OkStatus();
+}
+
 void FeaturesFromProto(const pb::FeatureSpec& proto, FeatureSpec* spec) {
   spec->channel_count = proto.channel_count();
   spec->kept_channels.assign(proto.kept_channels().begin(),
@@ -530,6 +553,8 @@ absl::StatusOr<StyleModel> ParseModelFile(std::string_view std_bytes) {
                            file.style_names().end());
   RETURN_IF_ERROR(
       InSection(kLoading, "seed clips", SeedClipsFromProto(file, &model)));
+  RETURN_IF_ERROR(InSection(kLoading, "standing poses",
+                            StandingPosesFromProto(file, &model)));
   model.fps = file.fps();
   absl::StatusOr<GibbsCount> gibbs = GibbsCount::Create(
       file.defaults().gibbs_iterations(), "defaults.gibbs_iterations");

@@ -71,6 +71,11 @@ struct StyleModel {
   mocap::Skeleton skeleton;
   std::vector<std::string> style_names;
   std::vector<SeedClip> seed_clips;
+  // Per style (indexed like style_names): its standing pose in body-centred
+  // channels (features.channel_count, velocities 0), measured on its clip;
+  // what a served stop ends in (stop_start_blend.h). Empty when the file has
+  // none: such a model serves no stops.
+  std::vector<std::vector<double>> standing_poses;
   double fps = 30;
   GenerationDefaults defaults;
   Provenance provenance;

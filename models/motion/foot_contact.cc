@@ -23,6 +23,9 @@ double ContactWeight(double height_above_ground, double full, double none) {
 // The floor of keep_model_speed applies while the legs step at least this
 // fraction of the model's pace.
 constexpr double kSteppingFraction = 0.5;
+// Below this pace weight (a stop all but done) the model's pace is not
+// measured: the root's velocity is too scaled down to read it from.
+constexpr double kMinPaceWeight = 0.05;
 
 // x within [lo, hi]; lo when x is not a number.
 double Within(double x, double lo, double hi) {
@@ -311,8 +314,14 @@ void FootContactCleanup::MoveRoot(
     }
     if (options_.keep_model_speed) {
       // Add what the feet's mean velocity lacks of the model's.
+      // The model's own pace: a stop or start scales the root's velocity by
+      // the pace weight, and the walk underneath goes on at its pace (not
+      // measured while it all but stands).
       const Vec3 model(raw_x - previous_raw_x_, 0, raw_z - previous_raw_z_);
-      model_velocity_ += speed_rate_ * (model - model_velocity_);
+      if (pace_weight_ >= kMinPaceWeight) {
+        model_velocity_ +=
+            speed_rate_ * (model / pace_weight_ - model_velocity_);
+      }
       feet_velocity_ += speed_rate_ * (Vec3(dx, 0, dz) - feet_velocity_);
       // Only what the feet's mean velocity lacks, along the model's, of
       // `min_speed_fraction` of it: where the feet roughly agree with the
@@ -327,9 +336,9 @@ void FootContactCleanup::MoveRoot(
         step /= sum;
       }
       leg_speed_ += speed_rate_ * (step - leg_speed_);
-      const double speed = model_velocity_.norm();
+      const double speed = pace_weight_ * model_velocity_.norm();
       if (speed > 0 && leg_speed_ >= kSteppingFraction * speed) {
-        const Vec3 along = model_velocity_ / speed;
+        const Vec3 along = model_velocity_.normalized();
         const double deficit =
             options_.min_speed_fraction * speed - feet_velocity_.dot(along);
         if (deficit > 0) {

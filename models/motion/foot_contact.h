@@ -104,6 +104,10 @@ class FootContactCleanup {
   // needs it to know the heading.
   void SetGoal(const LocomotionGoal& goal) { steering_.SetGoal(goal); }
   const Steering& steering() const { return steering_; }
+  // How much of the keep_model_speed stage applies from the next frame: 1
+  // while walking, down to 0 as a stop ends in standing (stop_start_blend.h),
+  // whose root must come to rest although the model's mean pace lags behind.
+  void SetPaceWeight(double weight) { pace_weight_ = weight; }
 
   // Forgets the stream (the next frame passes through).
   void Reset() {
@@ -162,6 +166,7 @@ class FootContactCleanup {
   Vec3 model_velocity_ = Vec3::Zero(), feet_velocity_ = Vec3::Zero();
   double speed_rate_ = 0;
   double leg_speed_ = 0;  // mean speed of the contact points against the root
+  double pace_weight_ = 1;
   bool has_previous_ = false;
   std::array<Vec3, kFootPoints> previous_offsets_;
   std::array<double, kFootPoints> previous_weights_ = {};

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace stylemotion {
 namespace {
@@ -56,6 +57,8 @@ double Steering::NextHeading(double held_heading) {
   double distance = 0;
   switch (goal_.kind) {
     case LocomotionGoal::Kind::kFree:
+    case LocomotionGoal::Kind::kStop:
+    case LocomotionGoal::Kind::kStart:
       state_ = LocomotionState::kWalking;
       return held_heading;
     case LocomotionGoal::Kind::kWalkTo:
@@ -90,6 +93,13 @@ double Steering::TurnStep(double error, double distance) const {
   const double needed =
       1.5 * 2 * std::abs(std::sin(error)) * speed_ / std::max(distance, 0.05);
   return std::clamp(needed / fps_, base, std::max(base, tight_step_));
+}
+
+double Steering::DistanceToGoal() const {
+  if (goal_.kind != LocomotionGoal::Kind::kWalkTo || filled_ == 0) {
+    return std::numeric_limits<double>::infinity();
+  }
+  return std::hypot(goal_.x - last_x_, goal_.z - last_z_);
 }
 
 void Steering::Observe(double x, double z, double held_heading) {

@@ -23,15 +23,27 @@ struct LocomotionGoal {
     kFree,       // hold the heading the walk has (the default)
     kWalkTo,     // walk to (x, z); on arrival, keep walking straight on
     kWalkAlong,  // walk along the direction (x, z), a non-zero vector
+    // Not steering: stop and stand, or start walking again (the generator's
+    // stop-start blend, stop_start_blend.h); Steering holds the heading.
+    kStop,
+    kStart,
   };
   Kind kind = Kind::kFree;
   double x = 0, z = 0;
   double arrival_radius = 0.25;  // kWalkTo: arrived within this many metres
+  // kWalkTo: stop and stand at the point instead of walking on.
+  bool stop_on_arrival = false;
   // The turn rate for this goal (deg/s); 0: SteeringOptions'.
   double max_turn_degrees_per_second = 0;
 };
 
-enum class LocomotionState { kWalking, kTurning };
+enum class LocomotionState {
+  kWalking,
+  kTurning,
+  kStopping,
+  kStanding,
+  kStarting
+};
 
 struct SteeringOptions {
   double max_turn_degrees_per_second = 60;
@@ -63,6 +75,10 @@ class Steering {
   void Observe(double x, double z, double held_heading);
 
   LocomotionState state() const { return state_; }
+  // Ground speed over the last second (m/s), and the distance from the last
+  // observed position to a kWalkTo goal's point (infinite for other goals).
+  double speed() const { return speed_; }
+  double DistanceToGoal() const;
   // True for the one frame on which a kWalkTo goal was reached.
   bool arrived() const { return arrived_; }
 

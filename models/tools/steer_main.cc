@@ -21,6 +21,7 @@
 #include "models/evaluation/judge.h"
 #include "models/evaluation/real_clips.h"
 #include "models/evaluation/steering_course.h"
+#include "models/evaluation/stop_start.h"
 #include "models/io/model_file.h"
 #include "models/render/plot.h"
 
@@ -75,6 +76,47 @@ std::string KeptLine(const StyleKept& kept) {
       100.0 * kept.steered_passed / std::max(1, kept.steered_clips),
       kept.straight_passed, kept.straight_clips,
       100.0 * kept.straight_passed / std::max(1, kept.straight_clips));
+}
+
+// Stops and starts per style and seed, against the real clips' standing.
+absl::StatusOr<std::string> StopStartTable(
+    const evaluation::Judge& judge, std::shared_ptr<const StyleModel> model,
+    const std::vector<std::string>& styles,
+    const std::vector<uint64_t>& seeds) {
+  const std::vector<double> real_jerk =
+      evaluation::RealStandingJerk(judge.clips(), judge.measure_settings());
+  std::string md = absl::StrFormat(
+      "\nStop, stand 4 s, start (served): seconds from the stop command until "
+      "the root stays under %.2f m/s; while standing, the largest smoothed "
+      "root speed, foot skating, the higher foot's lift above its rest "
+      "height and the joints' mean squared jerk (real standing: median "
+      "%.3g, max %.3g (rad/s^3)^2 over %d runs); seconds from the start "
+      "command to the first step (0.2 m/s) and to 0.9 of the walk's "
+      "speed.\n\n| style | seed | stop to still (s) | standing speed (m/s) "
+      "| skating (cm/s) | foot lift (cm) | jerk | first step (s) | to pace "
+      "(s) |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+      evaluation::kStoppedSpeed, evaluation::Median(real_jerk),
+      real_jerk.empty() ? 0.0
+                        : *std::max_element(real_jerk.begin(), real_jerk.end()),
+      real_jerk.size());
+  for (const std::string& style : styles) {
+    for (uint64_t seed : seeds) {
+      evaluation::ServedStopStartOptions options;
+      options.rng_seed = seed;
+      auto run = evaluation::StopAndStart(model, style,
+                                          judge.measure_settings(), options);
+      if (!run.ok()) return run.status();
+      absl::StrAppend(
+          &md, absl::StrFormat(
+                   "| %s | %d | %.2f | %.3f | %.2f | %.1f | %.3g | %.2f | "
+                   "%.2f |\n",
+                   style, seed, run->stop_to_still_seconds,
+                   run->standing_root_speed, 100 * run->standing_skating,
+                   100 * run->standing_foot_lift, run->standing_jerk,
+                   run->start_to_moving_seconds, run->start_to_cruise_seconds));
+    }
+  }
+  return md;
 }
 
 int Run() {
@@ -141,11 +183,15 @@ int Run() {
                     "fastest turn (deg/s) |\n|---|---:|\n");
     const evaluation::RealClips& clips = judge->clips();
     for (const evaluation::RealClip& clip : clips.clips) {
-      absl::StrAppend(&md, absl::StrFormat(
-                               "| %s | %.0f |\n", clip.style,
-                               FastestTurnDegreesPerSecond(clip.poses(),
-                                                           clips.fps)));
+      absl::StrAppend(&md, absl::StrFormat("| %s | %.0f |\n", clip.style,
+                                           FastestTurnDegreesPerSecond(
+                                               clip.poses(), clips.fps)));
     }
+  }
+  if (judge != nullptr && !model->standing_poses.empty()) {
+    auto table = StopStartTable(*judge, model, styles, seeds);
+    if (!table.ok()) return Fail(std::string(table.status().message()));
+    absl::StrAppend(&md, *table);
   }
   absl::StrAppend(&md,
                   "\n| style | heading error, median (deg) | drift (deg/s) "

@@ -32,6 +32,10 @@ ABSL_FLAG(std::string, styles, "",
           "trial=style list, e.g. 105_19=march,105_17=quickwalk");
 ABSL_FLAG(std::string, kind, "hfcrbm", "fcrbm or hfcrbm");
 ABSL_FLAG(std::string, out, "", "model file to write");
+ABSL_FLAG(std::string, add_standing_poses_to, "",
+          "instead of training: measure the styles' standing poses on "
+          "--data_dir's clips and write them into this model file (trained "
+          "on the same --styles), so it serves stops");
 ABSL_FLAG(uint64_t, seed, 1,
           "RNG seed for initialisation, batching and sampling");
 ABSL_FLAG(int, threads, 2, "cores used by training");
@@ -216,6 +220,38 @@ void RecordTopHyperparameters(const FcrbmTrainingOptions& top,
   p.hyperparameters["seed"] = absl::StrCat(absl::GetFlag(FLAGS_seed));
 }
 
+// --add_standing_poses_to: the one part of a model that is measured, not
+// trained, added to a file trained before stops were served. Its weights and
+// everything else stay as they are.
+int AddStandingPoses(const std::string& data_dir,
+                     const std::vector<StyleClip>& clips,
+                     const std::string& path, const std::string& command) {
+  absl::StatusOr<StyleModel> model = ReadModelFile(path);
+  if (!model.ok()) return Fail(model.status());
+  TrainingDataOptions data_options;
+  data_options.drop_rate = absl::GetFlag(FLAGS_drop_rate);
+  absl::StatusOr<TrainingData> data =
+      LoadTrainingData(data_dir, clips, data_options);
+  if (!data.ok()) return Fail(data.status());
+  if (data->style_names != model->style_names ||
+      data->features.channel_count != model->features.channel_count) {
+    return Fail(absl::InvalidArgumentError(absl::StrCat(
+        path, " has styles ", absl::StrJoin(model->style_names, ","),
+        "; --styles names ", absl::StrJoin(data->style_names, ","),
+        ": name the clips it was trained on, in its order")));
+  }
+  if (data->standing_poses.empty()) {
+    return Fail(absl::InvalidArgumentError(
+        "no clip of --styles stands still before or after its walk"));
+  }
+  model->standing_poses = data->standing_poses;
+  model->provenance.hyperparameters["standing_poses_added_by"] = command;
+  if (absl::Status s = WriteModelFile(*model, path); !s.ok()) return Fail(s);
+  std::fprintf(stderr, "stylemotion-train: added %zu standing poses to %s\n",
+               model->standing_poses.size(), path.c_str());
+  return 0;
+}
+
 int Run(int argc, char** argv, const std::string& command) {
   // Ctrl-C stops after the current epoch; nothing is written (the model file is
   // only ever written whole, through a renamed temporary).
@@ -225,6 +261,13 @@ int Run(int argc, char** argv, const std::string& command) {
   const std::string out = absl::GetFlag(FLAGS_out);
   if (data_dir.empty())
     return Fail(absl::InvalidArgumentError("--data_dir is required"));
+  if (const std::string target = absl::GetFlag(FLAGS_add_standing_poses_to);
+      !target.empty()) {
+    absl::StatusOr<std::vector<StyleClip>> clips =
+        ParseStyleClips(absl::GetFlag(FLAGS_styles));
+    if (!clips.ok()) return Fail(clips.status());
+    return AddStandingPoses(data_dir, *clips, target, command);
+  }
   if (out.empty()) return Fail(absl::InvalidArgumentError("--out is required"));
   if (absl::Status s = CheckFlagsBeforeTraining(out); !s.ok()) return Fail(s);
   const std::optional<ModelKind> kind =
@@ -273,6 +316,7 @@ int Run(int argc, char** argv, const std::string& command) {
   model.skeleton = data->skeleton;
   model.style_names = data->style_names;
   model.seed_clips = data->seed_clips;
+  model.standing_poses = data->standing_poses;
   model.fps = data->fps;
   // Checked by CheckFlagsBeforeTraining.
   model.defaults.gibbs_iterations =

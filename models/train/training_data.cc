@@ -17,6 +17,10 @@ namespace stylemotion {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+// m/s, of the 0.5 s mean ground speed: anything slower is not walking, and
+// below kStandingSpeed the clip stands (as evaluation/stop_start.h reads it).
+constexpr double kMovingSpeed = 0.2;
+constexpr double kStandingSpeed = 0.1;
 
 // Centred moving average over `window` frames (shrinking at the ends).
 std::vector<double> MovingAverage(const std::vector<double>& x, int window) {
@@ -47,6 +51,29 @@ absl::StatusOr<std::string> FileDigest(const std::string& path,
     *size += in.gcount();
   }
   return absl::StrFormat("%016x", hash);
+}
+
+// Every style needs a standing pose for its stops: one whose clip never
+// stands takes the mean of the others'. When no clip stands, the model gets
+// none and serves no stops.
+void FillMissingStandingPoses(const std::vector<StyleClip>& clips,
+                              TrainingData* data) {
+  std::vector<double> mean;
+  int count = 0;
+  for (const std::vector<double>& pose : data->standing_poses) {
+    if (pose.empty()) continue;
+    if (mean.empty()) mean.assign(pose.size(), 0.0);
+    for (size_t c = 0; c < pose.size(); ++c) mean[c] += pose[c];
+    ++count;
+  }
+  if (count == 0) {
+    data->standing_poses.clear();
+    return;
+  }
+  for (double& value : mean) value /= count;
+  for (size_t c = 0; c < clips.size(); ++c) {
+    if (data->standing_poses[c].empty()) data->standing_poses[c] = mean;
+  }
 }
 
 }  // namespace
@@ -102,22 +129,55 @@ absl::StatusOr<std::vector<StyleClip>> ParseStyleClips(
   return clips;
 }
 
+std::vector<double> SmoothGroundSpeed(const MatrixD& body_centred, double fps) {
+  const int frames = static_cast<int>(body_centred.rows());
+  std::vector<double> speed(frames);
+  for (int t = 0; t < frames; ++t) {
+    speed[t] = std::hypot(body_centred(t, 3), body_centred(t, 4)) * fps;
+  }
+  return MovingAverage(speed,
+                       std::max(1, static_cast<int>(std::lround(0.5 * fps))));
+}
+
+std::vector<double> StandingPose(const MatrixD& body_centred, double fps) {
+  const std::vector<double> speed = SmoothGroundSpeed(body_centred, fps);
+  const int frames = static_cast<int>(speed.size());
+  int first_moving = frames, last_moving = -1;
+  for (int t = 0; t < frames; ++t) {
+    if (speed[t] > kMovingSpeed) {
+      first_moving = std::min(first_moving, t);
+      last_moving = t;
+    }
+  }
+  std::vector<double> pose(body_centred.cols(), 0.0);
+  int count = 0;
+  for (int t = 0; t < frames; ++t) {
+    if (speed[t] >= kStandingSpeed || (t > first_moving && t < last_moving)) {
+      continue;
+    }
+    for (int c = 0; c < body_centred.cols(); ++c) pose[c] += body_centred(t, c);
+    ++count;
+  }
+  if (count == 0) return {};
+  for (double& value : pose) value /= count;
+  pose[2] = pose[3] = pose[4] = 0;  // heading change, forward, lateral speed
+  return pose;
+}
+
 std::vector<FrameRange> SteadyWalkingRanges(
     const MatrixD& body_centred, double fps,
     const TrainingDataOptions& options) {
   const int frames = static_cast<int>(body_centred.rows());
-  std::vector<double> speed(frames), turn(frames);
+  std::vector<double> turn(frames);
   for (int t = 0; t < frames; ++t) {
-    speed[t] = std::hypot(body_centred(t, 3), body_centred(t, 4)) * fps;
     turn[t] = body_centred(t, 2) * fps * 180.0 / kPi;
   }
-  const std::vector<double> smooth_speed = MovingAverage(
-      speed, std::max(1, static_cast<int>(std::lround(0.5 * fps))));
+  const std::vector<double> smooth_speed = SmoothGroundSpeed(body_centred, fps);
   std::vector<double> turn_rate = MovingAverage(
       turn, std::max(1, static_cast<int>(std::lround(1.0 * fps))));
   std::vector<double> moving;
   for (double s : smooth_speed) {
-    if (s > 0.2) moving.push_back(s);  // m/s: anything slower is standing
+    if (s > kMovingSpeed) moving.push_back(s);
   }
   if (moving.empty()) return {};
   std::nth_element(moving.begin(), moving.begin() + moving.size() / 2,
@@ -180,6 +240,8 @@ absl::StatusOr<TrainingData> LoadTrainingData(
     absl::StatusOr<std::string> digest = FileDigest(path, &size);
     if (!digest.ok()) return digest.status();
     data.style_names.push_back(clips[c].style);
+    data.standing_poses.push_back(StandingPose(
+        PosesToBodyCentred(DropFrames(poses, options.drop_rate)), data.fps));
     int kept_frames = 0;
     for (int phase = 0; phase < phases; ++phase) {
       const MatrixD body =
@@ -230,6 +292,7 @@ absl::StatusOr<TrainingData> LoadTrainingData(
     data.seed_clips.push_back({clips[c].style, static_cast<int>(c),
                                data.sequences.sequences[seed_run[c]]});
   }
+  FillMissingStandingPoses(clips, &data);
   data.treatment = absl::StrFormat(
       "Standing and turn-arounds are cut out: frames are kept where the 0.5 s "
       "mean ground "
@@ -237,7 +300,9 @@ absl::StatusOr<TrainingData> LoadTrainingData(
       "heading change "
       "is < %.0f deg/s; each run of >= %.1f s is its own sequence, so no "
       "training window "
-      "spans a turn. %d downsampling phase(s) of %d fps -> %.0f fps are used.",
+      "spans a turn. %d downsampling phase(s) of %d fps -> %.0f fps are used. "
+      "Each style's standing pose is the mean of its clip's frames before "
+      "the walk and after it with a 0.5 s mean ground speed < 0.1 m/s.",
       options.min_speed_fraction, options.max_turn_degrees_per_second,
       options.min_segment_seconds, phases, options.source_fps, data.fps);
   return data;

@@ -54,6 +54,13 @@ struct FrameRange {
   int begin = 0;
   int end = 0;
 };
+// The 0.5 s centred mean of the root's ground speed (m/s) per frame.
+std::vector<double> SmoothGroundSpeed(const MatrixD& body_centred, double fps);
+
+// The mean body-centred row over the frames before the walk and after it whose
+// smoothed speed is under 0.1 m/s (velocity channels 0); empty if none.
+std::vector<double> StandingPose(const MatrixD& body_centred, double fps);
+
 std::vector<FrameRange> SteadyWalkingRanges(const MatrixD& body_centred,
                                             double fps,
                                             const TrainingDataOptions& options);
@@ -65,6 +72,10 @@ struct TrainingData {
   SequenceSet sequences;  // normalised features, one label per sequence
   std::vector<SeedClip>
       seed_clips;  // per style: its longest steady run (phase 0)
+  // Per style: the mean body-centred row of its clip's standing (before and
+  // after the walk), velocities 0; a clip that never stands gets the others'
+  // mean. Empty when no clip stands.
+  std::vector<std::vector<double>> standing_poses;
   std::vector<std::string> data_files;  // provenance lines
   double fps = 30;
   std::string treatment;  // the comment above, with the numbers used

@@ -104,17 +104,57 @@ TEST_F(CliTest, StreamFastRecordMatchesTheStreamedWorldPositions) {
 // events), then the stream ends at its duration; bad points are usage errors.
 TEST_F(CliTest, StreamGoToWalksACourse) {
   const testing::CommandResult r =
-      Cli({"stream", Server(), "--style", "march=1", "--duration=25s",
-           "--fast", "--seed=3", "--status=false", "--go_to=0,3;2,5"});
+      Cli({"stream", Server(), "--style", "march=1", "--duration=25s", "--fast",
+           "--seed=3", "--status=false", "--go_to=0,3;2,5"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.err, HasSubstr("arrived at frame"));
   EXPECT_THAT(r.err, HasSubstr("course done, 2 points reached"));
 
   const testing::CommandResult bad =
-      Cli({"stream", Server(), "--style", "march=1", "--duration=1s",
-           "--fast", "--go_to=0,nan"});
+      Cli({"stream", Server(), "--style", "march=1", "--duration=1s", "--fast",
+           "--go_to=0,nan"});
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_THAT(bad.err, HasSubstr("--go_to: waypoint '0,nan'"));
+}
+
+// "--at T stop|start" among the style keys: sent timed to their frames, the
+// server's stopped and started events logged; in a bake, the clip stands
+// still between them. A course's trailing "stop" stands at its last point.
+TEST_F(CliTest, StreamAndBakeStopAndStartOnTime) {
+  const testing::CommandResult r =
+      Cli({"stream", Server(), "--style", "march=1", "--at", "2s", "stop",
+           "--at=2.5s", "sadwalk=1", "--at", "5s", "start", "--duration=7s",
+           "--fast", "--seed=3", "--status=false"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("(frame 60) stop"));
+  EXPECT_THAT(r.err, HasSubstr("(frame 150) start"));
+  EXPECT_THAT(r.err, HasSubstr("(frame 75) style -> sadwalk=1.00"));
+  EXPECT_THAT(r.err, HasSubstr("standing from frame 95"));
+  EXPECT_THAT(r.err, HasSubstr("walking at its pace from frame"));
+
+  const testing::CommandResult baked =
+      Cli({"bake", Server(), "--style", "march=1", "--at", "2s", "stop",
+           "--duration=5s", "--seed=3", "--out=cli_stop.bvh"});
+  ASSERT_EQ(baked.exit_code, 0) << baked.err;
+  absl::StatusOr<mocap::BvhClip> clip = mocap::ReadBvh("cli_stop.bvh");
+  ASSERT_TRUE(clip.ok()) << clip.status();
+  ASSERT_EQ(clip->frames.rows(), 150);
+  // Standing from frame 95: the root (BVH channels 0 and 2, metres) stays.
+  const auto& f = clip->frames;
+  EXPECT_LT(std::hypot(f(149, 0) - f(100, 0), f(149, 2) - f(100, 2)), 0.01);
+  EXPECT_GT(std::hypot(f(50, 0) - f(0, 0), f(50, 2) - f(0, 2)), 0.5);
+
+  const testing::CommandResult course =
+      Cli({"stream", Server(), "--style", "march=1", "--duration=20s", "--fast",
+           "--seed=3", "--status=false", "--go_to=0,3;stop"});
+  ASSERT_EQ(course.exit_code, 0) << course.err;
+  EXPECT_THAT(course.err, HasSubstr("; standing"));
+
+  const testing::CommandResult unordered =
+      Cli({"stream", Server(), "--style", "march=1", "--at", "3s", "stop",
+           "--at", "2s", "start", "--duration=5s"});
+  EXPECT_EQ(unordered.exit_code, 2);
+  EXPECT_THAT(unordered.err, HasSubstr("--at 2s start is not after"));
 }
 
 TEST_F(CliTest, StreamWithAScheduleChangesStyle) {

@@ -2,7 +2,8 @@
 # The Python package (client/python, installed with pip into a fresh venv over
 # Debian's python3-grpcio) and its agent example (examples/agent.py) against the
 # real server on a port the OS picks: three moods streamed in real time; a
-# course of waypoints walked with a mood change on the way; the asyncio API
+# course of waypoints walked with a mood change on the way, standing at the last
+# (and walking on past it with --walk_on); the asyncio API
 # (python_async_check.py). Also: an unknown style is a gRPC error (exit 3,
 # NOT_FOUND) and a malformed --mood or --waypoint a usage error (exit 2).
 #   python_agent_test.sh SERVER_BINARY MODELS_DIR SOURCE_DIR WORK_DIR
@@ -50,6 +51,16 @@ check bad_mood 2 "is not SECONDS:STYLE=WEIGHT" -- --fast --mood march=1
 check course 0 "waypoints reached: 3 of 3" -- --fast --seconds=40 \
   --mood 0:march=1 --mood 8:sadwalk=0.5,march=0.5 \
   --waypoint=0,4 --waypoint=-3,7 --waypoint=-6,4
+if ! grep -q "^standing at the last waypoint" "$work/course.out" ||
+   ! grep -q "stopped: standing from frame" "$work/course.out"; then
+  echo "FAIL course: it did not stop and stand at the last waypoint"
+  failures=$((failures + 1))
+fi
+check walk_on 0 "waypoints reached: 1 of 1" -- --fast --seconds=10 \
+  --mood 0:march=1 --waypoint=0,4 --walk_on
+if grep -q "standing" "$work/walk_on.out"; then
+  echo "FAIL walk_on: --walk_on stood still"; failures=$((failures + 1))
+fi
 check bad_waypoint 2 "is not X,Z" -- --fast --mood 0:march=1 --waypoint 1,nan
 # The asyncio API: a goal, its acceptance and arrival, a style change, close.
 code=0

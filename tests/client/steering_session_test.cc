@@ -1,7 +1,8 @@
 // Steering through the client library against the real stylemotion-server
 // binary: a course walked goal by goal (in Unity coordinates, so the server's
-// conversion is part of it) with a style change mid-turn, the events a goal
-// gets, and bad goals refused by event while the session goes on.
+// conversion is part of it) with a style change mid-turn, ending standing at
+// its last point; the events a goal gets; timed stops and starts; and bad
+// goals refused by event while the session goes on.
 #include <cmath>
 #include <memory>
 #include <string>
@@ -45,8 +46,13 @@ TEST_F(SteeringSessionTest, WalksACourseGoalByGoalWithAStyleChangeMidTurn) {
   // Unity: x is native -x, z native z (metres). 3-5 m legs with turns.
   const std::vector<std::pair<double, double>> course = {
       {0, 4}, {-3, 7}, {-6, 4}, {-3, 1}};
+  const auto goal_of = [&course](size_t i) {
+    const auto& [x, z] = course[i];
+    // The last point: stop and stand there.
+    return i + 1 == course.size() ? WalkToAndStop(x, 0, z) : WalkTo(x, 0, z);
+  };
   LiveSession::Options options = Options(3000);
-  options.goal = WalkTo(course[0].first, 0, course[0].second);
+  options.goal = goal_of(0);
   auto session = client_->OpenSession(options);
   ASSERT_TRUE(session.ok()) << session.status();
   ASSERT_TRUE((*session)->WaitStarted(absl::Seconds(20)).ok());
@@ -76,27 +82,81 @@ TEST_F(SteeringSessionTest, WalksACourseGoalByGoalWithAStyleChangeMidTurn) {
       ++arrivals;
       ++next;
       if (next < course.size()) {
-        ASSERT_TRUE(
-            (*session)
-                ->SetGoal(WalkTo(course[next].first, 0, course[next].second))
-                .ok());
+        ASSERT_TRUE((*session)->SetGoal(goal_of(next)).ok());
+      } else {
+        EXPECT_EQ(frame.locomotion(), v1::Frame::LOCOMOTION_STANDING);
       }
     }
   }
+  // Standing at the end: two more seconds without moving.
+  ASSERT_EQ(arrivals, course.size());
+  const v1::Vec3 stood = frame.root_position();
+  for (int t = 0; t < 60;) {
+    if (!(*session)->NextFrame(&frame, absl::Milliseconds(200))) continue;
+    ++t;
+    EXPECT_EQ(frame.locomotion(), v1::Frame::LOCOMOTION_STANDING);
+    EXPECT_LT(GroundDistance(frame.root_position(), stood.x(), stood.z()),
+              0.01);
+  }
   Collect(**session, &events);
   (*session)->Cancel();
-  EXPECT_EQ(arrivals, course.size());
   // Each arrival was told as an event too, naming its frame.
-  int arrived_events = 0, accepted_events = 0;
+  int arrived_events = 0, accepted_events = 0, stopped_events = 0;
   for (const v1::SessionEvent& e : events) {
     if (e.kind() == v1::SessionEvent::KIND_GOAL_ARRIVED) ++arrived_events;
     if (e.kind() == v1::SessionEvent::KIND_GOAL_ACCEPTED) ++accepted_events;
+    if (e.kind() == v1::SessionEvent::KIND_STOPPED) ++stopped_events;
   }
   EXPECT_EQ(arrived_events, static_cast<int>(course.size()));
   EXPECT_EQ(accepted_events, static_cast<int>(course.size()));
+  EXPECT_EQ(stopped_events, 1);
   EXPECT_TRUE(style_changed);
   EXPECT_TRUE(saw_turning);
-  for (double d : arrival_distances) EXPECT_LE(d, 0.25 + 1e-3);
+  // Walking on, each arrival is within the radius; the stop comes to rest
+  // near the last point (it begins a stop's distance before it).
+  for (size_t i = 0; i + 1 < arrival_distances.size(); ++i) {
+    EXPECT_LE(arrival_distances[i], 0.25 + 1e-3) << i;
+  }
+  EXPECT_LE(arrival_distances.back(), 0.5);
+}
+
+// "--at T stop", "--at T start" as a stream sends them: timed goals land on
+// their frames; the frames say stopping, standing, starting; the events name
+// the moments.
+TEST_F(SteeringSessionTest, TimedStopAndStartLandOnTheirFrames) {
+  auto session = client_->OpenSession(Options(300));
+  ASSERT_TRUE(session.ok()) << session.status();
+  absl::StatusOr<v1::SessionStarted> started =
+      (*session)->WaitStarted(absl::Seconds(20));
+  ASSERT_TRUE(started.ok()) << started.status();
+  EXPECT_TRUE(started->can_stop());
+  ASSERT_TRUE((*session)->SetGoal(Stop(), 90).ok());
+  ASSERT_TRUE((*session)->SetGoal(Start(), 210).ok());
+  std::vector<v1::SessionEvent> events;
+  std::vector<v1::Frame::Locomotion> states;
+  v1::Frame frame;
+  while (!(*session)->finished()) {
+    if ((*session)->NextFrame(&frame, absl::Milliseconds(200)))
+      states.push_back(frame.locomotion());
+    Collect(**session, &events);
+  }
+  EXPECT_TRUE((*session)->Await().ok());
+  ASSERT_EQ(states.size(), 300u);
+  EXPECT_NE(states[89], v1::Frame::LOCOMOTION_STOPPING);
+  EXPECT_EQ(states[90], v1::Frame::LOCOMOTION_STOPPING);
+  EXPECT_EQ(states[200], v1::Frame::LOCOMOTION_STANDING);
+  EXPECT_EQ(states[210], v1::Frame::LOCOMOTION_STARTING);
+  EXPECT_NE(states[299], v1::Frame::LOCOMOTION_STANDING);
+  uint64_t stopped_at = 0, started_at = 0;
+  for (const v1::SessionEvent& e : events) {
+    if (e.kind() == v1::SessionEvent::KIND_STOPPED)
+      stopped_at = e.frame_index();
+    if (e.kind() == v1::SessionEvent::KIND_STARTED)
+      started_at = e.frame_index();
+  }
+  EXPECT_EQ(stopped_at, 125u);  // 1.2 s after frame 90
+  EXPECT_GT(started_at, 210u);
+  EXPECT_LT(started_at, 240u);
 }
 
 TEST_F(SteeringSessionTest, BadGoalsAreRefusedByEventAndTheSessionGoesOn) {
@@ -111,6 +171,9 @@ TEST_F(SteeringSessionTest, BadGoalsAreRefusedByEventAndTheSessionGoesOn) {
   v1::LocomotionGoal fast_turn = WalkAlong(1, 0, 0);
   fast_turn.set_max_turn_degrees_per_second(1000);
   ASSERT_TRUE((*session)->SetGoal(fast_turn).ok());
+  v1::LocomotionGoal stop_along = WalkAlong(1, 0, 0);
+  stop_along.set_stop_on_arrival(true);
+  ASSERT_TRUE((*session)->SetGoal(stop_along).ok());
   ASSERT_TRUE((*session)->SetGoal(WalkAlong(1, 0, 0)).ok());
   EXPECT_EQ((*session)->SetGoal(v1::LocomotionGoal()).code(),
             absl::StatusCode::kInvalidArgument);
@@ -130,13 +193,15 @@ TEST_F(SteeringSessionTest, BadGoalsAreRefusedByEventAndTheSessionGoesOn) {
       rejected.push_back(e.message());
     if (e.kind() == v1::SessionEvent::KIND_GOAL_ACCEPTED) ++accepted;
   }
-  ASSERT_EQ(rejected.size(), 5u);
+  ASSERT_EQ(rejected.size(), 6u);
   EXPECT_THAT(rejected[0], HasSubstr("INVALID_ARGUMENT: goal.goal.walk_to"));
   EXPECT_THAT(rejected[1], HasSubstr("within 10000 m"));
   EXPECT_THAT(rejected[2], HasSubstr("goal.goal.walk_along"));
   EXPECT_THAT(rejected[3], HasSubstr("OUT_OF_RANGE: goal.at_frame"));
   EXPECT_THAT(rejected[4],
               HasSubstr("goal.goal.max_turn_degrees_per_second = 1000"));
+  EXPECT_THAT(rejected[5],
+              HasSubstr("goal.goal.stop_on_arrival = true; only a walk_to"));
   EXPECT_EQ(accepted, 1);
 }
 

@@ -46,3 +46,5 @@ target_compile_definitions(models_tools_test PRIVATE
   STYLEMOTION_RENDER_BINARY="$<TARGET_FILE:stylemotion-render>")
 add_dependencies(models_tools_test stylemotion-train stylemotion-generate stylemotion-render)
 stylemotion_test(models_steering_test SOURCES steering_test.cc LIBS stylemotion_evaluation)
+# Stops and starts: the blend, and the default HFCRBM stopping at a point.
+stylemotion_test(models_stop_start_test SOURCES stop_start_test.cc LIBS stylemotion_models)

@@ -18,11 +18,14 @@ change that early, timed to its frame (StyleUpdate.at_frame); it lands exactly
 on that frame as long as the server has not generated the frame yet. Each
 --waypoint X,Z is a ground point (Unity coordinates, metres) walked to in turn:
 the next goal is sent on the frame that reached the last one (Frame.goal_arrived).
+At the last one the agent stops and stands (LocomotionGoal.stop_on_arrival;
+--walk_on keeps walking instead).
 
-It prints one line a second (weights in effect, root position), the frame on
-which each mood first showed and each waypoint's arrival, and exits 0 only when
-every mood reached the frames and every waypoint was reached, 1 when not, 2 on
-a usage error and 3 on a gRPC error.
+It prints one line a second (weights in effect, root position, what the walk
+does), the frame on which each mood first showed, each waypoint's arrival and
+where it stood, and exits 0 only when every mood reached the frames, every
+waypoint was reached and it stands at the last, 1 when not, 2 on a usage error
+and 3 on a gRPC error.
 """
 
 import argparse
@@ -54,11 +57,20 @@ def parse_waypoint(text):
     return point
 
 
+def waypoint_goal(waypoints, i, stop_at_end):
+    """The goal of waypoint i; with stop_at_end the last one stands there."""
+    x, z = waypoints[i]
+    last = i + 1 == len(waypoints)
+    return stylemotion.walk_to(x, 0, z, stop_on_arrival=stop_at_end and last)
+
+
 class Agent:
     """What the agent plans and what it has seen happen."""
 
-    def __init__(self, moods, waypoints, lead, transition, fps):
+    def __init__(self, moods, waypoints, lead, transition, fps, stop_at_end):
         self.moods, self.waypoints = moods, waypoints
+        self.stop_at_end = stop_at_end and bool(waypoints)
+        self.standing_at = None  # distance (m) to the last point, once standing
         self.schedule = stylemotion.ScheduledStyles(
             [(t, w, transition) for t, w in moods], fps, lead_seconds=lead)
         self.transition = transition
@@ -77,6 +89,8 @@ class Agent:
                       f"a longer --lead would have caught it)")
         elif event.kind == pb.SessionEvent.KIND_GOAL_REJECTED:
             print(f"  goal rejected: {event.message}")
+        elif event.kind == pb.SessionEvent.KIND_STOPPED:
+            print(f"  stopped: {event.message}")
 
     def on_frame(self, session, frame, fps):
         # Frames, unlike events, are never dropped: follow the course by them.
@@ -84,8 +98,16 @@ class Agent:
             self.arrived += 1
             print(f"  waypoint {self.arrived} reached at frame {frame.index}")
             if self.arrived < len(self.waypoints):
-                x, z = self.waypoints[self.arrived]
-                session.set_goal(stylemotion.walk_to(x, 0, z))
+                session.set_goal(
+                    waypoint_goal(self.waypoints, self.arrived, self.stop_at_end))
+        if (self.stop_at_end and self.standing_at is None and
+                self.arrived == len(self.waypoints) and
+                frame.locomotion == pb.Frame.LOCOMOTION_STANDING):
+            x, z = self.waypoints[-1]
+            p = frame.root_position
+            self.standing_at = math.hypot(p.x - x, p.z - z)
+            print(f"  standing from frame {frame.index}, "
+                  f"{self.standing_at:.2f} m from the last waypoint")
         current = max(i for i, (t, _) in enumerate(self.moods)
                       if t <= frame.time_seconds)
         if stylemotion.weights_match(frame, self.moods[current][1]):
@@ -97,8 +119,10 @@ class Agent:
         if frame.index % round(fps) == 0:
             weights = ", ".join(f"{w.style}={w.weight:.2f}" for w in frame.style)
             p = frame.root_position
+            doing = pb.Frame.Locomotion.Name(frame.locomotion)
             print(f"t={frame.time_seconds:5.2f}s  {weights:<40} "
-                  f"root=({p.x:+.2f}, {p.y:+.2f}, {p.z:+.2f})")
+                  f"root=({p.x:+.2f}, {p.y:+.2f}, {p.z:+.2f}) "
+                  f"{doing.removeprefix('LOCOMOTION_').lower()}")
         # The next changes within the lead: sent now, timed to their frames.
         for (at_seconds, weights, _), at_frame, _ in self.schedule.on_frame(
                 session, frame):
@@ -118,8 +142,8 @@ def run(args):
         args.server, tls=args.tls, ca_file=args.tls_ca_file,
         cert_file=args.tls_cert_file, key_file=args.tls_key_file,
         server_name=args.tls_server_name)
-    goal = (stylemotion.walk_to(waypoints[0][0], 0, waypoints[0][1])
-            if waypoints else None)
+    stop_at_end = not args.walk_on
+    goal = waypoint_goal(waypoints, 0, stop_at_end) if waypoints else None
     session = stylemotion.Session.open(
         channel, timeout_seconds=args.seconds + 30, model_id=args.model,
         style=moods[0][1],
@@ -131,7 +155,8 @@ def run(args):
             kind = response.WhichOneof("response")
             if kind == "started":
                 fps = response.started.fps
-                agent = Agent(moods, waypoints, args.lead, args.transition, fps)
+                agent = Agent(moods, waypoints, args.lead, args.transition, fps,
+                              stop_at_end)
                 print(f"started session {response.started.session_id} on "
                       f"{response.started.model_id} at {fps:g} fps, "
                       f"{len(response.started.skeleton.joints)} joints")
@@ -160,7 +185,12 @@ def run(args):
     print(f"{frames} frames; moods reached: {sum(agent.reached)} of {len(moods)}")
     if waypoints:
         print(f"waypoints reached: {agent.arrived} of {len(waypoints)}")
-    return 0 if all(agent.reached) and agent.arrived == len(waypoints) else 1
+    stood = not agent.stop_at_end or agent.standing_at is not None
+    if agent.stop_at_end:
+        print("standing at the last waypoint" if stood else
+              "not standing at the end")
+    return 0 if all(agent.reached) and agent.arrived == len(waypoints) and \
+        stood else 1
 
 
 def main(argv=None):
@@ -172,6 +202,9 @@ def main(argv=None):
                         help="SECONDS:STYLE=WEIGHT,... (repeat; first at 0)")
     parser.add_argument("--waypoint", action="append",
                         help="X,Z: a ground point to walk to (repeat: in turn)")
+    parser.add_argument("--walk_on", action="store_true",
+                        help="walk on past the last waypoint instead of "
+                             "stopping there")
     parser.add_argument("--seconds", type=float, default=12.0,
                         help="how long to walk (stream time)")
     parser.add_argument("--transition", type=float, default=1.0,

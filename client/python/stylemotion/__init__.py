@@ -15,10 +15,10 @@ are `stylemotion.v1.animation_pb2` (generated when the package is built).
 """
 
 from stylemotion.channel import connect
-from stylemotion.goals import walk_along, walk_on, walk_to
+from stylemotion.goals import start, stop, walk_along, walk_on, walk_to
 from stylemotion.schedule import ScheduledStyles, frame_of_key
 from stylemotion.session import Session, open_request
 from stylemotion.weights import normalised, parse_weights, weights_match
 
 __all__ = ["ScheduledStyles", "Session", "connect", "frame_of_key", "normalised", "open_request", "parse_weights",
-           "walk_along", "walk_on", "walk_to", "weights_match"]
+           "start", "stop", "walk_along", "walk_on", "walk_to", "weights_match"]

@@ -1,16 +1,20 @@
 // How the real clips start and stop (models/evaluation/stop_start.h): every
 // clip of the eight default styles begins standing, steps off and reaches its
 // cruising speed; most end by slowing to a stand (three captures end while
-// the subject still shuffles at 0.1-0.25 m/s). The figures printed here are
-// the real-motion side of issue 24's stop and start targets.
+// the subject still shuffles at 0.1-0.25 m/s). Then the served side: the
+// default HFCRBM told to stop, stand and start meets issue 24's targets, in
+// a style and in the blend whose legs lag its root most (march+quickwalk).
 #include "models/evaluation/stop_start.h"
 
 #include <cstdio>
+#include <memory>
 #include <string>
 
 #include "absl/strings/str_format.h"
 #include "gtest/gtest.h"
+#include "models/io/model_file.h"
 #include "tests/models/evaluation/eval_test_util.h"
+#include "tests/models/test_util.h"
 
 namespace stylemotion::evaluation {
 namespace {
@@ -43,6 +47,37 @@ TEST(StopStartOfRealClips, ClipsStartAndStopWithinAFewSeconds) {
     EXPECT_LT(f.stop_to_still_seconds, 4) << clip.style;
   }
   EXPECT_GE(stops, 5);
+}
+
+TEST(StopStartServed, StopsStandsStillAndStartsAgainInTime) {
+  auto loaded = ReadModelFile(stylemotion::testing::SourceDir() +
+                              "/models/trained/default_hfcrbm.smm");
+  ASSERT_TRUE(loaded.ok()) << loaded.status();
+  const auto model = std::make_shared<const StyleModel>(*std::move(loaded));
+  const Judge& judge = testing::DefaultJudge();
+  const std::vector<double> real_jerk =
+      RealStandingJerk(judge.clips(), judge.measure_settings());
+  ASSERT_GE(real_jerk.size(), 5u);
+  for (const char* style : {"sadwalk=1", "march=0.5,quickwalk=0.5"}) {
+    auto run = StopAndStart(model, style, judge.measure_settings());
+    ASSERT_TRUE(run.ok()) << run.status();
+    std::printf(
+        "%s: still %.2f s after the stop; standing: %.3f m/s, skating %.2f "
+        "cm/s, foot lift %.1f cm, jerk %.3g (real median %.3g); first step "
+        "%.2f s, pace %.2f s after the start\n",
+        style, run->stop_to_still_seconds, run->standing_root_speed,
+        100 * run->standing_skating, 100 * run->standing_foot_lift,
+        run->standing_jerk, Median(real_jerk), run->start_to_moving_seconds,
+        run->start_to_cruise_seconds);
+    EXPECT_TRUE(run->stopped_event && run->started_event) << style;
+    EXPECT_GT(run->walking_speed, 0.5) << style;
+    EXPECT_LE(run->stop_to_still_seconds, 1.5) << style;
+    EXPECT_LT(run->standing_skating, 0.01) << style;
+    EXPECT_LT(run->standing_foot_lift, kContactHeightMetres) << style;
+    EXPECT_LE(run->standing_jerk, Median(real_jerk)) << style;
+    EXPECT_LE(run->start_to_moving_seconds, 0.5) << style;
+    EXPECT_LE(run->start_to_cruise_seconds, 2.0) << style;
+  }
 }
 
 }  // namespace

@@ -39,7 +39,7 @@ absl::Status CheckAbility(const v1::LocomotionGoal& goal, GoalAbility ability,
     return absl::FailedPreconditionError(absl::StrCat(
         field,
         ": this model has no standing poses, so its sessions cannot "
-        "stop (add them with stylemotion-train --add_standing_poses_to)"));
+        "stop (add them with stylemotion-train --add_locomotion_to)"));
   }
   if (goal.stop_on_arrival() &&
       goal.target_case() != v1::LocomotionGoal::kWalkTo) {

@@ -132,25 +132,6 @@ absl::StatusOr<HeadingRun> HoldHeading(std::shared_ptr<const StyleModel> model,
   return run;
 }
 
-double FastestTurnDegreesPerSecond(const MatrixD& poses, double fps,
-                                   double window_seconds) {
-  const int window =
-      std::max(1, static_cast<int>(std::lround(window_seconds * fps)));
-  std::vector<double> heading(poses.rows());
-  for (Eigen::Index t = 0; t < poses.rows(); ++t) {
-    heading[t] = RootHeading(
-        mocap::ExpMapToRotation(Vec3(poses(t, 3), poses(t, 4), poses(t, 5))));
-    if (t > 0) {
-      heading[t] =
-          heading[t - 1] + std::remainder(heading[t] - heading[t - 1], 2 * kPi);
-    }
-  }
-  double fastest = 0;
-  for (size_t t = window; t < heading.size(); ++t)
-    fastest = std::max(fastest, std::abs(heading[t] - heading[t - window]));
-  return fastest * 180 / kPi / window_seconds;
-}
-
 namespace {
 
 // The judge's (a, b, weight of a) for a style spec of one or two styles.

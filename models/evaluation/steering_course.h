@@ -66,13 +66,6 @@ absl::StatusOr<HeadingRun> HoldHeading(std::shared_ptr<const StyleModel> model,
                                        const std::string& style,
                                        uint64_t rng_seed = 5);
 
-// The fastest turn of a clip (pose rows at `fps`): the largest change of the
-// root's heading over any `window_seconds`, per second. On subject 105's
-// clips, whose turn-arounds turn 180-236 degrees in 3 s, it is the style's
-// turning pace.
-double FastestTurnDegreesPerSecond(const MatrixD& poses, double fps,
-                                   double window_seconds = 3);
-
 namespace evaluation {
 class Judge;
 }

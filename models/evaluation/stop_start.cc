@@ -144,12 +144,15 @@ absl::StatusOr<ServedStopStart> StopAndStart(
   const std::vector<double> speed = SmoothSpeed(out.poses, fps);
   out.walking_speed =
       MedianWalkingSpeed(Rows(out.poses, 0, out.stop_frame), fps);
-  // Stop: the first frame from which the walk stays still until the start.
-  int still = out.start_frame;
+  // Stop: the first frame from which the walk stays still until the start,
+  // whose steps the smoothed speed shows half its window early.
+  const int half_window = static_cast<int>(std::lround(0.5 * fps)) / 2;
+  const int last_still = out.start_frame - half_window;
+  int still = last_still;
   while (still > out.stop_frame && speed[still - 1] < kStoppedSpeed) --still;
   out.stop_to_still_seconds = (still - out.stop_frame) / fps;
   const MatrixD standing = Rows(out.poses, out.stopped_frame, out.start_frame);
-  for (int t = out.stopped_frame; t < out.start_frame; ++t) {
+  for (int t = out.stopped_frame + half_window; t < last_still; ++t) {
     out.standing_root_speed = std::max(out.standing_root_speed, speed[t]);
   }
   const std::vector<std::array<Vec3, 6>> feet =

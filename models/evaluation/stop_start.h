@@ -58,7 +58,9 @@ struct ServedStopStart {
   // stays under kStoppedSpeed until the start command.
   double stop_to_still_seconds = 0;
   // Over the standing frames (the stopped event to the start command): the
-  // largest smoothed root speed, the foot points' skating (FootSkating), the
+  // largest smoothed root speed (half the smoothing window in from either
+  // end, so neither the stop nor the start shows), the foot points' skating
+  // (FootSkating), the
   // larger of the two feet's lift (the lowest point of each foot above its
   // rest height, at worst), and the joints' mean squared jerk.
   double standing_root_speed = 0;

@@ -120,7 +120,8 @@ Generator::Generator(std::shared_ptr<const StyleModel> model,
     FootContactOptions cleanup;
     cleanup.hold_planted_feet = options.hold_planted_feet;
     foot_cleanup_.emplace(model_->skeleton, *model_->foot_contact, cleanup);
-    locomotion_.emplace(model_->fps, model_->standing_poses);
+    locomotion_.emplace(model_->fps, model_->standing_poses,
+                        model_->turn_degrees_per_second);
   }
 }
 

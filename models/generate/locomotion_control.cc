@@ -25,8 +25,12 @@ LocomotionState StateOf(GaitPhase phase, const Steering& steering) {
 
 LocomotionControl::LocomotionControl(
     double fps, const std::vector<std::vector<double>>& standing_poses,
+    const std::vector<double>& turn_degrees_per_second,
     const StopStartOptions& options)
-    : standing_poses_(standing_poses), options_(options), blend_(fps, options) {
+    : standing_poses_(standing_poses),
+      turn_rates_(turn_degrees_per_second),
+      options_(options),
+      blend_(fps, options) {
   if (!standing_poses.empty()) standing_.assign(standing_poses[0].size(), 0);
 }
 
@@ -38,7 +42,7 @@ absl::Status LocomotionControl::SetGoal(const LocomotionGoal& goal,
   if (stops && standing_poses_.empty()) {
     return absl::FailedPreconditionError(
         "this model has no standing poses, so its sessions cannot stop: add "
-        "them with stylemotion-train --add_standing_poses_to");
+        "them with stylemotion-train --add_locomotion_to");
   }
   stopping_to_arrive_ = false;
   switch (goal.kind) {
@@ -62,6 +66,13 @@ absl::Status LocomotionControl::SetGoal(const LocomotionGoal& goal,
 void LocomotionControl::BlendBodyCentred(const std::vector<float>& style,
                                          double* body_centred,
                                          FootContactCleanup* cleanup) {
+  if (!turn_rates_.empty()) {
+    double rate = 0;
+    for (size_t s = 0; s < style.size() && s < turn_rates_.size(); ++s) {
+      rate += style[s] * turn_rates_[s];
+    }
+    cleanup->SetStyleTurnRate(rate);
+  }
   if (standing_.empty()) return;
   if (blend_.phase() != GaitPhase::kWalking) {
     std::fill(standing_.begin(), standing_.end(), 0.0);

@@ -25,10 +25,12 @@ struct LocomotionReport {
 
 class LocomotionControl {
  public:
-  // `standing_poses`: per style, body-centred rows (StyleModel's); empty when
-  // the model has none, and then stops are refused.
+  // `standing_poses` and `turn_degrees_per_second`: per style (StyleModel's);
+  // empty when the model has none: then stops are refused, and goals turn at
+  // SteeringOptions' rate.
   LocomotionControl(double fps,
                     const std::vector<std::vector<double>>& standing_poses,
+                    const std::vector<double>& turn_degrees_per_second,
                     const StopStartOptions& options = {});
 
   // From the next frame. kStop and kStart need standing poses
@@ -38,7 +40,8 @@ class LocomotionControl {
 
   // Before root integration: blends the frame's body-centred row toward the
   // standing pose of the style in effect (`style`, weights summing to 1), and
-  // tells the cleanup how much of the walk's pace to keep.
+  // tells the cleanup how much of the walk's pace to keep and the style's
+  // turn rate.
   void BlendBodyCentred(const std::vector<float>& style, double* body_centred,
                         FootContactCleanup* cleanup);
 
@@ -51,6 +54,7 @@ class LocomotionControl {
 
  private:
   const std::vector<std::vector<double>>& standing_poses_;
+  const std::vector<double>& turn_rates_;
   const StopStartOptions options_;
   StopStartBlend blend_;
   std::vector<double> standing_;  // the style in effect's standing pose

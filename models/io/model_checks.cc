@@ -314,7 +314,27 @@ absl::Status CheckStyles(const StyleModel& model, const Sizes& s) {
   return absl::OkStatus();
 }
 
-absl::Status CheckStandingPoses(const StyleModel& model) {
+absl::Status CheckTurnRates(const StyleModel& model) {
+  const std::vector<double>& rates = model.turn_degrees_per_second;
+  if (rates.empty()) return absl::OkStatus();
+  if (rates.size() != model.standing_poses.size()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("the model has ", rates.size(), " turn rates for ",
+                     model.standing_poses.size(),
+                     " standing poses; expected one per style"));
+  }
+  for (size_t s = 0; s < rates.size(); ++s) {
+    if (!(rates[s] > 0 && rates[s] <= 360)) {
+      return absl::InvalidArgumentError(absl::StrCat("turn_degrees_per_second[",
+                                                     s, "] = ", rates[s],
+                                                     "; must be in (0, 360]"));
+    }
+  }
+  return absl::OkStatus();
+}
+
+absl::Status CheckStyleLocomotion(const StyleModel& model) {
+  RETURN_IF_ERROR(CheckTurnRates(model));
   const auto& poses = model.standing_poses;
   if (poses.empty()) return absl::OkStatus();
   if (static_cast<int>(poses.size()) != model.num_styles()) {
@@ -503,7 +523,8 @@ absl::Status ValidateModelImpl(const StyleModel& model,
       InSection(verb, "features", CheckFeatures(model.features, s)));
   RETURN_IF_ERROR(InSection(verb, "styles", CheckStyles(model, s)));
   RETURN_IF_ERROR(InSection(verb, "seed clips", CheckSeedClips(model)));
-  RETURN_IF_ERROR(InSection(verb, "standing poses", CheckStandingPoses(model)));
+  RETURN_IF_ERROR(
+      InSection(verb, "style locomotion", CheckStyleLocomotion(model)));
   RETURN_IF_ERROR(InSection(verb, "skeleton",
                             CheckSkeleton(model.skeleton, model.features)));
   RETURN_IF_ERROR(

@@ -188,10 +188,14 @@ pb::ModelFile ToProto(const StyleModel& model) {
                clip.frames.size(), seed->mutable_frames());
   }
   for (size_t style = 0; style < model.standing_poses.size(); ++style) {
-    pb::StandingPose* pose = file.add_standing_poses();
-    pose->set_style(static_cast<int>(style));
-    pose->mutable_channels()->Add(model.standing_poses[style].begin(),
-                                  model.standing_poses[style].end());
+    pb::StyleLocomotion* locomotion = file.add_style_locomotion();
+    locomotion->set_style(static_cast<int>(style));
+    locomotion->mutable_standing_pose()->Add(
+        model.standing_poses[style].begin(), model.standing_poses[style].end());
+    if (style < model.turn_degrees_per_second.size()) {
+      locomotion->set_turn_degrees_per_second(
+          model.turn_degrees_per_second[style]);
+    }
   }
   file.set_fps(model.fps);
   file.mutable_defaults()->set_gibbs_iterations(
@@ -464,19 +468,23 @@ absl::Status SeedClipsFromProto(const pb::ModelFile& file, StyleModel* model) {
   return absl::OkStatus();
 }
 
-// Sizes and values are checked with the rest (CheckStandingPoses); the poses
-// must come in style order.
-absl::Status StandingPosesFromProto(const pb::ModelFile& file,
-                                    StyleModel* model) {
-  for (int i = 0; i < file.standing_poses_size(); ++i) {
-    const pb::StandingPose& pose = file.standing_poses(i);
-    if (pose.style() != i) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("standing_poses[", i, "] is of style ", pose.style(),
-                       "; the poses must come in style order"));
+// Sizes and values are checked with the rest (CheckStyleLocomotion); the
+// entries must come in style order. Turn rates come with every entry or none.
+absl::Status StyleLocomotionFromProto(const pb::ModelFile& file,
+                                      StyleModel* model) {
+  for (int i = 0; i < file.style_locomotion_size(); ++i) {
+    const pb::StyleLocomotion& locomotion = file.style_locomotion(i);
+    if (locomotion.style() != i) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "style_locomotion[", i, "] is of style ", locomotion.style(),
+          "; the entries must come in style order"));
     }
-    model->standing_poses.emplace_back(pose.channels().begin(),
-                                       pose.channels().end());
+    model->standing_poses.emplace_back(locomotion.standing_pose().begin(),
+                                       locomotion.standing_pose().end());
+    if (locomotion.turn_degrees_per_second() != 0) {
+      model->turn_degrees_per_second.push_back(
+          locomotion.turn_degrees_per_second());
+    }
   }
   return absl::OkStatus();
 }
@@ -553,8 +561,8 @@ absl::StatusOr<StyleModel> ParseModelFile(std::string_view std_bytes) {
                            file.style_names().end());
   RETURN_IF_ERROR(
       InSection(kLoading, "seed clips", SeedClipsFromProto(file, &model)));
-  RETURN_IF_ERROR(InSection(kLoading, "standing poses",
-                            StandingPosesFromProto(file, &model)));
+  RETURN_IF_ERROR(InSection(kLoading, "style locomotion",
+                            StyleLocomotionFromProto(file, &model)));
   model.fps = file.fps();
   absl::StatusOr<GibbsCount> gibbs = GibbsCount::Create(
       file.defaults().gibbs_iterations(), "defaults.gibbs_iterations");

@@ -71,11 +71,13 @@ struct StyleModel {
   mocap::Skeleton skeleton;
   std::vector<std::string> style_names;
   std::vector<SeedClip> seed_clips;
-  // Per style (indexed like style_names): its standing pose in body-centred
-  // channels (features.channel_count, velocities 0), measured on its clip;
-  // what a served stop ends in (stop_start_blend.h). Empty when the file has
-  // none: such a model serves no stops.
+  // Per style (indexed like style_names), measured on its clip: its standing
+  // pose in body-centred channels (features.channel_count, velocities 0),
+  // what a served stop ends in (stop_start_blend.h), and its fastest turn
+  // (deg/s), the pace its served walk turns at (steering.h). Empty when the
+  // file has none: such a model serves no stops and turns at 60 deg/s.
   std::vector<std::vector<double>> standing_poses;
+  std::vector<double> turn_degrees_per_second;
   double fps = 30;
   GenerationDefaults defaults;
   Provenance provenance;

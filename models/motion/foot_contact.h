@@ -103,6 +103,10 @@ class FootContactCleanup {
   // ignored). The first second of a stream walks straight: the heading hold
   // needs it to know the heading.
   void SetGoal(const LocomotionGoal& goal) { steering_.SetGoal(goal); }
+  // The turn rate of the style in effect (Steering::SetStyleTurnRate).
+  void SetStyleTurnRate(double degrees_per_second) {
+    steering_.SetStyleTurnRate(degrees_per_second);
+  }
   const Steering& steering() const { return steering_; }
   // How much of the keep_model_speed stage applies from the next frame: 1
   // while walking, down to 0 as a stop ends in standing (stop_start_blend.h),

@@ -3,6 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
+
+#include "models/mocap/skeleton.h"
+#include "models/motion/preprocessing.h"
 
 namespace stylemotion {
 namespace {
@@ -42,6 +46,10 @@ void Steering::Restart() {
   arrived_ = false;
   filled_ = next_ = steady_frames_ = 0;
   speed_ = 0;
+}
+
+void Steering::SetStyleTurnRate(double degrees_per_second) {
+  max_step_ = degrees_per_second * kDegrees / fps_;
 }
 
 void Steering::SetGoal(const LocomotionGoal& goal) {
@@ -127,6 +135,25 @@ void Steering::Observe(double x, double z, double held_heading) {
     // Keep walking straight on: along the direction just travelled.
     goal_.kind = LocomotionGoal::Kind::kFree;
   }
+}
+
+double FastestTurnDegreesPerSecond(const MatrixD& poses, double fps,
+                                   double window_seconds) {
+  const int window =
+      std::max(1, static_cast<int>(std::lround(window_seconds * fps)));
+  std::vector<double> heading(poses.rows());
+  for (Eigen::Index t = 0; t < poses.rows(); ++t) {
+    heading[t] = RootHeading(
+        mocap::ExpMapToRotation(Vec3(poses(t, 3), poses(t, 4), poses(t, 5))));
+    if (t > 0) {
+      heading[t] =
+          heading[t - 1] + std::remainder(heading[t] - heading[t - 1], 2 * kPi);
+    }
+  }
+  double fastest = 0;
+  for (size_t t = window; t < heading.size(); ++t)
+    fastest = std::max(fastest, std::abs(heading[t] - heading[t - window]));
+  return fastest * 180 / kPi / window_seconds;
 }
 
 }  // namespace stylemotion

@@ -15,6 +15,8 @@
 
 #include <vector>
 
+#include "models/math/eigen_types.h"
+
 namespace stylemotion {
 
 // A ground-plane goal in the native frame (metres, y up; x and z used).
@@ -62,6 +64,10 @@ class Steering {
 
   // Takes effect from the next frame; replaces any goal in progress.
   void SetGoal(const LocomotionGoal& goal);
+  // The turn rate of goals that ask for none, from the next frame: the style
+  // in effect's own pace (StyleModel::turn_degrees_per_second), in place of
+  // SteeringOptions::max_turn_degrees_per_second.
+  void SetStyleTurnRate(double degrees_per_second);
   const LocomotionGoal& goal() const { return goal_; }
 
   // Before a frame's heading is held: the heading (RootHeading convention,
@@ -93,7 +99,7 @@ class Steering {
   double TurnStep(double error, double distance) const;
 
   const double fps_;
-  const double max_step_;    // radians per frame
+  double max_step_;          // radians per frame
   const double tight_step_;  // radians per frame
   const double turning_;     // radians
   LocomotionGoal goal_;
@@ -107,6 +113,13 @@ class Steering {
   double speed_ = 0;                // ground speed over the last second
   double offset_;
 };
+
+// The fastest turn of a clip (pose rows at `fps`): the largest change of the
+// root's heading over any `window_seconds`, per second. On subject 105's
+// clips, whose turn-arounds turn 180-236 degrees in 3 s, it is the style's
+// turning pace.
+double FastestTurnDegreesPerSecond(const MatrixD& poses, double fps,
+                                   double window_seconds = 3);
 
 }  // namespace stylemotion
 

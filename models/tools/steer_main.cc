@@ -1,11 +1,15 @@
-// stylemotion-steer: steering measured on a model, as issue 24 states it
-// (models/evaluation/steering_course.h): a 5-point course per style and blend,
-// and a commanded heading held for 30 s. Writes a Markdown table and a
-// top-down plot of the paths.
+// stylemotion-steer: locomotion control measured on a model, as issue 24
+// states it (models/evaluation/steering_course.h, stop_start.h): a 5-point
+// course per style and blend, a commanded heading held for 30 s, and a stop,
+// stand and start. Writes a Markdown table, a top-down plot of the paths and
+// plots of the stops.
 //
 //   stylemotion-steer --model=models/trained/default_hfcrbm.smm
 //     --markdown_out=docs/steering_results.md
 //     --plot=docs/img/steering_course.png
+//     --data_dir=../shared/data/cmu-subject105 (judge v2 and the stops)
+//     --stop_start_plot=docs/img/stop_start_speed.png
+//     --stop_start_strip=docs/img/stop_start_strip.png
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -18,6 +22,7 @@
 #include "absl/strings/str_split.h"
 #include "common/file_util.h"
 #include "common/program_usage.h"
+#include "common/status_macros.h"
 #include "models/evaluation/judge.h"
 #include "models/evaluation/real_clips.h"
 #include "models/evaluation/steering_course.h"
@@ -37,6 +42,10 @@ ABSL_FLAG(std::string, seeds, "3,4,5", "RNG seeds, one course per style each");
 ABSL_FLAG(std::string, markdown_out, "", "Markdown table to write");
 ABSL_FLAG(std::string, plot, "", "PNG of the first seed's paths to write");
 ABSL_FLAG(int, plot_paths, 4, "how many styles' paths the plot draws");
+ABSL_FLAG(std::string, stop_start_plot, "",
+          "PNG of the root speed through a stop and a start (with --data_dir)");
+ABSL_FLAG(std::string, stop_start_strip, "",
+          "PNG of stick figures through a stop and a start (with --data_dir)");
 ABSL_FLAG(std::string, data_dir, "",
           "CMU subject 105 folder: also judge (v2) the steered courses against "
           "straight walks of the same style, seed and length");
@@ -119,6 +128,56 @@ absl::StatusOr<std::string> StopStartTable(
   return md;
 }
 
+// The first seed's stop and start of up to three styles: root speed against
+// time, and one style's figures through both.
+absl::Status StopStartFigures(const evaluation::Judge& judge,
+                              std::shared_ptr<const StyleModel> model,
+                              const std::vector<std::string>& styles,
+                              uint64_t seed) {
+  std::vector<render::Series> series;
+  std::vector<render::StripRow> rows;
+  evaluation::ServedStopStartOptions options;
+  options.rng_seed = seed;
+  for (size_t i = 0; i < styles.size() && i < 3; ++i) {
+    auto run = evaluation::StopAndStart(model, styles[i],
+                                        judge.measure_settings(), options);
+    if (!run.ok()) return run.status();
+    series.push_back(
+        {styles[i], evaluation::SmoothSpeed(run->poses, model->fps)});
+    if (i > 0) continue;
+    // From 0.2 s before each command, 2 s at one frame every 0.2 s.
+    const int lead = static_cast<int>(std::lround(0.2 * model->fps));
+    const int length = static_cast<int>(std::lround(2.0 * model->fps));
+    rows.push_back({absl::StrCat("stop, ", styles[i]),
+                    run->poses.middleRows(run->stop_frame - lead, length)});
+    rows.push_back(
+        {"start", run->poses.middleRows(run->start_frame - lead, length)});
+  }
+  if (const std::string out = absl::GetFlag(FLAGS_stop_start_plot);
+      !out.empty()) {
+    render::LinePlotOptions plot;
+    plot.title = absl::StrFormat(
+        "Served: stop at %.0f s, start at %.0f s (0.5 s mean root speed)",
+        options.walk_seconds, options.walk_seconds + options.stand_seconds);
+    plot.x_label = "seconds";
+    plot.x_start = 0;
+    plot.x_step = 1 / model->fps;
+    plot.y_label = "m/s";
+    plot.y_min = 0;
+    RETURN_IF_ERROR(render::WriteLinePlot(out, series, plot));
+  }
+  if (const std::string out = absl::GetFlag(FLAGS_stop_start_strip);
+      !out.empty()) {
+    render::StripOptions strip;
+    strip.title =
+        "Served stop and start: one frame every 0.2 s from 0.2 s "
+        "before the command";
+    RETURN_IF_ERROR(
+        render::WriteStickFigureStrip(out, model->skeleton, rows, strip));
+  }
+  return absl::OkStatus();
+}
+
 int Run() {
   absl::StatusOr<StyleModel> loaded = ReadModelFile(absl::GetFlag(FLAGS_model));
   if (!loaded.ok()) return Fail(std::string(loaded.status().message()));
@@ -192,6 +251,10 @@ int Run() {
     auto table = StopStartTable(*judge, model, styles, seeds);
     if (!table.ok()) return Fail(std::string(table.status().message()));
     absl::StrAppend(&md, *table);
+    if (absl::Status s = StopStartFigures(*judge, model, styles, seeds.front());
+        !s.ok()) {
+      return Fail(std::string(s.message()));
+    }
   }
   absl::StrAppend(&md,
                   "\n| style | heading error, median (deg) | drift (deg/s) "

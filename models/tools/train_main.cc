@@ -32,10 +32,11 @@ ABSL_FLAG(std::string, styles, "",
           "trial=style list, e.g. 105_19=march,105_17=quickwalk");
 ABSL_FLAG(std::string, kind, "hfcrbm", "fcrbm or hfcrbm");
 ABSL_FLAG(std::string, out, "", "model file to write");
-ABSL_FLAG(std::string, add_standing_poses_to, "",
-          "instead of training: measure the styles' standing poses on "
-          "--data_dir's clips and write them into this model file (trained "
-          "on the same --styles), so it serves stops");
+ABSL_FLAG(std::string, add_locomotion_to, "",
+          "instead of training: measure the styles' standing poses and turn "
+          "rates on --data_dir's clips and write them into this model file "
+          "(trained on the same --styles), so it serves stops and turns at "
+          "each style's pace");
 ABSL_FLAG(uint64_t, seed, 1,
           "RNG seed for initialisation, batching and sampling");
 ABSL_FLAG(int, threads, 2, "cores used by training");
@@ -220,12 +221,12 @@ void RecordTopHyperparameters(const FcrbmTrainingOptions& top,
   p.hyperparameters["seed"] = absl::StrCat(absl::GetFlag(FLAGS_seed));
 }
 
-// --add_standing_poses_to: the one part of a model that is measured, not
-// trained, added to a file trained before stops were served. Its weights and
+// --add_locomotion_to: the parts of a model that are measured, not trained,
+// added to a file trained before stops were served. Its weights and
 // everything else stay as they are.
-int AddStandingPoses(const std::string& data_dir,
-                     const std::vector<StyleClip>& clips,
-                     const std::string& path, const std::string& command) {
+int AddLocomotion(const std::string& data_dir,
+                  const std::vector<StyleClip>& clips, const std::string& path,
+                  const std::string& command) {
   absl::StatusOr<StyleModel> model = ReadModelFile(path);
   if (!model.ok()) return Fail(model.status());
   TrainingDataOptions data_options;
@@ -245,10 +246,20 @@ int AddStandingPoses(const std::string& data_dir,
         "no clip of --styles stands still before or after its walk"));
   }
   model->standing_poses = data->standing_poses;
-  model->provenance.hyperparameters["standing_poses_added_by"] = command;
+  model->turn_degrees_per_second = data->turn_degrees_per_second;
+  model->provenance.hyperparameters.erase("standing_poses_added_by");
+  model->provenance.hyperparameters["locomotion_added_by"] = command;
   if (absl::Status s = WriteModelFile(*model, path); !s.ok()) return Fail(s);
-  std::fprintf(stderr, "stylemotion-train: added %zu standing poses to %s\n",
-               model->standing_poses.size(), path.c_str());
+  std::fprintf(stderr,
+               "stylemotion-train: added %zu styles' standing poses and turn "
+               "rates (%s deg/s) to %s\n",
+               model->standing_poses.size(),
+               absl::StrJoin(model->turn_degrees_per_second, ",",
+                             [](std::string* out, double rate) {
+                               absl::StrAppendFormat(out, "%.0f", rate);
+                             })
+                   .c_str(),
+               path.c_str());
   return 0;
 }
 
@@ -261,12 +272,12 @@ int Run(int argc, char** argv, const std::string& command) {
   const std::string out = absl::GetFlag(FLAGS_out);
   if (data_dir.empty())
     return Fail(absl::InvalidArgumentError("--data_dir is required"));
-  if (const std::string target = absl::GetFlag(FLAGS_add_standing_poses_to);
+  if (const std::string target = absl::GetFlag(FLAGS_add_locomotion_to);
       !target.empty()) {
     absl::StatusOr<std::vector<StyleClip>> clips =
         ParseStyleClips(absl::GetFlag(FLAGS_styles));
     if (!clips.ok()) return Fail(clips.status());
-    return AddStandingPoses(data_dir, *clips, target, command);
+    return AddLocomotion(data_dir, *clips, target, command);
   }
   if (out.empty()) return Fail(absl::InvalidArgumentError("--out is required"));
   if (absl::Status s = CheckFlagsBeforeTraining(out); !s.ok()) return Fail(s);
@@ -317,6 +328,7 @@ int Run(int argc, char** argv, const std::string& command) {
   model.style_names = data->style_names;
   model.seed_clips = data->seed_clips;
   model.standing_poses = data->standing_poses;
+  model.turn_degrees_per_second = data->turn_degrees_per_second;
   model.fps = data->fps;
   // Checked by CheckFlagsBeforeTraining.
   model.defaults.gibbs_iterations =

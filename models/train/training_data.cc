@@ -12,6 +12,7 @@
 #include "absl/strings/strip.h"
 #include "models/mocap/amc.h"
 #include "models/mocap/skeleton.h"
+#include "models/motion/steering.h"
 
 namespace stylemotion {
 namespace {
@@ -53,11 +54,10 @@ absl::StatusOr<std::string> FileDigest(const std::string& path,
   return absl::StrFormat("%016x", hash);
 }
 
-// Every style needs a standing pose for its stops: one whose clip never
-// stands takes the mean of the others'. When no clip stands, the model gets
-// none and serves no stops.
-void FillMissingStandingPoses(const std::vector<StyleClip>& clips,
-                              TrainingData* data) {
+// Every style needs a standing pose for its stops and a turn rate: one whose
+// clip never stands (or turns) takes the mean of the others'. When no clip
+// stands, the model gets neither and serves no stops.
+void FillMissingLocomotion(TrainingData* data) {
   std::vector<double> mean;
   int count = 0;
   for (const std::vector<double>& pose : data->standing_poses) {
@@ -68,11 +68,24 @@ void FillMissingStandingPoses(const std::vector<StyleClip>& clips,
   }
   if (count == 0) {
     data->standing_poses.clear();
+    data->turn_degrees_per_second.clear();
     return;
   }
   for (double& value : mean) value /= count;
-  for (size_t c = 0; c < clips.size(); ++c) {
-    if (data->standing_poses[c].empty()) data->standing_poses[c] = mean;
+  for (std::vector<double>& pose : data->standing_poses) {
+    if (pose.empty()) pose = mean;
+  }
+  double rate_sum = 0;
+  int rates = 0;
+  for (double rate : data->turn_degrees_per_second) {
+    if (rate < kMinTurnDegreesPerSecond) continue;
+    rate_sum += rate;
+    ++rates;
+  }
+  for (double& rate : data->turn_degrees_per_second) {
+    // 60 deg/s, the steering's default, when no clip turns at all.
+    if (rate < kMinTurnDegreesPerSecond)
+      rate = rates > 0 ? rate_sum / rates : 60;
   }
 }
 
@@ -240,8 +253,11 @@ absl::StatusOr<TrainingData> LoadTrainingData(
     absl::StatusOr<std::string> digest = FileDigest(path, &size);
     if (!digest.ok()) return digest.status();
     data.style_names.push_back(clips[c].style);
-    data.standing_poses.push_back(StandingPose(
-        PosesToBodyCentred(DropFrames(poses, options.drop_rate)), data.fps));
+    const MatrixD phase0 = DropFrames(poses, options.drop_rate);
+    data.standing_poses.push_back(
+        StandingPose(PosesToBodyCentred(phase0), data.fps));
+    data.turn_degrees_per_second.push_back(
+        FastestTurnDegreesPerSecond(phase0, data.fps));
     int kept_frames = 0;
     for (int phase = 0; phase < phases; ++phase) {
       const MatrixD body =
@@ -292,7 +308,7 @@ absl::StatusOr<TrainingData> LoadTrainingData(
     data.seed_clips.push_back({clips[c].style, static_cast<int>(c),
                                data.sequences.sequences[seed_run[c]]});
   }
-  FillMissingStandingPoses(clips, &data);
+  FillMissingLocomotion(&data);
   data.treatment = absl::StrFormat(
       "Standing and turn-arounds are cut out: frames are kept where the 0.5 s "
       "mean ground "
@@ -302,7 +318,8 @@ absl::StatusOr<TrainingData> LoadTrainingData(
       "training window "
       "spans a turn. %d downsampling phase(s) of %d fps -> %.0f fps are used. "
       "Each style's standing pose is the mean of its clip's frames before "
-      "the walk and after it with a 0.5 s mean ground speed < 0.1 m/s.",
+      "the walk and after it with a 0.5 s mean ground speed < 0.1 m/s; its "
+      "turn rate is its clip's fastest 3 s of turning.",
       options.min_speed_fraction, options.max_turn_degrees_per_second,
       options.min_segment_seconds, phases, options.source_fps, data.fps);
   return data;

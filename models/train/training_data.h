@@ -36,6 +36,10 @@ absl::StatusOr<std::string> FindAsfFile(const std::string& data_dir);
 // "105_19=march,105_17=quickwalk" -> clips.
 absl::StatusOr<std::vector<StyleClip>> ParseStyleClips(const std::string& spec);
 
+// A clip whose fastest 3 s turn slower than this has no turn-around to
+// measure its style's turning pace on.
+inline constexpr double kMinTurnDegreesPerSecond = 30;
+
 struct TrainingDataOptions {
   int source_fps = 120;
   int drop_rate = 4;  // 120 -> 30 fps
@@ -73,9 +77,12 @@ struct TrainingData {
   std::vector<SeedClip>
       seed_clips;  // per style: its longest steady run (phase 0)
   // Per style: the mean body-centred row of its clip's standing (before and
-  // after the walk), velocities 0; a clip that never stands gets the others'
-  // mean. Empty when no clip stands.
+  // after the walk), velocities 0, and its fastest turn over 3 s (deg/s,
+  // FastestTurnDegreesPerSecond: the turn-arounds); a clip that never stands
+  // or turns (under kMinTurnDegreesPerSecond) gets the others' mean. Empty
+  // when no clip stands.
   std::vector<std::vector<double>> standing_poses;
+  std::vector<double> turn_degrees_per_second;
   std::vector<std::string> data_files;  // provenance lines
   double fps = 30;
   std::string treatment;  // the comment above, with the numbers used

@@ -127,6 +127,9 @@ StyleModel MakeModel(ModelKind kind, bool reduced_bottom = true,
   model.seed_clips = {
       {"march_seed", 0, RandomMatrix(frames, kVisible, &rng)},
       {"walk_seed", 1, RandomMatrix(frames + 2, kVisible, &rng)}};
+  model.standing_poses = {std::vector<double>(kChannels, 0.25),
+                          std::vector<double>(kChannels, -0.5)};
+  model.turn_degrees_per_second = {68, 60};
   model.fps = 30;
   model.defaults = {*GibbsCount::Create(50, "test"), 0.1f};
 
@@ -216,6 +219,8 @@ void ExpectSameModel(const StyleModel& a, const StyleModel& b) {
     ExpectBitIdentical(a.seed_clips[i].frames, b.seed_clips[i].frames,
                        "seed frames");
   }
+  EXPECT_EQ(a.standing_poses, b.standing_poses);
+  EXPECT_EQ(a.turn_degrees_per_second, b.turn_degrees_per_second);
   EXPECT_EQ(a.fps, b.fps);
   EXPECT_EQ(a.defaults.gibbs_iterations.value(),
             b.defaults.gibbs_iterations.value());
@@ -597,6 +602,30 @@ TEST(ModelFileTest, DuplicateStyleNamesAreRejected) {
   model.style_names[1] = "march";
   ExpectRejected(model, "styles",
                  "style_names[1] 'march' duplicates style_names[0]");
+}
+
+TEST(ModelFileTest, StyleLocomotionMustFitTheStylesAndChannels) {
+  StyleModel model = MakeModel(ModelKind::kFcrbm);
+  model.standing_poses.pop_back();
+  model.turn_degrees_per_second.pop_back();
+  ExpectRejected(model, "style locomotion",
+                 "1 standing poses for 2 styles; expected one per style");
+  model = MakeModel(ModelKind::kFcrbm);
+  model.standing_poses[1].pop_back();
+  ExpectRejected(model, "style locomotion",
+                 "standing_poses[1] has 8 channels; expected channel_count 9");
+  model = MakeModel(ModelKind::kFcrbm);
+  model.standing_poses[0][3] = kNan;
+  ExpectRejected(model, "style locomotion", "standing_poses[0] channel 3");
+  model = MakeModel(ModelKind::kFcrbm);
+  model.turn_degrees_per_second[1] = 400;
+  ExpectRejected(model, "style locomotion",
+                 "turn_degrees_per_second[1] = 400; must be in (0, 360]");
+  // A model without any (trained before stops were served) is valid.
+  model = MakeModel(ModelKind::kFcrbm);
+  model.standing_poses.clear();
+  model.turn_degrees_per_second.clear();
+  EXPECT_TRUE(ValidateModel(model).ok()) << ValidateModel(model);
 }
 
 TEST(ModelFileTest, ASeedClipWithAnInvalidStyleIsRejected) {

@@ -15,6 +15,8 @@
 #include "models/evaluation/steering_course.h"
 #include "models/generate/generator.h"
 #include "models/io/model_file.h"
+#include "models/mocap/skeleton.h"
+#include "models/motion/preprocessing.h"
 #include "tests/models/test_util.h"
 
 namespace stylemotion {
@@ -63,6 +65,18 @@ TEST(Steering, AGoalMayAskForItsOwnTurnRate) {
   goal.max_turn_degrees_per_second = 0;
   steering.SetGoal(goal);
   EXPECT_NEAR(std::abs(steering.NextHeading(0)), 2.0 * kPi / 180, 1e-9);
+}
+
+TEST(Steering, TheStylesTurnRateReplacesTheDefault) {
+  Steering steering(30);
+  LocomotionGoal goal;
+  goal.kind = LocomotionGoal::Kind::kWalkAlong;
+  goal.x = -1;
+  goal.z = -1;
+  steering.SetGoal(goal);
+  steering.Observe(0, 0, 0);
+  steering.SetStyleTurnRate(72);
+  EXPECT_NEAR(std::abs(steering.NextHeading(0)), 2.4 * kPi / 180, 1e-9);
 }
 
 TEST(Steering, NoGoalHoldsTheHeading) {
@@ -118,6 +132,47 @@ TEST(SteeringOnTheDefaultModel, ReachesEveryPointOfACourse) {
     for (double d : run->closest) EXPECT_LE(d, 0.25) << style;
     EXPECT_LT(run->path_ratio, 1.5) << style;
   }
+}
+
+// Each style turns at its own pace, its clip's (the model file's
+// turn_degrees_per_second): machowalk 72 deg/s, shywalk 60, a 50/50 blend of
+// the two 66. Read off the frames: a half turn is TURNING until the held
+// heading is within 5 degrees of the new one, about 175 / rate seconds (the
+// turn's size differs a little with the sway of the frame it starts on), so
+// the times go inversely as the rates.
+TEST(SteeringOnTheDefaultModel, TurnsAtTheStylesOwnPace) {
+  const std::shared_ptr<const StyleModel> model = DefaultHfcrbm();
+  ASSERT_EQ(model->turn_degrees_per_second.size(), 8u);
+  std::vector<double> seconds;
+  for (const auto& [style, rate] : std::vector<std::pair<std::string, double>>{
+           {"machowalk=1", 72},
+           {"shywalk=1", 60},
+           {"machowalk=0.5,shywalk=0.5", 66}}) {
+    auto generator = ServedGenerator(model, style, 3);
+    ASSERT_TRUE(generator.ok()) << generator.status();
+    GeneratedFrame frame;
+    for (int t = 0; t < 60; ++t) (*generator)->Step(&frame);
+    // Back the way it came (travel = heading + pi/2, reversed).
+    const double heading = RootHeading(mocap::ExpMapToRotation(
+        Vec3(frame.pose[3], frame.pose[4], frame.pose[5])));
+    LocomotionGoal back;
+    back.kind = LocomotionGoal::Kind::kWalkAlong;
+    back.x = std::sin(heading);
+    back.z = -std::cos(heading);
+    ASSERT_TRUE((*generator)->SetGoal(back).ok());
+    int turning = 0;
+    for (int t = 0; t < 150; ++t) {
+      (*generator)->Step(&frame);
+      turning += frame.locomotion == LocomotionState::kTurning;
+    }
+    seconds.push_back(turning / 30.0);
+    std::printf("%-26s turned for %.2f s (its pace %.0f deg/s)\n",
+                style.c_str(), seconds.back(), rate);
+    EXPECT_NEAR(175 / seconds.back(), rate, 6) << style;
+  }
+  EXPECT_GT(seconds[1], seconds[2]);
+  EXPECT_GT(seconds[2], seconds[0]);
+  EXPECT_NEAR(seconds[1] / seconds[0], 72.0 / 60, 0.06);
 }
 
 // A commanded direction is walked: within 5 degrees (median) of it, and

@@ -224,15 +224,17 @@ void RecordTopHyperparameters(const FcrbmTrainingOptions& top,
 // --add_locomotion_to: the parts of a model that are measured, not trained,
 // added to a file trained before stops were served. Its weights and
 // everything else stay as they are.
-int AddLocomotion(const std::string& data_dir,
-                  const std::vector<StyleClip>& clips, const std::string& path,
+int AddLocomotion(const std::string& data_dir, const std::string& path,
                   const std::string& command) {
+  absl::StatusOr<std::vector<StyleClip>> clips =
+      ParseStyleClips(absl::GetFlag(FLAGS_styles));
+  if (!clips.ok()) return Fail(clips.status());
   absl::StatusOr<StyleModel> model = ReadModelFile(path);
   if (!model.ok()) return Fail(model.status());
   TrainingDataOptions data_options;
   data_options.drop_rate = absl::GetFlag(FLAGS_drop_rate);
   absl::StatusOr<TrainingData> data =
-      LoadTrainingData(data_dir, clips, data_options);
+      LoadTrainingData(data_dir, *clips, data_options);
   if (!data.ok()) return Fail(data.status());
   if (data->style_names != model->style_names ||
       data->features.channel_count != model->features.channel_count) {
@@ -274,10 +276,7 @@ int Run(int argc, char** argv, const std::string& command) {
     return Fail(absl::InvalidArgumentError("--data_dir is required"));
   if (const std::string target = absl::GetFlag(FLAGS_add_locomotion_to);
       !target.empty()) {
-    absl::StatusOr<std::vector<StyleClip>> clips =
-        ParseStyleClips(absl::GetFlag(FLAGS_styles));
-    if (!clips.ok()) return Fail(clips.status());
-    return AddLocomotion(data_dir, *clips, target, command);
+    return AddLocomotion(data_dir, target, command);
   }
   if (out.empty()) return Fail(absl::InvalidArgumentError("--out is required"));
   if (absl::Status s = CheckFlagsBeforeTraining(out); !s.ok()) return Fail(s);

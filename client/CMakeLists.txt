@@ -7,11 +7,14 @@ add_library(stylemotion_client
   client.cc
   goal_schedule.cc
   locomotion_goals.cc
+  osc_packet.cc
   percentile.cc
   style_schedule.cc
   style_sender.cc
   tls_credentials.cc
   types.cc
+  vmc_encoder.cc
+  vmc_sender.cc
   waypoint_course.cc
 )
 target_include_directories(stylemotion_client PUBLIC ${PROJECT_SOURCE_DIR})

@@ -42,6 +42,7 @@
 #include "client/style_sender.h"
 #include "client/tls_flags.h"
 #include "client/types.h"
+#include "client/vmc_sender.h"
 #include "client/waypoint_course.h"
 #include "common/file_util.h"
 #include "common/program_usage.h"
@@ -84,6 +85,11 @@ ABSL_FLAG(absl::Duration, bake_timeout, absl::Minutes(5),
           "bake: deadline of the bake call (a long clip with many Gibbs "
           "iterations takes a while)");
 ABSL_FLAG(bool, status, true, "stream: show the live status line on stderr");
+ABSL_FLAG(std::string, to, "127.0.0.1:39539",
+          "vmc: the VMC receiver (host:port; 39539 is the VMC default)");
+ABSL_FLAG(bool, vmc_world_check, false,
+          "vmc: also send /StyleMotion/Bone/World, the server's world "
+          "position of each bone, for a receiver to check its rebuild");
 ABSL_FLAG(std::string, go_to, "",
           "stream: walk a course of ground points 'x,z;x,z;...' in the "
           "session's coordinates ((x, y) for unreal), each after the last is "
@@ -103,6 +109,8 @@ constexpr char kUsage[] =
     "      [--gibbs=N] [--raw_motion | --hold_planted_feet] \\\n"
     "      [--coordinates=native|unity|unreal] [--go_to='x,z;x,z[;stop]'] \\\n"
     "      [--at 8s stop --at 12s start]\n"
+    "  stylemotion vmc --to=127.0.0.1:39539 --style march=1 [stream's flags]\n"
+    "      (the stream sent on as VMC: OSC over UDP, Unity humanoid bones)\n"
     "  stylemotion bake --model=default_hfcrbm --style march=1 [--at ...] \\\n"
     "      --duration=10s --out=clip.bvh [--bake_timeout=5m]\n"
     "\n"
@@ -247,34 +255,8 @@ int RunModels() {
     return 0;
   }
   for (const v1::ModelInfo& model : *models) {
-    std::vector<std::string> modes;
-    for (int m : model.modes()) {
-      modes.push_back(
-          InterpolationModeToString(static_cast<v1::InterpolationMode>(m)));
-    }
-    std::vector<std::string> clips;
-    for (const v1::SeedClipInfo& clip : model.seed_clips()) {
-      clips.push_back(absl::StrCat(clip.name(), " (", clip.style(), ", ",
-                                   clip.frames(), " frames)"));
-    }
-    std::printf("%s\n", model.id().c_str());
-    std::printf("  kind:        %s\n", ModelKindToString(model.kind()));
-    std::printf("  fps:         %g\n", model.fps());
-    std::printf("  styles:      %s\n",
-                absl::StrJoin(model.styles(), ", ").c_str());
-    std::printf("  modes:       %s\n", absl::StrJoin(modes, ", ").c_str());
-    std::printf("  seed clips:  %s\n", absl::StrJoin(clips, ", ").c_str());
-    std::printf("  seed frames: %d, default Gibbs iterations: %d\n",
-                model.seed_frames(), model.default_gibbs_iterations());
     absl::StatusOr<v1::ModelInfo> full = client.DescribeModel(model.id());
-    if (full.ok()) {
-      std::printf("  skeleton:    %d joints, Euler order %s\n",
-                  full->skeleton().joints_size(),
-                  full->skeleton().euler_order().c_str());
-    }
-    if (!model.provenance().empty()) {
-      std::printf("  provenance:  %s\n", model.provenance().c_str());
-    }
+    PrintModelInfo(model, full.ok() ? &*full : nullptr);
   }
   return 0;
 }
@@ -306,6 +288,7 @@ struct StreamPlan {
   bool fast = false;
   std::optional<WaypointCourse> course;  // --go_to
   std::vector<GoalKeyframe> goal_keys;   // --at T stop|start
+  bool vmc = false;                      // the `vmc` command: --to gets VMC
 };
 
 // Parses and checks the flags; 0 or the exit code of a usage error.
@@ -317,6 +300,7 @@ int PlanStream(const StyleSchedule& schedule, StreamPlan* plan) {
       return UsageError(*error);
     }
   }
+  if (plan->vmc) args.coordinates = v1::COORDINATE_SYSTEM_UNITY;
   plan->record_path = absl::GetFlag(FLAGS_record);
   plan->fast = absl::GetFlag(FLAGS_fast);
   if (const std::string go_to = absl::GetFlag(FLAGS_go_to); !go_to.empty()) {
@@ -374,23 +358,9 @@ LiveSession::Options SessionOptionsOf(const StreamPlan& plan,
   options.raw_motion = args.raw_motion;
   options.hold_planted_feet = args.hold_planted_feet;
   if (plan.course.has_value()) options.goal = plan.course->First();
+  options.include_world_positions =
+      plan.vmc && absl::GetFlag(FLAGS_vmc_world_check);
   return options;
-}
-
-void PrintStarted(const v1::SessionStarted& started, bool fast,
-                  const StyleSchedule& schedule) {
-  std::fprintf(
-      stderr,
-      "stylemotion: session %s: %s (%s, %g fps, %s, %s), rng seed %llu, %s\n",
-      started.session_id().c_str(), started.model_id().c_str(),
-      ModelKindToString(started.kind()), started.fps(),
-      InterpolationModeToString(started.mode()), fast ? "fast" : "real time",
-      static_cast<unsigned long long>(started.rng_seed()),
-      started.frame_limit() > 0
-          ? absl::StrCat(started.frame_limit(), " frames").c_str()
-          : "until Ctrl-C");
-  std::fprintf(stderr, "stylemotion: schedule %s\n",
-               FormatStyleSchedule(schedule).c_str());
 }
 
 // How a stream's frame loop ended.
@@ -402,26 +372,13 @@ struct StreamOutcome {
   absl::Status final_status;  // the session's
 };
 
-void LogSent(const ScheduledStyleSender::Sent& sent, StatusLine* status_line) {
-  const StyleKeyframe& key = *sent.key;
-  status_line->Log(absl::StrFormat(
-      "stylemotion: %6.2fs (frame %d) style -> %s%s%s",
-      absl::ToDoubleSeconds(key.at), sent.at_frame,
-      FormatStyleWeights(key.weights),
-      key.transition > absl::ZeroDuration()
-          ? absl::StrCat(" over ", absl::FormatDuration(key.transition))
-          : "",
-      sent.status.ok()
-          ? ""
-          : absl::StrCat(" (not sent: ", sent.status.message(), ")")));
-}
-
 // Reads frames until the session ends, recording them and sending the
 // schedule's keys on time; Ctrl-C closes (twice: cancels).
 StreamOutcome StreamFrames(LiveSession& session,
                            const v1::SessionStarted& started, double fps,
                            const StyleSchedule& schedule,
-                           const StreamPlan& plan, BvhRecorder* recorder) {
+                           const StreamPlan& plan, BvhRecorder* recorder,
+                           VmcSender* vmc) {
   const bool fast = plan.fast;
   std::optional<WaypointCourse> course = plan.course;
   struct sigaction action = {};
@@ -457,6 +414,8 @@ StreamOutcome StreamFrames(LiveSession& session,
       outcome.stats.Add(frame, now);
       if (recorder != nullptr && outcome.record_error.ok())
         outcome.record_error = recorder->AddFrame(frame);
+      if (vmc != nullptr && outcome.record_error.ok())
+        outcome.record_error = vmc->Send(frame);
       for (const auto& sent :
            sender.OnFrame(frame.index(), frame.time_seconds(), send))
         LogSent(sent, &status_line);
@@ -528,9 +487,10 @@ int ReportStream(const StreamOutcome& outcome, const StreamPlan& plan,
 }
 
 int RunStream(const StyleSchedule& schedule,
-              std::vector<GoalKeyframe> goal_keys) {
+              std::vector<GoalKeyframe> goal_keys, bool send_vmc) {
   StreamPlan plan;
   plan.goal_keys = std::move(goal_keys);
+  plan.vmc = send_vmc;
   if (int code = PlanStream(schedule, &plan); code != 0) return code;
   absl::StatusOr<ClientOptions> client_options = MakeClientOptions();
   if (!client_options.ok()) {
@@ -566,8 +526,24 @@ int RunStream(const StyleSchedule& schedule,
     recorder = *std::move(created);
   }
   BvhRecorder* recording = recorder ? &*recorder : nullptr;
-  const StreamOutcome outcome =
-      StreamFrames(session, *started, fps, schedule, plan, recording);
+  std::optional<VmcSender> vmc;
+  if (plan.vmc) {
+    absl::StatusOr<VmcSender> opened_vmc =
+        VmcSender::Open(absl::GetFlag(FLAGS_to), started->skeleton(),
+                        absl::GetFlag(FLAGS_vmc_world_check));
+    if (!opened_vmc.ok()) {
+      session.Cancel();
+      return UsageError(std::string(opened_vmc.status().message()));
+    }
+    vmc.emplace(*std::move(opened_vmc));
+  }
+  const StreamOutcome outcome = StreamFrames(
+      session, *started, fps, schedule, plan, recording, vmc ? &*vmc : nullptr);
+  if (vmc) {
+    std::fprintf(stderr, "stylemotion: sent %lld frames as VMC to %s\n",
+                 static_cast<long long>(vmc->frames_sent()),
+                 absl::GetFlag(FLAGS_to).c_str());
+  }
   return ReportStream(outcome, plan, recording);
 }
 
@@ -660,7 +636,8 @@ int Main(int argc, char** argv) {
   const std::vector<char*> positional =
       stylemotion::ParseCommandLine(static_cast<int>(rest.size()), rest.data());
   if (positional.size() < 2) {
-    return UsageError("missing command: models, stream or bake (see --help)");
+    return UsageError(
+        "missing command: models, stream, bake or vmc (see --help)");
   }
   if (positional.size() > 2) {
     return UsageError(
@@ -674,7 +651,7 @@ int Main(int argc, char** argv) {
     }
     return RunModels();
   }
-  if (command == "stream" || command == "bake") {
+  if (command == "stream" || command == "bake" || command == "vmc") {
     absl::StatusOr<std::vector<GoalKeyframe>> goal_keys =
         TakeGoalKeys(&split->schedule_tokens);
     if (!goal_keys.ok())
@@ -683,11 +660,11 @@ int Main(int argc, char** argv) {
         ParseStyleSchedule(split->schedule_tokens);
     if (!schedule.ok())
       return UsageError(std::string(schedule.status().message()));
-    return command == "stream" ? RunStream(*schedule, *std::move(goal_keys))
-                               : RunBake(*schedule, *goal_keys);
+    if (command == "bake") return RunBake(*schedule, *goal_keys);
+    return RunStream(*schedule, *std::move(goal_keys), command == "vmc");
   }
   return UsageError(absl::StrCat("unknown command '", command,
-                                 "'; use models, stream or bake"));
+                                 "'; use models, stream, bake or vmc"));
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
-// The `stylemotion stream` command's live display: frame rate over the last
-// second, lateness and the style in effect (StreamStats), and a status line
-// on stderr that log lines do not garble (StatusLine).
+// What the `stylemotion` CLI prints: a stream's live display (frame rate over
+// the last second, lateness and the style in effect: StreamStats), a status
+// line on stderr that log lines do not garble (StatusLine), the log of what
+// a stream sends, and the model listing.
 #ifndef STYLEMOTION_CLIENT_STREAM_STATUS_H_
 #define STYLEMOTION_CLIENT_STREAM_STATUS_H_
 
@@ -20,6 +21,8 @@
 #include "client/client.h"
 #include "client/goal_schedule.h"
 #include "client/percentile.h"
+#include "client/style_schedule.h"
+#include "client/style_sender.h"
 #include "client/waypoint_course.h"
 #include "stylemotion/v1/animation.pb.h"
 
@@ -128,6 +131,17 @@ class StatusLine {
   bool shown_ = false;
   absl::Time next_ = absl::InfinitePast();
 };
+
+// `stylemotion models`: one model's entry on stdout; `full` (DescribeModel's,
+// or null) adds its skeleton.
+void PrintModelInfo(const v1::ModelInfo& model, const v1::ModelInfo* full);
+
+// The session's opening lines on stderr: what it runs and its schedule.
+void PrintStarted(const v1::SessionStarted& started, bool fast,
+                  const StyleSchedule& schedule);
+
+// Logs what the style sender did with one key.
+void LogSent(const ScheduledStyleSender::Sent& sent, StatusLine* status_line);
 
 // Sends the timed stops and starts due on this frame, logging each; cancels
 // the session if a send fails (the stream has ended).

@@ -3,6 +3,7 @@
 # loopback port with the models from STYLEMOTION_MODELS_DIR, else
 # ${STYLEMOTION_SOURCE_DIR}/models/trained.
 stylemotion_test(client_client_test SOURCES client_test.cc LIBS stylemotion_client)
+stylemotion_test(client_osc_vmc_test SOURCES osc_vmc_test.cc LIBS stylemotion_client)
 stylemotion_test(client_style_schedule_test SOURCES style_schedule_test.cc
                  LIBS stylemotion_client)
 stylemotion_test(client_style_sender_test SOURCES style_sender_test.cc
@@ -42,4 +43,14 @@ add_test(NAME client_python_agent_example
                  $<TARGET_FILE:stylemotion-server> ${PROJECT_SOURCE_DIR}/models/trained
                  ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/python_agent)
 set_tests_properties(client_python_agent_example PROPERTIES TIMEOUT 120
+                     LABELS "client;integration")
+
+# `stylemotion vmc` received by an independent OSC decoder (npm `osc`): every
+# humanoid bone per frame, unit quaternions, the frame rate, world positions
+# rebuilt within 1 mm of the server's (issue 25, VMC).
+add_test(NAME client_vmc_stream
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/vmc_test.sh
+                 $<TARGET_FILE:stylemotion-server> $<TARGET_FILE:stylemotion>
+                 ${PROJECT_SOURCE_DIR}/models/trained ${CMAKE_CURRENT_BINARY_DIR}/vmc)
+set_tests_properties(client_vmc_stream PROPERTIES TIMEOUT 120
                      LABELS "client;integration")

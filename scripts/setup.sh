@@ -13,12 +13,14 @@ packages=(
   libcairo2-dev nlohmann-json3-dev libcpp-httplib-dev
   python3 python3-protobuf python3-grpcio python3-prometheus-client libfaketime openssl
   python3-venv python3-pip python3-setuptools
+  chromium
 )
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
-# Node and npm run the proto-loader test; use whatever node the machine has, else Debian's.
+# Node and npm run the proto-loader test and the viewer; whatever node the machine has,
+# else Debian's.
 command -v npm >/dev/null 2>&1 || missing+=(nodejs npm)
 if ((${#missing[@]})); then
   echo "setup: installing ${missing[*]}"
@@ -27,6 +29,9 @@ if ((${#missing[@]})); then
   $sudo_cmd apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
+
+# The browser viewer's npm packages (viewer/package-lock.json), for it and its test.
+[ -d viewer/node_modules ] || npm ci --prefix viewer --no-audit --no-fund
 
 # SKIP_BUILD=1: packages only (scripts/fuzz.sh configures its own tree).
 [ "${SKIP_BUILD:-0}" = 1 ] && exit 0

@@ -32,3 +32,12 @@ add_test(NAME sizes
                  ${PROJECT_SOURCE_DIR})
 add_test(NAME sizes_checker_test
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_sizes_test.py)
+
+# The live browser viewer (viewer/: Node bridge + three.js page) against the real
+# server binary, in headless Chromium through playwright-core (npm ci into viewer/
+# on first use).
+add_test(NAME viewer_browser
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/viewer/viewer_test.sh
+                 $<TARGET_FILE:stylemotion-server> ${PROJECT_SOURCE_DIR}/models/trained
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/viewer)
+set_tests_properties(viewer_browser PROPERTIES TIMEOUT 120 LABELS "client;integration")

@@ -124,6 +124,9 @@ cat <<MSG
 Recorded $frames frames to $bvh_path
   Open it in Blender: File > Import > Motion Capture (.bvh) (metres, Y up).
 
+Watch it live in the browser (style sliders; a click on the floor walks there):
+  bash scripts/viewer.sh      then open http://127.0.0.1:8080/
+
 Stream yourself:
   $build_dir/server/stylemotion-server --address=127.0.0.1:50051 --models_dir=$models_dir &
   $build_dir/client/stylemotion models

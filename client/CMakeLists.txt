@@ -6,6 +6,7 @@ add_library(stylemotion_client
   bvh_recorder.cc
   client.cc
   goal_schedule.cc
+  gltf_writer.cc
   locomotion_goals.cc
   osc_packet.cc
   percentile.cc
@@ -18,6 +19,7 @@ add_library(stylemotion_client
   waypoint_course.cc
 )
 target_include_directories(stylemotion_client PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(stylemotion_client PRIVATE nlohmann_json::nlohmann_json)
 target_link_libraries(stylemotion_client
   PUBLIC stylemotion_proto stylemotion_common stylemotion_pem gRPC::grpc++ absl::status absl::statusor
          absl::strings absl::str_format absl::synchronization absl::time

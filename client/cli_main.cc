@@ -36,6 +36,7 @@
 #include "client/bvh_recorder.h"
 #include "client/cli_checks.h"
 #include "client/client.h"
+#include "client/gltf_writer.h"
 #include "client/goal_schedule.h"
 #include "client/stream_status.h"
 #include "client/style_schedule.h"
@@ -46,6 +47,7 @@
 #include "client/waypoint_course.h"
 #include "common/file_util.h"
 #include "common/program_usage.h"
+#include "common/status_macros.h"
 
 ABSL_FLAG(std::string, server, "127.0.0.1:50051", "server address (host:port)");
 
@@ -85,6 +87,8 @@ ABSL_FLAG(absl::Duration, bake_timeout, absl::Minutes(5),
           "bake: deadline of the bake call (a long clip with many Gibbs "
           "iterations takes a while)");
 ABSL_FLAG(bool, status, true, "stream: show the live status line on stderr");
+ABSL_FLAG(std::string, gltf, "",
+          "bake: also (or instead of --out) write binary glTF 2.0 (.glb)");
 ABSL_FLAG(std::string, to, "127.0.0.1:39539",
           "vmc: the VMC receiver (host:port; 39539 is the VMC default)");
 ABSL_FLAG(bool, vmc_world_check, false,
@@ -112,7 +116,7 @@ constexpr char kUsage[] =
     "  stylemotion vmc --to=127.0.0.1:39539 --style march=1 [stream's flags]\n"
     "      (the stream sent on as VMC: OSC over UDP, Unity humanoid bones)\n"
     "  stylemotion bake --model=default_hfcrbm --style march=1 [--at ...] \\\n"
-    "      --duration=10s --out=clip.bvh [--bake_timeout=5m]\n"
+    "      --duration=10s --out=clip.bvh|--gltf=clip.glb [--bake_timeout=5m]\n"
     "\n"
     "Style schedule: --style NAME=W[,NAME=W...] gives the starting weights; "
     "each\n"
@@ -547,6 +551,25 @@ int RunStream(const StyleSchedule& schedule,
   return ReportStream(outcome, plan, recording);
 }
 
+// The bake's frames as BVH (`bvh_path`) and glTF (`gltf_path`); either may be
+// empty.
+absl::Status WriteBake(const v1::BakeResponse& baked,
+                       const std::string& bvh_path,
+                       const std::string& gltf_path) {
+  if (!gltf_path.empty()) {
+    RETURN_IF_ERROR(WriteGlb(baked.skeleton(), baked.frames(), baked.fps(),
+                             baked.model_id(), gltf_path));
+  }
+  if (bvh_path.empty()) return absl::OkStatus();
+  absl::StatusOr<BvhRecorder> recorder =
+      BvhRecorder::Create(baked.skeleton(), baked.fps());
+  if (!recorder.ok()) return recorder.status();
+  for (const v1::Frame& frame : baked.frames()) {
+    RETURN_IF_ERROR(recorder->AddFrame(frame));
+  }
+  return recorder->Write(bvh_path);
+}
+
 int RunBake(const StyleSchedule& schedule,
             const std::vector<GoalKeyframe>& goal_keys) {
   CommonArgs args;
@@ -557,7 +580,10 @@ int RunBake(const StyleSchedule& schedule,
     return UsageError(*error);
   }
   const std::string out_path = absl::GetFlag(FLAGS_out);
-  if (out_path.empty()) return UsageError("bake needs --out=FILE.bvh");
+  const std::string gltf_path = absl::GetFlag(FLAGS_gltf);
+  if (out_path.empty() && gltf_path.empty()) {
+    return UsageError("bake needs --out=FILE.bvh or --gltf=FILE.glb");
+  }
   if (args.coordinates != v1::COORDINATE_SYSTEM_NATIVE) {
     return UsageError(
         absl::StrCat("bake writes BVH, which needs --coordinates=native (got ",
@@ -571,8 +597,12 @@ int RunBake(const StyleSchedule& schedule,
         "--fast is for stream; bake always runs as fast as it can");
   }
   // Checked before the bake, which may take minutes.
-  if (absl::Status s = CheckCanCreateFile("out", out_path); !s.ok())
-    return UsageError(std::string(s.message()));
+  for (const auto& [flag, path] :
+       {std::pair{"out", out_path}, {"gltf", gltf_path}}) {
+    if (path.empty()) continue;
+    if (absl::Status s = CheckCanCreateFile(flag, path); !s.ok())
+      return UsageError(std::string(s.message()));
+  }
   absl::StatusOr<ClientOptions> client_options = MakeClientOptions();
   if (!client_options.ok()) {
     return UsageError(std::string(client_options.status().message()));
@@ -605,16 +635,8 @@ int RunBake(const StyleSchedule& schedule,
   if (!baked.ok()) return ServerError("bake failed", baked.status());
   const double seconds = absl::ToDoubleSeconds(absl::Now() - start);
 
-  absl::StatusOr<BvhRecorder> recorder =
-      BvhRecorder::Create(baked->skeleton(), baked->fps());
-  if (!recorder.ok())
-    return ServerError("cannot write the bake", recorder.status());
-  for (const v1::Frame& frame : baked->frames()) {
-    if (absl::Status added = recorder->AddFrame(frame); !added.ok()) {
-      return ServerError("cannot write the bake", added);
-    }
-  }
-  if (absl::Status written = recorder->Write(out_path); !written.ok()) {
+  if (absl::Status written = WriteBake(*baked, out_path, gltf_path);
+      !written.ok()) {
     return ServerError("cannot write the bake", written);
   }
   std::printf(
@@ -623,7 +645,10 @@ int RunBake(const StyleSchedule& schedule,
       baked->frames_size(), baked->model_id().c_str(),
       baked->frames_size() / (baked->fps() > 0 ? baked->fps() : 1.0),
       baked->fps(), static_cast<unsigned long long>(baked->rng_seed()), seconds,
-      out_path.c_str());
+      absl::StrCat(out_path,
+                   out_path.empty() || gltf_path.empty() ? "" : " and ",
+                   gltf_path)
+          .c_str());
   return 0;
 }
 

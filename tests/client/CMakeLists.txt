@@ -54,3 +54,13 @@ add_test(NAME client_vmc_stream
                  ${PROJECT_SOURCE_DIR}/models/trained ${CMAKE_CURRENT_BINARY_DIR}/vmc)
 set_tests_properties(client_vmc_stream PROPERTIES TIMEOUT 120
                      LABELS "client;integration")
+
+# `stylemotion bake --gltf`: the Khronos validator reports no errors and three.js's
+# GLTFLoader plays the clip in headless Chromium (issue 25, glTF export).
+add_test(NAME client_gltf_export
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gltf_test.sh
+                 $<TARGET_FILE:stylemotion-server> $<TARGET_FILE:stylemotion>
+                 ${PROJECT_SOURCE_DIR}/models/trained ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/gltf)
+set_tests_properties(client_gltf_export PROPERTIES TIMEOUT 120
+                     LABELS "client;integration")

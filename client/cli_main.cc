@@ -35,6 +35,7 @@
 #include "absl/time/time.h"
 #include "client/bvh_recorder.h"
 #include "client/cli_checks.h"
+#include "client/cli_usage.h"
 #include "client/client.h"
 #include "client/gltf_writer.h"
 #include "client/goal_schedule.h"
@@ -89,6 +90,9 @@ ABSL_FLAG(absl::Duration, bake_timeout, absl::Minutes(5),
 ABSL_FLAG(bool, status, true, "stream: show the live status line on stderr");
 ABSL_FLAG(std::string, gltf, "",
           "bake: also (or instead of --out) write binary glTF 2.0 (.glb)");
+ABSL_FLAG(std::string, rig, "model",
+          "stream, bake: the skeleton frames pose: model (CMU's) or humanoid "
+          "(T-pose, Unity's bone names); vmc always sends the humanoid");
 ABSL_FLAG(std::string, to, "127.0.0.1:39539",
           "vmc: the VMC receiver (host:port; 39539 is the VMC default)");
 ABSL_FLAG(bool, vmc_world_check, false,
@@ -101,35 +105,6 @@ ABSL_FLAG(std::string, go_to, "",
 
 namespace stylemotion::client {
 namespace {
-
-constexpr char kUsage[] =
-    "streams motion from a stylemotion-server.\n"
-    "\n"
-    "  stylemotion models [--server=127.0.0.1:50051]\n"
-    "  stylemotion stream --model=default_hfcrbm --style march=1 \\\n"
-    "      --at 5s march=0.5,quickwalk=0.5 --at 10s quickwalk=1 --duration=15s "
-    "\\\n"
-    "      [--fast] [--mode=multipath|label] [--record=out.bvh] [--seed=N] \\\n"
-    "      [--gibbs=N] [--raw_motion | --hold_planted_feet] \\\n"
-    "      [--coordinates=native|unity|unreal] [--go_to='x,z;x,z[;stop]'] \\\n"
-    "      [--at 8s stop --at 12s start]\n"
-    "  stylemotion vmc --to=127.0.0.1:39539 --style march=1 [stream's flags]\n"
-    "      (the stream sent on as VMC: OSC over UDP, Unity humanoid bones)\n"
-    "  stylemotion bake --model=default_hfcrbm --style march=1 [--at ...] \\\n"
-    "      --duration=10s --out=clip.bvh|--gltf=clip.glb [--bake_timeout=5m]\n"
-    "\n"
-    "Style schedule: --style NAME=W[,NAME=W...] gives the starting weights; "
-    "each\n"
-    "--at T WEIGHTS switches at T (e.g. 5s, 500ms, 1m30s) and --at T+R WEIGHTS "
-    "ramps\n"
-    "linearly over R. Keys go in increasing time order. The times are frame "
-    "times,\n"
-    "applied exactly and alike in both: from the first frame at or after T "
-    "(a stream\n"
-    "sends each key up to 1 s ahead as StyleUpdate.at_frame; a bake schedules "
-    "it).\n"
-    "Exit codes: 0 success (and --help), 1 server or file error, 2 bad "
-    "arguments, 130 a stream aborted by a second Ctrl-C.";
 
 constexpr int kExitServer = 1;
 constexpr int kExitUsage = 2;
@@ -158,6 +133,7 @@ struct CommonArgs {
   int gibbs = 0;
   bool raw_motion = false;
   bool hold_planted_feet = false;
+  v1::Rig rig = v1::RIG_MODEL;
   std::string seed_clip;
   int seed_offset = 0;
   absl::Duration duration;
@@ -194,6 +170,11 @@ std::optional<std::string> ParseCommonArgs(CommonArgs* args) {
   args->gibbs = absl::GetFlag(FLAGS_gibbs);
   args->raw_motion = absl::GetFlag(FLAGS_raw_motion);
   args->hold_planted_feet = absl::GetFlag(FLAGS_hold_planted_feet);
+  const std::string rig = absl::GetFlag(FLAGS_rig);
+  if (rig != "model" && rig != "humanoid") {
+    return absl::StrCat("--rig=", rig, " is not a rig; use model or humanoid");
+  }
+  args->rig = rig == "humanoid" ? v1::RIG_HUMANOID : v1::RIG_MODEL;
   if (args->raw_motion && args->hold_planted_feet) {
     return std::string(
         "--hold_planted_feet is a stage of the foot-contact cleanup, which "
@@ -304,7 +285,10 @@ int PlanStream(const StyleSchedule& schedule, StreamPlan* plan) {
       return UsageError(*error);
     }
   }
-  if (plan->vmc) args.coordinates = v1::COORDINATE_SYSTEM_UNITY;
+  if (plan->vmc) {
+    args.coordinates = v1::COORDINATE_SYSTEM_UNITY;
+    args.rig = v1::RIG_HUMANOID;
+  }
   plan->record_path = absl::GetFlag(FLAGS_record);
   plan->fast = absl::GetFlag(FLAGS_fast);
   if (const std::string go_to = absl::GetFlag(FLAGS_go_to); !go_to.empty()) {
@@ -361,6 +345,7 @@ LiveSession::Options SessionOptionsOf(const StreamPlan& plan,
   options.gibbs_iterations = args.gibbs;
   options.raw_motion = args.raw_motion;
   options.hold_planted_feet = args.hold_planted_feet;
+  options.rig = args.rig;
   if (plan.course.has_value()) options.goal = plan.course->First();
   options.include_world_positions =
       plan.vmc && absl::GetFlag(FLAGS_vmc_world_check);
@@ -625,6 +610,7 @@ int RunBake(const StyleSchedule& schedule,
   options.gibbs_iterations = args.gibbs;
   options.raw_motion = args.raw_motion;
   options.hold_planted_feet = args.hold_planted_feet;
+  options.rig = args.rig;
   for (const GoalKeyframe& key : goal_keys)
     options.goals.push_back({key.at, key.goal});
   if (absl::Status valid = Validate(options); !valid.ok()) {

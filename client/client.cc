@@ -535,6 +535,7 @@ v1::SessionRequest ToOpenRequest(const LiveSession::Options& options) {
   open->set_gibbs_iterations(options.gibbs_iterations);
   open->set_raw_motion(options.raw_motion);
   open->set_hold_planted_feet(options.hold_planted_feet);
+  open->set_rig(options.rig);
   if (options.goal.has_value()) *open->mutable_goal() = *options.goal;
   return request;
 }
@@ -594,6 +595,7 @@ v1::BakeRequest ToBakeRequest(const BakeOptions& options) {
   request.set_gibbs_iterations(options.gibbs_iterations);
   request.set_raw_motion(options.raw_motion);
   request.set_hold_planted_feet(options.hold_planted_feet);
+  request.set_rig(options.rig);
   for (const auto& [at, goal] : options.goals) {
     v1::GoalKey* key = request.add_goals();
     key->set_time_seconds(absl::ToDoubleSeconds(at));

@@ -83,6 +83,7 @@ struct BakeOptions {
   int gibbs_iterations = 0;        // 0: the model's default
   bool raw_motion = false;         // true: no foot-contact cleanup
   bool hold_planted_feet = false;  // the cleanup's leg stage too
+  v1::Rig rig = v1::RIG_MODEL;     // RIG_HUMANOID: T-pose humanoid bones
   // Locomotion goals by time since the start (WalkTo, WalkAlong, WalkOn), in
   // increasing time order.
   std::vector<std::pair<absl::Duration, v1::LocomotionGoal>> goals;
@@ -131,6 +132,7 @@ class LiveSession {
     int gibbs_iterations = 0;        // 0: the model's default
     bool raw_motion = false;         // true: no foot-contact cleanup
     bool hold_planted_feet = false;  // the cleanup's leg stage too
+    v1::Rig rig = v1::RIG_MODEL;     // RIG_HUMANOID: T-pose humanoid bones
     // Where the walk goes from the start (WalkTo, WalkAlong); unset: where
     // the model walks, heading held.
     std::optional<v1::LocomotionGoal> goal;

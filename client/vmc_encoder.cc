@@ -113,16 +113,21 @@ absl::StatusOr<VmcEncoder> VmcEncoder::Create(const v1::Skeleton& skeleton) {
         "COORDINATE_SYSTEM_UNITY");
   }
   VmcEncoder encoder(skeleton);
+  // RIG_HUMANOID sessions name their bones as Unity does.
+  encoder.humanoid_ = skeleton.joints_size() > 0 &&
+                      skeleton.joints(0).name() == kCmuHumanoidBones[0].unity;
   for (size_t b = 0; b < kCmuHumanoidBones.size(); ++b) {
+    const char* name = encoder.humanoid_ ? kCmuHumanoidBones[b].unity
+                                         : kCmuHumanoidBones[b].cmu;
     int found = -1;
     for (int j = 0; j < skeleton.joints_size(); ++j) {
-      if (skeleton.joints(j).name() == kCmuHumanoidBones[b].cmu) found = j;
+      if (skeleton.joints(j).name() == name) found = j;
     }
     if (found < 0) {
       return absl::FailedPreconditionError(
-          absl::StrCat("the skeleton has no joint '", kCmuHumanoidBones[b].cmu,
+          absl::StrCat("the skeleton has no joint '", name,
                        "' for the humanoid bone ", kCmuHumanoidBones[b].unity,
-                       " (VMC needs a CMU skeleton)"));
+                       " (VMC needs a CMU skeleton or RIG_HUMANOID)"));
     }
     encoder.joint_of_bone_[b] = found;
   }
@@ -162,10 +167,13 @@ absl::StatusOr<std::string> VmcEncoder::Encode(const v1::Frame& frame,
   }
   if (world_check) {
     for (size_t b = 0; b < kCmuHumanoidBones.size(); ++b) {
-      // A joint's pivot is its parent bone's end point.
-      const int parent = skeleton_.joints(joint_of_bone_[b]).parent();
-      const v1::Vec3& p =
-          parent < 0 ? frame.root_position() : frame.world_positions(parent);
+      // A humanoid's world positions are its pivots; the model rig's are its
+      // bones' end points, so a joint's pivot is its parent's.
+      const int j = joint_of_bone_[b];
+      const int parent = skeleton_.joints(j).parent();
+      const v1::Vec3& p = humanoid_    ? frame.world_positions(j)
+                          : parent < 0 ? frame.root_position()
+                                       : frame.world_positions(parent);
       messages.push_back(OscMessage("/StyleMotion/Bone/World")
                              .String(kCmuHumanoidBones[b].unity)
                              .Float(p.x())

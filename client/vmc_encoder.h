@@ -5,11 +5,12 @@
 // relative to its humanoid parent, Unity coordinates: left-handed, Y up,
 // metres), /VMC/Ext/OK and /VMC/Ext/T (the frame's time).
 //
-// The bones are the CMU skeleton's joints under Unity's humanoid names
-// (kCmuHumanoidBones); CMU joints between two mapped ones (lhipjoint, the
-// fingers' chains) fold into the next mapped bone's local transform, so a
-// receiver that chains the bones rebuilds every mapped joint where the server
-// put it. The rest pose stays CMU's (not a T-pose): retargeting is separate.
+// The bones come from a RIG_HUMANOID session (T-pose, Unity's names: what
+// VRM-normalised avatars and EVMC4U expect; the CLI's `vmc` asks for it), or
+// from the model's CMU skeleton under Unity's names (kCmuHumanoidBones; its
+// rest pose stays CMU's). CMU joints between two mapped ones fold into the
+// next mapped bone's local transform, so a receiver that chains the bones
+// rebuilds every mapped joint where the server put it.
 #ifndef STYLEMOTION_CLIENT_VMC_ENCODER_H_
 #define STYLEMOTION_CLIENT_VMC_ENCODER_H_
 
@@ -33,8 +34,8 @@ extern const std::array<HumanoidBone, 22> kCmuHumanoidBones;
 
 class VmcEncoder {
  public:
-  // `skeleton` is SessionStarted's, in COORDINATE_SYSTEM_UNITY; every CMU
-  // joint of kCmuHumanoidBones must be in it.
+  // `skeleton` is SessionStarted's, in COORDINATE_SYSTEM_UNITY: RIG_HUMANOID's,
+  // or the model's with every CMU joint of kCmuHumanoidBones.
   static absl::StatusOr<VmcEncoder> Create(const v1::Skeleton& skeleton);
 
   // One frame's bundle. With `world_check`, also /StyleMotion/Bone/World
@@ -47,7 +48,8 @@ class VmcEncoder {
  private:
   explicit VmcEncoder(const v1::Skeleton& skeleton) : skeleton_(skeleton) {}
   v1::Skeleton skeleton_;
-  std::array<int, 22> joint_of_bone_ = {};  // CMU joint index per bone
+  std::array<int, 22> joint_of_bone_ = {};  // skeleton joint per bone
+  bool humanoid_ = false;  // a RIG_HUMANOID skeleton (Unity's bone names)
 };
 
 }  // namespace stylemotion::client

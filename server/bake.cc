@@ -5,6 +5,7 @@
 #include "absl/strings/str_cat.h"
 #include "common/status_macros.h"
 #include "server/conversions.h"
+#include "server/frame_output.h"
 #include "server/monotonic_clock.h"
 
 namespace stylemotion::server {
@@ -58,8 +59,7 @@ absl::Status BakeToResponse(const BakeSpec& spec, absl::Time deadline,
   response->set_rng_seed(spec.generator.rng_seed);
   response->set_foot_contact_cleanup(spec.generator.foot_contact_cleanup);
   response->set_hold_planted_feet(spec.generator.hold_planted_feet);
-  FillSkeleton(spec.model->skeleton, spec.frame.coordinates,
-               response->mutable_skeleton());
+  FillSessionSkeleton(*spec.model, spec.frame, response->mutable_skeleton());
   response->mutable_frames()->Reserve(static_cast<int>(spec.frames));
   auto on_frame = [&](const GeneratedFrame& frame) -> absl::Status {
     FillFrame(*spec.model, frame, spec.frame, response->add_frames());

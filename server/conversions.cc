@@ -13,9 +13,27 @@ namespace {
 
 constexpr char kEulerOrder[] = "ZXY";
 
+}  // namespace
+
 v1::ModelKind KindToProto(ModelKind kind) {
   return kind == ModelKind::kHfcrbm ? v1::MODEL_KIND_HFCRBM
                                     : v1::MODEL_KIND_FCRBM;
+}
+
+v1::Frame::Locomotion LocomotionToProto(LocomotionState state) {
+  switch (state) {
+    case LocomotionState::kWalking:
+      return v1::Frame::LOCOMOTION_WALKING;
+    case LocomotionState::kTurning:
+      return v1::Frame::LOCOMOTION_TURNING;
+    case LocomotionState::kStopping:
+      return v1::Frame::LOCOMOTION_STOPPING;
+    case LocomotionState::kStanding:
+      return v1::Frame::LOCOMOTION_STANDING;
+    case LocomotionState::kStarting:
+      return v1::Frame::LOCOMOTION_STARTING;
+  }
+  return v1::Frame::LOCOMOTION_UNSPECIFIED;
 }
 
 v1::CoordinateSystem CoordinatesToProto(CoordinateSystem coordinates) {
@@ -42,24 +60,6 @@ void SetQuat(const Quat& q, v1::Quat* out) {
   out->set_y(static_cast<float>(q.y()));
   out->set_z(static_cast<float>(q.z()));
 }
-
-v1::Frame::Locomotion LocomotionToProto(LocomotionState state) {
-  switch (state) {
-    case LocomotionState::kWalking:
-      return v1::Frame::LOCOMOTION_WALKING;
-    case LocomotionState::kTurning:
-      return v1::Frame::LOCOMOTION_TURNING;
-    case LocomotionState::kStopping:
-      return v1::Frame::LOCOMOTION_STOPPING;
-    case LocomotionState::kStanding:
-      return v1::Frame::LOCOMOTION_STANDING;
-    case LocomotionState::kStarting:
-      return v1::Frame::LOCOMOTION_STARTING;
-  }
-  return v1::Frame::LOCOMOTION_UNSPECIFIED;
-}
-
-}  // namespace
 
 v1::InterpolationMode ModeToProto(InterpolationMode mode) {
   return mode == InterpolationMode::kMultiPath
@@ -196,59 +196,6 @@ void FillStyleWeights(
     w->set_style(model.style_names[s]);
     w->set_weight(weights[s]);
   }
-}
-
-void FillFrame(const StyleModel& model, const GeneratedFrame& frame,
-               const FrameOptions& options, v1::Frame* out) {
-  const mocap::Skeleton& skeleton = model.skeleton;
-  const CoordinateTransform t = TransformFor(options.coordinates);
-  const double* pose = frame.pose.data();
-  out->set_index(static_cast<uint64_t>(frame.index));
-  out->set_time_seconds(static_cast<double>(frame.index) / model.fps);
-  FillStyleWeights(model, frame.style, out->mutable_style());
-  SetVec3(ConvertPosition(t, Vec3(pose[0], pose[1], pose[2])),
-          out->mutable_root_position());
-  out->clear_joint_rotations();
-  for (int b = 0; b < skeleton.num_bones(); ++b) {
-    const Quat q = RotationToQuat(
-        ConvertRotation(t, mocap::LocalRotation(skeleton, b, pose)));
-    SetQuat(q, out->add_joint_rotations());
-    if (b == 0) SetQuat(q, out->mutable_root_rotation());
-  }
-  out->clear_exp_map();
-  if (options.include_exp_map) {
-    out->mutable_exp_map()->Reserve(static_cast<int>(frame.pose.size()));
-    for (double v : frame.pose) out->add_exp_map(static_cast<float>(v));
-  }
-  out->clear_world_positions();
-  if (options.include_world_positions) {
-    for (const Vec3& p : mocap::JointWorldPositions(skeleton, pose)) {
-      SetVec3(ConvertPosition(t, p), out->add_world_positions());
-    }
-  }
-  out->set_lateness_seconds(0);
-  if (options.report_locomotion) {
-    out->set_locomotion(LocomotionToProto(frame.locomotion));
-    out->set_goal_arrived(frame.arrived);
-  }
-}
-
-void FillStarted(const std::string& session_id, const SessionConfig& config,
-                 uint64_t frame_limit, uint64_t rng_seed,
-                 v1::SessionStarted* out) {
-  const StyleModel& m = *config.model;
-  out->set_session_id(session_id);
-  out->set_model_id(config.model_id);
-  out->set_kind(KindToProto(m.kind));
-  out->set_mode(ModeToProto(config.generator.mode));
-  out->set_fps(m.fps);
-  out->set_frame_limit(frame_limit);
-  out->set_rng_seed(rng_seed);
-  FillSkeleton(m.skeleton, config.frame.coordinates, out->mutable_skeleton());
-  out->set_foot_contact_cleanup(config.generator.foot_contact_cleanup);
-  out->set_hold_planted_feet(config.generator.hold_planted_feet);
-  out->set_can_stop(
-      GoalAbility::Of(m, config.generator.foot_contact_cleanup).stop);
 }
 
 void FillEvent(const SessionNotice& notice, v1::SessionEvent* out) {

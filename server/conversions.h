@@ -61,6 +61,10 @@ Vec3 ToNative(const CoordinateTransform& transform, const Vec3& p,
 Mat3 ConvertRotation(const CoordinateTransform& transform, const Mat3& r);
 // Unit quaternion of a rotation matrix, w >= 0.
 Quat RotationToQuat(const Mat3& r);
+v1::CoordinateSystem CoordinatesToProto(CoordinateSystem coordinates);
+// Into the proto's floats.
+void SetVec3(const Vec3& v, v1::Vec3* out);
+void SetQuat(const Quat& q, v1::Quat* out);
 
 // ---- Discovery -------------------------------------------------------------
 // The proto enum of a mode (also for request errors that list the modes).
@@ -77,12 +81,8 @@ void FillModelInfo(const HostedModel& hosted, bool include_skeleton,
 void FillStyleWeights(const StyleModel& model,
                       const std::vector<float>& weights,
                       google::protobuf::RepeatedPtrField<v1::StyleWeight>* out);
-// One generated frame in the session's coordinates. Lateness is left at 0.
-void FillFrame(const StyleModel& model, const GeneratedFrame& frame,
-               const FrameOptions& options, v1::Frame* out);
-void FillStarted(const std::string& session_id, const SessionConfig& config,
-                 uint64_t frame_limit, uint64_t rng_seed,
-                 v1::SessionStarted* out);
+v1::ModelKind KindToProto(ModelKind kind);
+v1::Frame::Locomotion LocomotionToProto(LocomotionState state);
 void FillEvent(const SessionNotice& notice, v1::SessionEvent* out);
 
 }  // namespace stylemotion::server

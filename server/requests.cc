@@ -253,6 +253,29 @@ absl::StatusOr<StyleTarget> StyleTargetFromProto(const Weights& style,
 // mode, coordinates, output options, seed, cleanup, RNG seed. `prefix` names
 // the request's fields ("open." or ""); Gibbs and style differ and are read by
 // the callers.
+absl::Status RigFromProto(v1::Rig rig, bool include_exp_map,
+                          const StyleModel& model, const std::string& field,
+                          FrameOptions* out) {
+  if (rig == v1::RIG_MODEL) return absl::OkStatus();
+  if (rig != v1::RIG_HUMANOID) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(field, " = ", static_cast<int>(rig), " is not a Rig"));
+  }
+  if (model.humanoid_rig == nullptr) {
+    return absl::FailedPreconditionError(absl::StrCat(
+        field, " = RIG_HUMANOID: this model's skeleton ('", model.skeleton.name,
+        "') has not the CMU joints the rig maps"));
+  }
+  if (include_exp_map) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        field,
+        " = RIG_HUMANOID with include_exp_map: the exp-maps are the "
+        "model's channels, which the rig does not have"));
+  }
+  out->humanoid_rig = true;
+  return absl::OkStatus();
+}
+
 template <typename Request, typename Spec>
 absl::Status SharedFieldsFromProto(const Request& request,
                                    const HostedModel& hosted,
@@ -267,6 +290,9 @@ absl::Status SharedFieldsFromProto(const Request& request,
   spec->frame.coordinates = *coordinates;
   spec->frame.include_exp_map = request.include_exp_map();
   spec->frame.include_world_positions = request.include_world_positions();
+  RETURN_IF_ERROR(RigFromProto(request.rig(), request.include_exp_map(),
+                               *hosted.model, absl::StrCat(prefix, "rig"),
+                               &spec->frame));
   RETURN_IF_ERROR(SeedFromProto(
       request.seed(), hosted, absl::StrCat(prefix, "seed"), &spec->generator));
   RETURN_IF_ERROR(

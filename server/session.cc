@@ -8,6 +8,7 @@
 #include "absl/strings/str_format.h"
 #include "models/model/style_spec.h"
 #include "server/conversions.h"
+#include "server/frame_output.h"
 
 namespace stylemotion::server {
 namespace {

@@ -37,6 +37,7 @@ struct FrameOptions {
   bool include_exp_map = false;
   bool include_world_positions = false;
   bool report_locomotion = false;  // Frame.locomotion (served sessions)
+  bool humanoid_rig = false;  // RIG_HUMANOID: pose StyleModel::humanoid_rig
 };
 
 // A validated LocomotionGoal (native frame) and when it applies: 0, or a

@@ -68,6 +68,11 @@ void PrepareForGeneration(StyleModel* model) {
       foot_contact.ok()
           ? std::make_shared<const FootContactCalibration>(*foot_contact)
           : nullptr;
+  absl::StatusOr<mocap::HumanoidRig> rig =
+      mocap::HumanoidRig::Create(model->skeleton);
+  model->humanoid_rig =
+      rig.ok() ? std::make_shared<const mocap::HumanoidRig>(*std::move(rig))
+               : nullptr;
 }
 
 absl::StatusOr<FootContactCalibration> CalibrateFootContact(

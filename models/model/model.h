@@ -16,6 +16,7 @@
 #include "models/math/interaction_cache.h"
 #include "models/math/packed_weights.h"
 #include "models/math/weights.h"
+#include "models/mocap/humanoid_rig.h"
 #include "models/mocap/skeleton.h"
 #include "models/model/gibbs_count.h"
 #include "models/motion/foot_contact.h"
@@ -91,6 +92,9 @@ struct StyleModel {
   // for foot-contact cleanup (foot_contact.h); null when the skeleton has no
   // CMU foot bones.
   std::shared_ptr<const FootContactCalibration> foot_contact;
+  // Also derived: the skeleton retargeted to a T-pose humanoid
+  // (humanoid_rig.h); null when it has not the CMU joints.
+  std::shared_ptr<const mocap::HumanoidRig> humanoid_rig;
 
   int num_styles() const { return static_cast<int>(style_names.size()); }
   // Frames of real motion a seed needs: the top order, plus the bottom order

@@ -20,6 +20,7 @@
 #include "models/generate/generator.h"
 #include "server/bake.h"
 #include "server/conversions.h"
+#include "server/frame_output.h"
 #include "server/model_registry.h"
 #include "server/requests.h"
 #include "tests/fuzz/fuzz_target.h"

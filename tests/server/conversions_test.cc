@@ -10,6 +10,7 @@
 #include "gtest/gtest.h"
 #include "models/generate/generator.h"
 #include "models/mocap/skeleton.h"
+#include "server/frame_output.h"
 #include "server/requests.h"
 #include "tests/server/test_util.h"
 

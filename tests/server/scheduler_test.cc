@@ -21,6 +21,7 @@
 #include "absl/time/clock.h"
 #include "gtest/gtest.h"
 #include "server/conversions.h"
+#include "server/frame_output.h"
 #include "server/monotonic_clock.h"
 #include "server/requests.h"
 #include "server/shard_split.h"

@@ -4,6 +4,7 @@
 # ${STYLEMOTION_SOURCE_DIR}/models/trained.
 stylemotion_test(client_client_test SOURCES client_test.cc LIBS stylemotion_client)
 stylemotion_test(client_osc_vmc_test SOURCES osc_vmc_test.cc LIBS stylemotion_client)
+stylemotion_test(client_goal_schedule_test SOURCES goal_schedule_test.cc LIBS stylemotion_client)
 stylemotion_test(client_style_schedule_test SOURCES style_schedule_test.cc
                  LIBS stylemotion_client)
 stylemotion_test(client_style_sender_test SOURCES style_sender_test.cc

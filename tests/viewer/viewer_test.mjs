@@ -1,7 +1,8 @@
 // The live viewer end to end, in real headless Chromium against the real bridge and
 // server: frames arrive and the character moves (joint positions and pixels), a style
 // slider move shows in the frames within 0.5 s, a click on the floor is an accepted
-// walk_to goal, the mode toggle re-opens the session, bad input to the bridge is an
+// walk_to goal, Stop stands the walk and Start walks it on, the mode toggle re-opens
+// the session, bad input to the bridge is an
 // error message, and closing the page ends the session on the server.
 //   node viewer_test.mjs VIEWER_URL METRICS_URL VIEWER_DIR OUT_DIR
 import { createRequire } from 'module';
@@ -91,6 +92,20 @@ async function checkFloorClick(page) {
     `${away.toFixed(1)} m from the character: ${event.message}`);
 }
 
+// Stop: the walk stands (frames say STANDING, KIND_STOPPED); Start: it walks again.
+async function checkStopStart(page) {
+  await page.click('#stop');
+  const stopped = await waitFor('KIND_STOPPED', 5, () =>
+    state(page, 's.events.find((e) => e.kind === "KIND_STOPPED")'));
+  await waitFor('a STANDING frame', 3, () => state(page, 's.lastFrame.locomotion === "LOCOMOTION_STANDING"'));
+  await page.click('#start');
+  const started = await waitFor('KIND_STARTED', 5, () =>
+    state(page, 's.events.find((e) => e.kind === "KIND_STARTED")'));
+  const now = await state(page, 's.lastFrame.locomotion');
+  if (now === 'LOCOMOTION_STANDING') fail('still standing after Start');
+  console.log(`ok   stop and start buttons: ${stopped.message}; ${started.message}`);
+}
+
 async function checkModeToggle(page) {
   await page.selectOption('#mode', 'label');
   await waitFor('a label session', 10, () =>
@@ -122,6 +137,7 @@ async function main() {
     await checkWalking(page);
     await checkStyleSlider(page);
     await checkFloorClick(page);
+    await checkStopStart(page);
     await checkModeToggle(page);
     await checkBadInput();
     const errors = await state(page, 's.errors');
@@ -135,4 +151,4 @@ async function main() {
   }
 }
 
-main().then(() => console.log('6 passed, 0 failed'), (e) => { console.log(`FAIL ${e.message}`); process.exit(1); });
+main().then(() => console.log('7 passed, 0 failed'), (e) => { console.log(`FAIL ${e.message}`); process.exit(1); });

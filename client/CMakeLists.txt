@@ -10,6 +10,7 @@ add_library(stylemotion_client
   locomotion_goals.cc
   osc_packet.cc
   percentile.cc
+  request_builders.cc
   style_schedule.cc
   style_sender.cc
   tls_credentials.cc

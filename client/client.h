@@ -90,6 +90,10 @@ struct BakeOptions {
 };
 
 // Checks a BakeOptions before it is sent; the message names the field.
+// Weights as the protocol's StyleWeight list, in name order.
+void AddStyleWeights(const StyleWeights& weights,
+                     google::protobuf::RepeatedPtrField<v1::StyleWeight>* out);
+
 absl::Status Validate(const BakeOptions& options);
 // The request Bake sends for `options` (exposed for tests and tools).
 v1::BakeRequest ToBakeRequest(const BakeOptions& options);
@@ -179,15 +183,27 @@ class LiveSession {
   // was closed; INVALID_ARGUMENT for bad weights. The server's answer is a
   // KIND_STYLE_UPDATED event naming the first frame it applies to, or an error
   // that ends the call.
+  // `character_id`: a crowd character's (AddCharacter); "" the session's own.
   absl::Status SetStyle(const StyleWeights& weights,
                         absl::Duration transition = absl::ZeroDuration(),
-                        uint64_t at_frame = 0);
+                        uint64_t at_frame = 0,
+                        const std::string& character_id = "");
   // Sends a locomotion goal (WalkTo, WalkAlong, WalkOn below), timed with
   // `at_frame` like SetStyle. The server answers KIND_GOAL_ACCEPTED (and
   // KIND_GOAL_ARRIVED when a walk_to point is reached), or ends the call:
   // INVALID_ARGUMENT for a bad goal, FAILED_PRECONDITION for a raw_motion
   // session. Here: INVALID_ARGUMENT for a goal with no target.
-  absl::Status SetGoal(const v1::LocomotionGoal& goal, uint64_t at_frame = 0);
+  absl::Status SetGoal(const v1::LocomotionGoal& goal, uint64_t at_frame = 0,
+                       const std::string& character_id = "");
+  // Crowds: another character on this stream, a session of its own
+  // (`options`' model, style, seed, goal, frame options; the stream's pacing).
+  // Its SessionStarted, frames and events arrive on this stream with its
+  // character_id; a refusal is a KIND_CHARACTER_REJECTED event.
+  absl::Status AddCharacter(const std::string& character_id,
+                            const Options& options);
+  absl::Status RemoveCharacter(const std::string& character_id);
+  // The characters' SessionStarted messages received and not taken yet.
+  std::vector<v1::SessionStarted> TakeCharacterStarts();
   // Stops generating (time keeps running) / continues; pacing restarts from
   // now.
   absl::Status Pause();

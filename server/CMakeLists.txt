@@ -3,6 +3,7 @@
 add_library(stylemotion_server_lib
   bake.cc
   conversions.cc
+  crowd.cc
   frame_output.cc
   model_registry.cc
   monotonic_clock.cc

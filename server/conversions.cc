@@ -224,6 +224,12 @@ void FillEvent(const SessionNotice& notice, v1::SessionEvent* out) {
     case SessionNotice::Kind::kStarted:
       out->set_kind(v1::SessionEvent::KIND_STARTED);
       break;
+    case SessionNotice::Kind::kCharacterRejected:
+      out->set_kind(v1::SessionEvent::KIND_CHARACTER_REJECTED);
+      break;
+    case SessionNotice::Kind::kCharacterEnded:
+      out->set_kind(v1::SessionEvent::KIND_CHARACTER_ENDED);
+      break;
     case SessionNotice::Kind::kResumed:
       out->set_kind(v1::SessionEvent::KIND_RESUMED);
       break;

@@ -66,6 +66,10 @@ ABSL_FLAG(int, max_session_gibbs_iterations, 300,
           "most Gibbs iterations per frame a streaming session may ask for "
           "(open.gibbs_iterations; more get OUT_OF_RANGE): all sessions are "
           "stepped together, so long chains would make every session late");
+ABSL_FLAG(int, max_characters_per_stream, 16,
+          "most characters one Session stream may add (add_character; each "
+          "also counts against --max_sessions); more get "
+          "KIND_CHARACTER_REJECTED");
 ABSL_FLAG(double, keepalive_seconds, 30,
           "ping a connection that has been quiet this long (HTTP/2 keepalive)");
 ABSL_FLAG(double, keepalive_timeout_seconds, 10,
@@ -106,6 +110,8 @@ int Run() {
   options.lookahead_frames = absl::GetFlag(FLAGS_lookahead_frames);
   options.max_session_gibbs_iterations =
       absl::GetFlag(FLAGS_max_session_gibbs_iterations);
+  options.max_characters_per_stream =
+      absl::GetFlag(FLAGS_max_characters_per_stream);
   options.keepalive_seconds = absl::GetFlag(FLAGS_keepalive_seconds);
   options.keepalive_timeout_seconds =
       absl::GetFlag(FLAGS_keepalive_timeout_seconds);

@@ -8,7 +8,10 @@
 namespace stylemotion::server {
 
 Outbox::Outbox(const Options& options, absl::Time now)
-    : options_(options), started_(now), last_activity_(now) {}
+    : options_(options),
+      frame_capacity_(options.frame_capacity),
+      started_(now),
+      last_activity_(now) {}
 
 void Outbox::Attach(StreamWriter* writer) {
   {
@@ -28,7 +31,12 @@ void Outbox::Detach() {
 int Outbox::FrameRoom() const {
   absl::MutexLock lock(&mu_);
   if (finish_status_.has_value()) return 0;
-  return std::max(0, options_.frame_capacity - frames_queued_);
+  return std::max(0, frame_capacity_ - frames_queued_);
+}
+
+void Outbox::GrowFrameCapacity() {
+  absl::MutexLock lock(&mu_);
+  frame_capacity_ += options_.frame_capacity;
 }
 
 void Outbox::NoteDepth() {
@@ -41,8 +49,7 @@ bool Outbox::PushFrame(v1::SessionResponse message,
                        std::optional<absl::Time> style_received) {
   {
     absl::MutexLock lock(&mu_);
-    if (finish_status_.has_value() ||
-        frames_queued_ >= options_.frame_capacity) {
+    if (finish_status_.has_value() || frames_queued_ >= frame_capacity_) {
       return false;
     }
     queue_.push_back(Entry{std::move(message), due, hold && due.has_value(),

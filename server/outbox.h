@@ -65,6 +65,8 @@ class Outbox {
 
   // Free frame slots; 0 once a finish was requested.
   int FrameRoom() const ABSL_LOCKS_EXCLUDED(mu_);
+  // Crowds: room for one more character's frames (another frame_capacity).
+  void GrowFrameCapacity() ABSL_LOCKS_EXCLUDED(mu_);
   // Queues a frame. With `due` set, its lateness (send time - due) and due
   // time are filled in when its write starts. With `hold` too, it is not
   // written before `due`: whoever queued it early must call SendDue() then
@@ -120,6 +122,9 @@ class Outbox {
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
 
   const Options options_;
+  // Frame slots: options_.frame_capacity, once more per character the stream
+  // carries (GrowFrameCapacity).
+  int frame_capacity_ ABSL_GUARDED_BY(mu_);
   const absl::Time started_;
   mutable absl::Mutex mu_;
   StreamWriter* writer_ ABSL_GUARDED_BY(mu_) = nullptr;

@@ -9,6 +9,7 @@
 #include "absl/strings/str_format.h"
 #include "common/log.h"
 #include "server/conversions.h"
+#include "server/crowd.h"
 
 namespace stylemotion::server {
 namespace {
@@ -111,12 +112,20 @@ void Scheduler::Open(const std::string& id, std::shared_ptr<Outbox> outbox,
   {
     absl::MutexLock lock(&mu_);
     if (!stopping_) {
-      commands_.push_back(OpenCommand{id, outbox, std::move(config)});
+      commands_.push_back(OpenCommand{id, outbox, std::move(config), ""});
       work_.Notify();
       return;
     }
   }
   outbox->RequestFinish(absl::UnavailableError(kShuttingDown), false);
+}
+
+void Scheduler::AddCharacter(const std::string& stream_id,
+                             std::shared_ptr<Outbox> outbox,
+                             SessionConfig config) {
+  std::string id = StreamCharacters::SessionId(stream_id, config.character_id);
+  Post(OpenCommand{std::move(id), std::move(outbox), std::move(config),
+                   stream_id});
 }
 
 void Scheduler::UpdateStyle(const std::string& id, StyleChange change) {
@@ -266,8 +275,19 @@ void Scheduler::Handle(OpenCommand& command, absl::Time now) {
   awaiting_open_.erase(command.id);
   Outbox& outbox = *command.outbox;
   if (outbox.finish_requested()) return;  // the client left before admission
+  const bool character = !command.stream_id.empty();
+  if (character && sessions_.count(command.stream_id) == 0) {
+    return RejectCharacter(command, absl::FailedPreconditionError(
+                                        "the stream's own session has ended"));
+  }
   if (sessions_.count(command.id) > 0) return;
   if (static_cast<int>(sessions_.size()) >= options_.max_sessions) {
+    if (character) {
+      return RejectCharacter(
+          command, absl::ResourceExhaustedError(absl::StrCat(
+                       "the server is at its limit of ", options_.max_sessions,
+                       " sessions and characters (--max_sessions)")));
+    }
     outbox.RequestFinish(
         absl::ResourceExhaustedError(absl::StrCat(
             "the server is at its limit of ", options_.max_sessions,
@@ -291,12 +311,36 @@ void Scheduler::Handle(OpenCommand& command, absl::Time now) {
       command.id, std::move(config), command.outbox, frame_limit, now,
       NextGridTime(now), options_.lookahead_frames, &pacer_);
   if (!session.ok()) {
+    if (character) return RejectCharacter(command, session.status());
     outbox.RequestFinish(session.status(), false);
     LogWarning("session ", command.id,
                " rejected: ", session.status().ToString());
     return;
   }
-  Session& s = **session;
+  Admit(command, *std::move(session), frame_limit);
+}
+
+void Scheduler::RejectCharacter(OpenCommand& command, const absl::Status& why) {
+  SessionNotice notice;
+  notice.kind = SessionNotice::Kind::kCharacterRejected;
+  notice.message =
+      absl::StrCat(absl::StatusCodeToString(why.code()), ": ", why.message());
+  v1::SessionResponse response;
+  FillEvent(notice, response.mutable_event());
+  response.mutable_event()->set_character_id(command.config.character_id);
+  command.outbox->PushEvent(std::move(response));
+  LogWarning("character ", command.id, " rejected: ", why.ToString());
+  if (why.code() == absl::StatusCode::kResourceExhausted) {
+    absl::MutexLock lock(&stats_mu_);
+    ++stats_.sessions_refused;
+  }
+}
+
+void Scheduler::Admit(OpenCommand& command, std::unique_ptr<Session> session,
+                      uint64_t frame_limit) {
+  Outbox& outbox = *command.outbox;
+  Session& s = *session;
+  if (!command.stream_id.empty()) outbox.GrowFrameCapacity();
   if (s.pacing() == Pacing::kAsFastAsRead) outbox.SetOnRoom([this] { Wake(); });
   s.SendStarted();
   LogInfo("session ", command.id, " opened: model=", s.config().model_id,
@@ -305,7 +349,7 @@ void Scheduler::Handle(OpenCommand& command, absl::Time now) {
           CoordinateSystemToString(s.config().frame.coordinates),
           " frame_limit=", frame_limit,
           " rng_seed=", s.config().generator.rng_seed);
-  sessions_.emplace(command.id, *std::move(session));
+  sessions_.emplace(command.id, std::move(session));
   active_sessions_.store(static_cast<int>(sessions_.size()));
   absl::MutexLock lock(&stats_mu_);
   ++stats_.sessions_admitted;
@@ -526,8 +570,28 @@ void Scheduler::Release(SessionMap::iterator it, const absl::Status& status,
                         bool drain, const std::string& how, absl::Time now) {
   Session& session = *it->second;
   Outbox& outbox = session.outbox();
-  outbox.SetOnRoom(nullptr);
-  outbox.RequestFinish(status, drain);
+  const std::string& character = session.config().character_id;
+  if (character.empty()) {
+    // Its characters first: "<id>/..." sort right after it.
+    const std::string prefix = it->first + "/";
+    for (auto c = sessions_.lower_bound(prefix);
+         c != sessions_.end() &&
+         c->first.compare(0, prefix.size(), prefix) == 0;) {
+      Release(c++, status, drain, how, now);
+    }
+    it = sessions_.find(session.id());
+    outbox.SetOnRoom(nullptr);
+    outbox.RequestFinish(status, drain);
+  } else {
+    SessionNotice notice;
+    notice.kind = SessionNotice::Kind::kCharacterEnded;
+    notice.message = absl::StrCat(how, " (", CodeName(status), ")");
+    notice.frame_index = session.frames_sent();
+    v1::SessionResponse response;
+    FillEvent(notice, response.mutable_event());
+    response.mutable_event()->set_character_id(character);
+    outbox.PushEvent(std::move(response));
+  }
   NoteOutboxDepth(outbox.high_water());
   {
     absl::MutexLock lock(&stats_mu_);

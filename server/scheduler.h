@@ -97,6 +97,15 @@ class Scheduler {
       ABSL_LOCKS_EXCLUDED(mu_);
   void Open(const std::string& id, std::shared_ptr<Outbox> outbox,
             SessionConfig config) ABSL_LOCKS_EXCLUDED(mu_);
+  // Crowds (crowd.h): a character on stream `stream_id`'s outbox, as session
+  // StreamCharacters::SessionId(stream_id, config.character_id). Refusals
+  // (the server's limit, a bad seed, a stream that has ended) are a
+  // KIND_CHARACTER_REJECTED event; the character's end is a
+  // KIND_CHARACTER_ENDED event, and the stream's end ends its characters.
+  // Cancel(its session id) removes it.
+  void AddCharacter(const std::string& stream_id,
+                    std::shared_ptr<Outbox> outbox, SessionConfig config)
+      ABSL_LOCKS_EXCLUDED(mu_);
   void UpdateStyle(const std::string& id, StyleChange change)
       ABSL_LOCKS_EXCLUDED(mu_);
   // A goal, or why the client's goal was refused (told to the client as a
@@ -128,6 +137,7 @@ class Scheduler {
     std::string id;
     std::shared_ptr<Outbox> outbox;
     SessionConfig config;
+    std::string stream_id;  // a character's stream; empty for a stream's own
   };
   struct StyleCommand {
     std::string id;
@@ -183,9 +193,16 @@ class Scheduler {
   void CheckIdle(absl::Time now);
   // Ends every stream still waiting for `open` with `status`.
   void EndAwaitingOpen(const absl::Status& status);
-  // Removes the session, asks its outbox to finish and logs the end line.
+  // Removes the session, asks its outbox to finish (a character: tells its
+  // end instead) and logs the end line. A stream's own session takes its
+  // characters with it.
   void Release(SessionMap::iterator it, const absl::Status& status, bool drain,
                const std::string& how, absl::Time now);
+  // Why a character was not admitted, told on its stream.
+  void RejectCharacter(OpenCommand& command, const absl::Status& why);
+  // Admits `session` (created for `command`) and logs it.
+  void Admit(OpenCommand& command, std::unique_ptr<Session> session,
+             uint64_t frame_limit);
   absl::Time NextGridTime(absl::Time now) const;
   absl::Time NextDeadline(absl::Time now) const;
   void NoteOutboxDepth(int depth) ABSL_LOCKS_EXCLUDED(stats_mu_);

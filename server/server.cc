@@ -74,6 +74,10 @@ absl::Status Validate(const ServerOptions& o) {
                      absl::StrCat(o.max_session_gibbs_iterations),
                      absl::StrCat("in [1, ", kMaxGibbsIterations, "]"));
   }
+  if (o.max_characters_per_stream < 0 || o.max_characters_per_stream > 4096) {
+    return Violation("max_characters_per_stream",
+                     absl::StrCat(o.max_characters_per_stream), "in [0, 4096]");
+  }
   struct Interval {
     const char* name;
     double seconds;
@@ -113,6 +117,7 @@ ServiceOptions MakeServiceOptions(const ServerOptions& o,
   s.max_bake = absl::Seconds(o.max_bake_seconds);
   s.max_message_bytes = o.max_message_bytes;
   s.max_session_gibbs_iterations = o.max_session_gibbs_iterations;
+  s.max_characters_per_stream = o.max_characters_per_stream;
   return s;
 }
 

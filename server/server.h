@@ -48,6 +48,9 @@ struct ServerOptions {
   // every other session late. Bakes run on their own workers and may ask for
   // up to 10000.
   int max_session_gibbs_iterations = 300;
+  // Crowds: most characters one Session stream may add (each also counts
+  // against max_sessions).
+  int max_characters_per_stream = 16;
   // HTTP/2 keepalive. The server pings a connection that has been quiet this
   // long (a paused session, an idle channel) and drops it when the ping is not
   // answered within keepalive_timeout_seconds, so a client that vanished

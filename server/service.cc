@@ -11,6 +11,7 @@
 #include "common/log.h"
 #include "server/bake.h"
 #include "server/conversions.h"
+#include "server/crowd.h"
 #include "server/monotonic_clock.h"
 #include "server/raw_messages.h"
 #include "server/requests.h"
@@ -31,12 +32,13 @@ class SessionReactor final
  public:
   SessionReactor(const AnimationServiceImpl& service, Scheduler& scheduler,
                  const Outbox::Options& outbox_options,
-                 int max_gibbs_iterations)
+                 int max_gibbs_iterations, int max_characters)
       : service_(service),
         scheduler_(scheduler),
         max_gibbs_iterations_(max_gibbs_iterations),
         id_(scheduler.NewSessionId()),
-        outbox_(std::make_shared<Outbox>(outbox_options, MonotonicNow())) {
+        outbox_(std::make_shared<Outbox>(outbox_options, MonotonicNow())),
+        characters_(max_characters) {
     outbox_->Attach(this);
     scheduler_.AwaitOpen(id_, outbox_);
     StartRead(&request_bytes_);
@@ -123,6 +125,7 @@ class SessionReactor final
         opened_ = true;
         model_ = config->model;
         coordinates_ = config->frame.coordinates;
+        pacing_ = config->pacing;
         goal_ability_ = GoalAbility::Of(*config->model,
                                         config->generator.foot_contact_cleanup);
         scheduler_.Open(id_, outbox_, *std::move(config));
@@ -135,11 +138,18 @@ class SessionReactor final
               "SessionRequest "
               "must be `open`");
         }
-        absl::StatusOr<StyleChange> change =
-            StyleChangeFromProto(request_.style(), *model_);
+        const std::string& character = request_.style().character_id();
+        const CharacterEntry* entry = characters_.Find(character);
+        if (!character.empty() && entry == nullptr) {
+          return absl::InvalidArgumentError(
+              absl::StrCat("style.character_id '", character,
+                           "' is not a character of this stream"));
+        }
+        absl::StatusOr<StyleChange> change = StyleChangeFromProto(
+            request_.style(), entry != nullptr ? *entry->model : *model_);
         if (!change.ok()) return change.status();
         change->received = MonotonicNow();
-        scheduler_.UpdateStyle(id_, *std::move(change));
+        scheduler_.UpdateStyle(SessionOf(character), *std::move(change));
         return absl::OkStatus();
       }
       case SessionRequest::kGoal: {
@@ -149,9 +159,22 @@ class SessionReactor final
               "SessionRequest must be `open`");
         }
         // A bad goal is told to the client as an event; the session goes on.
+        const std::string& character = request_.goal().character_id();
+        const CharacterEntry* entry = characters_.Find(character);
+        if (!character.empty() && entry == nullptr) {
+          scheduler_.UpdateGoal(
+              id_, absl::NotFoundError(
+                       absl::StrCat("goal.character_id '", character,
+                                    "' is not a character of this stream")));
+          return absl::OkStatus();
+        }
         scheduler_.UpdateGoal(
-            id_,
-            GoalChangeFromProto(request_.goal(), coordinates_, goal_ability_));
+            SessionOf(character),
+            entry != nullptr
+                ? GoalChangeFromProto(request_.goal(), entry->coordinates,
+                                      entry->goal_ability)
+                : GoalChangeFromProto(request_.goal(), coordinates_,
+                                      goal_ability_));
         return absl::OkStatus();
       }
       case SessionRequest::kControl: {
@@ -167,12 +190,59 @@ class SessionReactor final
         scheduler_.Control(id_, *action);
         return absl::OkStatus();
       }
+      case SessionRequest::kAddCharacter:
+      case SessionRequest::kRemoveCharacter:
+        if (!opened_) {
+          return absl::FailedPreconditionError(
+              "a character came before `open`; the first SessionRequest must "
+              "be `open`");
+        }
+        HandleCharacter();
+        return absl::OkStatus();
       case SessionRequest::REQUEST_NOT_SET:
         break;
     }
     return absl::InvalidArgumentError(
-        "request: the SessionRequest sets none of open, style, goal or "
-        "control");
+        "request: the SessionRequest sets none of open, style, goal, control, "
+        "add_character or remove_character");
+  }
+
+  // Crowds: a refusal is a KIND_CHARACTER_REJECTED event; the stream goes on.
+  void HandleCharacter() {
+    absl::Status refused;
+    std::string character;
+    if (request_.has_add_character()) {
+      character = request_.add_character().character_id();
+      absl::StatusOr<SessionConfig> config =
+          characters_.Add(request_.add_character(), *service_.models(),
+                          max_gibbs_iterations_, pacing_);
+      if (config.ok()) {
+        scheduler_.AddCharacter(id_, outbox_, *std::move(config));
+        return;
+      }
+      refused = config.status();
+    } else {
+      character = request_.remove_character().character_id();
+      refused = characters_.Remove(character);
+      if (refused.ok()) {
+        scheduler_.Cancel(SessionOf(character), "removed by the client");
+        return;
+      }
+    }
+    SessionNotice notice;
+    notice.kind = SessionNotice::Kind::kCharacterRejected;
+    notice.message = absl::StrCat(absl::StatusCodeToString(refused.code()),
+                                  ": ", refused.message());
+    SessionResponse response;
+    FillEvent(notice, response.mutable_event());
+    response.mutable_event()->set_character_id(character);
+    outbox_->PushEvent(std::move(response));
+  }
+
+  // The scheduler's id of the stream's own session ("") or a character's.
+  std::string SessionOf(const std::string& character) const {
+    return character.empty() ? id_
+                             : StreamCharacters::SessionId(id_, character);
   }
 
   // Ends the stream with `status` and frees whatever the scheduler holds.
@@ -197,6 +267,8 @@ class SessionReactor final
   // What goals are read against (GoalChangeFromProto).
   CoordinateSystem coordinates_ = CoordinateSystem::kNative;
   GoalAbility goal_ability_;
+  Pacing pacing_ = Pacing::kRealTime;  // the stream's, which characters take
+  StreamCharacters characters_;
   // The write in flight; written by whichever thread starts a write, one at a
   // time (the outbox's lock orders them).
   grpc::ByteBuffer response_bytes_;
@@ -367,7 +439,8 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::Bake(
 grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>*
 AnimationServiceImpl::Session(grpc::CallbackServerContext* context) {
   return new SessionReactor(*this, scheduler_, options_.outbox,
-                            options_.max_session_gibbs_iterations);
+                            options_.max_session_gibbs_iterations,
+                            options_.max_characters_per_stream);
 }
 
 }  // namespace stylemotion::server

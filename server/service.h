@@ -29,6 +29,7 @@ struct ServiceOptions {
   absl::Duration max_bake = absl::Seconds(30);
   int64_t max_message_bytes = 4 << 20;     // bounds a Bake response
   int max_session_gibbs_iterations = 300;  // ServerOptions has the why
+  int max_characters_per_stream = 16;  // crowds (SessionRequest.add_character)
 };
 
 // The generated callback service with every method raw (ByteBuffer in and

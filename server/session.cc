@@ -111,6 +111,7 @@ void Session::SendStarted() {
   v1::SessionResponse response;
   FillStarted(id_, config_, frame_limit_, config_.generator.rng_seed,
               response.mutable_started());
+  response.mutable_started()->set_character_id(config_.character_id);
   outbox_->PushEvent(std::move(response));
   if (config_.goal.has_value()) {
     Notify(SessionNotice::Kind::kGoalAccepted,
@@ -183,6 +184,7 @@ void Session::FrameStepped() {
   }
   scratch_.Clear();
   FillFrame(model(), frame_, config_.frame, scratch_.mutable_frame());
+  scratch_.mutable_frame()->set_character_id(config_.character_id);
   std::optional<absl::Time> due;
   if (config_.pacing == Pacing::kRealTime) due = DueTime();
   const bool hold = lookahead_ > absl::ZeroDuration();
@@ -204,6 +206,7 @@ bool Session::Notify(SessionNotice::Kind kind, std::string message,
   notice.frames_held_back = frames_held_back_;
   v1::SessionResponse response;
   FillEvent(notice, response.mutable_event());
+  response.mutable_event()->set_character_id(config_.character_id);
   return outbox_->PushEvent(std::move(response));
 }
 

@@ -67,6 +67,10 @@ struct SessionConfig {
   uint64_t frame_limit = 0;  // 0: the server's maximum
   FrameOptions frame;
   std::optional<LocomotionGoal> goal;  // open.goal
+  // Crowds: a character of another session's stream (AddCharacter); its
+  // frames, events and start carry this id, and its end does not end the
+  // stream. Empty: the stream's own session.
+  std::string character_id;
 };
 
 // A validated StyleUpdate: a dense weight vector over the model's styles,
@@ -113,7 +117,9 @@ struct SessionNotice {
     kGoalArrived,
     kGoalRejected,
     kStopped,
-    kStarted
+    kStarted,
+    kCharacterRejected,
+    kCharacterEnded
   };
   Kind kind = Kind::kStyleUpdated;
   std::string message;

@@ -21,8 +21,10 @@ stylemotion_test(client_steering_session_test SOURCES steering_session_test.cc
                  LIBS stylemotion_client stylemotion_mocap)
 stylemotion_test(client_humanoid_rig_session_test SOURCES humanoid_rig_session_test.cc
                  LIBS stylemotion_client stylemotion_mocap)
+stylemotion_test(client_crowd_session_test SOURCES crowd_session_test.cc
+                 LIBS stylemotion_client stylemotion_mocap)
 foreach(t client_session_test client_cli_test client_steering_session_test
-          client_humanoid_rig_session_test)
+          client_humanoid_rig_session_test client_crowd_session_test)
   target_compile_definitions(${t} PRIVATE
     STYLEMOTION_SERVER_PATH="$<TARGET_FILE:stylemotion-server>"
     STYLEMOTION_CLI_PATH="$<TARGET_FILE:stylemotion>")

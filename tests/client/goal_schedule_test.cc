@@ -53,7 +53,9 @@ TEST(ScheduledGoalSender, SendsEachKeyALeadAheadTimedToItsFrame) {
   };
   for (int frame = 0; frame < 200; ++frame) {
     ASSERT_TRUE(sender.OnFrame(frame / 30.0, send).ok());
-    if (frame == 29) EXPECT_TRUE(sent.empty());  // 1 s: 2 s - lead, not yet
+    if (frame == 29) {
+      EXPECT_TRUE(sent.empty());  // 1 s: 2 s - lead, not yet
+    }
   }
   EXPECT_THAT(sent, ElementsAre(60u, 150u));
 }

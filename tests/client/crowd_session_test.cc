@@ -1,0 +1,164 @@
+// Crowds through the client library against the real server: characters
+// added to one stream, each with its own model, style, seed and goal (and a
+// timed style change), produce frame for frame, bit for bit, what their own
+// sessions produce; their frames, starts and ends carry their ids; bad and
+// excess characters are refused by event while the stream goes on.
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "client/client.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "tests/client/test_util.h"
+
+namespace stylemotion::client {
+namespace {
+
+using ::testing::HasSubstr;
+
+LiveSession::Options Character(StyleWeights style, uint64_t seed,
+                               uint64_t frames) {
+  LiveSession::Options options;
+  options.model_id = "default_hfcrbm";
+  options.style = std::move(style);
+  options.pacing = v1::PACING_AS_FAST_AS_READ;
+  options.frame_limit = frames;
+  options.rng_seed = seed;
+  options.coordinates = v1::COORDINATE_SYSTEM_UNITY;
+  return options;
+}
+
+// Every float of the pose, to compare bit for bit.
+std::vector<float> Pose(const v1::Frame& f) {
+  std::vector<float> out = {f.root_position().x(), f.root_position().y(),
+                            f.root_position().z()};
+  for (const v1::Quat& q : f.joint_rotations()) {
+    out.insert(out.end(), {q.w(), q.x(), q.y(), q.z()});
+  }
+  return out;
+}
+
+class CrowdSessionTest : public testing::ServerTest {
+ protected:
+  // A session of its own, with the crowd's timed style change for "b".
+  std::vector<std::vector<float>> Alone(const LiveSession::Options& options,
+                                        bool change_style) {
+    auto session = client_->OpenSession(options);
+    EXPECT_TRUE(session.ok()) << session.status();
+    std::vector<std::vector<float>> poses;
+    if (!session.ok()) return poses;
+    if (change_style) {
+      EXPECT_TRUE((*session)
+                      ->SetStyle({{"march", 1.0f}}, absl::ZeroDuration(), 30)
+                      .ok());
+    }
+    v1::Frame frame;
+    while (!(*session)->finished()) {
+      if ((*session)->NextFrame(&frame, absl::Milliseconds(200)))
+        poses.push_back(Pose(frame));
+    }
+    EXPECT_TRUE((*session)->Await().ok());
+    return poses;
+  }
+};
+
+TEST_F(CrowdSessionTest, EachCharacterMovesExactlyAsItsOwnSessionWould) {
+  const LiveSession::Options own = Character({{"march", 1.0f}}, 3, 150);
+  LiveSession::Options b = Character({{"sadwalk", 1.0f}}, 5, 60);
+  b.goal = WalkTo(2, 0, 3);
+  const LiveSession::Options c =
+      Character({{"quickwalk", 0.5f}, {"march", 0.5f}}, 7, 60);
+  auto stream = client_->OpenSession(own);
+  ASSERT_TRUE(stream.ok()) << stream.status();
+  ASSERT_TRUE((*stream)->WaitStarted(absl::Seconds(20)).ok());
+  ASSERT_TRUE((*stream)->AddCharacter("b", b).ok());
+  ASSERT_TRUE((*stream)->AddCharacter("c", c).ok());
+  ASSERT_TRUE((*stream)
+                  ->SetStyle({{"march", 1.0f}}, absl::ZeroDuration(), 30, "b")
+                  .ok());
+  ASSERT_TRUE((*stream)->AddCharacter("b", c).ok());  // taken: refused
+  ASSERT_TRUE((*stream)->AddCharacter("", c).ok());   // empty: refused
+  std::map<std::string, std::vector<std::vector<float>>> poses;
+  std::vector<v1::SessionEvent> events;
+  v1::Frame frame;
+  while (!(*stream)->finished()) {
+    if ((*stream)->NextFrame(&frame, absl::Milliseconds(200))) {
+      poses[frame.character_id()].push_back(Pose(frame));
+    }
+    for (v1::SessionEvent& e : (*stream)->TakeEvents()) events.push_back(e);
+  }
+  EXPECT_TRUE((*stream)->Await().ok());
+  for (v1::SessionEvent& e : (*stream)->TakeEvents()) events.push_back(e);
+  std::vector<std::string> started;
+  for (const v1::SessionStarted& s : (*stream)->TakeCharacterStarts()) {
+    started.push_back(s.character_id());
+    EXPECT_EQ(s.skeleton().joints_size(), 31);
+  }
+  EXPECT_THAT(started, ::testing::UnorderedElementsAre("b", "c"));
+  ASSERT_EQ(poses[""].size(), 150u);
+  ASSERT_EQ(poses["b"].size(), 60u);
+  ASSERT_EQ(poses["c"].size(), 60u);
+  EXPECT_EQ(poses[""], Alone(own, false));
+  EXPECT_EQ(poses["b"], Alone(b, true));
+  EXPECT_EQ(poses["c"], Alone(c, false));
+  std::vector<std::string> rejected, ended;
+  for (const v1::SessionEvent& e : events) {
+    if (e.kind() == v1::SessionEvent::KIND_CHARACTER_REJECTED)
+      rejected.push_back(e.message());
+    if (e.kind() == v1::SessionEvent::KIND_CHARACTER_ENDED)
+      ended.push_back(e.character_id());
+  }
+  ASSERT_EQ(rejected.size(), 2u);
+  EXPECT_THAT(rejected[0],
+              HasSubstr("ALREADY_EXISTS: add_character.character_id 'b'"));
+  EXPECT_THAT(
+      rejected[1],
+      HasSubstr("INVALID_ARGUMENT: add_character.character_id has 0 bytes"));
+  EXPECT_THAT(ended, ::testing::UnorderedElementsAre("b", "c"));
+}
+
+TEST_F(CrowdSessionTest, AStreamHoldsAtMostItsLimitOfCharacters) {
+  auto stream = client_->OpenSession(Character({{"march", 1.0f}}, 3, 400));
+  ASSERT_TRUE(stream.ok()) << stream.status();
+  ASSERT_TRUE((*stream)->WaitStarted(absl::Seconds(20)).ok());
+  for (int k = 0; k < 17; ++k) {  // the server's default limit is 16
+    ASSERT_TRUE((*stream)
+                    ->AddCharacter(absl::StrCat("npc", k),
+                                   Character({{"sadwalk", 1.0f}}, k, 5))
+                    .ok());
+  }
+  ASSERT_TRUE((*stream)->RemoveCharacter("nobody").ok());
+  std::vector<v1::SessionEvent> events;
+  v1::Frame frame;
+  int own_frames = 0;
+  std::map<std::string, int> character_frames;
+  while (!(*stream)->finished()) {
+    if ((*stream)->NextFrame(&frame, absl::Milliseconds(200))) {
+      if (frame.character_id().empty()) {
+        ++own_frames;
+      } else {
+        ++character_frames[frame.character_id()];
+      }
+    }
+    for (v1::SessionEvent& e : (*stream)->TakeEvents()) events.push_back(e);
+  }
+  EXPECT_TRUE((*stream)->Await().ok());
+  EXPECT_EQ(own_frames, 400);  // the stream went on
+  EXPECT_EQ(character_frames.size(), 16u);
+  std::vector<std::string> rejected;
+  for (const v1::SessionEvent& e : events) {
+    if (e.kind() == v1::SessionEvent::KIND_CHARACTER_REJECTED) {
+      rejected.push_back(e.character_id() + ": " + e.message());
+    }
+  }
+  ASSERT_EQ(rejected.size(), 2u);
+  EXPECT_THAT(
+      rejected[0],
+      HasSubstr("npc16: RESOURCE_EXHAUSTED: this stream has 16 characters"));
+  EXPECT_THAT(rejected[1], HasSubstr("nobody: NOT_FOUND"));
+}
+
+}  // namespace
+}  // namespace stylemotion::client

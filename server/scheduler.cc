@@ -572,14 +572,9 @@ void Scheduler::Release(SessionMap::iterator it, const absl::Status& status,
   Outbox& outbox = session.outbox();
   const std::string& character = session.config().character_id;
   if (character.empty()) {
-    // Its characters first: "<id>/..." sort right after it.
-    const std::string prefix = it->first + "/";
-    for (auto c = sessions_.lower_bound(prefix);
-         c != sessions_.end() &&
-         c->first.compare(0, prefix.size(), prefix) == 0;) {
-      Release(c++, status, drain, how, now);
-    }
-    it = sessions_.find(session.id());
+    // Its characters end with it: the pass's release loop finds them with a
+    // finished outbox (erasing them here would pull sessions out from under
+    // the callers' loops).
     outbox.SetOnRoom(nullptr);
     outbox.RequestFinish(status, drain);
   } else {

@@ -194,8 +194,8 @@ class Scheduler {
   // Ends every stream still waiting for `open` with `status`.
   void EndAwaitingOpen(const absl::Status& status);
   // Removes the session, asks its outbox to finish (a character: tells its
-  // end instead) and logs the end line. A stream's own session takes its
-  // characters with it.
+  // end instead) and logs the end line. A stream's own session's characters
+  // see the finished outbox and are released in the next release loop.
   void Release(SessionMap::iterator it, const absl::Status& status, bool drain,
                const std::string& how, absl::Time now);
   // Why a character was not admitted, told on its stream.

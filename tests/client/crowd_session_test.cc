@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "absl/strings/str_cat.h"
+#include "absl/time/clock.h"
 #include "client/client.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
@@ -158,6 +160,49 @@ TEST_F(CrowdSessionTest, AStreamHoldsAtMostItsLimitOfCharacters) {
       rejected[0],
       HasSubstr("npc16: RESOURCE_EXHAUSTED: this stream has 16 characters"));
   EXPECT_THAT(rejected[1], HasSubstr("nobody: NOT_FOUND"));
+}
+
+// A cancelled stream frees its characters: on a server of 3 sessions, a
+// stream with 2 characters fills it; once it is cancelled, another stream can
+// add 2 of its own.
+TEST(CrowdLimits, ACancelledStreamFreesItsCharacters) {
+  std::unique_ptr<testing::ServerProcess> server =
+      testing::ServerProcess::Start({"--max_sessions=3"});
+  ASSERT_NE(server, nullptr);
+  StyleMotionClient client(server->address());
+  const auto fill = [&client](std::vector<v1::SessionEvent>* rejected) {
+    auto stream = client.OpenSession(Character({{"march", 1.0f}}, 3, 0));
+    EXPECT_TRUE(stream.ok()) << stream.status();
+    const auto started_stream = (*stream)->WaitStarted(absl::Seconds(20));
+    EXPECT_TRUE(started_stream.ok()) << started_stream.status();
+    for (const char* id : {"a", "b"}) {
+      EXPECT_TRUE((*stream)
+                      ->AddCharacter(id, Character({{"sadwalk", 1.0f}}, 5, 0))
+                      .ok());
+    }
+    // Both characters start (or are refused) within a second.
+    const absl::Time end = absl::Now() + absl::Seconds(5);
+    size_t started = 0;
+    v1::Frame frame;
+    while (absl::Now() < end && started + rejected->size() < 2) {
+      (*stream)->NextFrame(&frame, absl::Milliseconds(20));
+      started += (*stream)->TakeCharacterStarts().size();
+      for (v1::SessionEvent& e : (*stream)->TakeEvents()) {
+        if (e.kind() == v1::SessionEvent::KIND_CHARACTER_REJECTED)
+          rejected->push_back(e);
+      }
+    }
+    return std::move(*stream);
+  };
+  std::vector<v1::SessionEvent> rejected;
+  std::unique_ptr<LiveSession> first = fill(&rejected);
+  EXPECT_TRUE(rejected.empty());
+  first->Cancel();
+  EXPECT_EQ(first->Await().code(), absl::StatusCode::kCancelled);
+  absl::SleepFor(absl::Milliseconds(300));  // the server's release is async
+  std::unique_ptr<LiveSession> second = fill(&rejected);
+  for (const v1::SessionEvent& e : rejected) ADD_FAILURE() << e.message();
+  second->Cancel();
 }
 
 }  // namespace

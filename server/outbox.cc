@@ -39,6 +39,12 @@ void Outbox::GrowFrameCapacity() {
   frame_capacity_ += options_.frame_capacity;
 }
 
+void Outbox::ShrinkFrameCapacity() {
+  absl::MutexLock lock(&mu_);
+  frame_capacity_ = std::max(options_.frame_capacity,
+                             frame_capacity_ - options_.frame_capacity);
+}
+
 void Outbox::NoteDepth() {
   high_water_ = std::max(high_water_, static_cast<int>(queue_.size()) +
                                           (write_in_flight_ ? 1 : 0));

@@ -65,8 +65,10 @@ class Outbox {
 
   // Free frame slots; 0 once a finish was requested.
   int FrameRoom() const ABSL_LOCKS_EXCLUDED(mu_);
-  // Crowds: room for one more character's frames (another frame_capacity).
+  // Crowds: room for one more character's frames (another frame_capacity),
+  // and back when it ends (never below frame_capacity).
   void GrowFrameCapacity() ABSL_LOCKS_EXCLUDED(mu_);
+  void ShrinkFrameCapacity() ABSL_LOCKS_EXCLUDED(mu_);
   // Queues a frame. With `due` set, its lateness (send time - due) and due
   // time are filled in when its write starts. With `hold` too, it is not
   // written before `due`: whoever queued it early must call SendDue() then

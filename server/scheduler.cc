@@ -586,6 +586,7 @@ void Scheduler::Release(SessionMap::iterator it, const absl::Status& status,
     FillEvent(notice, response.mutable_event());
     response.mutable_event()->set_character_id(character);
     outbox.PushEvent(std::move(response));
+    outbox.ShrinkFrameCapacity();
   }
   NoteOutboxDepth(outbox.high_water());
   {

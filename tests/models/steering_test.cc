@@ -24,17 +24,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-std::shared_ptr<const StyleModel> DefaultHfcrbm() {
-  static const std::shared_ptr<const StyleModel> model = [] {
-    auto loaded = ReadModelFile(testing::SourceDir() +
-                                "/models/trained/default_hfcrbm.smm");
-    EXPECT_TRUE(loaded.ok()) << loaded.status();
-    return std::make_shared<const StyleModel>(loaded.ok() ? *std::move(loaded)
-                                                          : StyleModel{});
-  }();
-  return model;
-}
-
 // Unit tests of the controller alone.
 TEST(Steering, TurnsTowardAPointAtTheBoundedRate) {
   SteeringOptions options;
@@ -120,7 +109,7 @@ TEST(SteeringOnTheDefaultModel, ReachesEveryPointOfACourse) {
                                            "slowwalk=0.5,sexywalk=0.5",
                                            "shywalk=0.5,normalwalk=0.5"};
   for (const std::string& style : styles) {
-    absl::StatusOr<CourseRun> run = WalkCourse(DefaultHfcrbm(), style);
+    absl::StatusOr<CourseRun> run = WalkCourse(testing::DefaultHfcrbm(), style);
     ASSERT_TRUE(run.ok()) << run.status();
     std::string closest;
     for (double d : run->closest) closest += " " + std::to_string(d);
@@ -141,7 +130,7 @@ TEST(SteeringOnTheDefaultModel, ReachesEveryPointOfACourse) {
 // turn's size differs a little with the sway of the frame it starts on), so
 // the times go inversely as the rates.
 TEST(SteeringOnTheDefaultModel, TurnsAtTheStylesOwnPace) {
-  const std::shared_ptr<const StyleModel> model = DefaultHfcrbm();
+  const std::shared_ptr<const StyleModel> model = testing::DefaultHfcrbm();
   ASSERT_EQ(model->turn_degrees_per_second.size(), 8u);
   std::vector<double> seconds;
   for (const auto& [style, rate] : std::vector<std::pair<std::string, double>>{
@@ -180,7 +169,8 @@ TEST(SteeringOnTheDefaultModel, TurnsAtTheStylesOwnPace) {
 TEST(SteeringOnTheDefaultModel, HoldsACommandedHeading) {
   for (const std::string style :
        {"march=1", "sadwalk=1", "march=0.5,quickwalk=0.5"}) {
-    absl::StatusOr<HeadingRun> run = HoldHeading(DefaultHfcrbm(), style);
+    absl::StatusOr<HeadingRun> run =
+        HoldHeading(testing::DefaultHfcrbm(), style);
     ASSERT_TRUE(run.ok()) << run.status();
     std::printf("heading %-24s median error %.1f deg, drift %.2f deg/s\n",
                 style.c_str(), run->median_error_degrees,

@@ -87,17 +87,6 @@ TEST(StopStartBlend, OptionsOutOfRangeAreNamed) {
   EXPECT_NE(s.message().find("stop_seconds = 0"), std::string::npos) << s;
 }
 
-std::shared_ptr<const StyleModel> DefaultHfcrbm() {
-  static const std::shared_ptr<const StyleModel> model = [] {
-    auto loaded = ReadModelFile(testing::SourceDir() +
-                                "/models/trained/default_hfcrbm.smm");
-    EXPECT_TRUE(loaded.ok()) << loaded.status();
-    return std::make_shared<const StyleModel>(loaded.ok() ? *std::move(loaded)
-                                                          : StyleModel{});
-  }();
-  return model;
-}
-
 std::unique_ptr<Generator> ServedGenerator(
     std::shared_ptr<const StyleModel> model) {
   GeneratorOptions options;
@@ -117,8 +106,9 @@ LocomotionGoal GoalOf(LocomotionGoal::Kind kind) {
 }
 
 TEST(ServedStopStart, StatesAndMomentsFollowTheCommands) {
-  ASSERT_EQ(DefaultHfcrbm()->standing_poses.size(), 8u);
-  std::unique_ptr<Generator> generator = ServedGenerator(DefaultHfcrbm());
+  ASSERT_EQ(testing::DefaultHfcrbm()->standing_poses.size(), 8u);
+  std::unique_ptr<Generator> generator =
+      ServedGenerator(testing::DefaultHfcrbm());
   ASSERT_NE(generator, nullptr);
   GeneratedFrame frame;
   for (int t = 0; t < 90; ++t) generator->Step(&frame);
@@ -155,7 +145,8 @@ TEST(ServedStopStart, StatesAndMomentsFollowTheCommands) {
 }
 
 TEST(ServedStopStart, WalksToAPointAndStandsThere) {
-  std::unique_ptr<Generator> generator = ServedGenerator(DefaultHfcrbm());
+  std::unique_ptr<Generator> generator =
+      ServedGenerator(testing::DefaultHfcrbm());
   ASSERT_NE(generator, nullptr);
   GeneratedFrame frame;
   for (int t = 0; t < 30; ++t) generator->Step(&frame);
@@ -179,7 +170,7 @@ TEST(ServedStopStart, WalksToAPointAndStandsThere) {
 }
 
 TEST(ServedStopStart, AModelWithoutStandingPosesRefusesStops) {
-  auto model = std::make_shared<StyleModel>(*DefaultHfcrbm());
+  auto model = std::make_shared<StyleModel>(*testing::DefaultHfcrbm());
   model->standing_poses.clear();
   std::unique_ptr<Generator> generator = ServedGenerator(model);
   ASSERT_NE(generator, nullptr);

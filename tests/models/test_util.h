@@ -8,6 +8,7 @@
 #include <string>
 
 #include "gtest/gtest.h"
+#include "models/io/model_file.h"
 #include "models/math/crbm_math.h"
 #include "models/model/model.h"
 #include "models/train/training.h"
@@ -39,6 +40,18 @@ inline const TrainingData& TwoStyleData() {
     return new TrainingData(loaded.ok() ? *std::move(loaded) : TrainingData{});
   }();
   return *data;
+}
+
+// The committed default HFCRBM (models/trained), loaded once.
+inline std::shared_ptr<const StyleModel> DefaultHfcrbm() {
+  static const std::shared_ptr<const StyleModel> model = [] {
+    auto loaded =
+        ReadModelFile(SourceDir() + "/models/trained/default_hfcrbm.smm");
+    EXPECT_TRUE(loaded.ok()) << loaded.status();
+    return std::make_shared<const StyleModel>(loaded.ok() ? *std::move(loaded)
+                                                          : StyleModel{});
+  }();
+  return model;
 }
 
 // A small model of either kind trained for a few epochs on March and QuickWalk.

@@ -42,6 +42,7 @@ add_library(stylemotion_loadtest_lib
   load_driver.cc
   load_options.cc
   load_report.cc
+  load_session_run.cc
   process_stats.cc
 )
 target_include_directories(stylemotion_loadtest_lib PUBLIC ${PROJECT_SOURCE_DIR})

@@ -19,6 +19,7 @@
 #include "absl/synchronization/mutex.h"
 #include "absl/time/clock.h"
 #include "client/client.h"
+#include "client/load_session_run.h"
 #include "client/process_stats.h"
 #include "client/style_schedule.h"
 #include "client/types.h"
@@ -31,142 +32,9 @@
 namespace stylemotion::client::loadtest {
 namespace {
 
-// One session of a run.
-
-struct SessionRun {
-  int index = 0;
-  int channel = 0;
-  absl::Time planned_open;
-  std::optional<absl::Time> disconnect_at;
-  absl::Time next_style = absl::InfiniteFuture();
-  // End of the time it was meant to stream (disconnect or end of the run).
-  absl::Time stream_end;
-
-  // Driver thread only.
-  bool opened = false;
-  bool ended = false;
-  bool paused = false;
-  bool cancelled_on_purpose = false;
-  bool cancelled_at_end = false;
-  std::optional<absl::Status> open_error;
-  absl::Status final_status;
-
-  // Written by the callbacks (gRPC threads), read by the driver.
-  mutable absl::Mutex mu;
-  absl::Time open_time ABSL_GUARDED_BY(mu);
-  bool got_first ABSL_GUARDED_BY(mu) = false;
-  absl::Time first_arrival ABSL_GUARDED_BY(mu);
-  // Earliest estimate of when the schedule began, relative to first_arrival:
-  // min over frames of (arrival - first_arrival - index / fps - lateness).
-  double origin ABSL_GUARDED_BY(mu) = 0;
-  uint64_t next_index ABSL_GUARDED_BY(mu) = 0;
-  int64_t frames ABSL_GUARDED_BY(mu) = 0;
-  int64_t missing ABSL_GUARDED_BY(mu) = 0;
-  // arrival - first_arrival - index / fps, per frame.
-  std::vector<double> offsets ABSL_GUARDED_BY(mu);
-  std::vector<double> server_lateness ABSL_GUARDED_BY(mu);
-  int64_t held_back ABSL_GUARDED_BY(mu) = 0;
-  int64_t backpressure_events ABSL_GUARDED_BY(mu) = 0;
-  int64_t style_acks ABSL_GUARDED_BY(mu) = 0;
-  // The latest style update not yet seen in a frame: when SetStyle sent it,
-  // and the frame its KIND_STYLE_UPDATED event said it applies from (once
-  // that event came). A newer update replaces it (one measurement is lost).
-  std::optional<absl::Time> style_sent ABSL_GUARDED_BY(mu);
-  std::optional<uint64_t> style_from ABSL_GUARDED_BY(mu);
-  // Acknowledgements come in the order sent; only the latest update's ack
-  // (acks == updates sent) names its frame. (A dropped ack stops the
-  // measurements of that session rather than mismatching them.)
-  int64_t styles_sent ABSL_GUARDED_BY(mu) = 0;
-  // SetStyle to the arrival of that frame, per update.
-  std::vector<double> style_latency ABSL_GUARDED_BY(mu);
-
-  void NoteStyleSent(absl::Time when) ABSL_LOCKS_EXCLUDED(mu) {
-    absl::MutexLock lock(&mu);
-    ++styles_sent;
-    style_sent = when;
-    style_from.reset();
-  }
-  void NoteStyleNotSent() ABSL_LOCKS_EXCLUDED(mu) {
-    absl::MutexLock lock(&mu);
-    --styles_sent;
-    style_sent.reset();
-    style_from.reset();
-  }
-
-  // Last, so it is destroyed (cancelled and awaited) before the fields its
-  // callbacks touch.
-  std::unique_ptr<LiveSession> session;
-
-  void OnFrame(const v1::Frame& frame, double fps) ABSL_LOCKS_EXCLUDED(mu) {
-    const absl::Time now = absl::Now();
-    const double scheduled = static_cast<double>(frame.index()) / fps;
-    absl::MutexLock lock(&mu);
-    if (!got_first) {
-      got_first = true;
-      first_arrival = now;
-      origin = std::numeric_limits<double>::infinity();
-    }
-    if (frame.index() > next_index) {
-      missing += static_cast<int64_t>(frame.index() - next_index);
-    }
-    next_index = frame.index() + 1;
-    ++frames;
-    const double offset =
-        absl::ToDoubleSeconds(now - first_arrival) - scheduled;
-    offsets.push_back(offset);
-    origin = std::min(origin, offset - frame.lateness_seconds());
-    server_lateness.push_back(frame.lateness_seconds());
-    if (style_sent.has_value() && style_from.has_value() &&
-        frame.index() >= *style_from) {
-      style_latency.push_back(absl::ToDoubleSeconds(now - *style_sent));
-      style_sent.reset();
-      style_from.reset();
-    }
-  }
-
-  void OnEvent(const v1::SessionEvent& event) ABSL_LOCKS_EXCLUDED(mu) {
-    absl::MutexLock lock(&mu);
-    switch (event.kind()) {
-      case v1::SessionEvent::KIND_BACKPRESSURE:
-        ++backpressure_events;
-        held_back = std::max<int64_t>(
-            held_back, static_cast<int64_t>(event.frames_held_back()));
-        break;
-      case v1::SessionEvent::KIND_STYLE_UPDATED:
-        ++style_acks;
-        if (style_sent.has_value() && style_acks == styles_sent) {
-          style_from = event.frame_index();
-        }
-        break;
-      default:
-        break;
-    }
-  }
-};
-
-StyleWeights RandomStyle(const std::vector<std::string>& styles,
-                         int styles_per_session, std::mt19937_64& rng) {
-  std::vector<int> order(styles.size());
-  for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
-  std::shuffle(order.begin(), order.end(), rng);
-  StyleWeights weights;
-  if (styles_per_session <= 1 || styles.size() < 2) {
-    weights[styles[order[0]]] = 1.0f;
-    return weights;
-  }
-  std::uniform_real_distribution<double> split(0.2, 0.8);
-  const float w = static_cast<float>(split(rng));
-  weights[styles[order[0]]] = w;
-  weights[styles[order[1]]] = 1.0f - w;
-  return weights;
-}
-
-absl::Duration Uniform(std::mt19937_64& rng, absl::Duration lo,
-                       absl::Duration hi) {
-  std::uniform_real_distribution<double> u(absl::ToDoubleSeconds(lo),
-                                           absl::ToDoubleSeconds(hi));
-  return absl::Seconds(u(rng));
-}
+using internal::RandomStyle;
+using internal::SessionRun;
+using internal::Uniform;
 
 std::shared_ptr<grpc::Channel> MakeChannel(const Options& options, int index) {
   grpc::ChannelArguments args;
@@ -312,6 +180,9 @@ Report StartReport(const Options& options, const v1::ModelInfo& model) {
   report.default_gibbs_iterations = model.default_gibbs_iterations();
   report.sessions = options.sessions;
   report.channels = options.channels;
+  report.characters_per_stream = options.characters_per_stream;
+  report.streams = (options.sessions + options.characters_per_stream - 1) /
+                   options.characters_per_stream;
   report.styles_per_session = options.styles_per_session;
   report.duration_seconds = absl::ToDoubleSeconds(options.duration);
   report.ramp_seconds = absl::ToDoubleSeconds(options.ramp);
@@ -360,11 +231,12 @@ void EndServerStats(const std::optional<ProcSample>& cpu_start,
   }
 }
 
-// Closes what is still running, then cancels what does not end in time.
+// Closes what is still running, then cancels what does not end in time. A
+// crowd character ends with its stream, unless it ended before.
 void EndSessions(const Options& options,
                  std::vector<std::unique_ptr<SessionRun>>& runs) {
   for (auto& run : runs) {
-    if (run->opened && !run->ended) run->session->Close().IgnoreError();
+    if (run->session && !run->ended) run->session->Close().IgnoreError();
   }
   const absl::Time grace_end = absl::Now() + options.end_grace;
   for (auto& run : runs) {
@@ -378,6 +250,16 @@ void EndSessions(const Options& options,
   }
   for (auto& run : runs) {
     if (run->session) run->final_status = run->session->Await();
+  }
+  for (auto& run : runs) {
+    if (!run->is_character() || !run->opened) continue;
+    run->cancelled_at_end = run->stream->cancelled_at_end;
+    if (run->cancelled_on_purpose) {
+      run->final_status = absl::CancelledError("removed by the load tester");
+    } else {
+      run->final_status =
+          run->CharacterEnd().value_or(run->stream->final_status);
+    }
   }
 }
 
@@ -460,7 +342,86 @@ struct Drive {
   }
 };
 
-// One session's turn in the driver loop: open it when planned, then pause,
+// Opens a stream's own session (a call) or adds a character to its stream.
+void OpenRun(SessionRun& run, absl::Time now, Drive& d) {
+  LiveSession::Options session_options;
+  session_options.model_id = d.options.model_id;
+  session_options.style = d.initial_styles[run.index];
+  session_options.mode = d.options.mode;
+  session_options.pacing = v1::PACING_REAL_TIME;
+  session_options.rng_seed = d.rng();
+  session_options.gibbs_iterations = d.options.gibbs_iterations;
+  {
+    absl::MutexLock lock(&run.mu);
+    run.open_time = absl::Now();
+  }
+  run.opened = true;
+  ++d.report->sessions_opened;
+  if (d.style_updates) run.next_style = now + d.NextStyleInterval();
+  if (run.is_character()) {
+    const SessionRun& stream = *run.stream;
+    const absl::Status added =
+        stream.session == nullptr || stream.ended
+            ? absl::FailedPreconditionError(absl::StrCat(
+                  "character ", run.character_id, ": its stream (session ",
+                  stream.index, ") is not open"))
+            : stream.session->AddCharacter(run.character_id, session_options);
+    if (!added.ok()) {
+      run.open_error = added;
+      run.ended = true;
+    }
+    return;
+  }
+  // The call's frames and events go to the run (or character) they name.
+  SessionRun* r = &run;
+  session_options.on_frame = [r, fps = d.fps](const v1::Frame& frame) {
+    r->Route(frame.character_id())->OnFrame(frame, fps);
+  };
+  session_options.on_event = [r](const v1::SessionEvent& event) {
+    r->Route(event.character_id())->OnEvent(event);
+  };
+  absl::StatusOr<std::unique_ptr<LiveSession>> session =
+      d.clients[run.channel]->OpenSession(std::move(session_options));
+  if (!session.ok()) {
+    run.open_error = session.status();
+    run.ended = true;
+    return;
+  }
+  run.session = *std::move(session);
+}
+
+// Whether the run's call, or the character on it, has ended on its own (an
+// error, the frame limit, a rejected character).
+bool EndedOnItsOwn(const SessionRun& run) {
+  const SessionRun& stream = *run.stream;
+  if (run.is_character() && run.CharacterEnd().has_value()) return true;
+  return stream.ended ||
+         (stream.session != nullptr &&
+          stream.session->AwaitFor(absl::ZeroDuration()).has_value());
+}
+
+// A random style update of the run (on its stream, by character id).
+void SendStyleUpdate(SessionRun& run, Drive& d) {
+  LiveSession& call = *run.stream->session;
+  const StyleWeights weights =
+      RandomStyle(d.styles, d.options.styles_per_session, d.rng);
+  const absl::Duration transition =
+      Uniform(d.rng, absl::ZeroDuration(), d.options.max_transition);
+  // Noted before sending: the acknowledgement may come back on a gRPC
+  // thread before SetStyle returns.
+  run.NoteStyleSent(absl::Now());
+  const absl::Status sent =
+      call.SetStyle(weights, transition, /*at_frame=*/0, run.character_id);
+  if (sent.ok()) {
+    ++d.report->style_updates_sent;
+  } else {
+    run.NoteStyleNotSent();
+    if (!call.AwaitFor(absl::ZeroDuration()).has_value())
+      ++d.report->style_update_failures;
+  }
+}
+
+// One run's turn in the driver loop: open it when planned, then pause,
 // disconnect or send style updates as the options ask. Lowers *wake to when
 // it next needs a turn.
 void StepSession(SessionRun& run, absl::Time now, absl::Time* wake, Drive& d) {
@@ -469,39 +430,11 @@ void StepSession(SessionRun& run, absl::Time now, absl::Time* wake, Drive& d) {
       *wake = std::min(*wake, run.planned_open);
       return;
     }
-    LiveSession::Options session_options;
-    session_options.model_id = d.options.model_id;
-    session_options.style = d.initial_styles[run.index];
-    session_options.mode = d.options.mode;
-    session_options.pacing = v1::PACING_REAL_TIME;
-    session_options.rng_seed = d.rng();
-    session_options.gibbs_iterations = d.options.gibbs_iterations;
-    SessionRun* r = &run;
-    session_options.on_frame = [r, fps = d.fps](const v1::Frame& frame) {
-      r->OnFrame(frame, fps);
-    };
-    session_options.on_event = [r](const v1::SessionEvent& event) {
-      r->OnEvent(event);
-    };
-    {
-      absl::MutexLock lock(&run.mu);
-      run.open_time = absl::Now();
-    }
-    run.opened = true;
-    ++d.report->sessions_opened;
-    absl::StatusOr<std::unique_ptr<LiveSession>> session =
-        d.clients[run.channel]->OpenSession(std::move(session_options));
-    if (!session.ok()) {
-      run.open_error = session.status();
-      run.ended = true;
-      return;
-    }
-    run.session = *std::move(session);
-    if (d.style_updates) run.next_style = now + d.NextStyleInterval();
+    OpenRun(run, now, d);
   }
   if (run.ended) return;
-  if (run.session->AwaitFor(absl::ZeroDuration()).has_value()) {
-    run.ended = true;  // ended early (an error, or the frame limit)
+  if (EndedOnItsOwn(run)) {
+    run.ended = true;
     return;
   }
   if (d.options.pause_sessions) {
@@ -522,31 +455,65 @@ void StepSession(SessionRun& run, absl::Time now, absl::Time* wake, Drive& d) {
   if (run.disconnect_at.has_value()) {
     if (now >= *run.disconnect_at) {
       run.cancelled_on_purpose = true;
-      run.session->Cancel();
+      if (run.is_character()) {
+        run.stream->session->RemoveCharacter(run.character_id).IgnoreError();
+      } else {
+        run.session->Cancel();
+      }
       run.ended = true;
       return;
     }
     *wake = std::min(*wake, *run.disconnect_at);
   }
   if (now >= run.next_style) {
-    const StyleWeights weights =
-        RandomStyle(d.styles, d.options.styles_per_session, d.rng);
-    const absl::Duration transition =
-        Uniform(d.rng, absl::ZeroDuration(), d.options.max_transition);
-    // Noted before sending: the acknowledgement may come back on a gRPC
-    // thread before SetStyle returns.
-    run.NoteStyleSent(absl::Now());
-    const absl::Status sent = run.session->SetStyle(weights, transition);
-    if (sent.ok()) {
-      ++d.report->style_updates_sent;
-    } else {
-      run.NoteStyleNotSent();
-      if (!run.session->AwaitFor(absl::ZeroDuration()).has_value())
-        ++d.report->style_update_failures;
-    }
+    SendStyleUpdate(run, d);
     run.next_style = now + d.NextStyleInterval();
   }
   *wake = std::min(*wake, run.next_style);
+}
+
+// The plan of a run: one SessionRun per session (or character) with its
+// stream, channel and open time, its opening style, and the disconnects.
+std::vector<std::unique_ptr<SessionRun>> PlanRuns(
+    const Options& options, const std::vector<std::string>& styles,
+    absl::Time start, std::mt19937_64& rng,
+    std::vector<StyleWeights>* initial_styles) {
+  const absl::Time window_end = start + options.duration;
+  const int n = options.sessions;
+  const int per_stream = options.characters_per_stream;
+  std::vector<std::unique_ptr<SessionRun>> runs;
+  for (int i = 0; i < n; ++i) {
+    auto run = std::make_unique<SessionRun>();
+    run->index = i;
+    run->channel = (i / per_stream) % options.channels;
+    run->planned_open = start + options.ramp * i / n;
+    run->stream_end = window_end;
+    if (i % per_stream != 0) {
+      run->stream = runs[i - i % per_stream].get();
+      run->character_id = absl::StrCat("c", i);
+      run->stream->characters[run->character_id] = run.get();
+    }
+    runs.push_back(std::move(run));
+    initial_styles->push_back(
+        RandomStyle(styles, options.styles_per_session, rng));
+  }
+  if (options.pause_sessions || options.disconnect_fraction <= 0) return runs;
+  // Who may disconnect: every session, or in crowd mode the added characters.
+  std::vector<int> order;
+  for (int i = 0; i < n; ++i) {
+    if (per_stream == 1 || runs[i]->is_character()) order.push_back(i);
+  }
+  const int disconnects = static_cast<int>(std::lround(
+      options.disconnect_fraction * static_cast<double>(order.size())));
+  std::shuffle(order.begin(), order.end(), rng);
+  std::uniform_real_distribution<double> when(0.1, 0.9);
+  for (int k = 0; k < disconnects; ++k) {
+    SessionRun& run = *runs[order[k]];
+    run.disconnect_at =
+        run.planned_open + (window_end - run.planned_open) * when(rng);
+    run.stream_end = *run.disconnect_at;
+  }
+  return runs;
 }
 
 }  // namespace
@@ -569,33 +536,9 @@ absl::StatusOr<Report> Run(const Options& options) {
   std::mt19937_64 rng(options.seed);
   const absl::Time start = absl::Now();
   const absl::Time window_end = start + options.duration;
-  const int n = options.sessions;
-  std::vector<std::unique_ptr<SessionRun>> runs;
   std::vector<StyleWeights> initial_styles;
-  for (int i = 0; i < n; ++i) {
-    auto run = std::make_unique<SessionRun>();
-    run->index = i;
-    run->channel = i % options.channels;
-    run->planned_open = start + options.ramp * i / n;
-    run->stream_end = window_end;
-    runs.push_back(std::move(run));
-    initial_styles.push_back(
-        RandomStyle(styles, options.styles_per_session, rng));
-  }
-  if (!options.pause_sessions && options.disconnect_fraction > 0) {
-    const int disconnects =
-        static_cast<int>(std::lround(options.disconnect_fraction * n));
-    std::vector<int> order(n);
-    for (int i = 0; i < n; ++i) order[i] = i;
-    std::shuffle(order.begin(), order.end(), rng);
-    std::uniform_real_distribution<double> when(0.1, 0.9);
-    for (int k = 0; k < disconnects; ++k) {
-      SessionRun& run = *runs[order[k]];
-      run.disconnect_at =
-          run.planned_open + (window_end - run.planned_open) * when(rng);
-      run.stream_end = *run.disconnect_at;
-    }
-  }
+  std::vector<std::unique_ptr<SessionRun>> runs =
+      PlanRuns(options, styles, start, rng, &initial_styles);
   const bool style_updates =
       !options.pause_sessions && options.style_interval > absl::ZeroDuration();
   Drive drive{options, clients,       styles, initial_styles,

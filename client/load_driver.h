@@ -70,6 +70,13 @@ struct Options {
   // Sessions are spread round-robin over this many channels (each its own TCP
   // connection).
   int channels = 1;
+  // Crowd mode when > 1: the `sessions` are characters, this many to a
+  // stream (the last stream may have fewer). Each stream's first character is
+  // its own session; the others are added to it (AddCharacter), steered by
+  // character_id, and disconnect by RemoveCharacter. Streams, not characters,
+  // are spread over the channels. The server's --max_characters_per_stream
+  // bounds it (16 by default).
+  int characters_per_stream = 1;
   // Whole run, ramp included; at most kMaxDuration.
   absl::Duration duration = absl::Seconds(10);
   // Session k of N opens at ramp * k / N; must be shorter than `duration`.
@@ -83,7 +90,9 @@ struct Options {
   // Each style update's transition is drawn uniformly from [0, max_transition].
   absl::Duration max_transition = absl::Seconds(1);
   // This fraction of the sessions (rounded to nearest) cancels its call at a
-  // random time between 10% and 90% of its planned life.
+  // random time between 10% and 90% of its planned life. In crowd mode, this
+  // fraction of the added characters is removed instead; a stream's own
+  // session stays.
   double disconnect_fraction = 0;
   uint64_t seed = 1;  // style vectors, timings and the sessions' rng seeds
   // When > 0: the server's pid, for CPU (/proc/PID/stat) and RSS
@@ -91,7 +100,7 @@ struct Options {
   int server_pid = 0;
   // Pause every session once its first frame has arrived and keep it open,
   // idle, until the end (to measure the memory of idle sessions); no style
-  // updates or disconnects then.
+  // updates or disconnects then. Not in crowd mode.
   bool pause_sessions = false;
   // At the end every live session is sent CLOSE; those still running after
   // this are cancelled.
@@ -144,8 +153,10 @@ struct Report {
   double fps = 0;
   int gibbs_iterations = 0;  // as requested (0: the model's default)
   int default_gibbs_iterations = 0;
-  int sessions = 0;
+  int sessions = 0;  // characters, in crowd mode
   int channels = 0;
+  int characters_per_stream = 1;
+  int streams = 0;  // calls: sessions / characters_per_stream, rounded up
   int styles_per_session = 0;
   double duration_seconds = 0;
   double ramp_seconds = 0;
@@ -157,8 +168,9 @@ struct Report {
   // Sessions.
   int sessions_opened = 0;   // calls started
   int sessions_started = 0;  // received at least one frame
-  int client_disconnects =
-      0;  // cancelled on purpose (their CANCELLED is not an error)
+  // Cancelled (or removed, in crowd mode) on purpose: their CANCELLED is not
+  // an error.
+  int client_disconnects = 0;
   int sessions_closed_ok = 0;  // ended with OK (CLOSE at the end, frame limit)
   int sessions_cancelled_at_end = 0;  // still running end_grace after CLOSE
   // Every other final status, by gRPC code name ("UNAVAILABLE": 2), and the

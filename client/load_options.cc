@@ -115,6 +115,18 @@ absl::Status Validate(const Options& o) {
     return ConfigurationError("Options::channels", absl::StrCat(o.channels),
                               absl::StrCat("in [1, ", kMaxChannels, "]"));
   }
+  if (o.characters_per_stream < 1 || o.characters_per_stream > kMaxSessions) {
+    return ConfigurationError(
+        "Options::characters_per_stream", absl::StrCat(o.characters_per_stream),
+        absl::StrCat("in [1, ", kMaxSessions, "] (1: one session a stream)"));
+  }
+  if (o.characters_per_stream > 1 && o.pause_sessions) {
+    return ConfigurationError(
+        "Options::pause_sessions", "true",
+        absl::StrCat(
+            "false with characters_per_stream = ", o.characters_per_stream,
+            " (a crowd's characters cannot be paused one by one)"));
+  }
   if (o.duration <= absl::ZeroDuration() || o.duration > kMaxDuration) {
     return ConfigurationError(
         "Options::duration", Seconds(o.duration),

@@ -37,6 +37,8 @@ Json ReportJson(const Report& r) {
             {"default_gibbs_iterations", r.default_gibbs_iterations},
             {"sessions", r.sessions},
             {"channels", r.channels},
+            {"characters_per_stream", r.characters_per_stream},
+            {"streams", r.streams},
             {"styles_per_session", r.styles_per_session},
             {"duration_seconds", r.duration_seconds},
             {"ramp_seconds", r.ramp_seconds},
@@ -105,11 +107,18 @@ std::string SummaryLine(const char* name, const Summary& s) {
 
 std::string FormatReport(const Report& r) {
   std::string out;
+  const std::string what =
+      r.characters_per_stream > 1
+          ? absl::StrFormat(
+                "%d character(s) on %d stream(s) (up to %d a "
+                "stream)",
+                r.sessions, r.streams, r.characters_per_stream)
+          : absl::StrFormat("%d session(s)", r.sessions);
   absl::StrAppendFormat(
       &out,
-      "stylemotion-loadtest: %d session(s) on %d channel(s) to %s, %.1f s "
+      "stylemotion-loadtest: %s on %d channel(s) to %s, %.1f s "
       "(ramp %.1f s)%s\n",
-      r.sessions, r.channels, r.server, r.duration_seconds, r.ramp_seconds,
+      what, r.channels, r.server, r.duration_seconds, r.ramp_seconds,
       r.paused ? ", paused after the first frame" : "");
   absl::StrAppendFormat(
       &out,
@@ -194,9 +203,13 @@ std::string ReportToJson(const Report& report) {
 std::string FormatProbe(int probe, const Report& r, bool passed,
                         const std::string& reason) {
   std::string line = absl::StrFormat(
-      "probe %d: N=%d %s  lateness p50/p95/p99/max client %s/%s/%s/%s ms, "
+      "probe %d: N=%d%s %s  lateness p50/p95/p99/max client %s/%s/%s/%s ms, "
       "server p99 %s ms; frames %d/%d, held back %d, errors %d",
-      probe, r.sessions, passed ? "PASS" : "FAIL", Ms(r.client_lateness.p50),
+      probe, r.sessions,
+      r.characters_per_stream > 1
+          ? absl::StrFormat(" (%d stream(s))", r.streams)
+          : std::string(),
+      passed ? "PASS" : "FAIL", Ms(r.client_lateness.p50),
       Ms(r.client_lateness.p95), Ms(r.client_lateness.p99),
       Ms(r.client_lateness.max), Ms(r.server_lateness.p99), r.frames_delivered,
       r.frames_expected, r.frames_held_back, r.error_count());
@@ -222,11 +235,17 @@ std::string FormatCapacityReport(const CapacityReport& c, bool with_probes) {
                                 c.probes[i].passed, c.probes[i].reason),
                     "\n");
   }
+  const int per_stream =
+      c.probes.empty() ? 1 : c.probes[0].report.characters_per_stream;
+  const std::string unit =
+      per_stream > 1
+          ? absl::StrFormat("character(s), up to %d a stream,", per_stream)
+          : "session(s)";
   absl::StrAppendFormat(&out,
-                        "capacity: %d session(s) with p99 client lateness < "
+                        "capacity: %d %s with p99 client lateness < "
                         "%.1f ms and no errors (probes of %.0f s, cap %d)",
-                        c.capacity, c.target_seconds * 1e3, c.probe_seconds,
-                        c.max_sessions_cap);
+                        c.capacity, unit, c.target_seconds * 1e3,
+                        c.probe_seconds, c.max_sessions_cap);
   if (c.reached_cap)
     out += "; reached the cap, the real capacity may be higher";
   if (c.smallest_failing > 0) {

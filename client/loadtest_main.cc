@@ -11,6 +11,7 @@
 //       --probe_seconds=10 --styles_per_session=1 --json
 //   stylemotion-loadtest --sweep=8,16,24,32 --probe_seconds=10
 //       --plot_png=docs/img/lateness.png
+//   stylemotion-loadtest --find_capacity --characters_per_stream=16  # crowds
 //
 // Exit codes: 0 the run (or search) completed, 1 it could not run (server
 // unreachable, unknown model...), 2 bad arguments.
@@ -40,6 +41,10 @@ ABSL_FLAG(std::string, mode, "multipath",
           "interpolation mode: multipath or label");
 ABSL_FLAG(int, sessions, 4, "concurrent sessions");
 ABSL_FLAG(int, channels, 1, "gRPC channels (TCP connections), round-robin");
+ABSL_FLAG(int, characters_per_stream, 1,
+          "crowd mode when > 1: --sessions counts characters, this many "
+          "added to each stream (the server's --max_characters_per_stream "
+          "bounds it)");
 ABSL_FLAG(double, duration_seconds, 10,
           "length of the run, ramp included (at most 600)");
 ABSL_FLAG(double, ramp_seconds, 1,
@@ -144,6 +149,7 @@ int OptionsFromFlags(loadtest::Options* options_out) {
   options.mode = *mode;
   options.sessions = absl::GetFlag(FLAGS_sessions);
   options.channels = absl::GetFlag(FLAGS_channels);
+  options.characters_per_stream = absl::GetFlag(FLAGS_characters_per_stream);
   options.duration = absl::Seconds(absl::GetFlag(FLAGS_duration_seconds));
   options.ramp = absl::Seconds(absl::GetFlag(FLAGS_ramp_seconds));
   options.styles_per_session = absl::GetFlag(FLAGS_styles_per_session);

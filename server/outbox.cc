@@ -1,6 +1,8 @@
 #include "server/outbox.h"
 
 #include <algorithm>
+#include <iterator>
+#include <string>
 #include <utility>
 
 #include "server/monotonic_clock.h"
@@ -45,6 +47,33 @@ void Outbox::ShrinkFrameCapacity() {
                              frame_capacity_ - options_.frame_capacity);
 }
 
+namespace {
+
+// The crowd character a message is of ("": the stream's own session).
+const std::string& CharacterOf(const v1::SessionResponse& message) {
+  if (message.has_frame()) return message.frame().character_id();
+  if (message.has_event()) return message.event().character_id();
+  if (message.has_started()) return message.started().character_id();
+  static const std::string* const kOwn = new std::string();
+  return *kOwn;
+}
+
+}  // namespace
+
+std::deque<Outbox::Entry>::iterator Outbox::InsertionPoint(const Entry& entry) {
+  const std::string& character = CharacterOf(entry.message);
+  auto at = queue_.end();
+  while (at != queue_.begin()) {
+    const Entry& before = *std::prev(at);
+    const bool passable = before.hold &&
+                          CharacterOf(before.message) != character &&
+                          (!entry.due.has_value() || *entry.due < *before.due);
+    if (!passable) break;
+    --at;
+  }
+  return at;
+}
+
 void Outbox::NoteDepth() {
   high_water_ = std::max(high_water_, static_cast<int>(queue_.size()) +
                                           (write_in_flight_ ? 1 : 0));
@@ -58,8 +87,9 @@ bool Outbox::PushFrame(v1::SessionResponse message,
     if (finish_status_.has_value() || frames_queued_ >= frame_capacity_) {
       return false;
     }
-    queue_.push_back(Entry{std::move(message), due, hold && due.has_value(),
-                           style_received});
+    Entry entry{std::move(message), due, hold && due.has_value(),
+                style_received};
+    queue_.insert(InsertionPoint(entry), std::move(entry));
     ++frames_queued_;
     NoteDepth();
   }
@@ -75,8 +105,8 @@ bool Outbox::PushEvent(v1::SessionResponse message) {
       ++events_dropped_;
       return false;
     }
-    queue_.push_back(
-        Entry{std::move(message), std::nullopt, false, std::nullopt});
+    Entry entry{std::move(message), std::nullopt, false, std::nullopt};
+    queue_.insert(InsertionPoint(entry), std::move(entry));
     ++events_queued_;
     NoteDepth();
   }

@@ -10,6 +10,9 @@
 //    updated, ...) have a separate small budget; an event that finds it full
 //    is dropped and counted (frames carry the weights in effect, so nothing is
 //    lost that the frames do not also say).
+//  * Messages go out in the order queued, except that a crowd character's
+//    message may pass other characters' frames held for a later time
+//    (InsertionPoint).
 //  * At most one write is in flight. Decisions are made under the lock and
 //    StartWrite / Finish are called after releasing it.
 //  * Finish is called exactly once: after the queue drains (drain = true) or
@@ -116,6 +119,13 @@ class Outbox {
     bool hold = false;  // not before `due`
     std::optional<absl::Time> style_received;
   };
+  // Where a new entry goes: at the end, or before the held frames at the
+  // end that are of other crowd characters and due later than it (an event:
+  // before any such frames). So a character that joins a stream whose other
+  // characters have frames queued ahead is not held behind them; each
+  // character's own messages keep their order.
+  std::deque<Entry>::iterator InsertionPoint(const Entry& entry)
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // Starts the next write or the finish if one is due.
   void Pump() ABSL_LOCKS_EXCLUDED(mu_);
   void NoteDepth() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);

@@ -200,6 +200,13 @@ TEST(LoadTestOptions, EveryBoundNamesItsOption) {
             [](Options* o) { o->mode = v1::INTERPOLATION_MODE_UNSPECIFIED; }},
            {"sessions", [](Options* o) { o->sessions = 100000; }},
            {"channels", [](Options* o) { o->channels = 0; }},
+           {"characters_per_stream",
+            [](Options* o) { o->characters_per_stream = 0; }},
+           {"pause_sessions",
+            [](Options* o) {
+              o->characters_per_stream = 4;
+              o->pause_sessions = true;
+            }},
            {"duration", [](Options* o) { o->duration = absl::ZeroDuration(); }},
            {"ramp", [](Options* o) { o->ramp = absl::Seconds(-1); }},
            {"gibbs_iterations", [](Options* o) { o->gibbs_iterations = -1; }},
@@ -453,6 +460,71 @@ TEST_F(LoadTestServerTest, RunDeliversRealTimeFramesAndCountsDisconnects) {
   EXPECT_TRUE(j["client_lateness_seconds"]["p99"].is_number());
   EXPECT_TRUE(j["server_lateness_seconds"]["max"].is_number());
   EXPECT_EQ(j["client_disconnects"].get<double>(), 1);
+}
+
+// Crowd mode: 2 streams of 3 characters; half the 4 added characters are
+// removed mid-run (RemoveCharacter), every other one ends OK with its stream;
+// each character's frames are counted under its own id.
+TEST_F(LoadTestServerTest, CrowdModeRunsCharactersOnSharedStreams) {
+  ASSERT_NE(server_, nullptr);
+  Options options;
+  options.server = server_->address();
+  options.sessions = 6;
+  options.characters_per_stream = 3;
+  options.duration = absl::Seconds(3);
+  options.ramp = absl::Milliseconds(300);
+  options.gibbs_iterations = 10;
+  options.style_interval = absl::Seconds(1);
+  options.disconnect_fraction = 0.5;
+  absl::StatusOr<Report> report = loadtest::Run(options);
+  ASSERT_TRUE(report.ok()) << report.status();
+  const Report& r = *report;
+  SCOPED_TRACE(FormatReport(r));
+  EXPECT_EQ(r.streams, 2);
+  EXPECT_EQ(r.sessions_opened, 6);
+  EXPECT_EQ(r.sessions_started, 6);
+  EXPECT_EQ(r.client_disconnects, 2);
+  EXPECT_EQ(r.sessions_closed_ok, 4);
+  EXPECT_EQ(r.error_count(), 0);
+  EXPECT_EQ(r.frames_missing, 0);
+  EXPECT_EQ(r.time_to_first_frame.count, 6);
+  EXPECT_NEAR(static_cast<double>(r.frames_delivered),
+              static_cast<double>(r.frames_expected),
+              0.1 * static_cast<double>(r.frames_expected));
+  EXPECT_GT(r.style_updates_sent, 0);
+  EXPECT_EQ(r.style_update_failures, 0);
+  EXPECT_THAT(FormatReport(r), HasSubstr("6 character(s) on 2 stream(s)"));
+  Json j;
+  ASSERT_TRUE(ParseJson(ReportToJson(r), &j));
+  EXPECT_EQ(j["characters_per_stream"].get<double>(), 3);
+  EXPECT_EQ(j["streams"].get<double>(), 2);
+}
+
+// Beyond the server's --max_characters_per_stream (16) a character is
+// refused: the report counts its RESOURCE_EXHAUSTED, the others stream on.
+TEST_F(LoadTestServerTest, CrowdModeCountsRefusedCharacters) {
+  ASSERT_NE(server_, nullptr);
+  Options options;
+  options.server = server_->address();
+  options.sessions = 18;  // the stream's own session and 17 characters
+  options.characters_per_stream = 18;
+  options.duration = absl::Seconds(2);
+  options.ramp = absl::Milliseconds(200);
+  options.gibbs_iterations = 5;
+  options.style_interval = absl::ZeroDuration();
+  absl::StatusOr<Report> report = loadtest::Run(options);
+  ASSERT_TRUE(report.ok()) << report.status();
+  const Report& r = *report;
+  SCOPED_TRACE(FormatReport(r));
+  EXPECT_EQ(r.sessions_started, 17);
+  EXPECT_EQ(r.sessions_closed_ok, 17);
+  ASSERT_EQ(r.error_count(), 1);
+  EXPECT_EQ(r.errors.at("RESOURCE_EXHAUSTED"), 1);
+  EXPECT_THAT(r.error_examples.at("RESOURCE_EXHAUSTED"),
+              HasSubstr("max_characters_per_stream"));
+  std::string reason;
+  EXPECT_FALSE(MeetsLatencyTarget(r, &reason));
+  EXPECT_THAT(reason, HasSubstr("RESOURCE_EXHAUSTED x1"));
 }
 
 // A capacity search small enough for a test: up to 4 one-style sessions, 2 s

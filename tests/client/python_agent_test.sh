@@ -4,8 +4,9 @@
 # real server on a port the OS picks: three moods streamed in real time; a
 # course of waypoints walked with a mood change on the way, standing at the last
 # (and walking on past it with --walk_on); the asyncio API
-# (python_async_check.py). Also: an unknown style is a gRPC error (exit 3,
-# NOT_FOUND) and a malformed --mood or --waypoint a usage error (exit 2).
+# (python_async_check.py); crowds on one stream (python_crowd_check.py). Also:
+# an unknown style is a gRPC error (exit 3, NOT_FOUND) and a malformed --mood or
+# --waypoint a usage error (exit 2).
 #   python_agent_test.sh SERVER_BINARY MODELS_DIR SOURCE_DIR WORK_DIR
 # ($STYLEMOTION_MODELS_DIR, when set, replaces MODELS_DIR, as for the other tests.)
 set -euo pipefail
@@ -72,10 +73,20 @@ if [ "$code" != 0 ] || ! grep -q "async: arrived" "$work/async.out"; then
 else
   echo "ok   async"
 fi
+# Crowds: characters added, steered, removed and refused on one stream.
+code=0
+"$venv_python" "$(dirname "$0")/python_crowd_check.py" "127.0.0.1:$port" \
+  >"$work/crowd.out" 2>&1 || code=$?
+if [ "$code" != 0 ]; then
+  echo "FAIL crowd: exit $code, output:"; cat "$work/crowd.out"
+  failures=$((failures + 1))
+else
+  echo "ok   crowd"
+fi
 if "$venv_python" "$(dirname "$0")/python_schedule_check.py" >"$work/schedule.out" 2>&1; then
   echo "ok   schedule"
 else
   echo "FAIL schedule:"; cat "$work/schedule.out"; failures=$((failures + 1))
 fi
 cat "$work/moods.out" "$work/course.out"
-[ "$failures" = 0 ] && echo "7 passed, 0 failed"
+[ "$failures" = 0 ] && echo "8 passed, 0 failed"

@@ -1,6 +1,7 @@
 #include "server/outbox.h"
 
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "absl/time/clock.h"
@@ -194,6 +195,49 @@ TEST_F(OutboxTest, HeldFramesWaitForTheirDueTimeAndKeepOrder) {
   // A draining finish waits for the held frame too.
   outbox_.RequestFinish(absl::OkStatus(), /*drain=*/true);
   EXPECT_EQ(writer_.finishes, 0);
+}
+
+// Crowds: a character that joins while another has frames queued for later
+// ticks is not queued behind them: its start (an event) passes them, its
+// frames pass the other's frames due later; each character's own messages
+// keep their order. (One write stays in flight while the queue fills, so the
+// order of the writes that follow is the queue's.)
+TEST(OutboxHold, AJoiningCharacterPassesOtherCharactersLaterHeldFrames) {
+  FakeWriter writer;
+  Outbox outbox(Outbox::Options{8, 4, nullptr}, MonotonicNow());
+  outbox.Attach(&writer);
+  auto frame_of = [](const std::string& character, uint64_t index) {
+    v1::SessionResponse response = FrameMessage(index);
+    response.mutable_frame()->set_character_id(character);
+    return response;
+  };
+  const absl::Time base = MonotonicNow() - absl::Seconds(5);
+  const absl::Duration period = absl::Milliseconds(33);
+  ASSERT_TRUE(outbox.PushFrame(frame_of("", 0), base, true));  // in flight
+  for (uint64_t i = 1; i <= 3; ++i) {
+    ASSERT_TRUE(outbox.PushFrame(frame_of("a", i), base + period * i, true));
+  }
+  v1::SessionResponse started;
+  started.mutable_started()->set_character_id("b");
+  ASSERT_TRUE(outbox.PushEvent(started));
+  for (uint64_t i = 1; i <= 2; ++i) {
+    ASSERT_TRUE(outbox.PushFrame(frame_of("b", i), base + period * i, true));
+  }
+  ASSERT_TRUE(outbox.PushFrame(frame_of("a", 4), base + period * 4, true));
+
+  std::vector<std::string> order;
+  while (writer.writes_in_flight == 1) {
+    writer.writes_in_flight = 0;
+    outbox.OnWriteDone(true);
+  }
+  for (const v1::SessionResponse& m : writer.written) {
+    order.push_back(m.has_started() ? "started " + m.started().character_id()
+                                    : m.frame().character_id() +
+                                          std::to_string(m.frame().index()));
+  }
+  EXPECT_EQ(order, (std::vector<std::string>{"0", "started b", "a1", "b1", "a2",
+                                             "b2", "a3", "a4"}));
+  outbox.Detach();
 }
 
 TEST(OutboxHold, SendDueWritesAHeldFrameOnceItIsDue) {

@@ -9,6 +9,10 @@
             ...  # started, then frames and events
         session.set_style({"sadwalk": 1}, transition_seconds=1)
         session.set_goal(stylemotion.walk_along(1, 0, 0), at_frame=120)
+        # Crowds: more characters on the same stream, steered by id.
+        session.add_character("npc1", model_id="default_hfcrbm",
+                              style={"sadwalk": 1}, rng_seed=7)
+        session.set_style({"march": 1}, character_id="npc1")
 
 `stylemotion.aio.AsyncSession` is the same for asyncio. The protocol's messages
 are `stylemotion.v1.animation_pb2` (generated when the package is built).

@@ -10,8 +10,9 @@
 
 import grpc
 
-from stylemotion.session import (control_request, goal_request, open_request,
-                                 style_request)
+from stylemotion.session import (add_character_request, control_request,
+                                 goal_request, open_request,
+                                 remove_character_request, style_request)
 from stylemotion.v1 import animation_pb2 as pb
 from stylemotion.v1 import animation_pb2_grpc as pb_grpc
 
@@ -46,11 +47,19 @@ class AsyncSession:
             await self._call.write(self._open)
         await self._call.write(request)
 
-    async def set_style(self, weights, transition_seconds=0.0, at_frame=0):
-        await self._send(style_request(weights, transition_seconds, at_frame))
+    async def set_style(self, weights, transition_seconds=0.0, at_frame=0,
+                        character_id=""):
+        await self._send(style_request(weights, transition_seconds, at_frame,
+                                       character_id))
 
-    async def set_goal(self, goal, at_frame=0):
-        await self._send(goal_request(goal, at_frame))
+    async def set_goal(self, goal, at_frame=0, character_id=""):
+        await self._send(goal_request(goal, at_frame, character_id))
+
+    async def add_character(self, character_id, **open_fields):
+        await self._send(add_character_request(character_id, **open_fields))
+
+    async def remove_character(self, character_id):
+        await self._send(remove_character_request(character_id))
 
     async def close(self):
         await self._send(control_request(pb.Control.ACTION_CLOSE))

@@ -30,16 +30,30 @@ def open_request(model_id, style, mode=pb.INTERPOLATION_MODE_MULTI_PATH,
     return request
 
 
-def style_request(weights, transition_seconds=0.0, at_frame=0):
+def style_request(weights, transition_seconds=0.0, at_frame=0,
+                  character_id=""):
     update = pb.StyleUpdate(transition_seconds=transition_seconds,
-                            at_frame=at_frame)
+                            at_frame=at_frame, character_id=character_id)
     for name, weight in weights.items():
         update.style.add(style=name, weight=weight)
     return pb.SessionRequest(style=update)
 
 
-def goal_request(goal, at_frame=0):
-    return pb.SessionRequest(goal=pb.GoalUpdate(goal=goal, at_frame=at_frame))
+def goal_request(goal, at_frame=0, character_id=""):
+    return pb.SessionRequest(goal=pb.GoalUpdate(goal=goal, at_frame=at_frame,
+                                                character_id=character_id))
+
+
+def add_character_request(character_id, **open_fields):
+    """Crowds: another character on the stream, with open_request(**fields)
+    (its own model, style, seed, goal; the stream's pacing)."""
+    return pb.SessionRequest(add_character=pb.AddCharacter(
+        character_id=character_id, open=open_request(**open_fields)))
+
+
+def remove_character_request(character_id):
+    return pb.SessionRequest(remove_character=pb.RemoveCharacter(
+        character_id=character_id))
 
 
 def control_request(action):
@@ -73,17 +87,30 @@ class Session:
                 return
             yield request
 
-    def set_style(self, weights, transition_seconds=0.0, at_frame=0):
+    def set_style(self, weights, transition_seconds=0.0, at_frame=0,
+                  character_id=""):
         """New style weights ({style: weight}), ramped over transition_seconds,
         from the next frame generated or, with at_frame > 0, from exactly that
-        frame (the update waits in the session until then)."""
-        self._send(style_request(weights, transition_seconds, at_frame))
+        frame (the update waits in the session until then). `character_id`:
+        a crowd character's ("" the stream's own session)."""
+        self._send(style_request(weights, transition_seconds, at_frame,
+                                 character_id))
 
-    def set_goal(self, goal, at_frame=0):
+    def set_goal(self, goal, at_frame=0, character_id=""):
         """A locomotion goal (stylemotion.walk_to, walk_along, walk_on), timed
         like set_style. KIND_GOAL_ACCEPTED, then KIND_GOAL_ARRIVED for a
         point; KIND_GOAL_REJECTED for a bad goal (the session goes on)."""
-        self._send(goal_request(goal, at_frame))
+        self._send(goal_request(goal, at_frame, character_id))
+
+    def add_character(self, character_id, **open_fields):
+        """Crowds: another character on this stream, a session of its own
+        (open_request(**open_fields)). Its `started`, frames and events carry
+        its character_id; a refusal is a KIND_CHARACTER_REJECTED event."""
+        self._send(add_character_request(character_id, **open_fields))
+
+    def remove_character(self, character_id):
+        """Ends a character (KIND_CHARACTER_ENDED); the stream goes on."""
+        self._send(remove_character_request(character_id))
 
     def pause(self):
         self._send(control_request(pb.Control.ACTION_PAUSE))

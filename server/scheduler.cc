@@ -329,6 +329,7 @@ void Scheduler::RejectCharacter(OpenCommand& command, const absl::Status& why) {
   FillEvent(notice, response.mutable_event());
   response.mutable_event()->set_character_id(command.config.character_id);
   command.outbox->PushEvent(std::move(response));
+  if (command.config.on_character_end) command.config.on_character_end();
   LogWarning("character ", command.id, " rejected: ", why.ToString());
   if (why.code() == absl::StatusCode::kResourceExhausted) {
     absl::MutexLock lock(&stats_mu_);
@@ -587,6 +588,7 @@ void Scheduler::Release(SessionMap::iterator it, const absl::Status& status,
     response.mutable_event()->set_character_id(character);
     outbox.PushEvent(std::move(response));
     outbox.ShrinkFrameCapacity();
+    if (session.config().on_character_end) session.config().on_character_end();
   }
   NoteOutboxDepth(outbox.high_water());
   {

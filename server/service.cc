@@ -38,7 +38,7 @@ class SessionReactor final
         max_gibbs_iterations_(max_gibbs_iterations),
         id_(scheduler.NewSessionId()),
         outbox_(std::make_shared<Outbox>(outbox_options, MonotonicNow())),
-        characters_(max_characters) {
+        characters_(std::make_shared<StreamCharacters>(max_characters)) {
     outbox_->Attach(this);
     scheduler_.AwaitOpen(id_, outbox_);
     StartRead(&request_bytes_);
@@ -138,15 +138,20 @@ class SessionReactor final
               "SessionRequest "
               "must be `open`");
         }
+        // A character that ended a moment ago is not the stream's error:
+        // the client is told by event and the stream goes on.
         const std::string& character = request_.style().character_id();
-        const CharacterEntry* entry = characters_.Find(character);
-        if (!character.empty() && entry == nullptr) {
-          return absl::InvalidArgumentError(
-              absl::StrCat("style.character_id '", character,
-                           "' is not a character of this stream"));
+        const std::optional<CharacterEntry> entry =
+            characters_->Find(character);
+        if (!character.empty() && !entry.has_value()) {
+          RefuseCharacterRequest(character,
+                                 absl::NotFoundError(absl::StrCat(
+                                     "style.character_id '", character,
+                                     "' is not a character of this stream")));
+          return absl::OkStatus();
         }
         absl::StatusOr<StyleChange> change = StyleChangeFromProto(
-            request_.style(), entry != nullptr ? *entry->model : *model_);
+            request_.style(), entry.has_value() ? *entry->model : *model_);
         if (!change.ok()) return change.status();
         change->received = MonotonicNow();
         scheduler_.UpdateStyle(SessionOf(character), *std::move(change));
@@ -160,8 +165,9 @@ class SessionReactor final
         }
         // A bad goal is told to the client as an event; the session goes on.
         const std::string& character = request_.goal().character_id();
-        const CharacterEntry* entry = characters_.Find(character);
-        if (!character.empty() && entry == nullptr) {
+        const std::optional<CharacterEntry> entry =
+            characters_->Find(character);
+        if (!character.empty() && !entry.has_value()) {
           scheduler_.UpdateGoal(
               id_, absl::NotFoundError(
                        absl::StrCat("goal.character_id '", character,
@@ -170,7 +176,7 @@ class SessionReactor final
         }
         scheduler_.UpdateGoal(
             SessionOf(character),
-            entry != nullptr
+            entry.has_value()
                 ? GoalChangeFromProto(request_.goal(), entry->coordinates,
                                       entry->goal_ability)
                 : GoalChangeFromProto(request_.goal(), coordinates_,
@@ -214,8 +220,8 @@ class SessionReactor final
     if (request_.has_add_character()) {
       character = request_.add_character().character_id();
       absl::StatusOr<SessionConfig> config =
-          characters_.Add(request_.add_character(), *service_.models(),
-                          max_gibbs_iterations_, pacing_);
+          characters_->Add(request_.add_character(), *service_.models(),
+                           max_gibbs_iterations_, pacing_);
       if (config.ok()) {
         scheduler_.AddCharacter(id_, outbox_, *std::move(config));
         return;
@@ -223,12 +229,18 @@ class SessionReactor final
       refused = config.status();
     } else {
       character = request_.remove_character().character_id();
-      refused = characters_.Remove(character);
+      refused = characters_->Remove(character);
       if (refused.ok()) {
         scheduler_.Cancel(SessionOf(character), "removed by the client");
         return;
       }
     }
+    RefuseCharacterRequest(character, refused);
+  }
+
+  // A KIND_CHARACTER_REJECTED event for a request about `character`.
+  void RefuseCharacterRequest(const std::string& character,
+                              const absl::Status& refused) {
     SessionNotice notice;
     notice.kind = SessionNotice::Kind::kCharacterRejected;
     notice.message = absl::StrCat(absl::StatusCodeToString(refused.code()),
@@ -268,7 +280,8 @@ class SessionReactor final
   CoordinateSystem coordinates_ = CoordinateSystem::kNative;
   GoalAbility goal_ability_;
   Pacing pacing_ = Pacing::kRealTime;  // the stream's, which characters take
-  StreamCharacters characters_;
+  // Shared, weakly, with the characters' end callbacks the scheduler calls.
+  std::shared_ptr<StreamCharacters> characters_;
   // The write in flight; written by whichever thread starts a write, one at a
   // time (the outbox's lock orders them).
   grpc::ByteBuffer response_bytes_;

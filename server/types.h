@@ -6,6 +6,7 @@
 #define STYLEMOTION_SERVER_TYPES_H_
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -71,6 +72,9 @@ struct SessionConfig {
   // frames, events and start carry this id, and its end does not end the
   // stream. Empty: the stream's own session.
   std::string character_id;
+  // Crowds: called once by the scheduler when the character is refused or its
+  // session ends, so its stream forgets it (its id and its slot free again).
+  std::function<void()> on_character_end;
 };
 
 // A validated StyleUpdate: a dense weight vector over the model's styles,

@@ -3,6 +3,7 @@
 // timed style change), produce frame for frame, bit for bit, what their own
 // sessions produce; their frames, starts and ends carry their ids; bad and
 // excess characters are refused by event while the stream goes on.
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -128,7 +129,7 @@ TEST_F(CrowdSessionTest, AStreamHoldsAtMostItsLimitOfCharacters) {
   for (int k = 0; k < 17; ++k) {  // the server's default limit is 16
     ASSERT_TRUE((*stream)
                     ->AddCharacter(absl::StrCat("npc", k),
-                                   Character({{"sadwalk", 1.0f}}, k, 5))
+                                   Character({{"sadwalk", 1.0f}}, k, 60))
                     .ok());
   }
   ASSERT_TRUE((*stream)->RemoveCharacter("nobody").ok());
@@ -203,6 +204,98 @@ TEST(CrowdLimits, ACancelledStreamFreesItsCharacters) {
   std::unique_ptr<LiveSession> second = fill(&rejected);
   for (const v1::SessionEvent& e : rejected) ADD_FAILURE() << e.message();
   second->Cancel();
+}
+
+// The events and character starts of `stream` until `done` says so (or 10 s).
+void ReadUntil(LiveSession& stream, std::vector<v1::SessionEvent>* events,
+               std::vector<v1::SessionStarted>* starts,
+               const std::function<bool()>& done) {
+  const absl::Time end = absl::Now() + absl::Seconds(10);
+  v1::Frame frame;
+  while (absl::Now() < end && !done()) {
+    stream.NextFrame(&frame, absl::Milliseconds(20));
+    for (v1::SessionEvent& e : stream.TakeEvents()) events->push_back(e);
+    for (v1::SessionStarted& s : stream.TakeCharacterStarts())
+      starts->push_back(s);
+  }
+}
+
+bool Has(const std::vector<v1::SessionEvent>& events,
+         v1::SessionEvent::Kind kind, const std::string& character) {
+  for (const v1::SessionEvent& e : events) {
+    if (e.kind() == kind && e.character_id() == character) return true;
+  }
+  return false;
+}
+
+// A character that ended (its frame limit) or was refused by the server's
+// --max_sessions leaves its id and its slot free: the stream can add it
+// again. An update for it in between is refused by event; the stream goes on.
+TEST(CrowdLimits, AnEndedOrRefusedCharacterCanBeAddedAgain) {
+  std::unique_ptr<testing::ServerProcess> server =
+      testing::ServerProcess::Start({"--max_sessions=2"});
+  ASSERT_NE(server, nullptr);
+  StyleMotionClient client(server->address());
+  LiveSession::Options own = Character({{"march", 1.0f}}, 3, 0);
+  own.pacing = v1::PACING_REAL_TIME;
+  auto stream = client.OpenSession(own);
+  ASSERT_TRUE(stream.ok()) << stream.status();
+  ASSERT_TRUE((*stream)->WaitStarted(absl::Seconds(20)).ok());
+  std::vector<v1::SessionEvent> events;
+  std::vector<v1::SessionStarted> starts;
+
+  // "a" takes the server's second slot for 10 frames; "b" finds it full.
+  ASSERT_TRUE(
+      (*stream)->AddCharacter("a", Character({{"sadwalk", 1.0f}}, 5, 10)).ok());
+  ASSERT_TRUE(
+      (*stream)->AddCharacter("b", Character({{"sadwalk", 1.0f}}, 6, 0)).ok());
+  ReadUntil(**stream, &events, &starts, [&] {
+    return Has(events, v1::SessionEvent::KIND_CHARACTER_ENDED, "a") &&
+           Has(events, v1::SessionEvent::KIND_CHARACTER_REJECTED, "b");
+  });
+  ASSERT_TRUE(Has(events, v1::SessionEvent::KIND_CHARACTER_ENDED, "a"));
+  ASSERT_TRUE(Has(events, v1::SessionEvent::KIND_CHARACTER_REJECTED, "b"));
+  for (const v1::SessionEvent& e : events) {
+    if (e.character_id() == "b") {
+      EXPECT_THAT(e.message(), HasSubstr("RESOURCE_EXHAUSTED"));
+    }
+  }
+
+  // An update for the ended "a": refused by event, the stream goes on.
+  events.clear();
+  ASSERT_TRUE((*stream)
+                  ->SetStyle({{"march", 1.0f}}, absl::ZeroDuration(), 0, "a")
+                  .ok());
+  ReadUntil(**stream, &events, &starts, [&] {
+    return Has(events, v1::SessionEvent::KIND_CHARACTER_REJECTED, "a");
+  });
+  ASSERT_TRUE(Has(events, v1::SessionEvent::KIND_CHARACTER_REJECTED, "a"));
+  EXPECT_THAT(events.back().message(),
+              HasSubstr("NOT_FOUND: style.character_id 'a' is not a "
+                        "character of this stream"));
+
+  // Both ids are free again, and the slot "a" held: "b" starts now.
+  events.clear();
+  starts.clear();
+  ASSERT_TRUE(
+      (*stream)->AddCharacter("b", Character({{"sadwalk", 1.0f}}, 6, 0)).ok());
+  ReadUntil(**stream, &events, &starts, [&] { return !starts.empty(); });
+  ASSERT_EQ(starts.size(), 1u);
+  EXPECT_EQ(starts[0].character_id(), "b");
+  ASSERT_TRUE((*stream)->RemoveCharacter("b").ok());
+  ReadUntil(**stream, &events, &starts, [&] {
+    return Has(events, v1::SessionEvent::KIND_CHARACTER_ENDED, "b");
+  });
+  ASSERT_TRUE(
+      (*stream)->AddCharacter("a", Character({{"sadwalk", 1.0f}}, 5, 10)).ok());
+  ReadUntil(**stream, &events, &starts, [&] { return starts.size() == 2; });
+  ASSERT_EQ(starts.size(), 2u);
+  EXPECT_EQ(starts[1].character_id(), "a");
+  for (const v1::SessionEvent& e : events) {
+    EXPECT_NE(e.kind(), v1::SessionEvent::KIND_CHARACTER_REJECTED)
+        << e.character_id() << ": " << e.message();
+  }
+  (*stream)->Cancel();
 }
 
 }  // namespace

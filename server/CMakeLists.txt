@@ -9,6 +9,7 @@ add_library(stylemotion_server_lib
   monotonic_clock.cc
   frame_pacer.cc
   latency_histogram.cc
+  memory_trimmer.cc
   metrics.cc
   metrics_http.cc
   outbox.cc

@@ -70,6 +70,18 @@ ABSL_FLAG(int, max_characters_per_stream, 16,
           "most characters one Session stream may add (add_character; each "
           "also counts against --max_sessions); more get "
           "KIND_CHARACTER_REJECTED");
+ABSL_FLAG(int, max_streams, 512,
+          "Session streams at once, opened or not; more are refused with "
+          "RESOURCE_EXHAUSTED at once");
+ABSL_FLAG(double, open_timeout_seconds, 5,
+          "end a Session stream (DEADLINE_EXCEEDED) that sends no `open` "
+          "within this long");
+ABSL_FLAG(int, max_streams_per_connection, 256,
+          "concurrent streams one connection may have (HTTP/2 "
+          "SETTINGS_MAX_CONCURRENT_STREAMS)");
+ABSL_FLAG(int64_t, memory_quota_mb, 128,
+          "memory gRPC may use for all connections and calls (its resource "
+          "quota); beyond it reads stall and calls fail");
 ABSL_FLAG(double, keepalive_seconds, 30,
           "ping a connection that has been quiet this long (HTTP/2 keepalive)");
 ABSL_FLAG(double, keepalive_timeout_seconds, 10,
@@ -112,6 +124,11 @@ int Run() {
       absl::GetFlag(FLAGS_max_session_gibbs_iterations);
   options.max_characters_per_stream =
       absl::GetFlag(FLAGS_max_characters_per_stream);
+  options.max_streams = absl::GetFlag(FLAGS_max_streams);
+  options.open_timeout_seconds = absl::GetFlag(FLAGS_open_timeout_seconds);
+  options.max_streams_per_connection =
+      absl::GetFlag(FLAGS_max_streams_per_connection);
+  options.memory_quota_mb = absl::GetFlag(FLAGS_memory_quota_mb);
   options.keepalive_seconds = absl::GetFlag(FLAGS_keepalive_seconds);
   options.keepalive_timeout_seconds =
       absl::GetFlag(FLAGS_keepalive_timeout_seconds);

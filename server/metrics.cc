@@ -59,6 +59,12 @@ std::string ToPrometheusText(const ServerMetrics& m) {
          "sessions holding a slot", int64_t{s.active_sessions});
   Append(&out, "stylemotion_sessions_max", "gauge",
          "the session limit (--max_sessions)", int64_t{m.max_sessions});
+  Append(&out, "stylemotion_session_streams_open", "gauge",
+         "Session streams open, opened or not", int64_t{m.streams_open});
+  Append(&out, "stylemotion_session_streams_max", "gauge",
+         "the stream limit (--max_streams)", int64_t{m.max_streams});
+  Append(&out, "stylemotion_session_streams_refused_total", "counter",
+         "Session streams refused at --max_streams", m.streams_refused);
   Append(&out, "stylemotion_sessions_admitted_total", "counter",
          "sessions given a slot", s.sessions_admitted);
   Append(&out, "stylemotion_sessions_refused_total", "counter",
@@ -102,6 +108,10 @@ std::string ToPrometheusText(const ServerMetrics& m) {
          "model reloads that kept the hosted models: the models_dir was gone "
          "or held nothing loadable",
          m.reloads_failed);
+  Append(&out, "stylemotion_model_files_failed_total", "counter",
+         "model files a reload skipped or kept the previous version of: the "
+         "file did not load",
+         m.model_files_failed);
   Append(&out, "stylemotion_tls_reloads_ok_total", "counter",
          "TLS reloads (SIGHUP) whose files passed the checks and serve new "
          "handshakes",

@@ -22,6 +22,13 @@ struct ServerMetrics {
   int models_hosted = 0;
   int64_t reloads_ok = 0;      // model reloads (SIGHUP) that replaced the set
   int64_t reloads_failed = 0;  // that kept it (the directory was unusable)
+  // Model files a reload skipped or kept the old version of (a file that
+  // does not load, in a reload that otherwise succeeded).
+  int64_t model_files_failed = 0;
+  // Session streams open now, opened or not, and refused at --max_streams.
+  int streams_open = 0;
+  int max_streams = 0;
+  int64_t streams_refused = 0;
   // TLS reloads (SIGHUP) that took the files, and that kept the ones in use
   // (a file failed its checks); both 0 for a plaintext server.
   int64_t tls_reloads_ok = 0;

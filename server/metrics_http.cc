@@ -10,6 +10,12 @@
 #include "absl/strings/str_cat.h"
 
 namespace stylemotion::server {
+namespace {
+
+constexpr int kMetricsWorkers = 32;
+constexpr int kMetricsSocketTimeoutSeconds = 2;
+
+}  // namespace
 
 MetricsHttpServer::MetricsHttpServer()
     : http_(std::make_unique<httplib::Server>()) {}
@@ -33,6 +39,15 @@ absl::StatusOr<std::unique_ptr<MetricsHttpServer>> MetricsHttpServer::Start(
     int yes = 1;
     setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
   });
+  // Sockets that connect and send nothing (or half a request) hold a worker
+  // each for at most the timeouts; with 32 workers a scrape still gets one
+  // while up to 31 such sockets dangle (metrics_exposition_test).
+  server->http_->new_task_queue = [] {
+    return new httplib::ThreadPool(kMetricsWorkers);
+  };
+  server->http_->set_read_timeout(kMetricsSocketTimeoutSeconds);
+  server->http_->set_write_timeout(kMetricsSocketTimeoutSeconds);
+  server->http_->set_keep_alive_timeout(kMetricsSocketTimeoutSeconds);
   server->http_->Get("/metrics", [body = std::move(body)](
                                      const httplib::Request&,
                                      httplib::Response& response) {

@@ -10,6 +10,7 @@
 #include "common/log.h"
 #include "server/conversions.h"
 #include "server/crowd.h"
+#include "server/session_log.h"
 
 namespace stylemotion::server {
 namespace {
@@ -70,7 +71,7 @@ void Scheduler::Stop() {
   std::deque<Command> left;
   {
     absl::MutexLock lock(&mu_);
-    left.swap(commands_);
+    left = TakeCommandsLocked().commands;
     stopped_ = true;
   }
   for (Command& command : left) {
@@ -88,7 +89,7 @@ void Scheduler::AwaitOpen(const std::string& id,
   {
     absl::MutexLock lock(&mu_);
     if (!stopping_) {
-      commands_.push_back(AwaitOpenCommand{id, outbox});
+      PushLocked(AwaitOpenCommand{id, outbox});
       work_.Notify();
       return;
     }
@@ -103,8 +104,31 @@ std::string Scheduler::NewSessionId() {
 
 void Scheduler::Post(Command command) {
   absl::MutexLock lock(&mu_);
-  commands_.push_back(std::move(command));
+  PushLocked(std::move(command));
   work_.Notify();
+}
+
+void Scheduler::PushLocked(Command command) {
+  commands_.push_back(std::move(command));
+  ++commands_posted_;
+}
+
+Scheduler::TakenCommands Scheduler::TakeCommandsLocked() {
+  TakenCommands taken;
+  taken.cancels.swap(cancels_);
+  uint64_t index = commands_taken_;
+  for (Command& command : commands_) {
+    const std::string& id = std::visit(
+        [](const auto& c) -> const std::string& { return c.id; }, command);
+    auto mark = cancel_marks_.find(id);
+    const bool moot = mark != cancel_marks_.end() && index < mark->second;
+    if (!moot) taken.commands.push_back(std::move(command));
+    ++index;
+  }
+  commands_.clear();
+  commands_taken_ = commands_posted_;
+  cancel_marks_.clear();
+  return taken;
 }
 
 void Scheduler::Open(const std::string& id, std::shared_ptr<Outbox> outbox,
@@ -112,7 +136,7 @@ void Scheduler::Open(const std::string& id, std::shared_ptr<Outbox> outbox,
   {
     absl::MutexLock lock(&mu_);
     if (!stopping_) {
-      commands_.push_back(OpenCommand{id, outbox, std::move(config), ""});
+      PushLocked(OpenCommand{id, outbox, std::move(config), ""});
       work_.Notify();
       return;
     }
@@ -149,15 +173,8 @@ void Scheduler::Cancel(const std::string& id, std::string reason) {
   absl::MutexLock lock(&mu_);
   // Pending commands of a cancelled session are moot; an open among them must
   // not admit it after the cancel.
-  commands_.erase(
-      std::remove_if(commands_.begin(), commands_.end(),
-                     [&id](const Command& command) {
-                       return std::visit(
-                           [&id](const auto& c) { return c.id == id; },
-                           command);
-                     }),
-      commands_.end());
-  commands_.push_front(CancelCommand{id, std::move(reason)});
+  cancel_marks_[id] = commands_posted_;
+  cancels_.push_back(CancelCommand{id, std::move(reason)});
   work_.Notify();
 }
 
@@ -202,7 +219,7 @@ void Scheduler::Loop() {
   bool run_now = false;
   absl::Time deadline = absl::InfiniteFuture();
   while (true) {
-    std::deque<Command> commands;
+    TakenCommands taken;
     bool stopping = false;
     bool timed_out = false;
     {
@@ -217,7 +234,7 @@ void Scheduler::Loop() {
           timed_out = true;
         }
       }
-      commands.swap(commands_);
+      taken = TakeCommandsLocked();
       stopping = stopping_;
       woken_ = false;
     }
@@ -230,6 +247,7 @@ void Scheduler::Loop() {
             std::max(stats_.max_wake_lateness, now - deadline);
       }
     }
+    std::deque<Command>& commands = taken.commands;
     if (stopping) {
       for (Command& command : commands) {
         if (auto* open = std::get_if<OpenCommand>(&command)) {
@@ -247,6 +265,7 @@ void Scheduler::Loop() {
       }
       return;
     }
+    for (CancelCommand& cancel : taken.cancels) Handle(cancel, now);
     for (Command& command : commands) {
       std::visit([this, now](auto& c) { Handle(c, now); }, command);
     }
@@ -297,8 +316,8 @@ void Scheduler::Handle(OpenCommand& command, absl::Time now) {
       absl::MutexLock lock(&stats_mu_);
       ++stats_.sessions_refused;
     }
-    LogWarning("session ", command.id, " refused: at the limit of ",
-               options_.max_sessions, " sessions");
+    LogSessionWarning("session ", command.id, " refused: at the limit of ",
+                      options_.max_sessions, " sessions");
     return;
   }
   SessionConfig& config = command.config;
@@ -313,8 +332,8 @@ void Scheduler::Handle(OpenCommand& command, absl::Time now) {
   if (!session.ok()) {
     if (character) return RejectCharacter(command, session.status());
     outbox.RequestFinish(session.status(), false);
-    LogWarning("session ", command.id,
-               " rejected: ", session.status().ToString());
+    LogSessionWarning("session ", command.id,
+                      " rejected: ", session.status().ToString());
     return;
   }
   Admit(command, *std::move(session), frame_limit);
@@ -330,7 +349,7 @@ void Scheduler::RejectCharacter(OpenCommand& command, const absl::Status& why) {
   response.mutable_event()->set_character_id(command.config.character_id);
   command.outbox->PushEvent(std::move(response));
   if (command.config.on_character_end) command.config.on_character_end();
-  LogWarning("character ", command.id, " rejected: ", why.ToString());
+  LogSessionWarning("character ", command.id, " rejected: ", why.ToString());
   if (why.code() == absl::StatusCode::kResourceExhausted) {
     absl::MutexLock lock(&stats_mu_);
     ++stats_.sessions_refused;
@@ -344,12 +363,12 @@ void Scheduler::Admit(OpenCommand& command, std::unique_ptr<Session> session,
   if (!command.stream_id.empty()) outbox.GrowFrameCapacity();
   if (s.pacing() == Pacing::kAsFastAsRead) outbox.SetOnRoom([this] { Wake(); });
   s.SendStarted();
-  LogInfo("session ", command.id, " opened: model=", s.config().model_id,
-          " mode=", InterpolationModeToString(s.config().generator.mode),
-          " pacing=", PacingToString(s.pacing()), " coordinates=",
-          CoordinateSystemToString(s.config().frame.coordinates),
-          " frame_limit=", frame_limit,
-          " rng_seed=", s.config().generator.rng_seed);
+  LogSessionInfo("session ", command.id, " opened: model=", s.config().model_id,
+                 " mode=", InterpolationModeToString(s.config().generator.mode),
+                 " pacing=", PacingToString(s.pacing()), " coordinates=",
+                 CoordinateSystemToString(s.config().frame.coordinates),
+                 " frame_limit=", frame_limit,
+                 " rng_seed=", s.config().generator.rng_seed);
   sessions_.emplace(command.id, std::move(session));
   active_sessions_.store(static_cast<int>(sessions_.size()));
   absl::MutexLock lock(&stats_mu_);
@@ -528,11 +547,11 @@ void Scheduler::CheckIdle(absl::Time now) {
     Outbox& outbox = *it->second;
     if (outbox.finish_requested()) {
       it = awaiting_open_.erase(it);
-    } else if (now - outbox.last_activity() > options_.idle_timeout) {
+    } else if (now - outbox.last_activity() > options_.open_timeout) {
       outbox.RequestFinish(
           absl::DeadlineExceededError(absl::StrCat(
-              "no `open` within ", absl::FormatDuration(options_.idle_timeout),
-              " (--idle_timeout_seconds) of the stream's "
+              "no `open` within ", absl::FormatDuration(options_.open_timeout),
+              " (--open_timeout_seconds) of the stream's "
               "start; the first SessionRequest must be "
               "`open`")),
           false);
@@ -596,8 +615,8 @@ void Scheduler::Release(SessionMap::iterator it, const absl::Status& status,
     stats_.events_dropped += outbox.events_dropped();
     stats_.frames_held_back += static_cast<int64_t>(session.frames_held_back());
   }
-  LogInfo("session ", session.id(), " ended (", how, ", ", CodeName(status),
-          "): ", session.Summary(now));
+  LogSessionInfo("session ", session.id(), " ended (", how, ", ",
+                 CodeName(status), "): ", session.Summary(now));
   // Held past the erase: a session that never stepped has no stepper keeping
   // its model alive.
   const std::shared_ptr<const StyleModel> model = session.config().model;

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "absl/base/thread_annotations.h"
+#include "absl/container/flat_hash_map.h"
 #include "absl/status/status.h"
 #include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
@@ -41,6 +42,8 @@ struct SchedulerOptions {
   int max_sessions = 64;
   uint64_t max_frames_per_session = 30 * 3600;  // an hour at 30 fps
   absl::Duration idle_timeout = absl::Seconds(60);
+  // A stream that sends no `open` this long after it started is ended.
+  absl::Duration open_timeout = absl::Seconds(5);
   absl::Duration tick =
       absl::Seconds(1.0 / 30);  // grid for real-time schedules
   int generation_threads = 1;   // shards per model and tick, >= 1
@@ -167,9 +170,17 @@ class Scheduler {
   using SessionMap = std::map<std::string, std::unique_ptr<Session>>;
 
   void Post(Command command) ABSL_LOCKS_EXCLUDED(mu_);
+  void PushLocked(Command command) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   bool HasWork() const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
-    return !commands_.empty() || stopping_ || woken_;
+    return !commands_.empty() || !cancels_.empty() || stopping_ || woken_;
   }
+  // The commands a pass takes: the cancels, then the others that no cancel
+  // made moot.
+  struct TakenCommands {
+    std::vector<CancelCommand> cancels;
+    std::deque<Command> commands;
+  };
+  TakenCommands TakeCommandsLocked() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   void Loop();
   // Loop-thread helpers.
   void Handle(AwaitOpenCommand& command, absl::Time now);
@@ -215,6 +226,14 @@ class Scheduler {
   mutable absl::Mutex mu_;
   MonotonicCondVar work_;  // notified whenever HasWork() may have turned true
   std::deque<Command> commands_ ABSL_GUARDED_BY(mu_);
+  // Cancels, handled before the commands of their pass. A cancel makes its
+  // session's commands posted before it moot: cancel_marks_[id] is how many
+  // commands had been posted then. (Marks, not a scan of commands_: a flood
+  // of streams that come and go would make each cancel scan all the others'.)
+  std::vector<CancelCommand> cancels_ ABSL_GUARDED_BY(mu_);
+  absl::flat_hash_map<std::string, uint64_t> cancel_marks_ ABSL_GUARDED_BY(mu_);
+  uint64_t commands_posted_ ABSL_GUARDED_BY(mu_) = 0;
+  uint64_t commands_taken_ ABSL_GUARDED_BY(mu_) = 0;
   bool stopping_ ABSL_GUARDED_BY(mu_) = false;
   bool stopped_ ABSL_GUARDED_BY(mu_) =
       false;  // the loop has ended its sessions

@@ -15,12 +15,15 @@
 #include "common/config_error.h"
 #include "common/log.h"
 #include "common/status_macros.h"
+#include "grpcpp/resource_quota.h"
 #include "server/metrics.h"
 
 namespace stylemotion::server {
 namespace {
 
 constexpr char kServiceName[] = "stylemotion.v1.AnimationService";
+// How often freed heap memory goes back to the system (memory_trimmer.h).
+constexpr double kMemoryTrimSeconds = 5;
 
 absl::Status Violation(const std::string& flag, const std::string& value,
                        const std::string& rule) {
@@ -74,6 +77,24 @@ absl::Status Validate(const ServerOptions& o) {
                      absl::StrCat(o.max_session_gibbs_iterations),
                      absl::StrCat("in [1, ", kMaxGibbsIterations, "]"));
   }
+  if (o.max_streams < 1 || o.max_streams > 1 << 20) {
+    return Violation("max_streams", absl::StrCat(o.max_streams),
+                     "in [1, 1048576]");
+  }
+  if (!(o.open_timeout_seconds > 0 && o.open_timeout_seconds <= 3600)) {
+    return Violation("open_timeout_seconds",
+                     absl::StrCat(o.open_timeout_seconds), "in (0, 3600]");
+  }
+  if (o.max_streams_per_connection < 1 ||
+      o.max_streams_per_connection > 1 << 20) {
+    return Violation("max_streams_per_connection",
+                     absl::StrCat(o.max_streams_per_connection),
+                     "in [1, 1048576]");
+  }
+  if (o.memory_quota_mb < 16 || o.memory_quota_mb > 1 << 20) {
+    return Violation("memory_quota_mb", absl::StrCat(o.memory_quota_mb),
+                     "in [16, 1048576]");
+  }
   if (o.max_characters_per_stream < 0 || o.max_characters_per_stream > 4096) {
     return Violation("max_characters_per_stream",
                      absl::StrCat(o.max_characters_per_stream), "in [0, 4096]");
@@ -118,6 +139,8 @@ ServiceOptions MakeServiceOptions(const ServerOptions& o,
   s.max_message_bytes = o.max_message_bytes;
   s.max_session_gibbs_iterations = o.max_session_gibbs_iterations;
   s.max_characters_per_stream = o.max_characters_per_stream;
+  s.max_streams = o.max_streams;
+  s.scheduler.open_timeout = absl::Seconds(o.open_timeout_seconds);
   return s;
 }
 
@@ -146,6 +169,13 @@ absl::StatusOr<std::unique_ptr<AnimationServer>> AnimationServer::Start(
   // already served would start too and take half the new connections; this
   // makes it fail with "cannot listen" instead.
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
+  // Hostile clients: gRPC's memory for every connection and call, and the
+  // streams one connection may have open.
+  grpc::ResourceQuota quota("stylemotion");
+  quota.Resize(static_cast<size_t>(options.memory_quota_mb) << 20);
+  builder.SetResourceQuota(quota);
+  builder.AddChannelArgument(GRPC_ARG_MAX_CONCURRENT_STREAMS,
+                             options.max_streams_per_connection);
   builder.SetMaxReceiveMessageSize(static_cast<int>(options.max_message_bytes));
   builder.SetMaxSendMessageSize(static_cast<int>(options.max_message_bytes));
   const auto milliseconds = [](double seconds) {
@@ -179,11 +209,15 @@ absl::StatusOr<std::unique_ptr<AnimationServer>> AnimationServer::Start(
     health->SetServingStatus(true);
     health->SetServingStatus(kServiceName, true);
   }
+  server->memory_trimmer_ =
+      std::make_unique<MemoryTrimmer>(absl::Seconds(kMemoryTrimSeconds));
   if (!options.metrics_address.empty()) {
     AnimationServer* self = server.get();
     const int max_sessions = options.max_sessions;
+    const int max_streams = options.max_streams;
     absl::StatusOr<std::unique_ptr<MetricsHttpServer>> metrics =
-        MetricsHttpServer::Start(options.metrics_address, [self, max_sessions] {
+        MetricsHttpServer::Start(options.metrics_address, [self, max_sessions,
+                                                           max_streams] {
           ServerMetrics m;
           m.scheduler = self->service_->stats();
           m.max_sessions = max_sessions;
@@ -194,6 +228,10 @@ absl::StatusOr<std::unique_ptr<AnimationServer>> AnimationServer::Start(
               static_cast<int>(self->service_->models()->models().size());
           m.reloads_ok = self->reloads_ok_.load();
           m.reloads_failed = self->reloads_failed_.load();
+          m.model_files_failed = self->model_files_failed_.load();
+          m.streams_open = self->service_->streams_open();
+          m.max_streams = max_streams;
+          m.streams_refused = self->service_->streams_refused();
           m.tls_reloads_ok = self->tls_reloads_ok_.load();
           m.tls_reloads_failed = self->tls_reloads_failed_.load();
           m.tls_certificate_expiry_unix_seconds =
@@ -229,6 +267,8 @@ absl::StatusOr<ModelLoadSummary> AnimationServer::ReloadModels() {
   }
   service_->ReplaceModels(*std::move(reloaded));
   ++reloads_ok_;
+  model_files_failed_ += static_cast<int64_t>(summary.skipped.size() +
+                                              summary.kept_after_error.size());
   return summary;
 }
 

@@ -15,6 +15,7 @@
 #include "absl/status/statusor.h"
 #include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
+#include "server/memory_trimmer.h"
 #include "server/metrics_http.h"
 #include "server/model_registry.h"
 #include "server/service.h"
@@ -51,6 +52,16 @@ struct ServerOptions {
   // Crowds: most characters one Session stream may add (each also counts
   // against max_sessions).
   int max_characters_per_stream = 16;
+  // Hostile clients. Session streams at once, opened or not (more are
+  // refused with RESOURCE_EXHAUSTED at once); how long a stream may take to
+  // send `open`; concurrent streams per connection (HTTP/2
+  // SETTINGS_MAX_CONCURRENT_STREAMS); and the memory gRPC may use for all
+  // connections and calls (its resource quota: reads stall, then calls fail,
+  // beyond it).
+  int max_streams = 512;
+  double open_timeout_seconds = 5;
+  int max_streams_per_connection = 256;
+  int64_t memory_quota_mb = 128;
   // HTTP/2 keepalive. The server pings a connection that has been quiet this
   // long (a paused session, an idle channel) and drops it when the ping is not
   // answered within keepalive_timeout_seconds, so a client that vanished
@@ -128,6 +139,7 @@ class AnimationServer {
   double tick_fps_ = 0;  // the scheduler's tick rate: the most a model may run
   absl::Mutex reload_mu_;  // one reload at a time
   std::atomic<int64_t> reloads_ok_{0}, reloads_failed_{0};
+  std::atomic<int64_t> model_files_failed_{0};
   std::atomic<int64_t> tls_reloads_ok_{0}, tls_reloads_failed_{0};
   // Before server_, so it outlives the gRPC server that handshakes with it.
   std::unique_ptr<ServerCredentialsSource> tls_;
@@ -137,6 +149,7 @@ class AnimationServer {
   std::atomic<bool> shut_down_{false};
   // Last, so it is destroyed first: its scrapes read service_.
   std::unique_ptr<MetricsHttpServer> metrics_;
+  std::unique_ptr<MemoryTrimmer> memory_trimmer_;
 };
 
 }  // namespace stylemotion::server

@@ -1,5 +1,6 @@
 #include "server/service.h"
 
+#include <atomic>
 #include <memory>
 #include <string>
 #include <utility>
@@ -15,12 +16,22 @@
 #include "server/monotonic_clock.h"
 #include "server/raw_messages.h"
 #include "server/requests.h"
+#include "server/session_log.h"
 
 namespace stylemotion::server {
 namespace {
 
 using ::stylemotion::v1::SessionRequest;
 using ::stylemotion::v1::SessionResponse;
+
+// A Session stream refused before anything is allocated for it (the server's
+// --max_streams): it ends at once with `status`.
+class RefusedStream final
+    : public grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer> {
+ public:
+  explicit RefusedStream(const grpc::Status& status) { Finish(status); }
+  void OnDone() override { delete this; }
+};
 
 // One Session stream. Reactions never block: they convert, post to the
 // scheduler or hand a completion to the outbox. Deleted in OnDone only.
@@ -32,8 +43,10 @@ class SessionReactor final
  public:
   SessionReactor(const AnimationServiceImpl& service, Scheduler& scheduler,
                  const Outbox::Options& outbox_options,
-                 int max_gibbs_iterations, int max_characters)
+                 int max_gibbs_iterations, int max_characters,
+                 std::atomic<int>* streams_open)
       : service_(service),
+        streams_open_(streams_open),
         scheduler_(scheduler),
         max_gibbs_iterations_(max_gibbs_iterations),
         id_(scheduler.NewSessionId()),
@@ -87,6 +100,7 @@ class SessionReactor final
   void OnDone() override {
     outbox_->Detach();
     scheduler_.Cancel(id_, "stream done");
+    streams_open_->fetch_sub(1);
     delete this;
   }
 
@@ -96,7 +110,7 @@ class SessionReactor final
     if (absl::Status status = SerializeMessage(*message, &response_bytes_);
         !status.ok()) {
       // Only a message over protobuf's 2 GB limit gets here; frames are KBs.
-      LogWarning("session ", id_, " ended: ", status.ToString());
+      LogSessionWarning("session ", id_, " ended: ", status.ToString());
       outbox_->RequestFinish(status, /*drain=*/false);
       outbox_->OnWriteDone(false);  // the write never started
       scheduler_.Cancel(id_, status.ToString());
@@ -260,12 +274,13 @@ class SessionReactor final
   // Ends the stream with `status` and frees whatever the scheduler holds.
   void Fail(const absl::Status& status) {
     const std::string message = BoundedMessage(status.ToString());
-    LogWarning("session ", id_, " request rejected: ", message);
+    LogSessionWarning("session ", id_, " request rejected: ", message);
     outbox_->RequestFinish(status, /*drain=*/false);
     scheduler_.Cancel(id_, absl::StrCat("client error ", message));
   }
 
   const AnimationServiceImpl& service_;
+  std::atomic<int>* const streams_open_;  // the service's count of streams
   Scheduler& scheduler_;
   const int max_gibbs_iterations_;
   const std::string id_;
@@ -451,9 +466,17 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::Bake(
 
 grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>*
 AnimationServiceImpl::Session(grpc::CallbackServerContext* context) {
+  if (streams_open_.fetch_add(1) >= options_.max_streams) {
+    streams_open_.fetch_sub(1);
+    ++streams_refused_;
+    return new RefusedStream(grpc::Status(
+        grpc::StatusCode::RESOURCE_EXHAUSTED,
+        absl::StrCat("the server has ", options_.max_streams,
+                     " Session streams open (--max_streams); retry later")));
+  }
   return new SessionReactor(*this, scheduler_, options_.outbox,
                             options_.max_session_gibbs_iterations,
-                            options_.max_characters_per_stream);
+                            options_.max_characters_per_stream, &streams_open_);
 }
 
 }  // namespace stylemotion::server

@@ -30,6 +30,7 @@ struct ServiceOptions {
   int64_t max_message_bytes = 4 << 20;     // bounds a Bake response
   int max_session_gibbs_iterations = 300;  // ServerOptions has the why
   int max_characters_per_stream = 16;  // crowds (SessionRequest.add_character)
+  int max_streams = 512;               // Session streams at once, opened or not
 };
 
 // The generated callback service with every method raw (ByteBuffer in and
@@ -77,6 +78,10 @@ class AnimationServiceImpl final : public AnimationCallbackService {
   }
   int64_t bakes_ok() const { return bakes_ok_.load(); }
   int64_t bakes_failed() const { return bakes_failed_.load(); }
+  // Session streams open now (opened or not), and those refused at
+  // ServiceOptions::max_streams so far.
+  int streams_open() const { return streams_open_.load(); }
+  int64_t streams_refused() const { return streams_refused_.load(); }
 
   // Request: ListModelsRequest; response: ListModelsResponse.
   grpc::ServerUnaryReactor* ListModels(grpc::CallbackServerContext* context,
@@ -105,6 +110,9 @@ class AnimationServiceImpl final : public AnimationCallbackService {
   Scheduler scheduler_;
   WorkerPool bake_pool_;
   std::atomic<int64_t> bakes_ok_{0}, bakes_failed_{0};
+  // Every SessionReactor counts itself in here and out in OnDone.
+  std::atomic<int> streams_open_{0};
+  std::atomic<int64_t> streams_refused_{0};
 };
 
 }  // namespace stylemotion::server

@@ -20,6 +20,8 @@ target_link_libraries(server_test_protos PUBLIC protobuf::libprotobuf gRPC::grpc
 stylemotion_test(server_conversions_test SOURCES conversions_test.cc
                  LIBS stylemotion_server_lib)
 stylemotion_test(server_outbox_test SOURCES outbox_test.cc LIBS stylemotion_server_lib)
+stylemotion_test(server_session_log_test SOURCES session_log_test.cc
+                 LIBS stylemotion_server_lib)
 stylemotion_test(server_latency_histogram_test SOURCES latency_histogram_test.cc
                  LIBS stylemotion_server_lib)
 stylemotion_test(server_frame_pacer_test SOURCES frame_pacer_test.cc
@@ -76,6 +78,16 @@ add_test(NAME server_metrics_exposition
                  $<TARGET_FILE:stylemotion-loadtest> ${PROJECT_SOURCE_DIR}/models/trained
                  ${CMAKE_CURRENT_BINARY_DIR}/metrics_exposition)
 set_tests_properties(server_metrics_exposition PROPERTIES TIMEOUT 120
+                     LABELS "server;integration")
+
+# Hostile clients (raw HTTP/2 from python3-h2) beside live sessions: bounded memory,
+# on-time sessions, a scrape and a health check that answer, a small log.
+add_test(NAME server_hostile_clients
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hostile_clients_test.sh
+                 $<TARGET_FILE:stylemotion-server> $<TARGET_FILE:stylemotion-loadtest>
+                 ${PROJECT_SOURCE_DIR}/models/trained
+                 ${CMAKE_CURRENT_BINARY_DIR}/hostile_clients)
+set_tests_properties(server_hostile_clients PROPERTIES TIMEOUT 120
                      LABELS "server;integration")
 
 # The binaries' TLS flags: mutual TLS between the server, the CLI and the load tester.

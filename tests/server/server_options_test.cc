@@ -68,6 +68,12 @@ TEST(ServerOptions, EveryOutOfRangeValueNamesItsFlag) {
        [inf](ServerOptions* o) { o->min_client_ping_seconds = inf; }},
       {"lookahead_frames", [](ServerOptions* o) { o->lookahead_frames = -1; }},
       {"lookahead_frames", [](ServerOptions* o) { o->lookahead_frames = 31; }},
+      {"max_streams", [](ServerOptions* o) { o->max_streams = 0; }},
+      {"open_timeout_seconds",
+       [nan](ServerOptions* o) { o->open_timeout_seconds = nan; }},
+      {"max_streams_per_connection",
+       [](ServerOptions* o) { o->max_streams_per_connection = 0; }},
+      {"memory_quota_mb", [](ServerOptions* o) { o->memory_quota_mb = 8; }},
       // Frames made ahead must leave the slow reader room in the outbox.
       {"lookahead_frames",
        [](ServerOptions* o) {

@@ -1213,17 +1213,49 @@ TEST(ServiceLimits, IdleSessionsTimeOut) {
       WaitFor([&] { return server->service().active_sessions() == 0; }));
 }
 
-// A stream that never sends `open` holds no slot, but it is not kept forever.
+// A stream that never sends `open` holds no slot, but it is not kept forever:
+// --open_timeout_seconds ends it.
 TEST(ServiceLimits, AStreamWithoutOpenTimesOut) {
-  std::unique_ptr<AnimationServer> server = StartServerWithIdleTimeout(0.5);
+  ServerOptions options;
+  options.open_timeout_seconds = 0.5;
+  std::unique_ptr<AnimationServer> server = StartServer(options);
   ASSERT_NE(server, nullptr);
   SessionCall call(Connect(server->port()), absl::Seconds(10));
   const absl::Time start = absl::Now();
   const grpc::Status status = call.Finish();
   EXPECT_EQ(status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
-  EXPECT_TRUE(absl::StrContains(status.error_message(), "no `open` within"))
+  EXPECT_TRUE(
+      absl::StrContains(status.error_message(),
+                        "no `open` within 500ms (--open_timeout_seconds)"))
       << status.error_message();
   EXPECT_LT(absl::Now() - start, absl::Seconds(3));
+}
+
+// Beyond --max_streams, a Session stream is refused at once, opened or not;
+// once one ends, the next is taken.
+TEST(ServiceLimits, StreamsBeyondMaxStreamsAreRefused) {
+  ServerOptions options;
+  options.max_streams = 2;
+  std::unique_ptr<AnimationServer> server = StartServer(options);
+  ASSERT_NE(server, nullptr);
+  auto channel = Connect(server->port());
+  auto first = std::make_unique<SessionCall>(channel, absl::Seconds(10));
+  SessionCall second(channel, absl::Seconds(10));
+  ASSERT_TRUE(WaitFor([&] { return server->service().streams_open() == 2; }));
+  SessionCall third(channel, absl::Seconds(10));
+  const grpc::Status refused = third.Finish();
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_TRUE(absl::StrContains(refused.error_message(), "--max_streams"))
+      << refused.error_message();
+  EXPECT_EQ(server->service().streams_refused(), 1);
+  first->Cancel();
+  first.reset();
+  ASSERT_TRUE(WaitFor([&] { return server->service().streams_open() == 1; }));
+  SessionCall fourth(channel, absl::Seconds(10));
+  ASSERT_TRUE(fourth.Write(OpenRequest("march", v1::PACING_AS_FAST_AS_READ)));
+  v1::SessionResponse response;
+  ASSERT_TRUE(fourth.Read(&response));
+  EXPECT_TRUE(response.has_started());
 }
 
 TEST(ServiceLimits, ShutdownEndsStreamsWithoutOpen) {

@@ -9,6 +9,8 @@ add_library(stylemotion_server_lib
   monotonic_clock.cc
   frame_pacer.cc
   latency_histogram.cc
+  connection_guard.cc
+  http2_frames.cc
   memory_trimmer.cc
   metrics.cc
   metrics_http.cc

@@ -82,6 +82,9 @@ ABSL_FLAG(int, max_streams_per_connection, 256,
 ABSL_FLAG(int64_t, memory_quota_mb, 128,
           "memory gRPC may use for all connections and calls (its resource "
           "quota); beyond it reads stall and calls fail");
+ABSL_FLAG(int, max_stream_resets_per_second, 200,
+          "plaintext: stream resets one connection may send a second before "
+          "it gets GOAWAY and is closed (the rapid-reset attack); 0: off");
 ABSL_FLAG(double, keepalive_seconds, 30,
           "ping a connection that has been quiet this long (HTTP/2 keepalive)");
 ABSL_FLAG(double, keepalive_timeout_seconds, 10,
@@ -129,6 +132,8 @@ int Run() {
   options.max_streams_per_connection =
       absl::GetFlag(FLAGS_max_streams_per_connection);
   options.memory_quota_mb = absl::GetFlag(FLAGS_memory_quota_mb);
+  options.max_stream_resets_per_second =
+      absl::GetFlag(FLAGS_max_stream_resets_per_second);
   options.keepalive_seconds = absl::GetFlag(FLAGS_keepalive_seconds);
   options.keepalive_timeout_seconds =
       absl::GetFlag(FLAGS_keepalive_timeout_seconds);

@@ -65,6 +65,10 @@ std::string ToPrometheusText(const ServerMetrics& m) {
          "the stream limit (--max_streams)", int64_t{m.max_streams});
   Append(&out, "stylemotion_session_streams_refused_total", "counter",
          "Session streams refused at --max_streams", m.streams_refused);
+  Append(&out, "stylemotion_connections_refused_total", "counter",
+         "connections closed with GOAWAY for too many stream resets a second "
+         "(--max_stream_resets_per_second) or for not speaking HTTP/2",
+         m.connections_refused);
   Append(&out, "stylemotion_sessions_admitted_total", "counter",
          "sessions given a slot", s.sessions_admitted);
   Append(&out, "stylemotion_sessions_refused_total", "counter",

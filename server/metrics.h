@@ -29,6 +29,9 @@ struct ServerMetrics {
   int streams_open = 0;
   int max_streams = 0;
   int64_t streams_refused = 0;
+  // Plaintext connections the connection guard closed (too many stream
+  // resets, not HTTP/2).
+  int64_t connections_refused = 0;
   // TLS reloads (SIGHUP) that took the files, and that kept the ones in use
   // (a file failed its checks); both 0 for a plaintext server.
   int64_t tls_reloads_ok = 0;

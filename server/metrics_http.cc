@@ -12,7 +12,7 @@
 namespace stylemotion::server {
 namespace {
 
-constexpr int kMetricsWorkers = 32;
+constexpr int kMetricsWorkers = 64;
 constexpr int kMetricsSocketTimeoutSeconds = 2;
 
 }  // namespace
@@ -40,8 +40,8 @@ absl::StatusOr<std::unique_ptr<MetricsHttpServer>> MetricsHttpServer::Start(
     setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
   });
   // Sockets that connect and send nothing (or half a request) hold a worker
-  // each for at most the timeouts; with 32 workers a scrape still gets one
-  // while up to 31 such sockets dangle (metrics_exposition_test).
+  // each for at most the timeouts; with 64 workers a scrape still gets one
+  // at once while up to 63 such sockets dangle (server_hostile_clients).
   server->http_->new_task_queue = [] {
     return new httplib::ThreadPool(kMetricsWorkers);
   };

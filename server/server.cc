@@ -16,6 +16,7 @@
 #include "common/log.h"
 #include "common/status_macros.h"
 #include "grpcpp/resource_quota.h"
+#include "grpcpp/server_posix.h"
 #include "server/metrics.h"
 
 namespace stylemotion::server {
@@ -91,6 +92,12 @@ absl::Status Validate(const ServerOptions& o) {
                      absl::StrCat(o.max_streams_per_connection),
                      "in [1, 1048576]");
   }
+  if (o.max_stream_resets_per_second < 0 ||
+      o.max_stream_resets_per_second > 1 << 20) {
+    return Violation("max_stream_resets_per_second",
+                     absl::StrCat(o.max_stream_resets_per_second),
+                     "in [0, 1048576] (0: no connection guard)");
+  }
   if (o.memory_quota_mb < 16 || o.memory_quota_mb > 1 << 20) {
     return Violation("memory_quota_mb", absl::StrCat(o.memory_quota_mb),
                      "in [16, 1048576]");
@@ -144,27 +151,13 @@ ServiceOptions MakeServiceOptions(const ServerOptions& o,
   return s;
 }
 
-absl::StatusOr<std::unique_ptr<AnimationServer>> AnimationServer::Start(
-    const ServerOptions& options, std::unique_ptr<ModelRegistry> registry) {
-  RETURN_IF_ERROR(Validate(options));
-  if (registry == nullptr)
-    return absl::InvalidArgumentError("no model registry");
-  absl::StatusOr<std::unique_ptr<ServerCredentialsSource>> tls =
-      ServerCredentialsSource::Create(options.tls);
-  if (!tls.ok()) return tls.status();
-  std::unique_ptr<AnimationServer> server(new AnimationServer());
-  server->tls_ = *std::move(tls);
-  server->models_dir_ = options.models_dir;
-  server->tick_fps_ = registry->max_fps();
-  const ServiceOptions service_options = MakeServiceOptions(options, *registry);
-  server->service_ = std::make_unique<AnimationServiceImpl>(std::move(registry),
-                                                            service_options);
+namespace {
 
-  grpc::EnableDefaultHealthCheckService(true);
-  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
-  grpc::ServerBuilder builder;
-  builder.AddListeningPort(options.address, server->tls_->credentials(),
-                           &server->port_);
+// The channel arguments of every connection: message and memory bounds,
+// streams per connection, keepalive.
+void ConfigureBuilder(const ServerOptions& options,
+                      grpc::ServerBuilder* builder_out) {
+  grpc::ServerBuilder& builder = *builder_out;
   // gRPC sets SO_REUSEPORT by default, so a second server started on a port
   // already served would start too and take half the new connections; this
   // makes it fail with "cannot listen" instead.
@@ -194,8 +187,58 @@ absl::StatusOr<std::unique_ptr<AnimationServer>> AnimationServer::Start(
   builder.AddChannelArgument(
       GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS,
       milliseconds(options.min_client_ping_seconds));
+}
+
+}  // namespace
+
+absl::StatusOr<std::unique_ptr<AnimationServer>> AnimationServer::Start(
+    const ServerOptions& options, std::unique_ptr<ModelRegistry> registry) {
+  RETURN_IF_ERROR(Validate(options));
+  if (registry == nullptr)
+    return absl::InvalidArgumentError("no model registry");
+  absl::StatusOr<std::unique_ptr<ServerCredentialsSource>> tls =
+      ServerCredentialsSource::Create(options.tls);
+  if (!tls.ok()) return tls.status();
+  std::unique_ptr<AnimationServer> server(new AnimationServer());
+  server->tls_ = *std::move(tls);
+  server->models_dir_ = options.models_dir;
+  server->tick_fps_ = registry->max_fps();
+  const ServiceOptions service_options = MakeServiceOptions(options, *registry);
+  server->service_ = std::make_unique<AnimationServiceImpl>(std::move(registry),
+                                                            service_options);
+
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  grpc::ServerBuilder builder;
+  // Plaintext connections go through the connection guard (rapid resets),
+  // which listens itself; TLS ones straight to gRPC.
+  const bool guarded =
+      !server->tls_->tls() && options.max_stream_resets_per_second > 0;
+  if (!guarded) {
+    builder.AddListeningPort(options.address, server->tls_->credentials(),
+                             &server->port_);
+  }
+  ConfigureBuilder(options, &builder);
   builder.RegisterService(server->service_.get());
   server->server_ = builder.BuildAndStart();
+  if (server->server_ != nullptr && guarded) {
+    grpc::Server* grpc_server = server->server_.get();
+    ConnectionGuardOptions guard_options;
+    guard_options.max_stream_resets_per_second =
+        options.max_stream_resets_per_second;
+    absl::StatusOr<std::unique_ptr<ConnectionGuard>> guard =
+        ConnectionGuard::Start(
+            options.address, guard_options, [grpc_server](int fd) {
+              grpc::AddInsecureChannelFromFd(grpc_server, fd);
+            });
+    if (!guard.ok()) {
+      server->server_->Shutdown();
+      server->service_->Shutdown();
+      return guard.status();
+    }
+    server->guard_ = *std::move(guard);
+    server->port_ = server->guard_->port();
+  }
   if (server->server_ == nullptr || server->port_ == 0) {
     server->service_->Shutdown();
     return absl::UnavailableError(absl::StrCat(
@@ -232,6 +275,8 @@ absl::StatusOr<std::unique_ptr<AnimationServer>> AnimationServer::Start(
           m.streams_open = self->service_->streams_open();
           m.max_streams = max_streams;
           m.streams_refused = self->service_->streams_refused();
+          m.connections_refused =
+              self->guard_ == nullptr ? 0 : self->guard_->connections_refused();
           m.tls_reloads_ok = self->tls_reloads_ok_.load();
           m.tls_reloads_failed = self->tls_reloads_failed_.load();
           m.tls_certificate_expiry_unix_seconds =
@@ -294,6 +339,7 @@ void AnimationServer::Shutdown(absl::Duration grace) {
     health->SetServingStatus(false);
   }
   const int open = service_->active_sessions();
+  if (guard_ != nullptr) guard_->StopAccepting();
   service_->Shutdown();
   LogInfo("shutting down: ended ", open, " open sessions with UNAVAILABLE");
   server_->Shutdown(absl::ToChronoTime(absl::Now() + grace));

@@ -15,6 +15,7 @@
 #include "absl/status/statusor.h"
 #include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
+#include "server/connection_guard.h"
 #include "server/memory_trimmer.h"
 #include "server/metrics_http.h"
 #include "server/model_registry.h"
@@ -62,6 +63,10 @@ struct ServerOptions {
   double open_timeout_seconds = 5;
   int max_streams_per_connection = 256;
   int64_t memory_quota_mb = 128;
+  // Plaintext: RST_STREAM frames one connection may send a second before it
+  // gets GOAWAY and is closed (connection_guard.h); 0: no guard, gRPC
+  // listens itself. TLS connections are not guarded.
+  int max_stream_resets_per_second = 200;
   // HTTP/2 keepalive. The server pings a connection that has been quiet this
   // long (a paused session, an idle channel) and drops it when the ping is not
   // answered within keepalive_timeout_seconds, so a client that vanished
@@ -150,6 +155,9 @@ class AnimationServer {
   // Last, so it is destroyed first: its scrapes read service_.
   std::unique_ptr<MetricsHttpServer> metrics_;
   std::unique_ptr<MemoryTrimmer> memory_trimmer_;
+  // Plaintext only: the listener in front of gRPC (connection_guard.h). It
+  // stops accepting at Shutdown and closes its connections after gRPC's.
+  std::unique_ptr<ConnectionGuard> guard_;
 };
 
 }  // namespace stylemotion::server

@@ -6,6 +6,8 @@
 #     connection gets at most --max_streams_per_connection (256), the server at most
 #     --max_streams (the rest RESOURCE_EXHAUSTED), and --open_timeout_seconds
 #     ends them;
+#   - HEADERS + RST_STREAM floods (rapid reset): the connection guard sends
+#     GOAWAY and closes each attacking connection;
 #   - 32 sockets on /metrics that send nothing: a scrape still answers;
 #   - 8 messages of 100 MB at once: the memory quota stalls the reads (no live
 #     session beside it: gRPC's reclaimer may cancel any stream), and sessions
@@ -47,7 +49,7 @@ watcher=$!
 trap 'kill "$watcher" 2>/dev/null || true; kill -TERM "$server_pid" 2>/dev/null || true; wait "$server_pid" 2>/dev/null || true' EXIT
 
 # Two live sessions beside the stream attacks (never_open, /metrics).
-"$loadtest_bin" --server="127.0.0.1:$port" --sessions=2 --duration_seconds=10 \
+"$loadtest_bin" --server="127.0.0.1:$port" --sessions=2 --duration_seconds=16 \
   --ramp_seconds=0 --gibbs=10 --style_interval_seconds=2 --json >"$work/live.json" \
   2>"$work/live.err" &
 live=$!
@@ -105,7 +107,22 @@ sleep 2
 wait_for_streams || fail "never_open: $(metric stylemotion_session_streams_open) streams still open 3.5 s later (--open_timeout_seconds=2)"
 wait "${attackers[@]}" || true
 
-# 2. Dangling sockets on /metrics, then a scrape.
+# 2. Rapid reset (HEADERS + RST_STREAM in batches of 1,000), five connections
+# one after another: each gets GOAWAY ENHANCE_YOUR_CALM (11) from the connection
+# guard and is closed.
+for i in 1 2 3 4 5; do
+  timeout 30 /usr/bin/python3 "$here/hostile_client.py" rapid_reset "127.0.0.1:$port" 2 \
+    >"$work/rapid_reset_$i.out" 2>&1 || true
+  grep -q "goaway=11 closed=True" "$work/rapid_reset_$i.out" ||
+    fail "rapid_reset $i: no GOAWAY 11: $(cat "$work/rapid_reset_$i.out")"
+done
+cat "$work/rapid_reset_1.out"
+health_check >"$work/health_rr.out" 2>&1 || fail "health after rapid_reset: $(cat "$work/health_rr.out")"
+refused_connections="$(metric stylemotion_connections_refused_total)"
+[ "${refused_connections:-0}" -ge 5 ] ||
+  fail "stylemotion_connections_refused_total is ${refused_connections}, want >= 5"
+
+# 3. Dangling sockets on /metrics, then a scrape.
 /usr/bin/python3 - "$metrics_port" <<'PY' || fail "a scrape with 32 dangling /metrics sockets"
 import socket, sys, time, urllib.request
 port = int(sys.argv[1])
@@ -124,7 +141,7 @@ PY
 wait "$live" || fail "the live load test: $(cat "$work/live.err")"
 live_ok "$work/live.json" || fail "the live sessions: $(cat "$work/live.json")"
 
-# 3. Eight 100 MB messages at once. The quota stalls their reads; under its
+# 4. Eight 100 MB messages at once. The quota stalls their reads; under its
 # pressure gRPC 1.51 cancels streams (ENHANCE_YOUR_CALM) of any connection, so no
 # live session runs beside this one. Afterwards the server serves sessions.
 /usr/bin/python3 "$here/hostile_client.py" big_messages "127.0.0.1:$port" 8 100 1 \
@@ -137,7 +154,7 @@ health_check >"$work/health2.out" 2>&1 || fail "health after big_messages: $(cat
   fail "the load test after big_messages: $(cat "$work/after.err")"
 live_ok "$work/after.json" || fail "sessions after big_messages: $(cat "$work/after.json")"
 
-# 4. A reload that skips a broken model file.
+# 5. A reload that skips a broken model file.
 echo "not a model" >"$work/models/broken.smm"
 kill -HUP "$server_pid"
 for _ in $(seq 1 50); do

@@ -40,8 +40,12 @@ void Http2ClientReader::Feed(std::string_view bytes) {
     if (payload_left_ > 0) {
       const size_t n =
           static_cast<size_t>(std::min<uint64_t>(bytes.size(), payload_left_));
+      if (in_data_) ConsumeData(bytes.substr(0, n));
       payload_left_ -= n;
       bytes.remove_prefix(n);
+      if (payload_left_ == 0 && in_data_ && end_stream_) {
+        cursors_.erase(data_stream_);
+      }
       continue;
     }
     const size_t n =
@@ -51,21 +55,79 @@ void Http2ClientReader::Feed(std::string_view bytes) {
     bytes.remove_prefix(n);
     if (header_seen_ < kHttp2FrameHeaderBytes) return;
     header_seen_ = 0;
-    const uint32_t length = Read24(header_);
-    const auto type = static_cast<Http2FrameType>(header_[3]);
-    const uint32_t stream = Read31(header_ + 5);
-    if (length > kMaxFrameBytes) {
+    StartFrame();
+  }
+}
+
+void Http2ClientReader::StartFrame() {
+  const uint32_t length = Read24(header_);
+  const auto type = static_cast<Http2FrameType>(header_[3]);
+  const auto flags = static_cast<unsigned char>(header_[4]);
+  const uint32_t stream = Read31(header_ + 5);
+  if (length > kMaxFrameBytes) {
+    counts_.malformed = true;
+    return;
+  }
+  ++counts_.frames;
+  constexpr unsigned char kEndStream = 0x1, kPadded = 0x8;
+  in_data_ = type == Http2FrameType::kData;
+  if (in_data_) {
+    data_stream_ = stream;
+    awaiting_pad_length_ = (flags & kPadded) != 0;
+    padding_left_ = 0;
+    end_stream_ = (flags & kEndStream) != 0;
+    if (cursors_.size() >= kMaxStreamsInFlight && cursors_.count(stream) == 0) {
       counts_.malformed = true;
       return;
     }
-    ++counts_.frames;
-    if (type == Http2FrameType::kHeaders && stream > highest_stream_) {
-      highest_stream_ = stream;
-      ++counts_.streams_opened;
-    } else if (type == Http2FrameType::kRstStream) {
-      ++counts_.streams_reset;
+    if (length == 0 && end_stream_) cursors_.erase(stream);
+  } else if (type == Http2FrameType::kHeaders && stream > highest_stream_) {
+    highest_stream_ = stream;
+    ++counts_.streams_opened;
+  } else if (type == Http2FrameType::kRstStream) {
+    ++counts_.streams_reset;
+    cursors_.erase(stream);
+  }
+  payload_left_ = length;
+}
+
+void Http2ClientReader::ConsumeData(std::string_view bytes) {
+  uint64_t frame_left = payload_left_;  // the frame's bytes from bytes[0] on
+  if (awaiting_pad_length_ && !bytes.empty()) {
+    awaiting_pad_length_ = false;
+    padding_left_ = static_cast<unsigned char>(bytes[0]);
+    bytes.remove_prefix(1);
+    --frame_left;
+    if (padding_left_ > frame_left) {  // the padding must fit in the frame
+      counts_.malformed = true;
+      return;
     }
-    payload_left_ = length;
+  }
+  // The padding ends the frame; the bytes before it are data.
+  const size_t data = static_cast<size_t>(
+      std::min<uint64_t>(bytes.size(), frame_left - padding_left_));
+  ConsumeMessages(cursors_[data_stream_], bytes.substr(0, data));
+}
+
+void Http2ClientReader::ConsumeMessages(MessageCursor& cursor,
+                                        std::string_view bytes) {
+  while (!bytes.empty()) {
+    if (cursor.body_left > 0) {
+      const size_t n = static_cast<size_t>(
+          std::min<uint64_t>(bytes.size(), cursor.body_left));
+      cursor.body_left -= n;
+      bytes.remove_prefix(n);
+      continue;
+    }
+    cursor.prefix[cursor.prefix_seen++] = static_cast<unsigned char>(bytes[0]);
+    bytes.remove_prefix(1);
+    if (cursor.prefix_seen < 5) continue;
+    cursor.prefix_seen = 0;
+    cursor.body_left = (uint64_t{cursor.prefix[1]} << 24) |
+                       (uint64_t{cursor.prefix[2]} << 16) |
+                       (uint64_t{cursor.prefix[3]} << 8) | cursor.prefix[4];
+    counts_.largest_message_bytes =
+        std::max(counts_.largest_message_bytes, cursor.body_left);
   }
 }
 

@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <map>
 #include <string>
 #include <string_view>
 
@@ -27,7 +28,13 @@ struct Http2ClientCounts {
   int64_t frames = 0;
   int64_t streams_opened = 0;  // HEADERS on a stream id above every earlier
   int64_t streams_reset = 0;   // RST_STREAM frames
-  bool malformed = false;      // not HTTP/2: no preface, a frame too large
+  // The largest gRPC message announced so far: the length in the 5-byte
+  // prefix of each message in DATA frames, read as soon as the prefix has
+  // come, before the message itself.
+  uint64_t largest_message_bytes = 0;
+  // Not HTTP/2 (no preface, a frame too large, bad padding), or more streams
+  // with a message half sent than kMaxStreamsInFlight.
+  bool malformed = false;
 };
 
 // Reads a client's side of a connection incrementally: Feed() any split of
@@ -37,16 +44,37 @@ class Http2ClientReader {
   // Frames larger than this (the default SETTINGS_MAX_FRAME_SIZE is 16 KiB;
   // gRPC's server allows up to 16 MiB) make the stream malformed.
   static constexpr uint32_t kMaxFrameBytes = 16 << 20;
+  static constexpr size_t kMaxStreamsInFlight = 4096;
 
   void Feed(std::string_view bytes);
   const Http2ClientCounts& counts() const { return counts_; }
 
  private:
+  // Where a stream is in its gRPC messages: in a 5-byte prefix, or in a
+  // message's body.
+  struct MessageCursor {
+    unsigned char prefix[5] = {};
+    size_t prefix_seen = 0;
+    uint64_t body_left = 0;
+  };
+  void StartFrame();
+  // A DATA frame's payload bytes (padding handled here).
+  void ConsumeData(std::string_view bytes);
+  void ConsumeMessages(MessageCursor& cursor, std::string_view bytes);
+
   size_t preface_seen_ = 0;
   char header_[kHttp2FrameHeaderBytes] = {};
   size_t header_seen_ = 0;
   uint64_t payload_left_ = 0;
+  // The DATA frame being read: its stream, whether its pad length byte is
+  // still to come, and how many padding bytes end it.
+  bool in_data_ = false;
+  uint32_t data_stream_ = 0;
+  bool awaiting_pad_length_ = false;
+  uint64_t padding_left_ = 0;
+  bool end_stream_ = false;
   uint32_t highest_stream_ = 0;
+  std::map<uint32_t, MessageCursor> cursors_;
   Http2ClientCounts counts_;
 };
 

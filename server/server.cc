@@ -226,6 +226,8 @@ absl::StatusOr<std::unique_ptr<AnimationServer>> AnimationServer::Start(
     ConnectionGuardOptions guard_options;
     guard_options.max_stream_resets_per_second =
         options.max_stream_resets_per_second;
+    guard_options.max_message_bytes =
+        static_cast<uint64_t>(options.max_message_bytes);
     absl::StatusOr<std::unique_ptr<ConnectionGuard>> guard =
         ConnectionGuard::Start(
             options.address, guard_options, [grpc_server](int fd) {

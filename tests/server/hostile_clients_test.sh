@@ -9,9 +9,8 @@
 #   - HEADERS + RST_STREAM floods (rapid reset): the connection guard sends
 #     GOAWAY and closes each attacking connection;
 #   - 32 sockets on /metrics that send nothing: a scrape still answers;
-#   - 8 messages of 100 MB at once: the memory quota stalls the reads (no live
-#     session beside it: gRPC's reclaimer may cancel any stream), and sessions
-#     open and run on time after;
+#   - 8 messages of 100 MB at once: the guard closes the connection on the
+#     messages' announced length, before gRPC reads them;
 #   - the log stays small (per-session lines are rate-limited);
 #   - a reload that skips a broken model file counts it.
 # Asserts: server RSS under 300 MB throughout and back under 150 MB after, the
@@ -138,21 +137,16 @@ print(f"scrape with 32 dangling sockets: {time.monotonic() - start:.2f} s")
 sys.exit(0 if b"stylemotion_sessions_active" in text else 1)
 PY
 
-wait "$live" || fail "the live load test: $(cat "$work/live.err")"
-live_ok "$work/live.json" || fail "the live sessions: $(cat "$work/live.json")"
-
-# 4. Eight 100 MB messages at once. The quota stalls their reads; under its
-# pressure gRPC 1.51 cancels streams (ENHANCE_YOUR_CALM) of any connection, so no
-# live session runs beside this one. Afterwards the server serves sessions.
+# 4. Eight 100 MB messages at once: the guard reads each message's announced
+# length and closes the connection (GOAWAY 11) before gRPC reads one.
 /usr/bin/python3 "$here/hostile_client.py" big_messages "127.0.0.1:$port" 8 100 1 \
   >"$work/big.out" 2>&1 || fail "big_messages client: $(cat "$work/big.out")"
 cat "$work/big.out"
+grep -q "goaway=11 closed=True" "$work/big.out" || fail "big_messages: no GOAWAY 11"
 health_check >"$work/health2.out" 2>&1 || fail "health after big_messages: $(cat "$work/health2.out")"
 
-"$loadtest_bin" --server="127.0.0.1:$port" --sessions=2 --duration_seconds=2 \
-  --ramp_seconds=0 --gibbs=10 --json >"$work/after.json" 2>"$work/after.err" ||
-  fail "the load test after big_messages: $(cat "$work/after.err")"
-live_ok "$work/after.json" || fail "sessions after big_messages: $(cat "$work/after.json")"
+wait "$live" || fail "the live load test: $(cat "$work/live.err")"
+live_ok "$work/live.json" || fail "the live sessions: $(cat "$work/live.json")"
 
 # 5. A reload that skips a broken model file.
 echo "not a model" >"$work/models/broken.smm"

@@ -52,6 +52,47 @@ TEST(Http2ClientReader, CountsOpensAndResetsHoweverTheBytesAreSplit) {
   }
 }
 
+// gRPC messages in DATA frames: the 5-byte prefix announces the length, read
+// before the body comes, across frames and through padding.
+TEST(Http2ClientReader, ReadsTheAnnouncedMessageLengths) {
+  auto prefix = [](uint32_t length) {
+    std::string p(1, '\0');
+    for (int shift = 24; shift >= 0; shift -= 8)
+      p.push_back(static_cast<char>(length >> shift));
+    return p;
+  };
+  std::string bytes(kHttp2Preface);
+  bytes += Frame(Http2FrameType::kHeaders, 1, "h");
+  // A 10-byte message and the first 3 bytes of the next prefix...
+  bytes +=
+      Frame(Http2FrameType::kData, 1,
+            prefix(10) + std::string(10, 'm') + prefix(100 << 20).substr(0, 3));
+  // ...the rest of it in a padded frame (pad length 4, 4 zero bytes).
+  std::string padded(1, '\4');
+  padded += prefix(100 << 20).substr(3) + std::string(4, '\0');
+  std::string frame = Frame(Http2FrameType::kData, 1, padded);
+  frame[4] = 0x8;  // PADDED
+  bytes += frame;
+  for (size_t chunk : {size_t{1}, size_t{3}, bytes.size()}) {
+    Http2ClientReader reader;
+    for (size_t i = 0; i < bytes.size(); i += chunk) {
+      reader.Feed(std::string_view(bytes).substr(i, chunk));
+    }
+    SCOPED_TRACE(chunk);
+    EXPECT_FALSE(reader.counts().malformed);
+    EXPECT_EQ(reader.counts().largest_message_bytes, uint64_t{100} << 20);
+  }
+  // Padding that does not fit in its frame is malformed.
+  std::string bad(kHttp2Preface);
+  std::string too_much(1, '\x09');
+  too_much += "abc";
+  std::string bad_frame = Frame(Http2FrameType::kData, 1, too_much);
+  bad_frame[4] = 0x8;
+  Http2ClientReader reader;
+  reader.Feed(bad + bad_frame);
+  EXPECT_TRUE(reader.counts().malformed);
+}
+
 TEST(Http2ClientReader, ANonHttp2ClientIsMalformed) {
   Http2ClientReader reader;
   reader.Feed("GET / HTTP/1.1\r\n\r\n");

@@ -1,6 +1,7 @@
 # server: the gRPC animation service (issue 3). stylemotion_server_lib holds everything
 # but main(), so tests can run the server in-process.
 add_library(stylemotion_server_lib
+  admission.cc
   bake.cc
   conversions.cc
   crowd.cc

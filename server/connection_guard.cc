@@ -251,10 +251,11 @@ void ConnectionGuard::OnReadable(Connection& c, bool client_side) {
 void ConnectionGuard::CheckClient(Connection& c) {
   const Http2ClientCounts& counts = c.reader.counts();
   if (counts.malformed) return Refuse(c, "not HTTP/2");
-  if (counts.largest_message_bytes > options_.max_message_bytes) {
-    return Refuse(c, absl::StrCat("a message of ", counts.largest_message_bytes,
-                                  " bytes, over --max_message_bytes = ",
-                                  options_.max_message_bytes));
+  if (counts.message_bytes_in_flight > options_.max_message_bytes_in_flight) {
+    return Refuse(c,
+                  absl::StrCat("messages of ", counts.message_bytes_in_flight,
+                               " bytes announced at once, over ",
+                               options_.max_message_bytes_in_flight));
   }
   const absl::Time now = absl::Now();
   if (now - c.window_start >= absl::Seconds(1)) {

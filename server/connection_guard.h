@@ -6,7 +6,7 @@
 // bound (the "rapid reset" attack, CVE-2023-44487, which Debian 12's gRPC
 // 1.51 does not bound), or that does not speak HTTP/2, gets GOAWAY
 // ENHANCE_YOUR_CALM and is closed: gRPC sees its end and cancels its calls.
-// So is one that announces a message over --max_message_bytes.
+// So is one that announces more message bytes at once than it may send.
 // Frames from gRPC are forwarded whole, so the GOAWAY lands on a frame
 // boundary. See docs/design/hostile_clients.md.
 #ifndef STYLEMOTION_SERVER_CONNECTION_GUARD_H_
@@ -27,10 +27,12 @@ namespace stylemotion::server {
 struct ConnectionGuardOptions {
   // RST_STREAM frames a connection may send in one second.
   int max_stream_resets_per_second = 200;
-  // A connection that announces a gRPC message larger than this (its 5-byte
-  // prefix, before the message) is refused: gRPC 1.51 would read the whole
-  // message before refusing it.
-  uint64_t max_message_bytes = 4 << 20;
+  // A connection whose announced gRPC messages (their 5-byte prefixes, read
+  // before the messages) add up to more than this, not yet received, is
+  // refused: gRPC 1.51 reads each message whole before refusing one over
+  // --max_message_bytes, which it then does with RESOURCE_EXHAUSTED, so a
+  // single oversized message still gets its clear status.
+  uint64_t max_message_bytes_in_flight = 64 << 20;
   // Bytes buffered per direction per connection before the guard stops
   // reading that direction's source (flow control passes through).
   size_t max_buffered_bytes = 4 << 20;

@@ -44,7 +44,7 @@ void Http2ClientReader::Feed(std::string_view bytes) {
       payload_left_ -= n;
       bytes.remove_prefix(n);
       if (payload_left_ == 0 && in_data_ && end_stream_) {
-        cursors_.erase(data_stream_);
+        Forget(data_stream_);
       }
       continue;
     }
@@ -80,15 +80,22 @@ void Http2ClientReader::StartFrame() {
       counts_.malformed = true;
       return;
     }
-    if (length == 0 && end_stream_) cursors_.erase(stream);
+    if (length == 0 && end_stream_) Forget(stream);
   } else if (type == Http2FrameType::kHeaders && stream > highest_stream_) {
     highest_stream_ = stream;
     ++counts_.streams_opened;
   } else if (type == Http2FrameType::kRstStream) {
     ++counts_.streams_reset;
-    cursors_.erase(stream);
+    Forget(stream);
   }
   payload_left_ = length;
+}
+
+void Http2ClientReader::Forget(uint32_t stream) {
+  auto it = cursors_.find(stream);
+  if (it == cursors_.end()) return;
+  counts_.message_bytes_in_flight -= it->second.body_left;
+  cursors_.erase(it);
 }
 
 void Http2ClientReader::ConsumeData(std::string_view bytes) {
@@ -104,8 +111,10 @@ void Http2ClientReader::ConsumeData(std::string_view bytes) {
     }
   }
   // The padding ends the frame; the bytes before it are data.
-  const size_t data = static_cast<size_t>(
-      std::min<uint64_t>(bytes.size(), frame_left - padding_left_));
+  const uint64_t data_left =
+      frame_left > padding_left_ ? frame_left - padding_left_ : 0;
+  const size_t data =
+      static_cast<size_t>(std::min<uint64_t>(bytes.size(), data_left));
   ConsumeMessages(cursors_[data_stream_], bytes.substr(0, data));
 }
 
@@ -116,6 +125,7 @@ void Http2ClientReader::ConsumeMessages(MessageCursor& cursor,
       const size_t n = static_cast<size_t>(
           std::min<uint64_t>(bytes.size(), cursor.body_left));
       cursor.body_left -= n;
+      counts_.message_bytes_in_flight -= n;
       bytes.remove_prefix(n);
       continue;
     }
@@ -128,6 +138,7 @@ void Http2ClientReader::ConsumeMessages(MessageCursor& cursor,
                        (uint64_t{cursor.prefix[3]} << 8) | cursor.prefix[4];
     counts_.largest_message_bytes =
         std::max(counts_.largest_message_bytes, cursor.body_left);
+    counts_.message_bytes_in_flight += cursor.body_left;
   }
 }
 

@@ -32,6 +32,8 @@ struct Http2ClientCounts {
   // prefix of each message in DATA frames, read as soon as the prefix has
   // come, before the message itself.
   uint64_t largest_message_bytes = 0;
+  // Bytes of messages announced and not received yet, over all streams.
+  uint64_t message_bytes_in_flight = 0;
   // Not HTTP/2 (no preface, a frame too large, bad padding), or more streams
   // with a message half sent than kMaxStreamsInFlight.
   bool malformed = false;
@@ -58,6 +60,8 @@ class Http2ClientReader {
     uint64_t body_left = 0;
   };
   void StartFrame();
+  // A stream that ended or was reset: its unfinished message is not coming.
+  void Forget(uint32_t stream);
   // A DATA frame's payload bytes (padding handled here).
   void ConsumeData(std::string_view bytes);
   void ConsumeMessages(MessageCursor& cursor, std::string_view bytes);

@@ -85,6 +85,10 @@ ABSL_FLAG(int64_t, memory_quota_mb, 128,
 ABSL_FLAG(int, max_stream_resets_per_second, 200,
           "plaintext: stream resets one connection may send a second before "
           "it gets GOAWAY and is closed (the rapid-reset attack); 0: off");
+ABSL_FLAG(double, admission_target, 0.8,
+          "refuse a real-time session (RESOURCE_EXHAUSTED, retry pushback) "
+          "when the measured step time says the tick would be over this "
+          "fraction with it; 0: only --max_sessions");
 ABSL_FLAG(double, keepalive_seconds, 30,
           "ping a connection that has been quiet this long (HTTP/2 keepalive)");
 ABSL_FLAG(double, keepalive_timeout_seconds, 10,
@@ -103,6 +107,10 @@ ABSL_FLAG(std::string, tls_key_file, "", "PEM private key of --tls_cert_file");
 ABSL_FLAG(std::string, tls_client_ca_file, "",
           "PEM CA certificates: require every client to present a certificate "
           "they signed (mutual TLS; needs --tls_cert_file)");
+ABSL_FLAG(double, drain_seconds, 10,
+          "on SIGTERM/SIGINT, health goes NOT_SERVING and new sessions are "
+          "refused; open sessions run on for up to this long before they end "
+          "with UNAVAILABLE (resume elsewhere)");
 ABSL_FLAG(
     double, shutdown_grace_seconds, 5,
     "on SIGTERM/SIGINT, how long calls get to end before they are cancelled");
@@ -110,7 +118,8 @@ ABSL_FLAG(
 namespace stylemotion::server {
 namespace {
 
-int Run() {
+// The server's options from the flags (validated by the caller).
+ServerOptions OptionsFromFlags() {
   ServerOptions options;
   options.address = absl::GetFlag(FLAGS_address);
   options.models_dir = absl::GetFlag(FLAGS_models_dir);
@@ -132,6 +141,7 @@ int Run() {
   options.max_streams_per_connection =
       absl::GetFlag(FLAGS_max_streams_per_connection);
   options.memory_quota_mb = absl::GetFlag(FLAGS_memory_quota_mb);
+  options.admission_target = absl::GetFlag(FLAGS_admission_target);
   options.max_stream_resets_per_second =
       absl::GetFlag(FLAGS_max_stream_resets_per_second);
   options.keepalive_seconds = absl::GetFlag(FLAGS_keepalive_seconds);
@@ -143,9 +153,21 @@ int Run() {
   options.tls.cert_file = absl::GetFlag(FLAGS_tls_cert_file);
   options.tls.key_file = absl::GetFlag(FLAGS_tls_key_file);
   options.tls.client_ca_file = absl::GetFlag(FLAGS_tls_client_ca_file);
+  return options;
+}
+
+int Run() {
+  const ServerOptions options = OptionsFromFlags();
   const double grace = absl::GetFlag(FLAGS_shutdown_grace_seconds);
   if (absl::Status s = Validate(options); !s.ok()) {
     LogError(s.message());
+    return 2;
+  }
+  const double drain = absl::GetFlag(FLAGS_drain_seconds);
+  if (!(drain >= 0) || drain > 3600) {
+    LogError(ConfigurationError("--drain_seconds", absl::StrCat(drain),
+                                "--drain_seconds in [0, 3600]")
+                 .message());
     return 2;
   }
   if (!(grace >= 0) || grace > 600) {
@@ -225,6 +247,7 @@ int Run() {
   }
   LogInfo("received ", signal_number == SIGTERM ? "SIGTERM" : "SIGINT",
           "; draining");
+  (*server)->Drain(absl::Seconds(drain));
   (*server)->Shutdown(absl::Seconds(grace));
   server->reset();
   LogInfo("stopped");

@@ -59,6 +59,18 @@ std::string ToPrometheusText(const ServerMetrics& m) {
          "sessions holding a slot", int64_t{s.active_sessions});
   Append(&out, "stylemotion_sessions_max", "gauge",
          "the session limit (--max_sessions)", int64_t{m.max_sessions});
+  Append(&out, "stylemotion_sessions_refused_headroom_total", "counter",
+         "sessions refused because the measured step time left no room in "
+         "the tick (--admission_target)",
+         s.sessions_refused_headroom);
+  Append(&out, "stylemotion_tick_load_fraction", "gauge",
+         "the fraction of the tick the real-time sessions' steps take, "
+         "by the latest measurement",
+         s.tick_fraction);
+  Append(&out, "stylemotion_admission_target", "gauge",
+         "the tick fraction up to which sessions are admitted "
+         "(--admission_target; 0: off)",
+         s.admission_target);
   Append(&out, "stylemotion_session_streams_open", "gauge",
          "Session streams open, opened or not", int64_t{m.streams_open});
   Append(&out, "stylemotion_session_streams_max", "gauge",

@@ -16,7 +16,9 @@ namespace stylemotion::server {
 namespace {
 
 constexpr absl::Duration kIdleCheckInterval = absl::Milliseconds(100);
-constexpr char kShuttingDown[] = "server shutting down";
+constexpr char kShuttingDown[] =
+    "server shutting down; to resume, open the session on another server "
+    "with the last frames received as OpenSession.seed_frames";
 
 std::string CodeName(const absl::Status& status) {
   return absl::StatusCodeToString(status.code());
@@ -30,7 +32,10 @@ uint64_t RandomU64() {
 }  // namespace
 
 Scheduler::Scheduler(const SchedulerOptions& options)
-    : options_(options), epoch_(MonotonicNow()), id_salt_(RandomU64()) {
+    : options_(options),
+      epoch_(MonotonicNow()),
+      id_salt_(RandomU64()),
+      admission_(options.tick, options.admission_target) {
   const int capacity = std::max(options_.max_sessions, 1);
   const int threads = std::max(options_.generation_threads, 1);
   candidates_.reserve(capacity);
@@ -189,6 +194,7 @@ SchedulerStats Scheduler::stats() const {
   SchedulerStats stats = stats_;
   stats.active_sessions = active_sessions_.load();
   stats.step_seconds = step_histogram_.Read();
+  stats.admission_target = options_.admission_target;
   return stats;
 }
 
@@ -329,6 +335,7 @@ void Scheduler::Handle(OpenCommand& command, absl::Time now) {
   absl::StatusOr<std::unique_ptr<Session>> session = Session::Create(
       command.id, std::move(config), command.outbox, frame_limit, now,
       NextGridTime(now), options_.lookahead_frames, &pacer_);
+  if (session.ok() && !AdmitByHeadroom(command, **session)) return;
   if (!session.ok()) {
     if (character) return RejectCharacter(command, session.status());
     outbox.RequestFinish(session.status(), false);
@@ -337,6 +344,50 @@ void Scheduler::Handle(OpenCommand& command, absl::Time now) {
     return;
   }
   Admit(command, *std::move(session), frame_limit);
+}
+
+double Scheduler::StepCost(Session& session) {
+  const Generator& generator = session.generator();
+  return static_cast<double>(generator.PathsNextStep()) *
+         generator.gibbs_iterations();
+}
+
+double Scheduler::RealTimeLoad() {
+  double load = 0;
+  for (auto& [id, session] : sessions_) {
+    if (session->pacing() == Pacing::kRealTime) load += StepCost(*session);
+  }
+  return load;
+}
+
+bool Scheduler::AdmitByHeadroom(OpenCommand& command, Session& session) {
+  if (!admission_.enabled() || session.pacing() != Pacing::kRealTime)
+    return true;
+  const double load = RealTimeLoad();
+  const double cost = StepCost(session);
+  if (admission_.Admits(load, cost)) return true;
+  absl::Status refused = absl::ResourceExhaustedError(absl::StrFormat(
+      "no headroom: the sessions' steps take %.0f%% of the tick, %.0f%% with "
+      "this one, over the %.0f%% admitted (--admission_target); retry in a "
+      "few seconds or on another server",
+      100 * admission_.TickFraction(load),
+      100 * admission_.TickFraction(load + cost), 100 * admission_.target()));
+  refused.SetPayload(kRetryAfterPayload, absl::Cord(kRetryAfterMs));
+  {
+    absl::MutexLock lock(&stats_mu_);
+    ++stats_.sessions_refused_headroom;
+  }
+  if (!command.stream_id.empty()) {
+    RejectCharacter(command, refused);  // counts it as refused
+    return false;
+  }
+  command.outbox->RequestFinish(refused, false);
+  {
+    absl::MutexLock lock(&stats_mu_);
+    ++stats_.sessions_refused;
+  }
+  LogSessionWarning("session ", command.id, " refused: ", refused.message());
+  return false;
 }
 
 void Scheduler::RejectCharacter(OpenCommand& command, const absl::Status& why) {
@@ -471,10 +522,15 @@ bool Scheduler::RunPass(absl::Time now) {
     pool_->Run(used_threads, [this](int thread) { StepShard(thread); });
     const absl::Duration step_time = MonotonicNow() - step_start;
     step_histogram_.Observe(step_time);
+    double cost = 0;
+    for (Session* session : ready_) cost += StepCost(*session);
+    admission_.ObserveStep(step_time, cost);
+    const double tick_fraction = admission_.TickFraction(RealTimeLoad());
     absl::MutexLock lock(&stats_mu_);
     stats_.batches += batches;
     stats_.frames_generated += static_cast<int64_t>(ready_.size());
     stats_.generation_time += step_time;
+    stats_.tick_fraction = tick_fraction;
   }
   bool more = false;
   const absl::Time after = MonotonicNow();

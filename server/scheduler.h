@@ -27,6 +27,7 @@
 #include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
 #include "models/generate/batch_stepper.h"
+#include "server/admission.h"
 #include "server/frame_pacer.h"
 #include "server/latency_histogram.h"
 #include "server/monotonic_clock.h"
@@ -44,6 +45,9 @@ struct SchedulerOptions {
   absl::Duration idle_timeout = absl::Seconds(60);
   // A stream that sends no `open` this long after it started is ended.
   absl::Duration open_timeout = absl::Seconds(5);
+  // Admission by headroom (admission.h): the fraction of the tick real-time
+  // sessions' steps may take; 0: off.
+  double admission_target = 0;
   absl::Duration tick =
       absl::Seconds(1.0 / 30);  // grid for real-time schedules
   int generation_threads = 1;   // shards per model and tick, >= 1
@@ -59,7 +63,12 @@ struct SchedulerOptions {
 struct SchedulerStats {
   int active_sessions = 0;
   int64_t sessions_admitted = 0;
-  int64_t sessions_refused = 0;  // at the session cap
+  int64_t sessions_refused = 0;           // at the session cap or for headroom
+  int64_t sessions_refused_headroom = 0;  // of those, for headroom
+  // The fraction of the tick the real-time sessions' steps take by the
+  // latest measurement, and the admission target (0: off).
+  double tick_fraction = 0;
+  double admission_target = 0;
   int64_t passes = 0;
   int64_t batches = 0;           // shards stepped (one BatchStepper::Step each)
   int64_t frames_generated = 0;  // over all sessions
@@ -210,6 +219,12 @@ class Scheduler {
   void Release(SessionMap::iterator it, const absl::Status& status, bool drain,
                const std::string& how, absl::Time now);
   // Why a character was not admitted, told on its stream.
+  // A session's step cost (admission.h), and the real-time sessions' total.
+  static double StepCost(Session& session);
+  double RealTimeLoad();
+  // Whether `session` fits in the tick's headroom; refuses it (a status with
+  // a retry hint, or a character's rejection) if not.
+  bool AdmitByHeadroom(OpenCommand& command, Session& session);
   void RejectCharacter(OpenCommand& command, const absl::Status& why);
   // Admits `session` (created for `command`) and logs it.
   void Admit(OpenCommand& command, std::unique_ptr<Session> session,
@@ -267,6 +282,7 @@ class Scheduler {
   std::unique_ptr<ShardPool> pool_;
   FramePacer pacer_;  // releases frames generated ahead (lookahead)
   absl::Time last_idle_check_ = absl::InfinitePast();
+  Admission admission_;  // loop thread only
 
   std::atomic<int> active_sessions_{0};
   mutable absl::Mutex stats_mu_;

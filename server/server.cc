@@ -98,6 +98,10 @@ absl::Status Validate(const ServerOptions& o) {
                      absl::StrCat(o.max_stream_resets_per_second),
                      "in [0, 1048576] (0: no connection guard)");
   }
+  if (!(o.admission_target >= 0 && o.admission_target <= 1)) {
+    return Violation("admission_target", absl::StrCat(o.admission_target),
+                     "in [0, 1] (0: off)");
+  }
   if (o.memory_quota_mb < 16 || o.memory_quota_mb > 1 << 20) {
     return Violation("memory_quota_mb", absl::StrCat(o.memory_quota_mb),
                      "in [16, 1048576]");
@@ -148,6 +152,7 @@ ServiceOptions MakeServiceOptions(const ServerOptions& o,
   s.max_characters_per_stream = o.max_characters_per_stream;
   s.max_streams = o.max_streams;
   s.scheduler.open_timeout = absl::Seconds(o.open_timeout_seconds);
+  s.scheduler.admission_target = o.admission_target;
   return s;
 }
 
@@ -226,8 +231,10 @@ absl::StatusOr<std::unique_ptr<AnimationServer>> AnimationServer::Start(
     ConnectionGuardOptions guard_options;
     guard_options.max_stream_resets_per_second =
         options.max_stream_resets_per_second;
-    guard_options.max_message_bytes =
-        static_cast<uint64_t>(options.max_message_bytes);
+    // Room for a few messages of the largest size gRPC accepts.
+    guard_options.max_message_bytes_in_flight = std::max<uint64_t>(
+        uint64_t{64} << 20,
+        4 * static_cast<uint64_t>(options.max_message_bytes));
     absl::StatusOr<std::unique_ptr<ConnectionGuard>> guard =
         ConnectionGuard::Start(
             options.address, guard_options, [grpc_server](int fd) {
@@ -268,7 +275,7 @@ absl::StatusOr<std::unique_ptr<AnimationServer>> AnimationServer::Start(
           m.max_sessions = max_sessions;
           m.bakes_ok = self->service_->bakes_ok();
           m.bakes_failed = self->service_->bakes_failed();
-          m.serving = !self->shut_down_;
+          m.serving = !self->shut_down_ && !self->draining_;
           m.models_hosted =
               static_cast<int>(self->service_->models()->models().size());
           m.reloads_ok = self->reloads_ok_.load();
@@ -331,6 +338,24 @@ int AnimationServer::metrics_port() const {
 }
 
 AnimationServer::~AnimationServer() { Shutdown(absl::Seconds(5)); }
+
+int AnimationServer::Drain(absl::Duration drain) {
+  if (server_ == nullptr || shut_down_) return 0;
+  draining_ = true;
+  if (grpc::HealthCheckServiceInterface* health =
+          server_->GetHealthCheckService()) {
+    health->SetServingStatus(false);
+  }
+  service_->StartDraining();
+  LogInfo("draining: ", service_->active_sessions(),
+          " open sessions may run for up to ", absl::FormatDuration(drain),
+          " (--drain_seconds); new ones are refused");
+  const absl::Time end = absl::Now() + drain;
+  while (service_->active_sessions() > 0 && absl::Now() < end) {
+    absl::SleepFor(absl::Milliseconds(50));
+  }
+  return service_->active_sessions();
+}
 
 void AnimationServer::Shutdown(absl::Duration grace) {
   if (shut_down_) return;

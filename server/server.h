@@ -67,6 +67,10 @@ struct ServerOptions {
   // gets GOAWAY and is closed (connection_guard.h); 0: no guard, gRPC
   // listens itself. TLS connections are not guarded.
   int max_stream_resets_per_second = 200;
+  // Admission by headroom (admission.h): a real-time session is refused
+  // (RESOURCE_EXHAUSTED, retry pushback) when the measured step time says
+  // the tick would be over this fraction with it; 0: off.
+  double admission_target = 0.8;
   // HTTP/2 keepalive. The server pings a connection that has been quiet this
   // long (a paused session, an idle channel) and drops it when the ping is not
   // answered within keepalive_timeout_seconds, so a client that vanished
@@ -103,6 +107,12 @@ class AnimationServer {
 
   AnimationServer(const AnimationServer&) = delete;
   AnimationServer& operator=(const AnimationServer&) = delete;
+
+  // SIGTERM's first step: health NOT_SERVING, new sessions and bakes refused
+  // with UNAVAILABLE, and the open sessions go on until they end or `drain`
+  // has passed (then Shutdown ends them with UNAVAILABLE, telling the client
+  // to resume elsewhere). Returns the sessions still open.
+  int Drain(absl::Duration drain);
 
   int port() const { return port_; }
   // The /metrics listener's port; 0 without --metrics_address.
@@ -152,6 +162,7 @@ class AnimationServer {
   std::unique_ptr<grpc::Server> server_;
   int port_ = 0;
   std::atomic<bool> shut_down_{false};
+  std::atomic<bool> draining_{false};
   // Last, so it is destroyed first: its scrapes read service_.
   std::unique_ptr<MetricsHttpServer> metrics_;
   std::unique_ptr<MemoryTrimmer> memory_trimmer_;

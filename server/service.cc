@@ -2,6 +2,7 @@
 
 #include <atomic>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 
@@ -10,6 +11,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
 #include "common/log.h"
+#include "server/admission.h"
 #include "server/bake.h"
 #include "server/conversions.h"
 #include "server/crowd.h"
@@ -23,6 +25,9 @@ namespace {
 
 using ::stylemotion::v1::SessionRequest;
 using ::stylemotion::v1::SessionResponse;
+
+constexpr char kDraining[] =
+    "server draining (SIGTERM): open the session on another server";
 
 // A Session stream refused before anything is allocated for it (the server's
 // --max_streams): it ends at once with `status`.
@@ -41,11 +46,13 @@ class SessionReactor final
     : public grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>,
       public StreamWriter {
  public:
-  SessionReactor(const AnimationServiceImpl& service, Scheduler& scheduler,
+  SessionReactor(grpc::CallbackServerContext* context,
+                 const AnimationServiceImpl& service, Scheduler& scheduler,
                  const Outbox::Options& outbox_options,
                  int max_gibbs_iterations, int max_characters,
                  std::atomic<int>* streams_open)
-      : service_(service),
+      : context_(context),
+        service_(service),
         streams_open_(streams_open),
         scheduler_(scheduler),
         max_gibbs_iterations_(max_gibbs_iterations),
@@ -119,6 +126,12 @@ class SessionReactor final
     StartWrite(&response_bytes_);
   }
   void FinishStream(const absl::Status& status) override {
+    if (absl::optional<absl::Cord> retry =
+            status.GetPayload(kRetryAfterPayload);
+        retry.has_value()) {
+      context_->AddTrailingMetadata("grpc-retry-pushback-ms",
+                                    std::string(*retry));
+    }
     Finish(ToGrpcStatus(status));
   }
 
@@ -131,6 +144,7 @@ class SessionReactor final
               "open: the session is already open; `open` may only be the first "
               "SessionRequest");
         }
+        if (service_.draining()) return absl::UnavailableError(kDraining);
         // The models hosted now; the session keeps its model to its end,
         // whatever a reload does meanwhile.
         absl::StatusOr<SessionConfig> config = SessionConfigFromProto(
@@ -279,6 +293,7 @@ class SessionReactor final
     scheduler_.Cancel(id_, absl::StrCat("client error ", message));
   }
 
+  grpc::CallbackServerContext* const context_;
   const AnimationServiceImpl& service_;
   std::atomic<int>* const streams_open_;  // the service's count of streams
   Scheduler& scheduler_;
@@ -396,6 +411,13 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::Bake(
     grpc::CallbackServerContext* context, const grpc::ByteBuffer* request_bytes,
     grpc::ByteBuffer* response_bytes) {
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  if (draining_) {
+    ++bakes_failed_;
+    reactor->Finish(grpc::Status(grpc::StatusCode::UNAVAILABLE,
+                                 "server draining (SIGTERM): bake on another "
+                                 "server"));
+    return reactor;
+  }
   v1::BakeRequest request;
   if (absl::Status status = ParseMessage(*request_bytes, &request);
       !status.ok()) {
@@ -466,6 +488,10 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::Bake(
 
 grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>*
 AnimationServiceImpl::Session(grpc::CallbackServerContext* context) {
+  if (draining_) {
+    return new RefusedStream(
+        grpc::Status(grpc::StatusCode::UNAVAILABLE, std::string(kDraining)));
+  }
   if (streams_open_.fetch_add(1) >= options_.max_streams) {
     streams_open_.fetch_sub(1);
     ++streams_refused_;
@@ -474,7 +500,7 @@ AnimationServiceImpl::Session(grpc::CallbackServerContext* context) {
         absl::StrCat("the server has ", options_.max_streams,
                      " Session streams open (--max_streams); retry later")));
   }
-  return new SessionReactor(*this, scheduler_, options_.outbox,
+  return new SessionReactor(context, *this, scheduler_, options_.outbox,
                             options_.max_session_gibbs_iterations,
                             options_.max_characters_per_stream, &streams_open_);
 }

@@ -78,6 +78,11 @@ class AnimationServiceImpl final : public AnimationCallbackService {
   }
   int64_t bakes_ok() const { return bakes_ok_.load(); }
   int64_t bakes_failed() const { return bakes_failed_.load(); }
+  // Drain: from now on new sessions and bakes are refused with UNAVAILABLE
+  // (open sessions go on until Shutdown).
+  void StartDraining() { draining_ = true; }
+  bool draining() const { return draining_.load(); }
+
   // Session streams open now (opened or not), and those refused at
   // ServiceOptions::max_streams so far.
   int streams_open() const { return streams_open_.load(); }
@@ -112,6 +117,7 @@ class AnimationServiceImpl final : public AnimationCallbackService {
   std::atomic<int64_t> bakes_ok_{0}, bakes_failed_{0};
   // Every SessionReactor counts itself in here and out in OnDone.
   std::atomic<int> streams_open_{0};
+  std::atomic<bool> draining_{false};
   std::atomic<int64_t> streams_refused_{0};
 };
 

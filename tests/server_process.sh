@@ -8,7 +8,12 @@
 start_server() {
   local work="$1"
   shift
-  "$@" >"$work/server.out" 2>"$work/server.log" &
+  # A short drain when the script's SIGTERM ends it (a flag given earlier in
+  # "$@" yields to this one only if the test does not set it itself).
+  case " $* " in
+    *" --drain_seconds="*) "$@" >"$work/server.out" 2>"$work/server.log" & ;;
+    *) "$@" --drain_seconds=0.5 >"$work/server.out" 2>"$work/server.log" & ;;
+  esac
   server_pid=$!
   trap 'kill -TERM "$server_pid" 2>/dev/null || true; wait "$server_pid" 2>/dev/null || true' EXIT
   local wants_metrics=0

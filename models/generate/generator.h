@@ -112,6 +112,7 @@ class Generator {
   // Chains (batch rows) the next Step() runs: one per style in effect for
   // multi-path (both sides of a transition), one for a style label.
   int PathsNextStep() const;
+  int gibbs_iterations() const { return gibbs_iterations_.value(); }
 
  private:
   Generator(std::shared_ptr<const StyleModel> model,

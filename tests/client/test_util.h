@@ -142,7 +142,10 @@ class ServerProcess {
       server->log_path_ = absl::StrCat("server_", port, ".log");
       std::vector<std::string> args = {
           STYLEMOTION_SERVER_PATH, absl::StrCat("--address=", server->address_),
-          absl::StrCat("--models_dir=", ModelsDir())};
+          absl::StrCat("--models_dir=", ModelsDir()),
+          // A short drain at the test's end (Stop); tests of the drain pass
+          // their own.
+          "--drain_seconds=0.5"};
       args.insert(args.end(), extra_flags.begin(), extra_flags.end());
       server->pid_ = Spawn(args, server->log_path_, server->log_path_ + ".err");
       if (server->WaitUntilReady(absl::Seconds(60))) return server;

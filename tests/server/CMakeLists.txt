@@ -24,6 +24,8 @@ stylemotion_test(server_session_log_test SOURCES session_log_test.cc
                  LIBS stylemotion_server_lib)
 stylemotion_test(server_http2_frames_test SOURCES http2_frames_test.cc
                  LIBS stylemotion_server_lib)
+stylemotion_test(server_admission_test SOURCES admission_test.cc
+                 LIBS stylemotion_server_lib)
 stylemotion_test(server_latency_histogram_test SOURCES latency_histogram_test.cc
                  LIBS stylemotion_server_lib)
 stylemotion_test(server_frame_pacer_test SOURCES frame_pacer_test.cc

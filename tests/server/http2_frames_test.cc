@@ -81,6 +81,7 @@ TEST(Http2ClientReader, ReadsTheAnnouncedMessageLengths) {
     SCOPED_TRACE(chunk);
     EXPECT_FALSE(reader.counts().malformed);
     EXPECT_EQ(reader.counts().largest_message_bytes, uint64_t{100} << 20);
+    EXPECT_EQ(reader.counts().message_bytes_in_flight, uint64_t{100} << 20);
   }
   // Padding that does not fit in its frame is malformed.
   std::string bad(kHttp2Preface);

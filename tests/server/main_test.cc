@@ -115,22 +115,27 @@ class ServerProcess {
   bool exited_ = false;
 };
 
+grpc::health::v1::HealthCheckResponse::ServingStatus Health(
+    const std::shared_ptr<grpc::Channel>& channel) {
+  auto stub = grpc::health::v1::Health::NewStub(channel);
+  grpc::ClientContext context;
+  context.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(5)));
+  grpc::health::v1::HealthCheckResponse response;
+  EXPECT_TRUE(stub->Check(&context, {}, &response).ok());
+  return response.status();
+}
+
+// SIGTERM drains: health goes NOT_SERVING and new sessions are refused at
+// once, while the open session keeps streaming for --drain_seconds; then it
+// ends with UNAVAILABLE saying how to resume, and the server exits 0.
 TEST(ServerMain, ServesHealthAndDrainsOnSigterm) {
   ServerProcess process({"--address=127.0.0.1:0",
                          absl::StrCat("--models_dir=", testing::ModelsDir()),
-                         "--shutdown_grace_seconds=3"});
+                         "--drain_seconds=1.5", "--shutdown_grace_seconds=3"});
   const int port = process.WaitForPort(absl::Seconds(20));
   ASSERT_GT(port, 0);
   auto channel = Connect(port);
-  {
-    auto stub = grpc::health::v1::Health::NewStub(channel);
-    grpc::ClientContext context;
-    context.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(5)));
-    grpc::health::v1::HealthCheckResponse response;
-    ASSERT_TRUE(stub->Check(&context, {}, &response).ok());
-    EXPECT_EQ(response.status(),
-              grpc::health::v1::HealthCheckResponse::SERVING);
-  }
+  EXPECT_EQ(Health(channel), grpc::health::v1::HealthCheckResponse::SERVING);
   SessionCall call(channel);
   ASSERT_TRUE(call.Write(OpenRequest("march", v1::PACING_REAL_TIME)));
   v1::Frame frame;
@@ -138,12 +143,29 @@ TEST(ServerMain, ServesHealthAndDrainsOnSigterm) {
 
   const absl::Time start = absl::Now();
   process.Signal(SIGTERM);
+  absl::SleepFor(absl::Milliseconds(300));
+  EXPECT_EQ(Health(channel),
+            grpc::health::v1::HealthCheckResponse::NOT_SERVING);
+  SessionCall refused(channel);
+  ASSERT_TRUE(refused.Write(OpenRequest("march", v1::PACING_REAL_TIME)));
+  const grpc::Status refusal = refused.Finish();
+  EXPECT_EQ(refusal.error_code(), grpc::StatusCode::UNAVAILABLE);
+  EXPECT_TRUE(absl::StrContains(refusal.error_message(), "draining"))
+      << refusal.error_message();
+  // The open session streams on through the drain.
+  int frames_in_drain = 0;
+  while (absl::Now() - start < absl::Seconds(1) && call.ReadFrame(&frame)) {
+    ++frames_in_drain;
+  }
+  EXPECT_GE(frames_in_drain, 15);  // about 0.7 s at 30 fps
   const grpc::Status status = call.Finish();
   EXPECT_EQ(status.error_code(), grpc::StatusCode::UNAVAILABLE);
-  EXPECT_TRUE(absl::StrContains(status.error_message(), "shutting down"))
+  EXPECT_TRUE(absl::StrContains(status.error_message(),
+                                "open the session on another server"))
       << status.error_message();
-  EXPECT_EQ(process.WaitForExit(absl::Seconds(5)), 0);
-  EXPECT_LT(absl::Now() - start, absl::Seconds(5));
+  EXPECT_GE(absl::Now() - start, absl::Seconds(1.4));
+  EXPECT_EQ(process.WaitForExit(absl::Seconds(8)), 0);
+  EXPECT_LT(absl::Now() - start, absl::Seconds(8));
 }
 
 TEST(ServerMain, SigintAlsoExitsZero) {

@@ -1258,6 +1258,39 @@ TEST(ServiceLimits, StreamsBeyondMaxStreamsAreRefused) {
   EXPECT_TRUE(response.has_started());
 }
 
+// Admission by headroom: once the steps are measured, a real-time session
+// that would take the tick over --admission_target is refused with
+// RESOURCE_EXHAUSTED and gRPC's retry pushback trailer; the admitted session
+// goes on. (A target of 0.1% of the tick leaves room for nothing more.)
+TEST(ServiceLimits, ASessionBeyondTheHeadroomIsRefusedWithARetryHint) {
+  ServerOptions options;
+  options.admission_target = 0.001;
+  std::unique_ptr<AnimationServer> server = StartServer(options);
+  ASSERT_NE(server, nullptr);
+  auto channel = Connect(server->port());
+  SessionCall first(channel);
+  v1::SessionRequest heavy = OpenRequest("march", v1::PACING_REAL_TIME);
+  heavy.mutable_open()->set_gibbs_iterations(100);  // measured: cost >= 100
+  ASSERT_TRUE(first.Write(heavy));
+  v1::Frame frame;
+  for (int i = 0; i < 10; ++i) ASSERT_TRUE(first.ReadFrame(&frame));
+  SessionCall second(channel);
+  ASSERT_TRUE(second.Write(OpenRequest("march", v1::PACING_REAL_TIME)));
+  const grpc::Status refused = second.Finish();
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_TRUE(absl::StrContains(refused.error_message(),
+                                "no headroom: the sessions' steps take"))
+      << refused.error_message();
+  const auto& trailers = second.context().GetServerTrailingMetadata();
+  auto pushback = trailers.find("grpc-retry-pushback-ms");
+  ASSERT_NE(pushback, trailers.end());
+  EXPECT_EQ(std::string(pushback->second.data(), pushback->second.size()),
+            "2000");
+  EXPECT_EQ(server->service().stats().sessions_refused_headroom, 1);
+  EXPECT_GT(server->service().stats().tick_fraction, 0);
+  for (int i = 0; i < 5; ++i) ASSERT_TRUE(first.ReadFrame(&frame));
+}
+
 TEST(ServiceLimits, ShutdownEndsStreamsWithoutOpen) {
   std::unique_ptr<AnimationServer> server = StartServer(ServerOptions());
   ASSERT_NE(server, nullptr);

@@ -180,6 +180,8 @@ class SessionCall {
     return stream_->Finish();
   }
   void Cancel() { context_.TryCancel(); }
+  // After Finish: the server's trailing metadata.
+  const grpc::ClientContext& context() const { return context_; }
   const v1::SessionStarted& started() const { return started_; }
 
  private:

@@ -19,5 +19,8 @@ WORKDIR /opt/stylemotion
 COPY . .
 RUN STYLEMOTION_NATIVE=OFF bash scripts/setup.sh && rm -rf /var/lib/apt/lists/*
 EXPOSE 50051 9464
+# Beyond a private network, mount a tokens file and pass --auth_tokens_file=FILE
+# instead of --allow_unauthenticated (docs/OPERATIONS.md).
 CMD ["build/server/stylemotion-server", "--address=0.0.0.0:50051", "--models_dir=models/trained", \
+     "--allow_unauthenticated", \
      "--metrics_address=0.0.0.0:9464"]

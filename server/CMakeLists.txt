@@ -23,6 +23,7 @@ add_library(stylemotion_server_lib
   server.cc
   service.cc
   session.cc
+  tenant_tokens.cc
   tls_credentials.cc
   types.cc
   worker_pool.cc

@@ -89,6 +89,15 @@ ABSL_FLAG(double, admission_target, 0.8,
           "refuse a real-time session (RESOURCE_EXHAUSTED, retry pushback) "
           "when the measured step time says the tick would be over this "
           "fraction with it; 0: only --max_sessions");
+ABSL_FLAG(std::string, auth_tokens_file, "",
+          "a file of \"TENANT TOKEN\" lines: every RPC but the health check "
+          "needs \"authorization: Bearer TOKEN\" (and /metrics the same "
+          "header); read again on SIGHUP");
+ABSL_FLAG(int, max_sessions_per_tenant, 0,
+          "Session streams one tenant may hold at once (0: no limit)");
+ABSL_FLAG(bool, allow_unauthenticated, false,
+          "listen beyond loopback without bearer tokens or mutual TLS "
+          "(anyone who reaches the port may use it)");
 ABSL_FLAG(double, keepalive_seconds, 30,
           "ping a connection that has been quiet this long (HTTP/2 keepalive)");
 ABSL_FLAG(double, keepalive_timeout_seconds, 10,
@@ -142,6 +151,10 @@ ServerOptions OptionsFromFlags() {
       absl::GetFlag(FLAGS_max_streams_per_connection);
   options.memory_quota_mb = absl::GetFlag(FLAGS_memory_quota_mb);
   options.admission_target = absl::GetFlag(FLAGS_admission_target);
+  options.auth_tokens_file = absl::GetFlag(FLAGS_auth_tokens_file);
+  options.max_sessions_per_tenant =
+      absl::GetFlag(FLAGS_max_sessions_per_tenant);
+  options.allow_unauthenticated = absl::GetFlag(FLAGS_allow_unauthenticated);
   options.max_stream_resets_per_second =
       absl::GetFlag(FLAGS_max_stream_resets_per_second);
   options.keepalive_seconds = absl::GetFlag(FLAGS_keepalive_seconds);
@@ -231,6 +244,17 @@ int Run() {
           "SIGHUP: reload failed, still serving the models loaded "
           "before: ",
           reloaded.status().ToString());
+    }
+    if ((*server)->has_tokens()) {
+      absl::StatusOr<int> tokens = (*server)->ReloadTokens();
+      if (tokens.ok()) {
+        LogInfo("SIGHUP: ", *tokens, " bearer tokens read again");
+      } else {
+        LogError(
+            "SIGHUP: token reload failed, still using the tokens "
+            "loaded before: ",
+            tokens.status().ToString());
+      }
     }
     if ((*server)->tls()) {
       absl::StatusOr<std::string> certificate = (*server)->ReloadTls();

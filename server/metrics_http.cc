@@ -21,7 +21,8 @@ MetricsHttpServer::MetricsHttpServer()
     : http_(std::make_unique<httplib::Server>()) {}
 
 absl::StatusOr<std::unique_ptr<MetricsHttpServer>> MetricsHttpServer::Start(
-    const std::string& address, std::function<std::string()> body) {
+    const std::string& address, std::function<std::string()> body,
+    std::function<bool(const std::string& authorization)> authorize) {
   const size_t colon = address.rfind(':');
   int port = -1;
   if (colon == std::string::npos || colon == 0 ||
@@ -48,9 +49,16 @@ absl::StatusOr<std::unique_ptr<MetricsHttpServer>> MetricsHttpServer::Start(
   server->http_->set_read_timeout(kMetricsSocketTimeoutSeconds);
   server->http_->set_write_timeout(kMetricsSocketTimeoutSeconds);
   server->http_->set_keep_alive_timeout(kMetricsSocketTimeoutSeconds);
-  server->http_->Get("/metrics", [body = std::move(body)](
-                                     const httplib::Request&,
+  server->http_->Get("/metrics", [body = std::move(body),
+                                  authorize = std::move(authorize)](
+                                     const httplib::Request& request,
                                      httplib::Response& response) {
+    if (authorize && !authorize(request.get_header_value("Authorization"))) {
+      response.status = 401;
+      response.set_content("a bearer token of --auth_tokens_file is needed\n",
+                           "text/plain");
+      return;
+    }
     response.set_content(body(), "text/plain; version=0.0.4; charset=utf-8");
   });
   server->port_ = port == 0

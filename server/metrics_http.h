@@ -22,8 +22,12 @@ class MetricsHttpServer {
  public:
   // `address` is host:port; port 0 picks a free one. UNAVAILABLE when it
   // cannot be bound, INVALID_ARGUMENT when it is not host:port.
+  // With `authorize`, a scrape whose Authorization header it refuses gets
+  // 401.
   static absl::StatusOr<std::unique_ptr<MetricsHttpServer>> Start(
-      const std::string& address, std::function<std::string()> body);
+      const std::string& address, std::function<std::string()> body,
+      std::function<bool(const std::string& authorization)> authorize =
+          nullptr);
   ~MetricsHttpServer();  // stops listening and joins the thread
 
   int port() const { return port_; }

@@ -414,7 +414,8 @@ void Scheduler::Admit(OpenCommand& command, std::unique_ptr<Session> session,
   if (!command.stream_id.empty()) outbox.GrowFrameCapacity();
   if (s.pacing() == Pacing::kAsFastAsRead) outbox.SetOnRoom([this] { Wake(); });
   s.SendStarted();
-  LogSessionInfo("session ", command.id, " opened: model=", s.config().model_id,
+  LogSessionInfo("session ", command.id, " opened: tenant=", s.config().tenant,
+                 " peer=", s.config().peer, " model=", s.config().model_id,
                  " mode=", InterpolationModeToString(s.config().generator.mode),
                  " pacing=", PacingToString(s.pacing()), " coordinates=",
                  CoordinateSystemToString(s.config().frame.coordinates),
@@ -672,7 +673,8 @@ void Scheduler::Release(SessionMap::iterator it, const absl::Status& status,
     stats_.frames_held_back += static_cast<int64_t>(session.frames_held_back());
   }
   LogSessionInfo("session ", session.id(), " ended (", how, ", ",
-                 CodeName(status), "): ", session.Summary(now));
+                 CodeName(status), "): tenant=", session.config().tenant, " ",
+                 session.Summary(now));
   // Held past the erase: a session that never stepped has no stepper keeping
   // its model alive.
   const std::shared_ptr<const StyleModel> model = session.config().model;

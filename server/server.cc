@@ -10,6 +10,7 @@
 #include <thread>
 #include <utility>
 
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
 #include "common/config_error.h"
@@ -25,6 +26,13 @@ namespace {
 constexpr char kServiceName[] = "stylemotion.v1.AnimationService";
 // How often freed heap memory goes back to the system (memory_trimmer.h).
 constexpr double kMemoryTrimSeconds = 5;
+
+// host:port on 127.0.0.0/8, localhost or [::1].
+bool IsLoopbackAddress(const std::string& address) {
+  const std::string host = address.substr(0, address.rfind(':'));
+  return absl::StartsWith(host, "127.") || host == "localhost" ||
+         host == "[::1]";
+}
 
 absl::Status Violation(const std::string& flag, const std::string& value,
                        const std::string& rule) {
@@ -98,6 +106,18 @@ absl::Status Validate(const ServerOptions& o) {
                      absl::StrCat(o.max_stream_resets_per_second),
                      "in [0, 1048576] (0: no connection guard)");
   }
+  if (o.max_sessions_per_tenant < 0 || o.max_sessions_per_tenant > 1 << 20) {
+    return Violation("max_sessions_per_tenant",
+                     absl::StrCat(o.max_sessions_per_tenant),
+                     "in [0, 1048576] (0: no per-tenant limit)");
+  }
+  if (!IsLoopbackAddress(o.address) && o.auth_tokens_file.empty() &&
+      o.tls.client_ca_file.empty() && !o.allow_unauthenticated) {
+    return Violation("address", o.address,
+                     "beyond loopback needs --auth_tokens_file or mutual TLS "
+                     "(--tls_client_ca_file); --allow_unauthenticated accepts "
+                     "anyone");
+  }
   if (!(o.admission_target >= 0 && o.admission_target <= 1)) {
     return Violation("admission_target", absl::StrCat(o.admission_target),
                      "in [0, 1] (0: off)");
@@ -153,10 +173,24 @@ ServiceOptions MakeServiceOptions(const ServerOptions& o,
   s.max_streams = o.max_streams;
   s.scheduler.open_timeout = absl::Seconds(o.open_timeout_seconds);
   s.scheduler.admission_target = o.admission_target;
+  s.max_sessions_per_tenant = o.max_sessions_per_tenant;
   return s;
 }
 
 namespace {
+
+// With tokens, /metrics wants one of them too ("Authorization: Bearer ...").
+std::function<bool(const std::string&)> MetricsAuthorizer(
+    std::shared_ptr<TenantTokens> tokens) {
+  if (tokens == nullptr) return nullptr;
+  return [tokens](const std::string& authorization) {
+    return tokens
+        ->Authenticate(authorization.empty()
+                           ? std::nullopt
+                           : std::optional<absl::string_view>(authorization))
+        .ok();
+  };
+}
 
 // The channel arguments of every connection: message and memory bounds,
 // streams per connection, keepalive.
@@ -208,7 +242,19 @@ absl::StatusOr<std::unique_ptr<AnimationServer>> AnimationServer::Start(
   server->tls_ = *std::move(tls);
   server->models_dir_ = options.models_dir;
   server->tick_fps_ = registry->max_fps();
-  const ServiceOptions service_options = MakeServiceOptions(options, *registry);
+  ServiceOptions service_options = MakeServiceOptions(options, *registry);
+  if (!options.auth_tokens_file.empty()) {
+    absl::StatusOr<std::unique_ptr<TenantTokens>> tokens =
+        TenantTokens::Load(options.auth_tokens_file);
+    if (!tokens.ok()) return tokens.status();
+    server->tokens_ = *std::move(tokens);
+    service_options.tokens = server->tokens_;
+  } else if (!IsLoopbackAddress(options.address) &&
+             options.tls.client_ca_file.empty()) {
+    LogWarning("listening on ", options.address,
+               " without bearer tokens or mutual TLS "
+               "(--allow_unauthenticated): anyone who reaches it may use it");
+  }
   server->service_ = std::make_unique<AnimationServiceImpl>(std::move(registry),
                                                             service_options);
 
@@ -227,26 +273,11 @@ absl::StatusOr<std::unique_ptr<AnimationServer>> AnimationServer::Start(
   builder.RegisterService(server->service_.get());
   server->server_ = builder.BuildAndStart();
   if (server->server_ != nullptr && guarded) {
-    grpc::Server* grpc_server = server->server_.get();
-    ConnectionGuardOptions guard_options;
-    guard_options.max_stream_resets_per_second =
-        options.max_stream_resets_per_second;
-    // Room for a few messages of the largest size gRPC accepts.
-    guard_options.max_message_bytes_in_flight = std::max<uint64_t>(
-        uint64_t{64} << 20,
-        4 * static_cast<uint64_t>(options.max_message_bytes));
-    absl::StatusOr<std::unique_ptr<ConnectionGuard>> guard =
-        ConnectionGuard::Start(
-            options.address, guard_options, [grpc_server](int fd) {
-              grpc::AddInsecureChannelFromFd(grpc_server, fd);
-            });
-    if (!guard.ok()) {
+    if (absl::Status guard = server->StartGuard(options); !guard.ok()) {
       server->server_->Shutdown();
       server->service_->Shutdown();
-      return guard.status();
+      return guard;
     }
-    server->guard_ = *std::move(guard);
-    server->port_ = server->guard_->port();
   }
   if (server->server_ == nullptr || server->port_ == 0) {
     server->service_->Shutdown();
@@ -264,45 +295,80 @@ absl::StatusOr<std::unique_ptr<AnimationServer>> AnimationServer::Start(
   server->memory_trimmer_ =
       std::make_unique<MemoryTrimmer>(absl::Seconds(kMemoryTrimSeconds));
   if (!options.metrics_address.empty()) {
-    AnimationServer* self = server.get();
-    const int max_sessions = options.max_sessions;
-    const int max_streams = options.max_streams;
-    absl::StatusOr<std::unique_ptr<MetricsHttpServer>> metrics =
-        MetricsHttpServer::Start(options.metrics_address, [self, max_sessions,
-                                                           max_streams] {
-          ServerMetrics m;
-          m.scheduler = self->service_->stats();
-          m.max_sessions = max_sessions;
-          m.bakes_ok = self->service_->bakes_ok();
-          m.bakes_failed = self->service_->bakes_failed();
-          m.serving = !self->shut_down_ && !self->draining_;
-          m.models_hosted =
-              static_cast<int>(self->service_->models()->models().size());
-          m.reloads_ok = self->reloads_ok_.load();
-          m.reloads_failed = self->reloads_failed_.load();
-          m.model_files_failed = self->model_files_failed_.load();
-          m.streams_open = self->service_->streams_open();
-          m.max_streams = max_streams;
-          m.streams_refused = self->service_->streams_refused();
-          m.connections_refused =
-              self->guard_ == nullptr ? 0 : self->guard_->connections_refused();
-          m.tls_reloads_ok = self->tls_reloads_ok_.load();
-          m.tls_reloads_failed = self->tls_reloads_failed_.load();
-          m.tls_certificate_expiry_unix_seconds =
-              self->tls_->certificate_expiry_unix_seconds();
-          const StreamLatencies& latencies = self->service_->stream_latencies();
-          m.frame_lateness = latencies.frame_lateness.Read();
-          m.time_to_first_frame = latencies.time_to_first_frame.Read();
-          m.style_update_delay = latencies.style_update_delay.Read();
-          return ToPrometheusText(m);
-        });
-    if (!metrics.ok()) {
+    if (absl::Status metrics = server->StartMetrics(options); !metrics.ok()) {
       server->Shutdown(absl::ZeroDuration());
-      return metrics.status();
+      return metrics;
     }
-    server->metrics_ = *std::move(metrics);
   }
   return server;
+}
+
+absl::Status AnimationServer::StartGuard(const ServerOptions& options) {
+  grpc::Server* grpc_server = server_.get();
+  ConnectionGuardOptions guard_options;
+  guard_options.max_stream_resets_per_second =
+      options.max_stream_resets_per_second;
+  // Room for a few messages of the largest size gRPC accepts.
+  guard_options.max_message_bytes_in_flight = std::max<uint64_t>(
+      uint64_t{64} << 20, 4 * static_cast<uint64_t>(options.max_message_bytes));
+  absl::StatusOr<std::unique_ptr<ConnectionGuard>> guard =
+      ConnectionGuard::Start(options.address, guard_options,
+                             [grpc_server](int fd) {
+                               grpc::AddInsecureChannelFromFd(grpc_server, fd);
+                             });
+  if (!guard.ok()) return guard.status();
+  guard_ = *std::move(guard);
+  port_ = guard_->port();
+  return absl::OkStatus();
+}
+
+absl::Status AnimationServer::StartMetrics(const ServerOptions& options) {
+  AnimationServer* self = this;
+  const int max_sessions = options.max_sessions;
+  const int max_streams = options.max_streams;
+  absl::StatusOr<std::unique_ptr<MetricsHttpServer>> metrics =
+      MetricsHttpServer::Start(
+          options.metrics_address,
+          [self, max_sessions, max_streams] {
+            ServerMetrics m;
+            m.scheduler = self->service_->stats();
+            m.max_sessions = max_sessions;
+            m.bakes_ok = self->service_->bakes_ok();
+            m.bakes_failed = self->service_->bakes_failed();
+            m.serving = !self->shut_down_ && !self->draining_;
+            m.models_hosted =
+                static_cast<int>(self->service_->models()->models().size());
+            m.reloads_ok = self->reloads_ok_.load();
+            m.reloads_failed = self->reloads_failed_.load();
+            m.model_files_failed = self->model_files_failed_.load();
+            m.streams_open = self->service_->streams_open();
+            m.max_streams = max_streams;
+            m.streams_refused = self->service_->streams_refused();
+            m.connections_refused = self->guard_ == nullptr
+                                        ? 0
+                                        : self->guard_->connections_refused();
+            m.tls_reloads_ok = self->tls_reloads_ok_.load();
+            m.tls_reloads_failed = self->tls_reloads_failed_.load();
+            m.tls_certificate_expiry_unix_seconds =
+                self->tls_->certificate_expiry_unix_seconds();
+            const StreamLatencies& latencies =
+                self->service_->stream_latencies();
+            m.frame_lateness = latencies.frame_lateness.Read();
+            m.time_to_first_frame = latencies.time_to_first_frame.Read();
+            m.style_update_delay = latencies.style_update_delay.Read();
+            return ToPrometheusText(m);
+          },
+          MetricsAuthorizer(tokens_));
+  if (!metrics.ok()) return metrics.status();
+  metrics_ = *std::move(metrics);
+  return absl::OkStatus();
+}
+
+absl::StatusOr<int> AnimationServer::ReloadTokens() {
+  if (tokens_ == nullptr) {
+    return absl::FailedPreconditionError("no --auth_tokens_file to reload");
+  }
+  return tokens_->Reload();
 }
 
 absl::StatusOr<ModelLoadSummary> AnimationServer::ReloadModels() {

@@ -71,6 +71,12 @@ struct ServerOptions {
   // (RESOURCE_EXHAUSTED, retry pushback) when the measured step time says
   // the tick would be over this fraction with it; 0: off.
   double admission_target = 0.8;
+  // Tenants: a file of "TENANT TOKEN" lines (tenant_tokens.h); empty: no
+  // bearer tokens. Required, or mutual TLS, to listen beyond loopback, unless
+  // allow_unauthenticated says so.
+  std::string auth_tokens_file;
+  int max_sessions_per_tenant = 0;  // Session streams per tenant; 0: any
+  bool allow_unauthenticated = false;
   // HTTP/2 keepalive. The server pings a connection that has been quiet this
   // long (a paused session, an idle channel) and drops it when the ping is not
   // answered within keepalive_timeout_seconds, so a client that vanished
@@ -137,6 +143,10 @@ class AnimationServer {
   // use stays. Returns the certificate's summary ("CN=..., valid until ...").
   // FAILED_PRECONDITION for a plaintext server.
   absl::StatusOr<std::string> ReloadTls();
+  // SIGHUP: reads --auth_tokens_file again (the tokens in use stay on an
+  // error); how many tokens are known. FAILED_PRECONDITION without one.
+  absl::StatusOr<int> ReloadTokens();
+  bool has_tokens() const { return tokens_ != nullptr; }
   bool tls() const { return tls_->tls(); }
   // "CN=..., valid until ..."; empty for plaintext.
   std::string tls_certificate() const { return tls_->certificate_summary(); }
@@ -148,6 +158,8 @@ class AnimationServer {
   void Shutdown(absl::Duration grace);
 
  private:
+  absl::Status StartGuard(const ServerOptions& options);
+  absl::Status StartMetrics(const ServerOptions& options);
   AnimationServer() = default;
 
   std::string models_dir_;
@@ -165,6 +177,7 @@ class AnimationServer {
   std::atomic<bool> draining_{false};
   // Last, so it is destroyed first: its scrapes read service_.
   std::unique_ptr<MetricsHttpServer> metrics_;
+  std::shared_ptr<TenantTokens> tokens_;  // null without --auth_tokens_file
   std::unique_ptr<MemoryTrimmer> memory_trimmer_;
   // Plaintext only: the listener in front of gRPC (connection_guard.h). It
   // stops accepting at Shutdown and closes its connections after gRPC's.

@@ -50,8 +50,9 @@ class SessionReactor final
                  const AnimationServiceImpl& service, Scheduler& scheduler,
                  const Outbox::Options& outbox_options,
                  int max_gibbs_iterations, int max_characters,
-                 std::atomic<int>* streams_open)
+                 std::atomic<int>* streams_open, std::string tenant)
       : context_(context),
+        tenant_(std::move(tenant)),
         service_(service),
         streams_open_(streams_open),
         scheduler_(scheduler),
@@ -108,6 +109,7 @@ class SessionReactor final
     outbox_->Detach();
     scheduler_.Cancel(id_, "stream done");
     streams_open_->fetch_sub(1);
+    service_.ReleaseTenantSlot(tenant_);
     delete this;
   }
 
@@ -150,6 +152,8 @@ class SessionReactor final
         absl::StatusOr<SessionConfig> config = SessionConfigFromProto(
             request_.open(), *service_.models(), max_gibbs_iterations_);
         if (!config.ok()) return config.status();
+        config->tenant = tenant_;
+        config->peer = context_->peer();
         opened_ = true;
         model_ = config->model;
         coordinates_ = config->frame.coordinates;
@@ -251,6 +255,8 @@ class SessionReactor final
           characters_->Add(request_.add_character(), *service_.models(),
                            max_gibbs_iterations_, pacing_);
       if (config.ok()) {
+        config->tenant = tenant_;
+        config->peer = context_->peer();
         scheduler_.AddCharacter(id_, outbox_, *std::move(config));
         return;
       }
@@ -294,6 +300,7 @@ class SessionReactor final
   }
 
   grpc::CallbackServerContext* const context_;
+  const std::string tenant_;  // who opened the stream ("": no tokens)
   const AnimationServiceImpl& service_;
   std::atomic<int>* const streams_open_;  // the service's count of streams
   Scheduler& scheduler_;
@@ -372,6 +379,11 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::ListModels(
     grpc::CallbackServerContext* context, const grpc::ByteBuffer* request_bytes,
     grpc::ByteBuffer* response_bytes) {
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  if (absl::StatusOr<std::string> tenant = Authenticate(*context);
+      !tenant.ok()) {
+    reactor->Finish(ToGrpcStatus(tenant.status()));
+    return reactor;
+  }
   v1::ListModelsRequest request;
   v1::ListModelsResponse response;
   absl::Status status = ParseMessage(*request_bytes, &request);
@@ -391,6 +403,11 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::DescribeModel(
     grpc::CallbackServerContext* context, const grpc::ByteBuffer* request_bytes,
     grpc::ByteBuffer* response_bytes) {
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  if (absl::StatusOr<std::string> tenant = Authenticate(*context);
+      !tenant.ok()) {
+    reactor->Finish(ToGrpcStatus(tenant.status()));
+    return reactor;
+  }
   v1::DescribeModelRequest request;
   v1::ModelInfo response;
   absl::Status status = ParseMessage(*request_bytes, &request);
@@ -411,6 +428,11 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::Bake(
     grpc::CallbackServerContext* context, const grpc::ByteBuffer* request_bytes,
     grpc::ByteBuffer* response_bytes) {
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  if (absl::StatusOr<std::string> tenant = Authenticate(*context);
+      !tenant.ok()) {
+    reactor->Finish(ToGrpcStatus(tenant.status()));
+    return reactor;
+  }
   if (draining_) {
     ++bakes_failed_;
     reactor->Finish(grpc::Status(grpc::StatusCode::UNAVAILABLE,
@@ -488,6 +510,8 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::Bake(
 
 grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>*
 AnimationServiceImpl::Session(grpc::CallbackServerContext* context) {
+  absl::StatusOr<std::string> tenant = Authenticate(*context);
+  if (!tenant.ok()) return new RefusedStream(ToGrpcStatus(tenant.status()));
   if (draining_) {
     return new RefusedStream(
         grpc::Status(grpc::StatusCode::UNAVAILABLE, std::string(kDraining)));
@@ -500,9 +524,51 @@ AnimationServiceImpl::Session(grpc::CallbackServerContext* context) {
         absl::StrCat("the server has ", options_.max_streams,
                      " Session streams open (--max_streams); retry later")));
   }
+  if (!TakeTenantSlot(*tenant)) {
+    streams_open_.fetch_sub(1);
+    ++streams_refused_;
+    return new RefusedStream(grpc::Status(
+        grpc::StatusCode::RESOURCE_EXHAUSTED,
+        absl::StrCat("tenant '", *tenant, "' has ",
+                     options_.max_sessions_per_tenant,
+                     " Session streams open (--max_sessions_per_tenant)")));
+  }
   return new SessionReactor(context, *this, scheduler_, options_.outbox,
                             options_.max_session_gibbs_iterations,
-                            options_.max_characters_per_stream, &streams_open_);
+                            options_.max_characters_per_stream, &streams_open_,
+                            *std::move(tenant));
+}
+
+absl::StatusOr<std::string> AnimationServiceImpl::Authenticate(
+    const grpc::CallbackServerContext& context) const {
+  if (options_.tokens == nullptr) return std::string();
+  const auto& metadata = context.client_metadata();
+  auto it = metadata.find("authorization");
+  std::optional<absl::string_view> authorization;
+  if (it != metadata.end()) {
+    authorization = absl::string_view(it->second.data(), it->second.size());
+  }
+  return options_.tokens->Authenticate(authorization);
+}
+
+bool AnimationServiceImpl::TakeTenantSlot(const std::string& tenant) const {
+  absl::MutexLock lock(&tenants_mu_);
+  int& count = tenant_sessions_[tenant];
+  if (options_.max_sessions_per_tenant > 0 &&
+      count >= options_.max_sessions_per_tenant) {
+    if (count == 0) tenant_sessions_.erase(tenant);
+    return false;
+  }
+  ++count;
+  return true;
+}
+
+void AnimationServiceImpl::ReleaseTenantSlot(const std::string& tenant) const {
+  absl::MutexLock lock(&tenants_mu_);
+  auto it = tenant_sessions_.find(tenant);
+  if (it != tenant_sessions_.end() && --it->second <= 0) {
+    tenant_sessions_.erase(it);
+  }
 }
 
 }  // namespace stylemotion::server

@@ -8,7 +8,9 @@
 
 #include <atomic>
 #include <cstdint>
+#include <map>
 #include <memory>
+#include <string>
 
 #include "absl/base/thread_annotations.h"
 #include "absl/synchronization/mutex.h"
@@ -16,6 +18,7 @@
 #include "server/model_registry.h"
 #include "server/outbox.h"
 #include "server/scheduler.h"
+#include "server/tenant_tokens.h"
 #include "server/worker_pool.h"
 #include "stylemotion/v1/animation.grpc.pb.h"
 
@@ -31,6 +34,9 @@ struct ServiceOptions {
   int max_session_gibbs_iterations = 300;  // ServerOptions has the why
   int max_characters_per_stream = 16;  // crowds (SessionRequest.add_character)
   int max_streams = 512;               // Session streams at once, opened or not
+  // Tenants (tenant_tokens.h): null, every caller is the tenant "".
+  std::shared_ptr<TenantTokens> tokens;
+  int max_sessions_per_tenant = 0;  // Session streams a tenant may hold; 0: any
 };
 
 // The generated callback service with every method raw (ByteBuffer in and
@@ -78,6 +84,15 @@ class AnimationServiceImpl final : public AnimationCallbackService {
   }
   int64_t bakes_ok() const { return bakes_ok_.load(); }
   int64_t bakes_failed() const { return bakes_failed_.load(); }
+  // The caller's tenant by its bearer token ("" without tokens);
+  // UNAUTHENTICATED otherwise.
+  absl::StatusOr<std::string> Authenticate(
+      const grpc::CallbackServerContext& context) const;
+  // A Session stream of `tenant` starts (false: the tenant is at
+  // max_sessions_per_tenant) or ends.
+  bool TakeTenantSlot(const std::string& tenant) const;
+  void ReleaseTenantSlot(const std::string& tenant) const;
+
   // Drain: from now on new sessions and bakes are refused with UNAVAILABLE
   // (open sessions go on until Shutdown).
   void StartDraining() { draining_ = true; }
@@ -118,6 +133,9 @@ class AnimationServiceImpl final : public AnimationCallbackService {
   // Every SessionReactor counts itself in here and out in OnDone.
   std::atomic<int> streams_open_{0};
   std::atomic<bool> draining_{false};
+  mutable absl::Mutex tenants_mu_;
+  mutable std::map<std::string, int> tenant_sessions_
+      ABSL_GUARDED_BY(tenants_mu_);
   std::atomic<int64_t> streams_refused_{0};
 };
 

@@ -72,6 +72,10 @@ struct SessionConfig {
   // frames, events and start carry this id, and its end does not end the
   // stream. Empty: the stream's own session.
   std::string character_id;
+  // Who asked (audit lines): the bearer token's tenant ("" without tokens)
+  // and gRPC's peer string.
+  std::string tenant;
+  std::string peer;
   // Crowds: called once by the scheduler when the character is refused or its
   // session ends, so its stream forgets it (its id and its slot free again).
   std::function<void()> on_character_end;

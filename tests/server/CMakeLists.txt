@@ -34,6 +34,8 @@ stylemotion_test(server_service_test SOURCES service_test.cc
                  LIBS stylemotion_server_lib server_test_protos)
 stylemotion_test(server_metrics_test SOURCES metrics_test.cc
                  LIBS stylemotion_server_lib PkgConfig::HTTPLIB)
+stylemotion_test(server_tenants_test SOURCES tenants_test.cc
+                 LIBS stylemotion_server_lib server_test_protos)
 stylemotion_test(server_main_test SOURCES main_test.cc
                  LIBS stylemotion_server_lib server_test_protos)
 target_compile_definitions(server_main_test PRIVATE

@@ -136,10 +136,14 @@ inline v1::SessionRequest ControlRequest(v1::Control::Action action) {
 // A blocking Session call whose every wait is bounded by the call deadline.
 class SessionCall {
  public:
+  // `bearer`: a token sent as "authorization: Bearer TOKEN" (none if empty).
   SessionCall(const std::shared_ptr<grpc::Channel>& channel,
-              absl::Duration deadline = absl::Seconds(20))
+              absl::Duration deadline = absl::Seconds(20),
+              const std::string& bearer = "")
       : stub_(v1::AnimationService::NewStub(channel)) {
     context_.set_deadline(absl::ToChronoTime(absl::Now() + deadline));
+    if (!bearer.empty())
+      context_.AddMetadata("authorization", "Bearer " + bearer);
     stream_ = stub_->Session(&context_);
   }
   ~SessionCall() {

@@ -11,7 +11,8 @@ packages=(
   libabsl-dev libeigen3-dev zlib1g-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcairo2-dev nlohmann-json3-dev libcpp-httplib-dev
-  python3 python3-protobuf python3-grpcio python3-prometheus-client python3-h2 libfaketime
+  python3 python3-protobuf python3-grpcio python3-prometheus-client python3-h2 python3-yaml
+  libfaketime
   openssl
   python3-venv python3-pip python3-setuptools
   chromium

@@ -98,6 +98,11 @@ ABSL_FLAG(int, max_sessions_per_tenant, 0,
 ABSL_FLAG(bool, allow_unauthenticated, false,
           "listen beyond loopback without bearer tokens or mutual TLS "
           "(anyone who reaches the port may use it)");
+ABSL_FLAG(double, max_connection_age_seconds, 0,
+          "GOAWAY a connection this long after it opened, so clients "
+          "reconnect and spread over new replicas (0: never)");
+ABSL_FLAG(double, max_connection_age_grace_seconds, 30,
+          "after that GOAWAY, how long the connection's streams may run on");
 ABSL_FLAG(double, keepalive_seconds, 30,
           "ping a connection that has been quiet this long (HTTP/2 keepalive)");
 ABSL_FLAG(double, keepalive_timeout_seconds, 10,
@@ -152,6 +157,10 @@ ServerOptions OptionsFromFlags() {
   options.memory_quota_mb = absl::GetFlag(FLAGS_memory_quota_mb);
   options.admission_target = absl::GetFlag(FLAGS_admission_target);
   options.auth_tokens_file = absl::GetFlag(FLAGS_auth_tokens_file);
+  options.max_connection_age_seconds =
+      absl::GetFlag(FLAGS_max_connection_age_seconds);
+  options.max_connection_age_grace_seconds =
+      absl::GetFlag(FLAGS_max_connection_age_grace_seconds);
   options.max_sessions_per_tenant =
       absl::GetFlag(FLAGS_max_sessions_per_tenant);
   options.allow_unauthenticated = absl::GetFlag(FLAGS_allow_unauthenticated);

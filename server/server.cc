@@ -118,6 +118,18 @@ absl::Status Validate(const ServerOptions& o) {
                      "(--tls_client_ca_file); --allow_unauthenticated accepts "
                      "anyone");
   }
+  if (!(o.max_connection_age_seconds >= 0 &&
+        o.max_connection_age_seconds <= 7 * 86400)) {
+    return Violation("max_connection_age_seconds",
+                     absl::StrCat(o.max_connection_age_seconds),
+                     "in [0, 604800] (0: never)");
+  }
+  if (!(o.max_connection_age_grace_seconds >= 0 &&
+        o.max_connection_age_grace_seconds <= 86400)) {
+    return Violation("max_connection_age_grace_seconds",
+                     absl::StrCat(o.max_connection_age_grace_seconds),
+                     "in [0, 86400]");
+  }
   if (!(o.admission_target >= 0 && o.admission_target <= 1)) {
     return Violation("admission_target", absl::StrCat(o.admission_target),
                      "in [0, 1] (0: off)");
@@ -213,6 +225,14 @@ void ConfigureBuilder(const ServerOptions& options,
   const auto milliseconds = [](double seconds) {
     return static_cast<int>(std::llround(seconds * 1000));
   };
+  if (options.max_connection_age_seconds > 0) {
+    builder.AddChannelArgument(
+        GRPC_ARG_MAX_CONNECTION_AGE_MS,
+        milliseconds(options.max_connection_age_seconds));
+    builder.AddChannelArgument(
+        GRPC_ARG_MAX_CONNECTION_AGE_GRACE_MS,
+        milliseconds(options.max_connection_age_grace_seconds));
+  }
   builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIME_MS,
                              milliseconds(options.keepalive_seconds));
   builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIMEOUT_MS,

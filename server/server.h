@@ -75,6 +75,11 @@ struct ServerOptions {
   // bearer tokens. Required, or mutual TLS, to listen beyond loopback, unless
   // allow_unauthenticated says so.
   std::string auth_tokens_file;
+  // GOAWAY a connection this long after it opened (0: never), so long-lived
+  // clients reconnect and spread over new replicas; its streams get
+  // max_connection_age_grace_seconds to end.
+  double max_connection_age_seconds = 0;
+  double max_connection_age_grace_seconds = 30;
   int max_sessions_per_tenant = 0;  // Session streams per tenant; 0: any
   bool allow_unauthenticated = false;
   // HTTP/2 keepalive. The server pings a connection that has been quiet this

@@ -41,3 +41,11 @@ add_test(NAME viewer_browser
                  $<TARGET_FILE:stylemotion-server> ${PROJECT_SOURCE_DIR}/models/trained
                  ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/viewer)
 set_tests_properties(viewer_browser PROPERTIES TIMEOUT 120 LABELS "client;integration")
+
+# The deployment files (docker/compose.yaml, Prometheus, Grafana, Kubernetes) against
+# the real server: flags it has, metrics its /metrics serves (PyYAML: python3-yaml).
+add_test(NAME deploy_files
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/deploy/deploy_files_test.py
+                 $<TARGET_FILE:stylemotion-server> ${PROJECT_SOURCE_DIR}/models/trained
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/deploy_files)
+set_tests_properties(deploy_files PROPERTIES TIMEOUT 120 LABELS "integration")

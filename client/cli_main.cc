@@ -220,6 +220,9 @@ absl::StatusOr<ClientOptions> MakeClientOptions() {
   if (!credentials.ok()) return credentials.status();
   options.credentials = *std::move(credentials);
   options.tls_server_name = TlsServerNameFromFlags();
+  absl::StatusOr<std::string> token = BearerTokenFromFlags();
+  if (!token.ok()) return token.status();
+  options.bearer_token = *std::move(token);
   return options;
 }
 

@@ -32,6 +32,11 @@ std::chrono::system_clock::time_point DeadlineAfter(absl::Duration timeout) {
   return absl::ToChronoTime(absl::Now() + timeout);
 }
 
+// Per call, not as call credentials: gRPC refuses those on plaintext channels.
+void AddBearer(const std::string& token, grpc::ClientContext* context) {
+  if (!token.empty()) context->AddMetadata("authorization", "Bearer " + token);
+}
+
 }  // namespace
 
 absl::Status FromGrpcStatus(const grpc::Status& status) {
@@ -59,8 +64,11 @@ class SessionReactor
     : public grpc::ClientBidiReactor<v1::SessionRequest, v1::SessionResponse> {
  public:
   SessionReactor(LiveSession::Options options,
-                 std::shared_ptr<grpc::Channel> channel)
-      : options_(std::move(options)), channel_(std::move(channel)) {}
+                 std::shared_ptr<grpc::Channel> channel,
+                 const std::string& bearer_token)
+      : options_(std::move(options)), channel_(std::move(channel)) {
+    AddBearer(bearer_token, &context_);
+  }
 
   void Start(v1::AnimationService::Stub* stub, v1::SessionRequest open) {
     if (options_.deadline != absl::InfiniteDuration()) {
@@ -501,6 +509,7 @@ absl::StatusOr<std::vector<v1::ModelInfo>> StyleMotionClient::ListModels()
     const {
   grpc::ClientContext context;
   context.set_deadline(DeadlineAfter(options_.rpc_timeout));
+  AddBearer(options_.bearer_token, &context);
   v1::ListModelsResponse response;
   RETURN_IF_ERROR(FromGrpcStatus(
       stub_->ListModels(&context, v1::ListModelsRequest(), &response)));
@@ -512,6 +521,7 @@ absl::StatusOr<v1::ModelInfo> StyleMotionClient::DescribeModel(
     const std::string& model_id) const {
   grpc::ClientContext context;
   context.set_deadline(DeadlineAfter(options_.rpc_timeout));
+  AddBearer(options_.bearer_token, &context);
   v1::DescribeModelRequest request;
   request.set_model_id(model_id);
   v1::ModelInfo response;
@@ -525,6 +535,7 @@ absl::StatusOr<v1::BakeResponse> StyleMotionClient::Bake(
   RETURN_IF_ERROR(Validate(options));
   grpc::ClientContext context;
   context.set_deadline(DeadlineAfter(options_.bake_timeout));
+  AddBearer(options_.bearer_token, &context);
   v1::BakeResponse response;
   RETURN_IF_ERROR(
       FromGrpcStatus(stub_->Bake(&context, ToBakeRequest(options), &response)));
@@ -535,8 +546,8 @@ absl::StatusOr<std::unique_ptr<LiveSession>> StyleMotionClient::OpenSession(
     LiveSession::Options options) const {
   RETURN_IF_ERROR(Validate(options));
   v1::SessionRequest open = ToOpenRequest(options);
-  auto reactor =
-      std::make_unique<internal::SessionReactor>(std::move(options), channel_);
+  auto reactor = std::make_unique<internal::SessionReactor>(
+      std::move(options), channel_, options_.bearer_token);
   reactor->Start(stub_.get(), std::move(open));
   return std::unique_ptr<LiveSession>(new LiveSession(std::move(reactor)));
 }

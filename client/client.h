@@ -65,6 +65,9 @@ struct ClientOptions {
   // With TLS: the name the server's certificate must carry, when it is not
   // the target's host (connecting by IP to a certificate for a DNS name).
   std::string tls_server_name;
+  // A server with --auth_tokens_file: sent as "authorization: Bearer TOKEN"
+  // on every call (empty: none).
+  std::string bearer_token;
 };
 
 // What Bake sends; see BakeRequest in the proto. The schedule's first key is at

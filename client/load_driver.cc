@@ -112,6 +112,7 @@ absl::Status Connect(const Options& options,
   for (int c = 0; c < options.channels; ++c) {
     ClientOptions client_options;
     client_options.rpc_timeout = options.connect_timeout;
+    client_options.bearer_token = options.bearer_token;
     clients.push_back(std::make_unique<StyleMotionClient>(
         MakeChannel(options, c), client_options));
   }

@@ -64,6 +64,8 @@ struct Options {
   // With TLS: the name the server's certificate must carry, when it is not
   // the host in `server` (a production certificate on a loopback test).
   std::string tls_server_name;
+  // For a server with --auth_tokens_file (ClientOptions::bearer_token).
+  std::string bearer_token;
   std::string model_id = "default_hfcrbm";
   v1::InterpolationMode mode = v1::INTERPOLATION_MODE_MULTI_PATH;
   int sessions = 4;

@@ -137,6 +137,13 @@ int OptionsFromFlags(loadtest::Options* options_out) {
   }
   options.credentials = *std::move(credentials);
   options.tls_server_name = TlsServerNameFromFlags();
+  absl::StatusOr<std::string> token = BearerTokenFromFlags();
+  if (!token.ok()) {
+    std::fprintf(stderr, "stylemotion-loadtest: %s\n",
+                 std::string(token.status().message()).c_str());
+    return kExitUsage;
+  }
+  options.bearer_token = *std::move(token);
   options.model_id = absl::GetFlag(FLAGS_model);
   const std::optional<v1::InterpolationMode> mode =
       StringToInterpolationMode(absl::GetFlag(FLAGS_mode));

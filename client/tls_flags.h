@@ -1,6 +1,6 @@
-// The --tls, --tls_ca_file, --tls_cert_file, --tls_key_file and
-// --tls_server_name flags of the client tools (`stylemotion`,
-// `stylemotion-loadtest`), defined once.
+// The connection flags of the client tools (`stylemotion`,
+// `stylemotion-loadtest`), defined once: --tls, --tls_ca_file,
+// --tls_cert_file, --tls_key_file, --tls_server_name and --auth_token_file.
 #ifndef STYLEMOTION_CLIENT_TLS_FLAGS_H_
 #define STYLEMOTION_CLIENT_TLS_FLAGS_H_
 
@@ -19,6 +19,10 @@ ChannelCredentialsFromFlags();
 
 // --tls_server_name (ClientOptions::tls_server_name).
 std::string TlsServerNameFromFlags();
+
+// --auth_token_file's first line, else $STYLEMOTION_AUTH_TOKEN, else ""
+// (ClientOptions::bearer_token); INVALID_ARGUMENT for a file without one.
+absl::StatusOr<std::string> BearerTokenFromFlags();
 
 // The file that defines the flags, for SetProgramUsage (so --help lists them).
 const char* TlsFlagsFile();

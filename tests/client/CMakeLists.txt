@@ -32,6 +32,16 @@ foreach(t client_session_test client_cli_test client_steering_session_test
   set_tests_properties(${t} PROPERTIES TIMEOUT 600 LABELS "client;integration")
 endforeach()
 
+# Bearer tokens through the library, the CLI and the load tester.
+stylemotion_test(client_bearer_token_test SOURCES bearer_token_test.cc
+                 LIBS stylemotion_client)
+target_compile_definitions(client_bearer_token_test PRIVATE
+  STYLEMOTION_SERVER_PATH="$<TARGET_FILE:stylemotion-server>"
+  STYLEMOTION_CLI_PATH="$<TARGET_FILE:stylemotion>"
+  STYLEMOTION_LOADTEST_PATH="$<TARGET_FILE:stylemotion-loadtest>")
+add_dependencies(client_bearer_token_test stylemotion-server stylemotion stylemotion-loadtest)
+set_tests_properties(client_bearer_token_test PROPERTIES TIMEOUT 120 LABELS "client;integration")
+
 # The load tester: unit tests (loopback rule, percentiles, JSON) and short runs
 # against the real server binary.
 stylemotion_test(client_load_driver_test SOURCES load_driver_test.cc

@@ -185,7 +185,12 @@ class ServerProcess {
         pid_ = -1;
         return false;
       }
-      if (client.ListModels().ok()) return true;
+      // Answering at all is ready; a server with tokens says UNAUTHENTICATED.
+      const absl::StatusCode code = client.ListModels().status().code();
+      if (code == absl::StatusCode::kOk ||
+          code == absl::StatusCode::kUnauthenticated) {
+        return true;
+      }
       absl::SleepFor(absl::Milliseconds(100));
     }
     return false;

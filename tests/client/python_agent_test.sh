@@ -4,7 +4,8 @@
 # real server on a port the OS picks: three moods streamed in real time; a
 # course of waypoints walked with a mood change on the way, standing at the last
 # (and walking on past it with --walk_on); the asyncio API
-# (python_async_check.py); crowds on one stream (python_crowd_check.py). Also:
+# (python_async_check.py); crowds on one stream (python_crowd_check.py); bearer
+# tokens against a second server with --auth_tokens_file. Also:
 # an unknown style is a gRPC error (exit 3, NOT_FOUND) and a malformed --mood or
 # --waypoint a usage error (exit 2).
 #   python_agent_test.sh SERVER_BINARY MODELS_DIR SOURCE_DIR WORK_DIR
@@ -83,10 +84,30 @@ if [ "$code" != 0 ]; then
 else
   echo "ok   crowd"
 fi
+# Bearer tokens: a second server with --auth_tokens_file.
+token="python-token-0123456789"
+mkdir -p "$work/tokens"
+echo "agents $token" >"$work/tokens/tokens.txt"
+main_port="$port" main_pid="$server_pid"
+start_server "$work/tokens" "$server_bin" --address=127.0.0.1:0 --models_dir="$models_dir" \
+  --auth_tokens_file="$work/tokens/tokens.txt"
+token_pid="$server_pid"
+server_pid="$main_pid"
+trap 'kill -TERM "$main_pid" "$token_pid" 2>/dev/null || true; wait 2>/dev/null || true' EXIT
+code=0
+"$venv_python" "$(dirname "$0")/python_token_check.py" "127.0.0.1:$port" "$token" \
+  >"$work/token.out" 2>&1 || code=$?
+port="$main_port"
+if [ "$code" != 0 ]; then
+  echo "FAIL token: exit $code, output:"; cat "$work/token.out"
+  failures=$((failures + 1))
+else
+  echo "ok   token"
+fi
 if "$venv_python" "$(dirname "$0")/python_schedule_check.py" >"$work/schedule.out" 2>&1; then
   echo "ok   schedule"
 else
   echo "FAIL schedule:"; cat "$work/schedule.out"; failures=$((failures + 1))
 fi
 cat "$work/moods.out" "$work/course.out"
-[ "$failures" = 0 ] && echo "8 passed, 0 failed"
+[ "$failures" = 0 ] && echo "all checks passed"

@@ -1,7 +1,7 @@
 """Python client of the StyleMotion animation server.
 
     import stylemotion
-    with stylemotion.connect("127.0.0.1:50051") as channel:
+    with stylemotion.connect("127.0.0.1:50051") as channel:  # token="..."
         session = stylemotion.Session.open(
             channel, model_id="default_hfcrbm", style={"march": 1},
             goal=stylemotion.walk_to(0, 0, 4))

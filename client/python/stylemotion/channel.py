@@ -1,6 +1,7 @@
 """Channels to a StyleMotion server: plaintext, or TLS (mutual with a client
 certificate), with the PEM files checked as the C++ tools check them."""
 
+import collections
 import os
 import stat
 
@@ -29,10 +30,50 @@ def read_pem(path, name, marker, kind):
     return data
 
 
+class _Call(collections.namedtuple(
+        "_Call", ("method", "timeout", "metadata", "credentials",
+                  "wait_for_ready", "compression"))):
+    """grpc.ClientCallDetails with the caller's fields replaced."""
+
+
+def bearer_metadata(token, metadata):
+    """`metadata` (a sequence or None) with "authorization: Bearer TOKEN"."""
+    return list(metadata or []) + [("authorization", f"Bearer {token}")]
+
+
+class BearerToken(grpc.UnaryUnaryClientInterceptor,
+                  grpc.StreamStreamClientInterceptor):
+    """Sends a server's --auth_tokens_file token on every call, as metadata
+    (gRPC refuses call credentials on plaintext channels)."""
+
+    def __init__(self, token):
+        self._token = token
+
+    def _details(self, details):
+        return _Call(details.method, details.timeout,
+                     bearer_metadata(self._token, details.metadata),
+                     details.credentials,
+                     getattr(details, "wait_for_ready", None),
+                     getattr(details, "compression", None))
+
+    def intercept_unary_unary(self, continuation, details, request):
+        return continuation(self._details(details), request)
+
+    def intercept_stream_stream(self, continuation, details, requests):
+        return continuation(self._details(details), requests)
+
+
 def connect(server, tls=False, ca_file="", cert_file="", key_file="",
-            server_name=""):
-    """Plaintext, or TLS when any TLS argument is given. ValueError names the
-    argument that is wrong."""
+            server_name="", token=""):
+    """Plaintext, or TLS when any TLS argument is given; with `token`, every
+    call carries it as a bearer token. ValueError names the argument that is
+    wrong."""
+    channel = _channel(server, tls, ca_file, cert_file, key_file, server_name)
+    return grpc.intercept_channel(channel, BearerToken(token)) if token \
+        else channel
+
+
+def _channel(server, tls, ca_file, cert_file, key_file, server_name):
     if not (tls or ca_file or cert_file or key_file or server_name):
         return grpc.insecure_channel(server)
     if bool(cert_file) != bool(key_file):

@@ -173,9 +173,10 @@ class Scheduler {
   struct ModelsChangedCommand {
     std::string id;  // empty: no session's, so Cancel never drops it
   };
-  using Command = std::variant<AwaitOpenCommand, OpenCommand, StyleCommand,
-                               GoalCommand, ControlCommand, HalfCloseCommand,
-                               CancelCommand, ModelsChangedCommand>;
+  // Cancels go to cancels_, not here (they are handled first in a pass).
+  using Command =
+      std::variant<AwaitOpenCommand, OpenCommand, StyleCommand, GoalCommand,
+                   ControlCommand, HalfCloseCommand, ModelsChangedCommand>;
   using SessionMap = std::map<std::string, std::unique_ptr<Session>>;
 
   void Post(Command command) ABSL_LOCKS_EXCLUDED(mu_);

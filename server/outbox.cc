@@ -33,7 +33,17 @@ void Outbox::Detach() {
 int Outbox::FrameRoom() const {
   absl::MutexLock lock(&mu_);
   if (finish_status_.has_value()) return 0;
-  return std::max(0, frame_capacity_ - frames_queued_);
+  return std::max(0, frame_capacity_ - frames_queued_ - frames_reserved_);
+}
+
+bool Outbox::ReserveFrame() {
+  absl::MutexLock lock(&mu_);
+  if (finish_status_.has_value() ||
+      frames_queued_ + frames_reserved_ >= frame_capacity_) {
+    return false;
+  }
+  ++frames_reserved_;
+  return true;
 }
 
 void Outbox::GrowFrameCapacity() {
@@ -84,9 +94,12 @@ bool Outbox::PushFrame(v1::SessionResponse message,
                        std::optional<absl::Time> style_received) {
   {
     absl::MutexLock lock(&mu_);
-    if (finish_status_.has_value() || frames_queued_ >= frame_capacity_) {
+    if (frames_reserved_ > 0) {
+      --frames_reserved_;  // the slot ReserveFrame took
+    } else if (frames_queued_ >= frame_capacity_) {
       return false;
     }
+    if (finish_status_.has_value()) return false;
     Entry entry{std::move(message), due, hold && due.has_value(),
                 style_received};
     queue_.insert(InsertionPoint(entry), std::move(entry));

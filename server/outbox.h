@@ -66,8 +66,15 @@ class Outbox {
   void Attach(StreamWriter* writer) ABSL_LOCKS_EXCLUDED(mu_);
   void Detach() ABSL_LOCKS_EXCLUDED(mu_);
 
-  // Free frame slots; 0 once a finish was requested.
+  // Free frame slots (neither queued nor reserved); 0 once a finish was
+  // requested.
   int FrameRoom() const ABSL_LOCKS_EXCLUDED(mu_);
+  // Takes a slot for a frame about to be made, which its PushFrame then
+  // fills; false without room. Several sessions (a crowd's characters) share
+  // one outbox and are stepped together, so each must hold its slot from
+  // the readiness check to the push, or some of their frames would find the
+  // outbox full.
+  bool ReserveFrame() ABSL_LOCKS_EXCLUDED(mu_);
   // Crowds: room for one more character's frames (another frame_capacity),
   // and back when it ends (never below frame_capacity).
   void GrowFrameCapacity() ABSL_LOCKS_EXCLUDED(mu_);
@@ -142,6 +149,7 @@ class Outbox {
   StreamWriter* writer_ ABSL_GUARDED_BY(mu_) = nullptr;
   std::deque<Entry> queue_ ABSL_GUARDED_BY(mu_);
   int frames_queued_ ABSL_GUARDED_BY(mu_) = 0;
+  int frames_reserved_ ABSL_GUARDED_BY(mu_) = 0;  // ReserveFrame, not pushed
   int events_queued_ ABSL_GUARDED_BY(mu_) = 0;
   v1::SessionResponse current_
       ABSL_GUARDED_BY(mu_);  // owned by gRPC while in flight

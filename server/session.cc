@@ -148,9 +148,9 @@ bool Session::ReadyToStep(absl::Time now) {
   if (state_ != State::kGenerating) return false;
   bool ready = false;
   if (config_.pacing == Pacing::kAsFastAsRead) {
-    ready = outbox_->FrameRoom() > 0;
+    ready = outbox_->ReserveFrame();
   } else if (DueTime() - lookahead_ <= now) {
-    ready = outbox_->FrameRoom() > 0;
+    ready = outbox_->ReserveFrame();  // FrameStepped's push fills it
     if (!ready && DueTime() <= now) HoldBack(now);
   }
   if (ready && !timed_styles_.empty()) ApplyTimedStyles();

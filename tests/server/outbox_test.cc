@@ -240,6 +240,22 @@ TEST(OutboxHold, AJoiningCharacterPassesOtherCharactersLaterHeldFrames) {
   outbox.Detach();
 }
 
+// Sessions sharing an outbox (a crowd) reserve their frame's slot when they
+// are found ready, so a pass that steps them all never finds it full.
+TEST(OutboxHold, AReservedSlotIsKeptForItsFrame) {
+  FakeWriter writer;
+  Outbox outbox(Outbox::Options{2, 2, nullptr}, MonotonicNow());
+  outbox.Attach(&writer);
+  const absl::Time later = MonotonicNow() + absl::Hours(1);
+  ASSERT_TRUE(outbox.PushFrame(FrameMessage(0), later, true));
+  EXPECT_TRUE(outbox.ReserveFrame());   // the last slot
+  EXPECT_FALSE(outbox.ReserveFrame());  // a second character must wait
+  EXPECT_EQ(outbox.FrameRoom(), 0);
+  EXPECT_TRUE(outbox.PushFrame(FrameMessage(1), later, true));
+  EXPECT_FALSE(outbox.PushFrame(FrameMessage(2), later, true));
+  outbox.Detach();
+}
+
 TEST(OutboxHold, SendDueWritesAHeldFrameOnceItIsDue) {
   FakeWriter writer;
   Outbox outbox(Outbox::Options{3, 2, nullptr}, MonotonicNow());

@@ -11,10 +11,12 @@ add_library(stylemotion_client
   osc_packet.cc
   percentile.cc
   request_builders.cc
+  resumable_session.cc
   style_schedule.cc
   style_sender.cc
   tls_credentials.cc
   types.cc
+  update_log.cc
   vmc_encoder.cc
   vmc_sender.cc
   waypoint_course.cc

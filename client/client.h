@@ -130,6 +130,9 @@ class LiveSession {
     std::string seed_clip;  // empty: the server's default
     int seed_offset = 0;
     std::vector<v1::PoseFrame> seed_frames;  // when set, seed_clip is ignored
+    // The motion goes on from seed_frames: its root starts where they end
+    // (Seed.continue_frames; ResumableSession resumes with it).
+    bool continue_seed_frames = false;
     v1::Pacing pacing = v1::PACING_REAL_TIME;
     uint64_t frame_limit = 0;  // 0: the server's maximum
     std::optional<uint64_t> rng_seed;

@@ -99,6 +99,7 @@ v1::SessionRequest ToOpenRequest(const LiveSession::Options& options) {
   for (const v1::PoseFrame& frame : options.seed_frames) {
     *seed->add_frames() = frame;
   }
+  seed->set_continue_frames(options.continue_seed_frames);
   open->set_pacing(options.pacing);
   open->set_frame_limit(options.frame_limit);
   if (options.rng_seed.has_value()) {

@@ -233,6 +233,9 @@ void FillEvent(const SessionNotice& notice, v1::SessionEvent* out) {
     case SessionNotice::Kind::kResumed:
       out->set_kind(v1::SessionEvent::KIND_RESUMED);
       break;
+    case SessionNotice::Kind::kDraining:
+      out->set_kind(v1::SessionEvent::KIND_DRAINING);
+      break;
   }
   out->set_message(notice.message);
   out->set_frame_index(notice.frame_index);

@@ -189,7 +189,13 @@ absl::Status SeedFromProto(const v1::Seed& seed, const HostedModel& hosted,
           field, ".frames give non-finite model features; send real motion"));
     }
     options->seed_frames = std::move(features);
+    if (seed.continue_frames()) options->continued_poses = std::move(poses);
     return absl::OkStatus();
+  }
+  if (seed.continue_frames()) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        field, ".continue_frames goes on from ", field,
+        ".frames, which are not set; send the frames to continue"));
   }
   const SeedClip* clip = nullptr;
   if (seed.clip().empty()) {

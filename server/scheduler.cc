@@ -174,6 +174,10 @@ void Scheduler::HalfClose(const std::string& id) { Post(HalfCloseCommand{id}); }
 
 void Scheduler::ModelsChanged() { Post(ModelsChangedCommand{}); }
 
+void Scheduler::AnnounceDrain(absl::Duration left) {
+  Post(DrainCommand{"", left});
+}
+
 void Scheduler::Cancel(const std::string& id, std::string reason) {
   absl::MutexLock lock(&mu_);
   // Pending commands of a cancelled session are moot; an open among them must
@@ -562,6 +566,11 @@ void Scheduler::Handle(ModelsChangedCommand& command, absl::Time now) {
     }
   }
   for (const StyleModel* model : held) DropStepperIfRetired(model);
+}
+
+void Scheduler::Handle(DrainCommand& command, absl::Time now) {
+  for (const auto& [id, session] : sessions_)
+    session->AnnounceDrain(command.left);
 }
 
 void Scheduler::DropStepperIfRetired(const StyleModel* model) {

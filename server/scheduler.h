@@ -136,6 +136,9 @@ class Scheduler {
   // The hosted models changed (SchedulerOptions::model_hosted): drops the
   // steppers of models that are no longer hosted and have no session.
   void ModelsChanged() ABSL_LOCKS_EXCLUDED(mu_);
+  // Tells every open session (crowd characters too) with a KIND_DRAINING
+  // event that it ends within `left`.
+  void AnnounceDrain(absl::Duration left) ABSL_LOCKS_EXCLUDED(mu_);
 
   int active_sessions() const { return active_sessions_.load(); }
   SchedulerStats stats() const ABSL_LOCKS_EXCLUDED(stats_mu_);
@@ -173,10 +176,15 @@ class Scheduler {
   struct ModelsChangedCommand {
     std::string id;  // empty: no session's, so Cancel never drops it
   };
+  struct DrainCommand {
+    std::string id;  // empty, as ModelsChangedCommand's
+    absl::Duration left;
+  };
   // Cancels go to cancels_, not here (they are handled first in a pass).
   using Command =
       std::variant<AwaitOpenCommand, OpenCommand, StyleCommand, GoalCommand,
-                   ControlCommand, HalfCloseCommand, ModelsChangedCommand>;
+                   ControlCommand, HalfCloseCommand, ModelsChangedCommand,
+                   DrainCommand>;
   using SessionMap = std::map<std::string, std::unique_ptr<Session>>;
 
   void Post(Command command) ABSL_LOCKS_EXCLUDED(mu_);
@@ -201,6 +209,7 @@ class Scheduler {
   void Handle(HalfCloseCommand& command, absl::Time now);
   void Handle(CancelCommand& command, absl::Time now);
   void Handle(ModelsChangedCommand& command, absl::Time now);
+  void Handle(DrainCommand& command, absl::Time now);
   // Drops every shard's stepper for `model` if it is not hosted and no
   // session uses it. Between passes only (the shard threads are idle).
   void DropStepperIfRetired(const StyleModel* model);

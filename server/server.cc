@@ -432,7 +432,7 @@ int AnimationServer::Drain(absl::Duration drain) {
           server_->GetHealthCheckService()) {
     health->SetServingStatus(false);
   }
-  service_->StartDraining();
+  service_->StartDraining(drain);
   LogInfo("draining: ", service_->active_sessions(),
           " open sessions may run for up to ", absl::FormatDuration(drain),
           " (--drain_seconds); new ones are refused");

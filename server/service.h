@@ -94,8 +94,12 @@ class AnimationServiceImpl final : public AnimationCallbackService {
   void ReleaseTenantSlot(const std::string& tenant) const;
 
   // Drain: from now on new sessions and bakes are refused with UNAVAILABLE
-  // (open sessions go on until Shutdown).
-  void StartDraining() { draining_ = true; }
+  // (open sessions go on until Shutdown), and open sessions get a
+  // KIND_DRAINING event saying they end within `left`.
+  void StartDraining(absl::Duration left) {
+    draining_ = true;
+    scheduler_.AnnounceDrain(left);
+  }
   bool draining() const { return draining_.load(); }
 
   // Session streams open now (opened or not), and those refused at

@@ -196,6 +196,15 @@ void Session::FrameStepped() {
   if (frames_sent_ >= frame_limit_) state_ = State::kDone;
 }
 
+void Session::AnnounceDrain(absl::Duration left) {
+  Notify(SessionNotice::Kind::kDraining,
+         absl::StrCat("server draining (SIGTERM): this session ends with "
+                      "UNAVAILABLE within ",
+                      absl::FormatDuration(left),
+                      "; open it on another server seeded with the frames "
+                      "received (Seed.continue_frames)"));
+}
+
 bool Session::Notify(SessionNotice::Kind kind, std::string message,
                      std::optional<uint64_t> frame_index) {
   SessionNotice notice;

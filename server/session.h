@@ -109,6 +109,9 @@ class Session {
   void Resume(absl::Time first_due);
   void Close();
   void NoteHalfClose() { half_closed_ = true; }
+  // The server is draining: a KIND_DRAINING event saying the session ends
+  // within `left`.
+  void AnnounceDrain(absl::Duration left);
 
   // "model=default_hfcrbm mode=multipath pacing=real_time frames=90
   // duration=3.0s ..."

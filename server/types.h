@@ -127,7 +127,8 @@ struct SessionNotice {
     kStopped,
     kStarted,
     kCharacterRejected,
-    kCharacterEnded
+    kCharacterEnded,
+    kDraining
   };
   Kind kind = Kind::kStyleUpdated;
   std::string message;

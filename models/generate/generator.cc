@@ -55,6 +55,14 @@ absl::Status Validate(const StyleModel& model, const GeneratorOptions& o) {
     return absl::InvalidArgumentError(absl::StrCat(
         "init_noise = ", o.init_noise, "; must be finite and <= 10"));
   }
+  if (o.continued_poses.rows() > 0 &&
+      (o.continued_poses.cols() != model.skeleton.pose_size() ||
+       !o.continued_poses.allFinite())) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("continued_poses has ", o.continued_poses.cols(),
+                     " columns; they must be finite pose rows of ",
+                     model.skeleton.pose_size()));
+  }
   if (o.hold_planted_feet && !o.foot_contact_cleanup) {
     return absl::InvalidArgumentError(
         "hold_planted_feet is a stage of the foot-contact cleanup; it needs "
@@ -115,7 +123,10 @@ Generator::Generator(std::shared_ptr<const StyleModel> model,
       gibbs_iterations_(gibbs),
       init_noise_(options.init_noise >= 0 ? options.init_noise
                                           : model_->defaults.init_noise),
-      rng_(options.rng_seed) {
+      rng_(options.rng_seed),
+      root_(options.continued_poses.rows() > 0
+                ? ContinuingRootState(options.continued_poses)
+                : RootState{}) {
   if (options.foot_contact_cleanup) {
     FootContactOptions cleanup;
     cleanup.hold_planted_feet = options.hold_planted_feet;
@@ -133,6 +144,7 @@ absl::StatusOr<std::unique_ptr<Generator>> Generator::Create(
   std::unique_ptr<Generator> generator(
       new Generator(std::move(model), options, gibbs));
   if (absl::Status s = generator->Seed(); !s.ok()) return s;
+  generator->ContinuePoses();
   return generator;
 }
 
@@ -169,6 +181,23 @@ absl::Status Generator::Seed() {
   body_centred_.assign(m.features.channel_count, 0.0);
   paths_dirty_ = true;
   return absl::OkStatus();
+}
+
+void Generator::ContinuePoses() {
+  const MatrixD& poses = options_.continued_poses;
+  if (poses.rows() == 0 || !foot_cleanup_.has_value()) return;
+  // The poses were served: smoothed and kSmoothingDelayFrames behind the
+  // model. With them in the smoothing window, the frame after that delay is
+  // the one that follows them.
+  for (int t =
+           std::max<int>(0, static_cast<int>(poses.rows()) - kSmoothingTaps);
+       t < poses.rows(); ++t) {
+    foot_cleanup_->PrimeSmoothing(poses.row(t).data());
+  }
+  GeneratedFrame dropped;
+  for (int i = 0; i < kSmoothingDelayFrames; ++i) Step(&dropped);
+  own_chains_.reset();  // a server steps it in its batches from now on
+  frame_index_ = 0;
 }
 
 absl::Status Generator::SetGoal(const LocomotionGoal& goal) {

@@ -28,6 +28,7 @@
 #include "models/model/model.h"
 #include "models/model/style_spec.h"
 #include "models/motion/foot_contact.h"
+#include "models/motion/preprocessing.h"
 
 namespace stylemotion {
 
@@ -40,6 +41,12 @@ struct GeneratorOptions {
   std::string seed_clip;
   int seed_offset = 0;
   Matrix seed_frames;
+  // A resumed stream: the native pose rows it goes on from (the last frames
+  // a client received; empty: none). Its root starts where they end instead
+  // of at the origin, and the served cleanup's smoothing goes on from them
+  // (kSmoothingDelayFrames frames are generated and dropped at creation), so
+  // the first frame follows the last of them as the next frame would have.
+  MatrixD continued_poses;
   int gibbs_iterations = 0;  // 0: the model's default
   bool mean_field = false;   // use probabilities instead of sampled hiddens
   float init_noise = -1;     // < 0: the model's default
@@ -118,6 +125,9 @@ class Generator {
   Generator(std::shared_ptr<const StyleModel> model,
             const GeneratorOptions& options, GibbsCount gibbs);
   absl::Status Seed();
+  // For continued_poses: primes the cleanup's smoothing with them and steps
+  // past its delay.
+  void ContinuePoses();
   void AdvanceStyle();
   void RebuildPaths();
   std::shared_ptr<const StyleModel> model_;

@@ -113,6 +113,13 @@ class FootContactCleanup {
   // whose root must come to rest although the model's mean pace lags behind.
   void SetPaceWeight(double weight) { pace_weight_ = weight; }
 
+  // Adds a frame (a served one: cleaned already) to the smoothing window
+  // without serving it, so a resumed stream goes on from the frames it
+  // continues.
+  void PrimeSmoothing(const double* pose_row) {
+    if (options_.smooth_pose) smoother_.Push(pose_row);
+  }
+
   // Forgets the stream (the next frame passes through).
   void Reset() {
     has_previous_ = false;

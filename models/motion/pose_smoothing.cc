@@ -13,7 +13,7 @@ constexpr std::array<double, kSmoothingTaps> kWeights = {
 
 PoseSmoother::PoseSmoother(int pose_size) : rotations_((pose_size - 3) / 3) {}
 
-void PoseSmoother::Apply(double* pose_row) {
+void PoseSmoother::Push(const double* pose_row) {
   const Vec3 translation(pose_row[0], pose_row[1], pose_row[2]);
   if (!started_) {
     translations_.fill(translation);
@@ -31,7 +31,10 @@ void PoseSmoother::Apply(double* pose_row) {
     }
   }
   started_ = true;
+}
 
+void PoseSmoother::Apply(double* pose_row) {
+  Push(pose_row);
   Vec3 smoothed = Vec3::Zero();
   for (int age = 0; age < kSmoothingTaps; ++age)
     smoothed += kWeights[age] * translations_[Slot(age)];

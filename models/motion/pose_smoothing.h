@@ -30,6 +30,8 @@ class PoseSmoother {
 
   // Rewrites the next frame (finite values) in place with the filtered pose.
   void Apply(double* pose_row);
+  // Adds the next frame to the window without rewriting it.
+  void Push(const double* pose_row);
   // Forgets the stream: the next frame starts it afresh.
   void Reset() { started_ = false; }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 
@@ -99,6 +100,19 @@ RootState InitialRootState(const MatrixD& poses) {
   state.x = poses(0, 0);
   state.z = poses(0, 2);
   return state;
+}
+
+RootState ContinuingRootState(const MatrixD& poses) {
+  if (poses.rows() < 2) return InitialRootState(poses);
+  const MatrixD tail = poses.bottomRows(2);
+  // The last row's body-centred velocities copy the one before (the step
+  // from the second-last frame to the last), as PosesToBodyCentred does.
+  const MatrixD body_centred = PosesToBodyCentred(tail);
+  RootIntegrator integrator(InitialRootState(tail.bottomRows(1)));
+  std::vector<double> pose(body_centred.cols());
+  integrator.Next(body_centred.row(1).data(),
+                  static_cast<int>(body_centred.cols()), pose.data());
+  return integrator.state();
 }
 
 void RootIntegrator::Next(const double* body_centred, int size,

@@ -40,6 +40,9 @@ struct RootState {
   double z = 0;
 };
 RootState InitialRootState(const MatrixD& poses);
+// Where the frame after the last of `poses` (at least 2 rows) starts: the
+// last frame's ground position and heading, moved on by its velocity.
+RootState ContinuingRootState(const MatrixD& poses);
 
 // Streams body-centred rows back into pose rows, integrating heading and ground
 // position (postprocess2): frame t's velocities move the root to frame t + 1.

@@ -9,6 +9,8 @@ stylemotion_test(client_style_schedule_test SOURCES style_schedule_test.cc
                  LIBS stylemotion_client)
 stylemotion_test(client_style_sender_test SOURCES style_sender_test.cc
                  LIBS stylemotion_client)
+stylemotion_test(client_update_log_test SOURCES update_log_test.cc
+                 LIBS stylemotion_client)
 stylemotion_test(client_bvh_recorder_test SOURCES bvh_recorder_test.cc
                  LIBS stylemotion_client stylemotion_mocap)
 
@@ -23,8 +25,12 @@ stylemotion_test(client_humanoid_rig_session_test SOURCES humanoid_rig_session_t
                  LIBS stylemotion_client stylemotion_mocap)
 stylemotion_test(client_crowd_session_test SOURCES crowd_session_test.cc
                  LIBS stylemotion_client stylemotion_mocap)
+# Resume on another server: three servers, a drain and a kill -9 (issue 26).
+stylemotion_test(client_resumable_session_test SOURCES resumable_session_test.cc
+                 LIBS stylemotion_client stylemotion_mocap)
 foreach(t client_session_test client_cli_test client_steering_session_test
-          client_humanoid_rig_session_test client_crowd_session_test)
+          client_humanoid_rig_session_test client_crowd_session_test
+          client_resumable_session_test)
   target_compile_definitions(${t} PRIVATE
     STYLEMOTION_SERVER_PATH="$<TARGET_FILE:stylemotion-server>"
     STYLEMOTION_CLI_PATH="$<TARGET_FILE:stylemotion>")

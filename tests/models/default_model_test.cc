@@ -4,12 +4,14 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <vector>
 
 #include "gtest/gtest.h"
-#include "models/generate/generator.h"
-#include "models/mocap/amc.h"
-#include "models/io/model_file.h"
 #include "models/evaluation/motion_metrics.h"
+#include "models/generate/generator.h"
+#include "models/io/model_file.h"
+#include "models/mocap/amc.h"
+#include "models/mocap/skeleton.h"
 #include "models/motion/preprocessing.h"
 #include "models/train/training_data.h"
 #include "tests/models/test_util.h"
@@ -142,6 +144,75 @@ TEST(DefaultModels, TheDefaultSeedClipIsTheFirstWeightedStyles) {
   StyleModel without_clips = *model;
   without_clips.seed_clips.clear();
   EXPECT_EQ(without_clips.DefaultSeedClip(style), nullptr);
+}
+
+// A resumed stream (GeneratorOptions::continued_poses) goes on from the served
+// frames it is given: its first frame follows their last as the next served
+// frame does, with no jump back to the origin and no stall while the
+// smoothing window fills.
+TEST(DefaultModels, AStreamContinuedFromItsServedFramesGoesOnSmoothly) {
+  auto model = LoadDefault("default_hfcrbm.smm");
+  ASSERT_NE(model, nullptr);
+  GeneratorOptions options;
+  options.style.assign(model->num_styles(), 0.0f);
+  options.style[model->FindStyle("march")] = 1.0f;
+  options.seed_clip = "march";
+  options.foot_contact_cleanup = true;
+  options.rng_seed = 3;
+  auto first = Generator::Create(model, options);
+  ASSERT_TRUE(first.ok()) << first.status();
+  constexpr int kServed = 60;
+  MatrixD served(kServed, model->skeleton.pose_size());
+  GeneratedFrame frame;
+  std::vector<std::vector<Vec3>> joints;
+  for (int t = 0; t < kServed; ++t) {
+    (*first)->Step(&frame);
+    for (int c = 0; c < served.cols(); ++c) served(t, c) = frame.pose[c];
+    joints.push_back(
+        mocap::JointWorldPositions(model->skeleton, frame.pose.data()));
+  }
+  auto largest_step = [](const std::vector<Vec3>& a,
+                         const std::vector<Vec3>& b) {
+    double largest = 0;
+    for (size_t j = 0; j < a.size(); ++j)
+      largest = std::max(largest, (a[j] - b[j]).norm());
+    return largest;
+  };
+  double served_step = 0, served_root = 0;
+  for (int t = kServed - 30; t < kServed; ++t) {
+    served_step = std::max(served_step, largest_step(joints[t - 1], joints[t]));
+    served_root += (joints[t][0] - joints[t - 1][0]).norm() / 30;
+  }
+
+  GeneratorOptions resumed = options;
+  resumed.rng_seed = 4;
+  resumed.seed_frames =
+      NormalizeFeatures(model->features, PosesToBodyCentred(served));
+  resumed.continued_poses = served;
+  auto second = Generator::Create(model, resumed);
+  ASSERT_TRUE(second.ok()) << second.status();
+  std::vector<Vec3> previous = joints.back();
+  double resumed_root = 0;
+  for (int t = 0; t < 4; ++t) {
+    (*second)->Step(&frame);
+    EXPECT_EQ(frame.index, t);
+    const std::vector<Vec3> now =
+        mocap::JointWorldPositions(model->skeleton, frame.pose.data());
+    EXPECT_LE(largest_step(previous, now), 1.25 * served_step) << "frame " << t;
+    resumed_root += (now[0] - previous[0]).norm() / 4;
+    previous = now;
+  }
+  EXPECT_GT(resumed_root, 0.5 * served_root);  // walking on, not standing
+
+  // Without continued_poses the stream starts at the origin instead.
+  resumed.continued_poses.resize(0, 0);
+  auto fresh = Generator::Create(model, resumed);
+  ASSERT_TRUE(fresh.ok());
+  (*fresh)->Step(&frame);
+  EXPECT_GT((mocap::JointWorldPositions(model->skeleton, frame.pose.data())[0] -
+             joints.back()[0])
+                .norm(),
+            1.0);
 }
 
 }  // namespace

@@ -126,8 +126,9 @@ grpc::health::v1::HealthCheckResponse::ServingStatus Health(
 }
 
 // SIGTERM drains: health goes NOT_SERVING and new sessions are refused at
-// once, while the open session keeps streaming for --drain_seconds; then it
-// ends with UNAVAILABLE saying how to resume, and the server exits 0.
+// once, while the open session keeps streaming for --drain_seconds (told so by
+// a KIND_DRAINING event); then it ends with UNAVAILABLE saying how to resume,
+// and the server exits 0.
 TEST(ServerMain, ServesHealthAndDrainsOnSigterm) {
   ServerProcess process({"--address=127.0.0.1:0",
                          absl::StrCat("--models_dir=", testing::ModelsDir()),
@@ -152,12 +153,18 @@ TEST(ServerMain, ServesHealthAndDrainsOnSigterm) {
   EXPECT_EQ(refusal.error_code(), grpc::StatusCode::UNAVAILABLE);
   EXPECT_TRUE(absl::StrContains(refusal.error_message(), "draining"))
       << refusal.error_message();
-  // The open session streams on through the drain.
+  // The open session streams on through the drain, told how long it has.
   int frames_in_drain = 0;
-  while (absl::Now() - start < absl::Seconds(1) && call.ReadFrame(&frame)) {
+  std::vector<v1::SessionEvent> events;
+  while (absl::Now() - start < absl::Seconds(1) &&
+         call.ReadFrame(&frame, &events)) {
     ++frames_in_drain;
   }
   EXPECT_GE(frames_in_drain, 15);  // about 0.7 s at 30 fps
+  ASSERT_EQ(events.size(), 1u);
+  EXPECT_EQ(events[0].kind(), v1::SessionEvent::KIND_DRAINING);
+  EXPECT_TRUE(absl::StrContains(events[0].message(), "within 1.5s"))
+      << events[0].message();
   const grpc::Status status = call.Finish();
   EXPECT_EQ(status.error_code(), grpc::StatusCode::UNAVAILABLE);
   EXPECT_TRUE(absl::StrContains(status.error_message(),

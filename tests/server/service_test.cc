@@ -685,6 +685,12 @@ TEST_F(ServiceTest, BadRequestsGetTheirStatusCodes) {
                    })},
                    grpc::StatusCode::INVALID_ARGUMENT,
                    "open.seed.frames"});
+  cases.push_back({"continue_frames without seed frames",
+                   {open([](v1::OpenSession* o) {
+                     o->mutable_seed()->set_continue_frames(true);
+                   })},
+                   grpc::StatusCode::INVALID_ARGUMENT,
+                   "open.seed.continue_frames goes on from open.seed.frames"});
   // Seed frames from an engine: enough of them, but the wrong layout or values.
   {
     auto stub = v1::AnimationService::NewStub(channel_);

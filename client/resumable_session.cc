@@ -56,10 +56,10 @@ absl::StatusOr<std::unique_ptr<ResumableSession>> ResumableSession::Open(
   LiveSession::Options first;
   {
     absl::MutexLock lock(&session->mu_);
-    first = session->StreamOptions(/*generation=*/1);
-    session->generation_ = 1;
+    first = session->StreamOptions(/*resume=*/false);
   }
-  absl::StatusOr<Stream> stream = session->OpenSomewhere(0, first, 0);
+  absl::StatusOr<Stream> stream =
+      session->OpenSomewhere(0, std::move(first), 0, {});
   if (!stream.ok()) return stream.status();
   session->first_started_ = stream->started;
   session->frame_limit_ = stream->started.frame_limit();
@@ -90,20 +90,17 @@ ResumableSession::~ResumableSession() {
   lives.clear();
 }
 
-LiveSession::Options ResumableSession::StreamOptions(uint64_t generation) {
+LiveSession::Options ResumableSession::StreamOptions(bool resume) {
   LiveSession::Options session = options_.session;
   session.include_exp_map = true;  // the frames are the next seed
-  session.on_event = [this, generation](const v1::SessionEvent& event) {
-    OnEvent(generation, event);
-  };
-  if (generation == 1) {
+  if (!resume) {
     // The open's goal is answered like an update (KIND_GOAL_ACCEPTED).
     if (session.goal.has_value()) {
       log_.Sent({SessionUpdate::Kind::kGoal, {}, 0, *session.goal, 0});
     }
     return session;
   }
-  // A resume: the motion so far goes on, the goal comes with the updates.
+  // The motion so far goes on; the goal comes with the plan.
   session.goal.reset();
   if (last_frame_.has_value()) session.style = WeightsOf(*last_frame_);
   if (seed_.size() >= static_cast<size_t>(std::max(seed_needed_, 2))) {
@@ -111,21 +108,40 @@ LiveSession::Options ResumableSession::StreamOptions(uint64_t generation) {
     session.continue_seed_frames = true;
   }
   if (frame_limit_ > 0) session.frame_limit = frame_limit_ - next_index_;
-  if (session.rng_seed.has_value()) *session.rng_seed += generation - 1;
+  if (session.rng_seed.has_value()) *session.rng_seed += resumes_ + 1;
   return session;
 }
 
 absl::StatusOr<ResumableSession::Stream> ResumableSession::OpenSomewhere(
-    int first_server, const LiveSession::Options& session,
-    uint64_t first_index) {
+    int first_server, LiveSession::Options session, uint64_t first_index,
+    const std::vector<SessionUpdate>& plan) {
   const int servers = static_cast<int>(clients_.size());
   const absl::Time deadline = absl::Now() + options_.resume_deadline;
   absl::Status last;
   for (int attempt = 0;; ++attempt) {
     const int server = (first_server + attempt) % servers;
+    {
+      // Each attempt is a generation: a refused one's events are ignored.
+      absl::MutexLock lock(&mu_);
+      const uint64_t generation = ++generation_;
+      stream_first_index_ = first_index;
+      plan_styles_unanswered_ = plan_goals_unanswered_ = 0;
+      for (const SessionUpdate& update : plan) {
+        ++(update.kind == SessionUpdate::Kind::kStyle ? plan_styles_unanswered_
+                                                      : plan_goals_unanswered_);
+      }
+      session.on_event = [this, generation](const v1::SessionEvent& event) {
+        OnEvent(generation, event);
+      };
+    }
     absl::StatusOr<std::unique_ptr<LiveSession>> live =
         clients_[server]->OpenSession(session);
     if (!live.ok()) return live.status();
+    // Right behind the open, so they reach the server before its lookahead
+    // has generated far.
+    for (const SessionUpdate& update : plan) {
+      SendTo(**live, first_index, update).IgnoreError();
+    }
     absl::StatusOr<v1::SessionStarted> started =
         (*live)->WaitStarted(options_.open_timeout);
     if (started.ok()) {
@@ -150,13 +166,23 @@ void ResumableSession::OnEvent(uint64_t generation, v1::SessionEvent event) {
     event.set_frame_index(event.frame_index() + stream_first_index_);
     switch (event.kind()) {
       case v1::SessionEvent::KIND_STYLE_UPDATED:
+        if (plan_styles_unanswered_ > 0) {  // a plan's: seen before
+          --plan_styles_unanswered_;
+          return;
+        }
         log_.StyleApplied(event.frame_index());
         break;
       case v1::SessionEvent::KIND_GOAL_ACCEPTED:
-        log_.GoalAccepted(event.frame_index());
-        break;
       case v1::SessionEvent::KIND_GOAL_REJECTED:
-        log_.GoalRejected();
+        if (plan_goals_unanswered_ > 0) {
+          --plan_goals_unanswered_;
+          return;
+        }
+        if (event.kind() == v1::SessionEvent::KIND_GOAL_ACCEPTED) {
+          log_.GoalAccepted(event.frame_index());
+        } else {
+          log_.GoalRejected();
+        }
         break;
       case v1::SessionEvent::KIND_DRAINING:
         // Move now: the frames received so far seed the next server.
@@ -227,18 +253,17 @@ bool ResumableSession::Switch(const absl::Status& status) {
       final_status_ = status;
       return false;
     }
-    plan = log_.PlanResume(next_index_, current_.started.fps());
+    first_index = next_index_;
+    plan = log_.PlanResume(first_index, current_.started.fps());
+    for (const SessionUpdate& update : plan) log_.Resent(update, first_index);
     retired_.push_back(std::move(current_.live));
     first_server = (current_.server + 1) % static_cast<int>(clients_.size());
-    first_index = next_index_;
-    ++generation_;
-    stream_first_index_ = first_index;
     draining_ = false;
     switching_ = true;
-    session = StreamOptions(generation_);
+    session = StreamOptions(/*resume=*/true);
   }
   absl::StatusOr<Stream> stream =
-      OpenSomewhere(first_server, session, first_index);
+      OpenSomewhere(first_server, std::move(session), first_index, plan);
   LiveSession* cancel = nullptr;
   {
     absl::MutexLock lock(&mu_);
@@ -253,7 +278,6 @@ bool ResumableSession::Switch(const absl::Status& status) {
     }
     current_ = std::move(*stream);
     ++resumes_;
-    for (const SessionUpdate& update : plan) SendLocked(update).IgnoreError();
     for (const SessionUpdate& update : held_) SendLocked(update).IgnoreError();
     held_.clear();
     if (paused_) current_.live->Pause().IgnoreError();
@@ -263,21 +287,23 @@ bool ResumableSession::Switch(const absl::Status& status) {
   return true;
 }
 
+absl::Status ResumableSession::SendTo(LiveSession& live, uint64_t first_index,
+                                      const SessionUpdate& update) {
+  // A frame already past applies at once.
+  const uint64_t at_frame =
+      update.at_frame > first_index ? update.at_frame - first_index : 0;
+  return update.kind == SessionUpdate::Kind::kStyle
+             ? live.SetStyle(update.weights,
+                             absl::Seconds(update.transition_seconds), at_frame)
+             : live.SetGoal(update.goal, at_frame);
+}
+
 absl::Status ResumableSession::SendLocked(const SessionUpdate& update) {
   if (switching_) {
     held_.push_back(update);
     return absl::OkStatus();
   }
-  // This stream's own frame numbers; a frame already past applies at once.
-  const uint64_t first = current_.first_index;
-  const uint64_t at_frame =
-      update.at_frame > first ? update.at_frame - first : 0;
-  absl::Status sent =
-      update.kind == SessionUpdate::Kind::kStyle
-          ? current_.live->SetStyle(update.weights,
-                                    absl::Seconds(update.transition_seconds),
-                                    at_frame)
-          : current_.live->SetGoal(update.goal, at_frame);
+  absl::Status sent = SendTo(*current_.live, current_.first_index, update);
   // Logged unless it was refused for itself: one that found the stream ended
   // goes to the next server with the rest.
   if (sent.ok() || sent.code() == absl::StatusCode::kFailedPrecondition) {

@@ -107,21 +107,27 @@ class ResumableSession {
     v1::SessionStarted started;
   };
 
-  // Opens on the servers from `first_server` on, in turn, until one starts
-  // or the deadline passes.
+  // Opens `session` on the servers from `first_server` on, in turn, until
+  // one starts or the deadline passes; `plan` goes right after each open.
   absl::StatusOr<Stream> OpenSomewhere(int first_server,
-                                       const LiveSession::Options& session,
-                                       uint64_t first_index);
-  LiveSession::Options StreamOptions(uint64_t generation)
+                                       LiveSession::Options session,
+                                       uint64_t first_index,
+                                       const std::vector<SessionUpdate>& plan);
+  // The next stream's options (without on_event, set per attempt).
+  LiveSession::Options StreamOptions(bool resume)
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // After `status` ended the current stream: opens the next one, or ends
   // the session (false).
   bool Switch(const absl::Status& status);
   void OnEvent(uint64_t generation, v1::SessionEvent event);
   void Deliver(v1::Frame* frame);
-  // Sends `update` to the current stream (at_frame made its own) and logs it.
+  // Sends `update` to the current stream and logs it.
   absl::Status SendLocked(const SessionUpdate& update)
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // Sends `update` to `live`, whose frame 0 is `first_index` on this
+  // timeline (at_frame made its own).
+  static absl::Status SendTo(LiveSession& live, uint64_t first_index,
+                             const SessionUpdate& update);
 
   const Options options_;
   std::vector<std::unique_ptr<StyleMotionClient>> clients_;
@@ -134,6 +140,10 @@ class ResumableSession {
   uint64_t generation_ ABSL_GUARDED_BY(mu_) = 0;
   // The first index of the stream of generation_ (set before it opens).
   uint64_t stream_first_index_ ABSL_GUARDED_BY(mu_) = 0;
+  // Answers of the stream of generation_ to its plan, not passed on: the
+  // caller had them from the server before.
+  int plan_styles_unanswered_ ABSL_GUARDED_BY(mu_) = 0;
+  int plan_goals_unanswered_ ABSL_GUARDED_BY(mu_) = 0;
   bool switching_ ABSL_GUARDED_BY(mu_) = false;
   bool draining_ ABSL_GUARDED_BY(mu_) = false;  // the current server drains
   bool paused_ ABSL_GUARDED_BY(mu_) = false;

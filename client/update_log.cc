@@ -1,5 +1,6 @@
 #include "client/update_log.h"
 
+#include <algorithm>
 #include <cmath>
 #include <utility>
 
@@ -13,6 +14,11 @@ constexpr size_t kPruneAbove = 32;
 
 void UpdateLog::Sent(const SessionUpdate& update) {
   entries_.push_back(Entry{update, std::nullopt, false, false});
+}
+
+void UpdateLog::Resent(const SessionUpdate& update, uint64_t first_frame) {
+  entries_.push_back(
+      Entry{update, std::max(update.at_frame, first_frame), false, false});
 }
 
 UpdateLog::Entry* UpdateLog::Unanswered(SessionUpdate::Kind kind) {

@@ -35,6 +35,10 @@ class UpdateLog {
   // of a kind in the order sent: KIND_STYLE_UPDATED, KIND_GOAL_ACCEPTED or
   // KIND_GOAL_REJECTED.
   void Sent(const SessionUpdate& update);
+  // An update of a plan sent to the next session, logged as applying from
+  // its at_frame, or `first_frame` (that session's first) when untimed: the
+  // caller does not wait for its answer.
+  void Resent(const SessionUpdate& update, uint64_t first_frame);
   // The answers (client frame indices).
   void StyleApplied(uint64_t from_frame);
   void GoalAccepted(uint64_t from_frame);

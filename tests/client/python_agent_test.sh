@@ -5,7 +5,8 @@
 # course of waypoints walked with a mood change on the way, standing at the last
 # (and walking on past it with --walk_on); the asyncio API
 # (python_async_check.py); crowds on one stream (python_crowd_check.py); bearer
-# tokens against a second server with --auth_tokens_file. Also:
+# tokens against a second server with --auth_tokens_file; resuming through
+# three servers while one drains and one is killed. Also:
 # an unknown style is a gRPC error (exit 3, NOT_FOUND) and a malformed --mood or
 # --waypoint a usage error (exit 2).
 #   python_agent_test.sh SERVER_BINARY MODELS_DIR SOURCE_DIR WORK_DIR
@@ -108,6 +109,42 @@ if "$venv_python" "$(dirname "$0")/python_schedule_check.py" >"$work/schedule.ou
   echo "ok   schedule"
 else
   echo "FAIL schedule:"; cat "$work/schedule.out"; failures=$((failures + 1))
+fi
+if "$venv_python" "$(dirname "$0")/python_update_log_check.py" >"$work/update_log.out" 2>&1; then
+  echo "ok   update_log"
+else
+  echo "FAIL update_log:"; cat "$work/update_log.out"; failures=$((failures + 1))
+fi
+# Resume (issue 26): the agent streams through three servers; the first drains
+# (SIGTERM) and the second is killed (SIGKILL) mid-walk. The walk goes on, on
+# the next server each time, its moods and course kept, frames never more than
+# 250 ms apart.
+resume_servers="" resume_pids=()
+for name in resume1 resume2; do
+  mkdir -p "$work/$name"
+  start_server "$work/$name" "$server_bin" --address=127.0.0.1:0 --models_dir="$models_dir"
+  resume_servers="${resume_servers}127.0.0.1:$port," resume_pids+=("$server_pid")
+done
+server_pid="$main_pid" port="$main_port"
+trap 'kill -TERM "$main_pid" "$token_pid" "${resume_pids[@]}" 2>/dev/null || true; wait 2>/dev/null || true' EXIT
+agent_code=0
+"$venv_python" "$source_dir/client/python/examples/agent.py" \
+  --server="${resume_servers}127.0.0.1:$main_port" --seconds=9 \
+  --mood 0:march=1 --mood 5:sadwalk=0.5,march=0.5 --waypoint=0,6 --walk_on \
+  >"$work/resume.out" 2>&1 &
+agent_pid=$!
+sleep 3 && kill -TERM "${resume_pids[0]}"
+sleep 3 && kill -KILL "${resume_pids[1]}"
+wait "$agent_pid" || agent_code=$?
+gap_ms="$(sed -n 's/^largest gap between frames: \([0-9]*\) ms$/\1/p' "$work/resume.out")"
+if [ "$agent_code" != 0 ] || [ "$(grep -c "  resumed on " "$work/resume.out")" != 2 ] ||
+   ! grep -q "  resumed on 127.0.0.1:$main_port from frame" "$work/resume.out" ||
+   ! grep -q "moods reached: 2 of 2" "$work/resume.out" ||
+   [ -z "$gap_ms" ] || [ "$gap_ms" -ge 250 ]; then
+  echo "FAIL resume: exit $agent_code, largest gap '$gap_ms' ms, output:"; cat "$work/resume.out"
+  failures=$((failures + 1))
+else
+  echo "ok   resume (largest gap $gap_ms ms)"
 fi
 cat "$work/moods.out" "$work/course.out"
 [ "$failures" = 0 ] && echo "all checks passed"

@@ -21,9 +21,13 @@ the next goal is sent on the frame that reached the last one (Frame.goal_arrived
 At the last one the agent stops and stands (LocomotionGoal.stop_on_arrival;
 --walk_on keeps walking instead).
 
+With --server=A,B,C the session resumes on the next server when its own drains
+(SIGTERM) or is lost (stylemotion.ResumableSession): the walk, its mood and its
+course go on from the frames it had.
+
 It prints one line a second (weights in effect, root position, what the walk
 does), the frame on which each mood first showed, each waypoint's arrival and
-where it stood, and exits 0 only when every mood reached the frames, every
+where it stood, each resume, in real time the largest gap between frames, and exits 0 only when every mood reached the frames, every
 waypoint was reached and it stands at the last, 1 when not, 2 on a usage error
 and 3 on a gRPC error.
 """
@@ -31,6 +35,7 @@ and 3 on a gRPC error.
 import argparse
 import math
 import sys
+import time
 
 import grpc
 import stylemotion
@@ -131,6 +136,35 @@ class Agent:
             self.requested.append(at_frame)
 
 
+def open_session(args, servers, style, goal):
+    """The session and a function closing its channels. With more than one
+    server it resumes on the next when its server drains or is lost."""
+    connect_options = dict(
+        tls=args.tls, ca_file=args.tls_ca_file, cert_file=args.tls_cert_file,
+        key_file=args.tls_key_file, server_name=args.tls_server_name)
+    fields = dict(
+        model_id=args.model, style=style,
+        pacing=(pb.PACING_AS_FAST_AS_READ if args.fast else pb.PACING_REAL_TIME),
+        coordinates=pb.COORDINATE_SYSTEM_UNITY, rng_seed=args.seed, goal=goal)
+    if len(servers) > 1:
+        session = stylemotion.ResumableSession(
+            servers, connect_options=connect_options, **fields)
+        return session, session.close_channels
+    channel = stylemotion.connect(servers[0], **connect_options)
+    session = stylemotion.Session.open(
+        channel, timeout_seconds=args.seconds + 30, **fields)
+    return session, channel.close
+
+
+def grpc_failure(error):
+    if isinstance(error, grpc.RpcError):
+        print(f"stylemotion: {error.code().name}: {error.details()}",
+              file=sys.stderr)
+    else:
+        print(f"stylemotion: {error}", file=sys.stderr)
+    return 3
+
+
 def run(args):
     moods = sorted((parse_mood(m) for m in args.mood), key=lambda m: m[0])
     if not moods or moods[0][0] != 0:
@@ -138,18 +172,14 @@ def run(args):
     if not args.lead > 0:
         raise ValueError(f"--lead must be > 0 (got {args.lead:g})")
     waypoints = [parse_waypoint(w) for w in args.waypoint or []]
-    channel = stylemotion.connect(
-        args.server, tls=args.tls, ca_file=args.tls_ca_file,
-        cert_file=args.tls_cert_file, key_file=args.tls_key_file,
-        server_name=args.tls_server_name)
+    servers = [s.strip() for s in args.server.split(",") if s.strip()]
     stop_at_end = not args.walk_on
     goal = waypoint_goal(waypoints, 0, stop_at_end) if waypoints else None
-    session = stylemotion.Session.open(
-        channel, timeout_seconds=args.seconds + 30, model_id=args.model,
-        style=moods[0][1],
-        pacing=(pb.PACING_AS_FAST_AS_READ if args.fast else pb.PACING_REAL_TIME),
-        coordinates=pb.COORDINATE_SYSTEM_UNITY, rng_seed=args.seed, goal=goal)
-    agent, frames = None, 0
+    agent, frames, resumes, gap, last_arrival = None, 0, 0, 0.0, None
+    try:
+        session, close_channels = open_session(args, servers, moods[0][1], goal)
+    except (grpc.RpcError, TimeoutError) as error:
+        return grpc_failure(error)
     try:
         for response in session:
             kind = response.WhichOneof("response")
@@ -164,6 +194,14 @@ def run(args):
                 agent.on_event(session, response.event)
             else:
                 frames += 1
+                now = time.monotonic()
+                if last_arrival is not None:
+                    gap = max(gap, now - last_arrival)
+                last_arrival = now
+                if getattr(session, "resumes", 0) != resumes:
+                    resumes = session.resumes
+                    print(f"  resumed on {session.server} from frame "
+                          f"{response.frame.index}")
                 agent.on_frame(session, response.frame, fps)
                 if response.frame.time_seconds + 1 / fps >= args.seconds:
                     session.close()
@@ -171,11 +209,9 @@ def run(args):
         for _ in session:  # read on to the end of the call, for its status
             pass
     except grpc.RpcError as error:
-        print(f"stylemotion: {error.code().name}: {error.details()}",
-              file=sys.stderr)
-        return 3
+        return grpc_failure(error)
     finally:
-        channel.close()
+        close_channels()
     if agent is None:
         print("stylemotion: the session did not start", file=sys.stderr)
         return 3
@@ -183,6 +219,8 @@ def run(args):
         where = "never" if shown is None else f"first in frame {shown}"
         print(f"mood at {at_seconds:g} s {weights}: {where}")
     print(f"{frames} frames; moods reached: {sum(agent.reached)} of {len(moods)}")
+    if not args.fast:
+        print(f"largest gap between frames: {gap * 1e3:.0f} ms")
     if waypoints:
         print(f"waypoints reached: {agent.arrived} of {len(waypoints)}")
     stood = not agent.stop_at_end or agent.standing_at is not None
@@ -196,7 +234,10 @@ def run(args):
 def main(argv=None):
     parser = argparse.ArgumentParser(
         description="An agent that walks in the style of its mood.")
-    parser.add_argument("--server", default="127.0.0.1:50051")
+    parser.add_argument("--server", default="127.0.0.1:50051",
+                        help="HOST:PORT, or a comma-separated list: the "
+                             "session then resumes on the next server when "
+                             "its own drains or is lost")
     parser.add_argument("--model", default="default_hfcrbm")
     parser.add_argument("--mood", action="append", required=True,
                         help="SECONDS:STYLE=WEIGHT,... (repeat; first at 0)")

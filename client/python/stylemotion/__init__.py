@@ -14,15 +14,18 @@
                               style={"sadwalk": 1}, rng_seed=7)
         session.set_style({"march": 1}, character_id="npc1")
 
-`stylemotion.aio.AsyncSession` is the same for asyncio. The protocol's messages
+`stylemotion.ResumableSession` is a Session over a list of servers that goes
+on on the next one when its server drains or is lost (resumable.py).
+`stylemotion.aio.AsyncSession` is the same as Session for asyncio. The protocol's messages
 are `stylemotion.v1.animation_pb2` (generated when the package is built).
 """
 
 from stylemotion.channel import connect
 from stylemotion.goals import start, stop, walk_along, walk_on, walk_to
+from stylemotion.resumable import ResumableSession
 from stylemotion.schedule import ScheduledStyles, frame_of_key
 from stylemotion.session import Session, open_request
 from stylemotion.weights import normalised, parse_weights, weights_match
 
-__all__ = ["ScheduledStyles", "Session", "connect", "frame_of_key", "normalised", "open_request", "parse_weights",
+__all__ = ["ResumableSession", "ScheduledStyles", "Session", "connect", "frame_of_key", "normalised", "open_request", "parse_weights",
            "start", "stop", "walk_along", "walk_on", "walk_to", "weights_match"]

@@ -43,6 +43,7 @@ target_link_libraries(stylemotion_server_lib
     absl::synchronization
     absl::time
   PRIVATE
+    absl::cleanup
     absl::random_random
     Threads::Threads
     PkgConfig::HTTPLIB

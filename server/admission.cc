@@ -1,5 +1,7 @@
 #include "server/admission.h"
 
+#include <algorithm>
+
 namespace stylemotion::server {
 namespace {
 
@@ -30,6 +32,15 @@ double Admission::TickFraction(double load) const {
 bool Admission::Admits(double load, double cost) const {
   if (!enabled() || SecondsPerCost() == 0) return true;
   return TickFraction(load + cost) <= target_;
+}
+
+bool AdmitsBake(double tick_fraction, int generation_threads, int cores,
+                int bakes_admitted, double target) {
+  if (target <= 0) return true;
+  const int cores_left =
+      std::min(generation_threads, cores - bakes_admitted - 1);
+  if (cores_left <= 0) return tick_fraction <= 0;
+  return tick_fraction * generation_threads / cores_left <= target;
 }
 
 }  // namespace stylemotion::server

@@ -49,6 +49,15 @@ class Admission {
   int next_ = 0;
 };
 
+// Bakes run on their own worker threads as fast as they can, each taking
+// about one of the machine's `cores` while it runs. A bake is admitted if the
+// real-time sessions' measured `tick_fraction` (stepped on
+// `generation_threads`) still fits `target` on the cores left to those
+// threads once it and the `bakes_admitted` before it run; with no core left,
+// only while no real-time session runs. A target of 0 admits every bake.
+bool AdmitsBake(double tick_fraction, int generation_threads, int cores,
+                int bakes_admitted, double target);
+
 }  // namespace stylemotion::server
 
 #endif  // STYLEMOTION_SERVER_ADMISSION_H_

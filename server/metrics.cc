@@ -115,6 +115,10 @@ std::string ToPrometheusText(const ServerMetrics& m) {
          "Bake requests answered with a clip", m.bakes_ok);
   Append(&out, "stylemotion_bakes_failed_total", "counter",
          "Bake requests answered with an error", m.bakes_failed);
+  Append(&out, "stylemotion_bakes_refused_headroom_total", "counter",
+         "Bake requests refused because the real-time sessions left no "
+         "core for them (--admission_target)",
+         m.bakes_refused_headroom);
   Append(&out, "stylemotion_models_hosted", "gauge",
          "models offered to new sessions", int64_t{m.models_hosted});
   Append(&out, "stylemotion_model_reloads_ok_total", "counter",

@@ -18,7 +18,8 @@ struct ServerMetrics {
   int max_sessions = 0;
   int64_t bakes_ok = 0;
   int64_t bakes_failed = 0;  // any non-OK status, the client's fault or not
-  bool serving = true;       // false once shutdown has begun
+  int64_t bakes_refused_headroom = 0;  // of those, for headroom
+  bool serving = true;                 // false once shutdown has begun
   int models_hosted = 0;
   int64_t reloads_ok = 0;      // model reloads (SIGHUP) that replaced the set
   int64_t reloads_failed = 0;  // that kept it (the directory was unusable)

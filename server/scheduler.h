@@ -181,10 +181,9 @@ class Scheduler {
     absl::Duration left;
   };
   // Cancels go to cancels_, not here (they are handled first in a pass).
-  using Command =
-      std::variant<AwaitOpenCommand, OpenCommand, StyleCommand, GoalCommand,
-                   ControlCommand, HalfCloseCommand, ModelsChangedCommand,
-                   DrainCommand>;
+  using Command = std::variant<AwaitOpenCommand, OpenCommand, StyleCommand,
+                               GoalCommand, ControlCommand, HalfCloseCommand,
+                               ModelsChangedCommand, DrainCommand>;
   using SessionMap = std::map<std::string, std::unique_ptr<Session>>;
 
   void Post(Command command) ABSL_LOCKS_EXCLUDED(mu_);

@@ -354,6 +354,7 @@ absl::Status AnimationServer::StartMetrics(const ServerOptions& options) {
             m.scheduler = self->service_->stats();
             m.max_sessions = max_sessions;
             m.bakes_ok = self->service_->bakes_ok();
+            m.bakes_refused_headroom = self->service_->bakes_refused_headroom();
             m.bakes_failed = self->service_->bakes_failed();
             m.serving = !self->shut_down_ && !self->draining_;
             m.models_hosted =

@@ -1,14 +1,18 @@
 #include "server/service.h"
 
+#include <algorithm>
 #include <atomic>
 #include <memory>
 #include <optional>
 #include <string>
+#include <thread>
 #include <utility>
 
+#include "absl/cleanup/cleanup.h"
 #include "absl/random/random.h"
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "absl/time/clock.h"
 #include "common/log.h"
 #include "server/admission.h"
@@ -424,6 +428,32 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::DescribeModel(
   return reactor;
 }
 
+grpc::Status AnimationServiceImpl::AdmitBake(
+    grpc::CallbackServerContext* context) {
+  const SchedulerStats stats = scheduler_.stats();
+  const int threads = options_.scheduler.generation_threads;
+  const int cores =
+      std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const int admitted = bakes_admitted_.fetch_add(1);
+  if (AdmitsBake(stats.tick_fraction, threads, cores, admitted,
+                 options_.scheduler.admission_target)) {
+    return grpc::Status::OK;
+  }
+  bakes_admitted_.fetch_sub(1);
+  ++bakes_refused_headroom_;
+  context->AddTrailingMetadata("grpc-retry-pushback-ms", kRetryAfterMs);
+  return grpc::Status(
+      grpc::StatusCode::RESOURCE_EXHAUSTED,
+      absl::StrFormat(
+          "no headroom for a bake: it takes one of the %d cores, and the "
+          "real-time sessions' steps take %.0f%% of the tick on %d "
+          "generation threads, with %d bakes already admitted "
+          "(--admission_target %.0f%%); retry in a few seconds or on another "
+          "server",
+          cores, 100 * stats.tick_fraction, threads, admitted,
+          100 * options_.scheduler.admission_target));
+}
+
 grpc::ServerUnaryReactor* AnimationServiceImpl::Bake(
     grpc::CallbackServerContext* context, const grpc::ByteBuffer* request_bytes,
     grpc::ByteBuffer* response_bytes) {
@@ -456,6 +486,11 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::Bake(
     reactor->Finish(ToGrpcStatus(spec.status()));
     return reactor;
   }
+  if (grpc::Status admitted = AdmitBake(context); !admitted.ok()) {
+    ++bakes_failed_;
+    reactor->Finish(admitted);
+    return reactor;
+  }
   if (!spec->rng_seed_given) {
     absl::BitGen gen;
     spec->generator.rng_seed = absl::Uniform<uint64_t>(gen);
@@ -466,8 +501,10 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::Bake(
   WorkerPool* pool = &bake_pool_;
   std::atomic<int64_t>* bakes_ok = &bakes_ok_;
   std::atomic<int64_t>* bakes_failed = &bakes_failed_;
-  auto job = [context, bakes_ok, bakes_failed, response_bytes, reactor,
-              shared_spec, max_bake, max_bytes, pool](bool stopping) {
+  std::atomic<int>* bakes_admitted = &bakes_admitted_;
+  auto job = [context, bakes_ok, bakes_failed, bakes_admitted, response_bytes,
+              reactor, shared_spec, max_bake, max_bytes, pool](bool stopping) {
+    absl::Cleanup release = [bakes_admitted] { bakes_admitted->fetch_sub(1); };
     if (stopping) {
       ++*bakes_failed;
       reactor->Finish(
@@ -494,6 +531,7 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::Bake(
     FinishUnary(reactor, status, *response, response_bytes);
   };
   if (!bake_pool_.TrySubmit(std::move(job))) {
+    bakes_admitted_.fetch_sub(1);
     ++bakes_failed_;
     reactor->Finish(grpc::Status(
         bake_pool_.stopping() ? grpc::StatusCode::UNAVAILABLE

@@ -84,6 +84,9 @@ class AnimationServiceImpl final : public AnimationCallbackService {
   }
   int64_t bakes_ok() const { return bakes_ok_.load(); }
   int64_t bakes_failed() const { return bakes_failed_.load(); }
+  int64_t bakes_refused_headroom() const {
+    return bakes_refused_headroom_.load();
+  }
   // The caller's tenant by its bearer token ("" without tokens);
   // UNAUTHENTICATED otherwise.
   absl::StatusOr<std::string> Authenticate(
@@ -124,6 +127,9 @@ class AnimationServiceImpl final : public AnimationCallbackService {
       grpc::CallbackServerContext* context) override;
 
  private:
+  // Takes a bake slot if the real-time sessions leave room for a bake
+  // (AdmitsBake); RESOURCE_EXHAUSTED with a retry hint otherwise.
+  grpc::Status AdmitBake(grpc::CallbackServerContext* context);
   // `options` with SchedulerOptions::model_hosted asking `service`.
   static SchedulerOptions WithModelHosted(SchedulerOptions options,
                                           const AnimationServiceImpl* service);
@@ -134,6 +140,10 @@ class AnimationServiceImpl final : public AnimationCallbackService {
   Scheduler scheduler_;
   WorkerPool bake_pool_;
   std::atomic<int64_t> bakes_ok_{0}, bakes_failed_{0};
+  // Bakes admitted and not finished (queued or running), and bakes refused
+  // for headroom (AdmitsBake).
+  std::atomic<int> bakes_admitted_{0};
+  std::atomic<int64_t> bakes_refused_headroom_{0};
   // Every SessionReactor counts itself in here and out in OnDone.
   std::atomic<int> streams_open_{0};
   std::atomic<bool> draining_{false};

@@ -8,6 +8,18 @@
 namespace stylemotion::server {
 namespace {
 
+// A bake takes a core: on 2 cores with no bake yet, the sessions' 40% of the
+// tick becomes 80% of the one core left.
+TEST(Admission, ABakeIsAdmittedWhileTheCoresLeftHoldTheSessions) {
+  EXPECT_TRUE(AdmitsBake(0.4, 2, 2, 0, 0.8));
+  EXPECT_FALSE(AdmitsBake(0.45, 2, 2, 0, 0.8));
+  EXPECT_TRUE(AdmitsBake(0.2, 4, 4, 1, 0.8));   // 0.2 * 4 / 2 = 0.4
+  EXPECT_FALSE(AdmitsBake(0.1, 2, 2, 1, 0.8));  // no core left
+  EXPECT_TRUE(AdmitsBake(0.7, 1, 2, 0, 0.8));   // a spare core: no cost
+  EXPECT_TRUE(AdmitsBake(0.0, 2, 2, 5, 0.8));   // no real-time session runs
+  EXPECT_TRUE(AdmitsBake(0.99, 2, 2, 5, 0.0));  // off
+}
+
 TEST(Admission, AdmitsEverythingBeforeItHasMeasuredAndWhenOff) {
   Admission off(absl::Milliseconds(33), 0);
   off.ObserveStep(absl::Milliseconds(30), 1000);

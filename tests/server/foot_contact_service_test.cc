@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "gtest/gtest.h"
-#include "models/motion/foot_contact.h"
 #include "models/io/model_file.h"
+#include "models/motion/foot_contact.h"
 #include "tests/server/test_util.h"
 
 namespace stylemotion::server {

@@ -1297,6 +1297,46 @@ TEST(ServiceLimits, ASessionBeyondTheHeadroomIsRefusedWithARetryHint) {
   for (int i = 0; i < 5; ++i) ASSERT_TRUE(first.ReadFrame(&frame));
 }
 
+// Bakes likewise: with no real-time session a bake is admitted; once one
+// takes the tick past the target, a bake (which would take a core from it)
+// is refused with RESOURCE_EXHAUSTED and the retry trailer.
+TEST(ServiceLimits, ABakeBeyondTheHeadroomIsRefusedWithARetryHint) {
+  ServerOptions options;
+  options.admission_target = 0.001;
+  std::unique_ptr<AnimationServer> server = StartServer(options);
+  ASSERT_NE(server, nullptr);
+  auto channel = Connect(server->port());
+  auto stub = v1::AnimationService::NewStub(channel);
+  v1::BakeRequest bake;
+  bake.set_model_id("default_hfcrbm");
+  *bake.add_schedule()->add_style() = Weight("march", 1);
+  bake.set_duration_seconds(0.5);
+  bake.set_gibbs_iterations(5);
+  v1::BakeResponse response;
+  ASSERT_TRUE(BakeWithin(*stub, bake, absl::Seconds(30), &response).ok());
+
+  SessionCall session(channel);
+  v1::SessionRequest heavy = OpenRequest("march", v1::PACING_REAL_TIME);
+  heavy.mutable_open()->set_gibbs_iterations(100);
+  ASSERT_TRUE(session.Write(heavy));
+  v1::Frame frame;
+  for (int i = 0; i < 10; ++i) ASSERT_TRUE(session.ReadFrame(&frame));
+  grpc::ClientContext context;
+  context.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(30)));
+  const grpc::Status refused = stub->Bake(&context, bake, &response);
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_TRUE(
+      absl::StrContains(refused.error_message(), "no headroom for a bake"))
+      << refused.error_message();
+  const auto& trailers = context.GetServerTrailingMetadata();
+  auto pushback = trailers.find("grpc-retry-pushback-ms");
+  ASSERT_NE(pushback, trailers.end());
+  EXPECT_EQ(std::string(pushback->second.data(), pushback->second.size()),
+            "2000");
+  EXPECT_EQ(server->service().bakes_refused_headroom(), 1);
+  for (int i = 0; i < 5; ++i) ASSERT_TRUE(session.ReadFrame(&frame));
+}
+
 TEST(ServiceLimits, ShutdownEndsStreamsWithoutOpen) {
   std::unique_ptr<AnimationServer> server = StartServer(ServerOptions());
   ASSERT_NE(server, nullptr);

@@ -20,9 +20,11 @@ add_library(stylemotion_server_lib
   requests.cc
   goal_requests.cc
   scheduler.cc
+  scheduler_commands.cc
   server.cc
   service.cc
   session.cc
+  tenant_quota.cc
   tenant_tokens.cc
   tls_credentials.cc
   types.cc

@@ -95,6 +95,9 @@ ABSL_FLAG(std::string, auth_tokens_file, "",
           "header); read again on SIGHUP");
 ABSL_FLAG(int, max_sessions_per_tenant, 0,
           "Session streams one tenant may hold at once (0: no limit)");
+ABSL_FLAG(int, max_bakes_per_tenant, 0,
+          "bakes one tenant may have running or waiting at once (0: no "
+          "limit)");
 ABSL_FLAG(bool, allow_unauthenticated, false,
           "listen beyond loopback without bearer tokens or mutual TLS "
           "(anyone who reaches the port may use it)");
@@ -163,6 +166,7 @@ ServerOptions OptionsFromFlags() {
       absl::GetFlag(FLAGS_max_connection_age_grace_seconds);
   options.max_sessions_per_tenant =
       absl::GetFlag(FLAGS_max_sessions_per_tenant);
+  options.max_bakes_per_tenant = absl::GetFlag(FLAGS_max_bakes_per_tenant);
   options.allow_unauthenticated = absl::GetFlag(FLAGS_allow_unauthenticated);
   options.max_stream_resets_per_second =
       absl::GetFlag(FLAGS_max_stream_resets_per_second);

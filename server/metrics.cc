@@ -47,6 +47,48 @@ void AppendHistogram(std::string* out, absl::string_view name,
   absl::StrAppend(out, name, "_count ", Value(h.count), "\n");
 }
 
+// A label value in the text format: backslash, quote and newline escaped.
+std::string LabelValue(absl::string_view value) {
+  std::string out;
+  for (char c : value) {
+    if (c == '\\' || c == '"') out.push_back('\\');
+    if (c == '\n') {
+      out += "\\n";
+    } else {
+      out.push_back(c);
+    }
+  }
+  return out;
+}
+
+// One metric with a sample per tenant and model.
+void AppendByTenantModel(std::string* out, absl::string_view name,
+                         absl::string_view type, absl::string_view help,
+                         const TenantModelStats& stats,
+                         int64_t TenantModelCounts::*count) {
+  AppendHeader(out, name, type, help);
+  for (const auto& [key, counts] : stats) {
+    absl::StrAppend(out, name, "{tenant=\"", LabelValue(key.first),
+                    "\",model=\"", LabelValue(key.second), "\"} ",
+                    Value(counts.*count), "\n");
+  }
+}
+
+void AppendTenantModelMetrics(std::string* out, const TenantModelStats& s) {
+  AppendByTenantModel(out, "stylemotion_tenant_sessions_active", "gauge",
+                      "sessions holding a slot, by tenant (\"\" without "
+                      "bearer tokens) and model",
+                      s, &TenantModelCounts::active);
+  AppendByTenantModel(out, "stylemotion_tenant_sessions_admitted_total",
+                      "counter", "sessions given a slot, by tenant and model",
+                      s, &TenantModelCounts::admitted);
+  AppendByTenantModel(out, "stylemotion_tenant_frames_generated_total",
+                      "counter",
+                      "frames generated for streaming sessions, by tenant and "
+                      "model",
+                      s, &TenantModelCounts::frames);
+}
+
 }  // namespace
 
 std::string ToPrometheusText(const ServerMetrics& m) {
@@ -88,6 +130,7 @@ std::string ToPrometheusText(const ServerMetrics& m) {
          s.sessions_refused);
   Append(&out, "stylemotion_frames_generated_total", "counter",
          "frames generated for streaming sessions", s.frames_generated);
+  AppendTenantModelMetrics(&out, s.by_tenant_model);
   Append(&out, "stylemotion_generation_seconds_total", "counter",
          "wall time the ticks spent stepping sessions (divide by elapsed time "
          "for the share of time generating)",

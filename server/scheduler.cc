@@ -16,9 +16,6 @@ namespace stylemotion::server {
 namespace {
 
 constexpr absl::Duration kIdleCheckInterval = absl::Milliseconds(100);
-constexpr char kShuttingDown[] =
-    "server shutting down; to resume, open the session on another server "
-    "with the last frames received as OpenSession.seed_frames";
 
 std::string CodeName(const absl::Status& status) {
   return absl::StatusCodeToString(status.code());
@@ -81,10 +78,11 @@ void Scheduler::Stop() {
   }
   for (Command& command : left) {
     if (auto* open = std::get_if<OpenCommand>(&command)) {
-      open->outbox->RequestFinish(absl::UnavailableError(kShuttingDown), false);
+      open->outbox->RequestFinish(
+          absl::UnavailableError(kSchedulerShuttingDown), false);
     } else if (auto* await = std::get_if<AwaitOpenCommand>(&command)) {
-      await->outbox->RequestFinish(absl::UnavailableError(kShuttingDown),
-                                   false);
+      await->outbox->RequestFinish(
+          absl::UnavailableError(kSchedulerShuttingDown), false);
     }
   }
 }
@@ -99,7 +97,7 @@ void Scheduler::AwaitOpen(const std::string& id,
       return;
     }
   }
-  outbox->RequestFinish(absl::UnavailableError(kShuttingDown), false);
+  outbox->RequestFinish(absl::UnavailableError(kSchedulerShuttingDown), false);
 }
 
 std::string Scheduler::NewSessionId() {
@@ -134,63 +132,6 @@ Scheduler::TakenCommands Scheduler::TakeCommandsLocked() {
   commands_taken_ = commands_posted_;
   cancel_marks_.clear();
   return taken;
-}
-
-void Scheduler::Open(const std::string& id, std::shared_ptr<Outbox> outbox,
-                     SessionConfig config) {
-  {
-    absl::MutexLock lock(&mu_);
-    if (!stopping_) {
-      PushLocked(OpenCommand{id, outbox, std::move(config), ""});
-      work_.Notify();
-      return;
-    }
-  }
-  outbox->RequestFinish(absl::UnavailableError(kShuttingDown), false);
-}
-
-void Scheduler::AddCharacter(const std::string& stream_id,
-                             std::shared_ptr<Outbox> outbox,
-                             SessionConfig config) {
-  std::string id = StreamCharacters::SessionId(stream_id, config.character_id);
-  Post(OpenCommand{std::move(id), std::move(outbox), std::move(config),
-                   stream_id});
-}
-
-void Scheduler::UpdateStyle(const std::string& id, StyleChange change) {
-  Post(StyleCommand{id, std::move(change)});
-}
-
-void Scheduler::UpdateGoal(const std::string& id,
-                           absl::StatusOr<GoalChange> change) {
-  Post(GoalCommand{id, std::move(change)});
-}
-
-void Scheduler::Control(const std::string& id, ControlAction action) {
-  Post(ControlCommand{id, action});
-}
-
-void Scheduler::HalfClose(const std::string& id) { Post(HalfCloseCommand{id}); }
-
-void Scheduler::ModelsChanged() { Post(ModelsChangedCommand{}); }
-
-void Scheduler::AnnounceDrain(absl::Duration left) {
-  Post(DrainCommand{"", left});
-}
-
-void Scheduler::Cancel(const std::string& id, std::string reason) {
-  absl::MutexLock lock(&mu_);
-  // Pending commands of a cancelled session are moot; an open among them must
-  // not admit it after the cancel.
-  cancel_marks_[id] = commands_posted_;
-  cancels_.push_back(CancelCommand{id, std::move(reason)});
-  work_.Notify();
-}
-
-void Scheduler::Wake() {
-  absl::MutexLock lock(&mu_);
-  woken_ = true;
-  work_.Notify();
 }
 
 SchedulerStats Scheduler::stats() const {
@@ -261,16 +202,17 @@ void Scheduler::Loop() {
     if (stopping) {
       for (Command& command : commands) {
         if (auto* open = std::get_if<OpenCommand>(&command)) {
-          open->outbox->RequestFinish(absl::UnavailableError(kShuttingDown),
-                                      false);
+          open->outbox->RequestFinish(
+              absl::UnavailableError(kSchedulerShuttingDown), false);
         } else if (auto* await = std::get_if<AwaitOpenCommand>(&command)) {
-          await->outbox->RequestFinish(absl::UnavailableError(kShuttingDown),
-                                       false);
+          await->outbox->RequestFinish(
+              absl::UnavailableError(kSchedulerShuttingDown), false);
         }
       }
-      EndAwaitingOpen(absl::UnavailableError(kShuttingDown));
+      EndAwaitingOpen(absl::UnavailableError(kSchedulerShuttingDown));
       while (!sessions_.empty()) {
-        Release(sessions_.begin(), absl::UnavailableError(kShuttingDown),
+        Release(sessions_.begin(),
+                absl::UnavailableError(kSchedulerShuttingDown),
                 /*drain=*/false, "server shutdown", now);
       }
       return;
@@ -429,6 +371,9 @@ void Scheduler::Admit(OpenCommand& command, std::unique_ptr<Session> session,
   active_sessions_.store(static_cast<int>(sessions_.size()));
   absl::MutexLock lock(&stats_mu_);
   ++stats_.sessions_admitted;
+  s.counts = &stats_.by_tenant_model[{s.config().tenant, s.config().model_id}];
+  ++s.counts->admitted;
+  ++s.counts->active;
 }
 
 void Scheduler::Handle(StyleCommand& command, absl::Time now) {
@@ -534,6 +479,7 @@ bool Scheduler::RunPass(absl::Time now) {
     absl::MutexLock lock(&stats_mu_);
     stats_.batches += batches;
     stats_.frames_generated += static_cast<int64_t>(ready_.size());
+    for (Session* session : ready_) ++session->counts->frames;
     stats_.generation_time += step_time;
     stats_.tick_fraction = tick_fraction;
   }
@@ -680,6 +626,7 @@ void Scheduler::Release(SessionMap::iterator it, const absl::Status& status,
     absl::MutexLock lock(&stats_mu_);
     stats_.events_dropped += outbox.events_dropped();
     stats_.frames_held_back += static_cast<int64_t>(session.frames_held_back());
+    if (session.counts != nullptr) --session.counts->active;
   }
   LogSessionInfo("session ", session.id(), " ended (", how, ", ",
                  CodeName(status), "): tenant=", session.config().tenant, " ",

@@ -60,6 +60,11 @@ struct SchedulerOptions {
   std::function<bool(const StyleModel*)> model_hosted;
 };
 
+// How sessions end when the scheduler stops (UNAVAILABLE).
+inline constexpr char kSchedulerShuttingDown[] =
+    "server shutting down; to resume, open the session on another server "
+    "with the last frames received as Seed.frames (Seed.continue_frames)";
+
 struct SchedulerStats {
   int active_sessions = 0;
   int64_t sessions_admitted = 0;
@@ -81,6 +86,7 @@ struct SchedulerStats {
   // Elapsed time of each pass's step (all its shards), one observation a pass
   // that stepped anything.
   LatencyHistogram::Snapshot step_seconds;
+  TenantModelStats by_tenant_model;
 };
 
 class Scheduler {

@@ -46,12 +46,51 @@ int DefaultGenerationThreads() {
   return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 }
 
+namespace {
+
+// The integer flags and their ranges.
+absl::Status ValidateCounts(const ServerOptions& o) {
+  struct Range {
+    const char* name;
+    int64_t value, low, high;
+    const char* note;  // "": none
+  };
+  constexpr int64_t kMillion = 1 << 20;
+  for (const Range& r : {
+           Range{"max_sessions", o.max_sessions, 1, 100000, ""},
+           Range{"worker_threads", o.worker_threads, 1, 256, ""},
+           Range{"outbox_frames", o.outbox_frames, 1, 1024, ""},
+           Range{"generation_threads", o.generation_threads, 1, 256, ""},
+           Range{"max_session_gibbs_iterations", o.max_session_gibbs_iterations,
+                 1, kMaxGibbsIterations, ""},
+           Range{"max_streams", o.max_streams, 1, kMillion, ""},
+           Range{"max_streams_per_connection", o.max_streams_per_connection, 1,
+                 kMillion, ""},
+           Range{"max_stream_resets_per_second", o.max_stream_resets_per_second,
+                 0, kMillion, "0: no connection guard"},
+           Range{"max_sessions_per_tenant", o.max_sessions_per_tenant, 0,
+                 kMillion, "0: no per-tenant limit"},
+           Range{"max_bakes_per_tenant", o.max_bakes_per_tenant, 0, kMillion,
+                 "0: no per-tenant limit"},
+           Range{"memory_quota_mb", o.memory_quota_mb, 16, kMillion, ""},
+           Range{"max_characters_per_stream", o.max_characters_per_stream, 0,
+                 4096, ""},
+       }) {
+    if (r.value < r.low || r.value > r.high) {
+      return Violation(
+          r.name, absl::StrCat(r.value),
+          absl::StrCat("in [", r.low, ", ", r.high, "]",
+                       *r.note ? absl::StrCat(" (", r.note, ")") : ""));
+    }
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
 absl::Status Validate(const ServerOptions& o) {
   if (o.address.empty()) return Violation("address", "''", "is host:port");
-  if (o.max_sessions < 1 || o.max_sessions > 100000) {
-    return Violation("max_sessions", absl::StrCat(o.max_sessions),
-                     "in [1, 100000]");
-  }
+  if (absl::Status counts = ValidateCounts(o); !counts.ok()) return counts;
   if (o.max_frames_per_session < 1) {
     return Violation("max_frames_per_session",
                      absl::StrCat(o.max_frames_per_session), ">= 1");
@@ -59,10 +98,6 @@ absl::Status Validate(const ServerOptions& o) {
   if (!std::isfinite(o.idle_timeout_seconds) || o.idle_timeout_seconds <= 0) {
     return Violation("idle_timeout_seconds",
                      absl::StrCat(o.idle_timeout_seconds), "> 0 and finite");
-  }
-  if (o.worker_threads < 1 || o.worker_threads > 256) {
-    return Violation("worker_threads", absl::StrCat(o.worker_threads),
-                     "in [1, 256]");
   }
   if (o.max_message_bytes < 4096 || o.max_message_bytes > (int64_t{1} << 30)) {
     return Violation("max_message_bytes", absl::StrCat(o.max_message_bytes),
@@ -72,44 +107,9 @@ absl::Status Validate(const ServerOptions& o) {
     return Violation("max_bake_seconds", absl::StrCat(o.max_bake_seconds),
                      "> 0 and finite");
   }
-  if (o.outbox_frames < 1 || o.outbox_frames > 1024) {
-    return Violation("outbox_frames", absl::StrCat(o.outbox_frames),
-                     "in [1, 1024]");
-  }
-  if (o.generation_threads < 1 || o.generation_threads > 256) {
-    return Violation("generation_threads", absl::StrCat(o.generation_threads),
-                     "in [1, 256]");
-  }
-  if (o.max_session_gibbs_iterations < 1 ||
-      o.max_session_gibbs_iterations > kMaxGibbsIterations) {
-    return Violation("max_session_gibbs_iterations",
-                     absl::StrCat(o.max_session_gibbs_iterations),
-                     absl::StrCat("in [1, ", kMaxGibbsIterations, "]"));
-  }
-  if (o.max_streams < 1 || o.max_streams > 1 << 20) {
-    return Violation("max_streams", absl::StrCat(o.max_streams),
-                     "in [1, 1048576]");
-  }
   if (!(o.open_timeout_seconds > 0 && o.open_timeout_seconds <= 3600)) {
     return Violation("open_timeout_seconds",
                      absl::StrCat(o.open_timeout_seconds), "in (0, 3600]");
-  }
-  if (o.max_streams_per_connection < 1 ||
-      o.max_streams_per_connection > 1 << 20) {
-    return Violation("max_streams_per_connection",
-                     absl::StrCat(o.max_streams_per_connection),
-                     "in [1, 1048576]");
-  }
-  if (o.max_stream_resets_per_second < 0 ||
-      o.max_stream_resets_per_second > 1 << 20) {
-    return Violation("max_stream_resets_per_second",
-                     absl::StrCat(o.max_stream_resets_per_second),
-                     "in [0, 1048576] (0: no connection guard)");
-  }
-  if (o.max_sessions_per_tenant < 0 || o.max_sessions_per_tenant > 1 << 20) {
-    return Violation("max_sessions_per_tenant",
-                     absl::StrCat(o.max_sessions_per_tenant),
-                     "in [0, 1048576] (0: no per-tenant limit)");
   }
   if (!IsLoopbackAddress(o.address) && o.auth_tokens_file.empty() &&
       o.tls.client_ca_file.empty() && !o.allow_unauthenticated) {
@@ -133,14 +133,6 @@ absl::Status Validate(const ServerOptions& o) {
   if (!(o.admission_target >= 0 && o.admission_target <= 1)) {
     return Violation("admission_target", absl::StrCat(o.admission_target),
                      "in [0, 1] (0: off)");
-  }
-  if (o.memory_quota_mb < 16 || o.memory_quota_mb > 1 << 20) {
-    return Violation("memory_quota_mb", absl::StrCat(o.memory_quota_mb),
-                     "in [16, 1048576]");
-  }
-  if (o.max_characters_per_stream < 0 || o.max_characters_per_stream > 4096) {
-    return Violation("max_characters_per_stream",
-                     absl::StrCat(o.max_characters_per_stream), "in [0, 4096]");
   }
   struct Interval {
     const char* name;
@@ -186,6 +178,7 @@ ServiceOptions MakeServiceOptions(const ServerOptions& o,
   s.scheduler.open_timeout = absl::Seconds(o.open_timeout_seconds);
   s.scheduler.admission_target = o.admission_target;
   s.max_sessions_per_tenant = o.max_sessions_per_tenant;
+  s.max_bakes_per_tenant = o.max_bakes_per_tenant;
   return s;
 }
 

@@ -81,6 +81,7 @@ struct ServerOptions {
   double max_connection_age_seconds = 0;
   double max_connection_age_grace_seconds = 30;
   int max_sessions_per_tenant = 0;  // Session streams per tenant; 0: any
+  int max_bakes_per_tenant = 0;  // bakes running or queued per tenant; 0: any
   bool allow_unauthenticated = false;
   // HTTP/2 keepalive. The server pings a connection that has been quiet this
   // long (a paused session, an idle channel) and drops it when the ping is not

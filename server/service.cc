@@ -368,7 +368,9 @@ AnimationServiceImpl::AnimationServiceImpl(
     : registry_(std::move(registry)),
       options_(WithStreamLatencies(options)),
       scheduler_(WithModelHosted(options.scheduler, this)),
-      bake_pool_(options.bake_workers, options.bake_queue) {
+      bake_pool_(options.bake_workers, options.bake_queue),
+      tenant_streams_(options.max_sessions_per_tenant),
+      tenant_bakes_(options.max_bakes_per_tenant) {
   scheduler_.Start();
 }
 
@@ -458,8 +460,8 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::Bake(
     grpc::CallbackServerContext* context, const grpc::ByteBuffer* request_bytes,
     grpc::ByteBuffer* response_bytes) {
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
-  if (absl::StatusOr<std::string> tenant = Authenticate(*context);
-      !tenant.ok()) {
+  absl::StatusOr<std::string> tenant = Authenticate(*context);
+  if (!tenant.ok()) {
     reactor->Finish(ToGrpcStatus(tenant.status()));
     return reactor;
   }
@@ -486,7 +488,17 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::Bake(
     reactor->Finish(ToGrpcStatus(spec.status()));
     return reactor;
   }
+  if (!tenant_bakes_.Take(*tenant)) {
+    ++bakes_failed_;
+    reactor->Finish(grpc::Status(
+        grpc::StatusCode::RESOURCE_EXHAUSTED,
+        absl::StrCat("tenant '", *tenant, "' has ",
+                     options_.max_bakes_per_tenant,
+                     " bakes running or waiting (--max_bakes_per_tenant)")));
+    return reactor;
+  }
   if (grpc::Status admitted = AdmitBake(context); !admitted.ok()) {
+    tenant_bakes_.Release(*tenant);
     ++bakes_failed_;
     reactor->Finish(admitted);
     return reactor;
@@ -502,9 +514,14 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::Bake(
   std::atomic<int64_t>* bakes_ok = &bakes_ok_;
   std::atomic<int64_t>* bakes_failed = &bakes_failed_;
   std::atomic<int>* bakes_admitted = &bakes_admitted_;
-  auto job = [context, bakes_ok, bakes_failed, bakes_admitted, response_bytes,
-              reactor, shared_spec, max_bake, max_bytes, pool](bool stopping) {
-    absl::Cleanup release = [bakes_admitted] { bakes_admitted->fetch_sub(1); };
+  TenantQuota* tenant_bakes = &tenant_bakes_;
+  auto job = [context, bakes_ok, bakes_failed, bakes_admitted, tenant_bakes,
+              tenant = *tenant, response_bytes, reactor, shared_spec, max_bake,
+              max_bytes, pool](bool stopping) {
+    absl::Cleanup release = [bakes_admitted, tenant_bakes, &tenant] {
+      bakes_admitted->fetch_sub(1);
+      tenant_bakes->Release(tenant);
+    };
     if (stopping) {
       ++*bakes_failed;
       reactor->Finish(
@@ -532,6 +549,7 @@ grpc::ServerUnaryReactor* AnimationServiceImpl::Bake(
   };
   if (!bake_pool_.TrySubmit(std::move(job))) {
     bakes_admitted_.fetch_sub(1);
+    tenant_bakes_.Release(*tenant);
     ++bakes_failed_;
     reactor->Finish(grpc::Status(
         bake_pool_.stopping() ? grpc::StatusCode::UNAVAILABLE
@@ -590,23 +608,11 @@ absl::StatusOr<std::string> AnimationServiceImpl::Authenticate(
 }
 
 bool AnimationServiceImpl::TakeTenantSlot(const std::string& tenant) const {
-  absl::MutexLock lock(&tenants_mu_);
-  int& count = tenant_sessions_[tenant];
-  if (options_.max_sessions_per_tenant > 0 &&
-      count >= options_.max_sessions_per_tenant) {
-    if (count == 0) tenant_sessions_.erase(tenant);
-    return false;
-  }
-  ++count;
-  return true;
+  return tenant_streams_.Take(tenant);
 }
 
 void AnimationServiceImpl::ReleaseTenantSlot(const std::string& tenant) const {
-  absl::MutexLock lock(&tenants_mu_);
-  auto it = tenant_sessions_.find(tenant);
-  if (it != tenant_sessions_.end() && --it->second <= 0) {
-    tenant_sessions_.erase(it);
-  }
+  tenant_streams_.Release(tenant);
 }
 
 }  // namespace stylemotion::server

@@ -18,6 +18,7 @@
 #include "server/model_registry.h"
 #include "server/outbox.h"
 #include "server/scheduler.h"
+#include "server/tenant_quota.h"
 #include "server/tenant_tokens.h"
 #include "server/worker_pool.h"
 #include "stylemotion/v1/animation.grpc.pb.h"
@@ -37,6 +38,7 @@ struct ServiceOptions {
   // Tenants (tenant_tokens.h): null, every caller is the tenant "".
   std::shared_ptr<TenantTokens> tokens;
   int max_sessions_per_tenant = 0;  // Session streams a tenant may hold; 0: any
+  int max_bakes_per_tenant = 0;     // bakes a tenant may have at once; 0: any
 };
 
 // The generated callback service with every method raw (ByteBuffer in and
@@ -147,9 +149,8 @@ class AnimationServiceImpl final : public AnimationCallbackService {
   // Every SessionReactor counts itself in here and out in OnDone.
   std::atomic<int> streams_open_{0};
   std::atomic<bool> draining_{false};
-  mutable absl::Mutex tenants_mu_;
-  mutable std::map<std::string, int> tenant_sessions_
-      ABSL_GUARDED_BY(tenants_mu_);
+  mutable TenantQuota tenant_streams_;
+  TenantQuota tenant_bakes_;
   std::atomic<int64_t> streams_refused_{0};
 };
 

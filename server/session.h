@@ -67,6 +67,9 @@ class Session {
   uint64_t frame_limit() const { return frame_limit_; }
   uint64_t frames_sent() const { return frames_sent_; }
   uint64_t frames_held_back() const { return frames_held_back_; }
+  // Its tenant's and model's counters in the scheduler's stats (set at
+  // admission; written under the scheduler's stats lock).
+  TenantModelCounts* counts = nullptr;
 
   // Pushes SessionStarted.
   void SendStarted();

@@ -7,9 +7,11 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/time/time.h"
@@ -115,6 +117,16 @@ struct BakeSpec {
 };
 
 // An in-stream notice to the client (SessionEvent).
+// Sessions and frames of one tenant and model (the /metrics labels).
+struct TenantModelCounts {
+  int64_t active = 0;    // sessions holding a slot
+  int64_t admitted = 0;  // sessions given a slot, ever
+  int64_t frames = 0;    // frames generated
+};
+// By (tenant, model id); the tenant is "" without bearer tokens.
+using TenantModelStats =
+    std::map<std::pair<std::string, std::string>, TenantModelCounts>;
+
 struct SessionNotice {
   enum class Kind {
     kBackpressure,

@@ -86,6 +86,21 @@ TEST(ToPrometheusText, HasHelpTypeAndValueForEachMetric) {
   EXPECT_GT(samples, helps);
 }
 
+// Sessions and frames by tenant and model, label values escaped.
+TEST(ToPrometheusText, LabelsSessionsAndFramesByTenantAndModel) {
+  ServerMetrics m;
+  m.scheduler.by_tenant_model[{"alice", "default_hfcrbm"}] = {2, 5, 900};
+  m.scheduler.by_tenant_model[{"b\"o\\b", "default_fcrbm"}] = {0, 1, 30};
+  const std::string text = ToPrometheusText(m);
+  EXPECT_THAT(text, HasSubstr("stylemotion_tenant_sessions_active{tenant="
+                              "\"alice\",model=\"default_hfcrbm\"} 2\n"));
+  EXPECT_THAT(text, HasSubstr("stylemotion_tenant_sessions_admitted_total{"
+                              "tenant=\"alice\",model=\"default_hfcrbm\"} 5\n"));
+  EXPECT_THAT(text,
+              HasSubstr("stylemotion_tenant_frames_generated_total{tenant="
+                        "\"b\\\"o\\\\b\",model=\"default_fcrbm\"} 30\n"));
+}
+
 // Counters are exact integers however large (a float format would print
 // 1.23457e+06 and lose increments).
 TEST(ToPrometheusText, PrintsLargeCountersExactly) {

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <memory>
 #include <string>
+#include <thread>
 
 #include "absl/strings/match.h"
 #include "gtest/gtest.h"
@@ -108,6 +109,12 @@ TEST(Tenants, BearerTokensNameTheTenantAndBoundItsSessions) {
   SessionCall bob(channel, absl::Seconds(20), kBob);
   EXPECT_TRUE(OpenAs(bob).ok());
 
+  // Sessions and frames are counted by tenant and model.
+  const TenantModelStats counts = server->service().stats().by_tenant_model;
+  ASSERT_EQ(counts.count({"alice", "default_hfcrbm"}), 1u);
+  EXPECT_EQ(counts.at({"alice", "default_hfcrbm"}).active, 1);
+  EXPECT_EQ(counts.at({"bob", "default_hfcrbm"}).admitted, 1);
+
   // /metrics wants a token too.
   EXPECT_EQ(ScrapeStatus(server->metrics_port(), ""), 401);
   EXPECT_EQ(ScrapeStatus(server->metrics_port(), absl::StrCat("Bearer ", kBob)),
@@ -124,6 +131,58 @@ TEST(Tenants, BearerTokensNameTheTenantAndBoundItsSessions) {
   EXPECT_EQ(broken.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_TRUE(absl::StrContains(broken.status().message(), "line 1"));
   EXPECT_TRUE(ListModels(port, kAliceNext).ok());
+}
+
+// --max_bakes_per_tenant bounds one tenant's bakes, running or waiting; the
+// slot is free again when its bake ends.
+TEST(Tenants, BakesAreBoundedPerTenant) {
+  ServerOptions options;
+  options.auth_tokens_file =
+      WriteTokens(absl::StrCat("alice ", kAlice, "\nbob ", kBob, "\n"));
+  options.max_bakes_per_tenant = 1;
+  options.worker_threads = 2;
+  std::unique_ptr<AnimationServer> server = StartServer(options);
+  ASSERT_NE(server, nullptr);
+  auto stub = v1::AnimationService::NewStub(Connect(server->port()));
+  v1::BakeRequest slow;  // minutes of work: cancelled below
+  slow.set_model_id("default_hfcrbm");
+  *slow.add_schedule()->add_style() = testing::Weight("march", 1);
+  slow.set_duration_seconds(20);
+  slow.set_gibbs_iterations(10000);
+  v1::BakeRequest quick = slow;
+  quick.set_duration_seconds(0.3);
+  quick.set_gibbs_iterations(5);
+  auto bake = [&](const v1::BakeRequest& request, const char* token,
+                  grpc::ClientContext* context) {
+    context->AddMetadata("authorization", absl::StrCat("Bearer ", token));
+    context->set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(30)));
+    v1::BakeResponse response;
+    return stub->Bake(context, request, &response);
+  };
+  grpc::ClientContext slow_context;
+  grpc::Status slow_status;
+  std::thread slow_bake([&] { slow_status = bake(slow, kAlice, &slow_context); });
+  absl::SleepFor(absl::Milliseconds(500));  // it is running
+  grpc::ClientContext second;
+  const grpc::Status refused = bake(quick, kAlice, &second);
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_TRUE(absl::StrContains(refused.error_message(),
+                                "tenant 'alice' has 1 bakes running"))
+      << refused.error_message();
+  grpc::ClientContext bobs;
+  EXPECT_TRUE(bake(quick, kBob, &bobs).ok());
+  slow_context.TryCancel();
+  slow_bake.join();
+  EXPECT_EQ(slow_status.error_code(), grpc::StatusCode::CANCELLED);
+  // The worker notices the cancel within a frame; then alice may bake again.
+  grpc::Status again;
+  for (int i = 0; i < 50; ++i) {
+    grpc::ClientContext context;
+    again = bake(quick, kAlice, &context);
+    if (again.ok()) break;
+    absl::SleepFor(absl::Milliseconds(100));
+  }
+  EXPECT_TRUE(again.ok()) << again.error_message();
 }
 
 // Listening beyond loopback needs tokens or mutual TLS, or an explicit flag.

@@ -1,5 +1,6 @@
 #include "server/connection_guard.h"
 
+#include <arpa/inet.h>
 #include <fcntl.h>
 #include <netdb.h>
 #include <netinet/in.h>
@@ -11,6 +12,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <string>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
@@ -20,6 +22,23 @@
 
 namespace stylemotion::server {
 namespace {
+
+// A client's address as gRPC names peers: "ipv4:10.0.0.7:51234",
+// "ipv6:[::1]:51234".
+std::string PeerName(const sockaddr_storage& address) {
+  char host[INET6_ADDRSTRLEN] = {};
+  if (address.ss_family == AF_INET) {
+    const auto& a = reinterpret_cast<const sockaddr_in&>(address);
+    inet_ntop(AF_INET, &a.sin_addr, host, sizeof(host));
+    return absl::StrCat("ipv4:", host, ":", ntohs(a.sin_port));
+  }
+  if (address.ss_family == AF_INET6) {
+    const auto& a = reinterpret_cast<const sockaddr_in6&>(address);
+    inet_ntop(AF_INET6, &a.sin6_addr, host, sizeof(host));
+    return absl::StrCat("ipv6:[", host, "]:", ntohs(a.sin6_port));
+  }
+  return "unknown";
+}
 
 constexpr uint64_t kListenTag = 0;
 constexpr uint64_t kWakeTag = 1;
@@ -102,8 +121,9 @@ bool WriteSome(int fd, std::string* out) {
 
 struct ConnectionGuard::Connection {
   uint64_t id = 0;
-  int client = -1;  // the TCP connection
-  int grpc = -1;    // our end of the pair gRPC has the other end of
+  int client = -1;        // the TCP connection
+  int grpc = -1;          // our end of the pair gRPC has the other end of
+  std::string grpc_peer;  // gRPC's peer string of its end ("fd:13")
   Http2ClientReader reader;
   Http2FrameSplitter from_grpc;
   std::string to_grpc, to_client;
@@ -202,8 +222,11 @@ void ConnectionGuard::Loop() {
 
 void ConnectionGuard::Accept() {
   while (!stop_accepting_) {
+    sockaddr_storage address = {};
+    socklen_t length = sizeof(address);
     const int client =
-        accept4(listen_fd_, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
+        accept4(listen_fd_, reinterpret_cast<sockaddr*>(&address), &length,
+                SOCK_NONBLOCK | SOCK_CLOEXEC);
     if (client < 0) return;  // EAGAIN, or out of descriptors: next time
     int pair[2];
     if (socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, pair) != 0) {
@@ -218,6 +241,11 @@ void ConnectionGuard::Accept() {
     c->id = next_id_++;
     c->client = client;
     c->grpc = pair[0];
+    c->grpc_peer = absl::StrCat("fd:", pair[1]);
+    {
+      absl::MutexLock lock(&peers_mu_);
+      peers_[c->grpc_peer] = PeerName(address);
+    }
     epoll_event client_event = Interest(EPOLLIN, c->id << 1);
     epoll_event grpc_event = Interest(EPOLLIN, (c->id << 1) | 1);
     epoll_ctl(epoll_fd_, EPOLL_CTL_ADD, c->client, &client_event);
@@ -304,10 +332,20 @@ void ConnectionGuard::UpdateInterest(Connection& c) {
   epoll_ctl(epoll_fd_, EPOLL_CTL_MOD, c.grpc, &grpc_event);
 }
 
+std::string ConnectionGuard::PeerOf(const std::string& grpc_peer) const {
+  absl::MutexLock lock(&peers_mu_);
+  auto it = peers_.find(grpc_peer);
+  return it == peers_.end() ? grpc_peer : it->second;
+}
+
 void ConnectionGuard::Close(uint64_t id) {
   auto it = connections_.find(id);
   if (it == connections_.end()) return;
   Connection& c = *it->second;
+  {
+    absl::MutexLock lock(&peers_mu_);
+    peers_.erase(c.grpc_peer);
+  }
   for (int fd : {c.client, c.grpc}) {
     if (fd < 0) continue;
     epoll_ctl(epoll_fd_, EPOLL_CTL_DEL, fd, nullptr);

@@ -20,7 +20,9 @@
 #include <string>
 #include <thread>
 
+#include "absl/base/thread_annotations.h"
 #include "absl/status/statusor.h"
+#include "absl/synchronization/mutex.h"
 
 namespace stylemotion::server {
 
@@ -56,6 +58,9 @@ class ConnectionGuard {
   void StopAccepting();
   // Connections closed for too many resets or for not speaking HTTP/2.
   int64_t connections_refused() const { return connections_refused_.load(); }
+  // The client behind gRPC's peer string of a connection the guard handed
+  // over ("fd:13" -> "ipv4:10.0.0.7:51234"); other peers as they are.
+  std::string PeerOf(const std::string& grpc_peer) const;
 
  private:
   struct Connection;
@@ -81,6 +86,10 @@ class ConnectionGuard {
   std::atomic<int64_t> connections_refused_{0};
   uint64_t next_id_ = 1;
   std::map<uint64_t, std::unique_ptr<Connection>> connections_;  // Loop only
+  // gRPC's peer string of each open connection's handed-over end -> the
+  // client's address.
+  mutable absl::Mutex peers_mu_;
+  std::map<std::string, std::string> peers_ ABSL_GUARDED_BY(peers_mu_);
   std::thread thread_;
 };
 

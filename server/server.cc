@@ -268,6 +268,11 @@ absl::StatusOr<std::unique_ptr<AnimationServer>> AnimationServer::Start(
                " without bearer tokens or mutual TLS "
                "(--allow_unauthenticated): anyone who reaches it may use it");
   }
+  AnimationServer* self = server.get();
+  service_options.peer_name = [self](const std::string& peer) {
+    const ConnectionGuard* guard = self->peer_guard_.load();
+    return guard == nullptr ? peer : guard->PeerOf(peer);
+  };
   server->service_ = std::make_unique<AnimationServiceImpl>(std::move(registry),
                                                             service_options);
 
@@ -331,6 +336,7 @@ absl::Status AnimationServer::StartGuard(const ServerOptions& options) {
                              });
   if (!guard.ok()) return guard.status();
   guard_ = *std::move(guard);
+  peer_guard_.store(guard_.get());
   port_ = guard_->port();
   return absl::OkStatus();
 }

@@ -188,6 +188,9 @@ class AnimationServer {
   // Plaintext only: the listener in front of gRPC (connection_guard.h). It
   // stops accepting at Shutdown and closes its connections after gRPC's.
   std::unique_ptr<ConnectionGuard> guard_;
+  // guard_ for the service's peer names, set once the guard runs (its thread
+  // may hand a connection over before guard_ is assigned).
+  std::atomic<ConnectionGuard*> peer_guard_{nullptr};
 };
 
 }  // namespace stylemotion::server

@@ -157,7 +157,7 @@ class SessionReactor final
             request_.open(), *service_.models(), max_gibbs_iterations_);
         if (!config.ok()) return config.status();
         config->tenant = tenant_;
-        config->peer = context_->peer();
+        config->peer = service_.PeerName(context_->peer());
         opened_ = true;
         model_ = config->model;
         coordinates_ = config->frame.coordinates;
@@ -260,7 +260,7 @@ class SessionReactor final
                            max_gibbs_iterations_, pacing_);
       if (config.ok()) {
         config->tenant = tenant_;
-        config->peer = context_->peer();
+        config->peer = service_.PeerName(context_->peer());
         scheduler_.AddCharacter(id_, outbox_, *std::move(config));
         return;
       }

@@ -8,6 +8,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -27,6 +28,9 @@ namespace stylemotion::server {
 
 struct ServiceOptions {
   SchedulerOptions scheduler;
+  // gRPC's peer string -> the client's address for the audit lines (the
+  // connection guard's; unset: as gRPC says).
+  std::function<std::string(const std::string&)> peer_name;
   Outbox::Options outbox;
   int bake_workers = 2;
   int bake_queue = 4;  // bakes waiting for a worker; beyond: RESOURCE_EXHAUSTED
@@ -106,6 +110,10 @@ class AnimationServiceImpl final : public AnimationCallbackService {
     scheduler_.AnnounceDrain(left);
   }
   bool draining() const { return draining_.load(); }
+  // The client behind gRPC's peer string (ServiceOptions::peer_name).
+  std::string PeerName(const std::string& peer) const {
+    return options_.peer_name ? options_.peer_name(peer) : peer;
+  }
 
   // Session streams open now (opened or not), and those refused at
   // ServiceOptions::max_streams so far.

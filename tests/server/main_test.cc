@@ -278,6 +278,39 @@ TEST(ServerMain, SighupReloadsTheModelsDir) {
   fs::remove_all(dir);
 }
 
+// One audit line at a session's start and one at its end, naming the client's
+// own address (not the connection guard's socket pair).
+TEST(ServerMain, AuditLinesNameTheClientsAddress) {
+  namespace fs = std::filesystem;
+  const fs::path dir = testing::FreshTestDir();
+  const std::string log = (dir / "server.log").string();
+  ServerProcess process({"--address=127.0.0.1:0",
+                         absl::StrCat("--models_dir=", testing::ModelsDir())},
+                        log);
+  const int port = process.WaitForPort(absl::Seconds(20));
+  ASSERT_GT(port, 0);
+  {
+    SessionCall call(Connect(port));
+    v1::SessionRequest open = OpenRequest("march", v1::PACING_AS_FAST_AS_READ);
+    open.mutable_open()->set_frame_limit(5);
+    ASSERT_TRUE(call.Write(open));
+    EXPECT_TRUE(call.Finish().ok());
+  }
+  const auto logged = [&log](const std::string& text) {
+    std::ifstream in(log);
+    const std::string contents((std::istreambuf_iterator<char>(in)),
+                               std::istreambuf_iterator<char>());
+    return absl::StrContains(contents, text);
+  };
+  EXPECT_TRUE(testing::WaitFor([&] { return logged(" ended (frame limit"); },
+                               absl::Seconds(10)));
+  EXPECT_TRUE(logged(" opened: tenant= peer=ipv4:127.0.0.1:"));
+  EXPECT_FALSE(logged("peer=fd:"));
+  process.Signal(SIGTERM);
+  EXPECT_EQ(process.WaitForExit(absl::Seconds(5)), 0);
+  fs::remove_all(dir);
+}
+
 TEST(ServerMain, AMissingModelsDirIsFatal) {
   ServerProcess process(
       {"--address=127.0.0.1:0", "--models_dir=/nonexistent/models"});

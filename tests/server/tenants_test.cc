@@ -10,6 +10,7 @@
 #include <memory>
 #include <string>
 #include <thread>
+#include <utility>
 
 #include "absl/strings/match.h"
 #include "gtest/gtest.h"
@@ -109,11 +110,22 @@ TEST(Tenants, BearerTokensNameTheTenantAndBoundItsSessions) {
   SessionCall bob(channel, absl::Seconds(20), kBob);
   EXPECT_TRUE(OpenAs(bob).ok());
 
-  // Sessions and frames are counted by tenant and model.
-  const TenantModelStats counts = server->service().stats().by_tenant_model;
-  ASSERT_EQ(counts.count({"alice", "default_hfcrbm"}), 1u);
-  EXPECT_EQ(counts.at({"alice", "default_hfcrbm"}).active, 1);
-  EXPECT_EQ(counts.at({"bob", "default_hfcrbm"}).admitted, 1);
+  // Sessions and frames are counted by tenant and model (just after the
+  // session's start is sent).
+  const std::pair<std::string, std::string> alice_hfcrbm = {"alice",
+                                                            "default_hfcrbm"};
+  const std::pair<std::string, std::string> bob_hfcrbm = {"bob",
+                                                          "default_hfcrbm"};
+  EXPECT_TRUE(testing::WaitFor(
+      [&] {
+        const TenantModelStats counts =
+            server->service().stats().by_tenant_model;
+        return counts.count(alice_hfcrbm) == 1 &&
+               counts.count(bob_hfcrbm) == 1 &&
+               counts.at(alice_hfcrbm).active == 1 &&
+               counts.at(bob_hfcrbm).admitted == 1;
+      },
+      absl::Seconds(5)));
 
   // /metrics wants a token too.
   EXPECT_EQ(ScrapeStatus(server->metrics_port(), ""), 401);
@@ -161,7 +173,8 @@ TEST(Tenants, BakesAreBoundedPerTenant) {
   };
   grpc::ClientContext slow_context;
   grpc::Status slow_status;
-  std::thread slow_bake([&] { slow_status = bake(slow, kAlice, &slow_context); });
+  std::thread slow_bake(
+      [&] { slow_status = bake(slow, kAlice, &slow_context); });
   absl::SleepFor(absl::Milliseconds(500));  // it is running
   grpc::ClientContext second;
   const grpc::Status refused = bake(quick, kAlice, &second);

@@ -21,18 +21,51 @@ source "$(dirname "$0")/../server_process.sh"
 start_server "$work" "$server_bin" --address=127.0.0.1:0 --models_dir="$models_dir" \
   --metrics_address=127.0.0.1:0
 
-node "$viewer_dir/bridge.js" --server="127.0.0.1:$port" --port=0 \
-  >"$work/bridge.out" 2>"$work/bridge.log" &
-bridge_pid=$!
-trap 'kill -TERM "$bridge_pid" "$server_pid" 2>/dev/null || true; wait 2>/dev/null || true' EXIT
-viewer_url=""
-for _ in $(seq 1 100); do
-  viewer_url="$(sed -n 's|^viewer on \(http://.*/\)$|\1|p' "$work/bridge.out")"
-  [ -n "$viewer_url" ] && break
-  kill -0 "$bridge_pid" 2>/dev/null || { echo "FAIL: the bridge exited"; cat "$work/bridge.log"; exit 1; }
-  sleep 0.1
-done
-[ -n "$viewer_url" ] || { echo "FAIL: the bridge never said its port"; cat "$work/bridge.log"; exit 1; }
+pids=("$server_pid")
+trap 'kill -TERM "${pids[@]}" 2>/dev/null || true; wait 2>/dev/null || true' EXIT
+# start_bridge NAME ARGS...: the bridge in the background; sets viewer_url.
+start_bridge() {
+  local name="$1"
+  shift
+  node "$viewer_dir/bridge.js" "$@" --port=0 >"$work/$name.out" 2>"$work/$name.log" &
+  local pid=$!
+  pids+=("$pid")
+  viewer_url=""
+  for _ in $(seq 1 100); do
+    viewer_url="$(sed -n 's|^viewer on \(http://.*/\)$|\1|p' "$work/$name.out")"
+    [ -n "$viewer_url" ] && return 0
+    kill -0 "$pid" 2>/dev/null || { echo "FAIL: the bridge exited"; cat "$work/$name.log"; exit 1; }
+    sleep 0.1
+  done
+  echo "FAIL: the bridge never said its port"; cat "$work/$name.log"; exit 1
+}
+models_of() {  # models_of URL: GET /api/models
+  node -e "fetch(process.argv[1] + 'api/models').then(r => r.text()).then(t => console.log(t))" "$1"
+}
+
+# Bearer tokens: a bridge with --auth_token_file lists the models of a server
+# with --auth_tokens_file; one without one is told UNAUTHENTICATED.
+token="viewer-token-0123456789"
+mkdir -p "$work/tokens"
+echo "viewers $token" >"$work/tokens/tokens.txt"
+echo "$token" >"$work/tokens/token.txt"
+main_port="$port" main_metrics_port="$metrics_port"
+start_server "$work/tokens" "$server_bin" --address=127.0.0.1:0 --models_dir="$models_dir" \
+  --auth_tokens_file="$work/tokens/tokens.txt"
+pids+=("$server_pid")
+trap 'kill -TERM "${pids[@]}" 2>/dev/null || true; wait 2>/dev/null || true' EXIT
+start_bridge bridge_token --server="127.0.0.1:$port" --auth_token_file="$work/tokens/token.txt"
+with_token="$(models_of "$viewer_url")"
+start_bridge bridge_no_token --server="127.0.0.1:$port"
+without_token="$(models_of "$viewer_url")"
+case "$with_token" in *'"id":"default_hfcrbm"'*) ;; *)
+  echo "FAIL: the bridge with a token got: $with_token"; exit 1 ;; esac
+case "$without_token" in *'UNAUTHENTICATED'*) ;; *)
+  echo "FAIL: the bridge without a token got: $without_token"; exit 1 ;; esac
+echo "ok   bearer token through the bridge"
+port="$main_port" metrics_port="$main_metrics_port"
+
+start_bridge bridge --server="127.0.0.1:$port"
 
 code=0
 timeout 60 node "$(dirname "$0")/viewer_test.mjs" "$viewer_url" \

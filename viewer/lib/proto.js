@@ -13,10 +13,23 @@ const LOAD_OPTIONS = {
   includeDirs: [PROTO_DIR],
 };
 
-function makeClient(address) {
+// Every call of a client made with `token` carries "authorization: Bearer TOKEN"
+// (a server with --auth_tokens_file); as metadata, since gRPC refuses call
+// credentials on plaintext channels.
+function bearerInterceptor(token) {
+  return (options, nextCall) => new grpc.InterceptingCall(nextCall(options), {
+    start(metadata, listener, next) {
+      metadata.set('authorization', `Bearer ${token}`);
+      next(metadata, listener);
+    },
+  });
+}
+
+function makeClient(address, token = '') {
   const definition = protoLoader.loadSync('stylemotion/v1/animation.proto', LOAD_OPTIONS);
   const pkg = grpc.loadPackageDefinition(definition).stylemotion.v1;
-  return new pkg.AnimationService(address, grpc.credentials.createInsecure());
+  const options = token ? { interceptors: [bearerInterceptor(token)] } : {};
+  return new pkg.AnimationService(address, grpc.credentials.createInsecure(), options);
 }
 
 // "CODE_NAME: details" for a gRPC error, as the C++ CLI prints it.

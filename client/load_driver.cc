@@ -85,6 +85,16 @@ bool MeetsLatencyTarget(const Report& report, std::string* reason) {
     why = absl::StrCat("errors: ", absl::StrJoin(parts, ", "));
   } else if (report.frames_delivered == 0) {
     why = "no frames delivered";
+  } else if (report.sessions_started <
+             report.sessions_opened - report.client_disconnects) {
+    // A session that never started expected no frames: without this, a
+    // server (or an HTTP/2 stream limit) that holds sessions back passes.
+    why = absl::StrFormat(
+        "%d of %d sessions never received a frame (held back by the server "
+        "or a concurrent-stream limit: --max_streams_per_connection)",
+        report.sessions_opened - report.client_disconnects -
+            report.sessions_started,
+        report.sessions_opened - report.client_disconnects);
   } else if (report.frames_expected > 0 &&
              report.frames_delivered < 0.95 * report.frames_expected) {
     // Lateness is measured on the frames that came: a server that stalls

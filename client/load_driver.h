@@ -216,7 +216,8 @@ struct Report {
 // everything that went wrong during the run is in the report.
 absl::StatusOr<Report> Run(const Options& options);
 
-// The capacity rule: no errors, at least 95% of the expected frames (a stalled
+// The capacity rule: no errors, every session (but those disconnected on
+// purpose) received frames, at least 95% of the expected frames (a stalled
 // server delivers few frames, none of them late), and client-side p99 lateness
 // below one frame period. Sets *reason (when given) to why not.
 bool MeetsLatencyTarget(const Report& report, std::string* reason = nullptr);

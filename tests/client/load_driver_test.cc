@@ -362,6 +362,13 @@ TEST(MeetsLatencyTarget, NeedsNoErrorsFramesAndP99UnderOnePeriod) {
   EXPECT_THAT(reason, HasSubstr("only 40 of 101 expected frames arrived"));
   r.frames_delivered = 0;
   EXPECT_FALSE(MeetsLatencyTarget(r, &reason));
+  // Sessions held back (never a frame) expect no frames: they fail it too.
+  r.frames_delivered = 101;
+  r.sessions_opened = r.sessions_started = 3;
+  ASSERT_TRUE(MeetsLatencyTarget(r, &reason)) << reason;
+  r.sessions_started = 2;
+  EXPECT_FALSE(MeetsLatencyTarget(r, &reason));
+  EXPECT_THAT(reason, HasSubstr("1 of 3 sessions never received a frame"));
 }
 
 TEST(CapacityReportToJson, IsWellFormed) {

@@ -31,7 +31,8 @@ set_target_properties(stylemotion-steer PROPERTIES RUNTIME_OUTPUT_DIRECTORY
                       ${PROJECT_BINARY_DIR}/models)
 
 add_executable(stylemotion-evaluate ${PROJECT_SOURCE_DIR}/models/tools/evaluate_main.cc
-               ${PROJECT_SOURCE_DIR}/models/tools/evaluate_plots.cc)
+               ${PROJECT_SOURCE_DIR}/models/tools/evaluate_plots.cc
+               ${PROJECT_SOURCE_DIR}/models/tools/evaluate_gibbs_sweep.cc)
 target_link_libraries(stylemotion-evaluate PRIVATE stylemotion_evaluation
                       stylemotion_render_heatmap stylemotion_render absl::flags absl::flags_parse absl::flags_usage)
 # Next to the other tools: build/models/stylemotion-evaluate.

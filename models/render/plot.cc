@@ -100,11 +100,16 @@ absl::Status WriteLinePlot(const std::string& png_path,
     const double value = o.log_y ? std::pow(10, y) : y;
     const double yy = bottom - (bottom - top) * i / 4;
     Text(cr, 8, yy + 4, absl::StrFormat("%.3g", value), 11);
+    if (!o.x_labels.empty()) continue;
     const double x = 1 + (longest - 1) * i / 4.0;
     Text(cr, px(x), bottom + 16,
          integral_x ? absl::StrFormat("%.0f", o.x_start + (x - 1) * o.x_step)
                     : absl::StrFormat("%.3g", o.x_start + (x - 1) * o.x_step),
          11, true);
+  }
+  for (size_t i = 0; i < o.x_labels.size() && i < longest; ++i) {
+    Text(cr, px(static_cast<double>(i + 1)), bottom + 16, o.x_labels[i], 11,
+         true);
   }
   Text(cr, o.width / 2.0, 24, o.title, 15, true);
   Text(cr, o.width / 2.0, o.height - 14, o.x_label, 12, true);

@@ -24,6 +24,9 @@ struct LinePlotOptions {
   std::string x_label = "epoch";
   // The x of values[0] and the x between values, for the tick labels.
   double x_start = 1, x_step = 1;
+  // When set, one label per value instead (a categorical axis, evenly spaced
+  // whatever the labels say: say so in x_label).
+  std::vector<std::string> x_labels;
   std::string y_label;
   bool log_y = false;
   // The y range; NaN: from the data.

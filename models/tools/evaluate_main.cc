@@ -40,6 +40,7 @@
 #include "models/io/model_file.h"
 #include "models/render/heatmap.h"
 #include "models/render/plot.h"
+#include "models/tools/evaluate_gibbs_sweep.h"
 #include "models/tools/evaluate_plots.h"
 
 ABSL_FLAG(std::string, hfcrbm, "models/trained/default_hfcrbm.smm",
@@ -122,6 +123,12 @@ ABSL_FLAG(std::string, posterior_plot_dir, "",
 ABSL_FLAG(double, classifier_window_seconds, 1.0,
           "the issue-4 classifier's window (the diagnostic C4 v1 column), for "
           "measuring how much it depends on it; the judge uses 1 s");
+ABSL_FLAG(std::string, gibbs_sweep, "",
+          "comma-separated Gibbs iteration counts (e.g. 1,2,3,5,10,30,50,100): "
+          "the experiment at each, one table row per count and approach "
+          "(--markdown_out), and --gibbs_sweep_plot");
+ABSL_FLAG(std::string, gibbs_sweep_plot, "",
+          "--gibbs_sweep: PNG of success against the count");
 ABSL_FLAG(std::string, markdown_image_dir, "img",
           "how the markdown refers to --heatmap_dir");
 
@@ -320,6 +327,38 @@ int RunSweep(std::shared_ptr<const StyleModel> fcrbm,
   return PrintAndWriteMarkdown(markdown);
 }
 
+// --gibbs_sweep's counts, checked before a run of minutes.
+absl::StatusOr<std::vector<int>> GibbsSweepCounts() {
+  std::vector<int> counts;
+  const std::vector<std::string> texts = absl::StrSplit(
+      absl::GetFlag(FLAGS_gibbs_sweep), ',', absl::SkipWhitespace());
+  for (const std::string& text : texts) {
+    int count = 0;
+    if (!absl::SimpleAtoi(text, &count) || count <= 0) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("--gibbs_sweep: '", text, "' is not a count"));
+    }
+    counts.push_back(count);
+  }
+  return counts;
+}
+
+int RunGibbsSweepReport(std::shared_ptr<const StyleModel> fcrbm,
+                        std::shared_ptr<const StyleModel> hfcrbm,
+                        const Judge& judge, const ExperimentOptions& options,
+                        const std::vector<int>& counts) {
+  auto points = RunGibbsSweep(fcrbm, hfcrbm, judge, options, counts);
+  if (!points.ok()) return Fail(std::string(points.status().message()));
+  if (!absl::GetFlag(FLAGS_gibbs_sweep_plot).empty()) {
+    if (absl::Status s =
+            WriteGibbsSweepPlot(*points, absl::GetFlag(FLAGS_gibbs_sweep_plot));
+        !s.ok()) {
+      return Fail(std::string(s.message()));
+    }
+  }
+  return PrintAndWriteMarkdown(GibbsSweepToMarkdown(*points));
+}
+
 // The folders the outputs go to exist and are writable, checked before a
 // run of minutes rather than after it.
 absl::Status CheckOutputs() {
@@ -441,6 +480,10 @@ int Main() {
   if (absl::Status s = CheckOutputs(); !s.ok()) {
     return Fail(std::string(s.message()));
   }
+  absl::StatusOr<std::vector<int>> gibbs_counts = GibbsSweepCounts();
+  if (!gibbs_counts.ok()) {
+    return Fail(std::string(gibbs_counts.status().message()));
+  }
   std::string data_dir = absl::GetFlag(FLAGS_data_dir);
   if (data_dir.empty() && std::getenv("STYLEMOTION_DATA_DIR") != nullptr) {
     data_dir = std::getenv("STYLEMOTION_DATA_DIR");
@@ -498,6 +541,10 @@ int Main() {
 
   if (!absl::GetFlag(FLAGS_sweep_weights).empty()) {
     return RunSweep(*fcrbm, *hfcrbm, **judge, options);
+  }
+  if (!absl::GetFlag(FLAGS_gibbs_sweep).empty()) {
+    return RunGibbsSweepReport(*fcrbm, *hfcrbm, **judge, options,
+                               *gibbs_counts);
   }
   if (!absl::GetFlag(FLAGS_weight_plot).empty()) {
     return RunWeightPlot(*fcrbm, *hfcrbm, **judge, options);

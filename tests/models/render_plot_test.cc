@@ -2,6 +2,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <string>
 
 #include "gtest/gtest.h"
 #include "models/render/plot.h"
@@ -36,6 +38,23 @@ TEST(WriteLinePlot, DrawsSeriesWithGapsInAFixedRange) {
   std::filesystem::remove(path);
   ASSERT_TRUE(WriteLinePlot(path, {a, b}, options).ok());
   EXPECT_TRUE(IsPng(path));
+}
+
+// A categorical axis (x_labels) draws its own labels in place of the numeric
+// ticks: the picture differs from the numbered one.
+TEST(WriteLinePlot, DrawsOneLabelPerValueOnACategoricalAxis) {
+  const Series success{"success", {0, 20, 31, 34, 33}};
+  LinePlotOptions numbered;
+  LinePlotOptions labelled;
+  labelled.x_labels = {"1", "2", "3", "5", "10"};
+  const std::string a = TempPng("numbered.png"), b = TempPng("labelled.png");
+  ASSERT_TRUE(WriteLinePlot(a, {success}, numbered).ok());
+  ASSERT_TRUE(WriteLinePlot(b, {success}, labelled).ok());
+  ASSERT_TRUE(IsPng(b));
+  std::ifstream fa(a, std::ios::binary), fb(b, std::ios::binary);
+  const std::string bytes_a((std::istreambuf_iterator<char>(fa)), {});
+  const std::string bytes_b((std::istreambuf_iterator<char>(fb)), {});
+  EXPECT_NE(bytes_a, bytes_b);
 }
 
 TEST(WriteLinePlot, RejectsAnInvertedRangeALogRangeFromZeroAndEmptySeries) {

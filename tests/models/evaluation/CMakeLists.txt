@@ -49,6 +49,29 @@ add_test(NAME models_evaluation_tool_names_the_bad_seed_position
 set_tests_properties(models_evaluation_tool_names_the_bad_seed_position PROPERTIES
                      PASS_REGULAR_EXPRESSION "GenerationSettings::seed_position = 2\\. Violated constraint: in \\[0, 1\\]")
 
+# --gibbs_sweep end to end: two counts of a reduced experiment, a row per count
+# and approach, and the plot; a count that is not one is named.
+set(gibbs_sweep_work_dir "${CMAKE_BINARY_DIR}/test_work/models_evaluation_tool_gibbs_sweep")
+file(MAKE_DIRECTORY "${gibbs_sweep_work_dir}")
+add_test(NAME models_evaluation_tool_gibbs_sweep
+         COMMAND stylemotion-evaluate
+                 --hfcrbm=${PROJECT_SOURCE_DIR}/models/trained/default_hfcrbm.smm
+                 --fcrbm=${PROJECT_SOURCE_DIR}/models/trained/default_fcrbm.smm
+                 --data_dir=${STYLEMOTION_DATA_DIR} --styles=march,quickwalk --seeds=1
+                 --approaches=hfcrbm_multipath --gibbs_sweep=2,5
+                 --gibbs_sweep_plot=sweep.png --markdown_out=sweep.md
+         WORKING_DIRECTORY "${gibbs_sweep_work_dir}")
+set_tests_properties(models_evaluation_tool_gibbs_sweep PROPERTIES
+                     PASS_REGULAR_EXPRESSION "\\| 5 \\| HFCRBM multi-path, served \\|")
+add_test(NAME models_evaluation_tool_gibbs_sweep_checks_its_plot
+         COMMAND ${CMAKE_COMMAND} -E cat ${gibbs_sweep_work_dir}/sweep.png)
+set_tests_properties(models_evaluation_tool_gibbs_sweep_checks_its_plot PROPERTIES
+                     DEPENDS models_evaluation_tool_gibbs_sweep PASS_REGULAR_EXPRESSION "PNG")
+add_test(NAME models_evaluation_tool_names_a_bad_gibbs_count
+         COMMAND stylemotion-evaluate --data_dir=${STYLEMOTION_DATA_DIR} --gibbs_sweep=5,x)
+set_tests_properties(models_evaluation_tool_names_a_bad_gibbs_count PROPERTIES
+                     PASS_REGULAR_EXPRESSION "--gibbs_sweep: 'x' is not a count")
+
 # --posterior_pairs end to end: one pair, both plots written.
 set(posterior_work_dir "${CMAKE_BINARY_DIR}/test_work/models_evaluation_tool_posteriors")
 file(MAKE_DIRECTORY "${posterior_work_dir}")

@@ -23,10 +23,10 @@ bool WorthAnotherServer(absl::StatusCode code) {
          code == absl::StatusCode::kAborted;
 }
 
-StyleWeights WeightsOf(const v1::Frame& frame) {
+StyleWeights WeightsOf(
+    const google::protobuf::RepeatedPtrField<v1::StyleWeight>& style) {
   StyleWeights weights;
-  for (const v1::StyleWeight& w : frame.style())
-    weights[w.style()] = w.weight();
+  for (const v1::StyleWeight& w : style) weights[w.style()] = w.weight();
   return weights;
 }
 
@@ -102,7 +102,7 @@ LiveSession::Options ResumableSession::StreamOptions(bool resume) {
   }
   // The motion so far goes on; the goal comes with the plan.
   session.goal.reset();
-  if (last_frame_.has_value()) session.style = WeightsOf(*last_frame_);
+  if (!last_style_.empty()) session.style = WeightsOf(last_style_);
   if (seed_.size() >= static_cast<size_t>(std::max(seed_needed_, 2))) {
     session.seed_frames.assign(seed_.begin(), seed_.end());
     session.continue_seed_frames = true;
@@ -231,8 +231,7 @@ void ResumableSession::Deliver(v1::Frame* frame) {
   if (seed_.size() > kSeedFramesKept) seed_.pop_front();
   if (!options_.session.include_exp_map) frame->clear_exp_map();
   log_.FrameReceived(index, frame->goal_arrived());
-  if (!last_frame_.has_value()) last_frame_.emplace();
-  last_frame_->mutable_style()->CopyFrom(frame->style());
+  last_style_ = frame->style();
   next_index_ = index + 1;
   ++frames_received_;
 }

@@ -25,7 +25,6 @@
 #include <cstdint>
 #include <deque>
 #include <memory>
-#include <optional>
 #include <string>
 #include <vector>
 
@@ -157,7 +156,9 @@ class ResumableSession {
   std::vector<SessionUpdate> held_ ABSL_GUARDED_BY(mu_);
   // The last frames received (native channels): the next server's seed.
   std::deque<v1::PoseFrame> seed_ ABSL_GUARDED_BY(mu_);
-  std::optional<v1::Frame> last_frame_ ABSL_GUARDED_BY(mu_);
+  // The last frame's weights in effect (empty before the first frame).
+  google::protobuf::RepeatedPtrField<v1::StyleWeight> last_style_
+      ABSL_GUARDED_BY(mu_);
   uint64_t next_index_ ABSL_GUARDED_BY(mu_) = 0;
   uint64_t frames_received_ ABSL_GUARDED_BY(mu_) = 0;
   std::deque<v1::SessionEvent> events_ ABSL_GUARDED_BY(mu_);
